@@ -1,0 +1,78 @@
+cmake_minimum_required(VERSION 3.18)
+project(flexdyn VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(BUILD_SHARED_LIBS "Build libflexdyn as a shared library" ON)
+option(FLEXDYN_BUILD_TESTS "Build the C++ tests" ON)
+option(FLEXDYN_BUILD_BENCH "Build the bench binaries" ON)
+option(FLEXDYN_BUILD_EXAMPLES "Build the examples" ON)
+option(FLEXDYN_BUILD_PYTHON "Build the Python extension module" OFF)
+option(FLEXDYN_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+
+if(FLEXDYN_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+include(GNUInstallDirs)
+
+# --- dependencies (Debian packages; scripts/install-deps.sh installs them) ---
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(urdfdom REQUIRED)
+find_path(TINYXML_INCLUDE_DIR tinyxml.h REQUIRED)
+find_library(TINYXML_LIBRARY tinyxml REQUIRED)
+message(STATUS "flexdyn: urdfdom from ${urdfdom_DIR}")
+
+# --- the library ---
+add_library(flexdyn
+  src/urdf.cpp
+  src/instantiate_kinematics.cpp
+  src/instantiate_rnea.cpp
+  src/instantiate_crba.cpp
+  src/instantiate_aba.cpp)
+add_library(flexdyn::flexdyn ALIAS flexdyn)
+set_target_properties(flexdyn PROPERTIES POSITION_INDEPENDENT_CODE ON
+  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+target_include_directories(flexdyn PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_include_directories(flexdyn SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS} ${TINYXML_INCLUDE_DIR})
+target_compile_definitions(flexdyn PRIVATE TIXML_USE_STL)
+target_link_libraries(flexdyn PUBLIC Eigen3::Eigen PRIVATE ${urdfdom_LIBRARIES} ${TINYXML_LIBRARY})
+target_compile_options(flexdyn PRIVATE -Wall -Wextra)
+
+# --- install and package config: find_package(flexdyn CONFIG REQUIRED) -> flexdyn::flexdyn ---
+include(CMakePackageConfigHelpers)
+install(TARGETS flexdyn EXPORT flexdynTargets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/flexdyn DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT flexdynTargets NAMESPACE flexdyn:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/flexdyn)
+configure_package_config_file(cmake/flexdynConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/flexdynConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/flexdyn)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/flexdynConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/flexdynConfig.cmake
+  ${CMAKE_CURRENT_BINARY_DIR}/flexdynConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/flexdyn)
+
+if(FLEXDYN_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
+if(FLEXDYN_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(FLEXDYN_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+if(FLEXDYN_BUILD_PYTHON)
+  add_subdirectory(bindings)
+endif()

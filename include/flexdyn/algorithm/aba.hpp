@@ -1,0 +1,134 @@
+// Articulated-body forward dynamics (RBDA §7.3, Featherstone's FDab.m):
+// ddq = M(q)^{-1} (tau - C(q, v) v - g(q) + sum_i J_i^T fext_i), in O(n).
+// All quantities are expressed in the joint frames.
+#pragma once
+#include "flexdyn/config.hpp"
+#include <Eigen/Cholesky>
+
+#include "flexdyn/algorithm/check.hpp"
+#include "flexdyn/model/joint_motion.hpp"
+
+namespace flexdyn {
+
+namespace detail {
+
+/// Backward step of joint i with NV degrees of freedom (1, or 6 for a free flyer).
+template <int NV, typename S>
+inline void aba_backward_step(const ModelTpl<S>& model, DataTpl<S>& data, int i,
+                              const typename ModelTpl<S>::ConstVectorRef& tau) {
+  const auto& jm = model.joints[i];
+  const int iv = jm.idx_v;
+  Matrix6<S>& Ia = data.Yaba[i];
+  Vector6<S>& pa = data.pA[i];
+  Eigen::Matrix<S, 6, NV> U;
+  Eigen::Matrix<S, NV, NV> Dinv;
+  Eigen::Matrix<S, NV, 1> u;
+  if constexpr (NV == 1) {
+    U = matrix_times_subspace(jm, Ia);          // U = I^A S
+    const S D = joint_project(jm, Vector6<S>(U));  // D = S^T U
+    if (!(value_of(D) > 0.0))
+      throw ModelError("aba: articulated inertia about joint '" + model.names[i] +
+                       "' is not positive (the bodies it moves have no mass or inertia about its axis)");
+    Dinv(0, 0) = S(1) / D;
+    u[0] = tau[iv] - joint_project(jm, pa);     // u = tau - S^T p^A
+  } else {
+    U = Ia;
+    Eigen::LLT<Matrix6<S>> llt(Ia);
+    if (llt.info() != Eigen::Success)
+      throw ModelError("aba: articulated inertia of free-flyer joint '" + model.names[i] +
+                       "' is not positive definite");
+    Dinv = llt.solve(Matrix6<S>::Identity());
+    u = tau.template segment<6>(iv) - pa;
+  }
+  data.U.template middleCols<NV>(iv) = U;
+  data.Dinv.template block<NV, NV>(iv, 0) = Dinv;
+  data.u.template segment<NV>(iv) = u;
+  const int p = model.parents[i];
+  if (p == 0) return;
+  const Eigen::Matrix<S, 6, NV> UDinv = U * Dinv;
+  const Matrix6<S> Ia_child = Ia - UDinv * U.transpose();           // I^a = I^A - U D^-1 U^T
+  const Vector6<S> pa_child = pa + Ia_child * data.c[i] + UDinv * u;  // p^a = p^A + I^a c + U D^-1 u
+  data.Yaba[p] += transform_inertia_matrix(data.liMi[i], Ia_child);
+  data.pA[p] += data.liMi[i].act_force(pa_child);
+}
+
+/// Forward step of joint i: ddq_i = D^-1 (u - U^T a'),  a_i = a' + S ddq_i.
+template <int NV, typename S>
+inline void aba_forward_step(const ModelTpl<S>& model, DataTpl<S>& data, int i) {
+  const auto& jm = model.joints[i];
+  const int iv = jm.idx_v;
+  const Vector6<S> a_prime =
+      data.liMi[i].act_inv_motion(data.a_gf[model.parents[i]]) + data.c[i];
+  const Eigen::Matrix<S, NV, 1> qdd =
+      data.Dinv.template block<NV, NV>(iv, 0) *
+      (data.u.template segment<NV>(iv) - data.U.template middleCols<NV>(iv).transpose() * a_prime);
+  data.ddq.template segment<NV>(iv) = qdd;
+  data.a_gf[i] = a_prime + joint_motion(jm, data.ddq);
+}
+
+template <typename S>
+const VectorX<S>& aba_impl(const ModelTpl<S>& model, DataTpl<S>& data,
+                           const typename ModelTpl<S>::ConstVectorRef& q,
+                           const typename ModelTpl<S>::ConstVectorRef& v,
+                           const typename ModelTpl<S>::ConstVectorRef& tau,
+                           const AlignedVector<Vector6<S>>* fext) {
+  check_data(model, data, "aba");
+  check_size<S>(q, model.nq, "q", "aba");
+  check_size<S>(v, model.nv, "v", "aba");
+  check_size<S>(tau, model.nv, "tau", "aba");
+  if (fext && static_cast<int>(fext->size()) != model.njoints)
+    throw ArgumentError("aba: fext has " + std::to_string(fext->size()) +
+                        " entries, expected one per joint (" + std::to_string(model.njoints) + ")");
+  // Pass 1: velocities, velocity-product accelerations, rigid-body inertias and bias forces.
+  data.v[0].setZero();
+  for (int i = 1; i < model.njoints; ++i) {
+    const auto& jm = model.joints[i];
+    data.liMi[i] = joint_transform(jm, model.placements[i], q);
+    const Vector6<S> vJ = joint_motion(jm, v);
+    data.v[i] = data.liMi[i].act_inv_motion(data.v[model.parents[i]]) + vJ;
+    data.c[i] = motion_cross<S>(data.v[i], vJ);
+    const InertiaTpl<S>& I = model.inertias[i];
+    data.Yaba[i] = I.matrix();
+    data.pA[i] = force_cross<S>(data.v[i], I * data.v[i]);
+    if (fext) data.pA[i] -= (*fext)[i];
+  }
+  // Pass 2: articulated-body inertias, leaves to root.
+  for (int i = model.njoints - 1; i > 0; --i) {
+    if (model.joints[i].type == JointType::FreeFlyer) aba_backward_step<6>(model, data, i, tau);
+    else aba_backward_step<1>(model, data, i, tau);
+  }
+  // Pass 3: accelerations, root to leaves (a_0 = -g).
+  data.a_gf[0] = -model.gravity;
+  for (int i = 1; i < model.njoints; ++i) {
+    if (model.joints[i].type == JointType::FreeFlyer) aba_forward_step<6>(model, data, i);
+    else aba_forward_step<1>(model, data, i);
+  }
+  return data.ddq;
+}
+
+}  // namespace detail
+
+/// Joint accelerations for torques tau at state (q, v) (result in data.ddq).
+template <typename S>
+const VectorX<S>& aba(const ModelTpl<S>& model, DataTpl<S>& data,
+                      const typename ModelTpl<S>::ConstVectorRef& q,
+                      const typename ModelTpl<S>::ConstVectorRef& v,
+                      const typename ModelTpl<S>::ConstVectorRef& tau) {
+  return detail::aba_impl<S>(model, data, q, v, tau, nullptr);
+}
+
+/// As aba, with external spatial forces fext[i] on body i, expressed in joint frame i.
+template <typename S>
+const VectorX<S>& aba(const ModelTpl<S>& model, DataTpl<S>& data,
+                      const typename ModelTpl<S>::ConstVectorRef& q,
+                      const typename ModelTpl<S>::ConstVectorRef& v,
+                      const typename ModelTpl<S>::ConstVectorRef& tau,
+                      const AlignedVector<Vector6<S>>& fext) {
+  return detail::aba_impl<S>(model, data, q, v, tau, &fext);
+}
+
+// double versions are compiled in src/ (see config.hpp)
+FLEXDYN_EXTERN_TEMPLATE const VectorX<double>& aba<double>(const Model&, Data&, const VecRefD&, const VecRefD&, const VecRefD&);
+FLEXDYN_EXTERN_TEMPLATE const VectorX<double>& aba<double>(const Model&, Data&, const VecRefD&, const VecRefD&, const VecRefD&, const AlignedVector<Vector6<double>>&);
+
+}  // namespace flexdyn

@@ -1,0 +1,30 @@
+// Argument checks shared by the algorithms: sizes, and a Data that fits its Model.
+#pragma once
+#include <string>
+
+#include "flexdyn/model/data.hpp"
+
+namespace flexdyn {
+
+/// Vector argument type of the double algorithms.
+using VecRefD = ModelTpl<double>::ConstVectorRef;
+
+namespace detail {
+
+template <typename S, typename V>
+inline void check_size(const Eigen::MatrixBase<V>& x, Eigen::Index expected, const char* what,
+                       const char* fn) {
+  if (x.size() != expected)
+    throw ArgumentError(std::string(fn) + ": " + what + " has size " + std::to_string(x.size()) +
+                        ", expected " + std::to_string(expected));
+}
+
+template <typename S>
+inline void check_data(const ModelTpl<S>& model, const DataTpl<S>& data, const char* fn) {
+  if (!data.fits(model))
+    throw ArgumentError(std::string(fn) +
+                        ": data was not created for this model (use model.create_data() / Data(model))");
+}
+
+}  // namespace detail
+}  // namespace flexdyn

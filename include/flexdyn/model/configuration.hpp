@@ -1,0 +1,139 @@
+// Operations on the configuration space: the neutral configuration,
+// integration q (+) v over unit time, random configurations within limits.
+#pragma once
+#include <random>
+
+#include "flexdyn/algorithm/check.hpp"
+
+namespace flexdyn {
+
+/// q with every joint at zero (identity quaternion, cos = 1 for unbounded joints).
+template <typename S>
+VectorX<S> neutral(const ModelTpl<S>& model) {
+  VectorX<S> q = VectorX<S>::Zero(model.nq);
+  for (int i = 1; i < model.njoints; ++i) {
+    const auto& jm = model.joints[i];
+    if (jm.type == JointType::RevoluteUnbounded) q[jm.idx_q] = S(1);
+    if (jm.type == JointType::FreeFlyer) q[jm.idx_q + 6] = S(1);
+  }
+  return q;
+}
+
+/// Rotation matrix exp([w x]) (Rodrigues).
+inline Matrix3<double> exp3(const Vector3<double>& w) {
+  const double th = w.norm();
+  if (th < 1e-12) return Matrix3<double>::Identity() + skew<double>(w);
+  return axis_rotation<double>(w / th, std::cos(th), std::sin(th));
+}
+
+/// Configuration reached from q by moving with constant velocity v for unit time.
+/// A free flyer follows the screw motion M exp([v]) (v in the local frame).
+inline VectorX<double> integrate(const ModelTpl<double>& model,
+                                 const Eigen::Ref<const VectorX<double>>& q,
+                                 const Eigen::Ref<const VectorX<double>>& v) {
+  detail::check_size<double>(q, model.nq, "q", "integrate");
+  detail::check_size<double>(v, model.nv, "v", "integrate");
+  VectorX<double> out = q;
+  for (int i = 1; i < model.njoints; ++i) {
+    const auto& jm = model.joints[i];
+    const int iq = jm.idx_q, iv = jm.idx_v;
+    switch (jm.type) {
+      case JointType::Revolute:
+      case JointType::Prismatic: out[iq] = q[iq] + v[iv]; break;
+      case JointType::RevoluteUnbounded: {
+        const double th = std::atan2(q[iq + 1], q[iq]) + v[iv];
+        out[iq] = std::cos(th);
+        out[iq + 1] = std::sin(th);
+        break;
+      }
+      case JointType::FreeFlyer: {
+        const Vector3<double> nu = v.segment<3>(iv), w = v.segment<3>(iv + 3);
+        const double th = w.norm();
+        // SE(3) exponential: translation V nu with V = I + (1-cos)/th^2 W + (th-sin)/th^3 W^2.
+        const Matrix3<double> W = skew<double>(w);
+        Matrix3<double> V = Matrix3<double>::Identity();
+        if (th > 1e-9)
+          V += (1 - std::cos(th)) / (th * th) * W + (th - std::sin(th)) / (th * th * th) * W * W;
+        else
+          V += 0.5 * W + W * W / 6.0;
+        const Eigen::Quaterniond quat(q[iq + 6], q[iq + 3], q[iq + 4], q[iq + 5]);
+        const Matrix3<double> R = quat.toRotationMatrix();
+        out.segment<3>(iq) = q.segment<3>(iq) + R * (V * nu);
+        Eigen::Quaterniond qn(R * exp3(w));
+        qn.normalize();
+        if (qn.w() * quat.w() + qn.vec().dot(quat.vec()) < 0) qn.coeffs() *= -1;  // stay on q's side
+        out[iq + 3] = qn.x(); out[iq + 4] = qn.y(); out[iq + 5] = qn.z(); out[iq + 6] = qn.w();
+        break;
+      }
+    }
+  }
+  return out;
+}
+
+/// A random configuration: uniform within finite position limits, in [-pi, pi] for
+/// unbounded revolute joints, in [-1, 1]^3 and a uniform random rotation for a free flyer.
+inline VectorX<double> random_configuration(const ModelTpl<double>& model, std::mt19937& rng) {
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  VectorX<double> q = neutral(model);
+  for (int i = 1; i < model.njoints; ++i) {
+    const auto& jm = model.joints[i];
+    const int iq = jm.idx_q;
+    auto in_limits = [&](int k, double lo_default, double hi_default) {
+      double lo = model.lower_position_limit[k], hi = model.upper_position_limit[k];
+      if (!std::isfinite(lo) || !std::isfinite(hi) || hi < lo) { lo = lo_default; hi = hi_default; }
+      return lo + (hi - lo) * U(rng);
+    };
+    switch (jm.type) {
+      case JointType::Revolute: q[iq] = in_limits(iq, -M_PI, M_PI); break;
+      case JointType::Prismatic: q[iq] = in_limits(iq, -1.0, 1.0); break;
+      case JointType::RevoluteUnbounded: {
+        const double th = -M_PI + 2 * M_PI * U(rng);
+        q[iq] = std::cos(th);
+        q[iq + 1] = std::sin(th);
+        break;
+      }
+      case JointType::FreeFlyer: {
+        for (int k = 0; k < 3; ++k) q[iq + k] = -1.0 + 2.0 * U(rng);
+        std::normal_distribution<double> N(0.0, 1.0);
+        Eigen::Vector4d c(N(rng), N(rng), N(rng), N(rng));
+        c.normalize();
+        q.segment<4>(iq + 3) = c;
+        break;
+      }
+    }
+  }
+  return q;
+}
+
+/// Rescales quaternions and (cos, sin) pairs of q to unit norm.
+inline void normalize(const ModelTpl<double>& model, Eigen::Ref<VectorX<double>> q) {
+  detail::check_size<double>(q, model.nq, "q", "normalize");
+  for (int i = 1; i < model.njoints; ++i) {
+    const auto& jm = model.joints[i];
+    if (jm.type == JointType::RevoluteUnbounded) q.segment<2>(jm.idx_q).normalize();
+    if (jm.type == JointType::FreeFlyer) q.segment<4>(jm.idx_q + 3).normalize();
+  }
+}
+
+/// Throws ArgumentError when q has non-finite entries or non-unit quaternions / (cos, sin) pairs.
+inline void check_configuration(const ModelTpl<double>& model,
+                                const Eigen::Ref<const VectorX<double>>& q, const char* fn,
+                                double tol = 1e-6) {
+  detail::check_size<double>(q, model.nq, "q", fn);
+  for (Eigen::Index k = 0; k < q.size(); ++k)
+    if (!std::isfinite(q[k]))
+      throw ArgumentError(std::string(fn) + ": q[" + std::to_string(k) + "] is not finite");
+  for (int i = 1; i < model.njoints; ++i) {
+    const auto& jm = model.joints[i];
+    double n = 1.0;
+    if (jm.type == JointType::RevoluteUnbounded) n = q.segment<2>(jm.idx_q).norm();
+    if (jm.type == JointType::FreeFlyer) n = q.segment<4>(jm.idx_q + 3).norm();
+    if (std::abs(n - 1.0) > tol)
+      throw ArgumentError(std::string(fn) + ": the " +
+                          (jm.type == JointType::FreeFlyer ? "quaternion" : "(cos, sin) pair") +
+                          " of joint '" + model.names[i] + "' has norm " + std::to_string(n) +
+                          ", expected 1 (see normalize())");
+  }
+}
+
+}  // namespace flexdyn

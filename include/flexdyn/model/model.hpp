@@ -1,0 +1,182 @@
+// Model: what the robot is (topology, joints, inertias, frames, gravity).
+// Immutable during algorithm calls, so one Model serves many threads, each
+// with its own Data. Joint 0 is the fixed "universe"; joints are stored in an
+// order where every parent precedes its children (depth-first for URDF).
+#pragma once
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "flexdyn/exception.hpp"
+#include "flexdyn/model/frame.hpp"
+#include "flexdyn/model/joint.hpp"
+#include "flexdyn/spatial/inertia.hpp"
+
+namespace flexdyn {
+
+template <typename S>
+struct ModelTpl {
+  using Scalar = S;
+  /// Vector argument type of the algorithms (any contiguous vector of Scalar).
+  using ConstVectorRef = Eigen::Ref<const VectorX<S>>;
+
+  int nq = 0;           ///< size of the configuration vector q
+  int nv = 0;           ///< size of the velocity vector v
+  int njoints = 1;      ///< number of joints including the universe (joint 0)
+  std::string name;
+
+  std::vector<int> parents{0};                      ///< parent joint of each joint
+  std::vector<std::string> names{"universe"};       ///< joint names
+  AlignedVector<JointModelTpl<S>> joints{JointModelTpl<S>()};
+  AlignedVector<SE3Tpl<S>> placements{SE3Tpl<S>()};  ///< joint frame in parent joint frame at q = 0
+  AlignedVector<InertiaTpl<S>> inertias{InertiaTpl<S>()};  ///< body carried by each joint, joint frame
+  std::vector<std::vector<int>> children{{}};
+  std::vector<std::vector<int>> supports{{0}};      ///< path universe..i of each joint
+  AlignedVector<FrameTpl<S>> frames;
+
+  /// Gravity as a spatial acceleration [linear; angular] in the world frame.
+  Vector6<S> gravity = (Vector6<S>() << S(0), S(0), S(-9.81), S(0), S(0), S(0)).finished();
+
+  // Per-coordinate properties (URDF <limit> and <dynamics>), sizes nq or nv.
+  VectorX<S> lower_position_limit, upper_position_limit;  // nq
+  VectorX<S> velocity_limit, effort_limit, damping, friction;  // nv
+
+  ModelTpl() {
+    FrameTpl<S> f;
+    f.name = "universe";
+    f.type = FrameType::Joint;
+    frames.push_back(f);
+  }
+
+  /// Adds a joint under `parent` with the given placement; returns its index.
+  int add_joint(int parent, const JointModelTpl<S>& joint_in, const SE3Tpl<S>& placement,
+                const std::string& joint_name) {
+    if (parent < 0 || parent >= njoints)
+      throw ModelError("add_joint('" + joint_name + "'): parent index " + std::to_string(parent) +
+                       " does not exist (model has " + std::to_string(njoints) + " joints)");
+    if (existJointName(joint_name))
+      throw ModelError("add_joint: a joint named '" + joint_name + "' already exists");
+    JointModelTpl<S> j = joint_in;
+    if (j.type != JointType::FreeFlyer) {
+      const double n = value_of(j.axis.norm());
+      if (!(n > 1e-12) || !std::isfinite(n))
+        throw ModelError("add_joint('" + joint_name + "'): joint axis must be a non-zero finite vector");
+      j = JointModelTpl<S>::make(j.type, Vector3<S>(j.axis / j.axis.norm()));
+    }
+    j.idx_q = nq;
+    j.idx_v = nv;
+    const int id = njoints++;
+    parents.push_back(parent);
+    names.push_back(joint_name);
+    joints.push_back(j);
+    placements.push_back(placement);
+    inertias.push_back(InertiaTpl<S>());
+    children.push_back({});
+    children[parent].push_back(id);
+    supports.push_back(supports[parent]);
+    supports.back().push_back(id);
+    nq += j.nq();
+    nv += j.nv();
+    append_limits(j);
+    FrameTpl<S> f;
+    f.name = joint_name;
+    f.parent_joint = id;
+    f.parent_frame = 0;
+    f.type = FrameType::Joint;
+    frames.push_back(f);
+    return id;
+  }
+
+  /// Rigidly attaches a body (given in a frame placed at `placement` in the joint frame).
+  void append_body(int joint, const InertiaTpl<S>& body, const SE3Tpl<S>& placement = SE3Tpl<S>()) {
+    check_joint_index(joint, "append_body");
+    if (value_of(body.mass) < 0)
+      throw ModelError("append_body: negative mass " + std::to_string(value_of(body.mass)) +
+                       " on joint '" + names[joint] + "'");
+    inertias[joint] += body.transformed(placement);
+  }
+
+  /// Adds a frame; returns its index.
+  int add_frame(const FrameTpl<S>& f) {
+    check_joint_index(f.parent_joint, "add_frame('" + f.name + "')");
+    frames.push_back(f);
+    return static_cast<int>(frames.size()) - 1;
+  }
+
+  int nframes() const { return static_cast<int>(frames.size()); }
+
+  bool existJointName(const std::string& n) const {
+    for (const auto& s : names)
+      if (s == n) return true;
+    return false;
+  }
+  int joint_id(const std::string& n) const {
+    for (int i = 0; i < njoints; ++i)
+      if (names[i] == n) return i;
+    throw ModelError("no joint named '" + n + "'");
+  }
+  int frame_id(const std::string& n) const {
+    for (int i = 0; i < nframes(); ++i)
+      if (frames[i].name == n) return i;
+    throw ModelError("no frame named '" + n + "'");
+  }
+  /// Frame id by name, preferring a body frame when a joint and a link share a name.
+  int frame_id(const std::string& n, FrameType t) const {
+    for (int i = 0; i < nframes(); ++i)
+      if (frames[i].name == n && frames[i].type == t) return i;
+    return frame_id(n);
+  }
+
+  void check_joint_index(int joint, const std::string& where) const {
+    if (joint < 0 || joint >= njoints)
+      throw ModelError(where + ": joint index " + std::to_string(joint) + " out of range [0, " +
+                       std::to_string(njoints) + ")");
+  }
+
+  template <typename T>
+  ModelTpl<T> cast() const {
+    ModelTpl<T> m;
+    m.nq = nq; m.nv = nv; m.njoints = njoints; m.name = name;
+    m.parents = parents; m.names = names; m.children = children; m.supports = supports;
+    m.joints.clear(); m.placements.clear(); m.inertias.clear(); m.frames.clear();
+    for (const auto& j : joints) m.joints.push_back(j.template cast<T>());
+    for (const auto& p : placements) m.placements.push_back(p.template cast<T>());
+    for (const auto& I : inertias) m.inertias.push_back(I.template cast<T>());
+    for (const auto& f : frames) m.frames.push_back(f.template cast<T>());
+    m.gravity = gravity.template cast<T>();
+    m.lower_position_limit = lower_position_limit.template cast<T>();
+    m.upper_position_limit = upper_position_limit.template cast<T>();
+    m.velocity_limit = velocity_limit.template cast<T>();
+    m.effort_limit = effort_limit.template cast<T>();
+    m.damping = damping.template cast<T>();
+    m.friction = friction.template cast<T>();
+    return m;
+  }
+
+ private:
+  void append_limits(const JointModelTpl<S>& j) {
+    const double inf = std::numeric_limits<double>::infinity();
+    auto grow = [](VectorX<S>& v, int n, double value) {
+      const Eigen::Index old = v.size();
+      v.conservativeResize(old + n);
+      for (Eigen::Index k = old; k < v.size(); ++k) v[k] = S(value);
+    };
+    const bool ff = j.type == JointType::FreeFlyer;
+    grow(lower_position_limit, j.nq(), -inf);
+    grow(upper_position_limit, j.nq(), inf);
+    if (ff) {  // quaternion components are bounded by 1
+      for (int k = 3; k < 7; ++k) {
+        lower_position_limit[nq - 7 + k] = S(-1);
+        upper_position_limit[nq - 7 + k] = S(1);
+      }
+    }
+    grow(velocity_limit, j.nv(), inf);
+    grow(effort_limit, j.nv(), inf);
+    grow(damping, j.nv(), 0.0);
+    grow(friction, j.nv(), 0.0);
+  }
+};
+
+using Model = ModelTpl<double>;
+
+}  // namespace flexdyn

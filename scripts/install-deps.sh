@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# Installs everything flexdyn needs to build, test and benchmark, idempotently.
+#   Debian packages: compiler toolchain, Eigen 3.4, SUNDIALS 6.4, urdfdom 3, pybind11, Catch2 2.13
+#   PyPI (into the interpreter named by $PYTHON, default python3): numpy, pytest,
+#   scikit-build-core, pybind11, matplotlib, and the test/benchmark-only references
+#   pin (Pinocchio), example-robot-data and the headers pin's C++ API needs.
+# Runs `apt-get update` at most once and installs only what is missing.
+set -euo pipefail
+PYTHON=${PYTHON:-python3}
+
+apt_packages=(build-essential cmake ninja-build pkg-config
+  libeigen3-dev libsundials-dev liburdfdom-dev liburdfdom-headers-dev
+  libtinyxml-dev libtinyxml2-dev libconsole-bridge-dev pybind11-dev catch2)
+
+missing=()
+for p in "${apt_packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "[install-deps] apt: installing ${missing[*]}"
+  SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO=sudo
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+else
+  echo "[install-deps] apt: all ${#apt_packages[@]} packages present"
+fi
+
+# Python requirements are pinned in scripts/requirements-*.txt
+here=$(cd "$(dirname "$0")" && pwd)
+need_pip=0
+"$PYTHON" - "$here/requirements-dev.txt" <<'PY' || need_pip=1
+import sys, importlib.metadata as md, re
+missing = []
+for line in open(sys.argv[1]):
+    line = line.split('#')[0].strip()
+    if not line: continue
+    name, _, ver = re.split(r'(==|>=)', line)[0], None, None
+    m = re.match(r'([A-Za-z0-9_.\-]+)\s*(==|>=)?\s*([^\s;]*)', line)
+    name, op, ver = m.group(1), m.group(2), m.group(3)
+    try:
+        have = md.version(name)
+        if op == '==' and have != ver: missing.append(line)
+    except md.PackageNotFoundError:
+        missing.append(line)
+if missing:
+    print('[install-deps] pip: missing', ' '.join(missing)); sys.exit(1)
+PY
+if [ $need_pip -eq 1 ]; then
+  "$PYTHON" -m pip install -q --disable-pip-version-check -r "$here/requirements-dev.txt"
+else
+  echo "[install-deps] pip: all requirements present"
+fi

@@ -1,0 +1,3 @@
+// Explicit instantiation of the double ABA.
+#define FLEXDYN_INSTANTIATING
+#include "flexdyn/algorithm/aba.hpp"

@@ -1,0 +1,3 @@
+// Explicit instantiation of the double CRBA.
+#define FLEXDYN_INSTANTIATING
+#include "flexdyn/algorithm/crba.hpp"
