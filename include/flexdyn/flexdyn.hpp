@@ -17,3 +17,4 @@
 #include "flexdyn/algorithm/crba.hpp"
 #include "flexdyn/algorithm/aba.hpp"
 #include "flexdyn/io/urdf.hpp"
+#include "flexdyn/algorithm/derivatives.hpp"

@@ -1,5 +1,6 @@
 // Argument checks shared by the algorithms: sizes, and a Data that fits its Model.
 #pragma once
+#include <cmath>
 #include <string>
 
 #include "flexdyn/model/data.hpp"
@@ -17,6 +18,10 @@ inline void check_size(const Eigen::MatrixBase<V>& x, Eigen::Index expected, con
   if (x.size() != expected)
     throw ArgumentError(std::string(fn) + ": " + what + " has size " + std::to_string(x.size()) +
                         ", expected " + std::to_string(expected));
+  for (Eigen::Index k = 0; k < x.size(); ++k)
+    if (!std::isfinite(value_of(x[k])))
+      throw ArgumentError(std::string(fn) + ": " + what + "[" + std::to_string(k) + "] = " +
+                          std::to_string(value_of(x[k])) + " is not finite");
 }
 
 template <typename S>

@@ -100,22 +100,6 @@ inline std::ostream& operator<<(std::ostream& os, const Dual& x) {
   return os << x.value() << "+" << x.deriv() << "e";
 }
 
-/// Jacobian of f: R^n -> R^m at x by n forward-mode sweeps.
-/// f takes an Eigen vector of Dual and returns an Eigen vector of Dual.
-template <typename F>
-Eigen::MatrixXd autodiff_jacobian(F&& f, const Eigen::VectorXd& x) {
-  using VecD = Eigen::Matrix<Dual, Eigen::Dynamic, 1>;
-  Eigen::MatrixXd J;
-  VecD xd(x.size());
-  for (Eigen::Index k = 0; k < x.size(); ++k) {
-    for (Eigen::Index i = 0; i < x.size(); ++i) xd[i] = Dual(x[i], i == k ? 1.0 : 0.0);
-    const VecD y = f(xd);
-    if (k == 0) J.resize(y.size(), x.size());
-    for (Eigen::Index i = 0; i < y.size(); ++i) J(i, k) = y[i].deriv();
-  }
-  return J;
-}
-
 }  // namespace flexdyn
 
 namespace Eigen {
@@ -149,3 +133,23 @@ struct ScalarBinaryOpTraits<double, flexdyn::Dual, BinaryOp> {
   using ReturnType = flexdyn::Dual;
 };
 }  // namespace Eigen
+
+namespace flexdyn {
+
+/// Jacobian of f: R^n -> R^m at x by n forward-mode sweeps.
+/// f takes an Eigen vector of Dual and returns an Eigen vector of Dual.
+template <typename F>
+Eigen::MatrixXd autodiff_jacobian(F&& f, const Eigen::VectorXd& x) {
+  using VecD = Eigen::Matrix<Dual, Eigen::Dynamic, 1>;
+  Eigen::MatrixXd J;
+  VecD xd(x.size());
+  for (Eigen::Index k = 0; k < x.size(); ++k) {
+    for (Eigen::Index i = 0; i < x.size(); ++i) xd[i] = Dual(x[i], i == k ? 1.0 : 0.0);
+    const VecD y = f(xd);
+    if (k == 0) J.resize(y.size(), x.size());
+    for (Eigen::Index i = 0; i < y.size(); ++i) J(i, k) = y[i].deriv();
+  }
+  return J;
+}
+
+}  // namespace flexdyn

@@ -1,0 +1,12 @@
+# The pybind11 extension flexdyn._core (built by `pip install .` through scikit-build-core).
+set(PYBIND11_FINDPYTHON ON)
+find_package(Python 3.8 REQUIRED COMPONENTS Interpreter Development.Module)
+find_package(pybind11 CONFIG REQUIRED)
+pybind11_add_module(_core module.cpp)
+target_link_libraries(_core PRIVATE flexdyn::flexdyn)
+if(SKBUILD)
+  install(TARGETS _core LIBRARY DESTINATION flexdyn COMPONENT python)
+else()
+  # Developer build: place the module next to the pure-Python package in the build tree.
+  set_target_properties(_core PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python/flexdyn)
+endif()

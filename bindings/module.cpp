@@ -1,0 +1,308 @@
+// Python bindings: flexdyn._core. The pure-Python package python/flexdyn
+// re-exports these names. Arrays in, numpy arrays out; C++ exceptions become
+// Python exceptions (flexdyn.Error and subclasses; ArgumentError is a ValueError).
+#include <pybind11/eigen.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <Eigen/Eigenvalues>
+#include <random>
+
+#include "flexdyn/flexdyn.hpp"
+
+namespace py = pybind11;
+using namespace flexdyn;
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+namespace {
+
+SE3 se3_from_matrix(const Eigen::Matrix4d& T, const char* what) {
+  const Eigen::Matrix3d R = T.topLeftCorner<3, 3>();
+  if ((R.transpose() * R - Eigen::Matrix3d::Identity()).norm() > 1e-6 || R.determinant() < 0)
+    throw ArgumentError(std::string(what) + ": the rotation block of the 4x4 placement is not a rotation");
+  return SE3(R, T.topRightCorner<3, 1>());
+}
+
+JointType joint_type_from(const std::string& s) {
+  if (s == "revolute") return JointType::Revolute;
+  if (s == "revolute_unbounded" || s == "continuous") return JointType::RevoluteUnbounded;
+  if (s == "prismatic") return JointType::Prismatic;
+  if (s == "free_flyer" || s == "floating") return JointType::FreeFlyer;
+  throw ArgumentError("unknown joint type '" + s +
+                      "' (expected revolute, revolute_unbounded, prismatic or free_flyer)");
+}
+
+ReferenceFrame reference_from(const std::string& s) {
+  if (s == "world") return ReferenceFrame::World;
+  if (s == "local") return ReferenceFrame::Local;
+  if (s == "local_world_aligned") return ReferenceFrame::LocalWorldAligned;
+  throw ArgumentError("reference must be 'world', 'local' or 'local_world_aligned', not '" + s + "'");
+}
+
+int frame_index(const Model& model, const py::object& frame) {
+  if (py::isinstance<py::str>(frame)) return model.frame_id(frame.cast<std::string>(), FrameType::Body);
+  const int id = frame.cast<int>();
+  if (id < 0 || id >= model.nframes())
+    throw ArgumentError("frame index " + std::to_string(id) + " out of range [0, " +
+                        std::to_string(model.nframes()) + ")");
+  return id;
+}
+
+AlignedVector<Vector6<double>> external_forces(const Model& model, const MatrixXd& fext, const char* fn) {
+  if (fext.rows() != model.njoints || fext.cols() != 6)
+    throw ArgumentError(std::string(fn) + ": fext must have shape (njoints, 6) = (" +
+                        std::to_string(model.njoints) + ", 6), got (" + std::to_string(fext.rows()) +
+                        ", " + std::to_string(fext.cols()) + ")");
+  AlignedVector<Vector6<double>> out(static_cast<std::size_t>(model.njoints));
+  for (int i = 0; i < model.njoints; ++i) out[i] = fext.row(i).transpose();
+  return out;
+}
+
+void check_data(const Model& model, const Data& data, const char* fn) { detail::check_data(model, data, fn); }
+
+}  // namespace
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "flexdyn: dynamics of robots with compliant joints (C++ core)";
+  m.attr("__version__") = FLEXDYN_VERSION;
+
+  static py::exception<Error> exc_error(m, "Error", PyExc_RuntimeError);
+  static py::exception<ModelError> exc_model(m, "ModelError", exc_error.ptr());
+  static py::exception<UrdfError> exc_urdf(m, "UrdfError", exc_model.ptr());
+  static py::exception<ArgumentError> exc_arg(m, "ArgumentError", PyExc_ValueError);
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const UrdfError& e) {
+      exc_urdf(e.what());
+    } catch (const ModelError& e) {
+      exc_model(e.what());
+    } catch (const ArgumentError& e) {
+      exc_arg(e.what());
+    } catch (const Error& e) {
+      exc_error(e.what());
+    }
+  });
+
+  py::class_<Data>(m, "Data", "Scratch space and results of the algorithms for one Model.")
+      .def(py::init<const Model&>(), py::arg("model"))
+      .def_readonly("tau", &Data::tau, "joint torques of the last rnea")
+      .def_readonly("ddq", &Data::ddq, "joint accelerations of the last aba")
+      .def_readonly("M", &Data::M, "mass matrix of the last crba")
+      .def_readonly("nle", &Data::nle)
+      .def_readonly("g", &Data::g)
+      .def_readonly("J", &Data::J, "world-frame joint Jacobians of the last compute_joint_jacobians")
+      .def_property_readonly("oMi", [](const Data& d) {
+        std::vector<Eigen::Matrix4d> out;
+        for (const auto& X : d.oMi) out.push_back(X.homogeneous());
+        return out;
+      }, "world placement (4x4) of every joint frame, from the last forward_kinematics")
+      .def_property_readonly("oMf", [](const Data& d) {
+        std::vector<Eigen::Matrix4d> out;
+        for (const auto& X : d.oMf) out.push_back(X.homogeneous());
+        return out;
+      }, "world placement (4x4) of every frame, from the last forward_kinematics")
+      .def_property_readonly("v", [](const Data& d) {
+        MatrixXd out(d.v.size(), 6);
+        for (std::size_t i = 0; i < d.v.size(); ++i) out.row(i) = d.v[i].transpose();
+        return out;
+      }, "spatial velocity [v; w] of every joint frame, in that frame (njoints x 6)");
+
+  py::class_<Model>(m, "Model", "What the robot is: joints, bodies, frames, gravity.")
+      .def(py::init<>())
+      .def_readonly("nq", &Model::nq)
+      .def_readonly("nv", &Model::nv)
+      .def_readonly("njoints", &Model::njoints, "number of joints including the universe (joint 0)")
+      .def_property_readonly("nframes", &Model::nframes)
+      .def_readwrite("name", &Model::name)
+      .def_property_readonly("joint_names", [](const Model& mo) {
+        return std::vector<std::string>(mo.names.begin() + 1, mo.names.end());
+      }, "names of the moving joints, in model order (the universe is joint 0 and not listed)")
+      .def_property_readonly("frame_names", [](const Model& mo) {
+        std::vector<std::string> out;
+        for (const auto& f : mo.frames) out.push_back(f.name);
+        return out;
+      })
+      .def_property_readonly("frame_types", [](const Model& mo) {
+        std::vector<std::string> out;
+        for (const auto& f : mo.frames) out.push_back(frame_type_name(f.type));
+        return out;
+      })
+      .def_property_readonly("frame_parents", [](const Model& mo) {
+        std::vector<int> out;
+        for (const auto& f : mo.frames) out.push_back(f.parent_joint);
+        return out;
+      }, "parent joint index of every frame")
+      .def_property_readonly("joint_types", [](const Model& mo) {
+        std::vector<std::string> out;
+        for (int i = 1; i < mo.njoints; ++i) out.push_back(joint_type_name(mo.joints[i].type));
+        return out;
+      })
+      .def_readonly("parents", &Model::parents, "parent joint index of every joint (joint 0: universe)")
+      .def_property_readonly("idx_q", [](const Model& mo) {
+        std::vector<int> out;
+        for (int i = 1; i < mo.njoints; ++i) out.push_back(mo.joints[i].idx_q);
+        return out;
+      })
+      .def_property_readonly("idx_v", [](const Model& mo) {
+        std::vector<int> out;
+        for (int i = 1; i < mo.njoints; ++i) out.push_back(mo.joints[i].idx_v);
+        return out;
+      })
+      .def_property("gravity",
+          [](const Model& mo) { return Eigen::Vector3d(mo.gravity.head<3>()); },
+          [](Model& mo, const Eigen::Vector3d& g) { mo.gravity.head<3>() = g; mo.gravity.tail<3>().setZero(); },
+          "gravity acceleration in the world frame (m/s^2), default (0, 0, -9.81)")
+      .def_readwrite("lower_position_limit", &Model::lower_position_limit)
+      .def_readwrite("upper_position_limit", &Model::upper_position_limit)
+      .def_readwrite("velocity_limit", &Model::velocity_limit)
+      .def_readwrite("effort_limit", &Model::effort_limit)
+      .def_readwrite("damping", &Model::damping)
+      .def_readwrite("friction", &Model::friction)
+      .def("create_data", [](const Model& mo) { return Data(mo); })
+      .def("joint_id", &Model::joint_id, py::arg("name"))
+      .def("frame_id", [](const Model& mo, const std::string& n) { return mo.frame_id(n, FrameType::Body); },
+           py::arg("name"), "frame index by name (a body frame wins when a joint has the same name)")
+      .def("body_mass", [](const Model& mo, int j) { mo.check_joint_index(j, "body_mass"); return mo.inertias[j].mass; })
+      .def("body_com", [](const Model& mo, int j) { mo.check_joint_index(j, "body_com"); return mo.inertias[j].com; })
+      .def("body_inertia", [](const Model& mo, int j) {
+        mo.check_joint_index(j, "body_inertia");
+        return mo.inertias[j].matrix();
+      }, "6x6 spatial inertia of the body carried by joint j, in its joint frame")
+      .def("add_joint",
+          [](Model& mo, int parent, const std::string& type, const Eigen::Vector3d& axis,
+             const Eigen::Matrix4d& placement, const std::string& name) {
+            const JointType t = joint_type_from(type);
+            return mo.add_joint(parent, JointModelTpl<double>::make(t, axis), se3_from_matrix(placement, "add_joint"), name);
+          },
+          py::arg("parent"), py::arg("type"), py::arg("axis") = Eigen::Vector3d::UnitZ(),
+          py::arg("placement") = Eigen::Matrix4d::Identity(), py::arg("name"),
+          "Adds a joint under joint `parent` placed at `placement` (4x4) in the parent joint frame; returns its index.")
+      .def("append_body",
+          [](Model& mo, int joint, double mass, const Eigen::Vector3d& com, const Eigen::Matrix3d& I,
+             const Eigen::Matrix4d& placement) {
+            if (!(mass >= 0) || !std::isfinite(mass))
+              throw ModelError("append_body: mass must be finite and >= 0, got " + std::to_string(mass));
+            if ((I - I.transpose()).norm() > 1e-9 * (1 + I.norm()))
+              throw ModelError("append_body: rotational inertia is not symmetric");
+            const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(I).eigenvalues();
+            if (ev[0] < -1e-12 * (1 + ev.cwiseAbs().maxCoeff()))
+              throw ModelError("append_body: rotational inertia is not positive semi-definite");
+            if (ev[0] + ev[1] < ev[2] * (1 - 1e-9) - 1e-15)
+              throw ModelError("append_body: rotational inertia violates the triangle inequality");
+            mo.append_body(joint, Inertia(mass, com, I), se3_from_matrix(placement, "append_body"));
+          },
+          py::arg("joint"), py::arg("mass"), py::arg("com"), py::arg("inertia"),
+          py::arg("placement") = Eigen::Matrix4d::Identity(),
+          "Rigidly attaches a body (mass, centre of mass, 3x3 inertia about the CoM) to a joint.")
+      .def("add_frame",
+          [](Model& mo, const std::string& name, int joint, const Eigen::Matrix4d& placement) {
+            FrameTpl<double> f;
+            f.name = name;
+            f.parent_joint = joint;
+            f.placement = se3_from_matrix(placement, "add_frame");
+            f.type = FrameType::Operational;
+            return mo.add_frame(f);
+          },
+          py::arg("name"), py::arg("joint"), py::arg("placement") = Eigen::Matrix4d::Identity())
+      .def("__repr__", [](const Model& mo) {
+        return "<flexdyn.Model '" + mo.name + "' nq=" + std::to_string(mo.nq) + " nv=" +
+               std::to_string(mo.nv) + " joints=" + std::to_string(mo.njoints - 1) + ">";
+      });
+
+  m.def("load_urdf", &load_urdf, py::arg("path"), py::arg("floating_base") = false,
+        "Loads a URDF file (joint order and layout as Pinocchio's parser).");
+  m.def("load_urdf_string", &load_urdf_string, py::arg("xml"), py::arg("floating_base") = false,
+        py::arg("source_name") = "<string>");
+
+  m.def("rnea",
+      [](const Model& mo, Data& d, const VectorXd& q, const VectorXd& v, const VectorXd& a,
+         const py::object& fext) -> VectorXd {
+        if (fext.is_none()) return rnea(mo, d, q, v, a);
+        return rnea(mo, d, q, v, a, external_forces(mo, fext.cast<MatrixXd>(), "rnea"));
+      },
+      py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v"), py::arg("a"), py::arg("fext") = py::none(),
+      "Inverse dynamics tau = M a + C v + g - J^T fext. fext: (njoints, 6) array of [force; moment] "
+      "on each body in its joint frame.");
+  m.def("aba",
+      [](const Model& mo, Data& d, const VectorXd& q, const VectorXd& v, const VectorXd& tau,
+         const py::object& fext) -> VectorXd {
+        if (fext.is_none()) return aba(mo, d, q, v, tau);
+        return aba(mo, d, q, v, tau, external_forces(mo, fext.cast<MatrixXd>(), "aba"));
+      },
+      py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v"), py::arg("tau"), py::arg("fext") = py::none(),
+      "Forward dynamics (articulated-body algorithm).");
+  m.def("crba", [](const Model& mo, Data& d, const VectorXd& q) -> MatrixXd { return crba(mo, d, q); },
+        py::arg("model"), py::arg("data"), py::arg("q"), "Joint-space mass matrix M(q), full symmetric.");
+  m.def("nonlinear_effects",
+        [](const Model& mo, Data& d, const VectorXd& q, const VectorXd& v) -> VectorXd {
+          return nonlinear_effects(mo, d, q, v);
+        }, py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v"));
+  m.def("generalized_gravity",
+        [](const Model& mo, Data& d, const VectorXd& q) -> VectorXd { return generalized_gravity(mo, d, q); },
+        py::arg("model"), py::arg("data"), py::arg("q"));
+  m.def("forward_kinematics",
+      [](const Model& mo, Data& d, const VectorXd& q, const py::object& v, const py::object& a) {
+        if (v.is_none()) forward_kinematics(mo, d, q);
+        else if (a.is_none()) forward_kinematics(mo, d, q, v.cast<VectorXd>());
+        else forward_kinematics(mo, d, q, v.cast<VectorXd>(), a.cast<VectorXd>());
+        update_frame_placements(mo, d);
+      },
+      py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v") = py::none(), py::arg("a") = py::none(),
+      "Placements of all joints and frames (data.oMi, data.oMf); with v (and a), velocities (and accelerations).");
+  m.def("frame_placement",
+      [](const Model& mo, Data& d, const py::object& frame) -> Eigen::Matrix4d {
+        check_data(mo, d, "frame_placement");
+        return update_frame_placement(mo, d, frame_index(mo, frame)).homogeneous();
+      },
+      py::arg("model"), py::arg("data"), py::arg("frame"),
+      "World placement (4x4) of a frame (name or index) from the last forward_kinematics.");
+  m.def("compute_joint_jacobians",
+        [](const Model& mo, Data& d, const VectorXd& q) -> MatrixXd { return compute_joint_jacobians(mo, d, q); },
+        py::arg("model"), py::arg("data"), py::arg("q"));
+  m.def("frame_jacobian",
+      [](const Model& mo, Data& d, const VectorXd& q, const py::object& frame, const std::string& reference) {
+        const int id = frame_index(mo, frame);
+        const ReferenceFrame ref = reference_from(reference);
+        compute_joint_jacobians(mo, d, q);
+        MatrixXd J(6, mo.nv);
+        frame_jacobian(mo, d, id, ref, J);
+        return J;
+      },
+      py::arg("model"), py::arg("data"), py::arg("q"), py::arg("frame"), py::arg("reference") = "world",
+      "6 x nv Jacobian of a frame, rows [linear; angular]. reference: 'world' (spatial velocity at the "
+      "world origin, world axes), 'local' (frame origin, frame axes) or 'local_world_aligned' (frame "
+      "origin, world axes).");
+  m.def("neutral", [](const Model& mo) -> VectorXd { return neutral(mo); }, py::arg("model"));
+  m.def("random_configuration",
+      [](const Model& mo, const py::object& seed) -> VectorXd {
+        static std::mt19937 shared_rng(5489u);
+        if (seed.is_none()) return random_configuration(mo, shared_rng);
+        std::mt19937 rng(seed.cast<unsigned>());
+        return random_configuration(mo, rng);
+      },
+      py::arg("model"), py::arg("seed") = py::none());
+  m.def("integrate",
+        [](const Model& mo, const VectorXd& q, const VectorXd& v) -> VectorXd { return integrate(mo, q, v); },
+        py::arg("model"), py::arg("q"), py::arg("v"), "q (+) v: configuration after moving with velocity v for unit time.");
+  m.def("normalize",
+        [](const Model& mo, const VectorXd& q) -> VectorXd { VectorXd out = q; normalize(mo, out); return out; },
+        py::arg("model"), py::arg("q"));
+  m.def("rnea_derivatives",
+      [](const Model& mo, const VectorXd& q, const VectorXd& v, const VectorXd& a) {
+        AutodiffWorkspace ws(mo);
+        const RneaDerivatives r = rnea_derivatives(ws, q, v, a);
+        return py::make_tuple(r.dtau_dq, r.dtau_dv, r.dtau_da);
+      },
+      py::arg("model"), py::arg("q"), py::arg("v"), py::arg("a"),
+      "(dtau/dq, dtau/dv, dtau/da) by forward-mode automatic differentiation; dq is with respect to the "
+      "coordinates of q (nv x nq).");
+  m.def("aba_derivatives",
+      [](const Model& mo, const VectorXd& q, const VectorXd& v, const VectorXd& tau) {
+        AutodiffWorkspace ws(mo);
+        const AbaDerivatives r = aba_derivatives(ws, q, v, tau);
+        return py::make_tuple(r.dddq_dq, r.dddq_dv, r.dddq_dtau);
+      },
+      py::arg("model"), py::arg("q"), py::arg("v"), py::arg("tau"));
+}

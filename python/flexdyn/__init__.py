@@ -1,0 +1,38 @@
+"""flexdyn: dynamics of robots with compliant joints.
+
+The C++ core is the extension module ``flexdyn._core``; this package re-exports
+its names. Typical use::
+
+    import flexdyn
+    model = flexdyn.load_urdf("robot.urdf")
+    data = model.create_data()
+    tau = flexdyn.rnea(model, data, q, v, a)
+"""
+from ._core import (  # noqa: F401
+    ArgumentError,
+    Data,
+    Error,
+    Model,
+    ModelError,
+    UrdfError,
+    __version__,
+    aba,
+    aba_derivatives,
+    compute_joint_jacobians,
+    crba,
+    forward_kinematics,
+    frame_jacobian,
+    frame_placement,
+    generalized_gravity,
+    integrate,
+    load_urdf,
+    load_urdf_string,
+    neutral,
+    nonlinear_effects,
+    normalize,
+    random_configuration,
+    rnea,
+    rnea_derivatives,
+)
+
+__all__ = [n for n in dir() if not n.startswith("_")]

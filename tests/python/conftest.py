@@ -1,0 +1,73 @@
+"""Shared fixtures: the reference libraries (test-only), robot paths, random URDF trees."""
+import os
+import pathlib
+import sys
+
+import numpy as np
+import pytest
+
+REPO = pathlib.Path(__file__).resolve().parents[2]
+MODELS = REPO / "models"
+
+
+def robots_dir():
+    """example-robot-data's robots directory (installed from PyPI with the test requirements)."""
+    import sysconfig
+
+    for base in {sysconfig.get_paths()["purelib"], sysconfig.get_paths()["platlib"]}:
+        p = pathlib.Path(base) / "cmeel.prefix" / "share" / "example-robot-data" / "robots"
+        if p.is_dir():
+            return p
+    return None
+
+
+@pytest.fixture(scope="session")
+def pin():
+    try:
+        import pinocchio
+    except ImportError:  # pragma: no cover - CI installs it
+        pytest.skip("Pinocchio (pip install pin) is not installed: cross-checks skipped")
+    return pinocchio
+
+
+@pytest.fixture(scope="session")
+def robots():
+    d = robots_dir()
+    if d is None:
+        pytest.skip("example-robot-data (pip install example-robot-data) is not installed")
+    return d
+
+
+def random_tree_urdf(rng, n_links=12, name="random_tree"):
+    """A random kinematic tree as URDF text: revolute, continuous, prismatic and fixed joints,
+    random axes, origins and physically valid inertias."""
+    links = ["base"]
+    parts = [f'<robot name="{name}">', '<link name="base"><inertial><mass value="1.0"/>'
+             '<inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial></link>']
+    kinds = ["revolute", "revolute", "continuous", "prismatic", "fixed"]
+    for i in range(1, n_links + 1):
+        parent = links[rng.integers(0, len(links))]
+        child = f"link{i}"
+        kind = kinds[rng.integers(0, len(kinds))]
+        xyz = " ".join(f"{x:.6f}" for x in rng.uniform(-0.5, 0.5, 3))
+        rpy = " ".join(f"{x:.6f}" for x in rng.uniform(-np.pi, np.pi, 3))
+        axis = rng.normal(size=3)
+        if rng.uniform() < 0.4:  # often an axis along a coordinate axis
+            axis = np.eye(3)[rng.integers(0, 3)]
+        axis /= np.linalg.norm(axis)
+        ax = " ".join(f"{x:.9f}" for x in axis)
+        parts.append(f'<joint name="j{i}" type="{kind}"><parent link="{parent}"/><child link="{child}"/>'
+                     f'<origin xyz="{xyz}" rpy="{rpy}"/><axis xyz="{ax}"/>'
+                     f'<limit lower="-2.5" upper="2.5" effort="10" velocity="5"/></joint>')
+        # principal moments satisfying the triangle inequality, in a random orientation
+        a, b = rng.uniform(0.01, 0.2, 2)
+        c = rng.uniform(abs(a - b) + 1e-3, a + b)
+        m = rng.uniform(0.2, 3.0)
+        cxyz = " ".join(f"{x:.6f}" for x in rng.uniform(-0.2, 0.2, 3))
+        crpy = " ".join(f"{x:.6f}" for x in rng.uniform(-np.pi, np.pi, 3))
+        parts.append(f'<link name="{child}"><inertial><origin xyz="{cxyz}" rpy="{crpy}"/>'
+                     f'<mass value="{m:.6f}"/><inertia ixx="{a:.6f}" ixy="0" ixz="0" iyy="{b:.6f}" '
+                     f'iyz="0" izz="{c:.6f}"/></inertial></link>')
+        links.append(child)
+    parts.append("</robot>")
+    return "\n".join(parts)

@@ -1,0 +1,104 @@
+"""Cross-checks against Pinocchio (an independent implementation): RNEA, ABA, CRBA,
+forward kinematics and frame Jacobians on example-robot-data robots and random trees,
+100 random states each, agreement to 1e-9 relative."""
+import numpy as np
+import pytest
+
+import flexdyn
+from conftest import random_tree_urdf
+
+RTOL = 1e-9
+N_STATES = 100
+
+ROBOTS = {
+    "ur5": ("ur_description/urdf/ur5_robot.urdf", False),
+    "panda": ("panda_description/urdf/panda.urdf", False),
+    "talos": ("talos_data/robots/talos_full_v2.urdf", True),
+    "solo12": ("solo_description/robots/solo12.urdf", True),
+}
+
+
+def close(a, b, what):
+    a, b = np.asarray(a), np.asarray(b)
+    scale = max(1.0, float(np.max(np.abs(b))))
+    err = float(np.max(np.abs(a - b))) / scale
+    assert err <= RTOL, f"{what}: relative error {err:.3e} > {RTOL:g}"
+
+
+def pin_model(pin, xml, floating):
+    if floating:
+        return pin.buildModelFromXML(xml, pin.JointModelFreeFlyer())
+    return pin.buildModelFromXML(xml)
+
+
+def compare(pin, xml, floating, seed):
+    fm = flexdyn.load_urdf_string(xml, floating_base=floating)
+    fd = fm.create_data()
+    pm = pin_model(pin, xml, floating)
+    pd = pm.createData()
+    assert (fm.nq, fm.nv) == (pm.nq, pm.nv)
+    assert fm.joint_names == list(pm.names)[1:]
+    # body frames by name
+    pin_body = {f.name: i for i, f in enumerate(pm.frames) if f.type == pin.FrameType.BODY}
+    fl_body = {n: i for i, (n, t) in enumerate(zip(fm.frame_names, fm.frame_types)) if t == "body"}
+    assert set(pin_body) == set(fl_body)
+    frames = sorted(fl_body)
+    rng = np.random.default_rng(seed)
+    refs = {"world": pin.ReferenceFrame.WORLD, "local": pin.ReferenceFrame.LOCAL,
+            "local_world_aligned": pin.ReferenceFrame.LOCAL_WORLD_ALIGNED}
+    for k in range(N_STATES):
+        q = flexdyn.random_configuration(fm, seed * 1000 + k)
+        v = rng.uniform(-2, 2, fm.nv)
+        a = rng.uniform(-2, 2, fm.nv)
+        tau = rng.uniform(-5, 5, fm.nv)
+        close(flexdyn.rnea(fm, fd, q, v, a), pin.rnea(pm, pd, q, v, a), f"rnea state {k}")
+        close(flexdyn.aba(fm, fd, q, v, tau), pin.aba(pm, pd, q, v, tau), f"aba state {k}")
+        Mp = pin.crba(pm, pd, q)
+        Mp = np.triu(Mp) + np.triu(Mp, 1).T
+        close(flexdyn.crba(fm, fd, q), Mp, f"crba state {k}")
+        flexdyn.forward_kinematics(fm, fd, q)
+        pin.forwardKinematics(pm, pd, q)
+        pin.updateFramePlacements(pm, pd)
+        for i in range(1, fm.njoints):
+            close(fd.oMi[i], pd.oMi[i].homogeneous, f"oMi[{i}] state {k}")
+        for name in frames:
+            close(flexdyn.frame_placement(fm, fd, name), pd.oMf[pin_body[name]].homogeneous,
+                  f"frame {name} state {k}")
+        if k < 20:  # Jacobians of every body frame in three conventions
+            pin.computeJointJacobians(pm, pd, q)
+            pin.updateFramePlacements(pm, pd)
+            for name in frames[:: max(1, len(frames) // 8)]:
+                for ref, pref in refs.items():
+                    Jf = flexdyn.frame_jacobian(fm, fd, q, name, ref)
+                    Jp = pin.getFrameJacobian(pm, pd, pin_body[name], pref)
+                    close(Jf, Jp, f"jacobian {name} {ref} state {k}")
+
+
+@pytest.mark.parametrize("robot", sorted(ROBOTS))
+def test_robot_matches_pinocchio(pin, robots, robot):
+    rel, floating = ROBOTS[robot]
+    xml = (robots / rel).read_text()
+    compare(pin, xml, floating, seed=hash(robot) % 1000)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_random_tree_matches_pinocchio(pin, seed):
+    rng = np.random.default_rng(seed)
+    xml = random_tree_urdf(rng, n_links=int(rng.integers(3, 16)))
+    compare(pin, xml, floating=bool(seed % 2), seed=seed)
+
+
+def test_external_forces_match_pinocchio(pin, robots):
+    xml = (robots / ROBOTS["ur5"][0]).read_text()
+    fm = flexdyn.load_urdf_string(xml)
+    fd = fm.create_data()
+    pm = pin.buildModelFromXML(xml)
+    pd = pm.createData()
+    rng = np.random.default_rng(7)
+    for k in range(20):
+        q = flexdyn.random_configuration(fm, k)
+        v, a = rng.normal(size=fm.nv), rng.normal(size=fm.nv)
+        F = rng.normal(size=(fm.njoints, 6))
+        fext = [pin.Force(F[i]) for i in range(fm.njoints)]
+        close(flexdyn.rnea(fm, fd, q, v, a, F), pin.rnea(pm, pd, q, v, a, fext), "rnea fext")
+        close(flexdyn.aba(fm, fd, q, v, a, F), pin.aba(pm, pd, q, v, a, fext), "aba fext")
