@@ -1,1 +1,34 @@
+find_package(Catch2 2 REQUIRED)
+include(Catch)
 
+add_executable(flexdyn_tests
+  cpp/main.cpp
+  cpp/test_spatial.cpp
+  cpp/test_algorithms.cpp
+  cpp/test_urdf.cpp
+  cpp/test_scalars.cpp)
+target_link_libraries(flexdyn_tests PRIVATE flexdyn::flexdyn Catch2::Catch2)
+target_compile_definitions(flexdyn_tests PRIVATE
+  FLEXDYN_MODELS_DIR="${PROJECT_SOURCE_DIR}/models"
+  FLEXDYN_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+target_compile_options(flexdyn_tests PRIVATE -Wall -Wextra)
+catch_discover_tests(flexdyn_tests)
+
+# Heap allocations inside algorithm calls, counted by an interposed malloc
+# (AddressSanitizer owns malloc, so not in the sanitizer build).
+if(NOT FLEXDYN_SANITIZE)
+  add_executable(flexdyn_test_noalloc cpp/main.cpp cpp/test_no_allocation.cpp)
+  target_link_libraries(flexdyn_test_noalloc PRIVATE flexdyn::flexdyn Catch2::Catch2)
+  catch_discover_tests(flexdyn_test_noalloc)
+endif()
+
+# A consumer project built against the installed tree: find_package(flexdyn CONFIG REQUIRED).
+if(NOT FLEXDYN_SANITIZE)
+  add_test(NAME install_and_consume
+    COMMAND ${CMAKE_COMMAND}
+      -DBUILD_DIR=${PROJECT_BINARY_DIR}
+      -DCONSUMER_SRC=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+      -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer
+      -DMODEL=${PROJECT_SOURCE_DIR}/models/planar_2r.urdf
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
+endif()

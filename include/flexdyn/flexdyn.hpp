@@ -2,6 +2,8 @@
 #pragma once
 #include "flexdyn/config.hpp"
 #include "flexdyn/exception.hpp"
+#include "flexdyn/scalar/counted.hpp"
+#include "flexdyn/scalar/dual.hpp"
 #include "flexdyn/spatial/types.hpp"
 #include "flexdyn/spatial/motion.hpp"
 #include "flexdyn/spatial/se3.hpp"

@@ -1,0 +1,234 @@
+// Rigid-body algorithms: closed forms, internal consistency, conservation laws.
+#include <catch2/catch.hpp>
+
+#include <Eigen/Cholesky>
+
+#include "test_models.hpp"
+
+using namespace flexdyn;
+using flexdyn_test::random_tree;
+using flexdyn_test::random_vector;
+
+namespace {
+double max_abs(const Eigen::MatrixXd& x) { return x.cwiseAbs().maxCoeff(); }
+
+/// log of a rotation matrix as a rotation vector
+Eigen::Vector3d log3(const Eigen::Matrix3d& R) {
+  const Eigen::AngleAxisd aa(R);
+  return aa.angle() * aa.axis();
+}
+
+/// world-frame spatial momentum of all bodies
+Vector6<double> total_momentum(const Model& model, Data& data, const Eigen::VectorXd& q,
+                               const Eigen::VectorXd& v) {
+  forward_kinematics(model, data, q, v);
+  Vector6<double> h = Vector6<double>::Zero();
+  for (int i = 1; i < model.njoints; ++i) h += data.oMi[i].act_force(model.inertias[i] * data.v[i]);
+  return h;
+}
+
+/// kinetic + gravitational potential energy
+double total_energy(const Model& model, Data& data, const Eigen::VectorXd& q, const Eigen::VectorXd& v) {
+  const Eigen::MatrixXd M = crba(model, data, q);
+  forward_kinematics(model, data, q);
+  double V = 0;
+  for (int i = 1; i < model.njoints; ++i) {
+    const Eigen::Vector3d c = data.oMi[i].R * model.inertias[i].com + data.oMi[i].p;
+    V -= model.inertias[i].mass * model.gravity.head<3>().dot(c);
+  }
+  return 0.5 * v.dot(M * v) + V;
+}
+
+/// one RK4 step of qdd = aba(q, v, tau) on the configuration manifold
+void rk4_step(const Model& model, Data& data, Eigen::VectorXd& q, Eigen::VectorXd& v,
+              const Eigen::VectorXd& tau, double h) {
+  auto acc = [&](const Eigen::VectorXd& qq, const Eigen::VectorXd& vv) -> Eigen::VectorXd {
+    return aba(model, data, qq, vv, tau);
+  };
+  const Eigen::VectorXd k1v = acc(q, v), k1q = v;
+  const Eigen::VectorXd q2 = integrate(model, q, 0.5 * h * k1q), v2 = v + 0.5 * h * k1v;
+  const Eigen::VectorXd k2v = acc(q2, v2), k2q = v2;
+  const Eigen::VectorXd q3 = integrate(model, q, 0.5 * h * k2q), v3 = v + 0.5 * h * k2v;
+  const Eigen::VectorXd k3v = acc(q3, v3), k3q = v3;
+  const Eigen::VectorXd q4 = integrate(model, q, h * k3q), v4 = v + h * k3v;
+  const Eigen::VectorXd k4v = acc(q4, v4), k4q = v4;
+  q = integrate(model, q, h / 6 * (k1q + 2 * k2q + 2 * k3q + k4q));
+  v = v + h / 6 * (k1v + 2 * k2v + 2 * k3v + k4v);
+}
+}  // namespace
+
+TEST_CASE("planar 2R arm matches its closed-form dynamics", "[rnea][crba][closed-form]") {
+  const Model model = load_urdf(FLEXDYN_MODELS_DIR "/planar_2r.urdf");
+  Data data(model);
+  const double m1 = 2.0, m2 = 1.0, l1 = 1.0, l2 = 0.5, Ic = 0.001, g = 9.81;
+  std::mt19937 rng(11);
+  for (int k = 0; k < 25; ++k) {
+    const Eigen::Vector2d q = random_vector(2, rng, 3.0), v = random_vector(2, rng, 2.0),
+                          a = random_vector(2, rng, 2.0);
+    const double c2 = std::cos(q[1]), s2 = std::sin(q[1]);
+    Eigen::Matrix2d M;
+    M(0, 0) = m1 * l1 * l1 + m2 * (l1 * l1 + l2 * l2 + 2 * l1 * l2 * c2) + 2 * Ic;
+    M(0, 1) = M(1, 0) = m2 * (l2 * l2 + l1 * l2 * c2) + Ic;
+    M(1, 1) = m2 * l2 * l2 + Ic;
+    const double h = m2 * l1 * l2 * s2;
+    const Eigen::Vector2d C(-h * (2 * v[0] * v[1] + v[1] * v[1]), h * v[0] * v[0]);
+    // rotation about +y turns +x towards -z: heights -l sin(angle)
+    const Eigen::Vector2d G(-g * ((m1 + m2) * l1 * std::cos(q[0]) + m2 * l2 * std::cos(q[0] + q[1])),
+                            -g * m2 * l2 * std::cos(q[0] + q[1]));
+    CHECK(max_abs(crba(model, data, q) - M) < 1e-12);
+    CHECK(max_abs(generalized_gravity(model, data, q) - G) < 1e-12);
+    CHECK(max_abs(rnea(model, data, q, v, a) - (M * a + C + G)) < 1e-11);
+    CHECK(max_abs(aba(model, data, q, v, M * a + C + G) - a) < 1e-10);
+  }
+}
+
+TEST_CASE("RNEA, ABA and CRBA are mutually consistent on random trees", "[rnea][aba][crba]") {
+  for (bool floating : {false, true}) {
+    for (unsigned seed = 1; seed <= 6; ++seed) {
+      const Model model = random_tree(14, seed, floating);
+      Data data(model);
+      std::mt19937 rng(seed);
+      for (int k = 0; k < 10; ++k) {
+        const Eigen::VectorXd q = random_configuration(model, rng);
+        const Eigen::VectorXd v = random_vector(model.nv, rng), a = random_vector(model.nv, rng);
+        const Eigen::VectorXd tau = rnea(model, data, q, v, a);
+        CHECK(max_abs(aba(model, data, q, v, tau) - a) < 1e-9);
+        const Eigen::MatrixXd M = crba(model, data, q);
+        CHECK(max_abs(M - M.transpose()) == 0.0);
+        CHECK(Eigen::LLT<Eigen::MatrixXd>(M).info() == Eigen::Success);
+        const Eigen::VectorXd nle = nonlinear_effects(model, data, q, v);
+        CHECK(max_abs(M * a + nle - tau) < 1e-9);
+        const Eigen::VectorXd gq = generalized_gravity(model, data, q);
+        for (int c = 0; c < model.nv; ++c) {
+          const Eigen::VectorXd col = rnea(model, data, q, Eigen::VectorXd::Zero(model.nv),
+                                           Eigen::VectorXd::Unit(model.nv, c)) - gq;
+          CHECK(max_abs(col - M.col(c)) < 1e-10);
+        }
+      }
+    }
+  }
+}
+
+TEST_CASE("external forces enter as -J^T f", "[rnea][aba]") {
+  const Model model = random_tree(9, 21, true);
+  Data data(model);
+  std::mt19937 rng(5);
+  const Eigen::VectorXd q = random_configuration(model, rng);
+  const Eigen::VectorXd v = random_vector(model.nv, rng), a = random_vector(model.nv, rng);
+  AlignedVector<Vector6<double>> fext(model.njoints, Vector6<double>::Zero());
+  for (int i = 1; i < model.njoints; ++i) fext[i] = Vector6<double>::Random();
+  Eigen::VectorXd expected = rnea(model, data, q, v, a);
+  compute_joint_jacobians(model, data, q);
+  Eigen::MatrixXd J(6, model.nv);
+  for (int i = 1; i < model.njoints; ++i) {
+    frame_jacobian(model, data, model.frame_id(model.names[i], FrameType::Joint), ReferenceFrame::Local, J);
+    expected -= J.transpose() * fext[i];
+  }
+  CHECK(max_abs(rnea(model, data, q, v, a, fext) - expected) < 1e-10);
+  CHECK(max_abs(aba(model, data, q, v, expected, fext) - a) < 1e-9);
+}
+
+TEST_CASE("frame Jacobians equal finite differences of forward kinematics", "[jacobian][fk]") {
+  for (bool floating : {false, true}) {
+    const Model model = random_tree(10, 31, floating);
+    Data data(model);
+    std::mt19937 rng(6);
+    const double eps = 1e-6;
+    for (int k = 0; k < 5; ++k) {
+      const Eigen::VectorXd q = random_configuration(model, rng);
+      const Eigen::VectorXd dq = random_vector(model.nv, rng);
+      compute_joint_jacobians(model, data, q);
+      for (int f = 0; f < model.nframes(); ++f) {
+        Eigen::MatrixXd Jl(6, model.nv), Jw(6, model.nv), Jlwa(6, model.nv);
+        frame_jacobian(model, data, f, ReferenceFrame::Local, Jl);
+        frame_jacobian(model, data, f, ReferenceFrame::World, Jw);
+        frame_jacobian(model, data, f, ReferenceFrame::LocalWorldAligned, Jlwa);
+        const SE3 X = data.oMf[f];
+        Data dp(model), dm(model);
+        forward_kinematics(model, dp, integrate(model, q, eps * dq));
+        forward_kinematics(model, dm, integrate(model, q, -eps * dq));
+        const SE3 Xp = update_frame_placement(model, dp, f), Xm = update_frame_placement(model, dm, f);
+        const Eigen::Vector3d v_fd = (Xp.p - Xm.p) / (2 * eps);
+        const Eigen::Vector3d w_fd = log3(Xp.R * Xm.R.transpose()) / (2 * eps);
+        const Vector6<double> lwa = Jlwa * dq;
+        CHECK((lwa.head<3>() - v_fd).norm() < 1e-6);
+        CHECK((lwa.tail<3>() - w_fd).norm() < 1e-6);
+        const Vector6<double> loc = Jl * dq;
+        CHECK((loc.head<3>() - X.R.transpose() * v_fd).norm() < 1e-6);
+        CHECK((loc.tail<3>() - X.R.transpose() * w_fd).norm() < 1e-6);
+        const Vector6<double> wor = Jw * dq;  // velocity of the body point at the world origin
+        CHECK((wor.head<3>() - (v_fd - w_fd.cross(X.p))).norm() < 1e-6);
+      }
+      // forward_kinematics velocities equal the local joint Jacobians
+      forward_kinematics(model, data, q, dq);
+      for (int i = 1; i < model.njoints; ++i) {
+        Eigen::MatrixXd Jl(6, model.nv);
+        compute_joint_jacobians(model, data, q);
+        frame_jacobian(model, data, model.frame_id(model.names[i], FrameType::Joint), ReferenceFrame::Local, Jl);
+        Data d2(model);
+        forward_kinematics(model, d2, q, dq);
+        CHECK((d2.v[i] - Jl * dq).norm() < 1e-12);
+      }
+    }
+  }
+}
+
+TEST_CASE("a free-floating system conserves momentum, a conservative one energy", "[aba][conservation]") {
+  SECTION("momentum of a free-floating tree without gravity") {
+    Model model = random_tree(7, 41, true);
+    model.gravity.setZero();
+    Data data(model);
+    std::mt19937 rng(8);
+    Eigen::VectorXd q = random_configuration(model, rng), v = random_vector(model.nv, rng);
+    const Eigen::VectorXd tau = Eigen::VectorXd::Zero(model.nv);
+    const Vector6<double> h0 = total_momentum(model, data, q, v);
+    for (int s = 0; s < 800; ++s) rk4_step(model, data, q, v, tau, 2.5e-4);
+    const Vector6<double> h1 = total_momentum(model, data, q, v);
+    CHECK((h1 - h0).norm() < 1e-8 * (1 + h0.norm()));
+  }
+  SECTION("energy of a fixed-base tree under gravity") {
+    const Model model = random_tree(6, 43, false);
+    Data data(model);
+    std::mt19937 rng(9);
+    Eigen::VectorXd q = random_configuration(model, rng), v = random_vector(model.nv, rng);
+    const Eigen::VectorXd tau = Eigen::VectorXd::Zero(model.nv);
+    const double E0 = total_energy(model, data, q, v);
+    double drift = 0;
+    for (int s = 0; s < 200; ++s) {
+      rk4_step(model, data, q, v, tau, 5e-4);
+      drift = std::max(drift, std::abs(total_energy(model, data, q, v) - E0));
+    }
+    CHECK(drift < 1e-7 * (1 + std::abs(E0)));
+  }
+}
+
+TEST_CASE("bad arguments raise ArgumentError naming the argument", "[errors]") {
+  const Model model = random_tree(5, 51, true);
+  Data data(model);
+  const Eigen::VectorXd q = neutral(model), v = Eigen::VectorXd::Zero(model.nv);
+  CHECK_THROWS_WITH(rnea(model, data, Eigen::VectorXd::Zero(3), v, v),
+                    Catch::Contains("rnea: q has size 3, expected " + std::to_string(model.nq)));
+  CHECK_THROWS_WITH(aba(model, data, q, Eigen::VectorXd::Zero(2), v), Catch::Contains("aba: v has size 2"));
+  CHECK_THROWS_WITH(crba(model, data, Eigen::VectorXd::Zero(1)), Catch::Contains("crba: q has size 1"));
+  Eigen::VectorXd bad = v;
+  bad[1] = std::nan("");
+  CHECK_THROWS_WITH(rnea(model, data, q, bad, v), Catch::Contains("v[1]") && Catch::Contains("not finite"));
+  const Model other = random_tree(3, 52, false);
+  Data other_data(other);
+  CHECK_THROWS_AS(rnea(model, other_data, q, v, v), ArgumentError);
+  Eigen::VectorXd q_bad_quat = q;
+  q_bad_quat.segment<4>(3) << 1, 1, 0, 0;
+  CHECK_THROWS_WITH(check_configuration(model, q_bad_quat, "test"), Catch::Contains("quaternion"));
+  CHECK_THROWS_AS(model.frame_id("no_such_frame"), ModelError);
+  // a massless leaf makes the articulated inertia singular: a named error, not a NaN
+  Model massless;
+  massless.add_joint(0, JointModelTpl<double>::make(JointType::Revolute, Eigen::Vector3d::UnitZ()), SE3(), "j");
+  Data md(massless);
+  CHECK_THROWS_WITH(aba(massless, md, Eigen::VectorXd::Zero(1), Eigen::VectorXd::Zero(1), Eigen::VectorXd::Zero(1)),
+                    Catch::Contains("joint 'j'"));
+  Model m2;
+  CHECK_THROWS_AS(m2.add_joint(3, JointModelTpl<double>::make(JointType::Revolute, Eigen::Vector3d::UnitZ()), SE3(), "x"),
+                  ModelError);
+  CHECK_THROWS_AS(m2.add_joint(0, JointModelTpl<double>::make(JointType::Revolute, Eigen::Vector3d::Zero()), SE3(), "x"),
+                  ModelError);
+}

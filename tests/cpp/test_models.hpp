@@ -1,0 +1,73 @@
+// Models built programmatically for the C++ tests: random trees (every joint
+// kind, random axes and placements, valid inertias) and serial chains.
+#pragma once
+#include <flexdyn/flexdyn.hpp>
+
+#include <random>
+
+namespace flexdyn_test {
+
+inline flexdyn::Inertia random_inertia(std::mt19937& rng) {
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  const double a = 0.01 + 0.2 * U(rng), b = 0.01 + 0.2 * U(rng);
+  const double c = std::abs(a - b) + 1e-3 + (a + b - std::abs(a - b) - 1e-3) * U(rng);
+  const Eigen::Matrix3d R = Eigen::Quaterniond::UnitRandom().toRotationMatrix();
+  const Eigen::Matrix3d I = R * Eigen::Vector3d(a, b, c).asDiagonal() * R.transpose();
+  return flexdyn::Inertia(0.2 + 3.0 * U(rng), Eigen::Vector3d::Random() * 0.2, I);
+}
+
+inline flexdyn::SE3 random_placement(std::mt19937& rng) {
+  (void)rng;
+  return flexdyn::SE3(Eigen::Quaterniond::UnitRandom().toRotationMatrix(), Eigen::Vector3d::Random() * 0.5);
+}
+
+/// A random tree of n joints; with floating = true the first joint is a free flyer.
+inline flexdyn::Model random_tree(int n, unsigned seed, bool floating) {
+  std::mt19937 rng(seed);
+  std::srand(seed);
+  flexdyn::Model model;
+  model.name = "random_tree";
+  using flexdyn::JointType;
+  const JointType kinds[] = {JointType::Revolute, JointType::Revolute, JointType::RevoluteUnbounded,
+                             JointType::Prismatic};
+  for (int i = 1; i <= n; ++i) {
+    int parent = i == 1 ? 0 : std::uniform_int_distribution<int>(floating ? 1 : 0, i - 1)(rng);
+    JointType t = kinds[std::uniform_int_distribution<int>(0, 3)(rng)];
+    if (floating && i == 1) t = JointType::FreeFlyer;
+    Eigen::Vector3d axis = Eigen::Vector3d::Random().normalized();
+    if (i % 3 == 0) axis = Eigen::Vector3d::Unit(i % 2 == 0 ? 2 : 0);
+    const int id = model.add_joint(parent, flexdyn::JointModelTpl<double>::make(t, axis),
+                                   random_placement(rng), "joint" + std::to_string(i));
+    model.append_body(id, random_inertia(rng));
+    flexdyn::FrameTpl<double> f;
+    f.name = "body" + std::to_string(i);
+    f.parent_joint = id;
+    f.placement = random_placement(rng);
+    f.type = flexdyn::FrameType::Body;
+    model.add_frame(f);
+  }
+  return model;
+}
+
+/// Serial chain of n revolute joints, axes alternating z and y, links 0.3 m along x.
+inline flexdyn::Model serial_chain(int n) {
+  flexdyn::Model model;
+  for (int i = 1; i <= n; ++i) {
+    const Eigen::Vector3d axis = Eigen::Vector3d::Unit(i % 2 ? 2 : 1);
+    const flexdyn::SE3 X(Eigen::Matrix3d::Identity(), Eigen::Vector3d(i == 1 ? 0.0 : 0.3, 0, 0));
+    const int id = model.add_joint(i - 1, flexdyn::JointModelTpl<double>::make(flexdyn::JointType::Revolute, axis),
+                                   X, "j" + std::to_string(i));
+    model.append_body(id, flexdyn::Inertia(1.0, Eigen::Vector3d(0.15, 0, 0),
+                                           Eigen::Vector3d(0.01, 0.02, 0.03).asDiagonal()));
+  }
+  return model;
+}
+
+inline Eigen::VectorXd random_vector(int n, std::mt19937& rng, double scale = 1.0) {
+  std::uniform_real_distribution<double> U(-scale, scale);
+  Eigen::VectorXd x(n);
+  for (int i = 0; i < n; ++i) x[i] = U(rng);
+  return x;
+}
+
+}  // namespace flexdyn_test

@@ -1,0 +1,7 @@
+<?xml version="1.0"?>
+<robot name="broken">
+  <link name="base"/>
+  <joint name="j1" type="revolute"
+    <parent link="base"/>
+  </joint>
+</robot>
