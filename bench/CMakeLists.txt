@@ -51,6 +51,13 @@ for d in cands:
 endif()
 
 set(_fd_have_pin OFF)
+if(NOT "${_fd_pin_prefix}" STREQUAL "${_FLEXDYN_PIN_PREFIX_USED}")  # prefix changed: search again
+  unset(FLEXDYN_PIN_PARSERS_LIB CACHE)
+  unset(FLEXDYN_PIN_DEFAULT_LIB CACHE)
+  unset(FLEXDYN_PIN_BOOST_SER_LIB CACHE)
+  unset(FLEXDYN_PIN_URDFDOM_LIB CACHE)
+  set(_FLEXDYN_PIN_PREFIX_USED "${_fd_pin_prefix}" CACHE INTERNAL "")
+endif()
 if(FLEXDYN_BENCH_PINOCCHIO AND _fd_pin_prefix)
   find_library(FLEXDYN_PIN_PARSERS_LIB pinocchio_parsers PATHS "${_fd_pin_prefix}/lib" NO_DEFAULT_PATH)
   find_library(FLEXDYN_PIN_DEFAULT_LIB pinocchio_default PATHS "${_fd_pin_prefix}/lib" NO_DEFAULT_PATH)

@@ -398,7 +398,7 @@ Timing time_pair(FD&& fd, PIN* pin, int K, int reps, double target_batch_ns) {
 // Agreement
 
 /// max |x - y| / max |y| (y the Pinocchio reference).
-double rel_err(const double* x, const double* y, std::size_t n) {
+[[maybe_unused]] double rel_err(const double* x, const double* y, std::size_t n) {
   double d = 0, s = 0;
   for (std::size_t i = 0; i < n; ++i) {
     d = std::max(d, std::abs(x[i] - y[i]));
@@ -448,7 +448,7 @@ int main(int argc, char** argv) {
   const int reps = opt.quick ? 15 : 201;
   const double target_batch_ns = opt.quick ? 2e5 : 1e6;
   const unsigned seed = 20240611u;
-  const int ncheck = 5;
+  [[maybe_unused]] const int ncheck = 5;
 
   // --- machine ---
   cpu_set_t cs;
@@ -508,7 +508,8 @@ int main(int argc, char** argv) {
     }
     flexdyn::Data data(model);
     const States st = make_states(model, K, seed);
-    const int nv = model.nv, nq = model.nq;
+    const int nv = model.nv;
+    [[maybe_unused]] const int nq = model.nq;
 
     std::vector<double> err(algos.size(), NAN);
 #ifdef FLEXDYN_HAVE_PINOCCHIO_REFERENCE

@@ -19,8 +19,12 @@ done
 if [ ${#missing[@]} -gt 0 ]; then
   echo "[install-deps] apt: installing ${missing[*]}"
   SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO=sudo
-  $SUDO apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+  log=$(mktemp /tmp/flexdyn-apt.XXXXXX.log)
+  if ! { $SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq \
+        --no-install-recommends "${missing[@]}"; } >"$log" 2>&1; then
+    cat "$log"; echo "[install-deps] apt-get failed (log above)" >&2; exit 1
+  fi
+  echo "[install-deps] apt: done (log: $log)"
 else
   echo "[install-deps] apt: all ${#apt_packages[@]} packages present"
 fi

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <regex>
 #include <sstream>
 #include <urdf_parser/urdf_parser.h>
 
@@ -215,6 +216,26 @@ XmlLines check_xml(const std::string& xml, const std::string& source) {
   return lines;
 }
 
+/// The first element urdfdom names ("Joint [x]", "link [y]") locates the error in the file.
+std::string describe_urdfdom_failure(const std::string& source, const XmlLines& lines,
+                                     const std::vector<std::string>& log) {
+  static const std::regex named(R"((joint|link)s? \[([^\]]+)\])", std::regex::icase);
+  std::string where = source;
+  for (const auto& l : log) {
+    std::smatch m;
+    if (!std::regex_search(l, m, named)) continue;
+    const bool is_joint = std::tolower(static_cast<unsigned char>(m[1].str()[0])) == 'j';
+    const auto& map = is_joint ? lines.joint : lines.link;
+    const auto it = map.find(m[2].str());
+    where += (it != map.end() ? ":" + std::to_string(it->second) : std::string()) + ": " +
+             (is_joint ? "joint '" : "link '") + m[2].str() + "'";
+    break;
+  }
+  std::string details;
+  for (const auto& l : log) details += (details.empty() ? ": " : "; ") + l;
+  return where + ": invalid URDF" + details;
+}
+
 }  // namespace
 
 Model load_urdf_string(const std::string& xml, bool floating_base, const std::string& source) {
@@ -233,11 +254,7 @@ Model load_urdf_string(const std::string& xml, bool floating_base, const std::st
     console_bridge::restorePreviousOutputHandler();
     log = capture.lines;
   }
-  if (!parsed) {
-    std::string msg = source + ": invalid URDF";
-    for (const auto& l : log) msg += "\n  urdfdom: " + l;
-    throw UrdfError(msg);
-  }
+  if (!parsed) throw UrdfError(describe_urdfdom_failure(source, lines, log));
   UrdfBuilder builder(source, lines);
   return builder.build(*parsed, floating_base);
 }

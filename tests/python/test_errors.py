@@ -1,0 +1,106 @@
+"""Bad input from Python raises a Python exception that names the problem, never a crash or NaN."""
+import math
+
+import numpy as np
+import pytest
+
+import flexdyn
+from conftest import MODELS
+
+GOOD_INERTIA = 'ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"'
+
+
+def robot(body):
+    return f'<?xml version="1.0"?>\n<robot name="r">\n<link name="base"/>\n{body}\n</robot>\n'
+
+
+def joint(name, kind, child, axis="0 0 1"):
+    return (f'<joint name="{name}" type="{kind}"><parent link="base"/><child link="{child}"/>'
+            f'<axis xyz="{axis}"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>\n')
+
+
+def link(name, mass, inertia=GOOD_INERTIA):
+    return f'<link name="{name}"><inertial><mass value="{mass}"/><inertia {inertia}/></inertial></link>\n'
+
+
+@pytest.fixture
+def arm():
+    m = flexdyn.load_urdf(str(MODELS / "planar_2r.urdf"))
+    return m, m.create_data()
+
+
+def test_missing_file():
+    with pytest.raises(flexdyn.UrdfError, match=r"/nope/robot.urdf.*cannot open"):
+        flexdyn.load_urdf("/nope/robot.urdf")
+
+
+def test_malformed_xml_names_file_and_line(tmp_path):
+    p = tmp_path / "bad.urdf"
+    p.write_text('<?xml version="1.0"?>\n<robot name="x">\n  <link name="a"\n</robot>\n')
+    with pytest.raises(flexdyn.UrdfError, match=r"bad\.urdf:\d+:\d+: malformed XML"):
+        flexdyn.load_urdf(str(p))
+
+
+@pytest.mark.parametrize("xml,pattern", [
+    (robot(joint("weird", "helical", "l1") + link("l1", 1)), r"t\.urdf.*weird"),
+    (robot(joint("j1", "revolute", "l1") + '<link name="l1"/>'), r"t\.urdf:5: link 'l1'.*no <inertial>.*joint 'j1'"),
+    (robot(joint("j1", "revolute", "l1") + link("l1", -1)), r"link 'l1'.*negative mass"),
+    (robot(joint("j1", "revolute", "l1") + link("l1", 1, GOOD_INERTIA.replace('ixy="0"', 'ixy="0.5"'))),
+     r"link 'l1'.*positive semi-definite"),
+    (robot(joint("j1", "revolute", "l1") + link("l1", 1, GOOD_INERTIA.replace('izz="0.1"', 'izz="0.5"'))),
+     r"link 'l1'.*triangle inequality"),
+    (robot(joint("p", "planar", "l1") + link("l1", 1)), r"joint 'p'.*planar"),
+    (robot(joint("z", "revolute", "l1", axis="0 0 0") + link("l1", 1)), r"joint 'z'.*axis"),
+])
+def test_bad_urdf_raises_named_error(xml, pattern):
+    with pytest.raises(flexdyn.UrdfError, match=pattern):
+        flexdyn.load_urdf_string(xml, source_name="t.urdf")
+    assert issubclass(flexdyn.UrdfError, flexdyn.Error)
+
+
+def test_wrong_sizes_and_nan_are_value_errors(arm):
+    m, d = arm
+    z = np.zeros(2)
+    with pytest.raises(ValueError, match="rnea: q has size 3, expected 2"):
+        flexdyn.rnea(m, d, np.zeros(3), z, z)
+    with pytest.raises(ValueError, match=r"aba: tau has size 1"):
+        flexdyn.aba(m, d, z, z, np.zeros(1))
+    with pytest.raises(ValueError, match=r"v\[1\].*not finite"):
+        flexdyn.rnea(m, d, z, np.array([0.0, math.nan]), z)
+    with pytest.raises(ValueError, match=r"fext must have shape \(njoints, 6\) = \(3, 6\)"):
+        flexdyn.rnea(m, d, z, z, z, np.zeros((2, 6)))
+    with pytest.raises(ValueError, match="reference must be"):
+        flexdyn.frame_jacobian(m, d, z, "tool", "globe")
+    other = flexdyn.load_urdf_string(robot(joint("j1", "revolute", "l1") + link("l1", 1)))
+    with pytest.raises(ValueError, match="data was not created for this model"):
+        flexdyn.rnea(m, other.create_data(), z, z, z)
+
+
+def test_unknown_names_are_model_errors(arm):
+    m, d = arm
+    with pytest.raises(flexdyn.ModelError, match="no frame named 'nose'"):
+        flexdyn.frame_jacobian(m, d, np.zeros(2), "nose")
+    with pytest.raises(flexdyn.ModelError, match="no joint named 'knee'"):
+        m.joint_id("knee")
+    with pytest.raises(ValueError, match="frame index 99 out of range"):
+        flexdyn.frame_placement(m, d, 99)
+
+
+def test_programmatic_model_errors():
+    m = flexdyn.Model()
+    with pytest.raises(ValueError, match="unknown joint type 'ball'"):
+        m.add_joint(0, "ball", name="j")
+    with pytest.raises(flexdyn.ModelError, match="parent index 5 does not exist"):
+        m.add_joint(5, "revolute", name="j")
+    j = m.add_joint(0, "revolute", name="j")
+    with pytest.raises(flexdyn.ModelError, match="already exists"):
+        m.add_joint(0, "revolute", name="j")
+    with pytest.raises(flexdyn.ModelError, match="mass must be finite and >= 0"):
+        m.append_body(j, -1.0, np.zeros(3), np.eye(3))
+    with pytest.raises(flexdyn.ModelError, match="triangle inequality"):
+        m.append_body(j, 1.0, np.zeros(3), np.diag([0.1, 0.1, 0.5]))
+    with pytest.raises(ValueError, match="not a rotation"):
+        m.add_joint(0, "revolute", placement=2 * np.eye(4), name="k")
+    d = m.create_data()
+    with pytest.raises(flexdyn.ModelError, match="joint 'j'"):  # massless: singular, named
+        flexdyn.aba(m, d, np.zeros(1), np.zeros(1), np.zeros(1))
