@@ -226,6 +226,11 @@ TEST_CASE("bad arguments raise ArgumentError naming the argument", "[errors]") {
   Data md(massless);
   CHECK_THROWS_WITH(aba(massless, md, Eigen::VectorXd::Zero(1), Eigen::VectorXd::Zero(1), Eigen::VectorXd::Zero(1)),
                     Catch::Contains("joint 'j'"));
+  Model dfs;
+  const auto rz = JointModelTpl<double>::make(JointType::Revolute, Eigen::Vector3d::UnitZ());
+  dfs.add_joint(dfs.add_joint(0, rz, SE3(), "a"), rz, SE3(), "b");
+  dfs.add_joint(0, rz, SE3(), "c");  // back to the root: fine
+  CHECK_THROWS_WITH(dfs.add_joint(1, rz, SE3(), "d"), Catch::Contains("depth-first"));
   Model m2;
   CHECK_THROWS_AS(m2.add_joint(3, JointModelTpl<double>::make(JointType::Revolute, Eigen::Vector3d::UnitZ()), SE3(), "x"),
                   ModelError);

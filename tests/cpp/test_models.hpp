@@ -31,7 +31,10 @@ inline flexdyn::Model random_tree(int n, unsigned seed, bool floating) {
   const JointType kinds[] = {JointType::Revolute, JointType::Revolute, JointType::RevoluteUnbounded,
                              JointType::Prismatic};
   for (int i = 1; i <= n; ++i) {
-    int parent = i == 1 ? 0 : std::uniform_int_distribution<int>(floating ? 1 : 0, i - 1)(rng);
+    // any joint on the path to the last added one keeps the depth-first order
+    const std::vector<int>& path = model.supports[i - 1];
+    const int first = (floating && i > 1) ? 1 : 0;
+    const int parent = path[std::uniform_int_distribution<int>(first, static_cast<int>(path.size()) - 1)(rng)];
     JointType t = kinds[std::uniform_int_distribution<int>(0, 3)(rng)];
     if (floating && i == 1) t = JointType::FreeFlyer;
     Eigen::Vector3d axis = Eigen::Vector3d::Random().normalized();

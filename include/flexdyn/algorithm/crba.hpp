@@ -7,6 +7,10 @@
 
 namespace flexdyn {
 
+/// M(q) by composite rigid bodies, leaves to root. Joints are in depth-first order, so the
+/// dofs of joint i's subtree are the contiguous columns [idx_v, idx_v + nv_subtree). For each
+/// joint: F = I^c_i S_i (6 x nv_i); row block i of M over the subtree = S_i^T F_subtree;
+/// then the whole subtree block of F moves to the parent frame at once.
 template <typename S>
 const MatrixX<S>& crba(const ModelTpl<S>& model, DataTpl<S>& data,
                        const typename ModelTpl<S>::ConstVectorRef& q) {
@@ -18,32 +22,28 @@ const MatrixX<S>& crba(const ModelTpl<S>& model, DataTpl<S>& data,
   }
   for (int i = model.njoints - 1; i > 0; --i) {
     const auto& jm = model.joints[i];
-    const int iv = jm.idx_v, nvi = jm.nv();
-    // F = I^c_i S_i, one force column per dof of joint i.
-    for (int k = 0; k < nvi; ++k) {
-      Vector6<S> s;
-      if (jm.type == JointType::FreeFlyer) s = Vector6<S>::Unit(k);
-      else s = jm.S_col;
-      data.Fcrb.col(iv + k) = data.Ycrb[i] * s;
-    }
-    // M_ji = S_j^T F, carrying F up the support of i.
-    int j = i;
-    while (true) {
-      const auto& jj = model.joints[j];
-      for (int k = 0; k < nvi; ++k) {
-        const Vector6<S> Fk = data.Fcrb.col(iv + k);
-        if (jj.type == JointType::FreeFlyer) data.M.template block<6, 1>(jj.idx_v, iv + k) = Fk;
-        else data.M(jj.idx_v, iv + k) = joint_project(jj, Fk);
+    const int iv = jm.idx_v, nsub = model.nv_subtree[i];
+    auto F = data.Fcrb.middleCols(iv, nsub);  // frame i: own columns, then the descendants'
+    if (jm.type == JointType::FreeFlyer) {
+      data.Fcrb.template middleCols<6>(iv) = data.Ycrb[i].matrix();
+      data.M.block(iv, iv, 6, nsub) = F;
+    } else {
+      data.Fcrb.col(iv) = inertia_times_subspace(jm, data.Ycrb[i]);
+      if (jm.axis_index >= 0) {
+        data.M.row(iv).segment(iv, nsub) =
+            F.row(jm.axis_index + (jm.type == JointType::Prismatic ? 0 : 3));
+      } else if (jm.type == JointType::Prismatic) {
+        data.M.row(iv).segment(iv, nsub).noalias() = jm.axis.transpose() * F.template topRows<3>();
+      } else {
+        data.M.row(iv).segment(iv, nsub).noalias() = jm.axis.transpose() * F.template bottomRows<3>();
       }
-      if (model.parents[j] == 0) break;
-      for (int k = 0; k < nvi; ++k)
-        data.Fcrb.col(iv + k) = data.liMi[j].act_force(Vector6<S>(data.Fcrb.col(iv + k)));
-      j = model.parents[j];
     }
     const int p = model.parents[i];
-    if (p > 0) data.Ycrb[p] += data.Ycrb[i].transformed(data.liMi[i]);
+    if (p == 0) continue;
+    data.Ycrb[p] += data.Ycrb[i].transformed(data.liMi[i]);
+    data.liMi[i].act_force_columns(F);
   }
-  // Mirror the computed upper part (M_ji with j an ancestor of i, so j's columns come first).
+  // Mirror the upper triangle (rows of ancestors over their subtrees' columns).
   for (int c = 0; c < model.nv; ++c)
     for (int r = c + 1; r < model.nv; ++r) data.M(r, c) = data.M(c, r);
   return data.M;

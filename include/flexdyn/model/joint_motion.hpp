@@ -4,6 +4,7 @@
 // with fast paths for axes along a coordinate axis.
 #pragma once
 #include "flexdyn/model/joint.hpp"
+#include "flexdyn/spatial/inertia.hpp"
 
 namespace flexdyn {
 
@@ -34,6 +35,13 @@ inline void joint_project(const JointModelTpl<S>& jm, const Vector6<S>& f,
   auto& tau = const_cast<Eigen::MatrixBase<V>&>(tau_out);
   if (jm.type == JointType::FreeFlyer) tau.template segment<6>(jm.idx_v) = f;
   else tau[jm.idx_v] = joint_project(jm, f);
+}
+
+/// I * S_i for a 1-DOF joint and a rigid-body inertia.
+template <typename S>
+inline Vector6<S> inertia_times_subspace(const JointModelTpl<S>& jm, const InertiaTpl<S>& I) {
+  if (jm.axis_index >= 0 && jm.type != JointType::Prismatic) return I.times_angular_unit(jm.axis_index);
+  return I * jm.S_col;
 }
 
 /// Y * S_i for a 1-DOF joint (one column of a 6x6 matrix, or a combination).

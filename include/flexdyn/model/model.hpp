@@ -3,6 +3,7 @@
 // with its own Data. Joint 0 is the fixed "universe"; joints are stored in an
 // order where every parent precedes its children (depth-first for URDF).
 #pragma once
+#include <algorithm>
 #include <limits>
 #include <string>
 #include <vector>
@@ -32,6 +33,7 @@ struct ModelTpl {
   AlignedVector<InertiaTpl<S>> inertias{InertiaTpl<S>()};  ///< body carried by each joint, joint frame
   std::vector<std::vector<int>> children{{}};
   std::vector<std::vector<int>> supports{{0}};      ///< path universe..i of each joint
+  std::vector<int> nv_subtree{0};                   ///< dofs of joint i and all its descendants
   AlignedVector<FrameTpl<S>> frames;
 
   /// Gravity as a spatial acceleration [linear; angular] in the world frame.
@@ -56,6 +58,12 @@ struct ModelTpl {
                        " does not exist (model has " + std::to_string(njoints) + " joints)");
     if (existJointName(joint_name))
       throw ModelError("add_joint: a joint named '" + joint_name + "' already exists");
+    // Depth-first order keeps every subtree's velocity coordinates contiguous (CRBA relies on it).
+    const std::vector<int>& path = supports[njoints - 1];
+    if (std::find(path.begin(), path.end(), parent) == path.end())
+      throw ModelError("add_joint('" + joint_name + "'): joints must be added in depth-first order: parent '" +
+                       names[parent] + "' is not the last added joint '" + names[njoints - 1] +
+                       "' or one of its ancestors");
     JointModelTpl<S> j = joint_in;
     if (j.type != JointType::FreeFlyer) {
       const double n = value_of(j.axis.norm());
@@ -75,6 +83,8 @@ struct ModelTpl {
     children[parent].push_back(id);
     supports.push_back(supports[parent]);
     supports.back().push_back(id);
+    nv_subtree.push_back(j.nv());
+    for (int a = parent; a > 0; a = parents[a]) nv_subtree[a] += j.nv();
     nq += j.nq();
     nv += j.nv();
     append_limits(j);
@@ -138,6 +148,7 @@ struct ModelTpl {
     ModelTpl<T> m;
     m.nq = nq; m.nv = nv; m.njoints = njoints; m.name = name;
     m.parents = parents; m.names = names; m.children = children; m.supports = supports;
+    m.nv_subtree = nv_subtree;
     m.joints.clear(); m.placements.clear(); m.inertias.clear(); m.frames.clear();
     for (const auto& j : joints) m.joints.push_back(j.template cast<T>());
     for (const auto& p : placements) m.placements.push_back(p.template cast<T>());

@@ -19,6 +19,15 @@ struct InertiaTpl {
   InertiaTpl(const S& m, const Vector3<S>& c, const Matrix3<S>& I) : mass(m), com(c), I_c(I) {}
   static InertiaTpl Zero() { return InertiaTpl(); }
 
+  /// I * [0; e_k]: the momentum of a unit rotation about coordinate axis k.
+  Vector6<S> times_angular_unit(int k) const {
+    Vector6<S> f;
+    const Vector3<S> ek = Vector3<S>::Unit(k);
+    f.template head<3>() = mass * ek.cross(com);  // m (v - c x w) with v = 0, w = e_k
+    f.template tail<3>() = I_c.col(k) + com.cross(f.template head<3>());
+    return f;
+  }
+
   /// Momentum f = I * m of a body moving with spatial velocity m.
   Vector6<S> operator*(const Vector6<S>& m) const {
     Vector6<S> f;
@@ -29,19 +38,21 @@ struct InertiaTpl {
     return f;
   }
 
-  /// Sum of two rigid bodies expressed in the same frame (parallel-axis theorem).
+  /// Sum of two rigid bodies expressed in the same frame (parallel-axis theorem):
+  /// m = m1 + m2, c = c2 + (m1/m)(c1 - c2), I_c = I1 + I2 + (m1 m2/m)(|d|^2 1 - d d^T), d = c1 - c2.
   InertiaTpl operator+(const InertiaTpl& b) const {
     InertiaTpl r;
     r.mass = mass + b.mass;
-    if (value_of(r.mass) == 0.0) {
-      r.I_c = I_c + b.I_c;
-      return r;
-    }
+    r.I_c = I_c + b.I_c;
+    if (value_of(r.mass) == 0.0) return r;
     const S inv = S(1) / r.mass;
-    r.com = (mass * com + b.mass * b.com) * inv;
     const Vector3<S> d = com - b.com;
-    const Matrix3<S> dx = skew<S>(d);
-    r.I_c = I_c + b.I_c - (mass * b.mass * inv) * (dx * dx);
+    r.com = b.com + (mass * inv) * d;
+    const S k = mass * b.mass * inv;
+    const Vector3<S> kd = k * d;
+    const S kdd = kd.dot(d);
+    r.I_c.noalias() -= kd * d.transpose();
+    r.I_c.diagonal().array() += kdd;
     return r;
   }
   InertiaTpl& operator+=(const InertiaTpl& b) { return *this = *this + b; }

@@ -59,6 +59,17 @@ struct SE3Tpl {
     return r;
   }
 
+  /// Force columns (a 6 x k block, child frame) re-expressed in the parent frame, in place.
+  template <typename Block>
+  void act_force_columns(Block&& F) const {
+    for (Eigen::Index k = 0; k < F.cols(); ++k) {
+      const Vector3<S> f = R * F.col(k).template head<3>();
+      const Vector3<S> n = R * F.col(k).template tail<3>() + p.cross(f);
+      F.col(k).template head<3>() = f;
+      F.col(k).template tail<3>() = n;
+    }
+  }
+
   /// 4x4 homogeneous matrix.
   Eigen::Matrix<S, 4, 4> homogeneous() const {
     Eigen::Matrix<S, 4, 4> T = Eigen::Matrix<S, 4, 4>::Identity();
