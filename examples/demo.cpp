@@ -2,6 +2,7 @@
 // random configuration.  Usage: flexdyn_demo [robot.urdf] [--floating-base]
 #include <flexdyn/flexdyn.hpp>
 
+#include <Eigen/SVD>
 #include <iomanip>
 #include <iostream>
 
@@ -47,8 +48,9 @@ int main(int argc, char** argv) {
     flexdyn::frame_jacobian(model, data, tip, flexdyn::ReferenceFrame::LocalWorldAligned, J);
     std::cout << "  frame '" << model.frames[tip].name << "' at "
               << data.oMf[tip].p.transpose().format(Eigen::IOFormat(6, 0, ", ", "", "[", "]"))
-              << ", manipulability sqrt(det(J_v J_v^T)) = "
-              << std::sqrt(std::max(0.0, (J.topRows(3) * J.topRows(3).transpose()).determinant()))
+              << ", singular values of its translational Jacobian: "
+              << Eigen::JacobiSVD<Eigen::MatrixXd>(J.topRows(3)).singularValues().transpose().format(
+                     Eigen::IOFormat(6, 0, ", ", "", "[", "]"))
               << "\n";
   } catch (const flexdyn::Error& e) {
     std::cerr << "flexdyn_demo: " << e.what() << "\n";

@@ -1,0 +1,66 @@
+#!/usr/bin/env python3
+"""The main job (`make run`): after the build, load robots from URDF and print their
+dynamics quantities with the C++ demo, then cross-check a few of them from Python.
+
+Later work adds the seed's operation-count tables and the flexible-arm simulations here.
+"""
+import argparse
+import json
+import pathlib
+import subprocess
+import sys
+import sysconfig
+
+REPO = pathlib.Path(__file__).resolve().parents[1]
+
+
+def robots_dir():
+    for base in {sysconfig.get_paths()["purelib"], sysconfig.get_paths()["platlib"]}:
+        p = pathlib.Path(base) / "cmeel.prefix" / "share" / "example-robot-data" / "robots"
+        if p.is_dir():
+            return p
+    return None
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--build", default="build", help="CMake build directory")
+    ap.add_argument("--out", default="out", help="directory for the job's outputs")
+    args = ap.parse_args()
+    out = pathlib.Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    demo = REPO / args.build / "examples" / "flexdyn_demo"
+    if not demo.exists():
+        sys.exit(f"run_main: {demo} not found; build first (make build)")
+
+    robots = [(REPO / "models" / "planar_2r.urdf", False)]
+    rd = robots_dir()
+    if rd is not None:
+        robots += [(rd / "ur_description/urdf/ur5_robot.urdf", False),
+                   (rd / "panda_description/urdf/panda.urdf", False),
+                   (rd / "talos_data/robots/talos_full_v2.urdf", True)]
+    else:
+        print("run_main: example-robot-data not installed; only the shipped planar arm is shown")
+    log = []
+    for path, floating in robots:
+        cmd = [str(demo), str(path)] + (["--floating-base"] if floating else [])
+        res = subprocess.run(cmd, capture_output=True, text=True)
+        print(res.stdout, end="")
+        if res.returncode != 0:
+            sys.exit(f"run_main: demo failed on {path}:\n{res.stderr}")
+        log.append({"urdf": str(path), "floating_base": floating, "output": res.stdout})
+
+    import flexdyn  # the Python bindings, installed by `make python`
+    import numpy as np
+
+    m = flexdyn.load_urdf(str(robots[0][0]))
+    d = m.create_data()
+    q = np.array([0.3, -0.7])
+    print(f"python: flexdyn {flexdyn.__version__}, {m}, gravity torque at q = {q}: "
+          f"{flexdyn.generalized_gravity(m, d, q)}")
+    (out / "main_job.json").write_text(json.dumps(log, indent=1))
+    print(f"run_main: outputs written to {out.resolve()}")
+
+
+if __name__ == "__main__":
+    main()
