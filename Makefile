@@ -20,7 +20,7 @@ build: deps
 	cmake --build $(BUILD) -j$(JOBS)
 
 python: deps
-	$(PYTHON) -m pip install --no-build-isolation --disable-pip-version-check -q .
+	$(PYTHON) -m pip install --no-build-isolation --disable-pip-version-check --root-user-action=ignore -q .
 
 run: build python
 	$(PYTHON) scripts/run_main.py --build $(BUILD) --out out

@@ -50,7 +50,7 @@ if missing:
     print('[install-deps] pip: missing', ' '.join(missing)); sys.exit(1)
 PY
 if [ $need_pip -eq 1 ]; then
-  "$PYTHON" -m pip install -q --disable-pip-version-check -r "$here/requirements-dev.txt"
+  "$PYTHON" -m pip install -q --disable-pip-version-check --root-user-action=ignore -r "$here/requirements-dev.txt"
 else
   echo "[install-deps] pip: all requirements present"
 fi

@@ -9,17 +9,8 @@ import json
 import pathlib
 import subprocess
 import sys
-import sysconfig
 
 REPO = pathlib.Path(__file__).resolve().parents[1]
-
-
-def robots_dir():
-    for base in {sysconfig.get_paths()["purelib"], sysconfig.get_paths()["platlib"]}:
-        p = pathlib.Path(base) / "cmeel.prefix" / "share" / "example-robot-data" / "robots"
-        if p.is_dir():
-            return p
-    return None
 
 
 def main():
@@ -34,7 +25,9 @@ def main():
         sys.exit(f"run_main: {demo} not found; build first (make build)")
 
     robots = [(REPO / "models" / "planar_2r.urdf", False)]
-    rd = robots_dir()
+    from flexdyn.reference_data import example_robot_data_dir
+
+    rd = example_robot_data_dir()
     if rd is not None:
         robots += [(rd / "ur_description/urdf/ur5_robot.urdf", False),
                    (rd / "panda_description/urdf/panda.urdf", False),

@@ -1,6 +1,8 @@
 // RNEA and ABA derivatives through the Dual scalar (see algorithm/derivatives.hpp).
 #include "flexdyn/algorithm/derivatives.hpp"
 
+#include <array>
+
 #include "flexdyn/algorithm/aba.hpp"
 #include "flexdyn/algorithm/rnea.hpp"
 
@@ -32,26 +34,33 @@ Eigen::MatrixXd sweep(F&& f, const Eigen::VectorXd* x[3], int arg, Eigen::Index 
 
 AutodiffWorkspace::AutodiffWorkspace(const Model& m) : model(m.cast<Dual>()), data(model) {}
 
+/// The three Jacobians of an algorithm f(q, v, x) with nv outputs (x = a for RNEA, tau for ABA).
+template <typename F>
+std::array<Eigen::MatrixXd, 3> jacobians(AutodiffWorkspace& ws, F&& f, const Eigen::VectorXd& q,
+                                         const Eigen::VectorXd& v, const Eigen::VectorXd& x,
+                                         const char* fn) {
+  detail::check_size<double>(q, ws.model.nq, "q", fn);
+  const Eigen::VectorXd* in[3] = {&q, &v, &x};
+  const Eigen::Index nv = ws.model.nv;
+  return {sweep(f, in, 0, nv), sweep(f, in, 1, nv), sweep(f, in, 2, nv)};
+}
+
 RneaDerivatives rnea_derivatives(AutodiffWorkspace& ws, const Eigen::VectorXd& q,
                                  const Eigen::VectorXd& v, const Eigen::VectorXd& a) {
-  const Eigen::VectorXd* x[3] = {&q, &v, &a};
   auto f = [&](const VecDual& qd, const VecDual& vd, const VecDual& ad) -> const VecDual& {
     return rnea(ws.model, ws.data, qd, vd, ad);
   };
-  const Eigen::Index nv = ws.model.nv;
-  detail::check_size<double>(q, ws.model.nq, "q", "rnea_derivatives");
-  return {sweep(f, x, 0, nv), sweep(f, x, 1, nv), sweep(f, x, 2, nv)};
+  auto J = jacobians(ws, f, q, v, a, "rnea_derivatives");
+  return {std::move(J[0]), std::move(J[1]), std::move(J[2])};
 }
 
 AbaDerivatives aba_derivatives(AutodiffWorkspace& ws, const Eigen::VectorXd& q,
                                const Eigen::VectorXd& v, const Eigen::VectorXd& tau) {
-  const Eigen::VectorXd* x[3] = {&q, &v, &tau};
   auto f = [&](const VecDual& qd, const VecDual& vd, const VecDual& td) -> const VecDual& {
     return aba(ws.model, ws.data, qd, vd, td);
   };
-  const Eigen::Index nv = ws.model.nv;
-  detail::check_size<double>(q, ws.model.nq, "q", "aba_derivatives");
-  return {sweep(f, x, 0, nv), sweep(f, x, 1, nv), sweep(f, x, 2, nv)};
+  auto J = jacobians(ws, f, q, v, tau, "aba_derivatives");
+  return {std::move(J[0]), std::move(J[1]), std::move(J[2])};
 }
 
 }  // namespace flexdyn

@@ -1,7 +1,5 @@
 """Shared fixtures: the reference libraries (test-only), robot paths, random URDF trees."""
-import os
 import pathlib
-import sys
 
 import numpy as np
 import pytest
@@ -10,15 +8,7 @@ REPO = pathlib.Path(__file__).resolve().parents[2]
 MODELS = REPO / "models"
 
 
-def robots_dir():
-    """example-robot-data's robots directory (installed from PyPI with the test requirements)."""
-    import sysconfig
-
-    for base in {sysconfig.get_paths()["purelib"], sysconfig.get_paths()["platlib"]}:
-        p = pathlib.Path(base) / "cmeel.prefix" / "share" / "example-robot-data" / "robots"
-        if p.is_dir():
-            return p
-    return None
+from flexdyn.reference_data import example_robot_data_dir as robots_dir  # noqa: E402
 
 
 @pytest.fixture(scope="session")
