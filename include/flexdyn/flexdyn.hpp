@@ -20,3 +20,4 @@
 #include "flexdyn/algorithm/aba.hpp"
 #include "flexdyn/io/urdf.hpp"
 #include "flexdyn/algorithm/derivatives.hpp"
+#include "flexdyn/algorithm/compliant_dynamics.hpp"

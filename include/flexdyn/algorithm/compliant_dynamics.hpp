@@ -1,0 +1,46 @@
+// Forward dynamics of robots with compliant joints (SPEC §1.4, seed ch. 8),
+// exact finite-rotation formulation (model/compliant_model.hpp):
+//   1. spring, damper and backlash forces of every compliant joint from its
+//      local state (link pose relative to the joint frame, rotor angle), O(1) each;
+//   2. rotor damping and motor torques;
+//   3. the articulated-body algorithm on the augmented tree, O(n).
+// The state is the augmented (q, v); its time derivative is (v, ddq) with q
+// advanced on the configuration manifold (flexdyn::integrate).
+#pragma once
+#include "flexdyn/compliance/joint_spring.hpp"
+#include "flexdyn/model/compliant_model.hpp"
+#include "flexdyn/model/data.hpp"
+
+namespace flexdyn {
+
+struct CompliantData {
+  explicit CompliantData(const CompliantModel& cm);
+  Data data;              ///< scratch and results of the augmented tree (data.ddq: accelerations)
+  Eigen::VectorXd tau;    ///< generalized forces on the augmented tree
+  std::vector<JointSpringResult<double>> springs;  ///< per rigid joint (compliant ones filled)
+};
+
+/// Generalized forces on the augmented tree: springs, dampers, backlash, rotor damping, and the
+/// motor inputs u (size cm.nu(): rotor torque for gear drive, joint torque for rigid joints).
+const Eigen::VectorXd& compliant_generalized_forces(const CompliantModel& cm, CompliantData& cd,
+                                                    const Eigen::VectorXd& q, const Eigen::VectorXd& v,
+                                                    const Eigen::VectorXd& u);
+
+/// Accelerations of the augmented tree (result in cd.data.ddq).
+const Eigen::VectorXd& compliant_forward_dynamics(const CompliantModel& cm, CompliantData& cd,
+                                                  const Eigen::VectorXd& q, const Eigen::VectorXd& v,
+                                                  const Eigen::VectorXd& u);
+
+/// Energy balance at a state: dE/dt = motor_power - dissipation for the exact continuous dynamics.
+struct CompliantEnergy {
+  double kinetic = 0;      ///< links and rotors
+  double gravity = 0;      ///< -sum m g . c
+  double elastic = 0;      ///< springs and backlash contacts
+  double total = 0;
+  double motor_power = 0;  ///< sum u theta_dot (rigid joints: u q_dot)
+  double dissipation = 0;  ///< joint dampers and rotor damping
+};
+CompliantEnergy compliant_energy(const CompliantModel& cm, CompliantData& cd, const Eigen::VectorXd& q,
+                                 const Eigen::VectorXd& v, const Eigen::VectorXd& u);
+
+}  // namespace flexdyn

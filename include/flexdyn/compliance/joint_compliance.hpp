@@ -1,0 +1,98 @@
+// Parameters of a compliant joint (SPEC §1.3-1.4): a 6-DOF spring-dashpot
+// between the two links, a backlash clearance about the joint axis, and the
+// actuator (rotor inertia and damping, gear ratio, motor constant).
+// Stiffness and damping matrices are 3x3, symmetric, in the joint frame.
+#pragma once
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <string>
+
+#include "flexdyn/exception.hpp"
+#include "flexdyn/spatial/types.hpp"
+
+namespace flexdyn {
+
+/// How the moment about the joint axis depends on the deformation inside and outside the clearance.
+enum class BacklashLaw {
+  /// Seed Fig 7.4: spring + damper outside |delta_a| <= b, damper only inside.
+  ///   delta_a >  b: n_a = -k (delta_a - b) - c delta_a_dot
+  ///   |delta_a| <= b: n_a = -c delta_a_dot
+  ///   delta_a < -b: n_a = -k (delta_a + b) - c delta_a_dot
+  PiecewiseLinear,
+  /// Tooth impact: n_a = -sign(delta_a) (k_h p^e + lambda p^e p_dot), p = |delta_a| - b > 0
+  /// (Hertz law, e = 1.5, with Hunt-Crossley damping); no moment inside the clearance.
+  Hertz,
+  /// As PiecewiseLinear outside the clearance, but the moment never pulls the teeth together:
+  /// if spring + damper would change sign (separating teeth), the moment is zero
+  /// (Modelica's ElastoBacklash); no moment inside the clearance.
+  ContinuousTorque
+};
+
+/// How the joint is driven.
+enum class DriveType {
+  Passive,  ///< no actuator
+  Gear,     ///< a rotor (angle is a state) drives the link through the gear spring, ratio N
+  Direct    ///< the motor torque acts directly about the axis (no axial spring)
+};
+
+struct CompliantJointParams {
+  Eigen::Matrix3d K_t = Eigen::Matrix3d::Zero();  ///< translational stiffness (N/m)
+  Eigen::Matrix3d B_t = Eigen::Matrix3d::Zero();  ///< translational damping (N s/m)
+  Eigen::Matrix3d K_r = Eigen::Matrix3d::Zero();  ///< rotational stiffness (N m/rad)
+  Eigen::Matrix3d B_r = Eigen::Matrix3d::Zero();  ///< rotational damping (N m s/rad)
+
+  double backlash = 0.0;  ///< clearance b about the joint axis (rad), >= 0
+  BacklashLaw backlash_law = BacklashLaw::PiecewiseLinear;
+  double hertz_stiffness = 0.0;   ///< k_h for BacklashLaw::Hertz
+  double hertz_exponent = 1.5;    ///< e for BacklashLaw::Hertz
+  double hunt_crossley = 0.0;     ///< lambda for BacklashLaw::Hertz
+
+  DriveType drive = DriveType::Gear;
+  Eigen::Matrix3d rotor_inertia = Eigen::Matrix3d::Zero();  ///< about the rotor centre, joint frame
+  double rotor_damping = 0.0;   ///< viscous damping of the rotor (N m s/rad)
+  double gear_ratio = 1.0;      ///< N: rotor angle = N * motor-side joint angle
+  double motor_constant = 1.0;  ///< k_m (N m): motor torque per unit command
+
+  /// Isotropic parameters: K_t = k_t 1, B_t = c_t 1, K_r = k_r 1, B_r = c_r 1.
+  static CompliantJointParams isotropic(double k_t, double c_t, double k_r, double c_r) {
+    CompliantJointParams p;
+    p.K_t = k_t * Eigen::Matrix3d::Identity();
+    p.B_t = c_t * Eigen::Matrix3d::Identity();
+    p.K_r = k_r * Eigen::Matrix3d::Identity();
+    p.B_r = c_r * Eigen::Matrix3d::Identity();
+    return p;
+  }
+
+  /// Throws ModelError naming `joint` and the offending parameter.
+  void validate(const std::string& joint) const {
+    check_spd(K_t, "translational stiffness", joint, true);
+    check_spd(K_r, "rotational stiffness", joint, true);
+    check_spd(B_t, "translational damping", joint, false);
+    check_spd(B_r, "rotational damping", joint, false);
+    if (!(backlash >= 0) || !std::isfinite(backlash))
+      throw ModelError("joint '" + joint + "': backlash must be finite and >= 0, got " + std::to_string(backlash));
+    if (backlash_law == BacklashLaw::Hertz && !(hertz_stiffness > 0))
+      throw ModelError("joint '" + joint + "': the Hertz backlash law needs hertz_stiffness > 0");
+    if (drive == DriveType::Gear) {
+      check_spd(rotor_inertia, "rotor inertia", joint, true);
+      if (!(gear_ratio > 0) || !std::isfinite(gear_ratio))
+        throw ModelError("joint '" + joint + "': gear ratio must be > 0, got " + std::to_string(gear_ratio));
+    }
+    if (!(rotor_damping >= 0))
+      throw ModelError("joint '" + joint + "': rotor damping must be >= 0, got " + std::to_string(rotor_damping));
+  }
+
+ private:
+  static void check_spd(const Eigen::Matrix3d& M, const char* what, const std::string& joint, bool definite) {
+    if (!M.allFinite()) throw ModelError("joint '" + joint + "': " + what + " has non-finite entries");
+    if ((M - M.transpose()).cwiseAbs().maxCoeff() > 1e-9 * (1 + M.cwiseAbs().maxCoeff()))
+      throw ModelError("joint '" + joint + "': " + what + " is not symmetric");
+    const double lo = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(M).eigenvalues()[0];
+    if (definite ? !(lo > 0) : !(lo >= 0))
+      throw ModelError("joint '" + joint + "': " + what + " must be " +
+                       (definite ? "positive definite" : "positive semi-definite") +
+                       " (smallest eigenvalue " + std::to_string(lo) + ")");
+  }
+};
+
+}  // namespace flexdyn

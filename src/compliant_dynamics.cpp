@@ -1,0 +1,113 @@
+// Compliant-joint forward dynamics and energy (see algorithm/compliant_dynamics.hpp).
+#include "flexdyn/algorithm/compliant_dynamics.hpp"
+
+#include "flexdyn/algorithm/aba.hpp"
+#include "flexdyn/algorithm/kinematics.hpp"
+
+namespace flexdyn {
+
+Eigen::VectorXd CompliantModel::undeformed_configuration(const Eigen::VectorXd& q_rigid) const {
+  detail::check_size<double>(q_rigid, rigid.nq, "q_rigid", "undeformed_configuration");
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(augmented.nq);
+  for (int i = 1; i < rigid.njoints; ++i) {
+    const auto& jr = rigid.joints[i];
+    const auto& jl = augmented.joints[link_joint[i]];
+    if (!compliant[i]) {
+      q.segment(jl.idx_q, jr.nq()) = q_rigid.segment(jr.idx_q, jr.nq());
+      continue;
+    }
+    const double angle = jr.type == JointType::RevoluteUnbounded
+                             ? std::atan2(q_rigid[jr.idx_q + 1], q_rigid[jr.idx_q])
+                             : q_rigid[jr.idx_q];
+    q[augmented.joints[rotor_joint[i]].idx_q] = params[i].gear_ratio * angle;
+    const Eigen::Quaterniond quat(Eigen::AngleAxisd(angle, jr.axis));
+    q.segment<3>(jl.idx_q).setZero();
+    q.segment<4>(jl.idx_q + 3) = quat.coeffs();  // x, y, z, w
+  }
+  return q;
+}
+
+Eigen::VectorXd CompliantModel::undeformed_velocity(const Eigen::VectorXd& q_rigid,
+                                                    const Eigen::VectorXd& v_rigid) const {
+  detail::check_size<double>(q_rigid, rigid.nq, "q_rigid", "undeformed_velocity");
+  detail::check_size<double>(v_rigid, rigid.nv, "v_rigid", "undeformed_velocity");
+  Eigen::VectorXd v = Eigen::VectorXd::Zero(augmented.nv);
+  for (int i = 1; i < rigid.njoints; ++i) {
+    const auto& jr = rigid.joints[i];
+    const auto& jl = augmented.joints[link_joint[i]];
+    if (!compliant[i]) {
+      v.segment(jl.idx_v, jr.nv()) = v_rigid.segment(jr.idx_v, jr.nv());
+      continue;
+    }
+    const double qd = v_rigid[jr.idx_v];
+    v[augmented.joints[rotor_joint[i]].idx_v] = params[i].gear_ratio * qd;
+    v.segment<3>(jl.idx_v + 3) = jr.axis * qd;  // the axis is invariant under the joint rotation
+  }
+  return v;
+}
+
+CompliantData::CompliantData(const CompliantModel& cm)
+    : data(cm.augmented), tau(Eigen::VectorXd::Zero(cm.augmented.nv)), springs(cm.rigid.njoints) {}
+
+const Eigen::VectorXd& compliant_generalized_forces(const CompliantModel& cm, CompliantData& cd,
+                                                    const Eigen::VectorXd& q, const Eigen::VectorXd& v,
+                                                    const Eigen::VectorXd& u) {
+  const char* fn = "compliant_forward_dynamics";
+  detail::check_size<double>(q, cm.augmented.nq, "q", fn);
+  detail::check_size<double>(v, cm.augmented.nv, "v", fn);
+  detail::check_size<double>(u, cm.nu(), "u", fn);
+  cd.tau.setZero();
+  for (int i = 1; i < cm.rigid.njoints; ++i) {
+    const auto& jr = cm.rigid.joints[i];
+    const auto& jl = cm.augmented.joints[cm.link_joint[i]];
+    if (!cm.compliant[i]) {
+      cd.tau.segment(jl.idx_v, jr.nv()) = u.segment(jr.idx_v, jr.nv());
+      continue;
+    }
+    const auto& jrot = cm.augmented.joints[cm.rotor_joint[i]];
+    const CompliantJointParams& par = cm.params[i];
+    const SE3 X = joint_transform(jl, SE3(), q);  // link pose relative to the joint frame
+    const double theta = q[jrot.idx_q], theta_dot = v[jrot.idx_v];
+    cd.springs[i] = gear_joint_spring<double>(par, jr.axis, X, v.segment<6>(jl.idx_v), theta, theta_dot);
+    cd.tau.segment<6>(jl.idx_v) = cd.springs[i].tau_link;
+    cd.tau[jrot.idx_v] = cd.springs[i].tau_rotor + u[jr.idx_v] - par.rotor_damping * theta_dot;
+  }
+  return cd.tau;
+}
+
+const Eigen::VectorXd& compliant_forward_dynamics(const CompliantModel& cm, CompliantData& cd,
+                                                  const Eigen::VectorXd& q, const Eigen::VectorXd& v,
+                                                  const Eigen::VectorXd& u) {
+  compliant_generalized_forces(cm, cd, q, v, u);
+  return aba(cm.augmented, cd.data, q, v, cd.tau);
+}
+
+CompliantEnergy compliant_energy(const CompliantModel& cm, CompliantData& cd, const Eigen::VectorXd& q,
+                                 const Eigen::VectorXd& v, const Eigen::VectorXd& u) {
+  compliant_generalized_forces(cm, cd, q, v, u);
+  const Model& m = cm.augmented;
+  forward_kinematics(m, cd.data, q, v);
+  CompliantEnergy e;
+  for (int i = 1; i < m.njoints; ++i) {
+    const Inertia& I = m.inertias[i];
+    e.kinetic += 0.5 * cd.data.v[i].dot(I * cd.data.v[i]);
+    const Eigen::Vector3d c = cd.data.oMi[i].R * I.com + cd.data.oMi[i].p;
+    e.gravity -= I.mass * m.gravity.head<3>().dot(c);
+  }
+  for (int i = 1; i < cm.rigid.njoints; ++i) {
+    const auto& jr = cm.rigid.joints[i];
+    if (!cm.compliant[i]) {
+      const auto& jl = m.joints[cm.link_joint[i]];
+      e.motor_power += u.segment(jr.idx_v, jr.nv()).dot(v.segment(jl.idx_v, jr.nv()));
+      continue;
+    }
+    const double theta_dot = v[m.joints[cm.rotor_joint[i]].idx_v];
+    e.elastic += cd.springs[i].potential;
+    e.dissipation += cd.springs[i].dissipation + cm.params[i].rotor_damping * theta_dot * theta_dot;
+    e.motor_power += u[jr.idx_v] * theta_dot;
+  }
+  e.total = e.kinetic + e.gravity + e.elastic;
+  return e;
+}
+
+}  // namespace flexdyn

@@ -1,0 +1,186 @@
+// Compliant joints, exact formulation: conservation of energy, power balance
+// with dampers and backlash, zero forces at zero deformation, bad parameters.
+#include <catch2/catch.hpp>
+
+#include "test_models.hpp"
+
+using namespace flexdyn;
+
+namespace {
+
+/// A chain of n revolute joints (random axes and placements), every joint compliant with gear drive.
+CompliantModel compliant_chain(int n, unsigned seed, const CompliantJointParams& p) {
+  std::mt19937 rng(seed);
+  std::srand(seed);
+  Model rigid;
+  for (int i = 1; i <= n; ++i) {
+    const Eigen::Vector3d axis = Eigen::Vector3d::Random().normalized();
+    const int id = rigid.add_joint(i - 1, JointModelTpl<double>::make(JointType::Revolute, axis),
+                                   flexdyn_test::random_placement(rng), "j" + std::to_string(i));
+    rigid.append_body(id, flexdyn_test::random_inertia(rng));
+  }
+  return CompliantModel(rigid, std::vector<bool>(n + 1, true), std::vector<CompliantJointParams>(n + 1, p));
+}
+
+CompliantJointParams anisotropic(double scale) {
+  CompliantJointParams p;
+  p.K_t = scale * Eigen::Vector3d(400, 500, 600).asDiagonal();
+  p.K_r = scale * (Eigen::Matrix3d() << 50, 5, 2, 5, 40, 3, 2, 3, 60).finished();
+  p.rotor_inertia = Eigen::Vector3d(0.02, 0.02, 0.03).asDiagonal();
+  p.gear_ratio = 7.0;
+  return p;
+}
+
+/// A random state with finite deformations (rotations up to ~0.3 rad, translations ~0.02).
+void random_state(const CompliantModel& cm, std::mt19937& rng, Eigen::VectorXd& q, Eigen::VectorXd& v) {
+  const Eigen::VectorXd qr = random_configuration(cm.rigid, rng);
+  const Eigen::VectorXd vr = flexdyn_test::random_vector(cm.rigid.nv, rng);
+  q = cm.undeformed_configuration(qr);
+  v = cm.undeformed_velocity(qr, vr);
+  Eigen::VectorXd dq = 0.3 * flexdyn_test::random_vector(cm.augmented.nv, rng);
+  for (int i = 1; i < cm.rigid.njoints; ++i)
+    dq.segment<3>(cm.augmented.joints[cm.link_joint[i]].idx_v) *= 0.07;
+  q = integrate(cm.augmented, q, dq);
+  v += flexdyn_test::random_vector(cm.augmented.nv, rng);
+}
+
+/// dE/dt along the exact flow: central differences of E(x(t)) with step h, O(h^2).
+double energy_rate_once(const CompliantModel& cm, const Eigen::VectorXd& q, const Eigen::VectorXd& v,
+                        const Eigen::VectorXd& u, double h) {
+  CompliantData cd(cm);
+  const Eigen::VectorXd a = compliant_forward_dynamics(cm, cd, q, v, u);
+  // second-order accurate trajectory points x(+-h)
+  const Eigen::VectorXd qp = integrate(cm.augmented, q, h * v + 0.5 * h * h * a);
+  const Eigen::VectorXd qm = integrate(cm.augmented, q, -h * v + 0.5 * h * h * a);
+  const double Ep = compliant_energy(cm, cd, qp, v + h * a, u).total;
+  const double Em = compliant_energy(cm, cd, qm, v - h * a, u).total;
+  return (Ep - Em) / (2 * h);
+}
+
+/// Richardson extrapolation of the above: O(h^4) (stiff springs make the h^2 term large).
+double energy_rate(const CompliantModel& cm, const Eigen::VectorXd& q, const Eigen::VectorXd& v,
+                   const Eigen::VectorXd& u, double h) {
+  return (4 * energy_rate_once(cm, q, v, u, h / 2) - energy_rate_once(cm, q, v, u, h)) / 3;
+}
+
+}  // namespace
+
+TEST_CASE("zero deformation gives zero spring forces", "[compliant]") {
+  const CompliantModel cm = compliant_chain(4, 1, anisotropic(1.0));
+  CompliantData cd(cm);
+  std::mt19937 rng(2);
+  const Eigen::VectorXd qr = random_configuration(cm.rigid, rng);
+  const Eigen::VectorXd q = cm.undeformed_configuration(qr);
+  const Eigen::VectorXd v = cm.undeformed_velocity(qr, flexdyn_test::random_vector(4, rng));
+  const Eigen::VectorXd tau = compliant_generalized_forces(cm, cd, q, v, Eigen::VectorXd::Zero(4));
+  CHECK(tau.cwiseAbs().maxCoeff() < 1e-12);
+  for (int i = 1; i <= 4; ++i) CHECK(cd.springs[i].delta.norm() < 1e-12);
+  // the augmented tree at zero deformation places the links where the rigid model does
+  Data rd(cm.rigid);
+  forward_kinematics(cm.rigid, rd, qr);
+  forward_kinematics(cm.augmented, cd.data, q);
+  for (int i = 1; i <= 4; ++i) {
+    CHECK((cd.data.oMi[cm.link_joint[i]].p - rd.oMi[i].p).norm() < 1e-12);
+    CHECK((cd.data.oMi[cm.link_joint[i]].R - rd.oMi[i].R).norm() < 1e-12);
+  }
+}
+
+TEST_CASE("undamped compliant arm conserves energy exactly (anisotropic stiffness)", "[compliant][energy]") {
+  const CompliantModel cm = compliant_chain(5, 3, anisotropic(1.0));
+  std::mt19937 rng(4);
+  for (int k = 0; k < 10; ++k) {
+    Eigen::VectorXd q, v;
+    random_state(cm, rng, q, v);
+    const Eigen::VectorXd u = Eigen::VectorXd::Zero(cm.nu());
+    CompliantData cd(cm);
+    const CompliantEnergy e = compliant_energy(cm, cd, q, v, u);
+    const double rate = energy_rate(cm, q, v, u, 1e-4);
+    INFO("E = " << e.total << ", dE/dt = " << rate);
+    CHECK(std::abs(rate) < 1e-6 * (1 + std::abs(e.kinetic) + std::abs(e.elastic)));
+  }
+}
+
+TEST_CASE("with dampers, motors and backlash dE/dt = motor power - dissipation", "[compliant][energy]") {
+  for (BacklashLaw law : {BacklashLaw::PiecewiseLinear, BacklashLaw::Hertz, BacklashLaw::ContinuousTorque}) {
+    CompliantJointParams p = anisotropic(1.0);
+    p.B_t = 3.0 * Eigen::Matrix3d::Identity();
+    p.B_r = (Eigen::Matrix3d() << 0.5, 0.1, 0, 0.1, 0.4, 0, 0, 0, 0.6).finished();
+    p.rotor_damping = 0.01;
+    p.backlash = 0.05;
+    p.backlash_law = law;
+    p.hertz_stiffness = 80.0;
+    p.hunt_crossley = 2.0;
+    const CompliantModel cm = compliant_chain(4, 5, p);
+    std::mt19937 rng(6);
+    for (int k = 0; k < 10; ++k) {
+      Eigen::VectorXd q, v;
+      random_state(cm, rng, q, v);
+      const Eigen::VectorXd u = flexdyn_test::random_vector(cm.nu(), rng);
+      CompliantData cd(cm);
+      const CompliantEnergy e = compliant_energy(cm, cd, q, v, u);
+      const double rate = energy_rate(cm, q, v, u, 1e-4);
+      INFO("law " << int(law) << " state " << k << ": dE/dt = " << rate << ", P_motor - P_diss = "
+                  << e.motor_power - e.dissipation);
+      CHECK(rate == Approx(e.motor_power - e.dissipation).margin(1e-5).epsilon(1e-5));
+      if (law != BacklashLaw::ContinuousTorque) CHECK(e.dissipation >= 0);
+    }
+  }
+}
+
+TEST_CASE("energy stays constant along an integrated undamped trajectory", "[compliant][energy]") {
+  const CompliantModel cm = compliant_chain(3, 7, anisotropic(1.0));
+  std::mt19937 rng(8);
+  Eigen::VectorXd q, v;
+  random_state(cm, rng, q, v);
+  const Eigen::VectorXd u = Eigen::VectorXd::Zero(cm.nu());
+  CompliantData cd(cm);
+  const double E0 = compliant_energy(cm, cd, q, v, u).total;
+  const double h = 1e-4;
+  double drift = 0;
+  for (int s = 0; s < 1000; ++s) {  // RK4 on the configuration manifold
+    auto f = [&](const Eigen::VectorXd& qq, const Eigen::VectorXd& vv) -> Eigen::VectorXd {
+      return compliant_forward_dynamics(cm, cd, qq, vv, u);
+    };
+    const Eigen::VectorXd k1 = f(q, v);
+    const Eigen::VectorXd v2 = v + 0.5 * h * k1, k2 = f(integrate(cm.augmented, q, 0.5 * h * v), v2);
+    const Eigen::VectorXd v3 = v + 0.5 * h * k2, k3 = f(integrate(cm.augmented, q, 0.5 * h * v2), v3);
+    const Eigen::VectorXd v4 = v + h * k3, k4 = f(integrate(cm.augmented, q, h * v3), v4);
+    q = integrate(cm.augmented, q, h / 6 * (v + 2 * v2 + 2 * v3 + v4));
+    v += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+    drift = std::max(drift, std::abs(compliant_energy(cm, cd, q, v, u).total - E0));
+  }
+  INFO("E0 = " << E0 << ", max drift " << drift);
+  CHECK(drift < 1e-5 * (1 + std::abs(E0)));
+}
+
+TEST_CASE("bad compliance parameters raise named errors", "[compliant][errors]") {
+  Model rigid;
+  rigid.add_joint(0, JointModelTpl<double>::make(JointType::Revolute, Eigen::Vector3d::UnitZ()), SE3(), "shoulder");
+  rigid.append_body(1, Inertia(1.0, Eigen::Vector3d(0.3, 0, 0), 0.01 * Eigen::Matrix3d::Identity()));
+  auto build = [&](const CompliantJointParams& p) {
+    return CompliantModel(rigid, {false, true}, {CompliantJointParams(), p});
+  };
+  CompliantJointParams good = anisotropic(1.0);
+  CHECK_NOTHROW(build(good));
+  CompliantJointParams p = good;
+  p.K_r(0, 0) = -1;
+  CHECK_THROWS_WITH(build(p), Catch::Contains("joint 'shoulder'") && Catch::Contains("rotational stiffness"));
+  p = good;
+  p.K_t(0, 1) = 7;
+  CHECK_THROWS_WITH(build(p), Catch::Contains("translational stiffness is not symmetric"));
+  p = good;
+  p.backlash = -0.1;
+  CHECK_THROWS_WITH(build(p), Catch::Contains("backlash must be finite and >= 0"));
+  p = good;
+  p.rotor_inertia.setZero();
+  CHECK_THROWS_WITH(build(p), Catch::Contains("rotor inertia must be positive definite"));
+  p = good;
+  p.gear_ratio = 0;
+  CHECK_THROWS_WITH(build(p), Catch::Contains("gear ratio must be > 0"));
+  CompliantModel cm = build(good);
+  CompliantData cd(cm);
+  Eigen::VectorXd q = cm.undeformed_configuration(Eigen::VectorXd::Zero(1));
+  q[0] = std::nan("");
+  CHECK_THROWS_WITH(compliant_forward_dynamics(cm, cd, q, Eigen::VectorXd::Zero(cm.nv()), Eigen::VectorXd::Zero(1)),
+                    Catch::Contains("q[0]") && Catch::Contains("not finite"));
+}
