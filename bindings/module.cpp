@@ -107,7 +107,13 @@ PYBIND11_MODULE(_core, m) {
         MatrixXd out(d.v.size(), 6);
         for (std::size_t i = 0; i < d.v.size(); ++i) out.row(i) = d.v[i].transpose();
         return out;
-      }, "spatial velocity [v; w] of every joint frame, in that frame (njoints x 6)");
+      }, "spatial velocity [v; w] of every joint frame, in that frame (njoints x 6)")
+      .def_property_readonly("a", [](const Data& d) {
+        MatrixXd out(d.a.size(), 6);
+        for (std::size_t i = 0; i < d.a.size(); ++i) out.row(i) = d.a[i].transpose();
+        return out;
+      }, "spatial acceleration (without gravity) of every joint frame, in that frame (njoints x 6), "
+         "from forward_kinematics(model, data, q, v, a)");
 
   py::class_<Model>(m, "Model", "What the robot is: joints, bodies, frames, gravity.")
       .def(py::init<>())
@@ -139,6 +145,11 @@ PYBIND11_MODULE(_core, m) {
         for (int i = 1; i < mo.njoints; ++i) out.push_back(joint_type_name(mo.joints[i].type));
         return out;
       })
+      .def_property_readonly("joint_axes", [](const Model& mo) {
+        std::vector<Eigen::Vector3d> out;
+        for (int i = 1; i < mo.njoints; ++i) out.push_back(mo.joints[i].axis);
+        return out;
+      }, "unit axis of every moving joint in its joint frame (free flyers: unused)")
       .def_readonly("parents", &Model::parents, "parent joint index of every joint (joint 0: universe)")
       .def_property_readonly("idx_q", [](const Model& mo) {
         std::vector<int> out;
@@ -210,6 +221,104 @@ PYBIND11_MODULE(_core, m) {
         return "<flexdyn.Model '" + mo.name + "' nq=" + std::to_string(mo.nq) + " nv=" +
                std::to_string(mo.nv) + " joints=" + std::to_string(mo.njoints - 1) + ">";
       });
+
+  // ---- compliant joints -----------------------------------------------------------------
+  py::class_<CompliantJointParams>(m, "CompliantJointParams",
+      "Spring-dashpot, backlash and actuator parameters of one compliant joint (joint frame).")
+      .def(py::init<>())
+      .def_static("isotropic", &CompliantJointParams::isotropic, py::arg("k_t"), py::arg("c_t"),
+                  py::arg("k_r"), py::arg("c_r"))
+      .def_readwrite("K_t", &CompliantJointParams::K_t, "translational stiffness 3x3 (N/m)")
+      .def_readwrite("B_t", &CompliantJointParams::B_t, "translational damping 3x3 (N s/m)")
+      .def_readwrite("K_r", &CompliantJointParams::K_r, "rotational stiffness 3x3 (N m/rad)")
+      .def_readwrite("B_r", &CompliantJointParams::B_r, "rotational damping 3x3 (N m s/rad)")
+      .def_readwrite("backlash", &CompliantJointParams::backlash, "clearance about the joint axis (rad)")
+      .def_property("backlash_law",
+          [](const CompliantJointParams& p) {
+            return std::string(p.backlash_law == BacklashLaw::PiecewiseLinear ? "piecewise_linear"
+                               : p.backlash_law == BacklashLaw::Hertz         ? "hertz"
+                                                                              : "continuous_torque");
+          },
+          [](CompliantJointParams& p, const std::string& s) {
+            if (s == "piecewise_linear") p.backlash_law = BacklashLaw::PiecewiseLinear;
+            else if (s == "hertz") p.backlash_law = BacklashLaw::Hertz;
+            else if (s == "continuous_torque") p.backlash_law = BacklashLaw::ContinuousTorque;
+            else throw ArgumentError("backlash_law must be 'piecewise_linear', 'hertz' or 'continuous_torque', not '" + s + "'");
+          })
+      .def_readwrite("hertz_stiffness", &CompliantJointParams::hertz_stiffness)
+      .def_readwrite("hertz_exponent", &CompliantJointParams::hertz_exponent)
+      .def_readwrite("hunt_crossley", &CompliantJointParams::hunt_crossley)
+      .def_property("drive",
+          [](const CompliantJointParams& p) {
+            return std::string(p.drive == DriveType::Gear ? "gear" : p.drive == DriveType::Direct ? "direct" : "passive");
+          },
+          [](CompliantJointParams& p, const std::string& s) {
+            if (s == "gear") p.drive = DriveType::Gear;
+            else if (s == "direct") p.drive = DriveType::Direct;
+            else if (s == "passive") p.drive = DriveType::Passive;
+            else throw ArgumentError("drive must be 'gear', 'direct' or 'passive', not '" + s + "'");
+          })
+      .def_readwrite("rotor_inertia", &CompliantJointParams::rotor_inertia)
+      .def_readwrite("rotor_damping", &CompliantJointParams::rotor_damping)
+      .def_readwrite("gear_ratio", &CompliantJointParams::gear_ratio)
+      .def_readwrite("motor_constant", &CompliantJointParams::motor_constant);
+
+  py::class_<CompliantData>(m, "CompliantData")
+      .def(py::init<const CompliantModel&>())
+      .def_property_readonly("tau", [](const CompliantData& d) { return d.tau; })
+      .def_property_readonly("data", [](const CompliantData& d) { return d.data; })
+      .def("deformation", [](const CompliantData& d, int joint) {
+        if (joint < 1 || joint >= static_cast<int>(d.springs.size()))
+          throw ArgumentError("deformation: joint index " + std::to_string(joint) + " out of range");
+        const auto& s = d.springs[joint];
+        return py::dict(py::arg("d") = s.d, py::arg("delta") = s.delta, py::arg("force") = s.force,
+                        py::arg("moment") = s.moment, py::arg("potential") = s.potential);
+      }, py::arg("joint"), "translational and rotational deformation of a rigid-model joint index, from the last call");
+
+  py::class_<CompliantModel>(m, "CompliantModel",
+      "A robot with compliant joints: the rigid model plus per-joint CompliantJointParams.")
+      .def(py::init([](const Model& rigid, const py::dict& spec) {
+             std::vector<bool> is(static_cast<std::size_t>(rigid.njoints), false);
+             std::vector<CompliantJointParams> par(static_cast<std::size_t>(rigid.njoints));
+             for (const auto& kv : spec) {
+               const int j = rigid.joint_id(kv.first.cast<std::string>());
+               is[j] = true;
+               par[j] = kv.second.cast<CompliantJointParams>();
+             }
+             return CompliantModel(rigid, is, par);
+           }),
+           py::arg("rigid"), py::arg("compliance"),
+           "compliance: {joint name: CompliantJointParams} for the compliant joints; others stay rigid")
+      .def_property_readonly("rigid", [](const CompliantModel& c) { return c.rigid; })
+      .def_property_readonly("augmented", [](const CompliantModel& c) { return c.augmented; })
+      .def_property_readonly("nq", &CompliantModel::nq)
+      .def_property_readonly("nv", &CompliantModel::nv)
+      .def_property_readonly("nu", &CompliantModel::nu)
+      .def_readonly("link_joint", &CompliantModel::link_joint)
+      .def_readonly("rotor_joint", &CompliantModel::rotor_joint)
+      .def("create_data", [](const CompliantModel& c) { return CompliantData(c); })
+      .def("undeformed_configuration", &CompliantModel::undeformed_configuration, py::arg("q_rigid"))
+      .def("undeformed_velocity", &CompliantModel::undeformed_velocity, py::arg("q_rigid"), py::arg("v_rigid"));
+
+  m.def("compliant_forward_dynamics",
+        [](const CompliantModel& c, CompliantData& d, const VectorXd& q, const VectorXd& v, const VectorXd& u) -> VectorXd {
+          return compliant_forward_dynamics(c, d, q, v, u);
+        },
+        py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v"), py::arg("u"),
+        "Accelerations of the augmented tree (links as free bodies tied by springs, rotors).");
+  m.def("compliant_generalized_forces",
+        [](const CompliantModel& c, CompliantData& d, const VectorXd& q, const VectorXd& v, const VectorXd& u) -> VectorXd {
+          return compliant_generalized_forces(c, d, q, v, u);
+        },
+        py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v"), py::arg("u"));
+  m.def("compliant_energy",
+        [](const CompliantModel& c, CompliantData& d, const VectorXd& q, const VectorXd& v, const VectorXd& u) {
+          const CompliantEnergy e = compliant_energy(c, d, q, v, u);
+          return py::dict(py::arg("kinetic") = e.kinetic, py::arg("gravity") = e.gravity,
+                          py::arg("elastic") = e.elastic, py::arg("total") = e.total,
+                          py::arg("motor_power") = e.motor_power, py::arg("dissipation") = e.dissipation);
+        },
+        py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v"), py::arg("u"));
 
   m.def("load_urdf", &load_urdf, py::arg("path"), py::arg("floating_base") = false,
         "Loads a URDF file (joint order and layout as Pinocchio's parser).");

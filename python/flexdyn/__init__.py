@@ -10,6 +10,9 @@ its names. Typical use::
 """
 from ._core import (  # noqa: F401
     ArgumentError,
+    CompliantData,
+    CompliantJointParams,
+    CompliantModel,
     Data,
     Error,
     Model,
@@ -18,6 +21,9 @@ from ._core import (  # noqa: F401
     __version__,
     aba,
     aba_derivatives,
+    compliant_energy,
+    compliant_forward_dynamics,
+    compliant_generalized_forces,
     compute_joint_jacobians,
     crba,
     forward_kinematics,
