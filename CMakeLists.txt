@@ -37,7 +37,8 @@ add_library(flexdyn
   src/instantiate_crba.cpp
   src/instantiate_aba.cpp
   src/derivatives.cpp
-  src/compliant_dynamics.cpp)
+  src/compliant_dynamics.cpp
+  src/compliant_urdf.cpp)
 add_library(flexdyn::flexdyn ALIAS flexdyn)
 set_target_properties(flexdyn PROPERTIES POSITION_INDEPENDENT_CODE ON
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})

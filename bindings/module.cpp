@@ -261,7 +261,9 @@ PYBIND11_MODULE(_core, m) {
       .def_readwrite("rotor_inertia", &CompliantJointParams::rotor_inertia)
       .def_readwrite("rotor_damping", &CompliantJointParams::rotor_damping)
       .def_readwrite("gear_ratio", &CompliantJointParams::gear_ratio)
-      .def_readwrite("motor_constant", &CompliantJointParams::motor_constant);
+      .def_readwrite("motor_constant", &CompliantJointParams::motor_constant)
+      .def_readwrite("kp", &CompliantJointParams::kp, "PD gain k_p (1/rad), seed Fig 8.4")
+      .def_readwrite("kv", &CompliantJointParams::kv, "PD gain k_v (s/rad), seed Fig 8.4");
 
   py::class_<CompliantData>(m, "CompliantData")
       .def(py::init<const CompliantModel&>())
@@ -294,6 +296,16 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("nq", &CompliantModel::nq)
       .def_property_readonly("nv", &CompliantModel::nv)
       .def_property_readonly("nu", &CompliantModel::nu)
+      .def("params", [](const CompliantModel& c, const std::string& joint) {
+        const int j = c.rigid.joint_id(joint);
+        if (!c.compliant[j]) throw ModelError("joint '" + joint + "' is rigid");
+        return c.params[j];
+      }, py::arg("joint"))
+      .def_property_readonly("compliant_joints", [](const CompliantModel& c) {
+        std::vector<std::string> out;
+        for (int i = 1; i < c.rigid.njoints; ++i) if (c.compliant[i]) out.push_back(c.rigid.names[i]);
+        return out;
+      })
       .def_readonly("link_joint", &CompliantModel::link_joint)
       .def_readonly("rotor_joint", &CompliantModel::rotor_joint)
       .def("create_data", [](const CompliantModel& c) { return CompliantData(c); })
@@ -319,6 +331,11 @@ PYBIND11_MODULE(_core, m) {
                           py::arg("motor_power") = e.motor_power, py::arg("dissipation") = e.dissipation);
         },
         py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v"), py::arg("u"));
+
+  m.def("load_compliant_urdf", &load_compliant_urdf, py::arg("path"), py::arg("floating_base") = false,
+        "Loads a URDF whose joints may carry <flexdyn:compliance> elements (see the README).");
+  m.def("load_compliant_urdf_string", &load_compliant_urdf_string, py::arg("xml"),
+        py::arg("floating_base") = false, py::arg("source_name") = "<string>");
 
   m.def("load_urdf", &load_urdf, py::arg("path"), py::arg("floating_base") = false,
         "Loads a URDF file (joint order and layout as Pinocchio's parser).");

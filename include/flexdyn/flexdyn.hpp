@@ -21,3 +21,4 @@
 #include "flexdyn/io/urdf.hpp"
 #include "flexdyn/algorithm/derivatives.hpp"
 #include "flexdyn/algorithm/compliant_dynamics.hpp"
+#include "flexdyn/io/compliant_urdf.hpp"

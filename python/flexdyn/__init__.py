@@ -31,6 +31,8 @@ from ._core import (  # noqa: F401
     frame_placement,
     generalized_gravity,
     integrate,
+    load_compliant_urdf,
+    load_compliant_urdf_string,
     load_urdf,
     load_urdf_string,
     neutral,

@@ -184,3 +184,52 @@ TEST_CASE("bad compliance parameters raise named errors", "[compliant][errors]")
   CHECK_THROWS_WITH(compliant_forward_dynamics(cm, cd, q, Eigen::VectorXd::Zero(cm.nv()), Eigen::VectorXd::Zero(1)),
                     Catch::Contains("q[0]") && Catch::Contains("not finite"));
 }
+
+TEST_CASE("the seed arm's compliance is read from the URDF extension", "[compliant][urdf]") {
+  const CompliantModel cm = load_compliant_urdf(FLEXDYN_MODELS_DIR "/seed_elbow_6dof.urdf");
+  CHECK(cm.rigid.nv == 6);
+  CHECK(cm.augmented.nv == 6 * 7);  // a free flyer and a rotor per joint
+  const CompliantJointParams& p1 = cm.params[1];
+  CHECK(cm.compliant[1]);
+  CHECK(p1.K_t(0, 0) == Approx(1.65e7));
+  CHECK(p1.K_t(0, 1) == 0.0);
+  CHECK(p1.B_r(2, 2) == Approx(5.50e3));
+  CHECK(p1.gear_ratio == Approx(60));
+  CHECK(p1.rotor_inertia(1, 1) == Approx(1e-2));
+  CHECK(p1.kp == Approx(79.6));
+  CHECK(cm.params[6].K_r(0, 0) == Approx(2.58e3));
+  const CompliantModel cm72 = load_compliant_urdf(FLEXDYN_MODELS_DIR "/seed_elbow_6dof_table7_2.urdf");
+  CHECK(cm72.params[5].B_t(0, 0) == Approx(3.73e3));
+}
+
+TEST_CASE("bad compliance elements raise UrdfError with file, line and joint", "[compliant][urdf][errors]") {
+  auto robot = [](const std::string& comp, const std::string& type = "revolute") {
+    return "<robot name=\"r\">\n<link name=\"base\"/>\n<joint name=\"j1\" type=\"" + type +
+           "\"><parent link=\"base\"/><child link=\"l1\"/><axis xyz=\"0 0 1\"/>"
+           "<limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/>\n<flexdyn:compliance>\n" + comp +
+           "\n</flexdyn:compliance></joint>\n<link name=\"l1\"><inertial><mass value=\"1\"/><inertia ixx=\"0.1\" "
+           "ixy=\"0\" ixz=\"0\" iyy=\"0.1\" iyz=\"0\" izz=\"0.1\"/></inertial></link>\n</robot>";
+  };
+  const std::string ok_rest = "<rotational stiffness=\"100\"/><actuator rotor_inertia=\"0.01\" gear_ratio=\"10\"/>";
+  CHECK_NOTHROW(load_compliant_urdf_string(robot("<translational stiffness=\"1e5\"/>" + ok_rest), false, "t.urdf"));
+  CHECK_THROWS_WITH(load_compliant_urdf_string(robot("<translational stiffness=\"1e5 x\"/>" + ok_rest), false, "t.urdf"),
+                    Catch::Contains("t.urdf:5: joint 'j1'") && Catch::Contains("not a list of numbers"));
+  CHECK_THROWS_WITH(load_compliant_urdf_string(robot("<translational stiffness=\"1 2\"/>" + ok_rest), false, "t.urdf"),
+                    Catch::Contains("1, 3 or 9 numbers"));
+  CHECK_THROWS_WITH(load_compliant_urdf_string(robot("<spring k=\"1\"/>" + ok_rest), false, "t.urdf"),
+                    Catch::Contains("unknown element <spring>"));
+  CHECK_THROWS_WITH(load_compliant_urdf_string(robot("<translational stiffness=\"1e5\"/><backlash gap=\"-1\"/>" + ok_rest),
+                                               false, "t.urdf"),
+                    Catch::Contains("t.urdf:4") && Catch::Contains("backlash must be finite and >= 0"));
+  CHECK_THROWS_WITH(load_compliant_urdf_string(robot("<translational stiffness=\"-5\"/>" + ok_rest), false, "t.urdf"),
+                    Catch::Contains("translational stiffness must be positive definite"));
+  CHECK_THROWS_WITH(load_compliant_urdf_string(robot("<translational stiffness=\"1e5\"/><rotational stiffness=\"100\"/>"
+                                                     "<actuator gear_ratio=\"10\"/>"),
+                                               false, "t.urdf"),
+                    Catch::Contains("rotor inertia must be positive definite"));
+  CHECK_THROWS_WITH(load_compliant_urdf_string(robot("<backlash law=\"soft\"/>" + ok_rest), false, "t.urdf"),
+                    Catch::Contains("unknown backlash law 'soft'"));
+  CHECK_THROWS_WITH(load_compliant_urdf_string(robot("<translational stiffness=\"1e5\"/>" + ok_rest, "fixed"), false,
+                                               "t.urdf"),
+                    Catch::Contains("fixed joint"));
+}

@@ -53,6 +53,11 @@ struct CompliantJointParams {
   double gear_ratio = 1.0;      ///< N: rotor angle = N * motor-side joint angle
   double motor_constant = 1.0;  ///< k_m (N m): motor torque per unit command
 
+  /// Gains of the seed's per-joint PD controller (Fig 8.4), tau = k_m (kp (q_d - q) - kv q_dot)
+  /// on motor-side angles; stored with the joint for the simulation layer (0: none given).
+  double kp = 0.0;  ///< 1/rad
+  double kv = 0.0;  ///< s/rad
+
   /// Isotropic parameters: K_t = k_t 1, B_t = c_t 1, K_r = k_r 1, B_r = c_r 1.
   static CompliantJointParams isotropic(double k_t, double c_t, double k_r, double c_r) {
     CompliantJointParams p;
