@@ -18,6 +18,7 @@ using Eigen::VectorXd;
 namespace {
 
 SE3 se3_from_matrix(const Eigen::Matrix4d& T, const char* what) {
+  if (!T.allFinite()) throw ArgumentError(std::string(what) + ": the 4x4 placement has non-finite entries");
   const Eigen::Matrix3d R = T.topLeftCorner<3, 3>();
   if ((R.transpose() * R - Eigen::Matrix3d::Identity()).norm() > 1e-6 || R.determinant() < 0)
     throw ArgumentError(std::string(what) + ": the rotation block of the 4x4 placement is not a rotation");
@@ -42,11 +43,14 @@ ReferenceFrame reference_from(const std::string& s) {
 
 int frame_index(const Model& model, const py::object& frame) {
   if (py::isinstance<py::str>(frame)) return model.frame_id(frame.cast<std::string>(), FrameType::Body);
-  const int id = frame.cast<int>();
-  if (id < 0 || id >= model.nframes())
-    throw ArgumentError("frame index " + std::to_string(id) + " out of range [0, " +
+  if (!py::isinstance<py::int_>(frame))
+    throw ArgumentError("frame must be a frame name (str) or index (int), got " +
+                        py::str(py::type::of(frame)).cast<std::string>());
+  const py::int_ idx = frame.cast<py::int_>();
+  if (idx < py::int_(0) || idx >= py::int_(model.nframes()))
+    throw ArgumentError("frame index " + py::repr(idx).cast<std::string>() + " out of range [0, " +
                         std::to_string(model.nframes()) + ")");
-  return id;
+  return idx.cast<int>();
 }
 
 AlignedVector<Vector6<double>> external_forces(const Model& model, const MatrixXd& fext, const char* fn) {
@@ -60,6 +64,53 @@ AlignedVector<Vector6<double>> external_forces(const Model& model, const MatrixX
 }
 
 void check_data(const Model& model, const Data& data, const char* fn) { detail::check_data(model, data, fn); }
+
+/// A 1-D float64 vector from any array-like; ArgumentError naming the argument otherwise.
+VectorXd as_vector(const py::handle& x, const char* name, const std::string& fn) {
+  if (x.is_none()) throw ArgumentError(fn + ": " + name + " is None, expected a 1-D array of numbers");
+  py::module_ np = py::module_::import("numpy");
+  py::array arr;
+  try {
+    arr = np.attr("asarray")(x);
+  } catch (const py::error_already_set&) {
+    throw ArgumentError(fn + ": " + name + " is not an array of numbers");
+  }
+  const std::string kind(1, arr.dtype().kind());
+  if (kind != "f" && kind != "i" && kind != "u" && kind != "b")
+    throw ArgumentError(fn + ": " + name + " must be an array of real numbers (got dtype " +
+                        py::str(arr.dtype()).cast<std::string>() + ")");
+  if (arr.ndim() != 1) {
+    std::string shape = "(";
+    for (py::ssize_t k = 0; k < arr.ndim(); ++k) shape += (k ? ", " : "") + std::to_string(arr.shape(k));
+    shape += arr.ndim() == 1 ? ",)" : ")";
+    throw ArgumentError(fn + ": " + name + " must be a 1-D array, got shape " + shape);
+  }
+  auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(arr);
+  VectorXd out(a.shape(0));
+  for (py::ssize_t k = 0; k < a.shape(0); ++k) out[k] = a.at(k);
+  return out;
+}
+
+/// A 2-D float64 matrix from any array-like.
+MatrixXd as_matrix(const py::handle& x, const char* name, const std::string& fn) {
+  py::array arr = py::module_::import("numpy").attr("asarray")(x);
+  const std::string kind(1, arr.dtype().kind());
+  if ((kind != "f" && kind != "i" && kind != "u") || arr.ndim() != 2)
+    throw ArgumentError(fn + ": " + name + " must be a 2-D array of real numbers");
+  auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(arr);
+  MatrixXd out(a.shape(0), a.shape(1));
+  for (py::ssize_t r = 0; r < a.shape(0); ++r)
+    for (py::ssize_t c = 0; c < a.shape(1); ++c) out(r, c) = a.at(r, c);
+  return out;
+}
+
+/// q checked for finite entries and unit quaternions / (cos, sin) pairs.
+VectorXd as_configuration(const Model& model, const py::handle& x, const std::string& fn) {
+  VectorXd q = as_vector(x, "q", fn);
+  check_configuration(model, q, fn.c_str());
+  return q;
+}
+
 
 }  // namespace
 
@@ -87,12 +138,12 @@ PYBIND11_MODULE(_core, m) {
 
   py::class_<Data>(m, "Data", "Scratch space and results of the algorithms for one Model.")
       .def(py::init<const Model&>(), py::arg("model"))
-      .def_readonly("tau", &Data::tau, "joint torques of the last rnea")
-      .def_readonly("ddq", &Data::ddq, "joint accelerations of the last aba")
-      .def_readonly("M", &Data::M, "mass matrix of the last crba")
-      .def_readonly("nle", &Data::nle)
-      .def_readonly("g", &Data::g)
-      .def_readonly("J", &Data::J, "world-frame joint Jacobians of the last compute_joint_jacobians")
+      .def_property_readonly("tau", [](const Data& d) { return d.tau; }, "joint torques of the last rnea")
+      .def_property_readonly("ddq", [](const Data& d) { return d.ddq; }, "joint accelerations of the last aba")
+      .def_property_readonly("M", [](const Data& d) { return d.M; }, "mass matrix of the last crba")
+      .def_property_readonly("nle", [](const Data& d) { return d.nle; })
+      .def_property_readonly("g", [](const Data& d) { return d.g; })
+      .def_property_readonly("J", [](const Data& d) { return d.J; }, "world-frame joint Jacobians of the last compute_joint_jacobians")
       .def_property_readonly("oMi", [](const Data& d) {
         std::vector<Eigen::Matrix4d> out;
         for (const auto& X : d.oMi) out.push_back(X.homogeneous());
@@ -163,14 +214,56 @@ PYBIND11_MODULE(_core, m) {
       })
       .def_property("gravity",
           [](const Model& mo) { return Eigen::Vector3d(mo.gravity.head<3>()); },
-          [](Model& mo, const Eigen::Vector3d& g) { mo.gravity.head<3>() = g; mo.gravity.tail<3>().setZero(); },
+          [](Model& mo, const py::object& x) {
+            const VectorXd g = as_vector(x, "gravity", "Model.gravity");
+            if (g.size() != 3 || !g.allFinite())
+              throw ArgumentError("Model.gravity must be 3 finite numbers (m/s^2)");
+            mo.gravity.head<3>() = g;
+            mo.gravity.tail<3>().setZero();
+          },
           "gravity acceleration in the world frame (m/s^2), default (0, 0, -9.81)")
-      .def_readwrite("lower_position_limit", &Model::lower_position_limit)
-      .def_readwrite("upper_position_limit", &Model::upper_position_limit)
-      .def_readwrite("velocity_limit", &Model::velocity_limit)
-      .def_readwrite("effort_limit", &Model::effort_limit)
-      .def_readwrite("damping", &Model::damping)
-      .def_readwrite("friction", &Model::friction)
+      .def_property("lower_position_limit", [](const Model& mo) { return mo.lower_position_limit; },
+          [](Model& mo, const py::object& x) {
+            const VectorXd val = as_vector(x, "lower_position_limit", "Model.lower_position_limit");
+            if (val.size() != mo.nq)
+              throw ArgumentError("Model.lower_position_limit must have size nq = " + std::to_string(mo.nq) + ", got " + std::to_string(val.size()));
+            mo.lower_position_limit = val;
+          })
+      .def_property("upper_position_limit", [](const Model& mo) { return mo.upper_position_limit; },
+          [](Model& mo, const py::object& x) {
+            const VectorXd val = as_vector(x, "upper_position_limit", "Model.upper_position_limit");
+            if (val.size() != mo.nq)
+              throw ArgumentError("Model.upper_position_limit must have size nq = " + std::to_string(mo.nq) + ", got " + std::to_string(val.size()));
+            mo.upper_position_limit = val;
+          })
+      .def_property("velocity_limit", [](const Model& mo) { return mo.velocity_limit; },
+          [](Model& mo, const py::object& x) {
+            const VectorXd val = as_vector(x, "velocity_limit", "Model.velocity_limit");
+            if (val.size() != mo.nv)
+              throw ArgumentError("Model.velocity_limit must have size nv = " + std::to_string(mo.nv) + ", got " + std::to_string(val.size()));
+            mo.velocity_limit = val;
+          })
+      .def_property("effort_limit", [](const Model& mo) { return mo.effort_limit; },
+          [](Model& mo, const py::object& x) {
+            const VectorXd val = as_vector(x, "effort_limit", "Model.effort_limit");
+            if (val.size() != mo.nv)
+              throw ArgumentError("Model.effort_limit must have size nv = " + std::to_string(mo.nv) + ", got " + std::to_string(val.size()));
+            mo.effort_limit = val;
+          })
+      .def_property("damping", [](const Model& mo) { return mo.damping; },
+          [](Model& mo, const py::object& x) {
+            const VectorXd val = as_vector(x, "damping", "Model.damping");
+            if (val.size() != mo.nv)
+              throw ArgumentError("Model.damping must have size nv = " + std::to_string(mo.nv) + ", got " + std::to_string(val.size()));
+            mo.damping = val;
+          })
+      .def_property("friction", [](const Model& mo) { return mo.friction; },
+          [](Model& mo, const py::object& x) {
+            const VectorXd val = as_vector(x, "friction", "Model.friction");
+            if (val.size() != mo.nv)
+              throw ArgumentError("Model.friction must have size nv = " + std::to_string(mo.nv) + ", got " + std::to_string(val.size()));
+            mo.friction = val;
+          })
       .def("create_data", [](const Model& mo) { return Data(mo); })
       .def("joint_id", &Model::joint_id, py::arg("name"))
       .def("frame_id", [](const Model& mo, const std::string& n) { return mo.frame_id(n, FrameType::Body); },
@@ -313,18 +406,27 @@ PYBIND11_MODULE(_core, m) {
       .def("undeformed_velocity", &CompliantModel::undeformed_velocity, py::arg("q_rigid"), py::arg("v_rigid"));
 
   m.def("compliant_forward_dynamics",
-        [](const CompliantModel& c, CompliantData& d, const VectorXd& q, const VectorXd& v, const VectorXd& u) -> VectorXd {
+        [](const CompliantModel& c, CompliantData& d, const py::object& q_, const py::object& v_, const py::object& u_) -> VectorXd {
+        const VectorXd q = as_vector(q_, "q", "compliant_forward_dynamics");
+        const VectorXd v = as_vector(v_, "v", "compliant_forward_dynamics");
+        const VectorXd u = as_vector(u_, "u", "compliant_forward_dynamics");
           return compliant_forward_dynamics(c, d, q, v, u);
         },
         py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v"), py::arg("u"),
         "Accelerations of the augmented tree (links as free bodies tied by springs, rotors).");
   m.def("compliant_generalized_forces",
-        [](const CompliantModel& c, CompliantData& d, const VectorXd& q, const VectorXd& v, const VectorXd& u) -> VectorXd {
+        [](const CompliantModel& c, CompliantData& d, const py::object& q_, const py::object& v_, const py::object& u_) -> VectorXd {
+        const VectorXd q = as_vector(q_, "q", "compliant_generalized_forces");
+        const VectorXd v = as_vector(v_, "v", "compliant_generalized_forces");
+        const VectorXd u = as_vector(u_, "u", "compliant_generalized_forces");
           return compliant_generalized_forces(c, d, q, v, u);
         },
         py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v"), py::arg("u"));
   m.def("compliant_energy",
-        [](const CompliantModel& c, CompliantData& d, const VectorXd& q, const VectorXd& v, const VectorXd& u) {
+        [](const CompliantModel& c, CompliantData& d, const py::object& q_, const py::object& v_, const py::object& u_) {
+        const VectorXd q = as_vector(q_, "q", "compliant_energy");
+        const VectorXd v = as_vector(v_, "v", "compliant_energy");
+        const VectorXd u = as_vector(u_, "u", "compliant_energy");
           const CompliantEnergy e = compliant_energy(c, d, q, v, u);
           return py::dict(py::arg("kinetic") = e.kinetic, py::arg("gravity") = e.gravity,
                           py::arg("elastic") = e.elastic, py::arg("total") = e.total,
@@ -332,47 +434,64 @@ PYBIND11_MODULE(_core, m) {
         },
         py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v"), py::arg("u"));
 
-  m.def("load_compliant_urdf", &load_compliant_urdf, py::arg("path"), py::arg("floating_base") = false,
+  m.def("load_compliant_urdf", [](const py::object& path, bool fb) {
+          return load_compliant_urdf(py::str(py::module_::import("os").attr("fspath")(path)).cast<std::string>(), fb);
+        }, py::arg("path"), py::arg("floating_base") = false,
         "Loads a URDF whose joints may carry <flexdyn:compliance> elements (see the README).");
   m.def("load_compliant_urdf_string", &load_compliant_urdf_string, py::arg("xml"),
         py::arg("floating_base") = false, py::arg("source_name") = "<string>");
 
-  m.def("load_urdf", &load_urdf, py::arg("path"), py::arg("floating_base") = false,
+  m.def("load_urdf", [](const py::object& path, bool fb) {
+          return load_urdf(py::str(py::module_::import("os").attr("fspath")(path)).cast<std::string>(), fb);
+        }, py::arg("path"), py::arg("floating_base") = false,
         "Loads a URDF file (joint order and layout as Pinocchio's parser).");
   m.def("load_urdf_string", &load_urdf_string, py::arg("xml"), py::arg("floating_base") = false,
         py::arg("source_name") = "<string>");
 
   m.def("rnea",
-      [](const Model& mo, Data& d, const VectorXd& q, const VectorXd& v, const VectorXd& a,
+      [](const Model& mo, Data& d, const py::object& q_, const py::object& v_, const py::object& a_,
          const py::object& fext) -> VectorXd {
+        const VectorXd q = as_configuration(mo, q_, "rnea");
+        const VectorXd v = as_vector(v_, "v", "rnea");
+        const VectorXd a = as_vector(a_, "a", "rnea");
         if (fext.is_none()) return rnea(mo, d, q, v, a);
-        return rnea(mo, d, q, v, a, external_forces(mo, fext.cast<MatrixXd>(), "rnea"));
+        return rnea(mo, d, q, v, a, external_forces(mo, as_matrix(fext, "fext", "rnea"), "rnea"));
       },
       py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v"), py::arg("a"), py::arg("fext") = py::none(),
       "Inverse dynamics tau = M a + C v + g - J^T fext. fext: (njoints, 6) array of [force; moment] "
       "on each body in its joint frame.");
   m.def("aba",
-      [](const Model& mo, Data& d, const VectorXd& q, const VectorXd& v, const VectorXd& tau,
+      [](const Model& mo, Data& d, const py::object& q_, const py::object& v_, const py::object& tau_,
          const py::object& fext) -> VectorXd {
+        const VectorXd q = as_configuration(mo, q_, "aba");
+        const VectorXd v = as_vector(v_, "v", "aba");
+        const VectorXd tau = as_vector(tau_, "tau", "aba");
         if (fext.is_none()) return aba(mo, d, q, v, tau);
-        return aba(mo, d, q, v, tau, external_forces(mo, fext.cast<MatrixXd>(), "aba"));
+        return aba(mo, d, q, v, tau, external_forces(mo, as_matrix(fext, "fext", "aba"), "aba"));
       },
       py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v"), py::arg("tau"), py::arg("fext") = py::none(),
       "Forward dynamics (articulated-body algorithm).");
-  m.def("crba", [](const Model& mo, Data& d, const VectorXd& q) -> MatrixXd { return crba(mo, d, q); },
+  m.def("crba", [](const Model& mo, Data& d, const py::object& q_) -> MatrixXd {
+        const VectorXd q = as_configuration(mo, q_, "crba"); return crba(mo, d, q); },
         py::arg("model"), py::arg("data"), py::arg("q"), "Joint-space mass matrix M(q), full symmetric.");
   m.def("nonlinear_effects",
-        [](const Model& mo, Data& d, const VectorXd& q, const VectorXd& v) -> VectorXd {
+        [](const Model& mo, Data& d, const py::object& q_, const py::object& v_) -> VectorXd {
+        const VectorXd q = as_configuration(mo, q_, "nonlinear_effects");
+        const VectorXd v = as_vector(v_, "v", "nonlinear_effects");
           return nonlinear_effects(mo, d, q, v);
         }, py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v"));
   m.def("generalized_gravity",
-        [](const Model& mo, Data& d, const VectorXd& q) -> VectorXd { return generalized_gravity(mo, d, q); },
+        [](const Model& mo, Data& d, const py::object& q_) -> VectorXd {
+        const VectorXd q = as_configuration(mo, q_, "generalized_gravity"); return generalized_gravity(mo, d, q); },
         py::arg("model"), py::arg("data"), py::arg("q"));
   m.def("forward_kinematics",
-      [](const Model& mo, Data& d, const VectorXd& q, const py::object& v, const py::object& a) {
+      [](const Model& mo, Data& d, const py::object& q_, const py::object& v, const py::object& a) {
+        const VectorXd q = as_configuration(mo, q_, "forward_kinematics");
+        if (v.is_none() && !a.is_none())
+          throw ArgumentError("forward_kinematics: an acceleration a needs a velocity v");
         if (v.is_none()) forward_kinematics(mo, d, q);
-        else if (a.is_none()) forward_kinematics(mo, d, q, v.cast<VectorXd>());
-        else forward_kinematics(mo, d, q, v.cast<VectorXd>(), a.cast<VectorXd>());
+        else if (a.is_none()) forward_kinematics(mo, d, q, as_vector(v, "v", "forward_kinematics"));
+        else forward_kinematics(mo, d, q, as_vector(v, "v", "forward_kinematics"), as_vector(a, "a", "forward_kinematics"));
         update_frame_placements(mo, d);
       },
       py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v") = py::none(), py::arg("a") = py::none(),
@@ -385,10 +504,12 @@ PYBIND11_MODULE(_core, m) {
       py::arg("model"), py::arg("data"), py::arg("frame"),
       "World placement (4x4) of a frame (name or index) from the last forward_kinematics.");
   m.def("compute_joint_jacobians",
-        [](const Model& mo, Data& d, const VectorXd& q) -> MatrixXd { return compute_joint_jacobians(mo, d, q); },
+        [](const Model& mo, Data& d, const py::object& q_) -> MatrixXd {
+        const VectorXd q = as_configuration(mo, q_, "compute_joint_jacobians"); return compute_joint_jacobians(mo, d, q); },
         py::arg("model"), py::arg("data"), py::arg("q"));
   m.def("frame_jacobian",
-      [](const Model& mo, Data& d, const VectorXd& q, const py::object& frame, const std::string& reference) {
+      [](const Model& mo, Data& d, const py::object& q_, const py::object& frame, const std::string& reference) {
+        const VectorXd q = as_configuration(mo, q_, "frame_jacobian");
         const int id = frame_index(mo, frame);
         const ReferenceFrame ref = reference_from(reference);
         compute_joint_jacobians(mo, d, q);
@@ -405,18 +526,27 @@ PYBIND11_MODULE(_core, m) {
       [](const Model& mo, const py::object& seed) -> VectorXd {
         static std::mt19937 shared_rng(5489u);
         if (seed.is_none()) return random_configuration(mo, shared_rng);
+        if (!py::isinstance<py::int_>(seed) || seed.cast<py::int_>() < py::int_(0) ||
+            seed.cast<py::int_>() > py::int_(0xFFFFFFFFu))
+          throw ArgumentError("random_configuration: seed must be an int in [0, 2**32)");
         std::mt19937 rng(seed.cast<unsigned>());
         return random_configuration(mo, rng);
       },
       py::arg("model"), py::arg("seed") = py::none());
   m.def("integrate",
-        [](const Model& mo, const VectorXd& q, const VectorXd& v) -> VectorXd { return integrate(mo, q, v); },
+        [](const Model& mo, const py::object& q_, const py::object& v_) -> VectorXd {
+        const VectorXd q = as_configuration(mo, q_, "integrate");
+        const VectorXd v = as_vector(v_, "v", "integrate"); return integrate(mo, q, v); },
         py::arg("model"), py::arg("q"), py::arg("v"), "q (+) v: configuration after moving with velocity v for unit time.");
   m.def("normalize",
-        [](const Model& mo, const VectorXd& q) -> VectorXd { VectorXd out = q; normalize(mo, out); return out; },
+        [](const Model& mo, const py::object& q_) -> VectorXd {
+        const VectorXd q = as_vector(q_, "q", "normalize"); VectorXd out = q; normalize(mo, out); return out; },
         py::arg("model"), py::arg("q"));
   m.def("rnea_derivatives",
-      [](const Model& mo, const VectorXd& q, const VectorXd& v, const VectorXd& a) {
+      [](const Model& mo, const py::object& q_, const py::object& v_, const py::object& a_) {
+        const VectorXd q = as_configuration(mo, q_, "rnea_derivatives");
+        const VectorXd v = as_vector(v_, "v", "rnea_derivatives");
+        const VectorXd a = as_vector(a_, "a", "rnea_derivatives");
         AutodiffWorkspace ws(mo);
         const RneaDerivatives r = rnea_derivatives(ws, q, v, a);
         return py::make_tuple(r.dtau_dq, r.dtau_dv, r.dtau_da);
@@ -425,7 +555,10 @@ PYBIND11_MODULE(_core, m) {
       "(dtau/dq, dtau/dv, dtau/da) by forward-mode automatic differentiation; dq is with respect to the "
       "coordinates of q (nv x nq).");
   m.def("aba_derivatives",
-      [](const Model& mo, const VectorXd& q, const VectorXd& v, const VectorXd& tau) {
+      [](const Model& mo, const py::object& q_, const py::object& v_, const py::object& tau_) {
+        const VectorXd q = as_configuration(mo, q_, "aba_derivatives");
+        const VectorXd v = as_vector(v_, "v", "aba_derivatives");
+        const VectorXd tau = as_vector(tau_, "tau", "aba_derivatives");
         AutodiffWorkspace ws(mo);
         const AbaDerivatives r = aba_derivatives(ws, q, v, tau);
         return py::make_tuple(r.dddq_dq, r.dddq_dv, r.dddq_dtau);

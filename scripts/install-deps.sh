@@ -5,13 +5,21 @@
 #   scikit-build-core, pybind11, matplotlib, and the test/benchmark-only references
 #   pin (Pinocchio), example-robot-data and the headers pin's C++ API needs.
 # Runs `apt-get update` at most once and installs only what is missing.
+# Usage: install-deps.sh [--system | --python]   (default: both)
+#   --system  Debian packages only; --python  PyPI packages into $PYTHON only.
 set -euo pipefail
 PYTHON=${PYTHON:-python3}
+what=${1:-all}
 
-apt_packages=(build-essential cmake ninja-build pkg-config
+apt_packages=(build-essential make cmake ninja-build pkg-config
   libeigen3-dev libsundials-dev liburdfdom-dev liburdfdom-headers-dev
   libtinyxml-dev libtinyxml2-dev libconsole-bridge-dev pybind11-dev catch2)
 
+if [ "$what" != "--python" ]; then
+# Debian's own python3 needs pip, venv and headers from apt; pyenv/conda interpreters have them.
+if ! "$PYTHON" -m pip --version >/dev/null 2>&1 || ! "$PYTHON" -m venv --help >/dev/null 2>&1; then
+  apt_packages+=(python3-pip python3-venv python3-dev)
+fi
 missing=()
 for p in "${apt_packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -28,6 +36,8 @@ if [ ${#missing[@]} -gt 0 ]; then
 else
   echo "[install-deps] apt: all ${#apt_packages[@]} packages present"
 fi
+fi
+[ "$what" = "--system" ] && exit 0
 
 # Python requirements are pinned in scripts/requirements-*.txt
 here=$(cd "$(dirname "$0")" && pwd)
@@ -38,12 +48,13 @@ missing = []
 for line in open(sys.argv[1]):
     line = line.split('#')[0].strip()
     if not line: continue
-    name, _, ver = re.split(r'(==|>=)', line)[0], None, None
     m = re.match(r'([A-Za-z0-9_.\-]+)\s*(==|>=)?\s*([^\s;]*)', line)
     name, op, ver = m.group(1), m.group(2), m.group(3)
     try:
         have = md.version(name)
+        num = lambda s: tuple(int(x) for x in re.findall(r'\d+', s)[:3])
         if op == '==' and have != ver: missing.append(line)
+        if op == '>=' and num(have) < num(ver): missing.append(line)
     except md.PackageNotFoundError:
         missing.append(line)
 if missing:

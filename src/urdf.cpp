@@ -4,6 +4,7 @@
 #include "flexdyn/io/urdf.hpp"
 
 #include <console_bridge/console.h>
+#include <sys/stat.h>
 #include <tinyxml.h>
 
 #include <Eigen/Eigenvalues>
@@ -21,9 +22,9 @@ namespace {
 class CapturedLog : public console_bridge::OutputHandler {
  public:
   void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
-    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_WARN) lines.push_back(text);
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR) lines.push_back(text);
   }
-  std::vector<std::string> lines;
+  std::vector<std::string> lines;  ///< error-level messages
 };
 
 std::mutex& console_mutex() {
@@ -94,8 +95,9 @@ class UrdfBuilder {
     return model.add_frame(f);
   }
 
-  /// The link's inertia in its own frame, after checking it is physical.
-  Inertia link_inertia(const urdf::Link& link) const {
+  /// The link's inertia in its own frame, after checking it is physical. A link moved by a
+  /// joint needs a positive-definite rotational inertia; others may be point masses or empty.
+  Inertia link_inertia(const urdf::Link& link, bool moving) const {
     const urdf::Inertial& in = *link.inertial;
     const double values[] = {in.mass, in.ixx, in.ixy, in.ixz, in.iyy, in.iyz, in.izz};
     for (double x : values)
@@ -108,6 +110,9 @@ class UrdfBuilder {
     const double tol = 1e-9 * scale;
     std::ostringstream evs;
     evs << "(principal moments " << ev[0] << ", " << ev[1] << ", " << ev[2] << " kg m^2)";
+    if (moving && !(ev[0] > 0))
+      fail_link(link.name, "rotational inertia of a link moved by joint '" + link.parent_joint->name +
+                               "' must be positive definite " + evs.str());
     if (ev[0] < -tol) fail_link(link.name, "rotational inertia is not positive semi-definite " + evs.str());
     if (ev[0] + ev[1] < ev[2] - tol)
       fail_link(link.name, "rotational inertia violates the triangle inequality I1 + I2 >= I3 " + evs.str());
@@ -115,10 +120,15 @@ class UrdfBuilder {
     return Inertia(in.mass, X.p, X.R * I * X.R.transpose());
   }
 
-  void append_link_inertia(Model& model, const urdf::Link& link, int joint, const SE3& placement) {
-    if (!link.inertial) return;
-    model.append_body(joint, link_inertia(link), placement);
-    has_inertial_[joint] = true;
+  void append_link_inertia(Model& model, const urdf::Link& link, int joint, const SE3& placement,
+                           bool moving = false) {
+    if (!link.inertial) {
+      if (moving)
+        fail_link(link.name, "has no <inertial>, but joint '" + link.parent_joint->name +
+                                 "' moves it (give it a mass and an inertia)");
+      return;
+    }
+    model.append_body(joint, link_inertia(link, moving), placement);
   }
 
   void visit(Model& model, const urdf::Link& link, int parent_joint, int parent_frame,
@@ -162,8 +172,12 @@ class UrdfBuilder {
         }
         frame = model.nframes() - 1;  // the joint frame add_joint created
         model.frames[frame].parent_frame = parent_frame;
+        if (uj.limits && type != JointType::RevoluteUnbounded && type != JointType::FreeFlyer &&
+            uj.limits->lower > uj.limits->upper)
+          fail_joint(uj.name, "<limit> lower = " + std::to_string(uj.limits->lower) + " exceeds upper = " +
+                                  std::to_string(uj.limits->upper));
         link_placement = SE3();
-        append_link_inertia(model, link, joint, SE3());
+        append_link_inertia(model, link, joint, SE3(), true);
         break;
       }
       case urdf::Joint::PLANAR:
@@ -185,16 +199,13 @@ class UrdfBuilder {
     for (int i = 1; i < model.njoints; ++i) {
       if (subtree[i] > 0) continue;
       const std::string link = moving_link_.count(i) ? moving_link_.at(i) : model.names[i];
-      const bool has_inertial = has_inertial_.count(i) > 0;
-      fail_link(link, std::string(has_inertial ? "has zero mass" : "has no <inertial>") +
-                          ", nor does anything it carries, but joint '" + model.names[i] +
+      fail_link(link, "has zero mass, nor does anything it carries, but joint '" + model.names[i] +
                           "' moves it: the mass matrix would be singular");
     }
   }
 
   std::string source_;
   const XmlLines& lines_;
-  std::map<int, bool> has_inertial_;
   std::map<int, std::string> moving_link_;
 };
 
@@ -254,12 +265,22 @@ Model load_urdf_string(const std::string& xml, bool floating_base, const std::st
     console_bridge::restorePreviousOutputHandler();
     log = capture.lines;
   }
-  if (!parsed) throw UrdfError(describe_urdfdom_failure(source, lines, log));
+  // urdfdom may log an error (e.g. an unparsable <inertial>) and still return a model
+  if (!parsed || !log.empty()) throw UrdfError(describe_urdfdom_failure(source, lines, log));
   UrdfBuilder builder(source, lines);
-  return builder.build(*parsed, floating_base);
+  try {
+    return builder.build(*parsed, floating_base);
+  } catch (const UrdfError&) {
+    throw;
+  } catch (const ModelError& e) {
+    throw UrdfError(source + ": " + e.what());
+  }
 }
 
 Model load_urdf(const std::string& path, bool floating_base) {
+  struct stat st {};
+  if (stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode))
+    throw UrdfError(path + ": is a directory, not a URDF file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw UrdfError(path + ": cannot open URDF file (" + std::strerror(errno) + ")");
   std::stringstream ss;

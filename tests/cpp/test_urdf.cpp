@@ -92,7 +92,7 @@ TEST_CASE("every bad URDF raises a UrdfError naming the problem", "[urdf][errors
         load_urdf_string(robot(joint("j1", "revolute", "l1") +
                                link("l1", "1", "ixx=\"0.1\" ixy=\"0.5\" ixz=\"0\" iyy=\"0.1\" iyz=\"0\" izz=\"0.1\"")),
                          false, "t.urdf"),
-        Contains("link 'l1'") && Contains("positive semi-definite"));
+        Contains("link 'l1'") && Contains("positive definite"));
   }
   SECTION("inertia violating the triangle inequality") {
     CHECK_THROWS_WITH(
@@ -116,9 +116,33 @@ TEST_CASE("every bad URDF raises a UrdfError naming the problem", "[urdf][errors
     CHECK_THROWS_WITH(load_urdf_string(robot(link("orphan", "1", good_inertia)), false, "t.urdf"),
                       Contains("t.urdf") && Contains("invalid URDF"));
   }
-  SECTION("non-numeric values") {
-    CHECK_THROWS_WITH(load_urdf_string(robot(joint("j1", "revolute", "l1") + link("l1", "abc", good_inertia)),
+  SECTION("non-numeric values are not silently read as zero") {
+    // l1 carries a massive child, so only the parse error itself can reject the file
+    const std::string child = "<joint name=\"j2\" type=\"revolute\"><parent link=\"l1\"/><child link=\"l2\"/>"
+                              "<axis xyz=\"0 0 1\"/><limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/></joint>\n" +
+                              link("l2", "1", good_inertia);
+    CHECK_THROWS_WITH(load_urdf_string(robot(joint("j1", "revolute", "l1") + link("l1", "abc", good_inertia) + child),
                                        false, "t.urdf"),
-                      Contains("t.urdf"));
+                      Contains("t.urdf") && Contains("l1") && Contains("inertial"));
+  }
+  SECTION("a massless moving link is rejected even when it carries mass") {
+    const std::string child = "<joint name=\"j2\" type=\"revolute\"><parent link=\"l1\"/><child link=\"l2\"/>"
+                              "<axis xyz=\"0 0 1\"/><limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/></joint>\n" +
+                              link("l2", "1", good_inertia);
+    CHECK_THROWS_WITH(load_urdf_string(robot(joint("j1", "revolute", "l1") + "<link name=\"l1\"/>\n" + child), false,
+                                       "t.urdf"),
+                      Contains("link 'l1'") && Contains("no <inertial>"));
+  }
+  SECTION("lower limit above upper limit") {
+    std::string j = joint("j1", "revolute", "l1");
+    j.replace(j.find("lower=\"-1\""), 10, "lower=\"2\" ");
+    CHECK_THROWS_WITH(load_urdf_string(robot(j + link("l1", "1", good_inertia)), false, "t.urdf"),
+                      Contains("joint 'j1'") && Contains("exceeds upper"));
+  }
+  SECTION("a directory, and a second root_joint") {
+    CHECK_THROWS_WITH(load_urdf("/tmp"), Contains("/tmp: is a directory"));
+    CHECK_THROWS_WITH(load_urdf_string(robot(joint("root_joint", "revolute", "l1") + link("l1", "1", good_inertia)),
+                                       true, "t.urdf"),
+                      Contains("t.urdf") && Contains("root_joint"));
   }
 }

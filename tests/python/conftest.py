@@ -1,4 +1,5 @@
 """Shared fixtures: the reference libraries (test-only), robot paths, random URDF trees."""
+import os
 import pathlib
 
 import numpy as np
@@ -11,12 +12,19 @@ MODELS = REPO / "models"
 from flexdyn.reference_data import example_robot_data_dir as robots_dir  # noqa: E402
 
 
+def _missing(what):
+    """Skip when a test-only reference is absent, except in CI (CI=true), which installs them."""
+    if os.environ.get("CI", "").lower() == "true":
+        pytest.fail(f"{what} is not installed, and CI must run the cross-checks (scripts/install-deps.sh)")
+    pytest.skip(f"{what} is not installed: cross-checks skipped")
+
+
 @pytest.fixture(scope="session")
 def pin():
     try:
         import pinocchio
     except ImportError:  # pragma: no cover - CI installs it
-        pytest.skip("Pinocchio (pip install pin) is not installed: cross-checks skipped")
+        _missing("Pinocchio (pip install pin)")
     return pinocchio
 
 
@@ -24,7 +32,7 @@ def pin():
 def robots():
     d = robots_dir()
     if d is None:
-        pytest.skip("example-robot-data (pip install example-robot-data) is not installed")
+        _missing("example-robot-data (pip install example-robot-data)")
     return d
 
 

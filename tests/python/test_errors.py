@@ -46,7 +46,7 @@ def test_malformed_xml_names_file_and_line(tmp_path):
     (robot(joint("j1", "revolute", "l1") + '<link name="l1"/>'), r"t\.urdf:5: link 'l1'.*no <inertial>.*joint 'j1'"),
     (robot(joint("j1", "revolute", "l1") + link("l1", -1)), r"link 'l1'.*negative mass"),
     (robot(joint("j1", "revolute", "l1") + link("l1", 1, GOOD_INERTIA.replace('ixy="0"', 'ixy="0.5"'))),
-     r"link 'l1'.*positive semi-definite"),
+     r"link 'l1'.*positive definite"),
     (robot(joint("j1", "revolute", "l1") + link("l1", 1, GOOD_INERTIA.replace('izz="0.1"', 'izz="0.5"'))),
      r"link 'l1'.*triangle inequality"),
     (robot(joint("p", "planar", "l1") + link("l1", 1)), r"joint 'p'.*planar"),
@@ -104,3 +104,54 @@ def test_programmatic_model_errors():
     d = m.create_data()
     with pytest.raises(flexdyn.ModelError, match="joint 'j'"):  # massless: singular, named
         flexdyn.aba(m, d, np.zeros(1), np.zeros(1), np.zeros(1))
+
+
+def test_array_arguments_are_checked(arm):
+    m, d = arm
+    z = np.zeros(2)
+    for bad, pattern in [(np.zeros((1, 2)), r"1-D array, got shape \(1, 2\)"), (np.zeros((2, 1)), "1-D array"),
+                         (np.array([1j, 2]), "real numbers"), (None, "is None"), ("ab", "real numbers")]:
+        with pytest.raises(flexdyn.ArgumentError, match=pattern):
+            flexdyn.rnea(m, d, bad, z, z)
+    for frame in [2 ** 40, -1]:
+        with pytest.raises(flexdyn.ArgumentError, match="out of range"):
+            flexdyn.frame_placement(m, d, frame)
+    with pytest.raises(flexdyn.ArgumentError, match="frame name .str. or index .int."):
+        flexdyn.frame_placement(m, d, 1.5)
+    with pytest.raises(flexdyn.ArgumentError, match="needs a velocity"):
+        flexdyn.forward_kinematics(m, d, z, None, z)
+    with pytest.raises(flexdyn.ArgumentError, match="seed must be an int"):
+        flexdyn.random_configuration(m, -1)
+    with pytest.raises(flexdyn.ArgumentError, match="fext"):
+        flexdyn.rnea(m, d, z, z, z, np.full((3, 6), np.nan))
+
+
+def test_model_attributes_are_checked(arm):
+    m, d = arm
+    with pytest.raises(flexdyn.ArgumentError, match="must have size nq = 2"):
+        m.lower_position_limit = np.zeros(0)
+    with pytest.raises(flexdyn.ArgumentError, match="finite"):
+        m.gravity = [np.nan, 0, 0]
+    mm = flexdyn.Model()
+    with pytest.raises(flexdyn.ArgumentError, match="non-finite"):
+        mm.add_joint(0, "revolute", placement=np.full((4, 4), np.nan), name="j")
+    j = mm.add_joint(0, "revolute", name="j")
+    with pytest.raises(flexdyn.ModelError, match="non-finite"):
+        mm.append_body(j, 1.0, [np.nan, 0, 0], np.eye(3))
+
+
+def test_unit_quaternions_are_required(pin, robots):
+    m = flexdyn.load_urdf(robots / "solo_description/robots/solo12.urdf", floating_base=True)
+    d = m.create_data()
+    q = flexdyn.neutral(m)
+    q[3:7] = [0, 0, 0, 2.0]
+    with pytest.raises(flexdyn.ArgumentError, match="quaternion of joint 'root_joint' has norm 2"):
+        flexdyn.rnea(m, d, q, np.zeros(m.nv), np.zeros(m.nv))
+    q = flexdyn.normalize(m, q)
+    flexdyn.rnea(m, d, q, np.zeros(m.nv), np.zeros(m.nv))
+
+
+def test_loader_accepts_paths_and_rejects_directories(tmp_path):
+    assert flexdyn.load_urdf(MODELS / "planar_2r.urdf").nv == 2
+    with pytest.raises(flexdyn.UrdfError, match="is a directory"):
+        flexdyn.load_urdf(tmp_path)

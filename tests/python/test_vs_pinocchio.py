@@ -10,12 +10,13 @@ from conftest import random_tree_urdf
 RTOL = 1e-9
 N_STATES = 100
 
-ROBOTS = {
-    "ur5": ("ur_description/urdf/ur5_robot.urdf", False),
-    "panda": ("panda_description/urdf/panda.urdf", False),
-    "talos": ("talos_data/robots/talos_full_v2.urdf", True),
-    "solo12": ("solo_description/robots/solo12.urdf", True),
+ROBOTS = {  # name: (file, floating base, seed)
+    "ur5": ("ur_description/urdf/ur5_robot.urdf", False, 11),
+    "panda": ("panda_description/urdf/panda.urdf", False, 12),
+    "talos": ("talos_data/robots/talos_full_v2.urdf", True, 13),
+    "solo12": ("solo_description/robots/solo12.urdf", True, 14),
 }
+FRAME_TYPES = {"joint": "JOINT", "fixed_joint": "FIXED_JOINT", "body": "BODY", "operational": "OP_FRAME"}
 
 
 def close(a, b, what):
@@ -38,11 +39,11 @@ def compare(pin, xml, floating, seed):
     pd = pm.createData()
     assert (fm.nq, fm.nv) == (pm.nq, pm.nv)
     assert fm.joint_names == list(pm.names)[1:]
-    # body frames by name
-    pin_body = {f.name: i for i, f in enumerate(pm.frames) if f.type == pin.FrameType.BODY}
-    fl_body = {n: i for i, (n, t) in enumerate(zip(fm.frame_names, fm.frame_types)) if t == "body"}
-    assert set(pin_body) == set(fl_body)
-    frames = sorted(fl_body)
+    # every frame, matched by (name, type)
+    pin_frames = {(f.name, str(f.type).split(".")[-1]): i for i, f in enumerate(pm.frames)}
+    fl_frames = {(n, FRAME_TYPES[t]): i for i, (n, t) in enumerate(zip(fm.frame_names, fm.frame_types))}
+    assert set(pin_frames) == set(fl_frames)
+    frames = sorted(fl_frames)
     rng = np.random.default_rng(seed)
     refs = {"world": pin.ReferenceFrame.WORLD, "local": pin.ReferenceFrame.LOCAL,
             "local_world_aligned": pin.ReferenceFrame.LOCAL_WORLD_ALIGNED}
@@ -61,24 +62,24 @@ def compare(pin, xml, floating, seed):
         pin.updateFramePlacements(pm, pd)
         for i in range(1, fm.njoints):
             close(fd.oMi[i], pd.oMi[i].homogeneous, f"oMi[{i}] state {k}")
-        for name in frames:
-            close(flexdyn.frame_placement(fm, fd, name), pd.oMf[pin_body[name]].homogeneous,
-                  f"frame {name} state {k}")
-        if k < 20:  # Jacobians of every body frame in three conventions
-            pin.computeJointJacobians(pm, pd, q)
-            pin.updateFramePlacements(pm, pd)
-            for name in frames[:: max(1, len(frames) // 8)]:
-                for ref, pref in refs.items():
-                    Jf = flexdyn.frame_jacobian(fm, fd, q, name, ref)
-                    Jp = pin.getFrameJacobian(pm, pd, pin_body[name], pref)
-                    close(Jf, Jp, f"jacobian {name} {ref} state {k}")
+        for key in frames:
+            close(flexdyn.frame_placement(fm, fd, fl_frames[key]), pd.oMf[pin_frames[key]].homogeneous,
+                  f"frame {key} state {k}")
+        # Jacobians of every frame in the three conventions
+        pin.computeJointJacobians(pm, pd, q)
+        pin.updateFramePlacements(pm, pd)
+        for key in frames:
+            for ref, pref in refs.items():
+                Jf = flexdyn.frame_jacobian(fm, fd, q, fl_frames[key], ref)
+                Jp = pin.getFrameJacobian(pm, pd, pin_frames[key], pref)
+                close(Jf, Jp, f"jacobian {key} {ref} state {k}")
 
 
 @pytest.mark.parametrize("robot", sorted(ROBOTS))
 def test_robot_matches_pinocchio(pin, robots, robot):
-    rel, floating = ROBOTS[robot]
+    rel, floating, seed = ROBOTS[robot]
     xml = (robots / rel).read_text()
-    compare(pin, xml, floating, seed=hash(robot) % 1000)
+    compare(pin, xml, floating, seed=seed)
 
 
 @pytest.mark.parametrize("seed", range(6))

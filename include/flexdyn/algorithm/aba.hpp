@@ -79,6 +79,7 @@ const VectorX<S>& aba_impl(const ModelTpl<S>& model, DataTpl<S>& data,
   if (fext && static_cast<int>(fext->size()) != model.njoints)
     throw ArgumentError("aba: fext has " + std::to_string(fext->size()) +
                         " entries, expected one per joint (" + std::to_string(model.njoints) + ")");
+  if (fext) check_forces(*fext, "aba");
   // Pass 1: velocities, velocity-product accelerations, rigid-body inertias and bias forces.
   data.v[0].setZero();
   for (int i = 1; i < model.njoints; ++i) {

@@ -25,6 +25,15 @@ inline void check_size(const Eigen::MatrixBase<V>& x, Eigen::Index expected, con
 }
 
 template <typename S>
+inline void check_forces(const AlignedVector<Vector6<S>>& fext, const char* fn) {
+  for (std::size_t i = 0; i < fext.size(); ++i)
+    for (int k = 0; k < 6; ++k)
+      if (!std::isfinite(value_of(fext[i][k])))
+        throw ArgumentError(std::string(fn) + ": fext[" + std::to_string(i) + "][" + std::to_string(k) +
+                            "] is not finite");
+}
+
+template <typename S>
 inline void check_data(const ModelTpl<S>& model, const DataTpl<S>& data, const char* fn) {
   if (!data.fits(model))
     throw ArgumentError(std::string(fn) +

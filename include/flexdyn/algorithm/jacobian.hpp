@@ -34,6 +34,7 @@ template <typename S, typename M>
 void frame_jacobian(const ModelTpl<S>& model, DataTpl<S>& data, int frame, ReferenceFrame ref,
                     const Eigen::MatrixBase<M>& J_out_) {
   auto& J_out = const_cast<Eigen::MatrixBase<M>&>(J_out_);
+  detail::check_data(model, data, "frame_jacobian");
   if (frame < 0 || frame >= model.nframes())
     throw ArgumentError("frame_jacobian: frame index " + std::to_string(frame) + " out of range [0, " +
                         std::to_string(model.nframes()) + ")");

@@ -74,6 +74,7 @@ void update_frame_placements(const ModelTpl<S>& model, DataTpl<S>& data) {
 /// Placement of one frame in world, from the oMi of the last forward_kinematics.
 template <typename S>
 const SE3Tpl<S>& update_frame_placement(const ModelTpl<S>& model, DataTpl<S>& data, int frame) {
+  detail::check_data(model, data, "update_frame_placement");
   if (frame < 0 || frame >= model.nframes())
     throw ArgumentError("update_frame_placement: frame index " + std::to_string(frame) +
                         " out of range [0, " + std::to_string(model.nframes()) + ")");

@@ -22,6 +22,7 @@ const VectorX<S>& rnea_impl(const ModelTpl<S>& model, DataTpl<S>& data,
   if (fext && static_cast<int>(fext->size()) != model.njoints)
     throw ArgumentError("rnea: fext has " + std::to_string(fext->size()) +
                         " entries, expected one per joint (" + std::to_string(model.njoints) + ")");
+  if (fext) check_forces(*fext, "rnea");
   data.v[0].setZero();
   if (with_gravity) data.a_gf[0] = -model.gravity;
   else data.a_gf[0].setZero();

@@ -73,6 +73,8 @@ inline VectorX<double> integrate(const ModelTpl<double>& model,
 /// A random configuration: uniform within finite position limits, in [-pi, pi] for
 /// unbounded revolute joints, in [-1, 1]^3 and a uniform random rotation for a free flyer.
 inline VectorX<double> random_configuration(const ModelTpl<double>& model, std::mt19937& rng) {
+  if (model.lower_position_limit.size() != model.nq || model.upper_position_limit.size() != model.nq)
+    throw ArgumentError("random_configuration: position limits must have size nq = " + std::to_string(model.nq));
   std::uniform_real_distribution<double> U(0.0, 1.0);
   VectorX<double> q = neutral(model);
   for (int i = 1; i < model.njoints; ++i) {

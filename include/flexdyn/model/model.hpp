@@ -4,6 +4,7 @@
 // order where every parent precedes its children (depth-first for URDF).
 #pragma once
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <string>
 #include <vector>
@@ -46,7 +47,7 @@ struct ModelTpl {
   ModelTpl() {
     FrameTpl<S> f;
     f.name = "universe";
-    f.type = FrameType::Joint;
+    f.type = FrameType::FixedJoint;
     frames.push_back(f);
   }
 
@@ -64,6 +65,10 @@ struct ModelTpl {
       throw ModelError("add_joint('" + joint_name + "'): joints must be added in depth-first order: parent '" +
                        names[parent] + "' is not the last added joint '" + names[njoints - 1] +
                        "' or one of its ancestors");
+    for (int k = 0; k < 3; ++k)
+      for (int l = 0; l < 3; ++l)
+        if (!std::isfinite(value_of(placement.R(k, l))) || !std::isfinite(value_of(placement.p[k])))
+          throw ModelError("add_joint('" + joint_name + "'): placement has non-finite entries");
     JointModelTpl<S> j = joint_in;
     if (j.type != JointType::FreeFlyer) {
       const double n = value_of(j.axis.norm());
@@ -100,6 +105,14 @@ struct ModelTpl {
   /// Rigidly attaches a body (given in a frame placed at `placement` in the joint frame).
   void append_body(int joint, const InertiaTpl<S>& body, const SE3Tpl<S>& placement = SE3Tpl<S>()) {
     check_joint_index(joint, "append_body");
+    bool finite = std::isfinite(value_of(body.mass));
+    for (int k = 0; k < 3; ++k) {
+      finite = finite && std::isfinite(value_of(body.com[k])) && std::isfinite(value_of(placement.p[k]));
+      for (int l = 0; l < 3; ++l)
+        finite = finite && std::isfinite(value_of(body.I_c(k, l))) && std::isfinite(value_of(placement.R(k, l)));
+    }
+    if (!finite) throw ModelError("append_body: non-finite mass, centre of mass, inertia or placement on joint '" +
+                                  names[joint] + "'");
     if (value_of(body.mass) < 0)
       throw ModelError("append_body: negative mass " + std::to_string(value_of(body.mass)) +
                        " on joint '" + names[joint] + "'");
@@ -109,6 +122,10 @@ struct ModelTpl {
   /// Adds a frame; returns its index.
   int add_frame(const FrameTpl<S>& f) {
     check_joint_index(f.parent_joint, "add_frame('" + f.name + "')");
+    for (int k = 0; k < 3; ++k)
+      for (int l = 0; l < 3; ++l)
+        if (!std::isfinite(value_of(f.placement.R(k, l))) || !std::isfinite(value_of(f.placement.p[k])))
+          throw ModelError("add_frame('" + f.name + "'): placement has non-finite entries");
     frames.push_back(f);
     return static_cast<int>(frames.size()) - 1;
   }
