@@ -38,7 +38,8 @@ add_library(flexdyn
   src/instantiate_aba.cpp
   src/derivatives.cpp
   src/compliant_dynamics.cpp
-  src/compliant_urdf.cpp)
+  src/compliant_urdf.cpp
+  src/static_deflection.cpp)
 add_library(flexdyn::flexdyn ALIAS flexdyn)
 set_target_properties(flexdyn PROPERTIES POSITION_INDEPENDENT_CODE ON
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})

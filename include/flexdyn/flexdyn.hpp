@@ -22,3 +22,4 @@
 #include "flexdyn/algorithm/derivatives.hpp"
 #include "flexdyn/algorithm/compliant_dynamics.hpp"
 #include "flexdyn/io/compliant_urdf.hpp"
+#include "flexdyn/algorithm/static_deflection.hpp"

@@ -233,3 +233,125 @@ TEST_CASE("bad compliance elements raise UrdfError with file, line and joint", "
                                                "t.urdf"),
                     Catch::Contains("fixed joint"));
 }
+
+namespace {
+/// One link (mass m, CoM at l along x) on a joint about y, gravity -z.
+CompliantModel pendulum(double k_r, double k_t) {
+  Model rigid;
+  rigid.add_joint(0, JointModelTpl<double>::make(JointType::Revolute, Eigen::Vector3d::UnitY()), SE3(), "hinge");
+  rigid.append_body(1, Inertia(2.0, Eigen::Vector3d(0.5, 0, 0), 0.01 * Eigen::Matrix3d::Identity()));
+  CompliantJointParams p = CompliantJointParams::isotropic(k_t, 0.0, k_r, 0.0);
+  p.rotor_inertia = 0.01 * Eigen::Matrix3d::Identity();
+  p.gear_ratio = 10;
+  return CompliantModel(rigid, {false, true}, {CompliantJointParams(), p});
+}
+}  // namespace
+
+TEST_CASE("static deflection of a pendulum link matches k delta = m g l cos(delta)", "[compliant][static]") {
+  for (double k : {50.0, 500.0, 5e4}) {
+    const CompliantModel cm = pendulum(k, 1e5);
+    const StaticDeflectionResult res = static_deflection(cm, Eigen::VectorXd::Zero(1));
+    CompliantData cd(cm);
+    compliant_generalized_forces(cm, cd, res.q, Eigen::VectorXd::Zero(cm.nv()), res.u);
+    const double delta = cd.springs[1].delta.y();
+    double x = 0;  // scalar Newton on the closed form
+    for (int it = 0; it < 50; ++it) x -= (k * x - 2.0 * 9.81 * 0.5 * std::cos(x)) / (k + 9.81 * std::sin(x));
+    INFO("k = " << k << ": delta = " << delta << ", closed form " << x << ", iterations " << res.iterations);
+    CHECK(delta == Approx(x).epsilon(1e-9));
+    CHECK(cd.springs[1].d.z() == Approx(-2.0 * 9.81 / 1e5).epsilon(1e-6));  // the bearing sags by m g / k_t
+    CHECK(res.iterations <= 8);
+    // holding torque on the rotor: the gear spring's moment divided by N
+    CHECK(res.u[0] == Approx(-k * x / 10).epsilon(1e-8));
+  }
+}
+
+TEST_CASE("static deflection falls like 1/K and equals the steady state of a damped simulation",
+          "[compliant][static]") {
+  CompliantJointParams p = anisotropic(10.0);
+  p.rotor_inertia = 0.05 * Eigen::Matrix3d::Identity();
+  const CompliantModel base = compliant_chain(3, 9, p);
+  std::mt19937 rng(10);
+  const Eigen::VectorXd qr = random_configuration(base.rigid, rng);
+  // 1/K: scale every stiffness by 10
+  double previous = 0;
+  for (double s : {1.0, 10.0, 100.0}) {
+    CompliantJointParams ps = p;
+    ps.K_t *= s;
+    ps.K_r *= s;
+    const CompliantModel cm(base.rigid, base.compliant, std::vector<CompliantJointParams>(4, ps));
+    const StaticDeflectionResult res = static_deflection(cm, qr);
+    CompliantData cd(cm);
+    compliant_generalized_forces(cm, cd, res.q, Eigen::VectorXd::Zero(cm.nv()), res.u);
+    const double size = cd.springs[1].delta.norm() + cd.springs[2].delta.norm() + cd.springs[3].delta.norm();
+    if (previous > 0) CHECK(previous / size == Approx(10.0).epsilon(0.05));
+    previous = size;
+  }
+  // damped simulation from the undeformed state with the holding torques and a stiff rotor PD
+  p.B_t = 20.0 * Eigen::Matrix3d::Identity();
+  p.B_r = 2.0 * Eigen::Matrix3d::Identity();
+  const CompliantModel cm(base.rigid, base.compliant, std::vector<CompliantJointParams>(4, p));
+  const StaticDeflectionResult res = static_deflection(cm, qr);
+  CompliantData cd(cm);
+  // the solution is an equilibrium of the dynamics with the holding inputs
+  CHECK(compliant_forward_dynamics(cm, cd, res.q, Eigen::VectorXd::Zero(cm.nv()), res.u).cwiseAbs().maxCoeff() < 1e-8);
+  Eigen::VectorXd q = cm.undeformed_configuration(qr), v = Eigen::VectorXd::Zero(cm.nv());
+  const Eigen::VectorXd q_hold = q;
+  auto f = [&](const Eigen::VectorXd& qq, const Eigen::VectorXd& vv) -> Eigen::VectorXd {
+    Eigen::VectorXd u = res.u;
+    for (int i = 1; i <= 3; ++i) {
+      const auto& jr = cm.augmented.joints[cm.rotor_joint[i]];
+      u[i - 1] += 50.0 * (q_hold[jr.idx_q] - qq[jr.idx_q]) - 5.0 * vv[jr.idx_v];
+    }
+    return compliant_forward_dynamics(cm, cd, qq, vv, u);
+  };
+  const double h = 1e-3;
+  for (int s = 0; s < 20000; ++s) {  // 20 s: the slowest mode decays by about e^-20
+    const Eigen::VectorXd k1 = f(q, v);
+    const Eigen::VectorXd v2 = v + 0.5 * h * k1, k2 = f(integrate(cm.augmented, q, 0.5 * h * v), v2);
+    const Eigen::VectorXd v3 = v + 0.5 * h * k2, k3 = f(integrate(cm.augmented, q, 0.5 * h * v2), v3);
+    const Eigen::VectorXd v4 = v + h * k3, k4 = f(integrate(cm.augmented, q, h * v3), v4);
+    q = integrate(cm.augmented, q, h / 6 * (v + 2 * v2 + 2 * v3 + v4));
+    v += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+  }
+  INFO("velocity left " << v.cwiseAbs().maxCoeff());
+  CHECK(v.cwiseAbs().maxCoeff() < 1e-6);
+  Data d_sim(cm.augmented), d_static(cm.augmented);
+  forward_kinematics(cm.augmented, d_sim, q);
+  forward_kinematics(cm.augmented, d_static, res.q);
+  for (int i = 1; i <= 3; ++i) {
+    const int j = cm.link_joint[i];
+    CHECK((d_sim.oMi[j].p - d_static.oMi[j].p).norm() < 1e-7);
+    CHECK((d_sim.oMi[j].R - d_static.oMi[j].R).norm() < 1e-7);
+  }
+}
+
+TEST_CASE("static deflection reports non-convergence and handles a tip wrench", "[compliant][static][errors]") {
+  const CompliantModel cm = pendulum(500.0, 1e5);
+  StaticDeflectionOptions opt;
+  opt.max_iterations = 1;
+  CHECK_THROWS_AS(static_deflection(cm, Eigen::VectorXd::Zero(1), opt), ConvergenceError);
+  CHECK_THROWS_WITH(static_deflection(cm, Eigen::VectorXd::Zero(1), opt),
+                    Catch::Contains("did not converge in 1 iterations") && Catch::Contains("joint 'hinge'"));
+  // a downward tip force F at x = 1 adds F l cos(delta) to the gravity torque
+  Model rigid = cm.rigid;
+  FrameTpl<double> tip;
+  tip.name = "tip";
+  tip.parent_joint = 1;
+  tip.placement.p = Eigen::Vector3d(1.0, 0, 0);
+  rigid.add_frame(tip);
+  const CompliantModel cm2(rigid, cm.compliant, cm.params);
+  StaticDeflectionOptions w;
+  w.frame = cm2.augmented.frame_id("tip");
+  w.wrench << 0, 0, -3.0, 0, 0, 0;
+  const StaticDeflectionResult res = static_deflection(cm2, Eigen::VectorXd::Zero(1), w);
+  CompliantData cd(cm2);
+  compliant_generalized_forces(cm2, cd, res.q, Eigen::VectorXd::Zero(cm2.nv()), res.u);
+  double x = 0;
+  for (int it = 0; it < 50; ++it)
+    x -= (500 * x - (9.81 + 3.0) * std::cos(x)) / (500 + (9.81 + 3.0) * std::sin(x));
+  CHECK(cd.springs[1].delta.y() == Approx(x).epsilon(1e-9));
+  StaticDeflectionOptions fp;
+  fp.method = StaticDeflectionOptions::Method::FixedPoint;
+  const StaticDeflectionResult res_fp = static_deflection(cm, Eigen::VectorXd::Zero(1), fp);
+  CHECK((res_fp.q - static_deflection(cm, Eigen::VectorXd::Zero(1)).q).cwiseAbs().maxCoeff() < 1e-9);
+}

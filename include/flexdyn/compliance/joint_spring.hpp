@@ -45,6 +45,7 @@ namespace detail {
 /// Signed excess of x beyond the dead zone [-b, b].
 template <typename S>
 inline S dead_zone(const S& x, double b) {
+  if (b == 0.0) return x;  // no clearance: keep derivatives at x = 0
   if (value_of(x) > b) return x - S(b);
   if (value_of(x) < -b) return x + S(b);
   return S(0);
@@ -100,7 +101,7 @@ JointSpringResult<S> gear_joint_spring(const CompliantJointParams& par, const Ve
     const S excess = detail::dead_zone<S>(delta_a, par.backlash);
     const S rate_a = a.dot(Jr_inv * w_D);  // d(delta_a)/dt
     S axial_elastic(0), axial_damping(0);
-    if (value_of(excess) != 0.0) {
+    if (value_of(excess) != 0.0 || (par.backlash == 0.0 && value_of(delta_a) == 0.0)) {
       const double sgn = value_of(excess) > 0 ? 1.0 : -1.0;
       const S pen = sgn * excess;  // > 0
       if (par.backlash_law == BacklashLaw::Hertz) {
