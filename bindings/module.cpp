@@ -122,6 +122,7 @@ PYBIND11_MODULE(_core, m) {
   static py::exception<ModelError> exc_model(m, "ModelError", exc_error.ptr());
   static py::exception<UrdfError> exc_urdf(m, "UrdfError", exc_model.ptr());
   static py::exception<ArgumentError> exc_arg(m, "ArgumentError", PyExc_ValueError);
+  static py::exception<ConvergenceError> exc_conv(m, "ConvergenceError", exc_error.ptr());
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);
@@ -131,6 +132,8 @@ PYBIND11_MODULE(_core, m) {
       exc_model(e.what());
     } catch (const ArgumentError& e) {
       exc_arg(e.what());
+    } catch (const ConvergenceError& e) {
+      exc_conv(e.what());
     } catch (const Error& e) {
       exc_error(e.what());
     }
@@ -422,6 +425,17 @@ PYBIND11_MODULE(_core, m) {
           return compliant_generalized_forces(c, d, q, v, u);
         },
         py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v"), py::arg("u"));
+  m.def("compliant_inverse_dynamics",
+        [](const CompliantModel& c, CompliantData& d, const py::object& q_, const py::object& v_, const py::object& a_) {
+          const VectorXd q = as_vector(q_, "q", "compliant_inverse_dynamics");
+          const VectorXd v = as_vector(v_, "v", "compliant_inverse_dynamics");
+          const VectorXd a = as_vector(a_, "qdd_motor", "compliant_inverse_dynamics");
+          const VectorXd u = compliant_inverse_dynamics(c, d, q, v, a);
+          return py::make_tuple(u, VectorXd(d.data.ddq));
+        },
+        py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v"), py::arg("qdd_motor"),
+        "Motor inputs u (size nu) and accelerations of every augmented coordinate (the links' deformation "
+        "accelerations included) when the motors follow the prescribed motor-side accelerations.");
   m.def("compliant_energy",
         [](const CompliantModel& c, CompliantData& d, const py::object& q_, const py::object& v_, const py::object& u_) {
         const VectorXd q = as_vector(q_, "q", "compliant_energy");
@@ -433,6 +447,30 @@ PYBIND11_MODULE(_core, m) {
                           py::arg("motor_power") = e.motor_power, py::arg("dissipation") = e.dissipation);
         },
         py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v"), py::arg("u"));
+
+  m.def("static_deflection",
+      [](const CompliantModel& c, const py::object& q_, const std::string& method, double tol, int max_iter,
+         const py::object& frame, const py::object& wrench) {
+        StaticDeflectionOptions o;
+        if (method == "newton") o.method = StaticDeflectionOptions::Method::Newton;
+        else if (method == "fixed_point") o.method = StaticDeflectionOptions::Method::FixedPoint;
+        else throw ArgumentError("static_deflection: method must be 'newton' or 'fixed_point', not '" + method + "'");
+        o.tolerance = tol;
+        o.max_iterations = max_iter;
+        if (!frame.is_none()) {
+          o.frame = frame_index(c.augmented, frame);
+          const VectorXd w = as_vector(wrench, "wrench", "static_deflection");
+          if (w.size() != 6) throw ArgumentError("static_deflection: wrench must be [fx fy fz mx my mz]");
+          o.wrench = w;
+        }
+        const StaticDeflectionResult r = static_deflection(c, as_vector(q_, "q_rigid", "static_deflection"), o);
+        return py::dict(py::arg("q") = r.q, py::arg("u") = r.u, py::arg("iterations") = r.iterations,
+                        py::arg("residual") = r.residual, py::arg("residual_history") = r.residual_history);
+      },
+      py::arg("model"), py::arg("q_rigid"), py::arg("method") = "newton", py::arg("tol") = 1e-9,
+      py::arg("max_iterations") = 50, py::arg("frame") = py::none(), py::arg("wrench") = py::none(),
+      "Static equilibrium under gravity (and a wrench [force; moment], world axes, at a frame) with the motor "
+      "angles held at q_rigid. Returns q (augmented), u (holding motor torques), iterations, residual.");
 
   m.def("load_compliant_urdf", [](const py::object& path, bool fb) {
           return load_compliant_urdf(py::str(py::module_::import("os").attr("fspath")(path)).cast<std::string>(), fb);

@@ -47,7 +47,15 @@ Eigen::VectorXd CompliantModel::undeformed_velocity(const Eigen::VectorXd& q_rig
 }
 
 CompliantData::CompliantData(const CompliantModel& cm)
-    : data(cm.augmented), tau(Eigen::VectorXd::Zero(cm.augmented.nv)), springs(cm.rigid.njoints) {}
+    : data(cm.augmented),
+      tau(Eigen::VectorXd::Zero(cm.augmented.nv)),
+      springs(cm.rigid.njoints),
+      u(Eigen::VectorXd::Zero(cm.nu())),
+      qdd_given(Eigen::VectorXd::Zero(cm.augmented.nv)),
+      prescribed(static_cast<std::size_t>(cm.augmented.njoints), false) {
+  for (int i = 1; i < cm.rigid.njoints; ++i)
+    prescribed[cm.compliant[i] ? cm.rotor_joint[i] : cm.link_joint[i]] = true;
+}
 
 const Eigen::VectorXd& compliant_generalized_forces(const CompliantModel& cm, CompliantData& cd,
                                                     const Eigen::VectorXd& q, const Eigen::VectorXd& v,
@@ -80,6 +88,33 @@ const Eigen::VectorXd& compliant_forward_dynamics(const CompliantModel& cm, Comp
                                                   const Eigen::VectorXd& u) {
   compliant_generalized_forces(cm, cd, q, v, u);
   return aba(cm.augmented, cd.data, q, v, cd.tau);
+}
+
+const Eigen::VectorXd& compliant_inverse_dynamics(const CompliantModel& cm, CompliantData& cd,
+                                                  const Eigen::VectorXd& q, const Eigen::VectorXd& v,
+                                                  const Eigen::VectorXd& qdd_motor) {
+  detail::check_size<double>(qdd_motor, cm.nu(), "qdd_motor", "compliant_inverse_dynamics");
+  cd.u.setZero();
+  compliant_generalized_forces(cm, cd, q, v, cd.u);  // springs, dampers, rotor damping; no motors
+  for (int i = 1; i < cm.rigid.njoints; ++i) {
+    const auto& jr = cm.rigid.joints[i];
+    if (cm.compliant[i])
+      cd.qdd_given[cm.augmented.joints[cm.rotor_joint[i]].idx_v] = cm.params[i].gear_ratio * qdd_motor[jr.idx_v];
+    else
+      cd.qdd_given.segment(cm.augmented.joints[cm.link_joint[i]].idx_v, jr.nv()) = qdd_motor.segment(jr.idx_v, jr.nv());
+  }
+  hybrid_dynamics(cm.augmented, cd.data, q, v, cd.tau, cd.qdd_given, cd.prescribed);
+  for (int i = 1; i < cm.rigid.njoints; ++i) {  // what the motors must add to what the springs give
+    const auto& jr = cm.rigid.joints[i];
+    if (cm.compliant[i]) {
+      const int iv = cm.augmented.joints[cm.rotor_joint[i]].idx_v;
+      cd.u[jr.idx_v] = cd.data.tau[iv] - cd.tau[iv];
+    } else {
+      const int iv = cm.augmented.joints[cm.link_joint[i]].idx_v;
+      cd.u.segment(jr.idx_v, jr.nv()) = cd.data.tau.segment(iv, jr.nv());
+    }
+  }
+  return cd.u;
 }
 
 CompliantEnergy compliant_energy(const CompliantModel& cm, CompliantData& cd, const Eigen::VectorXd& q,

@@ -124,6 +124,9 @@ StaticDeflectionResult static_deflection(const CompliantModel& cm, const Eigen::
     const Eigen::VectorXd step = -lu.solve(r);
     if (!step.allFinite())
       throw ConvergenceError("static_deflection: singular stiffness (the Jacobian could not be inverted)");
+    // a step below round-off cannot improve the residual: converged to machine precision
+    // (stiff springs put the residual's round-off floor at about K * eps)
+    if (step.cwiseAbs().maxCoeff() < 1e-14) break;
     // backtracking: accept the first step length that reduces the residual
     double t = 1.0;
     for (int ls = 0; ls < 30; ++ls, t *= 0.5) {

@@ -10,6 +10,7 @@ its names. Typical use::
 """
 from ._core import (  # noqa: F401
     ArgumentError,
+    ConvergenceError,
     CompliantData,
     CompliantJointParams,
     CompliantModel,
@@ -24,6 +25,7 @@ from ._core import (  # noqa: F401
     compliant_energy,
     compliant_forward_dynamics,
     compliant_generalized_forces,
+    compliant_inverse_dynamics,
     compute_joint_jacobians,
     crba,
     forward_kinematics,
@@ -41,6 +43,7 @@ from ._core import (  # noqa: F401
     random_configuration,
     rnea,
     rnea_derivatives,
+    static_deflection,
 )
 
 __all__ = [n for n in dir() if not n.startswith("_")]

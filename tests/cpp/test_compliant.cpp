@@ -355,3 +355,55 @@ TEST_CASE("static deflection reports non-convergence and handles a tip wrench", 
   const StaticDeflectionResult res_fp = static_deflection(cm, Eigen::VectorXd::Zero(1), fp);
   CHECK((res_fp.q - static_deflection(cm, Eigen::VectorXd::Zero(1)).q).cwiseAbs().maxCoeff() < 1e-9);
 }
+
+TEST_CASE("compliant inverse dynamics and forward dynamics agree", "[compliant][inverse]") {
+  // a chain with joint 2 rigid, the others compliant
+  CompliantModel all = compliant_chain(4, 12, anisotropic(1.0));
+  std::vector<bool> which = all.compliant;
+  which[2] = false;
+  const CompliantModel cm(all.rigid, which, all.params);
+  CompliantData cd(cm), cd2(cm);
+  std::mt19937 rng(13);
+  for (int k = 0; k < 10; ++k) {
+    Eigen::VectorXd q, v;
+    random_state(cm, rng, q, v);
+    const Eigen::VectorXd qdd_m = flexdyn_test::random_vector(cm.nu(), rng, 3.0);
+    const Eigen::VectorXd u = compliant_inverse_dynamics(cm, cd, q, v, qdd_m);
+    const Eigen::VectorXd ddq_id = cd.data.ddq;
+    const Eigen::VectorXd ddq_fd = compliant_forward_dynamics(cm, cd2, q, v, u);
+    CHECK((ddq_fd - ddq_id).cwiseAbs().maxCoeff() < 1e-8 * (1 + ddq_id.cwiseAbs().maxCoeff()));
+    for (int i = 1; i <= 4; ++i) {
+      const double expected = cm.compliant[i] ? cm.params[i].gear_ratio * qdd_m[i - 1] : qdd_m[i - 1];
+      const int iv = cm.augmented.joints[cm.compliant[i] ? cm.rotor_joint[i] : cm.link_joint[i]].idx_v;
+      CHECK(ddq_fd[iv] == Approx(expected).epsilon(1e-9));
+    }
+  }
+}
+
+TEST_CASE("rigid limit: holding torques converge to the rigid gravity torques like 1/K", "[compliant][rigid-limit]") {
+  const CompliantModel seed = load_compliant_urdf(FLEXDYN_MODELS_DIR "/seed_elbow_6dof.urdf");
+  const Eigen::VectorXd qr = (Eigen::VectorXd(6) << 0.3, -0.5, 0.8, 0.2, -0.4, 0.1).finished();
+  Data rd(seed.rigid);
+  const Eigen::VectorXd g = generalized_gravity(seed.rigid, rd, qr);
+  double previous = 0;
+  StaticDeflectionOptions tight;
+  tight.tolerance = 1e-11;
+  for (double scale : {1e-1, 1.0, 10.0, 100.0, 1e3, 1e4}) {  // K_t 1.0e5 .. 1.6e11 N/m, K_r 2.6e2 .. 4e10 N m/rad
+    std::vector<CompliantJointParams> par = seed.params;
+    for (auto& p : par) {
+      p.K_t *= scale;
+      p.K_r *= scale;
+    }
+    const CompliantModel cm(seed.rigid, seed.compliant, par);
+    const StaticDeflectionResult res = static_deflection(cm, qr, tight);
+    CompliantData cd(cm);
+    const Eigen::VectorXd u = compliant_inverse_dynamics(cm, cd, res.q, Eigen::VectorXd::Zero(cm.nv()),
+                                                         Eigen::VectorXd::Zero(6));
+    // link-side torque N u (the rotors are at rest, so no rotor inertia terms)
+    const double err = (60.0 * u - g).cwiseAbs().maxCoeff();
+    INFO("stiffness scale " << scale << ": max |N u - g| = " << err);
+    if (previous > 0) CHECK(previous / err == Approx(10.0).epsilon(0.1));
+    previous = err;
+    CHECK((u - res.u).cwiseAbs().maxCoeff() < 1e-6 * (1 + u.cwiseAbs().maxCoeff()));
+  }
+}

@@ -4,6 +4,7 @@
 #pragma once
 #include "flexdyn/config.hpp"
 #include <Eigen/Cholesky>
+#include <vector>
 
 #include "flexdyn/algorithm/check.hpp"
 #include "flexdyn/model/joint_motion.hpp"
@@ -15,7 +16,8 @@ namespace detail {
 /// Backward step of joint i with NV degrees of freedom (1, or 6 for a free flyer).
 template <int NV, typename S>
 inline void aba_backward_step(const ModelTpl<S>& model, DataTpl<S>& data, int i,
-                              const typename ModelTpl<S>::ConstVectorRef& tau) {
+                              const typename ModelTpl<S>::ConstVectorRef& tau,
+                              const VectorX<S>* prescribed_qdd = nullptr) {
   const auto& jm = model.joints[i];
   const int iv = jm.idx_v;
   Matrix6<S>& Ia = data.Yaba[i];
@@ -23,6 +25,14 @@ inline void aba_backward_step(const ModelTpl<S>& model, DataTpl<S>& data, int i,
   Eigen::Matrix<S, 6, NV> U;
   Eigen::Matrix<S, NV, NV> Dinv;
   Eigen::Matrix<S, NV, 1> u;
+  if (prescribed_qdd) {  // no solve about a joint whose acceleration is given
+    const int p = model.parents[i];
+    if (p == 0) return;
+    const Vector6<S> pa_child = pa + Ia * (data.c[i] + joint_motion(jm, *prescribed_qdd));
+    data.Yaba[p] += transform_inertia_matrix(data.liMi[i], Ia);
+    data.pA[p] += data.liMi[i].act_force(pa_child);
+    return;
+  }
   if constexpr (NV == 1) {
     U = matrix_times_subspace(jm, Ia);          // U = I^A S
     const S D = joint_project(jm, Vector6<S>(U));  // D = S^T U
@@ -54,11 +64,18 @@ inline void aba_backward_step(const ModelTpl<S>& model, DataTpl<S>& data, int i,
 
 /// Forward step of joint i: ddq_i = D^-1 (u - U^T a'),  a_i = a' + S ddq_i.
 template <int NV, typename S>
-inline void aba_forward_step(const ModelTpl<S>& model, DataTpl<S>& data, int i) {
+inline void aba_forward_step(const ModelTpl<S>& model, DataTpl<S>& data, int i,
+                             const VectorX<S>* prescribed_qdd = nullptr) {
   const auto& jm = model.joints[i];
   const int iv = jm.idx_v;
   const Vector6<S> a_prime =
       data.liMi[i].act_inv_motion(data.a_gf[model.parents[i]]) + data.c[i];
+  if (prescribed_qdd) {  // hybrid dynamics: a_i from the given qdd, tau_i = S^T (I^A a_i + p^A)
+    data.ddq.template segment<NV>(iv) = prescribed_qdd->template segment<NV>(iv);
+    data.a_gf[i] = a_prime + joint_motion(jm, data.ddq);
+    joint_project(jm, Vector6<S>(data.Yaba[i] * data.a_gf[i] + data.pA[i]), data.tau);
+    return;
+  }
   const Eigen::Matrix<S, NV, 1> qdd =
       data.Dinv.template block<NV, NV>(iv, 0) *
       (data.u.template segment<NV>(iv) - data.U.template middleCols<NV>(iv).transpose() * a_prime);
@@ -71,7 +88,8 @@ const VectorX<S>& aba_impl(const ModelTpl<S>& model, DataTpl<S>& data,
                            const typename ModelTpl<S>::ConstVectorRef& q,
                            const typename ModelTpl<S>::ConstVectorRef& v,
                            const typename ModelTpl<S>::ConstVectorRef& tau,
-                           const AlignedVector<Vector6<S>>* fext) {
+                           const AlignedVector<Vector6<S>>* fext,
+                           const VectorX<S>* qdd_given = nullptr, const std::vector<bool>* prescribed = nullptr) {
   check_data(model, data, "aba");
   check_size<S>(q, model.nq, "q", "aba");
   check_size<S>(v, model.nv, "v", "aba");
@@ -95,19 +113,36 @@ const VectorX<S>& aba_impl(const ModelTpl<S>& model, DataTpl<S>& data,
   }
   // Pass 2: articulated-body inertias, leaves to root.
   for (int i = model.njoints - 1; i > 0; --i) {
-    if (model.joints[i].type == JointType::FreeFlyer) aba_backward_step<6>(model, data, i, tau);
-    else aba_backward_step<1>(model, data, i, tau);
+    const VectorX<S>* given = (prescribed && (*prescribed)[i]) ? qdd_given : nullptr;
+    if (model.joints[i].type == JointType::FreeFlyer) aba_backward_step<6>(model, data, i, tau, given);
+    else aba_backward_step<1>(model, data, i, tau, given);
   }
   // Pass 3: accelerations, root to leaves (a_0 = -g).
   data.a_gf[0] = -model.gravity;
   for (int i = 1; i < model.njoints; ++i) {
-    if (model.joints[i].type == JointType::FreeFlyer) aba_forward_step<6>(model, data, i);
-    else aba_forward_step<1>(model, data, i);
+    const VectorX<S>* given = (prescribed && (*prescribed)[i]) ? qdd_given : nullptr;
+    if (model.joints[i].type == JointType::FreeFlyer) aba_forward_step<6>(model, data, i, given);
+    else aba_forward_step<1>(model, data, i, given);
   }
   return data.ddq;
 }
 
 }  // namespace detail
+
+/// Hybrid dynamics (RBDA §9.2) in O(n): joints with prescribed[i] = true move with the given
+/// accelerations qdd (their entries of tau are ignored); the others are driven by tau.
+/// Results: data.ddq (all joints), data.tau for the prescribed joints (the forces they need).
+template <typename S>
+const VectorX<S>& hybrid_dynamics(const ModelTpl<S>& model, DataTpl<S>& data,
+                                  const typename ModelTpl<S>::ConstVectorRef& q,
+                                  const typename ModelTpl<S>::ConstVectorRef& v,
+                                  const typename ModelTpl<S>::ConstVectorRef& tau, const VectorX<S>& qdd,
+                                  const std::vector<bool>& prescribed) {
+  detail::check_size<S>(qdd, model.nv, "qdd", "hybrid_dynamics");
+  if (static_cast<int>(prescribed.size()) != model.njoints)
+    throw ArgumentError("hybrid_dynamics: prescribed needs one flag per joint (" + std::to_string(model.njoints) + ")");
+  return detail::aba_impl<S>(model, data, q, v, tau, nullptr, &qdd, &prescribed);
+}
 
 /// Joint accelerations for torques tau at state (q, v) (result in data.ddq).
 template <typename S>

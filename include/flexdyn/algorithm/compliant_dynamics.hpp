@@ -18,6 +18,9 @@ struct CompliantData {
   Data data;              ///< scratch and results of the augmented tree (data.ddq: accelerations)
   Eigen::VectorXd tau;    ///< generalized forces on the augmented tree
   std::vector<JointSpringResult<double>> springs;  ///< per rigid joint (compliant ones filled)
+  Eigen::VectorXd u;            ///< motor inputs found by compliant_inverse_dynamics (size nu)
+  Eigen::VectorXd qdd_given;    ///< prescribed accelerations on the augmented tree (inverse dynamics)
+  std::vector<bool> prescribed; ///< augmented joints whose acceleration is prescribed: rotors, rigid joints
 };
 
 /// Generalized forces on the augmented tree: springs, dampers, backlash, rotor damping, and the
@@ -30,6 +33,16 @@ const Eigen::VectorXd& compliant_generalized_forces(const CompliantModel& cm, Co
 const Eigen::VectorXd& compliant_forward_dynamics(const CompliantModel& cm, CompliantData& cd,
                                                   const Eigen::VectorXd& q, const Eigen::VectorXd& v,
                                                   const Eigen::VectorXd& u);
+
+/// Compliant inverse dynamics (seed ch. 7): the motors follow prescribed motor-side accelerations
+/// qdd_motor (size nu: rotor theta_dd = N qdd for gear drive, qdd itself for rigid joints) while
+/// the links move under the springs. Given the full state (q, v) — deformations and their rates,
+/// rotor angles theta = N q_motor and rates — returns the motor inputs u (cd.u, size nu); the
+/// accelerations of every augmented coordinate, including the links' deformation accelerations,
+/// are in cd.data.ddq. O(n): hybrid articulated-body dynamics with the rotors prescribed.
+const Eigen::VectorXd& compliant_inverse_dynamics(const CompliantModel& cm, CompliantData& cd,
+                                                  const Eigen::VectorXd& q, const Eigen::VectorXd& v,
+                                                  const Eigen::VectorXd& qdd_motor);
 
 /// Energy balance at a state: dE/dt = motor_power - dissipation for the exact continuous dynamics.
 struct CompliantEnergy {

@@ -24,7 +24,8 @@ class ConvergenceError : public Error {
 struct StaticDeflectionOptions {
   enum class Method { Newton, FixedPoint };
   Method method = Method::Newton;
-  double tolerance = 1e-9;   ///< on max |r| relative to 1 + max |g_FF| (N, N m)
+  double tolerance = 1e-9;   ///< on max |r| relative to 1 + max |g| (N, N m); also converged when the
+                             ///< Newton step falls below 1e-14 (m, rad): the round-off floor of stiff springs
   int max_iterations = 50;
   int frame = -1;            ///< frame of the external wrench (-1: none)
   Eigen::Matrix<double, 6, 1> wrench = Eigen::Matrix<double, 6, 1>::Zero();

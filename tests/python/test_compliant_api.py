@@ -1,0 +1,85 @@
+"""Compliant joints from Python: the seed arm from URDF, static deflection, inverse/forward
+dynamics consistency, energy balance, errors."""
+import numpy as np
+import pytest
+
+import flexdyn
+from conftest import MODELS
+
+
+@pytest.fixture(scope="module")
+def seed_arm():
+    return flexdyn.load_compliant_urdf(MODELS / "seed_elbow_6dof.urdf")
+
+
+def test_seed_arm_loads_with_table_8_2(seed_arm):
+    cm = seed_arm
+    assert cm.compliant_joints == [f"joint{i}" for i in range(1, 7)]
+    assert (cm.nq, cm.nv, cm.nu) == (6 * 8, 6 * 7, 6)
+    p = cm.params("joint2")
+    assert p.gear_ratio == 60 and p.drive == "gear"
+    np.testing.assert_allclose(np.diag(p.K_t), 1.26e7)
+    assert p.kp == pytest.approx(62.2) and p.kv == pytest.approx(31.7)
+
+
+def test_static_deflection_and_holding_torques(seed_arm):
+    cm = seed_arm
+    q = np.array([0.3, -0.5, 0.8, 0.2, -0.4, 0.1])
+    res = flexdyn.static_deflection(cm, q)
+    assert res["iterations"] <= 6
+    rigid = cm.rigid
+    g = flexdyn.generalized_gravity(rigid, rigid.create_data(), q)
+    np.testing.assert_allclose(60 * res["u"], g, rtol=2e-2, atol=1e-2)  # stiff joints: near rigid (deflection moves the arm)
+    cd = cm.create_data()
+    a = flexdyn.compliant_forward_dynamics(cm, cd, res["q"], np.zeros(cm.nv), res["u"])
+    assert np.abs(a).max() < 1e-6  # an equilibrium
+    fp = flexdyn.static_deflection(cm, q, method="fixed_point", max_iterations=200)
+    np.testing.assert_allclose(fp["q"], res["q"], atol=1e-9)
+
+
+def test_inverse_then_forward_dynamics_reproduces_the_motion(seed_arm):
+    cm = seed_arm
+    cd = cm.create_data()
+    rng = np.random.default_rng(0)
+    qr = flexdyn.random_configuration(cm.rigid, 1)
+    q = cm.undeformed_configuration(qr)
+    v = cm.undeformed_velocity(qr, rng.normal(size=6))
+    qdd = rng.normal(size=6)
+    u, ddq = flexdyn.compliant_inverse_dynamics(cm, cd, q, v, qdd)
+    ddq_fd = flexdyn.compliant_forward_dynamics(cm, cd, q, v, u)
+    np.testing.assert_allclose(ddq_fd, ddq, rtol=1e-7, atol=1e-6)
+    aug = cm.augmented
+    for i in range(1, 7):
+        assert ddq_fd[aug.idx_v[cm.rotor_joint[i] - 1]] == pytest.approx(60 * qdd[i - 1], rel=1e-8)
+
+
+def test_energy_balance_reports(seed_arm):
+    cm = seed_arm
+    cd = cm.create_data()
+    q = cm.undeformed_configuration(np.zeros(6))
+    e = flexdyn.compliant_energy(cm, cd, q, np.zeros(cm.nv), np.zeros(6))
+    assert e["kinetic"] == 0 and e["elastic"] == 0 and e["dissipation"] == 0
+    assert e["total"] == pytest.approx(e["gravity"])
+
+
+def test_compliance_errors():
+    rigid = flexdyn.load_urdf(MODELS / "planar_2r.urdf")
+    p = flexdyn.CompliantJointParams.isotropic(1e5, 0, 1e3, 0)
+    with pytest.raises(flexdyn.ModelError, match="rotor inertia must be positive definite"):
+        flexdyn.CompliantModel(rigid, {"shoulder": p})
+    p.rotor_inertia = 0.01 * np.eye(3)
+    p.backlash = -1
+    with pytest.raises(flexdyn.ModelError, match="joint 'shoulder': backlash must be finite and >= 0"):
+        flexdyn.CompliantModel(rigid, {"shoulder": p})
+    with pytest.raises(ValueError, match="backlash_law must be"):
+        p.backlash_law = "sticky"
+    with pytest.raises(flexdyn.ModelError, match="no joint named 'knee'"):
+        flexdyn.CompliantModel(rigid, {"knee": p})
+    p.backlash = 0
+    cm = flexdyn.CompliantModel(rigid, {"shoulder": p})
+    with pytest.raises(flexdyn.ConvergenceError, match="did not converge in 1 iterations"):
+        flexdyn.static_deflection(cm, [0.3, 0.2], max_iterations=1)
+    q = cm.undeformed_configuration([0.0, 0.0])
+    q[0] = np.nan
+    with pytest.raises(ValueError, match="not finite"):
+        flexdyn.compliant_forward_dynamics(cm, cm.create_data(), q, np.zeros(cm.nv), np.zeros(cm.nu))
