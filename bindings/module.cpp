@@ -436,6 +436,20 @@ PYBIND11_MODULE(_core, m) {
         py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v"), py::arg("qdd_motor"),
         "Motor inputs u (size nu) and accelerations of every augmented coordinate (the links' deformation "
         "accelerations included) when the motors follow the prescribed motor-side accelerations.");
+  m.def("sensed_configuration",
+        [](const CompliantModel& c, const py::object& q_) -> VectorXd {
+          return sensed_configuration(c, as_vector(q_, "q", "sensed_configuration"));
+        },
+        py::arg("model"), py::arg("q"), "Motor-side joint angles read by the sensors (rigid-model configuration).");
+  m.def("end_effector_error",
+        [](const CompliantModel& c, const py::object& q_, const std::string& frame) {
+          const EndEffectorError e = end_effector_error(c, as_vector(q_, "q", "end_effector_error"), frame);
+          return py::dict(py::arg("actual") = e.actual.homogeneous(), py::arg("sensed") = e.sensed.homogeneous(),
+                          py::arg("position") = e.position, py::arg("orientation") = e.orientation);
+        },
+        py::arg("model"), py::arg("q"), py::arg("frame"),
+        "Actual pose of a frame versus the pose the joint-angle sensors report: position error (m) and "
+        "orientation error log(R_actual R_sensed^T) (rad), world axes.");
   m.def("compliant_energy",
         [](const CompliantModel& c, CompliantData& d, const py::object& q_, const py::object& v_, const py::object& u_) {
         const VectorXd q = as_vector(q_, "q", "compliant_energy");

@@ -23,3 +23,4 @@
 #include "flexdyn/algorithm/compliant_dynamics.hpp"
 #include "flexdyn/io/compliant_urdf.hpp"
 #include "flexdyn/algorithm/static_deflection.hpp"
+#include "flexdyn/algorithm/end_effector_error.hpp"

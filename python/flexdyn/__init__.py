@@ -28,6 +28,7 @@ from ._core import (  # noqa: F401
     compliant_inverse_dynamics,
     compute_joint_jacobians,
     crba,
+    end_effector_error,
     forward_kinematics,
     frame_jacobian,
     frame_placement,
@@ -43,6 +44,7 @@ from ._core import (  # noqa: F401
     random_configuration,
     rnea,
     rnea_derivatives,
+    sensed_configuration,
     static_deflection,
 )
 

@@ -407,3 +407,28 @@ TEST_CASE("rigid limit: holding torques converge to the rigid gravity torques li
     CHECK((u - res.u).cwiseAbs().maxCoeff() < 1e-6 * (1 + u.cwiseAbs().maxCoeff()));
   }
 }
+
+TEST_CASE("end-effector error: zero without deformation, the lever-arm sag of a pendulum", "[compliant][ee]") {
+  Model rigid = pendulum(500.0, 1e5).rigid;
+  FrameTpl<double> tip;
+  tip.name = "tip";
+  tip.parent_joint = 1;
+  tip.placement.p = Eigen::Vector3d(1.0, 0, 0);
+  tip.type = FrameType::Body;
+  rigid.add_frame(tip);
+  const CompliantModel base = pendulum(500.0, 1e5);
+  const CompliantModel cm(rigid, base.compliant, base.params);
+  const Eigen::VectorXd q0 = cm.undeformed_configuration(Eigen::VectorXd::Constant(1, 0.4));
+  const EndEffectorError e0 = end_effector_error(cm, q0, "tip");
+  CHECK(e0.position.norm() < 1e-14);
+  CHECK(e0.orientation.norm() < 1e-14);
+  CHECK(sensed_configuration(cm, q0)[0] == Approx(0.4));
+  // under gravity: the link rotates by delta about y and sags by m g / k_t: tip error in closed form
+  const StaticDeflectionResult res = static_deflection(cm, Eigen::VectorXd::Zero(1));
+  double x = 0;
+  for (int it = 0; it < 50; ++it) x -= (500 * x - 9.81 * std::cos(x)) / (500 + 9.81 * std::sin(x));
+  const EndEffectorError e = end_effector_error(cm, res.q, "tip");
+  CHECK(e.position.x() == Approx(std::cos(x) - 1.0).epsilon(1e-8));
+  CHECK(e.position.z() == Approx(-std::sin(x) - 2.0 * 9.81 / 1e5).epsilon(1e-8));
+  CHECK(e.orientation.y() == Approx(x).epsilon(1e-9));
+}
