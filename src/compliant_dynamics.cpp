@@ -19,7 +19,7 @@ Eigen::VectorXd CompliantModel::undeformed_configuration(const Eigen::VectorXd& 
     const double angle = jr.type == JointType::RevoluteUnbounded
                              ? std::atan2(q_rigid[jr.idx_q + 1], q_rigid[jr.idx_q])
                              : q_rigid[jr.idx_q];
-    q[augmented.joints[rotor_joint[i]].idx_q] = params[i].gear_ratio * angle;
+    if (rotor_joint[i] >= 0) q[augmented.joints[rotor_joint[i]].idx_q] = params[i].gear_ratio * angle;
     const Eigen::Quaterniond quat(Eigen::AngleAxisd(angle, jr.axis));
     q.segment<3>(jl.idx_q).setZero();
     q.segment<4>(jl.idx_q + 3) = quat.coeffs();  // x, y, z, w
@@ -40,7 +40,7 @@ Eigen::VectorXd CompliantModel::undeformed_velocity(const Eigen::VectorXd& q_rig
       continue;
     }
     const double qd = v_rigid[jr.idx_v];
-    v[augmented.joints[rotor_joint[i]].idx_v] = params[i].gear_ratio * qd;
+    if (rotor_joint[i] >= 0) v[augmented.joints[rotor_joint[i]].idx_v] = params[i].gear_ratio * qd;
     v.segment<3>(jl.idx_v + 3) = jr.axis * qd;  // the axis is invariant under the joint rotation
   }
   return v;
@@ -53,8 +53,10 @@ CompliantData::CompliantData(const CompliantModel& cm)
       u(Eigen::VectorXd::Zero(cm.nu())),
       qdd_given(Eigen::VectorXd::Zero(cm.augmented.nv)),
       prescribed(static_cast<std::size_t>(cm.augmented.njoints), false) {
-  for (int i = 1; i < cm.rigid.njoints; ++i)
-    prescribed[cm.compliant[i] ? cm.rotor_joint[i] : cm.link_joint[i]] = true;
+  for (int i = 1; i < cm.rigid.njoints; ++i) {
+    const int j = cm.compliant[i] ? cm.rotor_joint[i] : cm.link_joint[i];
+    if (j >= 0) prescribed[static_cast<std::size_t>(j)] = true;  // direct/passive joints have no rotor
+  }
 }
 
 const Eigen::VectorXd& compliant_generalized_forces(const CompliantModel& cm, CompliantData& cd,
@@ -72,9 +74,15 @@ const Eigen::VectorXd& compliant_generalized_forces(const CompliantModel& cm, Co
       cd.tau.segment(jl.idx_v, jr.nv()) = u.segment(jr.idx_v, jr.nv());
       continue;
     }
-    const auto& jrot = cm.augmented.joints[cm.rotor_joint[i]];
     const CompliantJointParams& par = cm.params[i];
     const SE3 X = joint_transform(jl, SE3(), q);  // link pose relative to the joint frame
+    if (cm.rotor_joint[i] < 0) {  // direct drive (motor torque about the axis) or passive
+      cd.springs[i] = direct_joint_spring<double>(par, jr.axis, X, v.segment<6>(jl.idx_v));
+      cd.tau.segment<6>(jl.idx_v) = cd.springs[i].tau_link;
+      if (par.drive == DriveType::Direct) cd.tau.segment<3>(jl.idx_v + 3) += X.R.transpose() * jr.axis * u[jr.idx_v];
+      continue;
+    }
+    const auto& jrot = cm.augmented.joints[cm.rotor_joint[i]];
     const double theta = q[jrot.idx_q], theta_dot = v[jrot.idx_v];
     cd.springs[i] = gear_joint_spring<double>(par, jr.axis, X, v.segment<6>(jl.idx_v), theta, theta_dot);
     cd.tau.segment<6>(jl.idx_v) = cd.springs[i].tau_link;
@@ -99,7 +107,13 @@ const Eigen::VectorXd& compliant_inverse_dynamics(const CompliantModel& cm, Comp
   for (int i = 1; i < cm.rigid.njoints; ++i) {
     const auto& jr = cm.rigid.joints[i];
     if (cm.compliant[i])
+    {
+      if (cm.rotor_joint[i] < 0)
+        throw ModelError("compliant_inverse_dynamics: joint '" + cm.rigid.names[i] +
+                         "' is a direct-drive or passive compliant joint; inverse dynamics handles gear drive and "
+                         "rigid joints only (use compliant_forward_dynamics)");
       cd.qdd_given[cm.augmented.joints[cm.rotor_joint[i]].idx_v] = cm.params[i].gear_ratio * qdd_motor[jr.idx_v];
+    }
     else
       cd.qdd_given.segment(cm.augmented.joints[cm.link_joint[i]].idx_v, jr.nv()) = qdd_motor.segment(jr.idx_v, jr.nv());
   }
@@ -136,8 +150,17 @@ CompliantEnergy compliant_energy(const CompliantModel& cm, CompliantData& cd, co
       e.motor_power += u.segment(jr.idx_v, jr.nv()).dot(v.segment(jl.idx_v, jr.nv()));
       continue;
     }
-    const double theta_dot = v[m.joints[cm.rotor_joint[i]].idx_v];
     e.elastic += cd.springs[i].potential;
+    if (cm.rotor_joint[i] < 0) {  // the motor torque acts about the axis between the two links
+      e.dissipation += cd.springs[i].dissipation;
+      if (cm.params[i].drive == DriveType::Direct) {
+        const auto& jl = m.joints[cm.link_joint[i]];
+        const SE3 X = joint_transform(jl, SE3(), q);
+        e.motor_power += u[jr.idx_v] * jr.axis.dot(X.R * v.segment<3>(jl.idx_v + 3));
+      }
+      continue;
+    }
+    const double theta_dot = v[m.joints[cm.rotor_joint[i]].idx_v];
     e.dissipation += cd.springs[i].dissipation + cm.params[i].rotor_damping * theta_dot * theta_dot;
     e.motor_power += u[jr.idx_v] * theta_dot;
   }

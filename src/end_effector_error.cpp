@@ -15,7 +15,14 @@ Eigen::VectorXd sensed_configuration(const CompliantModel& cm, const Eigen::Vect
       qs.segment(jr.idx_q, jr.nq()) = q.segment(cm.augmented.joints[cm.link_joint[i]].idx_q, jr.nq());
       continue;
     }
-    const double angle = q[cm.augmented.joints[cm.rotor_joint[i]].idx_q] / cm.params[i].gear_ratio;
+    double angle;
+    if (cm.rotor_joint[i] >= 0) {
+      angle = q[cm.augmented.joints[cm.rotor_joint[i]].idx_q] / cm.params[i].gear_ratio;
+    } else {  // a direct-drive encoder reads the link's twist about the axis
+      const SE3 X = joint_transform(cm.augmented.joints[cm.link_joint[i]], SE3(), q);
+      const Eigen::Quaterniond quat(X.R);
+      angle = 2 * std::atan2(jr.axis.dot(quat.vec()), quat.w());
+    }
     if (jr.type == JointType::RevoluteUnbounded) {
       qs[jr.idx_q] = std::cos(angle);
       qs[jr.idx_q + 1] = std::sin(angle);

@@ -71,6 +71,11 @@ VectorX<Dual> seeded_configuration(const Eigen::VectorXd& q, int iq, int k) {
 StaticDeflectionResult static_deflection(const CompliantModel& cm, const Eigen::VectorXd& q_rigid,
                                          const StaticDeflectionOptions& opt) {
   const Model& aug = cm.augmented;
+  for (int i = 1; i < cm.rigid.njoints; ++i)
+    if (cm.compliant[i] && cm.rotor_joint[i] < 0)
+      throw ModelError("static_deflection: joint '" + cm.rigid.names[i] +
+                       "' is a direct-drive or passive compliant joint; static deflection handles gear drive and "
+                       "rigid joints only");
   if (opt.frame >= aug.nframes())
     throw ArgumentError("static_deflection: frame index " + std::to_string(opt.frame) + " out of range");
   if (!opt.wrench.allFinite()) throw ArgumentError("static_deflection: the wrench is not finite");

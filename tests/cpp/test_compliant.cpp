@@ -432,3 +432,53 @@ TEST_CASE("end-effector error: zero without deformation, the lever-arm sag of a 
   CHECK(e.position.z() == Approx(-std::sin(x) - 2.0 * 9.81 / 1e5).epsilon(1e-8));
   CHECK(e.orientation.y() == Approx(x).epsilon(1e-9));
 }
+
+TEST_CASE("direct-drive and passive compliant joints: free axial rotation, exact energy balance", "[compliant][direct]") {
+  CompliantJointParams p;
+  p.K_t = Eigen::Vector3d(400, 500, 600).asDiagonal();
+  p.B_t = 2.0 * Eigen::Matrix3d::Identity();
+  std::mt19937 rng0(20);
+  std::srand(20);
+  Model rigid;
+  for (int i = 1; i <= 4; ++i) {
+    const Eigen::Vector3d axis = Eigen::Vector3d::Random().normalized();
+    rigid.add_joint(i - 1, JointModelTpl<double>::make(JointType::Revolute, axis), flexdyn_test::random_placement(rng0),
+                    "j" + std::to_string(i));
+    rigid.append_body(i, flexdyn_test::random_inertia(rng0));
+  }
+  std::vector<CompliantJointParams> par(5);
+  for (int i = 1; i <= 4; ++i) {
+    const Eigen::Vector3d a = rigid.joints[i].axis;
+    const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - a * a.transpose();
+    par[i] = p;
+    par[i].K_r = 50.0 * P + 7.0 * a * a.transpose();  // the axial value is ignored
+    par[i].B_r = 0.3 * P;
+    par[i].drive = i % 2 ? DriveType::Direct : DriveType::Passive;
+  }
+  const CompliantModel cm(rigid, std::vector<bool>(5, true), par);
+  CHECK(cm.augmented.nv == 4 * 6);  // no rotors
+  std::mt19937 rng(21);
+  for (int k = 0; k < 8; ++k) {
+    Eigen::VectorXd q, v;
+    random_state(cm, rng, q, v);
+    const Eigen::VectorXd u = flexdyn_test::random_vector(cm.nu(), rng);
+    CompliantData cd(cm);
+    const CompliantEnergy e = compliant_energy(cm, cd, q, v, u);
+    for (int i = 1; i <= 4; ++i) CHECK(std::abs(rigid.joints[i].axis.dot(cd.springs[i].delta)) < 1e-12);
+    const double rate = energy_rate(cm, q, v, u, 1e-4);
+    INFO("state " << k << ": dE/dt = " << rate << ", P_motor - P_diss = " << e.motor_power - e.dissipation);
+    CHECK(rate == Approx(e.motor_power - e.dissipation).margin(1e-5).epsilon(1e-5));
+  }
+  // a free axial rotation: the joint angle changes nothing but the sensed configuration
+  const Eigen::VectorXd q1 = cm.undeformed_configuration(Eigen::VectorXd::Constant(4, 0.2));
+  CompliantData cd(cm);
+  CHECK(compliant_generalized_forces(cm, cd, q1, Eigen::VectorXd::Zero(cm.nv()), Eigen::VectorXd::Zero(4))
+            .cwiseAbs().maxCoeff() < 1e-12);
+  CHECK(sensed_configuration(cm, q1)[2] == Approx(0.2));
+  // anisotropic tilt stiffness is refused for direct drive
+  par[1].K_r = Eigen::Vector3d(10, 20, 30).asDiagonal();
+  par[1].drive = DriveType::Direct;
+  CHECK_THROWS_WITH(CompliantModel(rigid, std::vector<bool>(5, true), par),
+                    Catch::Contains("joint 'j1'") && Catch::Contains("perpendicular"));
+  CHECK_THROWS_WITH(static_deflection(cm, Eigen::VectorXd::Zero(4)), Catch::Contains("direct-drive or passive"));
+}

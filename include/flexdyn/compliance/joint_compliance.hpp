@@ -93,7 +93,8 @@ struct CompliantJointParams {
     if ((M - M.transpose()).cwiseAbs().maxCoeff() > 1e-9 * (1 + M.cwiseAbs().maxCoeff()))
       throw ModelError("joint '" + joint + "': " + what + " is not symmetric");
     const double lo = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(M).eigenvalues()[0];
-    if (definite ? !(lo > 0) : !(lo >= 0))
+    const double roundoff = 1e-12 * (1.0 + M.cwiseAbs().maxCoeff());
+    if (definite ? !(lo > 0) : !(lo >= -roundoff))
       throw ModelError("joint '" + joint + "': " + what + " must be " +
                        (definite ? "positive definite" : "positive semi-definite") +
                        " (smallest eigenvalue " + std::to_string(lo) + ")");

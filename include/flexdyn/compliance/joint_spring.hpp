@@ -131,4 +131,29 @@ JointSpringResult<S> gear_joint_spring(const CompliantJointParams& par, const Ve
   return r;
 }
 
+/// Direct-drive and passive compliant joints: the rotation about the axis is free (the motor
+/// torque acts there directly); the bearing keeps translational springs and tilt springs.
+/// The free axial angle phi is the twist of X about a (swing-twist split R_X = R_s Rot(a, phi)),
+/// so delta = log R_s is perpendicular to a. With the in-plane rotational stiffness isotropic
+/// (checked when the model is built) dV/dphi = 0 and the gear-drive gradient at q = phi is exact.
+template <typename S>
+JointSpringResult<S> direct_joint_spring(const CompliantJointParams& par, const Vector3<S>& a,
+                                         const SE3Tpl<S>& X, const Vector6<S>& v_rel, S* phi_out = nullptr) {
+  using std::atan2;
+  const Eigen::Quaternion<S> quat(X.R);
+  const S phi = S(2) * atan2(a.dot(quat.vec()), quat.w());
+  if (phi_out) *phi_out = phi;
+  CompliantJointParams bearing = par;
+  const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - Eigen::Vector3d(value_of(a[0]), value_of(a[1]), value_of(a[2])) *
+                                                              Eigen::Vector3d(value_of(a[0]), value_of(a[1]), value_of(a[2])).transpose();
+  bearing.K_r = P * par.K_r * P;  // no axial spring or damper
+  bearing.B_r = P * par.B_r * P;
+  bearing.gear_ratio = 1.0;
+  bearing.backlash = 0.0;
+  bearing.backlash_law = BacklashLaw::PiecewiseLinear;
+  JointSpringResult<S> r = gear_joint_spring<S>(bearing, a, X, v_rel, phi, S(0));
+  r.tau_rotor = S(0);
+  return r;
+}
+
 }  // namespace flexdyn

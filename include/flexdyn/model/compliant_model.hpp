@@ -19,6 +19,7 @@
 // springs, rotors are coupled gyroscopically to the link that carries them.
 // Rigid joints stay ordinary joints of the augmented tree.
 #pragma once
+#include <cmath>
 #include <vector>
 
 #include "flexdyn/compliance/joint_compliance.hpp"
@@ -33,7 +34,8 @@ struct CompliantModel {
   /// Per rigid joint (index 0: universe): is it compliant, and its parameters.
   std::vector<bool> compliant;
   std::vector<CompliantJointParams> params;
-  /// Per rigid joint: the augmented joint carrying its link, and its rotor joint (-1: none).
+  /// Per rigid joint: the augmented joint carrying its link, and its rotor joint (-1: none;
+  /// direct-drive and passive compliant joints have no rotor).
   std::vector<int> link_joint, rotor_joint;
 
   int nq() const { return augmented.nq; }
@@ -69,12 +71,15 @@ struct CompliantModel {
                            joint_type_name(jm.type) + ")");
         const CompliantJointParams& p = params[i];
         p.validate(name);
-        if (p.drive != DriveType::Gear)
-          throw ModelError("joint '" + name + "': only gear-driven compliant joints are implemented so far");
-        rotor_joint[i] = augmented.add_joint(
-            parent, JointModelTpl<double>::make(JointType::Revolute, jm.axis), rigid.placements[i],
-            name + "/rotor");
-        augmented.append_body(rotor_joint[i], Inertia(0.0, Vector3<double>::Zero(), p.rotor_inertia));
+        if (p.drive == DriveType::Gear) {
+          rotor_joint[i] = augmented.add_joint(
+              parent, JointModelTpl<double>::make(JointType::Revolute, jm.axis), rigid.placements[i],
+              name + "/rotor");
+          augmented.append_body(rotor_joint[i], Inertia(0.0, Vector3<double>::Zero(), p.rotor_inertia));
+        } else {
+          check_isotropic_tilt(p.K_r, jm.axis, name, "rotational stiffness");
+          check_isotropic_tilt(p.B_r, jm.axis, name, "rotational damping");
+        }
         link_joint[i] = augmented.add_joint(
             parent, JointModelTpl<double>::make(JointType::FreeFlyer, Vector3<double>::UnitZ()),
             rigid.placements[i], name);
@@ -96,6 +101,18 @@ struct CompliantModel {
   Eigen::VectorXd undeformed_velocity(const Eigen::VectorXd& q_rigid, const Eigen::VectorXd& v_rigid) const;
 
  private:
+  /// Direct and passive joints: the rotational stiffness and damping must be the same about every
+  /// axis perpendicular to the joint axis (the bearing's tilt), so the free axial angle is exact.
+  static void check_isotropic_tilt(const Eigen::Matrix3d& K, const Eigen::Vector3d& a, const std::string& joint,
+                                   const char* what) {
+    const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - a * a.transpose();
+    const Eigen::Matrix3d Kp = P * K * P;
+    const double k = 0.5 * Kp.trace();
+    if ((Kp - k * P).cwiseAbs().maxCoeff() > 1e-9 * (1.0 + std::abs(k)))
+      throw ModelError("joint '" + joint + "': a " + std::string("direct-drive or passive compliant joint needs its ") +
+                       what + " equal about all axes perpendicular to the joint axis");
+  }
+
   void copy_limits(int rigid_joint, int aug_joint) {
     const auto& jr = rigid.joints[rigid_joint];
     const auto& ja = augmented.joints[aug_joint];
