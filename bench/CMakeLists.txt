@@ -140,3 +140,8 @@ if(FLEXDYN_BENCH_ROBOTS_DIR)
 else()
   message(STATUS "flexdyn bench: example-robot-data not found; only generated chains will be timed (--robots DIR)")
 endif()
+
+# Operation counts with the counting scalar (cheap to build: part of the default build).
+add_executable(flexdyn_bench_opcount opcount.cpp)
+target_link_libraries(flexdyn_bench_opcount PRIVATE flexdyn::flexdyn)
+target_compile_options(flexdyn_bench_opcount PRIVATE -Wall -Wextra)

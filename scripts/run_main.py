@@ -43,6 +43,13 @@ def main():
             sys.exit(f"run_main: demo failed on {path}:\n{res.stderr}")
         log.append({"urdf": str(path), "floating_base": floating, "output": res.stdout})
 
+    opc = REPO / args.build / "bench" / "flexdyn_bench_opcount"
+    if opc.exists():
+        res = subprocess.run([str(opc), "--json", str(out / "opcount.json")], capture_output=True, text=True)
+        print(res.stdout, end="")
+        if res.returncode != 0:
+            sys.exit(f"run_main: operation counts failed:\n{res.stderr}")
+
     import flexdyn  # the Python bindings, installed by `make python`
     import numpy as np
 
@@ -51,6 +58,12 @@ def main():
     q = np.array([0.3, -0.7])
     print(f"python: flexdyn {flexdyn.__version__}, {m}, gravity torque at q = {q}: "
           f"{flexdyn.generalized_gravity(m, d, q)}")
+    cm = flexdyn.load_compliant_urdf(REPO / "models" / "seed_elbow_6dof.urdf")
+    st = flexdyn.static_deflection(cm, np.zeros(6))
+    err = flexdyn.end_effector_error(cm, st["q"], "tool")
+    print(f"python: seed 6-DOF arm (Table 8.2) at q = 0: static deflection in {st['iterations']} Newton "
+          f"iterations, tool error {1e3 * err['position']} mm, {1e3 * err['orientation']} mrad")
+    log.append({"seed_arm_static_tool_error_m": err["position"].tolist(), "iterations": st["iterations"]})
     (out / "main_job.json").write_text(json.dumps(log, indent=1))
     print(f"run_main: outputs written to {out.resolve()}")
 

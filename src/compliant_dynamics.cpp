@@ -62,32 +62,7 @@ CompliantData::CompliantData(const CompliantModel& cm)
 const Eigen::VectorXd& compliant_generalized_forces(const CompliantModel& cm, CompliantData& cd,
                                                     const Eigen::VectorXd& q, const Eigen::VectorXd& v,
                                                     const Eigen::VectorXd& u) {
-  const char* fn = "compliant_forward_dynamics";
-  detail::check_size<double>(q, cm.augmented.nq, "q", fn);
-  detail::check_size<double>(v, cm.augmented.nv, "v", fn);
-  detail::check_size<double>(u, cm.nu(), "u", fn);
-  cd.tau.setZero();
-  for (int i = 1; i < cm.rigid.njoints; ++i) {
-    const auto& jr = cm.rigid.joints[i];
-    const auto& jl = cm.augmented.joints[cm.link_joint[i]];
-    if (!cm.compliant[i]) {
-      cd.tau.segment(jl.idx_v, jr.nv()) = u.segment(jr.idx_v, jr.nv());
-      continue;
-    }
-    const CompliantJointParams& par = cm.params[i];
-    const SE3 X = joint_transform(jl, SE3(), q);  // link pose relative to the joint frame
-    if (cm.rotor_joint[i] < 0) {  // direct drive (motor torque about the axis) or passive
-      cd.springs[i] = direct_joint_spring<double>(par, jr.axis, X, v.segment<6>(jl.idx_v));
-      cd.tau.segment<6>(jl.idx_v) = cd.springs[i].tau_link;
-      if (par.drive == DriveType::Direct) cd.tau.segment<3>(jl.idx_v + 3) += X.R.transpose() * jr.axis * u[jr.idx_v];
-      continue;
-    }
-    const auto& jrot = cm.augmented.joints[cm.rotor_joint[i]];
-    const double theta = q[jrot.idx_q], theta_dot = v[jrot.idx_v];
-    cd.springs[i] = gear_joint_spring<double>(par, jr.axis, X, v.segment<6>(jl.idx_v), theta, theta_dot);
-    cd.tau.segment<6>(jl.idx_v) = cd.springs[i].tau_link;
-    cd.tau[jrot.idx_v] = cd.springs[i].tau_rotor + u[jr.idx_v] - par.rotor_damping * theta_dot;
-  }
+  compliant_generalized_forces<double>(cm, cm.augmented, q, v, u, cd.tau, &cd.springs);
   return cd.tau;
 }
 

@@ -55,6 +55,12 @@ inline void aba_backward_step(const ModelTpl<S>& model, DataTpl<S>& data, int i,
   data.u.template segment<NV>(iv) = u;
   const int p = model.parents[i];
   if (p == 0) return;
+  if constexpr (NV == 6) {
+    // A free flyer transmits no inertia: I^a = I^A - I^A (I^A)^-1 I^A = 0 and p^a = p^A + u = tau,
+    // so the parent only receives the joint's wrench (a free body, as in the seed's Fig 8.2).
+    data.pA[p] += data.liMi[i].act_force(Vector6<S>(tau.template segment<6>(iv)));
+    return;
+  }
   const Eigen::Matrix<S, 6, NV> UDinv = U * Dinv;
   const Matrix6<S> Ia_child = Ia - UDinv * U.transpose();           // I^a = I^A - U D^-1 U^T
   const Vector6<S> pa_child = pa + Ia_child * data.c[i] + UDinv * u;  // p^a = p^A + I^a c + U D^-1 u

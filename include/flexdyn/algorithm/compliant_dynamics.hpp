@@ -7,11 +7,61 @@
 // The state is the augmented (q, v); its time derivative is (v, ddq) with q
 // advanced on the configuration manifold (flexdyn::integrate).
 #pragma once
+#include "flexdyn/algorithm/aba.hpp"
 #include "flexdyn/compliance/joint_spring.hpp"
 #include "flexdyn/model/compliant_model.hpp"
 #include "flexdyn/model/data.hpp"
 
 namespace flexdyn {
+
+/// Generalized forces of springs, dampers, backlash, rotor damping and motor inputs on the
+/// augmented tree, for any scalar: `aug` is cm.augmented (or its cast to S). If `springs` is
+/// given (size cm.rigid.njoints) the per-joint results are stored there.
+template <typename S>
+void compliant_generalized_forces(const CompliantModel& cm, const ModelTpl<S>& aug, const VectorX<S>& q,
+                                  const VectorX<S>& v, const VectorX<S>& u, VectorX<S>& tau,
+                                  std::vector<JointSpringResult<S>>* springs = nullptr) {
+  const char* fn = "compliant_forward_dynamics";
+  detail::check_size<S>(q, aug.nq, "q", fn);
+  detail::check_size<S>(v, aug.nv, "v", fn);
+  detail::check_size<S>(u, cm.nu(), "u", fn);
+  tau.setZero(aug.nv);
+  for (int i = 1; i < cm.rigid.njoints; ++i) {
+    const auto& jr = cm.rigid.joints[i];
+    const auto& jl = aug.joints[cm.link_joint[i]];
+    if (!cm.compliant[i]) {
+      tau.segment(jl.idx_v, jr.nv()) = u.segment(jr.idx_v, jr.nv());
+      continue;
+    }
+    const CompliantJointParams& par = cm.params[i];
+    const Vector3<S> axis = jr.axis.template cast<S>();
+    const SE3Tpl<S> X = joint_transform(jl, SE3Tpl<S>(), q);  // link pose relative to the joint frame
+    const Vector6<S> v_rel = v.template segment<6>(jl.idx_v);
+    JointSpringResult<S> r;
+    if (cm.rotor_joint[i] < 0) {  // direct drive (motor torque about the axis) or passive
+      r = direct_joint_spring<S>(par, axis, X, v_rel);
+      tau.template segment<6>(jl.idx_v) = r.tau_link;
+      if (par.drive == DriveType::Direct)
+        tau.template segment<3>(jl.idx_v + 3) += X.R.transpose() * (axis * u[jr.idx_v]);
+    } else {
+      const auto& jrot = aug.joints[cm.rotor_joint[i]];
+      const S theta = q[jrot.idx_q], theta_dot = v[jrot.idx_v];
+      r = gear_joint_spring<S>(par, axis, X, v_rel, theta, theta_dot);
+      tau.template segment<6>(jl.idx_v) = r.tau_link;
+      tau[jrot.idx_v] = r.tau_rotor + u[jr.idx_v] - S(par.rotor_damping) * theta_dot;
+    }
+    if (springs) (*springs)[i] = r;
+  }
+}
+
+/// Compliant forward dynamics for any scalar (tau is scratch of size nv; result in data.ddq).
+template <typename S>
+const VectorX<S>& compliant_forward_dynamics(const CompliantModel& cm, const ModelTpl<S>& aug, DataTpl<S>& data,
+                                             VectorX<S>& tau, const VectorX<S>& q, const VectorX<S>& v,
+                                             const VectorX<S>& u) {
+  compliant_generalized_forces<S>(cm, aug, q, v, u, tau);
+  return aba(aug, data, q, v, tau);
+}
 
 struct CompliantData {
   explicit CompliantData(const CompliantModel& cm);

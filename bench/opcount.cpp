@@ -1,0 +1,198 @@
+// Operation counts of the real algorithms, measured with the counting scalar
+// (flexdyn::Counted), on serial chains n = 1..30, fitted exactly as a*n + b and
+// printed beside the seed's Tables 7.1 and 8.1 (SPEC §1.3-1.4).
+//   flexdyn_bench_opcount [--json FILE] [--nmax N]
+// Chains: revolute joints with axes alternating z and y, links 0.3 m along x,
+// every joint compliant (gear drive, or direct drive) for the compliant rows.
+#include <flexdyn/flexdyn.hpp>
+
+#include <cstdio>
+#include <fstream>
+#include <functional>
+#include <string>
+#include <vector>
+
+using namespace flexdyn;
+
+namespace {
+
+Model chain(int n) {
+  Model m;
+  for (int i = 1; i <= n; ++i) {
+    const Eigen::Vector3d axis = Eigen::Vector3d::Unit(i % 2 ? 2 : 1);
+    const SE3 X(Eigen::Matrix3d::Identity(), Eigen::Vector3d(i == 1 ? 0.0 : 0.3, 0, 0));
+    const int id = m.add_joint(i - 1, JointModelTpl<double>::make(JointType::Revolute, axis), X, "j" + std::to_string(i));
+    m.append_body(id, Inertia(1.0, Eigen::Vector3d(0.15, 0, 0), Eigen::Vector3d(0.01, 0.02, 0.03).asDiagonal()));
+  }
+  return m;
+}
+
+CompliantModel compliant_chain(int n, DriveType drive) {
+  const Model rigid = chain(n);
+  CompliantJointParams p = CompliantJointParams::isotropic(1e7, 1e3, 1e5, 1e2);
+  p.rotor_inertia = 0.01 * Eigen::Matrix3d::Identity();
+  p.gear_ratio = 60;
+  p.drive = drive;
+  return CompliantModel(rigid, std::vector<bool>(n + 1, true), std::vector<CompliantJointParams>(n + 1, p));
+}
+
+VectorX<Counted> constant(int size, double x) { return VectorX<Counted>::Constant(size, Counted(x)); }
+
+/// The augmented state of a chain with a small deformation everywhere (generic values).
+void deformed_state(const CompliantModel& cm, VectorX<Counted>& q, VectorX<Counted>& v) {
+  Eigen::VectorXd qd = cm.undeformed_configuration(Eigen::VectorXd::Constant(cm.rigid.nq, 0.3));
+  qd = integrate(cm.augmented, qd, Eigen::VectorXd::Constant(cm.augmented.nv, 1e-3));
+  q = qd.cast<Counted>();
+  v = Eigen::VectorXd::Constant(cm.augmented.nv, 0.2).cast<Counted>();
+}
+
+struct Algorithm {
+  std::string name;
+  std::function<OpCounts(int)> count;
+  // the seed's figures (multiplications and additions as a n + b), 0 when none
+  double seed_mul_a, seed_mul_b, seed_add_a, seed_add_b;
+  std::string seed_label;
+};
+
+struct Fit {
+  double a = 0, b = 0, max_residual = 0;
+};
+
+Fit fit(const std::vector<int>& n, const std::vector<double>& y) {
+  double sn = 0, sy = 0, snn = 0, sny = 0;
+  const double k = static_cast<double>(n.size());
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    sn += n[i]; sy += y[i]; snn += double(n[i]) * n[i]; sny += n[i] * y[i];
+  }
+  Fit f;
+  f.a = (k * sny - sn * sy) / (k * snn - sn * sn);
+  f.b = (sy - f.a * sn) / k;
+  for (std::size_t i = 0; i < n.size(); ++i) f.max_residual = std::max(f.max_residual, std::abs(y[i] - f.a * n[i] - f.b));
+  return f;
+}
+
+std::string linear(const Fit& f) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.0fn %c %.0f", f.a, f.b < 0 ? '-' : '+', std::abs(f.b));
+  return buf;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string json;
+  int nmax = 30;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--json" && i + 1 < argc) json = argv[++i];
+    else if (a == "--nmax" && i + 1 < argc) nmax = std::stoi(argv[++i]);
+    else {
+      std::fprintf(stderr, "usage: %s [--json FILE] [--nmax N]\n", argv[0]);
+      return 2;
+    }
+  }
+  std::vector<Algorithm> algos;
+  auto rigid = [](const std::string& which) {
+    return [which](int n) {
+      const ModelTpl<Counted> m = chain(n).cast<Counted>();
+      DataTpl<Counted> d(m);
+      const VectorX<Counted> x = constant(n, 0.3);
+      OpCountScope scope;
+      if (which == "rnea") rnea(m, d, x, x, x);
+      else if (which == "aba") aba(m, d, x, x, x);
+      else crba(m, d, x);
+      return scope.counts();
+    };
+  };
+  algos.push_back({"rigid RNEA", rigid("rnea"), 137, -22, 101, -11, "Luh-Walker-Paul (Table 7.1)"});
+  algos.push_back({"rigid ABA", rigid("aba"), 0, 0, 0, 0, ""});
+  algos.push_back({"rigid CRBA", rigid("crba"), 0, 0, 0, 0, ""});
+  auto compliant_fd = [](DriveType drive) {
+    return [drive](int n) {
+      const CompliantModel cm = compliant_chain(n, drive);
+      const ModelTpl<Counted> aug = cm.augmented.cast<Counted>();
+      DataTpl<Counted> d(aug);
+      VectorX<Counted> q, v, tau;
+      deformed_state(cm, q, v);
+      const VectorX<Counted> u = constant(cm.nu(), 0.1);
+      OpCountScope scope;
+      compliant_forward_dynamics<Counted>(cm, aug, d, tau, q, v, u);
+      return scope.counts();
+    };
+  };
+  algos.push_back({"compliant forward dynamics, gear drive (exact mode)", compliant_fd(DriveType::Gear), 280, -87,
+                   236, -74, "seed, gear drive (Table 8.1)"});
+  algos.push_back({"compliant forward dynamics, direct drive (exact mode)", compliant_fd(DriveType::Direct), 251, -71,
+                   210, -60, "seed, direct drive (Table 8.1)"});
+  algos.push_back({"compliant inverse dynamics, gear drive (exact mode)",
+                   [](int n) {
+                     const CompliantModel cm = compliant_chain(n, DriveType::Gear);
+                     const ModelTpl<Counted> aug = cm.augmented.cast<Counted>();
+                     DataTpl<Counted> d(aug);
+                     const CompliantData cdd(cm);
+                     VectorX<Counted> q, v, tau;
+                     deformed_state(cm, q, v);
+                     VectorX<Counted> given = VectorX<Counted>::Zero(aug.nv);
+                     for (int i = 1; i <= n; ++i) given[aug.joints[cm.rotor_joint[i]].idx_v] = Counted(60 * 0.5);
+                     OpCountScope scope;
+                     compliant_generalized_forces<Counted>(cm, aug, q, v, constant(n, 0.0), tau);
+                     hybrid_dynamics(aug, d, q, v, tau, given, cdd.prescribed);
+                     return scope.counts();
+                   },
+                   212, -6, 192, -12, "seed's joint-deformation algorithm (Table 7.1)"});
+
+  std::vector<int> ns;
+  for (int n = 1; n <= nmax; ++n) ns.push_back(n);
+  std::printf("Operation counts measured with flexdyn::Counted on serial chains n = 1..%d (fit a n + b).\n", nmax);
+  std::printf("'+' counts additions and subtractions, as the seed's tables do.\n\n");
+  std::printf("%-56s | %-14s %-14s | %7s %7s | %5s %5s %5s %5s | %s\n", "algorithm", "x (n-DOF)", "+ (n-DOF)", "x (6)",
+              "+ (6)", "/", "sqrt", "sin", "atan", "max residual of fit (x, +)");
+  std::ofstream js;
+  if (!json.empty()) {
+    js.open(json);
+    js << "{\n  \"results\": [\n";
+  }
+  bool first = true;
+  for (const Algorithm& al : algos) {
+    std::vector<double> mul, add;
+    OpCounts six;
+    for (int n : ns) {
+      const OpCounts c = al.count(n);
+      mul.push_back(double(c.mul));
+      add.push_back(double(c.additive()));
+      if (n == 6) six = c;
+    }
+    const Fit fm = fit(ns, mul), fa = fit(ns, add);
+    const bool is_linear = fm.max_residual == 0 && fa.max_residual == 0;
+    std::printf("%-56s | %-14s %-14s | %7llu %7llu | %5llu %5llu %5llu %5llu | %.0f, %.0f%s\n", al.name.c_str(),
+                linear(fm).c_str(), linear(fa).c_str(), (unsigned long long)six.mul,
+                (unsigned long long)six.additive(), (unsigned long long)six.div, (unsigned long long)six.sqrt,
+                (unsigned long long)six.trig, (unsigned long long)six.invtrig, fm.max_residual, fa.max_residual,
+                is_linear ? "" : " (not linear in n)");
+    if (al.seed_mul_a > 0) {
+      char m6[32], a6[32];
+      std::snprintf(m6, sizeof m6, "%.0f", al.seed_mul_a * 6 + al.seed_mul_b);
+      std::snprintf(a6, sizeof a6, "%.0f", al.seed_add_a * 6 + al.seed_add_b);
+      Fit sm{al.seed_mul_a, al.seed_mul_b, 0}, sa{al.seed_add_a, al.seed_add_b, 0};
+      std::printf("%-56s | %-14s %-14s | %7s %7s |\n", ("  " + al.seed_label).c_str(), linear(sm).c_str(),
+                  linear(sa).c_str(), m6, a6);
+    }
+    if (js) {
+      js << (first ? "" : ",\n") << "    {\"name\": \"" << al.name << "\", \"n\": [1, " << nmax << "], \"mul\": [" << fm.a
+         << ", " << fm.b << "], \"add\": [" << fa.a << ", " << fa.b << "], \"six\": {\"mul\": " << six.mul
+         << ", \"add\": " << six.additive() << ", \"div\": " << six.div << ", \"sqrt\": " << six.sqrt
+         << ", \"trig\": " << six.trig << ", \"invtrig\": " << six.invtrig << "}, \"max_residual\": ["
+         << fm.max_residual << ", " << fa.max_residual << "]";
+      if (al.seed_mul_a > 0)
+        js << ", \"seed\": {\"label\": \"" << al.seed_label << "\", \"mul\": [" << al.seed_mul_a << ", " << al.seed_mul_b
+           << "], \"add\": [" << al.seed_add_a << ", " << al.seed_add_b << "]}";
+      js << "}";
+      first = false;
+    }
+  }
+  if (js) js << "\n  ]\n}\n";
+  std::printf("\nRows marked with the seed's label are the published figures. The exact mode runs the\n"
+              "articulated-body algorithm on the augmented tree (a free flyer per compliant link); the\n"
+              "seed's small-deformation formulation, which its tables describe, is not implemented yet.\n");
+  return 0;
+}
