@@ -4,7 +4,6 @@
 
 #include <tinyxml.h>
 
-#include <fstream>
 #include <sstream>
 
 #include "flexdyn/io/urdf.hpp"
@@ -142,11 +141,7 @@ CompliantModel load_compliant_urdf_string(const std::string& xml, bool floating_
 }
 
 CompliantModel load_compliant_urdf(const std::string& path, bool floating_base) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw UrdfError(path + ": cannot open URDF file (" + std::strerror(errno) + ")");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return load_compliant_urdf_string(ss.str(), floating_base, path);
+  return load_compliant_urdf_string(read_urdf_file(path), floating_base, path);
 }
 
 }  // namespace flexdyn

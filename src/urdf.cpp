@@ -277,7 +277,7 @@ Model load_urdf_string(const std::string& xml, bool floating_base, const std::st
   }
 }
 
-Model load_urdf(const std::string& path, bool floating_base) {
+std::string read_urdf_file(const std::string& path) {
   struct stat st {};
   if (stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode))
     throw UrdfError(path + ": is a directory, not a URDF file");
@@ -285,7 +285,11 @@ Model load_urdf(const std::string& path, bool floating_base) {
   if (!in) throw UrdfError(path + ": cannot open URDF file (" + std::strerror(errno) + ")");
   std::stringstream ss;
   ss << in.rdbuf();
-  return load_urdf_string(ss.str(), floating_base, path);
+  return ss.str();
+}
+
+Model load_urdf(const std::string& path, bool floating_base) {
+  return load_urdf_string(read_urdf_file(path), floating_base, path);
 }
 
 }  // namespace flexdyn

@@ -2,6 +2,8 @@
 // with dampers and backlash, zero forces at zero deformation, bad parameters.
 #include <catch2/catch.hpp>
 
+#include <functional>
+
 #include "test_models.hpp"
 
 using namespace flexdyn;
@@ -63,6 +65,35 @@ double energy_rate(const CompliantModel& cm, const Eigen::VectorXd& q, const Eig
   return (4 * energy_rate_once(cm, q, v, u, h / 2) - energy_rate_once(cm, q, v, u, h)) / 3;
 }
 
+/// At random deformed states and motor inputs: dE/dt = motor power - dissipation.
+void check_power_balance(const CompliantModel& cm, std::mt19937& rng, int states, const char* label) {
+  for (int k = 0; k < states; ++k) {
+    Eigen::VectorXd q, v;
+    random_state(cm, rng, q, v);
+    const Eigen::VectorXd u = flexdyn_test::random_vector(cm.nu(), rng);
+    CompliantData cd(cm);
+    const CompliantEnergy e = compliant_energy(cm, cd, q, v, u);
+    const double rate = energy_rate(cm, q, v, u, 1e-4);
+    INFO(label << " state " << k << ": dE/dt = " << rate << ", P_motor - P_diss = " << e.motor_power - e.dissipation);
+    CHECK(rate == Approx(e.motor_power - e.dissipation).margin(1e-5).epsilon(1e-5));
+  }
+}
+
+/// `steps` RK4 steps of (q, v)' = (v, f(q, v)) on the configuration manifold.
+template <typename F>
+void rk4(const CompliantModel& cm, Eigen::VectorXd& q, Eigen::VectorXd& v, F&& f, double h, int steps,
+         const std::function<void()>& after_step = {}) {
+  for (int s = 0; s < steps; ++s) {
+    const Eigen::VectorXd k1 = f(q, v);
+    const Eigen::VectorXd v2 = v + 0.5 * h * k1, k2 = f(integrate(cm.augmented, q, 0.5 * h * v), v2);
+    const Eigen::VectorXd v3 = v + 0.5 * h * k2, k3 = f(integrate(cm.augmented, q, 0.5 * h * v2), v3);
+    const Eigen::VectorXd v4 = v + h * k3, k4 = f(integrate(cm.augmented, q, h * v3), v4);
+    q = integrate(cm.augmented, q, h / 6 * (v + 2 * v2 + 2 * v3 + v4));
+    v += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+    if (after_step) after_step();
+  }
+}
+
 }  // namespace
 
 TEST_CASE("zero deformation gives zero spring forces", "[compliant]") {
@@ -112,17 +143,12 @@ TEST_CASE("with dampers, motors and backlash dE/dt = motor power - dissipation",
     p.hunt_crossley = 2.0;
     const CompliantModel cm = compliant_chain(4, 5, p);
     std::mt19937 rng(6);
-    for (int k = 0; k < 10; ++k) {
+    check_power_balance(cm, rng, 10, law == BacklashLaw::Hertz ? "hertz" : "piecewise/continuous");
+    if (law != BacklashLaw::ContinuousTorque) {
       Eigen::VectorXd q, v;
       random_state(cm, rng, q, v);
-      const Eigen::VectorXd u = flexdyn_test::random_vector(cm.nu(), rng);
       CompliantData cd(cm);
-      const CompliantEnergy e = compliant_energy(cm, cd, q, v, u);
-      const double rate = energy_rate(cm, q, v, u, 1e-4);
-      INFO("law " << int(law) << " state " << k << ": dE/dt = " << rate << ", P_motor - P_diss = "
-                  << e.motor_power - e.dissipation);
-      CHECK(rate == Approx(e.motor_power - e.dissipation).margin(1e-5).epsilon(1e-5));
-      if (law != BacklashLaw::ContinuousTorque) CHECK(e.dissipation >= 0);
+      CHECK(compliant_energy(cm, cd, q, v, Eigen::VectorXd::Zero(cm.nu())).dissipation >= 0);
     }
   }
 }
@@ -135,20 +161,11 @@ TEST_CASE("energy stays constant along an integrated undamped trajectory", "[com
   const Eigen::VectorXd u = Eigen::VectorXd::Zero(cm.nu());
   CompliantData cd(cm);
   const double E0 = compliant_energy(cm, cd, q, v, u).total;
-  const double h = 1e-4;
   double drift = 0;
-  for (int s = 0; s < 1000; ++s) {  // RK4 on the configuration manifold
-    auto f = [&](const Eigen::VectorXd& qq, const Eigen::VectorXd& vv) -> Eigen::VectorXd {
-      return compliant_forward_dynamics(cm, cd, qq, vv, u);
-    };
-    const Eigen::VectorXd k1 = f(q, v);
-    const Eigen::VectorXd v2 = v + 0.5 * h * k1, k2 = f(integrate(cm.augmented, q, 0.5 * h * v), v2);
-    const Eigen::VectorXd v3 = v + 0.5 * h * k2, k3 = f(integrate(cm.augmented, q, 0.5 * h * v2), v3);
-    const Eigen::VectorXd v4 = v + h * k3, k4 = f(integrate(cm.augmented, q, h * v3), v4);
-    q = integrate(cm.augmented, q, h / 6 * (v + 2 * v2 + 2 * v3 + v4));
-    v += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
-    drift = std::max(drift, std::abs(compliant_energy(cm, cd, q, v, u).total - E0));
-  }
+  auto f = [&](const Eigen::VectorXd& qq, const Eigen::VectorXd& vv) -> Eigen::VectorXd {
+    return compliant_forward_dynamics(cm, cd, qq, vv, u);
+  };
+  rk4(cm, q, v, f, 1e-4, 1000, [&] { drift = std::max(drift, std::abs(compliant_energy(cm, cd, q, v, u).total - E0)); });
   INFO("E0 = " << E0 << ", max drift " << drift);
   CHECK(drift < 1e-5 * (1 + std::abs(E0)));
 }
@@ -304,15 +321,7 @@ TEST_CASE("static deflection falls like 1/K and equals the steady state of a dam
     }
     return compliant_forward_dynamics(cm, cd, qq, vv, u);
   };
-  const double h = 1e-3;
-  for (int s = 0; s < 20000; ++s) {  // 20 s: the slowest mode decays by about e^-20
-    const Eigen::VectorXd k1 = f(q, v);
-    const Eigen::VectorXd v2 = v + 0.5 * h * k1, k2 = f(integrate(cm.augmented, q, 0.5 * h * v), v2);
-    const Eigen::VectorXd v3 = v + 0.5 * h * k2, k3 = f(integrate(cm.augmented, q, 0.5 * h * v2), v3);
-    const Eigen::VectorXd v4 = v + h * k3, k4 = f(integrate(cm.augmented, q, h * v3), v4);
-    q = integrate(cm.augmented, q, h / 6 * (v + 2 * v2 + 2 * v3 + v4));
-    v += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
-  }
+  rk4(cm, q, v, f, 1e-3, 20000);  // 20 s: the slowest mode decays by about e^-20
   INFO("velocity left " << v.cwiseAbs().maxCoeff());
   CHECK(v.cwiseAbs().maxCoeff() < 1e-6);
   Data d_sim(cm.augmented), d_static(cm.augmented);
@@ -458,16 +467,13 @@ TEST_CASE("direct-drive and passive compliant joints: free axial rotation, exact
   const CompliantModel cm(rigid, std::vector<bool>(5, true), par);
   CHECK(cm.augmented.nv == 4 * 6);  // no rotors
   std::mt19937 rng(21);
-  for (int k = 0; k < 8; ++k) {
+  check_power_balance(cm, rng, 8, "direct/passive");
+  {
     Eigen::VectorXd q, v;
     random_state(cm, rng, q, v);
-    const Eigen::VectorXd u = flexdyn_test::random_vector(cm.nu(), rng);
     CompliantData cd(cm);
-    const CompliantEnergy e = compliant_energy(cm, cd, q, v, u);
+    compliant_generalized_forces(cm, cd, q, v, Eigen::VectorXd::Zero(4));
     for (int i = 1; i <= 4; ++i) CHECK(std::abs(rigid.joints[i].axis.dot(cd.springs[i].delta)) < 1e-12);
-    const double rate = energy_rate(cm, q, v, u, 1e-4);
-    INFO("state " << k << ": dE/dt = " << rate << ", P_motor - P_diss = " << e.motor_power - e.dissipation);
-    CHECK(rate == Approx(e.motor_power - e.dissipation).margin(1e-5).epsilon(1e-5));
   }
   // a free axial rotation: the joint angle changes nothing but the sensed configuration
   const Eigen::VectorXd q1 = cm.undeformed_configuration(Eigen::VectorXd::Constant(4, 0.2));

@@ -18,6 +18,9 @@ namespace flexdyn {
 /// Loads the URDF file at `path`.
 Model load_urdf(const std::string& path, bool floating_base = false);
 
+/// The text of a URDF file; UrdfError naming the path when it cannot be read.
+std::string read_urdf_file(const std::string& path);
+
 /// Loads a URDF from its XML text; `source_name` is used in error messages.
 Model load_urdf_string(const std::string& xml, bool floating_base = false,
                        const std::string& source_name = "<string>");

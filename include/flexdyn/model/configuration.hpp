@@ -4,6 +4,7 @@
 #include <random>
 
 #include "flexdyn/algorithm/check.hpp"
+#include "flexdyn/spatial/so3.hpp"
 
 namespace flexdyn {
 
@@ -17,13 +18,6 @@ VectorX<S> neutral(const ModelTpl<S>& model) {
     if (jm.type == JointType::FreeFlyer) q[jm.idx_q + 6] = S(1);
   }
   return q;
-}
-
-/// Rotation matrix exp([w x]) (Rodrigues).
-inline Matrix3<double> exp3(const Vector3<double>& w) {
-  const double th = w.norm();
-  if (th < 1e-12) return Matrix3<double>::Identity() + skew<double>(w);
-  return axis_rotation<double>(w / th, std::cos(th), std::sin(th));
 }
 
 /// Configuration reached from q by moving with constant velocity v for unit time.
@@ -59,7 +53,7 @@ inline VectorX<double> integrate(const ModelTpl<double>& model,
         const Eigen::Quaterniond quat(q[iq + 6], q[iq + 3], q[iq + 4], q[iq + 5]);
         const Matrix3<double> R = quat.toRotationMatrix();
         out.segment<3>(iq) = q.segment<3>(iq) + R * (V * nu);
-        Eigen::Quaterniond qn(R * exp3(w));
+        Eigen::Quaterniond qn(R * so3_exp<double>(w));
         qn.normalize();
         if (qn.w() * quat.w() + qn.vec().dot(quat.vec()) < 0) qn.coeffs() *= -1;  // stay on q's side
         out[iq + 3] = qn.x(); out[iq + 4] = qn.y(); out[iq + 5] = qn.z(); out[iq + 6] = qn.w();
