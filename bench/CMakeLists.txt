@@ -145,3 +145,8 @@ endif()
 add_executable(flexdyn_bench_opcount opcount.cpp)
 target_link_libraries(flexdyn_bench_opcount PRIVATE flexdyn::flexdyn)
 target_compile_options(flexdyn_bench_opcount PRIVATE -Wall -Wextra)
+
+# Scaling of compliant forward dynamics with n (timing: only with the bench target).
+add_executable(flexdyn_bench_scaling EXCLUDE_FROM_ALL scaling.cpp)
+target_link_libraries(flexdyn_bench_scaling PRIVATE flexdyn::flexdyn)
+add_dependencies(bench flexdyn_bench_scaling)

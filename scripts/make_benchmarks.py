@@ -70,6 +70,10 @@ def main():
         subprocess.run(cmd, check=True)
         res = json.loads(js.read_text())
     table, worst = timing_table(res)
+    sca = REPO / args.build / "bench" / "flexdyn_bench_scaling"
+    scaling = subprocess.run((["taskset", "-c", "1"] if shutil.which("taskset") else []) + [str(sca)] +
+                             (["--quick"] if args.quick else []), check=True, capture_output=True,
+                             text=True).stdout if sca.exists() else "(flexdyn_bench_scaling not built)"
     opc = REPO / args.build / "bench" / "flexdyn_bench_opcount"
     opcount = subprocess.run([str(opc)], check=True, capture_output=True, text=True).stdout if opc.exists() else \
         "(flexdyn_bench_opcount not built)"
@@ -85,6 +89,12 @@ flexdyn: {res['flexdyn']}. Pinocchio: {res.get('pinocchio') or 'not built'}.
 {table}
 
 Worst ratio: {worst:.2f}. Regenerate with `make bench`.
+
+### Scaling of compliant forward dynamics (`bench/scaling`)
+
+```
+{scaling.rstrip()}
+```
 
 ### Operation counts (`bench/opcount`)
 

@@ -1,0 +1,101 @@
+// Scaling of compliant forward dynamics (exact mode, gear drive) on serial chains
+// n = 10 ... 1000: median time per call versus n and the fitted exponent of
+// t ~ n^p (p = 1 for an O(n) algorithm). Benchmarks measure; they never fail.
+//   flexdyn_bench_scaling [--json FILE] [--quick]
+#include <flexdyn/flexdyn.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <string>
+#include <vector>
+
+using namespace flexdyn;
+
+namespace {
+
+CompliantModel chain(int n) {
+  Model rigid;
+  for (int i = 1; i <= n; ++i) {
+    const Eigen::Vector3d axis = Eigen::Vector3d::Unit(i % 2 ? 2 : 1);
+    const SE3 X(Eigen::Matrix3d::Identity(), Eigen::Vector3d(i == 1 ? 0.0 : 0.3, 0, 0));
+    const int id = rigid.add_joint(i - 1, JointModelTpl<double>::make(JointType::Revolute, axis), X, "j" + std::to_string(i));
+    rigid.append_body(id, Inertia(1.0, Eigen::Vector3d(0.15, 0, 0), Eigen::Vector3d(0.01, 0.02, 0.03).asDiagonal()));
+  }
+  CompliantJointParams p = CompliantJointParams::isotropic(1e7, 1e3, 1e5, 1e2);
+  p.rotor_inertia = 0.01 * Eigen::Matrix3d::Identity();
+  p.gear_ratio = 60;
+  return CompliantModel(rigid, std::vector<bool>(n + 1, true), std::vector<CompliantJointParams>(n + 1, p));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string json;
+  bool quick = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--json" && i + 1 < argc) json = argv[++i];
+    else if (a == "--quick") quick = true;
+    else {
+      std::fprintf(stderr, "usage: %s [--json FILE] [--quick]\n", argv[0]);
+      return 2;
+    }
+  }
+  const std::vector<int> ns = {10, 20, 50, 100, 200, 500, 1000};
+  std::vector<double> t_fd, t_aba;
+  std::printf("compliant forward dynamics (exact mode, gear drive) on serial chains, median ns per call\n");
+  std::printf("%6s %8s %14s %14s %16s\n", "n", "nv_aug", "compliant FD", "per joint", "rigid ABA (same n)");
+  for (int n : ns) {
+    const CompliantModel cm = chain(n);
+    CompliantData cd(cm);
+    Data rd(cm.rigid);
+    Eigen::VectorXd q = cm.undeformed_configuration(Eigen::VectorXd::Constant(n, 0.3));
+    q = integrate(cm.augmented, q, Eigen::VectorXd::Constant(cm.nv(), 1e-3));
+    const Eigen::VectorXd v = Eigen::VectorXd::Constant(cm.nv(), 0.1), u = Eigen::VectorXd::Constant(n, 0.2);
+    const Eigen::VectorXd qr = Eigen::VectorXd::Constant(n, 0.3), vr = Eigen::VectorXd::Constant(n, 0.1);
+    auto median_ns = [&](auto&& call) {
+      const int calls = std::max(1, (quick ? 20000 : 200000) / n);
+      std::vector<double> samples;
+      for (int rep = 0; rep < (quick ? 5 : 21); ++rep) {
+        const auto t0 = std::chrono::steady_clock::now();
+        for (int c = 0; c < calls; ++c) call();
+        const auto t1 = std::chrono::steady_clock::now();
+        samples.push_back(std::chrono::duration<double, std::nano>(t1 - t0).count() / calls);
+      }
+      std::nth_element(samples.begin(), samples.begin() + samples.size() / 2, samples.end());
+      return samples[samples.size() / 2];
+    };
+    const double fd = median_ns([&] { compliant_forward_dynamics(cm, cd, q, v, u); });
+    const double ab = median_ns([&] { aba(cm.rigid, rd, qr, vr, u); });
+    t_fd.push_back(fd);
+    t_aba.push_back(ab);
+    std::printf("%6d %8d %14.0f %14.1f %16.0f\n", n, cm.nv(), fd, fd / n, ab);
+  }
+  // least-squares slope of log t versus log n
+  auto exponent = [&](const std::vector<double>& t) {
+    double sx = 0, sy = 0, sxx = 0, sxy = 0;
+    const double k = double(ns.size());
+    for (std::size_t i = 0; i < ns.size(); ++i) {
+      const double x = std::log(double(ns[i])), y = std::log(t[i]);
+      sx += x; sy += y; sxx += x * x; sxy += x * y;
+    }
+    return (k * sxy - sx * sy) / (k * sxx - sx * sx);
+  };
+  const double p_fd = exponent(t_fd), p_aba = exponent(t_aba);
+  std::printf("fitted exponent p of t ~ n^p: compliant FD %.3f, rigid ABA %.3f; t(1000)/t(100) = %.2f\n", p_fd, p_aba,
+              t_fd.back() / t_fd[3]);
+  if (!json.empty()) {
+    std::ofstream js(json);
+    js << "{\"n\": [";
+    for (std::size_t i = 0; i < ns.size(); ++i) js << (i ? ", " : "") << ns[i];
+    js << "], \"compliant_fd_ns\": [";
+    for (std::size_t i = 0; i < ns.size(); ++i) js << (i ? ", " : "") << t_fd[i];
+    js << "], \"rigid_aba_ns\": [";
+    for (std::size_t i = 0; i < ns.size(); ++i) js << (i ? ", " : "") << t_aba[i];
+    js << "], \"exponent_compliant_fd\": " << p_fd << ", \"exponent_rigid_aba\": " << p_aba << "}\n";
+  }
+  return 0;
+}
