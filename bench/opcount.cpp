@@ -6,6 +6,8 @@
 // every joint compliant (gear drive, or direct drive) for the compliant rows.
 #include <flexdyn/flexdyn.hpp>
 
+#include "chains.hpp"
+
 #include <cstdio>
 #include <fstream>
 #include <functional>
@@ -16,25 +18,8 @@ using namespace flexdyn;
 
 namespace {
 
-Model chain(int n) {
-  Model m;
-  for (int i = 1; i <= n; ++i) {
-    const Eigen::Vector3d axis = Eigen::Vector3d::Unit(i % 2 ? 2 : 1);
-    const SE3 X(Eigen::Matrix3d::Identity(), Eigen::Vector3d(i == 1 ? 0.0 : 0.3, 0, 0));
-    const int id = m.add_joint(i - 1, JointModelTpl<double>::make(JointType::Revolute, axis), X, "j" + std::to_string(i));
-    m.append_body(id, Inertia(1.0, Eigen::Vector3d(0.15, 0, 0), Eigen::Vector3d(0.01, 0.02, 0.03).asDiagonal()));
-  }
-  return m;
-}
-
-CompliantModel compliant_chain(int n, DriveType drive) {
-  const Model rigid = chain(n);
-  CompliantJointParams p = CompliantJointParams::isotropic(1e7, 1e3, 1e5, 1e2);
-  p.rotor_inertia = 0.01 * Eigen::Matrix3d::Identity();
-  p.gear_ratio = 60;
-  p.drive = drive;
-  return CompliantModel(rigid, std::vector<bool>(n + 1, true), std::vector<CompliantJointParams>(n + 1, p));
-}
+using flexdyn_bench::compliant_serial_chain;
+using flexdyn_bench::serial_chain;
 
 VectorX<Counted> constant(int size, double x) { return VectorX<Counted>::Constant(size, Counted(x)); }
 
@@ -94,7 +79,7 @@ int main(int argc, char** argv) {
   std::vector<Algorithm> algos;
   auto rigid = [](const std::string& which) {
     return [which](int n) {
-      const ModelTpl<Counted> m = chain(n).cast<Counted>();
+      const ModelTpl<Counted> m = serial_chain(n).cast<Counted>();
       DataTpl<Counted> d(m);
       const VectorX<Counted> x = constant(n, 0.3);
       OpCountScope scope;
@@ -109,7 +94,7 @@ int main(int argc, char** argv) {
   algos.push_back({"rigid CRBA", rigid("crba"), 0, 0, 0, 0, ""});
   auto compliant_fd = [](DriveType drive) {
     return [drive](int n) {
-      const CompliantModel cm = compliant_chain(n, drive);
+      const CompliantModel cm = compliant_serial_chain(n, drive);
       const ModelTpl<Counted> aug = cm.augmented.cast<Counted>();
       DataTpl<Counted> d(aug);
       VectorX<Counted> q, v, tau;
@@ -126,7 +111,7 @@ int main(int argc, char** argv) {
                    210, -60, "seed, direct drive (Table 8.1)"});
   algos.push_back({"compliant inverse dynamics, gear drive (exact mode)",
                    [](int n) {
-                     const CompliantModel cm = compliant_chain(n, DriveType::Gear);
+                     const CompliantModel cm = compliant_serial_chain(n, DriveType::Gear);
                      const ModelTpl<Counted> aug = cm.augmented.cast<Counted>();
                      DataTpl<Counted> d(aug);
                      const CompliantData cdd(cm);

@@ -4,6 +4,8 @@
 //   flexdyn_bench_scaling [--json FILE] [--quick]
 #include <flexdyn/flexdyn.hpp>
 
+#include "chains.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -14,23 +16,6 @@
 
 using namespace flexdyn;
 
-namespace {
-
-CompliantModel chain(int n) {
-  Model rigid;
-  for (int i = 1; i <= n; ++i) {
-    const Eigen::Vector3d axis = Eigen::Vector3d::Unit(i % 2 ? 2 : 1);
-    const SE3 X(Eigen::Matrix3d::Identity(), Eigen::Vector3d(i == 1 ? 0.0 : 0.3, 0, 0));
-    const int id = rigid.add_joint(i - 1, JointModelTpl<double>::make(JointType::Revolute, axis), X, "j" + std::to_string(i));
-    rigid.append_body(id, Inertia(1.0, Eigen::Vector3d(0.15, 0, 0), Eigen::Vector3d(0.01, 0.02, 0.03).asDiagonal()));
-  }
-  CompliantJointParams p = CompliantJointParams::isotropic(1e7, 1e3, 1e5, 1e2);
-  p.rotor_inertia = 0.01 * Eigen::Matrix3d::Identity();
-  p.gear_ratio = 60;
-  return CompliantModel(rigid, std::vector<bool>(n + 1, true), std::vector<CompliantJointParams>(n + 1, p));
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   std::string json;
@@ -49,7 +34,7 @@ int main(int argc, char** argv) {
   std::printf("compliant forward dynamics (exact mode, gear drive) on serial chains, median ns per call\n");
   std::printf("%6s %8s %14s %14s %16s\n", "n", "nv_aug", "compliant FD", "per joint", "rigid ABA (same n)");
   for (int n : ns) {
-    const CompliantModel cm = chain(n);
+    const CompliantModel cm = flexdyn_bench::compliant_serial_chain(n);
     CompliantData cd(cm);
     Data rd(cm.rigid);
     Eigen::VectorXd q = cm.undeformed_configuration(Eigen::VectorXd::Constant(n, 0.3));

@@ -36,6 +36,17 @@ def robots():
     return d
 
 
+def random_inertial_xml(rng, rpy=None):
+    """An <inertial> with random mass, CoM and principal moments satisfying the triangle inequality."""
+    a, b = rng.uniform(0.01, 0.2, 2)
+    c = rng.uniform(abs(a - b) + 1e-3, a + b)
+    m = rng.uniform(0.2, 3.0)
+    cxyz = " ".join(f"{x:.6f}" for x in rng.uniform(-0.2, 0.2, 3))
+    crpy = " ".join(f"{x:.6f}" for x in (rng.uniform(-np.pi, np.pi, 3) if rpy is None else rpy))
+    return (f'<inertial><origin xyz="{cxyz}" rpy="{crpy}"/><mass value="{m:.6f}"/><inertia ixx="{a:.6f}" '
+            f'ixy="0" ixz="0" iyy="{b:.6f}" iyz="0" izz="{c:.6f}"/></inertial>')
+
+
 def random_tree_urdf(rng, n_links=12, name="random_tree"):
     """A random kinematic tree as URDF text: revolute, continuous, prismatic and fixed joints,
     random axes, origins and physically valid inertias."""
@@ -57,15 +68,7 @@ def random_tree_urdf(rng, n_links=12, name="random_tree"):
         parts.append(f'<joint name="j{i}" type="{kind}"><parent link="{parent}"/><child link="{child}"/>'
                      f'<origin xyz="{xyz}" rpy="{rpy}"/><axis xyz="{ax}"/>'
                      f'<limit lower="-2.5" upper="2.5" effort="10" velocity="5"/></joint>')
-        # principal moments satisfying the triangle inequality, in a random orientation
-        a, b = rng.uniform(0.01, 0.2, 2)
-        c = rng.uniform(abs(a - b) + 1e-3, a + b)
-        m = rng.uniform(0.2, 3.0)
-        cxyz = " ".join(f"{x:.6f}" for x in rng.uniform(-0.2, 0.2, 3))
-        crpy = " ".join(f"{x:.6f}" for x in rng.uniform(-np.pi, np.pi, 3))
-        parts.append(f'<link name="{child}"><inertial><origin xyz="{cxyz}" rpy="{crpy}"/>'
-                     f'<mass value="{m:.6f}"/><inertia ixx="{a:.6f}" ixy="0" ixz="0" iyy="{b:.6f}" '
-                     f'iyz="0" izz="{c:.6f}"/></inertial></link>')
+        parts.append(f'<link name="{child}">{random_inertial_xml(rng)}</link>')
         links.append(child)
     parts.append("</robot>")
     return "\n".join(parts)

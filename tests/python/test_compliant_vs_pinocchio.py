@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import flexdyn
+from conftest import random_inertial_xml
 
 
 def chain_urdf(rng, n):
@@ -20,12 +21,7 @@ def chain_urdf(rng, n):
         parts.append(f'<joint name="j{i}" type="revolute"><parent link="{parent}"/><child link="l{i}"/>'
                      f'<origin xyz="{xyz}" rpy="{rpy}"/><axis xyz="{ax}"/>'
                      f'<limit lower="-3" upper="3" effort="1" velocity="1"/></joint>')
-        a, b = rng.uniform(0.02, 0.2, 2)
-        c = rng.uniform(abs(a - b) + 1e-3, a + b)
-        com = " ".join(f"{x:.5f}" for x in rng.uniform(-0.2, 0.2, 3))
-        parts.append(f'<link name="l{i}"><inertial><origin xyz="{com}" rpy="0.3 -0.2 0.1"/>'
-                     f'<mass value="{rng.uniform(0.5, 3):.4f}"/><inertia ixx="{a:.5f}" ixy="0" ixz="0" '
-                     f'iyy="{b:.5f}" iyz="0" izz="{c:.5f}"/></inertial></link>')
+        parts.append(f'<link name="l{i}">{random_inertial_xml(rng, rpy=(0.3, -0.2, 0.1))}</link>')
     parts.append("</robot>")
     return "".join(parts)
 
