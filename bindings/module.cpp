@@ -6,6 +6,7 @@
 #include <pybind11/stl.h>
 
 #include <Eigen/Eigenvalues>
+#include <cstring>
 #include <random>
 
 #include "flexdyn/flexdyn.hpp"
@@ -66,27 +67,36 @@ AlignedVector<Vector6<double>> external_forces(const Model& model, const MatrixX
 void check_data(const Model& model, const Data& data, const char* fn) { detail::check_data(model, data, fn); }
 
 /// A 1-D float64 vector from any array-like; ArgumentError naming the argument otherwise.
+/// Fast path for contiguous float64 numpy arrays (no numpy import, one memcpy).
 VectorXd as_vector(const py::handle& x, const char* name, const std::string& fn) {
   if (x.is_none()) throw ArgumentError(fn + ": " + name + " is None, expected a 1-D array of numbers");
-  py::module_ np = py::module_::import("numpy");
   py::array arr;
-  try {
-    arr = np.attr("asarray")(x);
-  } catch (const py::error_already_set&) {
-    throw ArgumentError(fn + ": " + name + " is not an array of numbers");
+  if (py::isinstance<py::array>(x)) {
+    arr = py::reinterpret_borrow<py::array>(x);
+  } else {
+    arr = py::reinterpret_steal<py::array>(py::detail::npy_api::get().PyArray_FromAny_(
+        x.ptr(), nullptr, 0, 0, py::detail::npy_api::NPY_ARRAY_ENSUREARRAY_, nullptr));
+    if (!arr) {
+      PyErr_Clear();
+      throw ArgumentError(fn + ": " + name + " is not an array of numbers");
+    }
   }
-  const std::string kind(1, arr.dtype().kind());
-  if (kind != "f" && kind != "i" && kind != "u" && kind != "b")
+  const char kind = arr.dtype().kind();
+  if (kind != 'f' && kind != 'i' && kind != 'u' && kind != 'b')
     throw ArgumentError(fn + ": " + name + " must be an array of real numbers (got dtype " +
                         py::str(arr.dtype()).cast<std::string>() + ")");
   if (arr.ndim() != 1) {
     std::string shape = "(";
     for (py::ssize_t k = 0; k < arr.ndim(); ++k) shape += (k ? ", " : "") + std::to_string(arr.shape(k));
-    shape += arr.ndim() == 1 ? ",)" : ")";
+    shape += ")";
     throw ArgumentError(fn + ": " + name + " must be a 1-D array, got shape " + shape);
   }
+  VectorXd out(arr.shape(0));
+  if (kind == 'f' && arr.itemsize() == 8 && (arr.flags() & py::array::c_style)) {
+    std::memcpy(out.data(), arr.data(), sizeof(double) * static_cast<std::size_t>(out.size()));
+    return out;
+  }
   auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(arr);
-  VectorXd out(a.shape(0));
   for (py::ssize_t k = 0; k < a.shape(0); ++k) out[k] = a.at(k);
   return out;
 }
@@ -512,6 +522,64 @@ PYBIND11_MODULE(_core, m) {
       py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v"), py::arg("a"), py::arg("fext") = py::none(),
       "Inverse dynamics tau = M a + C v + g - J^T fext. fext: (njoints, 6) array of [force; moment] "
       "on each body in its joint frame.");
+  // ---- batched evaluation: many states in one call (rows of 2-D arrays) ---------------
+  {
+    using RowMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+    auto rows = [](const py::object& x, const char* name, Eigen::Index cols, const std::string& fn) {
+      MatrixXd M = as_matrix(x, name, fn);
+      if (M.cols() != cols)
+        throw ArgumentError(fn + ": " + name + " must have " + std::to_string(cols) + " columns, got " +
+                            std::to_string(M.cols()));
+      return RowMat(M);
+    };
+    auto batch3 = [rows](const char* fn_name, auto&& algo) {
+      return [rows, fn_name, algo](const Model& mo, Data& d, const py::object& Q_, const py::object& V_,
+                                   const py::object& X_) {
+        const std::string fn = fn_name;
+        const RowMat Q = rows(Q_, "q", mo.nq, fn), V = rows(V_, "v", mo.nv, fn), X = rows(X_, "x", mo.nv, fn);
+        if (V.rows() != Q.rows() || X.rows() != Q.rows())
+          throw ArgumentError(fn + ": q, v and the third argument need the same number of rows");
+        RowMat out(Q.rows(), mo.nv);
+        {
+          py::gil_scoped_release release;
+          for (Eigen::Index k = 0; k < Q.rows(); ++k) {
+            const VectorXd q = Q.row(k).transpose(), v = V.row(k).transpose(), x = X.row(k).transpose();
+            out.row(k) = algo(mo, d, q, v, x).transpose();
+          }
+        }
+        return out;
+      };
+    };
+    m.def("rnea_batch",
+          batch3("rnea_batch", [](const Model& mo, Data& d, const VectorXd& q, const VectorXd& v, const VectorXd& a)
+                                   -> const VectorXd& { return rnea(mo, d, q, v, a); }),
+          py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v"), py::arg("a"),
+          "RNEA for every row of q (N x nq), v, a (N x nv); returns N x nv torques. One call, no Python loop.");
+    m.def("aba_batch",
+          batch3("aba_batch", [](const Model& mo, Data& d, const VectorXd& q, const VectorXd& v, const VectorXd& tau)
+                                  -> const VectorXd& { return aba(mo, d, q, v, tau); }),
+          py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v"), py::arg("tau"),
+          "ABA for every row of q (N x nq), v, tau (N x nv); returns N x nv accelerations.");
+    m.def("compliant_forward_dynamics_batch",
+          [rows](const CompliantModel& c, CompliantData& d, const py::object& Q_, const py::object& V_,
+                 const py::object& U_) {
+            const std::string fn = "compliant_forward_dynamics_batch";
+            const RowMat Q = rows(Q_, "q", c.nq(), fn), V = rows(V_, "v", c.nv(), fn), U = rows(U_, "u", c.nu(), fn);
+            if (V.rows() != Q.rows() || U.rows() != Q.rows())
+              throw ArgumentError(fn + ": q, v and u need the same number of rows");
+            RowMat out(Q.rows(), c.nv());
+            {
+              py::gil_scoped_release release;
+              for (Eigen::Index k = 0; k < Q.rows(); ++k)
+                out.row(k) = compliant_forward_dynamics(c, d, Q.row(k).transpose(), V.row(k).transpose(),
+                                                        U.row(k).transpose()).transpose();
+            }
+            return out;
+          },
+          py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v"), py::arg("u"),
+          "Compliant forward dynamics for every row of q, v, u; returns N x nv accelerations.");
+  }
+
   m.def("aba",
       [](const Model& mo, Data& d, const py::object& q_, const py::object& v_, const py::object& tau_,
          const py::object& fext) -> VectorXd {

@@ -74,6 +74,8 @@ def main():
     scaling = subprocess.run((["taskset", "-c", "1"] if shutil.which("taskset") else []) + [str(sca)] +
                              (["--quick"] if args.quick else []), check=True, capture_output=True,
                              text=True).stdout if sca.exists() else "(flexdyn_bench_scaling not built)"
+    pyo = subprocess.run([sys.executable, str(REPO / "bench" / "python_overhead.py")], check=True,
+                         capture_output=True, text=True).stdout
     opc = REPO / args.build / "bench" / "flexdyn_bench_opcount"
     opcount = subprocess.run([str(opc)], check=True, capture_output=True, text=True).stdout if opc.exists() else \
         "(flexdyn_bench_opcount not built)"
@@ -94,6 +96,12 @@ Worst ratio: {worst:.2f}. Regenerate with `make bench`.
 
 ```
 {scaling.rstrip()}
+```
+
+### Python bindings: loop versus batched calls (`bench/python_overhead.py`)
+
+```
+{pyo.rstrip()}
 ```
 
 ### Operation counts (`bench/opcount`)

@@ -98,3 +98,27 @@ def test_random_configuration_is_reproducible():
     assert np.array_equal(flexdyn.random_configuration(m, 5), flexdyn.random_configuration(m, 5))
     q = flexdyn.random_configuration(m)
     assert np.all(np.abs(q) <= np.pi)
+
+
+def test_batched_calls_equal_loops():
+    m = planar_by_hand()
+    d = m.create_data()
+    rng = np.random.default_rng(5)
+    Q, V, A = rng.normal(size=(3, 7, 2))
+    T = flexdyn.rnea_batch(m, d, Q, V, A)
+    assert T.shape == (7, 2)
+    for k in range(7):
+        np.testing.assert_allclose(T[k], flexdyn.rnea(m, d, Q[k], V[k], A[k]), atol=1e-13)
+    np.testing.assert_allclose(flexdyn.aba_batch(m, d, Q, V, T), A, atol=1e-10)
+    with pytest.raises(flexdyn.ArgumentError, match="same number of rows"):
+        flexdyn.rnea_batch(m, d, Q, V[:3], A)
+    with pytest.raises(flexdyn.ArgumentError, match="must have 2 columns"):
+        flexdyn.rnea_batch(m, d, Q[:, :1], V, A)
+    cm = flexdyn.load_compliant_urdf(MODELS / "seed_elbow_6dof.urdf")
+    cd = cm.create_data()
+    q0 = cm.undeformed_configuration(np.zeros(6))
+    Qc = np.array([flexdyn.integrate(cm.augmented, q0, 1e-4 * rng.normal(size=cm.nv)) for _ in range(3)])
+    Vc, Uc = 1e-3 * rng.normal(size=(3, cm.nv)), rng.normal(size=(3, cm.nu))
+    out = flexdyn.compliant_forward_dynamics_batch(cm, cd, Qc, Vc, Uc)
+    for k in range(3):
+        np.testing.assert_allclose(out[k], flexdyn.compliant_forward_dynamics(cm, cd, Qc[k], Vc[k], Uc[k]), rtol=1e-12)
