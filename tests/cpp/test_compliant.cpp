@@ -488,3 +488,83 @@ TEST_CASE("direct-drive and passive compliant joints: free axial rotation, exact
                     Catch::Contains("joint 'j1'") && Catch::Contains("perpendicular"));
   CHECK_THROWS_WITH(static_deflection(cm, Eigen::VectorXd::Zero(4)), Catch::Contains("direct-drive or passive"));
 }
+
+TEST_CASE("rigid limit in motion: motor torques converge to rigid RNEA plus rotor terms like 1/K",
+          "[compliant][rigid-limit]") {
+  const CompliantModel seed = load_compliant_urdf(FLEXDYN_MODELS_DIR "/seed_elbow_6dof.urdf");
+  const Eigen::VectorXd qr = (Eigen::VectorXd(6) << 0.3, -0.5, 0.8, 0.2, -0.4, 0.1).finished();
+  const Eigen::VectorXd vr = (Eigen::VectorXd(6) << 0.4, -0.3, 0.5, 0.6, -0.2, 0.3).finished();
+  const Eigen::VectorXd ar = (Eigen::VectorXd(6) << 1.0, 0.5, -0.8, 1.2, 0.7, -0.4).finished();
+  // Reference: RNEA of the rigid arm with the rotors as bodies (rotor joints at theta = N q), the rigid
+  // core being the one cross-checked against Pinocchio; the gear supplies the link torque:
+  // u = tau_rotor + tau_link / N + b N q_dot.
+  Model ref;
+  std::vector<int> link_of(7, 0), rotor_of(7, 0);
+  for (int i = 1; i <= 6; ++i) {
+    const auto rz = JointModelTpl<double>::make(JointType::Revolute, seed.rigid.joints[i].axis);
+    rotor_of[i] = ref.add_joint(link_of[seed.rigid.parents[i]], rz, seed.rigid.placements[i], "r" + std::to_string(i));
+    ref.append_body(rotor_of[i], Inertia(0.0, Eigen::Vector3d::Zero(), seed.params[i].rotor_inertia));
+    link_of[i] = ref.add_joint(link_of[seed.rigid.parents[i]], rz, seed.rigid.placements[i], "l" + std::to_string(i));
+    ref.append_body(link_of[i], seed.rigid.inertias[i]);
+  }
+  Eigen::VectorXd q_ref(12), v_ref(12), a_ref(12);
+  for (int i = 1; i <= 6; ++i) {
+    const int r = ref.joints[rotor_of[i]].idx_v, l = ref.joints[link_of[i]].idx_v;
+    q_ref[r] = 60 * qr[i - 1]; v_ref[r] = 60 * vr[i - 1]; a_ref[r] = 60 * ar[i - 1];
+    q_ref[l] = qr[i - 1]; v_ref[l] = vr[i - 1]; a_ref[l] = ar[i - 1];
+  }
+  Data refd(ref);
+  const Eigen::VectorXd tau_ref = rnea(ref, refd, q_ref, v_ref, a_ref);
+  Eigen::VectorXd u_ref(6);
+  for (int i = 1; i <= 6; ++i)
+    u_ref[i - 1] = tau_ref[ref.joints[rotor_of[i]].idx_v] + tau_ref[ref.joints[link_of[i]].idx_v] / 60.0 +
+                   seed.params[i].rotor_damping * 60.0 * vr[i - 1];  // rotor viscous damping
+
+  double previous = 0;
+  for (double scale : {1.0, 10.0, 100.0, 1e3}) {
+    std::vector<CompliantJointParams> par = seed.params;
+    for (auto& p : par) {
+      p.K_t *= scale;
+      p.K_r *= scale;
+      p.B_t.setZero();  // undamped: the quasi-steady deformation rates (O(1/K)) are neglected below
+      p.B_r.setZero();
+    }
+    const CompliantModel cm(seed.rigid, seed.compliant, par);
+    CompliantData cd(cm);
+    // the deformation that makes the links follow the rigid motion: FF accelerations [0; a qdd]
+    Eigen::VectorXd q = static_deflection(cm, qr).q;
+    const Eigen::VectorXd v = cm.undeformed_velocity(qr, vr);
+    auto residual = [&](const Eigen::VectorXd& qq) {
+      compliant_inverse_dynamics(cm, cd, qq, v, ar);
+      Eigen::VectorXd r(36);
+      for (int i = 1; i <= 6; ++i) {
+        const int iv = cm.augmented.joints[cm.link_joint[i]].idx_v;
+        Vector6<double> target = Vector6<double>::Zero();
+        target.tail<3>() = cm.rigid.joints[i].axis * ar[i - 1];
+        r.segment<6>(6 * (i - 1)) = cd.data.ddq.segment<6>(iv) - target;
+      }
+      return r;
+    };
+    for (int it = 0; it < 8; ++it) {  // Newton with a finite-difference Jacobian over the link poses
+      const Eigen::VectorXd r0 = residual(q);
+      Eigen::MatrixXd J(36, 36);
+      const double h = 1e-9 / scale;
+      for (int c = 0; c < 36; ++c) {
+        Eigen::VectorXd dv = Eigen::VectorXd::Zero(cm.nv());
+        dv[cm.augmented.joints[cm.link_joint[c / 6 + 1]].idx_v + c % 6] = h;
+        J.col(c) = (residual(integrate(cm.augmented, q, dv)) - residual(integrate(cm.augmented, q, -dv))) / (2 * h);
+      }
+      const Eigen::VectorXd step = -J.partialPivLu().solve(r0);
+      Eigen::VectorXd dv = Eigen::VectorXd::Zero(cm.nv());
+      for (int c = 0; c < 36; ++c) dv[cm.augmented.joints[cm.link_joint[c / 6 + 1]].idx_v + c % 6] = step[c];
+      q = integrate(cm.augmented, q, dv);
+      if (step.cwiseAbs().maxCoeff() < 1e-15) break;
+    }
+    CHECK(residual(q).cwiseAbs().maxCoeff() < 1e-6);
+    const Eigen::VectorXd u = compliant_inverse_dynamics(cm, cd, q, v, ar);
+    const double err = (u - u_ref).cwiseAbs().maxCoeff();
+    INFO("stiffness scale " << scale << ": max |u - u_ref| = " << err << " N m (|u_ref| " << u_ref.cwiseAbs().maxCoeff() << ")");
+    if (previous > 0) CHECK(previous / err == Approx(10.0).epsilon(0.15));
+    previous = err;
+  }
+}
