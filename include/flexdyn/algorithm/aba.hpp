@@ -42,25 +42,25 @@ inline void aba_backward_step(const ModelTpl<S>& model, DataTpl<S>& data, int i,
     Dinv(0, 0) = S(1) / D;
     u[0] = tau[iv] - joint_project(jm, pa);     // u = tau - S^T p^A
   } else {
-    U = Ia;
+    // A free flyer (S = 1): its body's absolute acceleration is (I^A)^-1 (tau - p^A), whatever the
+    // parent does. Keep the Cholesky factor of I^A (in the Dinv block) for the forward pass.
     Eigen::LLT<Matrix6<S>> llt(Ia);
     if (llt.info() != Eigen::Success)
       throw ModelError("aba: articulated inertia of free-flyer joint '" + model.names[i] +
                        "' is not positive definite");
-    Dinv = llt.solve(Matrix6<S>::Identity());
-    u = tau.template segment<6>(iv) - pa;
+    data.Dinv.template block<6, 6>(iv, 0) = llt.matrixL();
+    data.u.template segment<6>(iv) = tau.template segment<6>(iv) - pa;
+    // It transmits no inertia: I^a = I^A - I^A (I^A)^-1 I^A = 0 and p^a = p^A + u = tau,
+    // so the parent only receives the joint's wrench (a free body, as in the seed's Fig 8.2).
+    const int p = model.parents[i];
+    if (p > 0) data.pA[p] += data.liMi[i].act_force(Vector6<S>(tau.template segment<6>(iv)));
+    return;
   }
   data.U.template middleCols<NV>(iv) = U;
   data.Dinv.template block<NV, NV>(iv, 0) = Dinv;
   data.u.template segment<NV>(iv) = u;
   const int p = model.parents[i];
   if (p == 0) return;
-  if constexpr (NV == 6) {
-    // A free flyer transmits no inertia: I^a = I^A - I^A (I^A)^-1 I^A = 0 and p^a = p^A + u = tau,
-    // so the parent only receives the joint's wrench (a free body, as in the seed's Fig 8.2).
-    data.pA[p] += data.liMi[i].act_force(Vector6<S>(tau.template segment<6>(iv)));
-    return;
-  }
   const Eigen::Matrix<S, 6, NV> UDinv = U * Dinv;
   const Matrix6<S> Ia_child = Ia - UDinv * U.transpose();           // I^a = I^A - U D^-1 U^T
   const Vector6<S> pa_child = pa + Ia_child * data.c[i] + UDinv * u;  // p^a = p^A + I^a c + U D^-1 u
@@ -80,6 +80,14 @@ inline void aba_forward_step(const ModelTpl<S>& model, DataTpl<S>& data, int i,
     data.ddq.template segment<NV>(iv) = prescribed_qdd->template segment<NV>(iv);
     data.a_gf[i] = a_prime + joint_motion(jm, data.ddq);
     joint_project(jm, Vector6<S>(data.Yaba[i] * data.a_gf[i] + data.pA[i]), data.tau);
+    return;
+  }
+  if constexpr (NV == 6) {  // a_i = (I^A)^-1 u by two triangular solves, qdd = a_i - a'
+    const Matrix6<S> L = data.Dinv.template block<6, 6>(iv, 0);
+    Vector6<S> a_i = L.template triangularView<Eigen::Lower>().solve(Vector6<S>(data.u.template segment<6>(iv)));
+    L.transpose().template triangularView<Eigen::Upper>().solveInPlace(a_i);
+    data.ddq.template segment<6>(iv) = a_i - a_prime;
+    data.a_gf[i] = a_i;
     return;
   }
   const Eigen::Matrix<S, NV, 1> qdd =
