@@ -40,7 +40,8 @@ add_library(flexdyn
   src/compliant_dynamics.cpp
   src/compliant_urdf.cpp
   src/static_deflection.cpp
-  src/end_effector_error.cpp)
+  src/end_effector_error.cpp
+  src/small_deformation_dynamics.cpp)
 add_library(flexdyn::flexdyn ALIAS flexdyn)
 set_target_properties(flexdyn PROPERTIES POSITION_INDEPENDENT_CODE ON
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})

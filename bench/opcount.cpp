@@ -105,10 +105,36 @@ int main(int argc, char** argv) {
       return scope.counts();
     };
   };
-  algos.push_back({"compliant forward dynamics, gear drive (exact mode)", compliant_fd(DriveType::Gear), 280, -87,
-                   236, -74, "seed, gear drive (Table 8.1)"});
-  algos.push_back({"compliant forward dynamics, direct drive (exact mode)", compliant_fd(DriveType::Direct), 251, -71,
-                   210, -60, "seed, direct drive (Table 8.1)"});
+  auto small = [](DriveType drive, SmallDeformationProblem problem, bool general = false) {
+    return [drive, problem, general](int n) {
+      const SmallDeformationModel sm(general ? flexdyn_bench::general_compliant_serial_chain(n, drive)
+                                             : compliant_serial_chain(n, drive));
+      SmallDeformationDataTpl<Counted> d(sm);
+      VectorX<Counted> x = constant(sm.nx(), 1e-3), xd = constant(sm.nx(), 0.2);
+      for (int i = 0; i < n; ++i) {
+        x[7 * i] = xd[7 * i] = Counted(0.3);
+        if (drive != DriveType::Gear) x[7 * i + 6] = xd[7 * i + 6] = Counted(0.0);  // no axial deformation
+      }
+      const VectorX<Counted> input = constant(n, 0.1);
+      OpCountScope scope;
+      small_deformation_dynamics<Counted>(sm, d, x, xd, input, problem);
+      return scope.counts();
+    };
+  };
+  algos.push_back({"compliant forward dynamics, gear drive (small mode)", small(DriveType::Gear, SmallDeformationProblem::Forward),
+                   280, -87, 236, -74, "seed, gear drive (Table 8.1)"});
+  algos.push_back({"  the same, general geometry (no structural zeros)",
+                   small(DriveType::Gear, SmallDeformationProblem::Forward, true), 0, 0, 0, 0, ""});
+  algos.push_back({"compliant forward dynamics, direct drive (small mode)",
+                   small(DriveType::Direct, SmallDeformationProblem::Forward), 251, -71, 210, -60,
+                   "seed, direct drive (Table 8.1)"});
+  algos.push_back({"compliant inverse dynamics, gear drive (small mode)",
+                   small(DriveType::Gear, SmallDeformationProblem::Inverse), 212, -6, 192, -12,
+                   "seed's joint-deformation algorithm (Table 7.1)"});
+  algos.push_back({"compliant forward dynamics, gear drive (exact mode)", compliant_fd(DriveType::Gear), 0, 0, 0, 0,
+                   ""});
+  algos.push_back({"compliant forward dynamics, direct drive (exact mode)", compliant_fd(DriveType::Direct), 0, 0,
+                   0, 0, ""});
   algos.push_back({"compliant inverse dynamics, gear drive (exact mode)",
                    [](int n) {
                      const CompliantModel cm = compliant_serial_chain(n, DriveType::Gear);
@@ -124,7 +150,7 @@ int main(int argc, char** argv) {
                      hybrid_dynamics(aug, d, q, v, tau, given, cdd.prescribed);
                      return scope.counts();
                    },
-                   212, -6, 192, -12, "seed's joint-deformation algorithm (Table 7.1)"});
+                   0, 0, 0, 0, ""});
 
   std::vector<int> ns;
   for (int n = 1; n <= nmax; ++n) ns.push_back(n);
@@ -176,8 +202,9 @@ int main(int argc, char** argv) {
     }
   }
   if (js) js << "\n  ]\n}\n";
-  std::printf("\nRows marked with the seed's label are the published figures. The exact mode runs the\n"
-              "articulated-body algorithm on the augmented tree (a free flyer per compliant link); the\n"
-              "seed's small-deformation formulation, which its tables describe, is not implemented yet.\n");
+  std::printf("\nRows marked with the seed's label are the published figures. The small mode is the seed's\n"
+              "formulation (first-order deformation kinematics, links as free bodies; its tables describe\n"
+              "it); the exact mode runs the articulated-body algorithm on the augmented tree (a free flyer\n"
+              "per compliant link, finite rotations, exactly conservative).\n");
   return 0;
 }

@@ -496,6 +496,70 @@ PYBIND11_MODULE(_core, m) {
       "Static equilibrium under gravity (and a wrench [force; moment], world axes, at a frame) with the motor "
       "angles held at q_rigid. Returns q (augmented), u (holding motor torques), iterations, residual.");
 
+  // ---- the seed's small-deformation formulation ----------------------------------------
+  py::class_<SmallDeformationData>(m, "SmallDeformationData")
+      .def(py::init<const SmallDeformationModel&>())
+      .def_property_readonly("xdd", [](const SmallDeformationData& d) { return d.xdd; })
+      .def_property_readonly("u", [](const SmallDeformationData& d) { return d.u; });
+  py::class_<SmallDeformationModel>(m, "SmallDeformationModel",
+      "The seed's small-deformation formulation of a CompliantModel whose joints are all compliant: "
+      "first-order deformation kinematics, links as free bodies. State x and rate xd: 7 numbers per joint, "
+      "[q, d (3), delta (3)] in the joint's axis frame (the URDF joint frame turned so the axis is z).")
+      .def(py::init<const CompliantModel&>(), py::arg("compliant_model"))
+      .def_property_readonly("compliant", [](const SmallDeformationModel& s) { return s.compliant; })
+      .def_property_readonly("n", &SmallDeformationModel::n)
+      .def_property_readonly("nx", &SmallDeformationModel::nx)
+      .def("axis_frame", [](const SmallDeformationModel& s, int joint) -> Eigen::Matrix3d {
+            if (joint < 1 || joint > s.n()) throw ArgumentError("axis_frame: joint index out of range");
+            return s.joints[static_cast<std::size_t>(joint)].R_axis;
+          }, py::arg("joint"), "Rotation of joint's axis frame in its URDF joint frame (joint: 1..n).")
+      .def("create_data", [](const SmallDeformationModel& s) { return SmallDeformationData(s); })
+      .def("undeformed_state", &SmallDeformationModel::undeformed_state, py::arg("q_rigid"))
+      .def("undeformed_rate", &SmallDeformationModel::undeformed_rate, py::arg("v_rigid"));
+  m.def("small_deformation_forward_dynamics",
+        [](const SmallDeformationModel& s, SmallDeformationData& d, const py::object& x_, const py::object& xd_,
+           const py::object& u_) -> VectorXd {
+          const char* fn = "small_deformation_forward_dynamics";
+          return small_deformation_forward_dynamics<double>(s, d, as_vector(x_, "x", fn), as_vector(xd_, "xd", fn),
+                                                            as_vector(u_, "u", fn));
+        },
+        py::arg("model"), py::arg("data"), py::arg("x"), py::arg("xd"), py::arg("u"),
+        "Rate of the state rate (seed ch. 8, Fig 8.2) for motor inputs u (gear: rotor torque; direct: axial torque).");
+  m.def("small_deformation_inverse_dynamics",
+        [](const SmallDeformationModel& s, SmallDeformationData& d, const py::object& x_, const py::object& xd_,
+           const py::object& a_) {
+          const char* fn = "small_deformation_inverse_dynamics";
+          const VectorXd u = small_deformation_inverse_dynamics<double>(s, d, as_vector(x_, "x", fn),
+                                                                        as_vector(xd_, "xd", fn), as_vector(a_, "qdd", fn));
+          return py::make_tuple(u, VectorXd(d.xdd));
+        },
+        py::arg("model"), py::arg("data"), py::arg("x"), py::arg("xd"), py::arg("qdd"),
+        "Seed ch. 7: motor inputs u and the state's rate of rate (deformation accelerations) when the motor-side "
+        "angles follow the prescribed accelerations qdd.");
+  m.def("small_static_deflection",
+        [](const SmallDeformationModel& s, const py::object& q_, double tol, int max_iter) {
+          const SmallStaticDeflectionResult r =
+              small_static_deflection(s, as_vector(q_, "q_rigid", "small_static_deflection"), tol, max_iter);
+          return py::dict(py::arg("x") = r.x, py::arg("u") = r.u, py::arg("iterations") = r.iterations,
+                          py::arg("residual") = r.residual, py::arg("residual_history") = r.residual_history);
+        },
+        py::arg("model"), py::arg("q_rigid"), py::arg("tol") = 1e-10, py::arg("max_iterations") = 50);
+  m.def("small_to_exact_state",
+        [](const SmallDeformationModel& s, const py::object& x_, const py::object& xd_) {
+          VectorXd q, v;
+          small_to_exact_state(s, as_vector(x_, "x", "small_to_exact_state"), as_vector(xd_, "xd", "small_to_exact_state"), q, v);
+          return py::make_tuple(q, v);
+        },
+        py::arg("model"), py::arg("x"), py::arg("xd"),
+        "(q, v) of model.compliant with the same deformation (R_D = exp(delta)).");
+  m.def("exact_to_small_state",
+        [](const SmallDeformationModel& s, const py::object& q_, const py::object& v_) {
+          VectorXd x, xd;
+          exact_to_small_state(s, as_vector(q_, "q", "exact_to_small_state"), as_vector(v_, "v", "exact_to_small_state"), x, xd);
+          return py::make_tuple(x, xd);
+        },
+        py::arg("model"), py::arg("q"), py::arg("v"));
+
   m.def("load_compliant_urdf", [](const py::object& path, bool fb) {
           return load_compliant_urdf(py::str(py::module_::import("os").attr("fspath")(path)).cast<std::string>(), fb);
         }, py::arg("path"), py::arg("floating_base") = false,

@@ -24,3 +24,5 @@
 #include "flexdyn/io/compliant_urdf.hpp"
 #include "flexdyn/algorithm/static_deflection.hpp"
 #include "flexdyn/algorithm/end_effector_error.hpp"
+#include "flexdyn/model/small_deformation_model.hpp"
+#include "flexdyn/algorithm/small_deformation_dynamics.hpp"

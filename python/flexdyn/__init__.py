@@ -17,6 +17,8 @@ from ._core import (  # noqa: F401
     Data,
     Error,
     Model,
+    SmallDeformationData,
+    SmallDeformationModel,
     ModelError,
     UrdfError,
     __version__,
@@ -48,6 +50,11 @@ from ._core import (  # noqa: F401
     rnea_batch,
     rnea_derivatives,
     sensed_configuration,
+    small_deformation_forward_dynamics,
+    small_deformation_inverse_dynamics,
+    small_static_deflection,
+    small_to_exact_state,
+    exact_to_small_state,
     static_deflection,
 )
 

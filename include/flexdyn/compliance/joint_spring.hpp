@@ -22,7 +22,7 @@
 #pragma once
 #include <cmath>
 
-#include "flexdyn/compliance/joint_compliance.hpp"
+#include "flexdyn/compliance/backlash_law.hpp"
 #include "flexdyn/scalar/scalar_traits.hpp"
 #include "flexdyn/spatial/so3.hpp"
 
@@ -40,18 +40,6 @@ struct JointSpringResult {
   Vector3<S> force = Vector3<S>::Zero();     ///< elastic + damping force on the link, frame C
 };
 
-namespace detail {
-
-/// Signed excess of x beyond the dead zone [-b, b].
-template <typename S>
-inline S dead_zone(const S& x, double b) {
-  if (b == 0.0) return x;  // no clearance: keep derivatives at x = 0
-  if (value_of(x) > b) return x - S(b);
-  if (value_of(x) < -b) return x + S(b);
-  return S(0);
-}
-
-}  // namespace detail
 
 template <typename S>
 JointSpringResult<S> gear_joint_spring(const CompliantJointParams& par, const Vector3<S>& a,
@@ -98,25 +86,11 @@ JointSpringResult<S> gear_joint_spring(const CompliantJointParams& par, const Ve
     r.potential += S(0.5) * e.dot(Ke);
     m_delta = Pp * Ke;
     damping_D = Pp * (B_r * (Pp * w_D));
-    const S excess = detail::dead_zone<S>(delta_a, par.backlash);
     const S rate_a = a.dot(Jr_inv * w_D);  // d(delta_a)/dt
-    S axial_elastic(0), axial_damping(0);
-    if (value_of(excess) != 0.0 || (par.backlash == 0.0 && value_of(delta_a) == 0.0)) {
-      const double sgn = value_of(excess) > 0 ? 1.0 : -1.0;
-      const S pen = sgn * excess;  // > 0
-      if (par.backlash_law == BacklashLaw::Hertz) {
-        const S pe = pow(pen, S(par.hertz_exponent));
-        axial_elastic = sgn * S(par.hertz_stiffness) * pe;
-        axial_damping = S(par.hunt_crossley) * pe * rate_a;
-        r.potential += S(par.hertz_stiffness) * pe * pen / S(par.hertz_exponent + 1.0);
-      } else {  // ContinuousTorque: spring + damper, but never pulling
-        const S k = a.dot(K_r * a), c = a.dot(B_r * a);
-        axial_elastic = k * excess;
-        axial_damping = c * rate_a;
-        r.potential += S(0.5) * k * excess * excess;
-        if (value_of(axial_elastic + axial_damping) * sgn < 0) axial_damping = -axial_elastic;
-      }
-    }
+    const Eigen::Vector3d ad(value_of(a[0]), value_of(a[1]), value_of(a[2]));
+    const AxialContact<S> ax = axial_contact<S>(par, delta_a, rate_a, ad.dot(par.K_r * ad), ad.dot(par.B_r * ad));
+    const S axial_elastic = ax.elastic, axial_damping = ax.damping;
+    r.potential += ax.potential;
     m_delta += a * axial_elastic;
     // the axial damping acts on delta_a: its moment in D frame is Jr^{-T} a c_a
     damping_D += Jr_inv.transpose() * (a * axial_damping);  // power: rate_a * axial_damping

@@ -1,0 +1,69 @@
+"""The seed's small-deformation formulation from Python: agreement with the exact mode,
+inverse/forward consistency, static deflection, state conversion, errors."""
+import numpy as np
+import pytest
+
+import flexdyn
+from conftest import MODELS
+
+
+@pytest.fixture(scope="module")
+def seed_small():
+    return flexdyn.SmallDeformationModel(flexdyn.load_compliant_urdf(MODELS / "seed_elbow_6dof.urdf"))
+
+
+Q = np.array([0.3, -0.5, 0.8, 0.2, -0.4, 0.1])
+
+
+def test_static_deflection_matches_the_exact_mode(seed_small):
+    sm = seed_small
+    assert (sm.n, sm.nx) == (6, 42)
+    small = flexdyn.small_static_deflection(sm, Q)
+    exact = flexdyn.static_deflection(sm.compliant, Q, tol=1e-11)
+    x_exact, _ = flexdyn.exact_to_small_state(sm, exact["q"], np.zeros(sm.compliant.nv))
+    deformation = np.abs(x_exact - sm.undeformed_state(Q)).max()
+    assert 1e-4 < deformation < 1e-2
+    # second order: the modes differ by ~deformation^2, far below the deformation itself
+    assert np.abs(small["x"] - x_exact).max() < 10 * deformation**2
+    np.testing.assert_allclose(small["u"], exact["u"], rtol=1e-3, atol=1e-3 * np.abs(exact["u"]).max())
+
+
+def test_inverse_then_forward_dynamics(seed_small):
+    sm = seed_small
+    rng = np.random.default_rng(3)
+    data = sm.create_data()
+    x = sm.undeformed_state(Q) + np.tile([0, 1e-4, -2e-4, 1e-4, 3e-4, -1e-4, 2e-4], 6)
+    xd = sm.undeformed_rate(rng.normal(size=6)) + 1e-3 * rng.normal(size=42)
+    qdd = rng.normal(size=6)
+    u, xdd = flexdyn.small_deformation_inverse_dynamics(sm, data, x, xd, qdd)
+    xdd_fd = flexdyn.small_deformation_forward_dynamics(sm, sm.create_data(), x, xd, u)
+    np.testing.assert_allclose(xdd_fd, xdd, rtol=1e-9, atol=1e-9 * np.abs(xdd).max())
+    np.testing.assert_allclose(xdd_fd[0::7], qdd, rtol=1e-9)
+
+
+def test_state_conversion_round_trip(seed_small):
+    sm = seed_small
+    rng = np.random.default_rng(5)
+    x = sm.undeformed_state(Q) + 1e-3 * rng.normal(size=42)
+    xd = 1e-2 * rng.normal(size=42)
+    q, v = flexdyn.small_to_exact_state(sm, x, xd)
+    assert q.shape == (sm.compliant.nq,) and v.shape == (sm.compliant.nv,)
+    x2, xd2 = flexdyn.exact_to_small_state(sm, q, v)
+    np.testing.assert_allclose(x2, x, atol=1e-12)
+    np.testing.assert_allclose(xd2, xd, atol=1e-12)
+    np.testing.assert_allclose(sm.axis_frame(1), np.eye(3))
+
+
+def test_errors(seed_small):
+    cm = flexdyn.load_compliant_urdf(MODELS / "seed_elbow_6dof.urdf")
+    params = {name: cm.params(name) for name in cm.compliant_joints[1:]}  # joint1 left rigid
+    mixed = flexdyn.CompliantModel(cm.rigid, params)
+    with pytest.raises(flexdyn.ModelError, match="joint1.*rigid"):
+        flexdyn.SmallDeformationModel(mixed)
+    sm = seed_small
+    with pytest.raises(flexdyn.ArgumentError, match="x has size 5"):
+        flexdyn.small_deformation_forward_dynamics(sm, sm.create_data(), np.zeros(5), np.zeros(42), np.zeros(6))
+    bad = np.zeros(42)
+    bad[4] = np.inf
+    with pytest.raises(flexdyn.ArgumentError, match="not finite"):
+        flexdyn.small_deformation_forward_dynamics(sm, sm.create_data(), bad, np.zeros(42), np.zeros(6))
