@@ -1,5 +1,5 @@
-// Scaling of compliant forward dynamics (exact mode, gear drive) on serial chains
-// n = 10 ... 1000: median time per call versus n and the fitted exponent of
+// Scaling of compliant forward dynamics (gear drive; exact and small-deformation
+// modes) on serial chains n = 10 ... 1000: median time per call versus n and the fitted exponent of
 // t ~ n^p (p = 1 for an O(n) algorithm). Benchmarks measure; they never fail.
 //   flexdyn_bench_scaling [--json FILE] [--quick]
 #include <flexdyn/flexdyn.hpp>
@@ -30,9 +30,10 @@ int main(int argc, char** argv) {
     }
   }
   const std::vector<int> ns = {10, 20, 50, 100, 200, 500, 1000};
-  std::vector<double> t_fd, t_aba;
-  std::printf("compliant forward dynamics (exact mode, gear drive) on serial chains, median ns per call\n");
-  std::printf("%6s %8s %14s %14s %16s\n", "n", "nv_aug", "compliant FD", "per joint", "rigid ABA (same n)");
+  std::vector<double> t_fd, t_aba, t_small;
+  std::printf("compliant forward dynamics (gear drive) on serial chains, median ns per call\n");
+  std::printf("%6s %8s %14s %14s %14s %14s %16s\n", "n", "nv_aug", "exact FD", "per joint", "small FD", "per joint",
+              "rigid ABA (same n)");
   for (int n : ns) {
     const CompliantModel cm = flexdyn_bench::compliant_serial_chain(n);
     CompliantData cd(cm);
@@ -41,6 +42,10 @@ int main(int argc, char** argv) {
     q = integrate(cm.augmented, q, Eigen::VectorXd::Constant(cm.nv(), 1e-3));
     const Eigen::VectorXd v = Eigen::VectorXd::Constant(cm.nv(), 0.1), u = Eigen::VectorXd::Constant(n, 0.2);
     const Eigen::VectorXd qr = Eigen::VectorXd::Constant(n, 0.3), vr = Eigen::VectorXd::Constant(n, 0.1);
+    const SmallDeformationModel sm(cm);
+    SmallDeformationData sd(sm);
+    Eigen::VectorXd x, xd;
+    exact_to_small_state(sm, q, v, x, xd);
     auto median_ns = [&](auto&& call) {
       const int calls = std::max(1, (quick ? 20000 : 200000) / n);
       std::vector<double> samples;
@@ -54,10 +59,12 @@ int main(int argc, char** argv) {
       return samples[samples.size() / 2];
     };
     const double fd = median_ns([&] { compliant_forward_dynamics(cm, cd, q, v, u); });
+    const double sf = median_ns([&] { small_deformation_forward_dynamics<double>(sm, sd, x, xd, u); });
     const double ab = median_ns([&] { aba(cm.rigid, rd, qr, vr, u); });
     t_fd.push_back(fd);
+    t_small.push_back(sf);
     t_aba.push_back(ab);
-    std::printf("%6d %8d %14.0f %14.1f %16.0f\n", n, cm.nv(), fd, fd / n, ab);
+    std::printf("%6d %8d %14.0f %14.1f %14.0f %14.1f %16.0f\n", n, cm.nv(), fd, fd / n, sf, sf / n, ab);
   }
   // least-squares slope of log t versus log n
   auto exponent = [&](const std::vector<double>& t) {
@@ -69,18 +76,20 @@ int main(int argc, char** argv) {
     }
     return (k * sxy - sx * sy) / (k * sxx - sx * sx);
   };
-  const double p_fd = exponent(t_fd), p_aba = exponent(t_aba);
-  std::printf("fitted exponent p of t ~ n^p: compliant FD %.3f, rigid ABA %.3f; t(1000)/t(100) = %.2f\n", p_fd, p_aba,
-              t_fd.back() / t_fd[3]);
+  const double p_fd = exponent(t_fd), p_aba = exponent(t_aba), p_small = exponent(t_small);
+  std::printf("fitted exponent p of t ~ n^p: exact FD %.3f, small FD %.3f, rigid ABA %.3f; t(1000)/t(100) = %.2f (exact), "
+              "%.2f (small)\n", p_fd, p_small, p_aba, t_fd.back() / t_fd[3], t_small.back() / t_small[3]);
   if (!json.empty()) {
     std::ofstream js(json);
     js << "{\"n\": [";
     for (std::size_t i = 0; i < ns.size(); ++i) js << (i ? ", " : "") << ns[i];
     js << "], \"compliant_fd_ns\": [";
     for (std::size_t i = 0; i < ns.size(); ++i) js << (i ? ", " : "") << t_fd[i];
+    js << "], \"small_fd_ns\": [";
+    for (std::size_t i = 0; i < ns.size(); ++i) js << (i ? ", " : "") << t_small[i];
     js << "], \"rigid_aba_ns\": [";
     for (std::size_t i = 0; i < ns.size(); ++i) js << (i ? ", " : "") << t_aba[i];
-    js << "], \"exponent_compliant_fd\": " << p_fd << ", \"exponent_rigid_aba\": " << p_aba << "}\n";
+    js << "], \"exponent_compliant_fd\": " << p_fd << ", \"exponent_small_fd\": " << p_small << ", \"exponent_rigid_aba\": " << p_aba << "}\n";
   }
   return 0;
 }

@@ -21,6 +21,7 @@ catch_discover_tests(flexdyn_tests)
 if(NOT FLEXDYN_SANITIZE)
   add_executable(flexdyn_test_noalloc cpp/main.cpp cpp/test_no_allocation.cpp)
   target_link_libraries(flexdyn_test_noalloc PRIVATE flexdyn::flexdyn Catch2::Catch2)
+  target_compile_definitions(flexdyn_test_noalloc PRIVATE FLEXDYN_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
   catch_discover_tests(flexdyn_test_noalloc)
 endif()
 

@@ -67,3 +67,16 @@ TEST_CASE("algorithms do not allocate", "[alloc]") {
     CHECK(allocations_in([&] { Eigen::VectorXd x(model.nv); x.setZero(); }) > 0);
   }
 }
+
+TEST_CASE("compliant dynamics do not allocate", "[alloc]") {
+  const flexdyn::CompliantModel cm = flexdyn::load_compliant_urdf(FLEXDYN_MODELS_DIR "/seed_elbow_6dof.urdf");
+  flexdyn::CompliantData cd(cm);
+  const Eigen::VectorXd q = cm.undeformed_configuration(Eigen::VectorXd::Constant(6, 0.3));
+  const Eigen::VectorXd v = Eigen::VectorXd::Constant(cm.nv(), 0.1), u = Eigen::VectorXd::Constant(6, 0.2);
+  CHECK(allocations_in([&] { flexdyn::compliant_forward_dynamics(cm, cd, q, v, u); }) == 0);
+  const flexdyn::SmallDeformationModel sm(cm);
+  flexdyn::SmallDeformationData sd(sm);
+  const Eigen::VectorXd x = Eigen::VectorXd::Constant(sm.nx(), 1e-3), xd = Eigen::VectorXd::Constant(sm.nx(), 0.1);
+  CHECK(allocations_in([&] { flexdyn::small_deformation_forward_dynamics<double>(sm, sd, x, xd, u); }) == 0);
+  CHECK(allocations_in([&] { flexdyn::small_deformation_inverse_dynamics<double>(sm, sd, x, xd, u); }) == 0);
+}

@@ -227,9 +227,35 @@ TEST_CASE("small-deformation energy drift of an undamped arm is reported and sma
     xd += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
     if (step % 50 == 49) worst = std::max(worst, std::abs(energy().total - e0.total));
   }
-  INFO("kinetic energy at start " << e0.kinetic << " J; worst energy drift " << worst << " J");
-  CHECK(worst > 0);                    // not conserved exactly: first-order kinematics
-  CHECK(worst < 1e-3 * e0.kinetic);    // but close
+  // the exact mode from the same state, same integrator
+  Eigen::VectorXd q, v;
+  small_to_exact_state(sm, small_static_deflection(sm, qr).x, Eigen::VectorXd::Zero(sm.nx()), q, v);
+  Eigen::VectorXd xd0 = Eigen::VectorXd::Zero(sm.nx());
+  for (int i = 1; i <= 6; ++i) xd0[7 * (i - 1)] = 0.5;
+  {
+    Eigen::VectorXd x0, unused;
+    exact_to_small_state(sm, q, v, x0, unused);
+    small_to_exact_state(sm, x0, xd0, q, v);
+  }
+  const CompliantModel& cm = sm.compliant;
+  CompliantData cd(cm);
+  const double E0 = compliant_energy(cm, cd, q, v, u).total;
+  double worst_exact = 0;
+  for (int step = 0; step < 2500; ++step) {
+    auto f = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+      return Eigen::VectorXd(compliant_forward_dynamics(cm, cd, a, b, u));
+    };
+    const Eigen::VectorXd k1 = f(q, v), v2 = v + 0.5 * h * k1, k2 = f(integrate(cm.augmented, q, 0.5 * h * v), v2);
+    const Eigen::VectorXd v3 = v + 0.5 * h * k2, k3 = f(integrate(cm.augmented, q, 0.5 * h * v2), v3);
+    const Eigen::VectorXd v4 = v + h * k3, k4 = f(integrate(cm.augmented, q, h * v3), v4);
+    q = integrate(cm.augmented, q, h / 6 * (v + 2 * v2 + 2 * v3 + v4));
+    v += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+    if (step % 50 == 49) worst_exact = std::max(worst_exact, std::abs(compliant_energy(cm, cd, q, v, u).total - E0));
+  }
+  INFO("kinetic energy at start " << e0.kinetic << " J; worst energy drift over 50 ms: small mode " << worst
+                                  << " J, exact mode " << worst_exact << " J");
+  CHECK(worst > 10 * worst_exact);     // first-order kinematics do not conserve energy exactly
+  CHECK(worst < 1e-3 * e0.kinetic);    // but nearly
 }
 
 TEST_CASE("small-deformation model: bad input raises named errors", "[small][errors]") {
