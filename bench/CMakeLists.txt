@@ -81,7 +81,8 @@ target_link_libraries(flexdyn_bench_timing PRIVATE flexdyn::flexdyn ${CMAKE_DL_L
 target_compile_options(flexdyn_bench_timing PRIVATE -Wall -Wextra)
 target_compile_definitions(flexdyn_bench_timing PRIVATE
   "FLEXDYN_BENCH_ROBOTS_DIR=\"${FLEXDYN_BENCH_ROBOTS_DIR}\""
-  "FLEXDYN_BENCH_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\"")
+  "FLEXDYN_BENCH_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\""
+  "FLEXDYN_BENCH_MODELS_DIR=\"${PROJECT_SOURCE_DIR}/models\"")
 add_custom_target(bench DEPENDS flexdyn_bench_timing)
 
 if(_fd_have_pin)

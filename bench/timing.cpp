@@ -439,6 +439,85 @@ std::string json_num(double x) {
   return os.str();
 }
 
+
+// ------------------------------------------------------------------------------------------------
+// Compliant arms, and the way Pinocchio users model them today: per compliant joint a rotor joint
+// (branch on the parent) and six extra joints (3 prismatic + 3 revolute, massless links between
+// them) carrying the link, whose springs are then applied as joint torques before ABA.
+
+std::string rpy_of(const Eigen::Matrix3d& R) {
+  const double p = std::asin(std::max(-1.0, std::min(1.0, -R(2, 0))));
+  const double r = std::atan2(R(2, 1), R(2, 2)), y = std::atan2(R(1, 0), R(0, 0));
+  std::ostringstream os;
+  os << std::setprecision(17) << r << " " << p << " " << y;
+  return os.str();
+}
+
+std::string vec_str(const Eigen::Vector3d& v) {
+  std::ostringstream os;
+  os << std::setprecision(17) << v[0] << " " << v[1] << " " << v[2];
+  return os.str();
+}
+
+std::string six_joint_urdf(const flexdyn::CompliantModel& cm) {
+  const flexdyn::Model& m = cm.rigid;
+  std::ostringstream u;
+  u << std::setprecision(17) << "<robot name=\"six_joint_" << m.name << "\">\n  <link name=\"L0\"/>\n";
+  auto link = [&](const std::string& name, const flexdyn::Inertia& I) {
+    const Eigen::Matrix3d& J = I.I_c;
+    u << "  <link name=\"" << name << "\"><inertial><origin xyz=\"" << vec_str(I.com) << "\"/><mass value=\""
+      << I.mass << "\"/><inertia ixx=\"" << J(0, 0) << "\" ixy=\"" << J(0, 1) << "\" ixz=\"" << J(0, 2)
+      << "\" iyy=\"" << J(1, 1) << "\" iyz=\"" << J(1, 2) << "\" izz=\"" << J(2, 2) << "\"/></inertial></link>\n";
+  };
+  auto joint = [&](const std::string& name, const char* type, const std::string& parent, const std::string& child,
+                   const flexdyn::SE3& X, const Eigen::Vector3d& axis) {
+    u << "  <joint name=\"" << name << "\" type=\"" << type << "\"><parent link=\"" << parent
+      << "\"/><child link=\"" << child << "\"/><origin xyz=\"" << vec_str(X.p) << "\" rpy=\"" << rpy_of(X.R)
+      << "\"/><axis xyz=\"" << vec_str(axis) << "\"/><limit lower=\"-10\" upper=\"10\" effort=\"1\" velocity=\"1\"/></joint>\n";
+  };
+  const flexdyn::Inertia tiny(1e-9, Eigen::Vector3d::Zero(), 1e-12 * Eigen::Matrix3d::Identity());
+  for (int i = 1; i < m.njoints; ++i) {
+    const std::string parent = "L" + std::to_string(m.parents[i]), id = std::to_string(i);
+    const flexdyn::SE3 C = m.placements[i], I3;
+    const Eigen::Vector3d a = m.joints[i].axis;
+    joint("j" + id + "_rotor", "revolute", parent, "rotor" + id, C, a);
+    link("rotor" + id, flexdyn::Inertia(1e-9, Eigen::Vector3d::Zero(), cm.params[i].rotor_inertia));
+    const char* names[6] = {"tx", "ty", "tz", "rx", "ry", "rz"};
+    std::string prev = parent;
+    for (int k = 0; k < 6; ++k) {
+      const std::string child = k < 5 ? "j" + id + "_" + names[k] + "_link" : "L" + id;
+      const Eigen::Vector3d ax = k == 5 ? a : Eigen::Vector3d::Unit(k % 3);
+      joint("j" + id + "_" + names[k], k < 3 ? "prismatic" : "revolute", prev, child, k == 0 ? C : I3, ax);
+      if (k < 5) link(child, tiny);
+      else link(child, m.inertias[i]);
+      prev = child;
+    }
+  }
+  u << "</robot>\n";
+  return u.str();
+}
+
+struct CompliantRow {
+  std::string model, what;
+  int nv = 0;
+  double ns = NAN;
+};
+
+/// Median ns per call of f() over `reps` batches of ~target_batch_ns.
+template <typename F>
+double time_one(F&& f, int reps, double target_batch_ns) {
+  double t1 = 1e300;
+  for (int w = 0; w < 3; ++w) t1 = std::min(t1, time_ns([&] { return f(); }));
+  const int calls = std::max(1, static_cast<int>(std::ceil(target_batch_ns / std::max(t1, 1.0))));
+  std::vector<double> t;
+  for (int r = 0; r < reps; ++r)
+    t.push_back(time_ns([&] {
+                  double s = 0;
+                  for (int c = 0; c < calls; ++c) s += f();
+                  return s;
+                }) / calls);
+  return median(t);
+}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -642,6 +721,111 @@ int main(int argc, char** argv) {
   if (above) std::printf("\n%d ratio(s) above the target %.1f\n", above, kTargetRatio);
   if (any_disagreement) std::printf("\nWARNING: flexdyn and Pinocchio disagree somewhere (see above)\n");
 
+
+  // --- compliant arms: the O(n) compliant algorithms versus ABA on the six-extra-joint model ---
+  std::vector<CompliantRow> crow;
+  if (opt.algos.empty() || std::find(opt.algos.begin(), opt.algos.end(), "compliant") != opt.algos.end()) {
+    struct CSpec {
+      std::string name;
+      flexdyn::CompliantModel cm;
+    };
+    std::vector<CSpec> cspecs;
+    try {
+      cspecs.push_back({"seed_arm", flexdyn::load_compliant_urdf(FLEXDYN_BENCH_MODELS_DIR "/seed_elbow_6dof.urdf")});
+    } catch (const std::exception& e) {
+      std::printf("seed arm not loaded: %s\n", e.what());
+    }
+    for (int n : {24, 96}) {
+      flexdyn::Model chain;
+      for (int i = 1; i <= n; ++i) {
+        const int id = chain.add_joint(i - 1, flexdyn::JointModelTpl<double>::make(flexdyn::JointType::Revolute,
+                                                                                  Eigen::Vector3d::Unit(i % 2 ? 2 : 1)),
+                                       flexdyn::SE3(Eigen::Matrix3d::Identity(), Eigen::Vector3d(i == 1 ? 0.0 : 0.3, 0, 0)),
+                                       "j" + std::to_string(i));
+        chain.append_body(id, flexdyn::Inertia(1.0, Eigen::Vector3d(0.15, 0, 0), Eigen::Vector3d(0.01, 0.02, 0.03).asDiagonal()));
+      }
+      flexdyn::CompliantJointParams p = flexdyn::CompliantJointParams::isotropic(1e7, 1e3, 1e5, 1e2);
+      p.rotor_inertia = 0.01 * Eigen::Matrix3d::Identity();
+      p.gear_ratio = 60;
+      cspecs.push_back({"chain" + std::to_string(n),
+                        flexdyn::CompliantModel(chain, std::vector<bool>(n + 1, true),
+                                                std::vector<flexdyn::CompliantJointParams>(n + 1, p))});
+    }
+    for (const CSpec& cs : cspecs) {
+      const flexdyn::CompliantModel& cm = cs.cm;
+      const flexdyn::SmallDeformationModel sm(cm);
+      std::mt19937 rng(seed);
+      std::uniform_real_distribution<double> U(-1.0, 1.0);
+      std::vector<Eigen::VectorXd> qs, vs, us, xs, xds;
+      for (int k = 0; k < K; ++k) {
+        Eigen::VectorXd qr = flexdyn::random_configuration(cm.rigid, rng);
+        Eigen::VectorXd dq = Eigen::VectorXd::NullaryExpr(cm.nv(), [&] { return 1e-4 * U(rng); });
+        qs.push_back(flexdyn::integrate(cm.augmented, cm.undeformed_configuration(qr), dq));
+        vs.push_back(Eigen::VectorXd::NullaryExpr(cm.nv(), [&] { return U(rng); }));
+        us.push_back(Eigen::VectorXd::NullaryExpr(cm.nu(), [&] { return U(rng); }));
+        Eigen::VectorXd x, xd;
+        flexdyn::exact_to_small_state(sm, qs.back(), vs.back(), x, xd);
+        xs.push_back(x);
+        xds.push_back(xd);
+      }
+      flexdyn::CompliantData cd(cm);
+      flexdyn::SmallDeformationData sd(sm);
+      int k = 0;
+      auto next = [&] { k = (k + 1) % K; return k; };
+      auto row = [&](const std::string& what, int nv, double ns) { crow.push_back({cs.name, what, nv, ns}); };
+      row("flexdyn compliant FD, small mode", sm.nx(), time_one([&] {
+            const int j = next();
+            return flexdyn::small_deformation_forward_dynamics<double>(sm, sd, xs[j], xds[j], us[j])[0];
+          }, reps, target_batch_ns));
+      row("flexdyn compliant FD, exact mode", cm.nv(), time_one([&] {
+            const int j = next();
+            return flexdyn::compliant_forward_dynamics(cm, cd, qs[j], vs[j], us[j])[0];
+          }, reps, target_batch_ns));
+      row("flexdyn compliant ID, small mode", sm.nx(), time_one([&] {
+            const int j = next();
+            return flexdyn::small_deformation_inverse_dynamics<double>(sm, sd, xs[j], xds[j], us[j])[0];
+          }, reps, target_batch_ns));
+      row("flexdyn compliant ID, exact mode", cm.nv(), time_one([&] {
+            const int j = next();
+            return flexdyn::compliant_inverse_dynamics(cm, cd, qs[j], vs[j], us[j])[0];
+          }, reps, target_batch_ns));
+      // the six-extra-joint model: ABA only (spring torques not included, in Pinocchio's favour)
+      const std::string xml = six_joint_urdf(cm);
+      const flexdyn::Model six = flexdyn::load_urdf_string(xml, false, "six_joint");
+      flexdyn::Data sixd(six);
+      const States st = make_states(six, K, seed);
+      row("flexdyn ABA, six-extra-joint model", six.nv, time_one([&] {
+            const int j = next();
+            return flexdyn::aba(six, sixd, CMap(st.q(j), six.nq), CMap(st.v(j), six.nv), CMap(st.tau(j), six.nv))[0];
+          }, reps, target_batch_ns));
+#ifdef FLEXDYN_HAVE_PINOCCHIO_REFERENCE
+      if (api) {
+        char msg[1024] = "";
+        fdpin_model* ph = api->load_urdf_xml(xml.c_str(), 0, msg, sizeof msg);
+        if (ph && api->nv(ph) == six.nv) {
+          const double ns = time_one([&] { return api->batch_aba(ph, FDPIN_LOCAL, K, 1, st.Q.data(), st.V.data(), st.TAU.data()); },
+                                     reps, target_batch_ns) / K;
+          row("Pinocchio ABA, six-extra-joint model", six.nv, ns);
+        } else {
+          std::printf("%s: Pinocchio could not load the six-joint model: %s\n", cs.name.c_str(), msg);
+        }
+        if (ph) api->destroy(ph);
+      }
+#endif
+    }
+    std::printf("\ncompliant arms (gear drive): median ns per call; ratio = time / Pinocchio ABA on the same arm\n"
+                "modelled with a rotor joint and six extra joints per compliant joint (its spring torques not\n"
+                "counted, in Pinocchio's favour)\n");
+    std::printf("%-9s %-40s %5s %10s %7s\n", "model", "algorithm", "nv", "ns", "ratio");
+    for (const auto& r : crow) {
+      double ref = NAN;
+      for (const auto& o : crow)
+        if (o.model == r.model && o.what.rfind("Pinocchio", 0) == 0) ref = o.ns;
+      std::printf("%-9s %-40s %5d %10s %7s\n", r.model.c_str(), r.what.c_str(), r.nv, fmt_ns(r.ns).c_str(),
+                  std::isfinite(ref) ? (std::to_string(r.ns / ref).substr(0, 4)).c_str() : "-");
+    }
+  }
+
   // --- JSON ---
   if (!opt.json.empty()) {
     std::ofstream f(opt.json);
@@ -655,6 +839,11 @@ int main(int argc, char** argv) {
         << ", \"pinocchio_ns\": " << json_num(r.t.pin_ns) << ", \"ratio\": " << json_num(r.t.fd_ns / r.t.pin_ns)
         << ", \"max_rel_err\": " << json_num(r.err) << "}" << (i + 1 < results.size() ? "," : "") << "\n";
     }
+    f << "  ],\n  \"compliant\": [\n";
+    for (std::size_t i = 0; i < crow.size(); ++i)
+      f << "    {\"model\": " << json_str(crow[i].model) << ", \"name\": " << json_str(crow[i].what)
+        << ", \"nv\": " << crow[i].nv << ", \"ns\": " << json_num(crow[i].ns) << "}"
+        << (i + 1 < crow.size() ? "," : "") << "\n";
     f << "  ]\n}\n";
     if (!f) {
       std::fprintf(stderr, "could not write %s\n", opt.json.c_str());

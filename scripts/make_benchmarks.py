@@ -52,6 +52,19 @@ def timing_table(res):
     return "\n".join(lines), worst
 
 
+def compliant_table(res):
+    rows = res.get("compliant", [])
+    if not rows:
+        return "(no compliant rows: the timing bench ran without them)"
+    ref = {r["model"]: r["ns"] for r in rows if r["name"].startswith("Pinocchio")}
+    lines = ["| model | algorithm | state size | ns per call | ratio to Pinocchio ABA (six extra joints) |",
+             "|---|---|---|---|---|"]
+    for r in rows:
+        ratio = f"{r['ns'] / ref[r['model']]:.2f}" if r["model"] in ref and r["ns"] else "–"
+        lines.append(f"| {r['model']} | {r['name']} | {r['nv']} | {r['ns']:.0f} | {ratio} |")
+    return "\n".join(lines)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--build", default="build")
@@ -91,6 +104,16 @@ flexdyn: {res['flexdyn']}. Pinocchio: {res.get('pinocchio') or 'not built'}.
 {table}
 
 Worst ratio: {worst:.2f}. Regenerate with `make bench`.
+
+### Compliant arms: the O(n) compliant algorithms versus the six-extra-joint model (`bench/timing`)
+
+The same arm modelled as Pinocchio users model a compliant joint today: a rotor joint on the
+parent and six extra joints (3 prismatic + 3 revolute, massless links between them) carrying the
+link, then ABA. Only Pinocchio's ABA is timed on that model (computing its spring torques is not
+counted, in Pinocchio's favour). Gear drive; the chains are the bench chains (axes alternating z
+and y, 0.3 m links) with every joint compliant.
+
+{compliant_table(res)}
 
 ### Scaling of compliant forward dynamics (`bench/scaling`)
 
