@@ -49,6 +49,7 @@ SmallDeformationModel::SmallDeformationModel(const CompliantModel& cm) : complia
     const CompliantJointParams& par = cm.params[i];
     J.parent = rm.parents[i];
     J.drive = par.drive;
+    if (par.drive == DriveType::Direct) has_direct_drive = true;
     J.params = par;
     J.R_axis = axis_frame(jm.axis);
     const Eigen::Matrix3d Rp = J.parent == 0 ? Eigen::Matrix3d::Identity() : joints[J.parent].R_axis;
@@ -92,6 +93,8 @@ SmallDeformationModel::SmallDeformationModel(const CompliantModel& cm) : complia
       J.inv_gear_ratio = 1.0 / par.gear_ratio;
       J.rotor_Ia_N = Ia * par.gear_ratio;
       J.rotor_damping_N = par.rotor_damping * par.gear_ratio;
+    } else {
+      J.rotor_axis = J.R.col(2);  // the direct drive's stator reacts about it
     }
   }
   // link inertias with the rotors they carry (massless rotors on the parent's side of a joint)
@@ -238,15 +241,12 @@ void exact_to_small_state(const SmallDeformationModel& sm, const Eigen::VectorXd
 SmallStaticDeflectionResult small_static_deflection(const SmallDeformationModel& sm, const Eigen::VectorXd& q_rigid,
                                                     double tolerance, int max_iterations) {
   const CompliantModel& cm = sm.compliant;
-  for (int i = 1; i <= sm.n(); ++i)
-    if (sm.joints[static_cast<std::size_t>(i)].drive == DriveType::Direct)
-      throw ModelError("small_static_deflection: " + joint_label(cm, i) +
-                       " is direct drive; static deflection holds gear-driven joints (passive joints hang free)");
-  // unknowns: d, delta of gear joints; q, d, delta_x, delta_y of passive joints
+  // unknowns: d, delta of gear joints; d, delta_x, delta_y of direct-drive joints (the motor
+  // holds q); q, d, delta_x, delta_y of passive joints (they hang free)
   std::vector<int> idx, owner;
   for (int i = 1; i <= sm.n(); ++i) {
-    const bool passive = sm.joints[static_cast<std::size_t>(i)].drive == DriveType::Passive;
-    for (int c = passive ? 0 : 1; c < (passive ? 6 : 7); ++c) {
+    const DriveType drive = sm.joints[static_cast<std::size_t>(i)].drive;
+    for (int c = drive == DriveType::Passive ? 0 : 1; c < (drive == DriveType::Gear ? 7 : 6); ++c) {
       idx.push_back(7 * (i - 1) + c);
       owner.push_back(i);
     }

@@ -137,24 +137,55 @@ TEST_CASE("small-deformation dynamics agree with the exact formulation to O(delt
 }
 
 TEST_CASE("small-deformation inverse and forward dynamics agree; inverse matches the exact mode", "[small]") {
-  const SmallDeformationModel sm(random_compliant_chain(5, 9, DriveType::Gear));
-  SmallDeformationData d(sm), d2(sm);
-  std::mt19937 rng(4);
-  for (int trial = 0; trial < 5; ++trial) {
-    Eigen::VectorXd x, xd;
-    scaled_state(sm, 30 + trial, 1e-3, x, xd);
-    const Eigen::VectorXd qdd = flexdyn_test::random_vector(sm.n(), rng, 3.0);
-    const Eigen::VectorXd u = small_deformation_inverse_dynamics<double>(sm, d, x, xd, qdd);
-    const Eigen::VectorXd xdd_fd = small_deformation_forward_dynamics<double>(sm, d2, x, xd, u);
-    CHECK(max_abs(xdd_fd - d.xdd) < 1e-9 * (1 + max_abs(d.xdd)));
-    for (int i = 1; i <= sm.n(); ++i) CHECK(xdd_fd[7 * (i - 1)] == Approx(qdd[i - 1]).epsilon(1e-9));
-    // the exact formulation's inverse dynamics at the same state
-    Eigen::VectorXd q, v;
-    small_to_exact_state(sm, x, xd, q, v);
-    CompliantData cd(sm.compliant);
-    const Eigen::VectorXd u_exact = compliant_inverse_dynamics(sm.compliant, cd, q, v, qdd);
-    CHECK(max_abs(u - u_exact) < 0.02 * max_abs(u_exact));
+  // gear drive; direct drive (the motor torques couple the links); a mix with passive joints
+  CompliantModel mixed = random_compliant_chain(6, 10, DriveType::Direct);
+  std::vector<CompliantJointParams> par = mixed.params;
+  par[2].drive = par[5].drive = DriveType::Gear;
+  par[4].drive = DriveType::Passive;
+  mixed = CompliantModel(mixed.rigid, mixed.compliant, par);
+  for (const CompliantModel& cm : {random_compliant_chain(5, 9, DriveType::Gear), random_compliant_chain(5, 9, DriveType::Direct), mixed}) {
+    const SmallDeformationModel sm(cm);
+    SmallDeformationData d(sm), d2(sm);
+    std::mt19937 rng(4);
+    for (int trial = 0; trial < 5; ++trial) {
+      Eigen::VectorXd x, xd;
+      scaled_state(sm, 30 + trial, 1e-3, x, xd);
+      const Eigen::VectorXd qdd = flexdyn_test::random_vector(sm.n(), rng, 3.0);
+      const Eigen::VectorXd u = small_deformation_inverse_dynamics<double>(sm, d, x, xd, qdd);
+      const Eigen::VectorXd xdd_fd = small_deformation_forward_dynamics<double>(sm, d2, x, xd, u);
+      CHECK(max_abs(xdd_fd - d.xdd) < 1e-9 * (1 + max_abs(d.xdd)));
+      for (int i = 1; i <= sm.n(); ++i)
+        if (sm.joints[i].drive != DriveType::Passive) CHECK(xdd_fd[7 * (i - 1)] == Approx(qdd[i - 1]).epsilon(1e-9));
+      if (sm.has_direct_drive) continue;
+      // the exact formulation's inverse dynamics at the same state (gear drive)
+      Eigen::VectorXd q, v;
+      small_to_exact_state(sm, x, xd, q, v);
+      CompliantData cd(sm.compliant);
+      const Eigen::VectorXd u_exact = compliant_inverse_dynamics(sm.compliant, cd, q, v, qdd);
+      CHECK(max_abs(u - u_exact) < 0.02 * max_abs(u_exact));
+    }
   }
+}
+
+TEST_CASE("direct-drive static deflection holds the arm: zero accelerations, torques -> rigid gravity torques",
+          "[small][static][direct]") {
+  CompliantModel seed = load_compliant_urdf(FLEXDYN_MODELS_DIR "/seed_elbow_6dof.urdf");
+  std::vector<CompliantJointParams> par = seed.params;
+  for (auto& p : par) {
+    p.drive = DriveType::Direct;
+    p.K_r = p.K_r(0, 0) * Eigen::Matrix3d::Identity();
+    p.B_r = p.B_r(0, 0) * Eigen::Matrix3d::Identity();
+  }
+  const Eigen::VectorXd qr = (Eigen::VectorXd(6) << 0.3, -0.5, 0.8, 0.2, -0.4, 0.1).finished();
+  Data rd(seed.rigid);
+  const Eigen::VectorXd g = generalized_gravity(seed.rigid, rd, qr);
+  const SmallDeformationModel sm(CompliantModel(seed.rigid, seed.compliant, par));
+  const SmallStaticDeflectionResult res = small_static_deflection(sm, qr);
+  SmallDeformationData d(sm);
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(sm.nx());
+  CHECK(max_abs(small_deformation_forward_dynamics<double>(sm, d, res.x, zero, res.u)) < 1e-6);
+  INFO("holding torques " << res.u.transpose() << " vs rigid gravity torques " << g.transpose());
+  CHECK(max_abs(res.u - g) < 5e-3 * max_abs(g));
 }
 
 TEST_CASE("small-deformation static deflection: O(delta^2) from the exact one, holding torques -> rigid like 1/K",
@@ -272,11 +303,13 @@ TEST_CASE("small-deformation model: bad input raises named errors", "[small][err
     CHECK_THROWS_WITH(SmallDeformationModel(CompliantModel(cm.rigid, cm.compliant, par)),
                       Catch::Contains("'j3'") && Catch::Contains("rotor inertia"));
   }
-  const SmallDeformationModel direct(random_compliant_chain(3, 2, DriveType::Direct));
-  SmallDeformationData dd(direct);
-  const Eigen::VectorXd x = Eigen::VectorXd::Zero(direct.nx()), u = Eigen::VectorXd::Zero(3);
-  CHECK_THROWS_AS(small_deformation_inverse_dynamics<double>(direct, dd, x, x, u), ModelError);
-  CHECK_THROWS_AS(small_static_deflection(direct, Eigen::VectorXd::Zero(3)), ModelError);
+  {
+    Model rigid = cm.rigid;
+    rigid.inertias[2].mass = 0;
+    CHECK_THROWS_WITH(SmallDeformationModel(CompliantModel(rigid, cm.compliant, cm.params)),
+                      Catch::Contains("'j2'") && Catch::Contains("mass"));
+  }
+  const Eigen::VectorXd x = Eigen::VectorXd::Zero(21), u = Eigen::VectorXd::Zero(3);
   const SmallDeformationModel sm(cm);
   SmallDeformationData d(sm);
   CHECK_THROWS_AS(small_deformation_forward_dynamics<double>(sm, d, Eigen::VectorXd::Zero(5), x, u), ArgumentError);

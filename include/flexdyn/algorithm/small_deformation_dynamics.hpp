@@ -42,7 +42,8 @@ struct SmallDeformationDataTpl {
       : omega(static_cast<std::size_t>(sm.n() + 1), Vector3<S>::Zero()),
         y(omega), f(omega), n(omega), F(omega), M(omega), omega_dot(omega), a(omega),
         cq(static_cast<std::size_t>(sm.n() + 1), S(0)), sq(cq), tau_rotor(cq),
-        xdd(VectorX<S>::Zero(sm.nx())), u(VectorX<S>::Zero(sm.n())) {}
+        xdd(VectorX<S>::Zero(sm.nx())), u(VectorX<S>::Zero(sm.n())),
+        rhs(omega), beta(omega), alpha(cq), A(static_cast<std::size_t>(sm.n() + 1), Matrix3<S>::Zero()), A_inv(A) {}
 
   AlignedVector<Vector3<S>> omega;      ///< link angular velocity (link axis frame)
   AlignedVector<Vector3<S>> y;          ///< parent's angular velocity in the joint's axis frame
@@ -53,6 +54,10 @@ struct SmallDeformationDataTpl {
   std::vector<S> cq, sq, tau_rotor;     ///< cos q, sin q; torque on the rotor (forward dynamics)
   VectorX<S> xdd;                       ///< rate of the state rate: [q_dd, d_dd, delta_dd] per joint
   VectorX<S> u;                         ///< motor inputs (inverse dynamics)
+  // inverse dynamics with direct-drive joints: u_i = alpha_i + beta_i . w_dot_p couples the links
+  AlignedVector<Vector3<S>> rhs, beta;
+  std::vector<S> alpha;
+  AlignedVector<Matrix3<S>> A, A_inv;   ///< articulated rotational inertia of the link and its inverse
 };
 using SmallDeformationData = SmallDeformationDataTpl<double>;
 
@@ -137,13 +142,29 @@ const VectorX<S>& small_deformation_dynamics(const SmallDeformationModel& sm, Sm
     d.M[i] = detail::rot_z_transpose(d.cq[i], d.sq[i], d.n[i]);
   }
   // 3: net loads and link accelerations, leaves to root
+  const bool coupled = inverse && sm.has_direct_drive;
+  if (coupled)
+    for (int i = 1; i <= nj; ++i) d.A[i] = sm.joints[static_cast<std::size_t>(i)].inertia.m.template cast<S>();
   for (int i = nj; i >= 1; --i) {
     const SmallDeformationJoint& J = sm.joints[static_cast<std::size_t>(i)];
     const int k = 7 * (i - 1);
     const Vector3<S>& w = d.omega[i];
-    const Vector3<S> rhs = d.M[i] - J.com.cross(d.F[i]) - w.cross(J.inertia * w);
-    d.omega_dot[i] = inverse ? J.inv_inertia_id * rhs : J.inv_inertia_fd * rhs;
-    d.a[i] = S(J.inv_mass) * d.F[i] + J.com.cross(d.omega_dot[i]) - J.com.cross(w).cross(w);
+    d.rhs[i] = d.M[i] - J.com.cross(d.F[i]) - w.cross(J.inertia * w);
+    if (!coupled) {
+      d.omega_dot[i] = inverse ? J.inv_inertia_id * d.rhs[i] : J.inv_inertia_fd * d.rhs[i];
+      d.a[i] = S(J.inv_mass) * d.F[i] + J.com.cross(d.omega_dot[i]) - J.com.cross(w).cross(w);
+    } else {
+      // direct drive, prescribed q_dd: z . w_dot_i - g . w_dot_p = q_dd - (delta_dot x y)_z with the
+      // deformed axis g = R (z + delta x z) and w_dot_i = A^-1 (rhs + z u)  =>  u = alpha + beta . w_dot_p
+      d.A_inv[i] = d.A[i].inverse();
+      if (J.drive == DriveType::Direct) {
+        const Vector3<S> dl = x.template segment<3>(k + 4), dl_dot = xd.template segment<3>(k + 4);
+        const S D = d.A_inv[i](2, 2);
+        const S b = input[i - 1] - (dl_dot[0] * d.y[i][1] - dl_dot[1] * d.y[i][0]);
+        d.alpha[i] = (b - d.A_inv[i].row(2).dot(d.rhs[i])) / D;
+        d.beta[i] = J.R * Vector3<S>(dl[1], -dl[0], S(1)) / D;  // R (z + delta x z) / D
+      }
+    }
     if (J.parent == 0) continue;
     // the spring of joint i and its rotor load the parent
     const Vector3<S> moment = d.n[i] + J.p_hat.plus(Vector3<S>(x.template segment<3>(k + 1))).cross(d.f[i]);
@@ -152,6 +173,9 @@ const VectorX<S>& small_deformation_dynamics(const SmallDeformationModel& sm, Sm
     if (J.drive == DriveType::Gear) {
       const S spin = inverse ? S(J.rotor_Ia_N) * input[i - 1] : d.tau_rotor[i];
       d.M[J.parent] += J.rotor_axis.cross(d.omega[J.parent]) * (S(J.rotor_Ia_N) * xd[k]) - J.rotor_axis.scaled(spin);
+    } else if (coupled && J.drive == DriveType::Direct) {  // reaction -a u of the motor on the parent
+      d.M[J.parent] -= J.rotor_axis.scaled(d.alpha[i]);
+      d.A[J.parent] += J.rotor_axis.v.template cast<S>() * d.beta[i].transpose();
     }
   }
   // 4: rotor and deformation accelerations, root to leaves
@@ -163,6 +187,17 @@ const VectorX<S>& small_deformation_dynamics(const SmallDeformationModel& sm, Sm
     const S& c = d.cq[i];
     const S& s = d.sq[i];
     const Vector3<S>& w = d.omega[i];
+    if (coupled) {
+      Vector3<S> m = d.rhs[i];
+      if (J.drive == DriveType::Direct) {
+        const S u_i = J.parent != 0 ? S(d.alpha[i] + d.beta[i].dot(d.omega_dot[J.parent])) : d.alpha[i];
+        d.u[i - 1] = u_i;
+        d.n[i][2] = u_i;
+        m[2] += u_i;
+      }
+      d.omega_dot[i] = d.A_inv[i] * m;
+      d.a[i] = S(J.inv_mass) * d.F[i] + J.com.cross(d.omega_dot[i]) - J.com.cross(w).cross(w);
+    }
     Vector3<S> ydot = Vector3<S>::Zero(), ap;
     if (J.parent != 0) {
       ydot = J.R.transpose_times(d.omega_dot[J.parent]);
@@ -186,9 +221,9 @@ const VectorX<S>& small_deformation_dynamics(const SmallDeformationModel& sm, Sm
       }
       sv[2] -= qdd;
     } else {
-      qdd = sv[2];
+      qdd = sv[2];  // inverse dynamics: equals the prescribed q_dd (direct) by construction of u
       sv[2] = S(0);
-      if (inverse) d.u[i - 1] = S(0);
+      if (inverse && J.drive == DriveType::Passive) d.u[i - 1] = S(0);
     }
     d.xdd[k] = qdd;
     d.xdd.template segment<3>(k + 4) = sv;
@@ -214,15 +249,13 @@ const VectorX<S>& small_deformation_forward_dynamics(const SmallDeformationModel
 }
 
 /// Inverse dynamics (seed ch. 7): motor inputs (d.u) for prescribed motor-side accelerations
-/// q_dd, with the deformation accelerations in d.xdd. Gear-driven and passive joints only.
+/// q_dd (gear-driven and direct-drive joints; passive joints move freely), with the deformation
+/// accelerations in d.xdd. With direct-drive joints the motors' torques couple the links: one more
+/// O(n) elimination (a 3x3 articulated rotational inertia per link) solves for them.
 template <typename S>
 const VectorX<S>& small_deformation_inverse_dynamics(const SmallDeformationModel& sm, SmallDeformationDataTpl<S>& d,
                                                      const VectorX<S>& x, const VectorX<S>& xd,
                                                      const VectorX<S>& qdd) {
-  for (int i = 1; i <= sm.n(); ++i)
-    if (sm.joints[static_cast<std::size_t>(i)].drive == DriveType::Direct)
-      throw ModelError("small_deformation_inverse_dynamics: joint '" + sm.compliant.rigid.names[i] +
-                       "' is direct drive; inverse dynamics prescribes gear-driven joints (use forward dynamics)");
   small_deformation_dynamics<S>(sm, d, x, xd, qdd, SmallDeformationProblem::Inverse);
   return d.u;
 }

@@ -59,6 +59,7 @@ struct SmallDeformationModel {
   CompliantModel compliant;  ///< the same robot in the exact formulation (state conversions, energy)
   std::vector<SmallDeformationJoint> joints;  ///< index 0: the base (unused)
   Eigen::Vector3d base_acceleration = Eigen::Vector3d::Zero();  ///< -gravity (seed: v0_dot = [0 0 g])
+  bool has_direct_drive = false;
 
   int n() const { return static_cast<int>(joints.size()) - 1; }
   int nx() const { return 7 * n(); }  ///< size of the state (and of its rate)
