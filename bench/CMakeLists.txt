@@ -146,6 +146,7 @@ endif()
 add_executable(flexdyn_bench_opcount opcount.cpp)
 target_link_libraries(flexdyn_bench_opcount PRIVATE flexdyn::flexdyn)
 target_compile_options(flexdyn_bench_opcount PRIVATE -Wall -Wextra)
+target_compile_definitions(flexdyn_bench_opcount PRIVATE "FLEXDYN_BENCH_MODELS_DIR=\"${PROJECT_SOURCE_DIR}/models\"")
 
 # Scaling of compliant forward dynamics with n (timing: only with the bench target).
 add_executable(flexdyn_bench_scaling EXCLUDE_FROM_ALL scaling.cpp)

@@ -201,7 +201,53 @@ int main(int argc, char** argv) {
       first = false;
     }
   }
-  if (js) js << "\n  ]\n}\n";
+  // the seed's own 6-DOF arm (Table 8.2, models/seed_elbow_6dof.urdf): DH frames, diagonal inertias
+  std::printf("\nThe seed's 6-DOF arm (models/seed_elbow_6dof.urdf, gear drive), beside the seed's 6-DOF columns:\n");
+  std::printf("%-56s | %7s %7s | %7s %7s\n", "algorithm", "x", "+", "seed x", "seed +");
+  std::vector<std::string> arm_rows;
+  try {
+    const CompliantModel arm = load_compliant_urdf(FLEXDYN_BENCH_MODELS_DIR "/seed_elbow_6dof.urdf");
+    const SmallDeformationModel sm(arm);
+    auto small_arm = [&](SmallDeformationProblem problem) {
+      SmallDeformationDataTpl<Counted> d(sm);
+      VectorX<Counted> x = constant(sm.nx(), 1e-3), xd = constant(sm.nx(), 0.2);
+      OpCountScope scope;
+      small_deformation_dynamics<Counted>(sm, d, x, xd, constant(6, 0.1), problem);
+      return scope.counts();
+    };
+    const ModelTpl<Counted> aug = arm.augmented.cast<Counted>();
+    DataTpl<Counted> da(aug);
+    VectorX<Counted> q, v, tau;
+    deformed_state(arm, q, v);
+    OpCountScope scope;
+    compliant_forward_dynamics<Counted>(arm, aug, da, tau, q, v, constant(6, 0.1));
+    const OpCounts exact = scope.counts();
+    const ModelTpl<Counted> rm = arm.rigid.cast<Counted>();
+    DataTpl<Counted> dr(rm);
+    OpCountScope rs;
+    rnea(rm, dr, constant(6, 0.3), constant(6, 0.3), constant(6, 0.3));
+    const OpCounts rig = rs.counts();
+    struct ArmRow { const char* name; OpCounts c; int seed_mul, seed_add; };
+    for (const ArmRow& r : {ArmRow{"rigid RNEA (Luh-Walker-Paul: 800, 595)", rig, 800, 595},
+                            ArmRow{"compliant FD, gear drive, small mode (Table 8.1)", small_arm(SmallDeformationProblem::Forward), 1593, 1342},
+                            ArmRow{"compliant ID, gear drive, small mode (Table 7.1)", small_arm(SmallDeformationProblem::Inverse), 1266, 1140},
+                            ArmRow{"compliant FD, gear drive, exact mode", exact, 1593, 1342}}) {
+      std::printf("%-56s | %7llu %7llu | %7d %7d\n", r.name, (unsigned long long)r.c.mul,
+                  (unsigned long long)r.c.additive(), r.seed_mul, r.seed_add);
+      char b[256];
+      std::snprintf(b, sizeof b, "{\"name\": \"seed arm: %s\", \"mul\": %llu, \"add\": %llu, \"seed\": {\"mul\": %d, \"add\": %d}}",
+                    r.name, (unsigned long long)r.c.mul, (unsigned long long)r.c.additive(), r.seed_mul, r.seed_add);
+      arm_rows.push_back(b);
+    }
+  } catch (const std::exception& e) {
+    std::printf("(the seed arm could not be loaded: %s)\n", e.what());
+  }
+  std::printf("compliant closed-link dynamics (Table 9.2) and the 3-DOF closed-link arm: not implemented yet\n");
+  if (js) {
+    js << "\n  ],\n  \"seed_arm\": [";
+    for (std::size_t i = 0; i < arm_rows.size(); ++i) js << (i ? ",\n    " : "\n    ") << arm_rows[i];
+    js << "\n  ]\n}\n";
+  }
   std::printf("\nRows marked with the seed's label are the published figures. The small mode is the seed's\n"
               "formulation (first-order deformation kinematics, links as free bodies; its tables describe\n"
               "it); the exact mode runs the articulated-body algorithm on the augmented tree (a free flyer\n"
