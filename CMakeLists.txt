@@ -25,6 +25,8 @@ include(GNUInstallDirs)
 # --- dependencies (Debian packages; scripts/install-deps.sh installs them) ---
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(urdfdom REQUIRED)
+find_package(SUNDIALS 6.4 REQUIRED CONFIG)
+message(STATUS "flexdyn: SUNDIALS ${SUNDIALS_VERSION} from ${SUNDIALS_DIR}")
 find_path(TINYXML_INCLUDE_DIR tinyxml.h REQUIRED)
 find_library(TINYXML_LIBRARY tinyxml REQUIRED)
 message(STATUS "flexdyn: urdfdom from ${urdfdom_DIR}")
@@ -41,7 +43,12 @@ add_library(flexdyn
   src/compliant_urdf.cpp
   src/static_deflection.cpp
   src/end_effector_error.cpp
-  src/small_deformation_dynamics.cpp)
+  src/small_deformation_dynamics.cpp
+  src/simulation/trajectory.cpp
+  src/simulation/controller.cpp
+  src/simulation/simulate.cpp
+  src/simulation/cvode_integrator.cpp
+  src/simulation/fixed_step.cpp)
 add_library(flexdyn::flexdyn ALIAS flexdyn)
 set_target_properties(flexdyn PROPERTIES POSITION_INDEPENDENT_CODE ON
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
@@ -50,7 +57,9 @@ target_include_directories(flexdyn PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_include_directories(flexdyn SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS} ${TINYXML_INCLUDE_DIR})
 target_compile_definitions(flexdyn PRIVATE TIXML_USE_STL)
-target_link_libraries(flexdyn PUBLIC Eigen3::Eigen PRIVATE ${urdfdom_LIBRARIES} ${TINYXML_LIBRARY})
+target_link_libraries(flexdyn PUBLIC Eigen3::Eigen PRIVATE ${urdfdom_LIBRARIES} ${TINYXML_LIBRARY}
+  SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixband_shared SUNDIALS::sunlinsolband_shared
+  SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared)
 target_compile_options(flexdyn PRIVATE -Wall -Wextra)
 
 # --- install and package config: find_package(flexdyn CONFIG REQUIRED) -> flexdyn::flexdyn ---

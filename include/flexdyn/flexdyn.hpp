@@ -26,3 +26,6 @@
 #include "flexdyn/algorithm/end_effector_error.hpp"
 #include "flexdyn/model/small_deformation_model.hpp"
 #include "flexdyn/algorithm/small_deformation_dynamics.hpp"
+#include "flexdyn/simulation/trajectory.hpp"
+#include "flexdyn/simulation/controller.hpp"
+#include "flexdyn/simulation/simulate.hpp"

@@ -1,0 +1,162 @@
+// Fixed-step baselines the seed used: classical RK4 and implicit Newmark-beta.
+// Output at any time by cubic Hermite interpolation over the step that contains
+// it; events located by linear interpolation of the event function over a step.
+#include <Eigen/LU>
+#include <cmath>
+#include <sstream>
+
+#include "ode.hpp"
+
+namespace flexdyn {
+namespace detail {
+namespace {
+
+/// Cubic Hermite interpolation of y on [t0, t1] from values and slopes at both ends.
+Eigen::VectorXd hermite(double t, double t0, double t1, const Eigen::VectorXd& y0, const Eigen::VectorXd& f0,
+                        const Eigen::VectorXd& y1, const Eigen::VectorXd& f1) {
+  const double h = t1 - t0, s = (t - t0) / h;
+  const double h00 = 2 * s * s * s - 3 * s * s + 1, h10 = s * s * s - 2 * s * s + s;
+  const double h01 = -2 * s * s * s + 3 * s * s, h11 = s * s * s - s * s;
+  return h00 * y0 + h10 * h * f0 + h01 * y1 + h11 * h * f1;
+}
+
+class Newmark {
+ public:
+  Newmark(Ode& ode, const SimulationOptions& opt, SimulationStats& stats) : ode_(ode), opt_(opt), stats_(stats) {
+    m_ = static_cast<int>(ode.positions.size());
+  }
+  /// One step from (t, y, f) to t + h; y and f are updated.
+  void step(double t, double h, Eigen::VectorXd& y, Eigen::VectorXd& f) {
+    const double beta = opt_.newmark_beta, gamma = opt_.newmark_gamma;
+    Eigen::VectorXd x0(m_), v0(m_), a0(m_);
+    for (int i = 0; i < m_; ++i) {
+      x0[i] = y[ode_.positions[i]];
+      v0[i] = y[ode_.rates[i]];
+      a0[i] = f[ode_.rates[i]];
+    }
+    Eigen::VectorXd a = a0, yn = y, fn;
+    for (int attempt = 0; attempt < 2; ++attempt) {
+      if (!have_matrix_ || attempt == 1) factor(t + h, y, h);
+      bool converged = false;
+      for (int it = 0; it < 20; ++it) {
+        const Eigen::VectorXd x = x0 + h * v0 + h * h * ((0.5 - beta) * a0 + beta * a);
+        const Eigen::VectorXd v = v0 + h * ((1 - gamma) * a0 + gamma * a);
+        for (int i = 0; i < m_; ++i) {
+          yn[ode_.positions[i]] = x[i];
+          yn[ode_.rates[i]] = v[i];
+        }
+        ode_.rhs(t + h, yn, fn);
+        ++stats_.rhs_evals;
+        ++stats_.nonlinear_iterations;
+        Eigen::VectorXd r(m_);
+        for (int i = 0; i < m_; ++i) r[i] = a[i] - fn[ode_.rates[i]];
+        const Eigen::VectorXd da = -lu_.solve(r);
+        a += da;
+        if (da.cwiseAbs().maxCoeff() <= 1e-10 * (1 + a.cwiseAbs().maxCoeff())) {
+          converged = true;
+          break;
+        }
+      }
+      if (converged) {
+        const Eigen::VectorXd x = x0 + h * v0 + h * h * ((0.5 - beta) * a0 + beta * a);
+        const Eigen::VectorXd v = v0 + h * ((1 - gamma) * a0 + gamma * a);
+        for (int i = 0; i < m_; ++i) {
+          yn[ode_.positions[i]] = x[i];
+          yn[ode_.rates[i]] = v[i];
+        }
+        ode_.rhs(t + h, yn, fn);
+        ++stats_.rhs_evals;
+        y = yn;
+        f = fn;
+        return;
+      }
+      ++stats_.nonlinear_convergence_failures;
+      a = a0;
+    }
+    throw SimulationError("Newmark-beta: the Newton iteration did not converge at " + state_summary(t + h, y) +
+                          " (step " + std::to_string(h) + " s; try a smaller step)");
+  }
+
+ private:
+  /// Newton matrix I - beta h^2 A_x - gamma h A_v of the accelerations.
+  void factor(double t, const Eigen::VectorXd& y, double h) {
+    const int N = ode_.size();
+    Eigen::MatrixXd J = Eigen::MatrixXd::Zero(N, N);
+    ode_.band_jacobian(t, y, [&](int i, int j, double v) { J(i, j) = v; });
+    ++stats_.jacobian_evals;
+    ++stats_.linear_setups;
+    Eigen::MatrixXd M = Eigen::MatrixXd::Identity(m_, m_);
+    for (int i = 0; i < m_; ++i)
+      for (int j = 0; j < m_; ++j)
+        M(i, j) -= opt_.newmark_beta * h * h * J(ode_.rates[i], ode_.positions[j]) +
+                   opt_.newmark_gamma * h * J(ode_.rates[i], ode_.rates[j]);
+    lu_.compute(M);
+    have_matrix_ = true;
+  }
+
+  Ode& ode_;
+  const SimulationOptions& opt_;
+  SimulationStats& stats_;
+  int m_ = 0;
+  bool have_matrix_ = false;
+  Eigen::PartialPivLU<Eigen::MatrixXd> lu_;
+};
+
+}  // namespace
+
+void integrate_fixed_step(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd& t_out,
+                          const SimulationOptions& opt, const OutputFn& out,
+                          std::vector<std::pair<double, int>>& events, SimulationStats& stats) {
+  const bool rk4 = opt.method == SimulationOptions::Method::RK4;
+  const double t_end = t_out[t_out.size() - 1];
+  const long nsteps = static_cast<long>(std::ceil((t_end - t_out[0]) / opt.step - 1e-9));
+  if (nsteps > opt.max_steps)
+    throw SimulationError("fixed-step integration needs " + std::to_string(nsteps) + " steps, more than max_steps = " +
+                          std::to_string(opt.max_steps));
+  const int nev = opt.backlash_events ? ode.num_events() : 0;
+  Eigen::VectorXd y = y0, f, y_prev, f_prev;
+  ode.rhs(t_out[0], y, f);
+  ++stats.rhs_evals;
+  Eigen::VectorXd g(nev), g_prev(nev);
+  if (nev) ode.events(t_out[0], y, g.data());
+  Newmark newmark(ode, opt, stats);
+  out(0, t_out[0], y);
+  Eigen::Index k = 1;
+  double t = t_out[0];
+  Eigen::VectorXd k2, k3, k4;
+  for (long s = 0; s < nsteps; ++s) {
+    const double h = std::min(opt.step, t_end - t);
+    y_prev = y;
+    f_prev = f;
+    if (rk4) {
+      ode.rhs(t + 0.5 * h, y + 0.5 * h * f, k2);
+      ode.rhs(t + 0.5 * h, y + 0.5 * h * k2, k3);
+      ode.rhs(t + h, y + h * k3, k4);
+      y += h / 6 * (f + 2 * k2 + 2 * k3 + k4);
+      ode.rhs(t + h, y, f);  // first stage of the next step, and the slope for dense output
+      stats.rhs_evals += 4;
+    } else {
+      newmark.step(t, h, y, f);
+    }
+    ++stats.steps;
+    const double t1 = (s + 1 == nsteps) ? t_end : t + h;
+    if (nev) {
+      g_prev = g;
+      ode.events(t1, y, g.data());
+      for (int e = 0; e < nev; ++e)
+        if ((g_prev[e] < 0) != (g[e] < 0)) {
+          const double te = t + h * g_prev[e] / (g_prev[e] - g[e]);
+          events.emplace_back(te, g[e] > g_prev[e] ? e + 1 : -(e + 1));
+        }
+    }
+    while (k < t_out.size() && t_out[k] <= t1 + 1e-12 * (1 + std::abs(t1))) {
+      out(static_cast<int>(k), t_out[k],
+          t_out[k] >= t1 ? y : hermite(t_out[k], t, t1, y_prev, f_prev, y, f));
+      ++k;
+    }
+    t = t1;
+  }
+}
+
+}  // namespace detail
+}  // namespace flexdyn

@@ -1,0 +1,41 @@
+// Internal: the first-order system the integrators see, y' = f(t, y), with a
+// block-banded Jacobian, event functions and its second-order split (positions
+// and rates) for Newmark-beta. Not installed.
+#pragma once
+#include <functional>
+#include <vector>
+
+#include "flexdyn/simulation/simulate.hpp"
+
+namespace flexdyn {
+namespace detail {
+
+class Ode {
+ public:
+  virtual ~Ode() = default;
+  virtual int size() const = 0;
+  /// f(t, y); throws SimulationError when f is not finite.
+  virtual void rhs(double t, const Eigen::VectorXd& y, Eigen::VectorXd& f) = 0;
+  /// Half bandwidth of df/dy (entries beyond it are neglected by the Newton matrix).
+  virtual int bandwidth() const = 0;
+  /// df/dy within the band, by forward-mode autodiff: put(row, col, value).
+  virtual void band_jacobian(double t, const Eigen::VectorXd& y, const std::function<void(int, int, double)>& put) = 0;
+  virtual int num_events() const { return 0; }
+  virtual void events(double, const Eigen::VectorXd&, double*) {}
+  /// Indices of the positions and of their rates in y (same length).
+  std::vector<int> positions, rates;
+};
+
+using OutputFn = std::function<void(int k, double t, const Eigen::VectorXd& y)>;
+
+void integrate_cvode(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd& t_out, const SimulationOptions& opt,
+                     const OutputFn& out, std::vector<std::pair<double, int>>& events, SimulationStats& stats);
+void integrate_fixed_step(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd& t_out,
+                          const SimulationOptions& opt, const OutputFn& out,
+                          std::vector<std::pair<double, int>>& events, SimulationStats& stats);
+
+/// "t = ..., |y| = ..." for error messages.
+std::string state_summary(double t, const Eigen::VectorXd& y);
+
+}  // namespace detail
+}  // namespace flexdyn

@@ -1,0 +1,182 @@
+// Time integration: trajectories, closed-form oscillations under CVODE, RK4 and
+// Newmark-beta, backlash events, agreement between integrators, errors.
+#include <catch2/catch.hpp>
+
+#include "test_models.hpp"
+
+using namespace flexdyn;
+
+namespace {
+
+/// One link spinning about z on a torsional spring (CoM on the axis, no gravity): the gear twist
+/// obeys I_zz delta'' = -k delta while the rotor is held (prescribed motion), omega = sqrt(k / I_zz).
+SmallDeformationModel torsion_pendulum(double k, double backlash = 0.0, double damping = 0.0) {
+  Model m;
+  m.gravity.setZero();
+  const int id = m.add_joint(0, JointModelTpl<double>::make(JointType::Revolute, Eigen::Vector3d::UnitZ()), SE3(), "j1");
+  m.append_body(id, Inertia(2.0, Eigen::Vector3d::Zero(), Eigen::Vector3d(0.3, 0.4, 0.5).asDiagonal()));
+  CompliantJointParams p = CompliantJointParams::isotropic(1e8, 0, 1e6, 0);
+  p.K_r(2, 2) = k;
+  p.B_r(2, 2) = damping;
+  p.backlash = backlash;
+  p.rotor_inertia = 0.01 * Eigen::Matrix3d::Identity();
+  p.gear_ratio = 10;
+  return SmallDeformationModel(CompliantModel(m, {false, true}, {CompliantJointParams(), p}));
+}
+
+Eigen::VectorXd linspace(double a, double b, int n) { return Eigen::VectorXd::LinSpaced(n, a, b); }
+
+}  // namespace
+
+TEST_CASE("acceleration profiles integrate consistently and reach the goal", "[simulation][trajectory]") {
+  for (auto prof : {AccelerationProfile::SecondDegree, AccelerationProfile::BangBang, AccelerationProfile::Triangular}) {
+    const double peak = prof == AccelerationProfile::SecondDegree ? 6 : prof == AccelerationProfile::BangBang ? 4 : 8;
+    double s, ds, dds, max_a = 0;
+    PointToPointTrajectory::shape(prof, 1.0, s, ds, dds);
+    CHECK(s == 1.0);
+    PointToPointTrajectory::shape(prof, 0.5, s, ds, dds);
+    CHECK(s == Approx(0.5));
+    for (double tau = 0.01; tau < 0.99; tau += 0.0137) {
+      const double h = 1e-6;
+      double sp, dsp, ddsp, sm, dsm, ddsm;
+      PointToPointTrajectory::shape(prof, tau + h, sp, dsp, ddsp);
+      PointToPointTrajectory::shape(prof, tau - h, sm, dsm, ddsm);
+      PointToPointTrajectory::shape(prof, tau, s, ds, dds);
+      CHECK((sp - sm) / (2 * h) == Approx(ds).margin(1e-6));
+      if (prof != AccelerationProfile::BangBang || std::abs(tau - 0.5) > 2 * h)
+        CHECK((dsp - dsm) / (2 * h) == Approx(dds).margin(1e-5));
+      max_a = std::max(max_a, std::abs(dds));
+    }
+    CHECK(max_a == Approx(peak).epsilon(0.02));
+  }
+  const PointToPointTrajectory traj(Eigen::Vector2d(0.1, -0.2), Eigen::Vector2d(0.6, 0.3), 2.0,
+                                    AccelerationProfile::SecondDegree, 1.0);
+  CHECK(traj(0.5).q[0] == 0.1);
+  CHECK(traj(3.5).q[1] == Approx(0.3));
+  CHECK(traj(2.0).q[0] == Approx(0.35));
+  CHECK_THROWS_AS(PointToPointTrajectory(Eigen::Vector2d(0, 0), Eigen::Vector3d(0, 0, 0), 1.0,
+                                         AccelerationProfile::BangBang),
+                  ArgumentError);
+}
+
+TEST_CASE("splines pass through their knots with continuous derivatives", "[simulation][trajectory]") {
+  const Eigen::VectorXd t = linspace(0, 2, 21);
+  Eigen::MatrixXd q(21, 2);
+  for (int k = 0; k < 21; ++k) q.row(k) << std::sin(t[k]), std::cos(2 * t[k]);
+  const SplineTrajectory sp(t, q);
+  for (int k = 0; k < 21; ++k) CHECK(sp(t[k]).q[0] == Approx(q(k, 0)).margin(1e-14));
+  CHECK(sp(0.73).q[0] == Approx(std::sin(0.73)).epsilon(1e-4));
+  CHECK(sp(0.73).qd[0] == Approx(std::cos(0.73)).epsilon(1e-3));
+  const double h = 1e-6;
+  CHECK((sp(1.01 + h).q[1] - sp(1.01 - h).q[1]) / (2 * h) == Approx(sp(1.01).qd[1]).epsilon(1e-6));
+  CHECK_THROWS_AS(SplineTrajectory(Eigen::Vector2d(1, 1), Eigen::MatrixXd::Zero(2, 1)), ArgumentError);
+}
+
+TEST_CASE("a torsion pendulum oscillates at sqrt(k / I) under CVODE, RK4 and Newmark-beta", "[simulation]") {
+  const double k = 2e4, I = 0.5, w = std::sqrt(k / I), d0 = 1e-3;
+  const SmallDeformationModel sm = torsion_pendulum(k);
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(7), xd = Eigen::VectorXd::Zero(7);
+  x[6] = d0;
+  const PointToPointTrajectory hold(Eigen::VectorXd::Zero(1), Eigen::VectorXd::Zero(1), 1.0, AccelerationProfile::BangBang);
+  const Eigen::VectorXd t = linspace(0, 0.1, 51);
+  struct M {
+    SimulationOptions::Method method;
+    double step, tol;
+  };
+  for (const M& m : {M{SimulationOptions::Method::CvodeBdf, 0, 1e-7}, M{SimulationOptions::Method::RK4, 2e-5, 1e-7},
+                     M{SimulationOptions::Method::NewmarkBeta, 2e-5, 2e-4}}) {
+    SimulationOptions opt;
+    opt.method = m.method;
+    opt.step = m.step;
+    opt.rtol = 1e-10;
+    opt.atol = 1e-14;
+    const SimulationResult r = simulate_prescribed(sm, hold, x, xd, t, opt);
+    double err = 0;
+    for (int j = 0; j < t.size(); ++j) err = std::max(err, std::abs(r.x(j, 6) - d0 * std::cos(w * t[j])));
+    INFO("method " << int(m.method) << ": max error " << err << " rad, " << r.stats.steps << " steps, "
+                   << r.stats.rhs_evals << " rhs");
+    CHECK(err < m.tol * 10);
+    CHECK(r.stats.steps > 0);
+    // the rotor is held: the motor balances the gear spring's reaction k delta / N on the rotor
+    CHECK(r.u(10, 0) == Approx(-k * r.x(10, 6) / 10).epsilon(1e-6).margin(1e-9));
+  }
+}
+
+TEST_CASE("backlash events: the teeth separate at t = pi / (2 omega)", "[simulation][events]") {
+  const double k = 2e4, I = 0.5, w = std::sqrt(k / I), b = 2e-4, d0 = 1e-3;
+  const SmallDeformationModel sm = torsion_pendulum(k, b);
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(7), xd = Eigen::VectorXd::Zero(7);
+  x[6] = d0;
+  const PointToPointTrajectory hold(Eigen::VectorXd::Zero(1), Eigen::VectorXd::Zero(1), 1.0, AccelerationProfile::BangBang);
+  for (auto method : {SimulationOptions::Method::CvodeBdf, SimulationOptions::Method::RK4}) {
+    SimulationOptions opt;
+    opt.method = method;
+    opt.step = 1e-6;
+    opt.backlash_events = true;
+    const SimulationResult r = simulate_prescribed(sm, hold, x, xd, linspace(0, 0.02, 5), opt);
+    REQUIRE(r.events.size() >= 2);
+    CHECK(r.events[0].joint == 1);
+    CHECK_FALSE(r.events[0].contact);
+    CHECK(r.events[0].t == Approx(M_PI / (2 * w)).epsilon(1e-5));
+    // free flight across the gap 2b at the speed (d0 - b) w, then contact on the other side
+    CHECK(r.events[1].contact);
+    CHECK(r.events[1].t - r.events[0].t == Approx(2 * b / ((d0 - b) * w)).epsilon(1e-4));
+  }
+}
+
+TEST_CASE("the seed arm under PD control: CVODE, RK4 and Newmark agree", "[simulation][seed]") {
+  const SmallDeformationModel sm(load_compliant_urdf(FLEXDYN_MODELS_DIR "/seed_elbow_6dof.urdf"));
+  const Eigen::VectorXd q0 = Eigen::VectorXd::Zero(6), q1 = Eigen::VectorXd::Constant(6, 0.5);
+  auto traj = std::make_shared<PointToPointTrajectory>(q0, q1, 1.0, AccelerationProfile::SecondDegree);
+  const Eigen::VectorXd x0 = small_static_deflection(sm, q0).x, xd0 = Eigen::VectorXd::Zero(sm.nx());
+  const Eigen::VectorXd t = linspace(0, 0.2, 11);
+  SimulationOptions cv;
+  cv.rtol = 1e-9;
+  cv.atol = 1e-12;
+  PDController pd(sm, traj, true);
+  const SimulationResult ref = simulate(sm, x0, xd0, t, pd, cv);
+  SimulationOptions rk;
+  rk.method = SimulationOptions::Method::RK4;
+  rk.step = 5e-5;
+  const SimulationResult r4 = simulate(sm, x0, xd0, t, pd, rk);
+  SimulationOptions nm = rk;
+  nm.method = SimulationOptions::Method::NewmarkBeta;
+  nm.step = 5e-5;
+  const SimulationResult rn = simulate(sm, x0, xd0, t, pd, nm);
+  const double scale = ref.x.cwiseAbs().maxCoeff();
+  INFO("CVODE " << ref.stats.steps << " steps; RK4 " << r4.stats.steps << "; max |RK4 - CVODE| "
+                << (r4.x - ref.x).cwiseAbs().maxCoeff() << ", |Newmark - CVODE| " << (rn.x - ref.x).cwiseAbs().maxCoeff());
+  CHECK((r4.x - ref.x).cwiseAbs().maxCoeff() < 1e-7 * scale);
+  CHECK((rn.x - ref.x).cwiseAbs().maxCoeff() < 1e-4 * scale);
+  CHECK(ref.stats.jacobian_evals > 0);
+  CHECK(ref.stats.steps < r4.stats.steps);
+  // with the dense linear solver and difference-quotient Jacobians, the same trajectory
+  SimulationOptions fd = cv;
+  fd.jacobian = SimulationOptions::Jacobian::FiniteDifference;
+  fd.linear_solver = SimulationOptions::LinearSolver::Dense;
+  const SimulationResult rf = simulate(sm, x0, xd0, t, pd, fd);
+  CHECK((rf.x - ref.x).cwiseAbs().maxCoeff() < 1e-6 * scale);
+}
+
+TEST_CASE("simulation errors are named: NaN controller, too many steps, bad times", "[simulation][errors]") {
+  const SmallDeformationModel sm = torsion_pendulum(2e4);
+  const Eigen::VectorXd x = Eigen::VectorXd::Constant(7, 1e-4), xd = Eigen::VectorXd::Zero(7);
+  CallbackController nan_ctrl([](double t, const Eigen::VectorXd&, const Eigen::VectorXd&, Eigen::VectorXd& u) {
+    u = Eigen::VectorXd::Constant(1, t > 0.01 ? std::nan("") : 0.0);
+  });
+  for (auto method : {SimulationOptions::Method::CvodeBdf, SimulationOptions::Method::RK4}) {
+    SimulationOptions opt;
+    opt.method = method;
+    CHECK_THROWS_WITH(simulate(sm, x, xd, linspace(0, 0.05, 3), nan_ctrl, opt),
+                      Catch::Contains("controller") && Catch::Contains("non-finite") && Catch::Contains("t = 0.01"));
+  }
+  CallbackController zero([](double, const Eigen::VectorXd&, const Eigen::VectorXd&, Eigen::VectorXd& u) {
+    u = Eigen::VectorXd::Zero(1);
+  });
+  SimulationOptions few;
+  few.max_steps = 5;
+  CHECK_THROWS_WITH(simulate(sm, x, xd, linspace(0, 1.0, 3), zero, few),
+                    Catch::Contains("CV_TOO_MUCH_WORK") && Catch::Contains("t = "));
+  CHECK_THROWS_AS(simulate(sm, x, xd, Eigen::Vector2d(1.0, 0.5), zero), ArgumentError);
+  CHECK_THROWS_AS(simulate(sm, Eigen::VectorXd::Zero(3), xd, Eigen::Vector2d(0, 1), zero), ArgumentError);
+}
