@@ -133,6 +133,7 @@ PYBIND11_MODULE(_core, m) {
   static py::exception<UrdfError> exc_urdf(m, "UrdfError", exc_model.ptr());
   static py::exception<ArgumentError> exc_arg(m, "ArgumentError", PyExc_ValueError);
   static py::exception<ConvergenceError> exc_conv(m, "ConvergenceError", exc_error.ptr());
+  static py::exception<SimulationError> exc_sim(m, "SimulationError", exc_error.ptr());
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);
@@ -144,6 +145,8 @@ PYBIND11_MODULE(_core, m) {
       exc_arg(e.what());
     } catch (const ConvergenceError& e) {
       exc_conv(e.what());
+    } catch (const SimulationError& e) {
+      exc_sim(e.what());
     } catch (const Error& e) {
       exc_error(e.what());
     }
@@ -559,6 +562,126 @@ PYBIND11_MODULE(_core, m) {
           return py::make_tuple(x, xd);
         },
         py::arg("model"), py::arg("q"), py::arg("v"));
+
+  // ---- simulation: trajectories, controllers, simulate() -------------------------------------
+  py::class_<Trajectory, std::shared_ptr<Trajectory>>(m, "Trajectory")
+      .def_property_readonly("size", &Trajectory::size)
+      .def("__call__", [](const Trajectory& tr, double t) {
+            const TrajectoryPoint p = tr(t);
+            return py::make_tuple(p.q, p.qd, p.qdd);
+          }, py::arg("t"), "(q, qd, qdd) at time t");
+  py::class_<PointToPointTrajectory, Trajectory, std::shared_ptr<PointToPointTrajectory>>(m, "PointToPointTrajectory",
+      "From q0 to q1 in `duration` seconds starting at t0, with the acceleration profile 'second_degree' (the "
+      "seed's), 'bang_bang' or 'triangular'.")
+      .def(py::init([](const py::object& q0, const py::object& q1, double T, const std::string& profile, double t0) {
+             return std::make_shared<PointToPointTrajectory>(as_vector(q0, "q0", "PointToPointTrajectory"),
+                                                             as_vector(q1, "q1", "PointToPointTrajectory"), T,
+                                                             acceleration_profile_from_string(profile), t0);
+           }),
+           py::arg("q0"), py::arg("q1"), py::arg("duration"), py::arg("profile") = "second_degree", py::arg("t0") = 0.0);
+  py::class_<SplineTrajectory, Trajectory, std::shared_ptr<SplineTrajectory>>(m, "SplineTrajectory",
+      "Natural cubic spline through points (K x n) at strictly increasing times (K).")
+      .def(py::init([](const py::object& t, const py::object& pts) {
+             return std::make_shared<SplineTrajectory>(as_vector(t, "times", "SplineTrajectory"),
+                                                       as_matrix(pts, "points", "SplineTrajectory"));
+           }),
+           py::arg("times"), py::arg("points"));
+  py::class_<Controller, std::shared_ptr<Controller>>(m, "Controller");
+  py::class_<PDController, Controller, std::shared_ptr<PDController>>(m, "PDController",
+      "Seed Fig 8.4: u = k_m (k_p s (q_d - q) - k_v s q_dot), s = N for gear drive; gains from the model "
+      "(kp, kv, motor_constant), adjustable; optional rigid gravity feed-forward.")
+      .def(py::init<const SmallDeformationModel&, std::shared_ptr<const Trajectory>, bool>(), py::arg("model"),
+           py::arg("desired"), py::arg("gravity_compensation") = false, py::keep_alive<1, 2>())
+      .def_readwrite("kp", &PDController::kp)
+      .def_readwrite("kv", &PDController::kv)
+      .def_readwrite("km", &PDController::km)
+      .def_readwrite("scale", &PDController::scale);
+  py::class_<ComputedTorqueController, Controller, std::shared_ptr<ComputedTorqueController>>(m, "ComputedTorqueController",
+      "u = (M(q) (qdd_d + kv (qd_d - qd) + kp (q_d - q)) + h) / s on the rigid model with the rotors.")
+      .def(py::init<const SmallDeformationModel&, std::shared_ptr<const Trajectory>, double, double>(), py::arg("model"),
+           py::arg("desired"), py::arg("kp"), py::arg("kv"), py::keep_alive<1, 2>());
+
+  auto sim_options = [](const std::string& method, double rtol, double atol, double step, double max_step,
+                        long max_steps, const std::string& jacobian, const std::string& solver, bool events) {
+    SimulationOptions o;
+    o.method = simulation_method_from_string(method);
+    o.rtol = rtol;
+    o.atol = atol;
+    o.step = step;
+    o.max_step = max_step;
+    o.max_steps = max_steps;
+    if (jacobian == "autodiff") o.jacobian = SimulationOptions::Jacobian::Autodiff;
+    else if (jacobian == "finite_difference") o.jacobian = SimulationOptions::Jacobian::FiniteDifference;
+    else throw ArgumentError("simulate: jacobian must be 'autodiff' or 'finite_difference', not '" + jacobian + "'");
+    if (solver == "band") o.linear_solver = SimulationOptions::LinearSolver::Band;
+    else if (solver == "dense") o.linear_solver = SimulationOptions::LinearSolver::Dense;
+    else throw ArgumentError("simulate: linear_solver must be 'band' or 'dense', not '" + solver + "'");
+    o.backlash_events = events;
+    return o;
+  };
+  auto sim_result = [](const SimulationResult& r) {
+    py::list ev;
+    for (const auto& e : r.events) ev.append(py::make_tuple(e.t, e.joint, e.contact ? "contact" : "separation"));
+    py::dict st(py::arg("steps") = r.stats.steps, py::arg("rhs_evals") = r.stats.rhs_evals,
+                py::arg("jacobian_evals") = r.stats.jacobian_evals, py::arg("linear_setups") = r.stats.linear_setups,
+                py::arg("error_test_failures") = r.stats.error_test_failures,
+                py::arg("nonlinear_iterations") = r.stats.nonlinear_iterations,
+                py::arg("nonlinear_convergence_failures") = r.stats.nonlinear_convergence_failures,
+                py::arg("wall_time") = r.stats.wall_time);
+    return py::dict(py::arg("t") = r.t, py::arg("x") = r.x, py::arg("xd") = r.xd, py::arg("u") = r.u,
+                    py::arg("events") = ev, py::arg("stats") = st);
+  };
+  m.def("simulate",
+        [sim_options, sim_result](const SmallDeformationModel& sm, const py::object& x0, const py::object& xd0,
+                                  const py::object& t, const py::object& controller, const std::string& method,
+                                  double rtol, double atol, double step, double max_step, long max_steps,
+                                  const std::string& jacobian, const std::string& solver, bool events) {
+          const char* fn = "simulate";
+          const SimulationOptions o = sim_options(method, rtol, atol, step, max_step, max_steps, jacobian, solver, events);
+          const VectorXd x = as_vector(x0, "x0", fn), xd = as_vector(xd0, "xd0", fn), tt = as_vector(t, "t", fn);
+          if (py::isinstance<Controller>(controller)) {
+            std::shared_ptr<Controller> c = controller.cast<std::shared_ptr<Controller>>();
+            return sim_result(simulate(sm, x, xd, tt, *c, o));
+          }
+          if (!PyCallable_Check(controller.ptr()))
+            throw ArgumentError("simulate: controller must be a flexdyn controller or a callable f(t, x, xd) -> u");
+          const int n = sm.n();
+          CallbackController cb([controller, n](double time, const VectorXd& xs, const VectorXd& xds, VectorXd& u) {
+            u = as_vector(controller(time, xs, xds), "u returned by the controller", "simulate");
+            if (u.size() != n)
+              throw ArgumentError("simulate: the controller returned " + std::to_string(u.size()) +
+                                  " inputs, expected " + std::to_string(n));
+          });
+          return sim_result(simulate(sm, x, xd, tt, cb, o));
+        },
+        py::arg("model"), py::arg("x0"), py::arg("xd0"), py::arg("t"), py::arg("controller"),
+        py::arg("method") = "cvode", py::arg("rtol") = 1e-8, py::arg("atol") = 1e-10, py::arg("step") = 5e-5,
+        py::arg("max_step") = 0.0, py::arg("max_steps") = 500000, py::arg("jacobian") = "autodiff",
+        py::arg("linear_solver") = "band", py::arg("backlash_events") = false,
+        "Forward dynamics of the small-deformation model from (x0, xd0) at t[0], output at every t. method: "
+        "'cvode' (BDF), 'rk4' or 'newmark' (fixed `step`). Returns t, x, xd, u (rows per output time), events "
+        "[(t, joint, 'contact'|'separation')] and stats.");
+  m.def("simulate_prescribed",
+        [sim_options, sim_result](const SmallDeformationModel& sm, const Trajectory& motion, const py::object& x0,
+                                  const py::object& xd0, const py::object& t, const std::string& method, double rtol,
+                                  double atol, double step, double max_step, long max_steps,
+                                  const std::string& jacobian, const std::string& solver, bool events) {
+          const char* fn = "simulate_prescribed";
+          const SimulationOptions o = sim_options(method, rtol, atol, step, max_step, max_steps, jacobian, solver, events);
+          const VectorXd x = as_vector(x0, "x0", fn), xd = as_vector(xd0, "xd0", fn), tt = as_vector(t, "t", fn);
+          SimulationResult r;
+          {
+            py::gil_scoped_release release;
+            r = simulate_prescribed(sm, motion, x, xd, tt, o);
+          }
+          return sim_result(r);
+        },
+        py::arg("model"), py::arg("motion"), py::arg("x0"), py::arg("xd0"), py::arg("t"),
+        py::arg("method") = "cvode", py::arg("rtol") = 1e-8, py::arg("atol") = 1e-10, py::arg("step") = 5e-5,
+        py::arg("max_step") = 0.0, py::arg("max_steps") = 500000, py::arg("jacobian") = "autodiff",
+        py::arg("linear_solver") = "band", py::arg("backlash_events") = false,
+        "Seed ch. 7: the motors follow `motion` exactly and the deformations are integrated; u holds the motor "
+        "inputs that make them follow (inverse dynamics).");
 
   m.def("load_compliant_urdf", [](const py::object& path, bool fb) {
           return load_compliant_urdf(py::str(py::module_::import("os").attr("fspath")(path)).cast<std::string>(), fb);
