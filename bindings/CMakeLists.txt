@@ -6,6 +6,8 @@ pybind11_add_module(_core module.cpp)
 target_link_libraries(_core PRIVATE flexdyn::flexdyn)
 if(SKBUILD)
   install(TARGETS _core LIBRARY DESTINATION flexdyn COMPONENT python)
+  # the shipped robot models, for the experiments (flexdyn.models_dir())
+  install(DIRECTORY ${PROJECT_SOURCE_DIR}/models/ DESTINATION flexdyn/models COMPONENT python FILES_MATCHING PATTERN "*.urdf")
 else()
   # Developer build: place the module next to the pure-Python package in the build tree.
   set_target_properties(_core PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python/flexdyn)

@@ -590,8 +590,9 @@ PYBIND11_MODULE(_core, m) {
   py::class_<PDController, Controller, std::shared_ptr<PDController>>(m, "PDController",
       "Seed Fig 8.4: u = k_m (k_p s (q_d - q) - k_v s q_dot), s = N for gear drive; gains from the model "
       "(kp, kv, motor_constant), adjustable; optional rigid gravity feed-forward.")
-      .def(py::init<const SmallDeformationModel&, std::shared_ptr<const Trajectory>, bool>(), py::arg("model"),
-           py::arg("desired"), py::arg("gravity_compensation") = false, py::keep_alive<1, 2>())
+      .def(py::init<const SmallDeformationModel&, std::shared_ptr<const Trajectory>, bool, bool>(), py::arg("model"),
+           py::arg("desired"), py::arg("gravity_compensation") = false, py::arg("velocity_feedforward") = false,
+           py::keep_alive<1, 2>())
       .def_readwrite("kp", &PDController::kp)
       .def_readwrite("kv", &PDController::kv)
       .def_readwrite("km", &PDController::km)

@@ -6,6 +6,7 @@
 
 #include <Eigen/Geometry>
 #include <Eigen/LU>
+#include <Eigen/QR>
 #include <sstream>
 
 #include "flexdyn/scalar/dual.hpp"
@@ -14,6 +15,18 @@
 namespace flexdyn {
 
 namespace {
+
+/// Newton step -J^-1 r; where J is singular (a joint resting inside its backlash clearance has no
+/// axial stiffness, so any position in the gap balances) the minimum-norm least-squares step.
+Eigen::VectorXd newton_step(const Eigen::MatrixXd& J, const Eigen::VectorXd& r) {
+  const Eigen::PartialPivLU<Eigen::MatrixXd> lu(J);
+  Eigen::VectorXd step = -lu.solve(r);
+  const double scale = 1.0 + r.cwiseAbs().maxCoeff();
+  if (step.allFinite() && (J * step + r).cwiseAbs().maxCoeff() <= 1e-8 * scale) return step;
+  Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(J);
+  cod.setThreshold(1e-10);
+  return -cod.solve(r);
+}
 
 /// A rotation taking e_z to the axis a: a signed permutation when a is a coordinate axis.
 Eigen::Matrix3d axis_frame(const Eigen::Vector3d& a) {
@@ -257,6 +270,26 @@ SmallStaticDeflectionResult small_static_deflection(const SmallDeformationModel&
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(sm.nx());
   const Eigen::VectorXd qdd = Eigen::VectorXd::Zero(sm.n());
   SmallDeformationData data(sm);
+  // The Jacobian is taken on the same arm without clearances: inside a backlash gap the axial
+  // stiffness is zero and Newton could not move the joint across it (a semi-smooth Newton step
+  // uses the slope of the contact branch instead).
+  SmallDeformationModel smooth = sm;
+  bool clearance = false;
+  for (int i = 1; i <= sm.n(); ++i) {
+    clearance = clearance || sm.joints[static_cast<std::size_t>(i)].params.backlash > 0;
+    smooth.joints[static_cast<std::size_t>(i)].params.backlash = 0.0;
+  }
+  if (clearance) {
+    // start on the right side of every gap: the arm without clearances tells which way each gear
+    // spring is loaded; the teeth then rest one clearance further that way
+    res.x = small_static_deflection(smooth, q_rigid, tolerance, max_iterations).x;
+    for (int i = 1; i <= sm.n(); ++i) {
+      const SmallDeformationJoint& J = sm.joints[static_cast<std::size_t>(i)];
+      if (J.drive != DriveType::Gear) continue;
+      double& dz = res.x[7 * (i - 1) + 6];
+      dz += dz >= 0 ? J.params.backlash : -J.params.backlash;
+    }
+  }
   SmallDeformationDataTpl<Dual> data_dual(sm);
   const VectorX<Dual> zero_dual = VectorX<Dual>::Zero(sm.nx()), qdd_dual = VectorX<Dual>::Zero(sm.n());
   auto residual = [&](const Eigen::VectorXd& x) {
@@ -283,19 +316,27 @@ SmallStaticDeflectionResult small_static_deflection(const SmallDeformationModel&
     for (int c = 0; c < m; ++c) {
       VectorX<Dual> xs = res.x.cast<Dual>();
       xs[idx[c]] = Dual(res.x[idx[c]], 1.0);
-      small_deformation_dynamics<Dual>(sm, data_dual, xs, zero_dual, qdd_dual, SmallDeformationProblem::Inverse);
+      small_deformation_dynamics<Dual>(smooth, data_dual, xs, zero_dual, qdd_dual, SmallDeformationProblem::Inverse);
       for (int rr = 0; rr < m; ++rr) Jac(rr, c) = data_dual.xdd[idx[rr]].deriv();
     }
-    const Eigen::VectorXd step = -Eigen::PartialPivLU<Eigen::MatrixXd>(Jac).solve(r);
+    const Eigen::VectorXd step = newton_step(Jac, r);
     if (!step.allFinite())
       throw ConvergenceError("small_static_deflection: singular stiffness (the Jacobian could not be inverted)");
+    // backtracking: the first step length that reduces the residual; if none does (crossing a
+    // backlash gap the residual stays flat), the full step
     double t = 1.0;
     Eigen::VectorXd x_try = res.x, r_try;
-    for (int ls = 0; ls < 30; ++ls, t *= 0.5) {
+    bool reduced = false;
+    for (int ls = 0; ls < 20 && !reduced; ++ls, t *= 0.5) {
       x_try = res.x;
       for (int c = 0; c < m; ++c) x_try[idx[c]] += t * step[c];
       r_try = residual(x_try);
-      if (r_try.cwiseAbs().maxCoeff() < res.residual) break;
+      reduced = r_try.cwiseAbs().maxCoeff() < res.residual;
+    }
+    if (!reduced) {
+      x_try = res.x;
+      for (int c = 0; c < m; ++c) x_try[idx[c]] += step[c];
+      r_try = residual(x_try);
     }
     res.x = x_try;
     r = r_try;

@@ -3,6 +3,7 @@
 #include "flexdyn/algorithm/static_deflection.hpp"
 
 #include <Eigen/LU>
+#include <Eigen/QR>
 #include <sstream>
 
 #include "flexdyn/algorithm/kinematics.hpp"
@@ -13,6 +14,18 @@
 
 namespace flexdyn {
 namespace {
+
+/// Newton step -J^-1 r; where J is singular (a joint resting inside its backlash clearance has no
+/// axial stiffness, so any position in the gap balances) the minimum-norm least-squares step.
+Eigen::VectorXd newton_step(const Eigen::MatrixXd& J, const Eigen::VectorXd& r) {
+  const Eigen::PartialPivLU<Eigen::MatrixXd> lu(J);
+  Eigen::VectorXd step = -lu.solve(r);
+  const double scale = 1.0 + r.cwiseAbs().maxCoeff();
+  if (step.allFinite() && (J * step + r).cwiseAbs().maxCoeff() <= 1e-8 * scale) return step;
+  Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(J);
+  cod.setThreshold(1e-10);
+  return -cod.solve(r);
+}
 
 /// The static generalized-force balance g - J^T w - tau_spring on all augmented dofs.
 template <typename S>
@@ -125,8 +138,7 @@ StaticDeflectionResult static_deflection(const CompliantModel& cm, const Eigen::
       for (int rr = 0; rr < n; ++rr)
         if (!block_only || owner[rr] == owner[c]) J(rr, c) = rd[cols[rr]].deriv();
     }
-    Eigen::PartialPivLU<Eigen::MatrixXd> lu(J);
-    const Eigen::VectorXd step = -lu.solve(r);
+    const Eigen::VectorXd step = newton_step(J, r);
     if (!step.allFinite())
       throw ConvergenceError("static_deflection: singular stiffness (the Jacobian could not be inverted)");
     // a step below round-off cannot improve the residual: converged to machine precision

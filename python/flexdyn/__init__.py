@@ -67,4 +67,16 @@ from ._core import (  # noqa: F401
     static_deflection,
 )
 
+
+
+def models_dir():
+    """Directory of the robot models shipped with flexdyn (the seed's arms, a planar 2R arm)."""
+    import pathlib
+
+    here = pathlib.Path(__file__).resolve().parent / "models"
+    if here.is_dir():
+        return here
+    return pathlib.Path(__file__).resolve().parents[2] / "models"  # running from a source tree
+
+
 __all__ = [n for n in dir() if not n.startswith("_")]

@@ -45,8 +45,9 @@ void check_trajectory(const SmallDeformationModel& sm, const std::shared_ptr<con
 }  // namespace
 
 PDController::PDController(const SmallDeformationModel& sm, std::shared_ptr<const Trajectory> desired,
-                           bool gravity_compensation)
-    : sm_(sm), desired_(std::move(desired)), gravity_(gravity_compensation), rigid_data_(sm.compliant.rigid) {
+                           bool gravity_compensation, bool velocity_feedforward)
+    : sm_(sm), desired_(std::move(desired)), gravity_(gravity_compensation), velocity_ff_(velocity_feedforward),
+      rigid_data_(sm.compliant.rigid) {
   check_trajectory(sm, desired_, "PDController");
   const int n = sm.n();
   kp.resize(n);
@@ -68,7 +69,8 @@ void PDController::law(double t, const VectorX<S>& x, const VectorX<S>& xd, Vect
   const int n = sm_.n();
   u.resize(n);
   for (int i = 0; i < n; ++i)
-    u[i] = S(km[i]) * (S(kp[i] * scale[i]) * (S(d.q[i]) - x[7 * i]) - S(kv[i] * scale[i]) * xd[7 * i]);
+    u[i] = S(km[i]) * (S(kp[i] * scale[i]) * (S(d.q[i]) - x[7 * i]) +
+                       S(kv[i] * scale[i]) * (S(velocity_ff_ ? d.qd[i] : 0.0) - xd[7 * i]));
   if (gravity_) {
     const Model& rm = sm_.compliant.rigid;
     const Eigen::VectorXd g = generalized_gravity(rm, rigid_data_, rigid_q(rm, d.q));

@@ -358,3 +358,25 @@ TEST_CASE("small-deformation operation counts are linear and within the seed's t
     }
   }
 }
+
+TEST_CASE("static deflection with backlash: loaded gears rest one clearance further", "[small][static]") {
+  const CompliantModel seed = load_compliant_urdf(FLEXDYN_MODELS_DIR "/seed_elbow_6dof.urdf");
+  const Eigen::VectorXd qr = (Eigen::VectorXd(6) << 0.0, -0.6, 1.2, 0.0, 0.5, 0.0).finished();
+  const SmallStaticDeflectionResult tight = small_static_deflection(SmallDeformationModel(seed), qr);
+  for (double b : {5e-5, 5e-4}) {
+    std::vector<CompliantJointParams> par = seed.params;
+    for (auto& p : par) p.backlash = b;
+    const SmallDeformationModel sm(CompliantModel(seed.rigid, seed.compliant, par));
+    const SmallStaticDeflectionResult res = small_static_deflection(sm, qr);
+    CHECK(res.iterations < 10);
+    SmallDeformationData d(sm);
+    const Eigen::VectorXd zero = Eigen::VectorXd::Zero(sm.nx());
+    CHECK(max_abs(small_deformation_forward_dynamics<double>(sm, d, res.x, zero, res.u)) < 1e-6);
+    for (int i : {2, 3, 5}) {  // the joints gravity loads about their axes
+      const double dz0 = tight.x[7 * (i - 1) + 6], dz = res.x[7 * (i - 1) + 6];
+      INFO("joint " << i << ": gear twist " << dz0 << " without clearance, " << dz << " with b = " << b);
+      CHECK(std::abs(dz - dz0) == Approx(b).epsilon(0.02));
+      CHECK(dz * dz0 > 0);
+    }
+  }
+}

@@ -2,6 +2,7 @@
 // seed Fig 8.4). A controller maps (t, x, xd) to the motor inputs u (size n:
 // rotor torque for gear drive, axial torque for direct drive).
 //   PDController           u = k_m (k_p s (q_d - q) - k_v s q_dot) [+ gravity feed-forward]
+//                          (with velocity feed-forward: k_v s (q_dot_d - q_dot) instead of -k_v s q_dot)
 //                          with s = N for gear drive (the seed's motor-side angles: the bracket is
 //                          dimensionless with k_p in 1/rad, k_v in s/rad) and s = 1 for direct drive
 //   ComputedTorqueController  u = (M(q) (q_dd_d + K_v (q_dot_d - q_dot) + K_p (q_d - q)) + h(q, q_dot)) / s
@@ -33,7 +34,7 @@ class PDController : public Controller {
   /// Gains from the model's joints (kp, kv, motor_constant of CompliantJointParams); the gravity
   /// feed-forward adds the rigid model's gravity torques at q_d (divided by s).
   PDController(const SmallDeformationModel& sm, std::shared_ptr<const Trajectory> desired,
-               bool gravity_compensation = false);
+               bool gravity_compensation = false, bool velocity_feedforward = false);
   Eigen::VectorXd kp, kv, km, scale;  ///< per joint; may be changed after construction
   void compute(double t, const Eigen::VectorXd& x, const Eigen::VectorXd& xd, Eigen::VectorXd& u) override;
   bool differentiable() const override { return true; }
@@ -44,7 +45,7 @@ class PDController : public Controller {
   void law(double t, const VectorX<S>& x, const VectorX<S>& xd, VectorX<S>& u);
   const SmallDeformationModel& sm_;
   std::shared_ptr<const Trajectory> desired_;
-  bool gravity_;
+  bool gravity_, velocity_ff_;
   Data rigid_data_;
 };
 

@@ -1,0 +1,131 @@
+"""Shared helpers of the experiment scripts: arguments, progress bar, the seed arms, tool
+positions, plots and the summary file."""
+import argparse
+import json
+import pathlib
+import sys
+import time
+
+import numpy as np
+
+import flexdyn
+
+
+def parse_args(description, default_out):
+    ap = argparse.ArgumentParser(description=description)
+    ap.add_argument("--out", default=default_out, help="directory for the plots and summary.json")
+    ap.add_argument("--quick", action="store_true", help="shorter runs (for tests)")
+    args = ap.parse_args()
+    out = pathlib.Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    return args, out
+
+
+class Progress:
+    """A text progress bar on stderr: Progress(total, label); .step(note); .done()."""
+
+    def __init__(self, total, label):
+        self.total, self.label, self.k, self.t0 = total, label, 0, time.time()
+        self._draw("")
+
+    def _draw(self, note):
+        width = 30
+        filled = int(width * self.k / max(self.total, 1))
+        sys.stderr.write(f"\r{self.label} [{'#' * filled}{'.' * (width - filled)}] {self.k}/{self.total} {note:<40}")
+        sys.stderr.flush()
+
+    def step(self, note=""):
+        self.k += 1
+        self._draw(note)
+
+    def done(self):
+        sys.stderr.write(f"\r{self.label}: done in {time.time() - self.t0:.1f} s{' ' * 60}\n")
+
+
+def seed_arm(table="8.2", backlash=None, law=None):
+    """(CompliantModel, SmallDeformationModel) of the seed's 6-DOF arm, optionally with the same
+    backlash (rad) on every joint."""
+    name = "seed_elbow_6dof.urdf" if table == "8.2" else "seed_elbow_6dof_table7_2.urdf"
+    cm = flexdyn.load_compliant_urdf(flexdyn.models_dir() / name)
+    if backlash is not None or law is not None:
+        params = {}
+        for j in cm.compliant_joints:
+            p = cm.params(j)
+            if backlash is not None:
+                p.backlash = backlash
+            if law is not None:
+                p.backlash_law = law
+            params[j] = p
+        cm = flexdyn.CompliantModel(cm.rigid, params)
+    return cm, flexdyn.SmallDeformationModel(cm)
+
+
+def tool_poses(sm, X, frame="tool"):
+    """Actual and sensed tool positions (K x 3, m) and orientation errors (K x 3, rad) of the
+    small-deformation states in the rows of X (exact kinematics of the deformed arm)."""
+    actual, sensed, orient = [], [], []
+    zero = np.zeros(sm.nx)
+    for x in X:
+        q, _ = flexdyn.small_to_exact_state(sm, x, zero)
+        e = flexdyn.end_effector_error(sm.compliant, q, frame)
+        actual.append(e["actual"][:3, 3])
+        sensed.append(e["sensed"][:3, 3])
+        orient.append(e["orientation"])
+    return np.array(actual), np.array(sensed), np.array(orient)
+
+
+def desired_tool_positions(sm, trajectory, t, frame="tool"):
+    rigid = sm.compliant.rigid
+    data = rigid.create_data()
+    out = []
+    for tk in t:
+        flexdyn.forward_kinematics(rigid, data, trajectory(tk)[0])
+        out.append(flexdyn.frame_placement(rigid, data, frame)[:3, 3])
+    return np.array(out)
+
+
+def rigid_torques(sm, trajectory, t):
+    """Link-side torques of the rigid arm following the trajectory exactly, rotors included
+    (RNEA + N^2 Ia q_dd + N^2 b q_dot)."""
+    rigid = sm.compliant.rigid
+    data = rigid.create_data()
+    rows = []
+    for tk in t:
+        q, qd, qdd = trajectory(tk)
+        tau = flexdyn.rnea(rigid, data, q, qd, qdd).copy()
+        for i, j in enumerate(sm.compliant.compliant_joints):
+            p = sm.compliant.params(j)
+            n2 = p.gear_ratio ** 2
+            ia = float(np.asarray(p.rotor_inertia)[2, 2])
+            tau[i] += n2 * ia * qdd[i] + n2 * p.rotor_damping * qd[i]
+        rows.append(tau)
+    return np.array(rows)
+
+
+def gear_ratios(sm):
+    return np.array([sm.compliant.params(j).gear_ratio for j in sm.compliant.compliant_joints])
+
+
+def pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def save(fig, out, name, written):
+    path = out / name
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    written.append(str(path))
+    pyplot().close(fig)
+
+
+def write_summary(out, summary, written):
+    path = out / "summary.json"
+    path.write_text(json.dumps(summary, indent=1, default=lambda o: o.tolist() if hasattr(o, "tolist") else str(o)))
+    print(f"wrote {len(written)} plots and {path}:")
+    for w in written:
+        print(f"  {w}")
