@@ -4,6 +4,8 @@
 //   flexdyn_bench_scaling [--json FILE] [--quick]
 #include <flexdyn/flexdyn.hpp>
 
+#include <memory>
+
 #include "chains.hpp"
 
 #include <algorithm>
@@ -79,6 +81,35 @@ int main(int argc, char** argv) {
   const double p_fd = exponent(t_fd), p_aba = exponent(t_aba), p_small = exponent(t_small);
   std::printf("fitted exponent p of t ~ n^p: exact FD %.3f, small FD %.3f, rigid ABA %.3f; t(1000)/t(100) = %.2f (exact), "
               "%.2f (small)\n", p_fd, p_small, p_aba, t_fd.back() / t_fd[3], t_small.back() / t_small[3]);
+  // --- time integration: CVODE (BDF, reduced band solver) on the same chains, PD-held under gravity
+  const double T = quick ? 0.01 : 0.05;
+  std::vector<double> t_sim, t_step;
+  std::vector<long> steps;
+  std::printf("\nCVODE (BDF, autodiff Jacobian, reduced band solver, rtol 1e-6, atol 1e-10), %g s from the\n"
+              "undeformed chain held by PD control under gravity: wall time per simulated second and per step\n", T);
+  std::printf("%6s %10s %16s %14s %8s\n", "n", "state", "s per sim. s", "us per step", "steps");
+  for (int n : ns) {
+    const SmallDeformationModel sm(flexdyn_bench::compliant_serial_chain(n));
+    const Eigen::VectorXd q0 = Eigen::VectorXd::Constant(n, 0.3);
+    auto hold = std::make_shared<PointToPointTrajectory>(q0, q0, 1.0, AccelerationProfile::BangBang);
+    PDController pd(sm, hold, true);
+    pd.kp.setConstant(50.0);
+    pd.kv.setConstant(2.0);
+    pd.km.setConstant(1.0);
+    SimulationOptions opt;
+    opt.rtol = 1e-6;
+    opt.atol = 1e-10;
+    const Eigen::VectorXd t = Eigen::VectorXd::LinSpaced(11, 0.0, T);
+    const SimulationResult r = simulate(sm, sm.undeformed_state(q0), Eigen::VectorXd::Zero(sm.nx()), t, pd, opt);
+    t_sim.push_back(r.stats.wall_time / T);
+    t_step.push_back(1e6 * r.stats.wall_time / std::max(1L, r.stats.steps));
+    steps.push_back(r.stats.steps);
+    std::printf("%6d %10d %16.3f %14.1f %8ld\n", n, 2 * sm.nx(), t_sim.back(), t_step.back(), r.stats.steps);
+    std::fflush(stdout);
+  }
+  std::printf("fitted exponent: wall time per simulated second %.3f, per step %.3f; t(1000)/t(100) = %.2f per "
+              "simulated second (target <= 12), %.2f per step\n",
+              exponent(t_sim), exponent(t_step), t_sim.back() / t_sim[3], t_step.back() / t_step[3]);
   if (!json.empty()) {
     std::ofstream js(json);
     js << "{\"n\": [";
@@ -89,6 +120,12 @@ int main(int argc, char** argv) {
     for (std::size_t i = 0; i < ns.size(); ++i) js << (i ? ", " : "") << t_small[i];
     js << "], \"rigid_aba_ns\": [";
     for (std::size_t i = 0; i < ns.size(); ++i) js << (i ? ", " : "") << t_aba[i];
+    js << "], \"simulation_s_per_simulated_s\": [";
+    for (std::size_t i = 0; i < ns.size(); ++i) js << (i ? ", " : "") << t_sim[i];
+    js << "], \"simulation_us_per_step\": [";
+    for (std::size_t i = 0; i < ns.size(); ++i) js << (i ? ", " : "") << t_step[i];
+    js << "], \"simulation_steps\": [";
+    for (std::size_t i = 0; i < ns.size(); ++i) js << (i ? ", " : "") << steps[i];
     js << "], \"exponent_compliant_fd\": " << p_fd << ", \"exponent_small_fd\": " << p_small << ", \"exponent_rigid_aba\": " << p_aba << "}\n";
   }
   return 0;

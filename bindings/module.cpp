@@ -603,8 +603,10 @@ PYBIND11_MODULE(_core, m) {
            py::arg("desired"), py::arg("kp"), py::arg("kv"), py::keep_alive<1, 2>());
 
   auto sim_options = [](const std::string& method, double rtol, double atol, double step, double max_step,
-                        long max_steps, const std::string& jacobian, const std::string& solver, bool events) {
+                        long max_steps, const std::string& jacobian, const std::string& solver, bool events,
+                        double rate_atol) {
     SimulationOptions o;
+    o.rate_atol = rate_atol;
     o.method = simulation_method_from_string(method);
     o.rtol = rtol;
     o.atol = atol;
@@ -614,9 +616,10 @@ PYBIND11_MODULE(_core, m) {
     if (jacobian == "autodiff") o.jacobian = SimulationOptions::Jacobian::Autodiff;
     else if (jacobian == "finite_difference") o.jacobian = SimulationOptions::Jacobian::FiniteDifference;
     else throw ArgumentError("simulate: jacobian must be 'autodiff' or 'finite_difference', not '" + jacobian + "'");
-    if (solver == "band") o.linear_solver = SimulationOptions::LinearSolver::Band;
+    if (solver == "reduced_band") o.linear_solver = SimulationOptions::LinearSolver::ReducedBand;
+    else if (solver == "band") o.linear_solver = SimulationOptions::LinearSolver::Band;
     else if (solver == "dense") o.linear_solver = SimulationOptions::LinearSolver::Dense;
-    else throw ArgumentError("simulate: linear_solver must be 'band' or 'dense', not '" + solver + "'");
+    else throw ArgumentError("simulate: linear_solver must be 'reduced_band', 'band' or 'dense', not '" + solver + "'");
     o.backlash_events = events;
     return o;
   };
@@ -636,9 +639,10 @@ PYBIND11_MODULE(_core, m) {
         [sim_options, sim_result](const SmallDeformationModel& sm, const py::object& x0, const py::object& xd0,
                                   const py::object& t, const py::object& controller, const std::string& method,
                                   double rtol, double atol, double step, double max_step, long max_steps,
-                                  const std::string& jacobian, const std::string& solver, bool events) {
+                                  const std::string& jacobian, const std::string& solver, bool events, double rate_atol) {
           const char* fn = "simulate";
-          const SimulationOptions o = sim_options(method, rtol, atol, step, max_step, max_steps, jacobian, solver, events);
+          const SimulationOptions o =
+              sim_options(method, rtol, atol, step, max_step, max_steps, jacobian, solver, events, rate_atol);
           const VectorXd x = as_vector(x0, "x0", fn), xd = as_vector(xd0, "xd0", fn), tt = as_vector(t, "t", fn);
           if (py::isinstance<Controller>(controller)) {
             std::shared_ptr<Controller> c = controller.cast<std::shared_ptr<Controller>>();
@@ -658,7 +662,7 @@ PYBIND11_MODULE(_core, m) {
         py::arg("model"), py::arg("x0"), py::arg("xd0"), py::arg("t"), py::arg("controller"),
         py::arg("method") = "cvode", py::arg("rtol") = 1e-8, py::arg("atol") = 1e-10, py::arg("step") = 5e-5,
         py::arg("max_step") = 0.0, py::arg("max_steps") = 500000, py::arg("jacobian") = "autodiff",
-        py::arg("linear_solver") = "band", py::arg("backlash_events") = false,
+        py::arg("linear_solver") = "reduced_band", py::arg("backlash_events") = false, py::arg("rate_atol") = -1.0,
         "Forward dynamics of the small-deformation model from (x0, xd0) at t[0], output at every t. method: "
         "'cvode' (BDF), 'rk4' or 'newmark' (fixed `step`). Returns t, x, xd, u (rows per output time), events "
         "[(t, joint, 'contact'|'separation')] and stats.");
@@ -666,9 +670,10 @@ PYBIND11_MODULE(_core, m) {
         [sim_options, sim_result](const SmallDeformationModel& sm, const Trajectory& motion, const py::object& x0,
                                   const py::object& xd0, const py::object& t, const std::string& method, double rtol,
                                   double atol, double step, double max_step, long max_steps,
-                                  const std::string& jacobian, const std::string& solver, bool events) {
+                                  const std::string& jacobian, const std::string& solver, bool events, double rate_atol) {
           const char* fn = "simulate_prescribed";
-          const SimulationOptions o = sim_options(method, rtol, atol, step, max_step, max_steps, jacobian, solver, events);
+          const SimulationOptions o =
+              sim_options(method, rtol, atol, step, max_step, max_steps, jacobian, solver, events, rate_atol);
           const VectorXd x = as_vector(x0, "x0", fn), xd = as_vector(xd0, "xd0", fn), tt = as_vector(t, "t", fn);
           SimulationResult r;
           {
@@ -680,7 +685,7 @@ PYBIND11_MODULE(_core, m) {
         py::arg("model"), py::arg("motion"), py::arg("x0"), py::arg("xd0"), py::arg("t"),
         py::arg("method") = "cvode", py::arg("rtol") = 1e-8, py::arg("atol") = 1e-10, py::arg("step") = 5e-5,
         py::arg("max_step") = 0.0, py::arg("max_steps") = 500000, py::arg("jacobian") = "autodiff",
-        py::arg("linear_solver") = "band", py::arg("backlash_events") = false,
+        py::arg("linear_solver") = "reduced_band", py::arg("backlash_events") = false, py::arg("rate_atol") = -1.0,
         "Seed ch. 7: the motors follow `motion` exactly and the deformations are integrated; u holds the motor "
         "inputs that make them follow (inverse dynamics).");
 

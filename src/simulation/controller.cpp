@@ -65,17 +65,23 @@ PDController::PDController(const SmallDeformationModel& sm, std::shared_ptr<cons
 
 template <typename S>
 void PDController::law(double t, const VectorX<S>& x, const VectorX<S>& xd, VectorX<S>& u) {
-  const TrajectoryPoint d = (*desired_)(t);
   const int n = sm_.n();
+  if (!(t == cached_t_)) {
+    desired_->evaluate(t, cached_.q, cached_.qd, cached_.qdd);
+    cached_gravity_ = Eigen::VectorXd::Zero(n);
+    if (gravity_) {
+      const Model& rm = sm_.compliant.rigid;
+      const Eigen::VectorXd& g = generalized_gravity(rm, rigid_data_, rigid_q(rm, cached_.q));
+      for (int i = 0; i < n; ++i) cached_gravity_[i] = g[rm.joints[i + 1].idx_v] / scale[i];
+    }
+    cached_t_ = t;
+  }
+  const TrajectoryPoint& d = cached_;
   u.resize(n);
   for (int i = 0; i < n; ++i)
     u[i] = S(km[i]) * (S(kp[i] * scale[i]) * (S(d.q[i]) - x[7 * i]) +
-                       S(kv[i] * scale[i]) * (S(velocity_ff_ ? d.qd[i] : 0.0) - xd[7 * i]));
-  if (gravity_) {
-    const Model& rm = sm_.compliant.rigid;
-    const Eigen::VectorXd g = generalized_gravity(rm, rigid_data_, rigid_q(rm, d.q));
-    for (int i = 0; i < n; ++i) u[i] += S(g[rm.joints[i + 1].idx_v] / scale[i]);
-  }
+                       S(kv[i] * scale[i]) * (S(velocity_ff_ ? d.qd[i] : 0.0) - xd[7 * i])) +
+           S(cached_gravity_[i]);
 }
 
 void PDController::compute(double t, const Eigen::VectorXd& x, const Eigen::VectorXd& xd, Eigen::VectorXd& u) {

@@ -16,8 +16,9 @@ class Ode {
   virtual int size() const = 0;
   /// f(t, y); throws SimulationError when f is not finite.
   virtual void rhs(double t, const Eigen::VectorXd& y, Eigen::VectorXd& f) = 0;
-  /// Half bandwidth of df/dy (entries beyond it are neglected by the Newton matrix).
-  virtual int bandwidth() const = 0;
+  /// Lower and upper bandwidths of df/dy (entries beyond them are neglected by the Newton matrix).
+  virtual int lower_bandwidth() const = 0;
+  virtual int upper_bandwidth() const = 0;
   /// df/dy within the band, by forward-mode autodiff: put(row, col, value).
   virtual void band_jacobian(double t, const Eigen::VectorXd& y, const std::function<void(int, int, double)>& put) = 0;
   virtual int num_events() const { return 0; }

@@ -46,21 +46,26 @@ class CompliantArmOde : public Ode {
         positions.push_back(14 * i + c);
         rates.push_back(14 * i + 7 + c);
       }
-    // block band: parent, children and siblings
-    int gap = 0;
-    for (int i = 1; i <= n_; ++i) {
-      const int p = sm.joints[i].parent;
-      if (p > 0) gap = std::max(gap, i - p);
-      for (int j = i + 1; j <= n_; ++j)
-        if (sm.joints[j].parent == p) gap = std::max(gap, j - i);
-    }
-    bandwidth_ = 14 * (gap + 1) - 1;
+    // block band: a joint's accelerations depend on its parent's, its children's and its
+    // siblings' blocks; rows of block i (rates at 7..13), columns of block j (0..13)
+    int below = 0, above = 0;
+    for (int i = 1; i <= n_; ++i)
+      for (int j = 1; j <= n_; ++j) {
+        const bool related = j == i || sm.joints[i].parent == j || sm.joints[j].parent == i ||
+                             (sm.joints[j].parent == sm.joints[i].parent && j != i);
+        if (!related) continue;
+        if (j <= i) below = std::max(below, i - j);
+        if (j >= i) above = std::max(above, j - i);
+      }
+    ml_ = 14 * below + 13;
+    mu_ = std::max(14 * above + 6, 7);
     for (int i = 1; i <= n_; ++i)
       if (sm.joints[i].drive == DriveType::Gear && sm.joints[i].params.backlash > 0) backlash_joints_.push_back(i);
   }
 
   int size() const override { return 14 * n_; }
-  int bandwidth() const override { return std::min(bandwidth_, size() - 1); }
+  int lower_bandwidth() const override { return std::min(ml_, size() - 1); }
+  int upper_bandwidth() const override { return std::min(mu_, size() - 1); }
 
   void split(const Eigen::VectorXd& y) {
     for (int i = 0; i < n_; ++i) {
@@ -87,6 +92,17 @@ class CompliantArmOde : public Ode {
     return d_.xdd;
   }
 
+  /// The motor inputs at (t, y) (and the state split), without the forward dynamics when a
+  /// controller gives them.
+  void inputs(double t, const Eigen::VectorXd& y) {
+    if (motion_) {
+      evaluate(t, y);
+      return;
+    }
+    split(y);
+    ctrl_->compute(t, x_, xd_, u_);
+  }
+
   void rhs(double t, const Eigen::VectorXd& y, Eigen::VectorXd& f) override {
     const Eigen::VectorXd& xdd = evaluate(t, y);
     f.resize(size());
@@ -106,7 +122,7 @@ class CompliantArmOde : public Ode {
   void band_jacobian(double t, const Eigen::VectorXd& y, const std::function<void(int, int, double)>& put) override {
     evaluate(t, y);  // u at y (held fixed when the controller is not differentiable)
     const Eigen::VectorXd u_fixed = u_, in_fixed = in_;
-    const int N = size(), bw = bandwidth(), w = 2 * bw + 1;
+    const int N = size(), ml = lower_bandwidth(), mu = upper_bandwidth(), w = ml + mu + 1;
     VectorX<Dual> x(sm_.nx()), xd(sm_.nx()), u;
     for (int g = 0; g < std::min(w, N); ++g) {
       for (int i = 0; i < n_; ++i)
@@ -127,7 +143,7 @@ class CompliantArmOde : public Ode {
         xdd = &dd_.xdd;
       }
       for (int col = g; col < N; col += w)
-        for (int row = std::max(0, col - bw); row <= std::min(N - 1, col + bw); ++row) {
+        for (int row = std::max(0, col - mu); row <= std::min(N - 1, col + ml); ++row) {
           const int i = row / 14, c = row % 14;
           const double v = c < 7 ? xd[7 * i + c].deriv() : (*xdd)[7 * i + c - 7].deriv();
           if (v != 0.0) put(row, col, v);
@@ -154,7 +170,7 @@ class CompliantArmOde : public Ode {
   const Trajectory* motion_;
   SmallDeformationData d_;
   SmallDeformationDataTpl<Dual> dd_;
-  int n_, bandwidth_ = 0;
+  int n_, ml_ = 0, mu_ = 0;
   Eigen::VectorXd x_, xd_, u_, in_;
   std::vector<int> backlash_joints_;
 };
@@ -186,7 +202,7 @@ SimulationResult run(const SmallDeformationModel& sm, CompliantArmOde& ode, cons
   res.xd.resize(K, sm.nx());
   res.u.resize(K, n);
   auto out = [&](int k, double t, const Eigen::VectorXd& y) {
-    ode.evaluate(t, y);
+    ode.inputs(t, y);
     res.x.row(k) = ode.x().transpose();
     res.xd.row(k) = ode.xd().transpose();
     res.u.row(k) = ode.u().transpose();

@@ -150,6 +150,11 @@ TEST_CASE("the seed arm under PD control: CVODE, RK4 and Newmark agree", "[simul
   CHECK((rn.x - ref.x).cwiseAbs().maxCoeff() < 1e-4 * scale);
   CHECK(ref.stats.jacobian_evals > 0);
   CHECK(ref.stats.steps < r4.stats.steps);
+  // the whole Newton system solved banded gives the same trajectory
+  SimulationOptions band = cv;
+  band.linear_solver = SimulationOptions::LinearSolver::Band;
+  const SimulationResult rb = simulate(sm, x0, xd0, t, pd, band);
+  CHECK((rb.x - ref.x).cwiseAbs().maxCoeff() < 1e-6 * scale);
   // with the dense linear solver and difference-quotient Jacobians, the same trajectory
   SimulationOptions fd = cv;
   fd.jacobian = SimulationOptions::Jacobian::FiniteDifference;

@@ -12,6 +12,7 @@
 // autodiff Jacobian includes the feedback; others are held fixed in the Jacobian.
 #pragma once
 #include <functional>
+#include <limits>
 #include <memory>
 
 #include "flexdyn/model/data.hpp"
@@ -47,6 +48,11 @@ class PDController : public Controller {
   std::shared_ptr<const Trajectory> desired_;
   bool gravity_, velocity_ff_;
   Data rigid_data_;
+  // the desired point and its gravity torques at the last time asked (Newton iterations and
+  // Jacobian sweeps evaluate the controller many times at one t)
+  double cached_t_ = std::numeric_limits<double>::quiet_NaN();
+  TrajectoryPoint cached_;
+  Eigen::VectorXd cached_gravity_;
 };
 
 class ComputedTorqueController : public Controller {

@@ -2,7 +2,8 @@
 // one simulate() over interchangeable integrators.
 //   CVODE BDF   adaptive, variable order, Newton iteration; the Jacobian from the
 //               autodiff scalar (Dual, compressed to the chain's block band: O(n) sweeps)
-//               or CVODE's difference quotients; band (default) or dense linear solver.
+//               or CVODE's difference quotients; the Newton systems reduced to the rates (the
+//               positions' rows are [I, -gamma I]) and solved banded, or band / dense as they are.
 //   RK4         classical fixed step (the seed's 0.05 ms), cubic Hermite dense output.
 //   Newmark-beta  implicit fixed step on the second-order form (average acceleration,
 //               beta = 1/4, gamma = 1/2), Newton on the accelerations.
@@ -31,15 +32,19 @@ class SimulationError : public Error {
 struct SimulationOptions {
   enum class Method { CvodeBdf, RK4, NewmarkBeta };
   enum class Jacobian { Autodiff, FiniteDifference };
-  enum class LinearSolver { Band, Dense };
+  /// Band and Dense: SUNDIALS' direct solvers on the whole Newton system; ReducedBand (default):
+  /// the position corrections are eliminated first (the system's second-order structure), and the
+  /// rates' system, half the size and half the bandwidth, goes to SUNDIALS' band solver.
+  enum class LinearSolver { ReducedBand, Band, Dense };
   Method method = Method::CvodeBdf;
   double rtol = 1e-8;    ///< CVODE relative tolerance
-  double atol = 1e-10;   ///< CVODE absolute tolerance (m, rad, and their rates)
+  double atol = 1e-10;   ///< CVODE absolute tolerance of the positions (m, rad)
+  double rate_atol = -1; ///< CVODE absolute tolerance of the rates (m/s, rad/s); < 0: atol
   double step = 5e-5;    ///< RK4 and Newmark-beta step (s)
   double max_step = 0;   ///< CVODE largest step (0: unlimited)
   long max_steps = 500000;  ///< per output interval (CVODE) or in total (fixed step)
   Jacobian jacobian = Jacobian::Autodiff;
-  LinearSolver linear_solver = LinearSolver::Band;
+  LinearSolver linear_solver = LinearSolver::ReducedBand;
   bool backlash_events = false;
   double newmark_beta = 0.25, newmark_gamma = 0.5;
 };
