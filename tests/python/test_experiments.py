@@ -1,0 +1,26 @@
+"""The experiment scripts run end to end (short --quick runs) and write their plots and summary."""
+import json
+import subprocess
+import sys
+
+import pytest
+
+EXPERIMENTS = ["seed_ch7", "seed_ch8", "work_precision"]
+
+
+@pytest.mark.parametrize("name", EXPERIMENTS)
+def test_experiment_writes_plots_and_summary(name, tmp_path):
+    res = subprocess.run([sys.executable, "-m", f"flexdyn.experiments.{name}", "--out", str(tmp_path), "--quick"],
+                         capture_output=True, text=True, timeout=600)
+    assert res.returncode == 0, res.stderr
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    pngs = sorted(tmp_path.glob("*.png"))
+    assert pngs and all(p.stat().st_size > 10_000 for p in pngs)
+    assert [str(p) for p in pngs] == sorted(summary["plots"])
+    assert str(tmp_path / "summary.json") in res.stdout
+    if name == "seed_ch8":
+        # the deformation the sensors cannot see is millimetres, not zero and not metres
+        assert 0.1 < summary["max_unseen_deformation_error_mm"] < 50
+    if name == "work_precision":
+        errors = [r["error_m"] for r in summary["runs"] if r["method"] == "rk4"]
+        assert min(errors) < 1e-9  # RK4 at 0.05 ms is essentially exact on this problem
