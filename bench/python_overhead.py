@@ -53,6 +53,14 @@ def main():
     batch = per_state(lambda: flexdyn.compliant_forward_dynamics_batch(cm, cd, Q, V, U), N)
     rows.append({"name": "compliant_forward_dynamics", "model": "seed_elbow_6dof", "nv": cm.nv,
                  "loop_us": 1e6 * loop, "batch_us": 1e6 * batch, "ratio": loop / batch})
+    sm = flexdyn.SmallDeformationModel(cm)
+    sd = sm.create_data()
+    X = np.array([sm.undeformed_state(np.zeros(6)) for _ in range(N)]) + 1e-4 * rng.normal(size=(N, sm.nx))
+    XD = 1e-3 * rng.normal(size=(N, sm.nx))
+    loop = per_state(lambda: [flexdyn.small_deformation_forward_dynamics(sm, sd, X[k], XD[k], U[k]) for k in range(N)], N)
+    batch = per_state(lambda: flexdyn.small_deformation_forward_dynamics_batch(sm, sd, X, XD, U), N)
+    rows.append({"name": "small_deformation_forward_dyn", "model": "seed_elbow_6dof", "nv": sm.nx,
+                 "loop_us": 1e6 * loop, "batch_us": 1e6 * batch, "ratio": loop / batch})
     print(f"Python loop versus batched call, {N} states, median of 7 runs (µs per state)")
     print(f"{'algorithm':28s} {'model':16s} {'nv':>4s} {'loop':>9s} {'batched':>9s} {'loop/batched':>13s}")
     for r in rows:

@@ -718,59 +718,91 @@ PYBIND11_MODULE(_core, m) {
   // ---- batched evaluation: many states in one call (rows of 2-D arrays) ---------------
   {
     using RowMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+    using Rows = py::array_t<double, py::array::c_style | py::array::forcecast>;
+    // A 2-D float64 C-contiguous view of x (converted once if needed), N rows of `cols` entries;
+    // rows are handed to the algorithms in place (they check sizes and finiteness themselves).
     auto rows = [](const py::object& x, const char* name, Eigen::Index cols, const std::string& fn) {
-      MatrixXd M = as_matrix(x, name, fn);
-      if (M.cols() != cols)
-        throw ArgumentError(fn + ": " + name + " must have " + std::to_string(cols) + " columns, got " +
-                            std::to_string(M.cols()));
-      return RowMat(M);
+      Rows a = Rows::ensure(x);
+      if (!a) throw ArgumentError(fn + ": " + name + " must be a 2-D array of numbers");
+      if (a.ndim() != 2 || a.shape(1) != cols)
+        throw ArgumentError(fn + ": " + name + " must have shape (N, " + std::to_string(cols) + "), got " +
+                            (a.ndim() == 2 ? "(" + std::to_string(a.shape(0)) + ", " + std::to_string(a.shape(1)) + ")"
+                                           : std::to_string(a.ndim()) + " dimensions"));
+      return a;
     };
-    auto batch3 = [rows](const char* fn_name, auto&& algo) {
-      return [rows, fn_name, algo](const Model& mo, Data& d, const py::object& Q_, const py::object& V_,
-                                   const py::object& X_) {
+    auto row = [](const Rows& a, Eigen::Index k) {
+      return Eigen::Map<const VectorXd>(a.data() + k * a.shape(1), a.shape(1));
+    };
+    auto batch3 = [rows, row](const char* fn_name, auto&& algo) {
+      return [rows, row, fn_name, algo](const Model& mo, Data& d, const py::object& Q_, const py::object& V_,
+                                        const py::object& X_) {
         const std::string fn = fn_name;
-        const RowMat Q = rows(Q_, "q", mo.nq, fn), V = rows(V_, "v", mo.nv, fn), X = rows(X_, "x", mo.nv, fn);
-        if (V.rows() != Q.rows() || X.rows() != Q.rows())
+        check_data(mo, d, fn_name);
+        const Rows Q = rows(Q_, "q", mo.nq, fn), V = rows(V_, "v", mo.nv, fn), X = rows(X_, "x", mo.nv, fn);
+        if (V.shape(0) != Q.shape(0) || X.shape(0) != Q.shape(0))
           throw ArgumentError(fn + ": q, v and the third argument need the same number of rows");
-        RowMat out(Q.rows(), mo.nv);
+        RowMat out(Q.shape(0), mo.nv);
         {
           py::gil_scoped_release release;
-          for (Eigen::Index k = 0; k < Q.rows(); ++k) {
-            const VectorXd q = Q.row(k).transpose(), v = V.row(k).transpose(), x = X.row(k).transpose();
-            out.row(k) = algo(mo, d, q, v, x).transpose();
-          }
+          for (Eigen::Index k = 0; k < Q.shape(0); ++k) out.row(k) = algo(mo, d, row(Q, k), row(V, k), row(X, k)).transpose();
         }
         return out;
       };
     };
     m.def("rnea_batch",
-          batch3("rnea_batch", [](const Model& mo, Data& d, const VectorXd& q, const VectorXd& v, const VectorXd& a)
+          batch3("rnea_batch", [](const Model& mo, Data& d, const VecRefD& q, const VecRefD& v, const VecRefD& a)
                                    -> const VectorXd& { return rnea(mo, d, q, v, a); }),
           py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v"), py::arg("a"),
           "RNEA for every row of q (N x nq), v, a (N x nv); returns N x nv torques. One call, no Python loop.");
     m.def("aba_batch",
-          batch3("aba_batch", [](const Model& mo, Data& d, const VectorXd& q, const VectorXd& v, const VectorXd& tau)
+          batch3("aba_batch", [](const Model& mo, Data& d, const VecRefD& q, const VecRefD& v, const VecRefD& tau)
                                   -> const VectorXd& { return aba(mo, d, q, v, tau); }),
           py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v"), py::arg("tau"),
           "ABA for every row of q (N x nq), v, tau (N x nv); returns N x nv accelerations.");
     m.def("compliant_forward_dynamics_batch",
-          [rows](const CompliantModel& c, CompliantData& d, const py::object& Q_, const py::object& V_,
-                 const py::object& U_) {
+          [rows, row](const CompliantModel& c, CompliantData& d, const py::object& Q_, const py::object& V_,
+                      const py::object& U_) {
             const std::string fn = "compliant_forward_dynamics_batch";
-            const RowMat Q = rows(Q_, "q", c.nq(), fn), V = rows(V_, "v", c.nv(), fn), U = rows(U_, "u", c.nu(), fn);
-            if (V.rows() != Q.rows() || U.rows() != Q.rows())
+            const Rows Q = rows(Q_, "q", c.nq(), fn), V = rows(V_, "v", c.nv(), fn), U = rows(U_, "u", c.nu(), fn);
+            if (V.shape(0) != Q.shape(0) || U.shape(0) != Q.shape(0))
               throw ArgumentError(fn + ": q, v and u need the same number of rows");
-            RowMat out(Q.rows(), c.nv());
+            RowMat out(Q.shape(0), c.nv());
             {
               py::gil_scoped_release release;
-              for (Eigen::Index k = 0; k < Q.rows(); ++k)
-                out.row(k) = compliant_forward_dynamics(c, d, Q.row(k).transpose(), V.row(k).transpose(),
-                                                        U.row(k).transpose()).transpose();
+              VectorXd q(c.nq()), v(c.nv()), u(c.nu());
+              for (Eigen::Index k = 0; k < Q.shape(0); ++k) {
+                q = row(Q, k);
+                v = row(V, k);
+                u = row(U, k);
+                out.row(k) = compliant_forward_dynamics(c, d, q, v, u).transpose();
+              }
             }
             return out;
           },
           py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v"), py::arg("u"),
           "Compliant forward dynamics for every row of q, v, u; returns N x nv accelerations.");
+    m.def("small_deformation_forward_dynamics_batch",
+          [rows, row](const SmallDeformationModel& s, SmallDeformationData& d, const py::object& X_,
+                      const py::object& XD_, const py::object& U_) {
+            const std::string fn = "small_deformation_forward_dynamics_batch";
+            const Rows X = rows(X_, "x", s.nx(), fn), XD = rows(XD_, "xd", s.nx(), fn), U = rows(U_, "u", s.n(), fn);
+            if (XD.shape(0) != X.shape(0) || U.shape(0) != X.shape(0))
+              throw ArgumentError(fn + ": x, xd and u need the same number of rows");
+            RowMat out(X.shape(0), s.nx());
+            {
+              py::gil_scoped_release release;
+              VectorXd x(s.nx()), xd(s.nx()), u(s.n());
+              for (Eigen::Index k = 0; k < X.shape(0); ++k) {
+                x = row(X, k);
+                xd = row(XD, k);
+                u = row(U, k);
+                out.row(k) = small_deformation_forward_dynamics<double>(s, d, x, xd, u).transpose();
+              }
+            }
+            return out;
+          },
+          py::arg("model"), py::arg("data"), py::arg("x"), py::arg("xd"), py::arg("u"),
+          "Small-deformation forward dynamics for every row of x, xd (N x nx) and u (N x n).");
   }
 
   m.def("aba",

@@ -60,6 +60,7 @@ from ._core import (  # noqa: F401
     simulate,
     simulate_prescribed,
     small_deformation_forward_dynamics,
+    small_deformation_forward_dynamics_batch,
     small_deformation_inverse_dynamics,
     small_static_deflection,
     small_to_exact_state,

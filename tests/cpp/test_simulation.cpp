@@ -185,3 +185,27 @@ TEST_CASE("simulation errors are named: NaN controller, too many steps, bad time
   CHECK_THROWS_AS(simulate(sm, x, xd, Eigen::Vector2d(1.0, 0.5), zero), ArgumentError);
   CHECK_THROWS_AS(simulate(sm, Eigen::VectorXd::Zero(3), xd, Eigen::Vector2d(0, 1), zero), ArgumentError);
 }
+
+TEST_CASE("computed-torque control tracks far better than the seed's PD law", "[simulation][controller]") {
+  const SmallDeformationModel sm(load_compliant_urdf(FLEXDYN_MODELS_DIR "/seed_elbow_6dof.urdf"));
+  const Eigen::VectorXd q0 = (Eigen::VectorXd(6) << 0.0, -0.6, 1.2, 0.0, 0.5, 0.0).finished();
+  auto traj = std::make_shared<PointToPointTrajectory>(q0, q0 + Eigen::VectorXd::Constant(6, 0.5), 1.0,
+                                                       AccelerationProfile::SecondDegree);
+  const Eigen::VectorXd x0 = small_static_deflection(sm, q0).x, xd0 = Eigen::VectorXd::Zero(sm.nx());
+  const Eigen::VectorXd t = linspace(0, 1.0, 21);
+  SimulationOptions opt;
+  opt.rtol = 1e-7;
+  opt.atol = 1e-10;
+  auto tracking = [&](Controller& c) {
+    const SimulationResult r = simulate(sm, x0, xd0, t, c, opt);
+    double e = 0;
+    for (int k = 0; k < t.size(); ++k) e = std::max(e, (motor_angles(sm, r.x.row(k).transpose()) - (*traj)(t[k]).q).cwiseAbs().maxCoeff());
+    return e;
+  };
+  ComputedTorqueController ct(sm, traj, 400.0, 40.0);
+  PDController pd(sm, traj, true);
+  const double e_ct = tracking(ct), e_pd = tracking(pd);
+  INFO("max motor-angle tracking error: computed torque " << e_ct << " rad, PD " << e_pd << " rad");
+  CHECK(e_ct < 2e-3);
+  CHECK(e_ct < 0.05 * e_pd);
+}

@@ -112,8 +112,13 @@ def test_batched_calls_equal_loops():
     np.testing.assert_allclose(flexdyn.aba_batch(m, d, Q, V, T), A, atol=1e-10)
     with pytest.raises(flexdyn.ArgumentError, match="same number of rows"):
         flexdyn.rnea_batch(m, d, Q, V[:3], A)
-    with pytest.raises(flexdyn.ArgumentError, match="must have 2 columns"):
+    with pytest.raises(flexdyn.ArgumentError, match=r"must have shape \(N, 2\)"):
         flexdyn.rnea_batch(m, d, Q[:, :1], V, A)
+    bad = Q.copy()
+    bad[4, 1] = np.nan
+    with pytest.raises(flexdyn.ArgumentError, match="not finite"):
+        flexdyn.rnea_batch(m, d, bad, V, A)
+    np.testing.assert_allclose(flexdyn.rnea_batch(m, d, np.asfortranarray(Q), V, A.tolist()), T, atol=1e-14)
     cm = flexdyn.load_compliant_urdf(MODELS / "seed_elbow_6dof.urdf")
     cd = cm.create_data()
     q0 = cm.undeformed_configuration(np.zeros(6))
@@ -122,3 +127,11 @@ def test_batched_calls_equal_loops():
     out = flexdyn.compliant_forward_dynamics_batch(cm, cd, Qc, Vc, Uc)
     for k in range(3):
         np.testing.assert_allclose(out[k], flexdyn.compliant_forward_dynamics(cm, cd, Qc[k], Vc[k], Uc[k]), rtol=1e-12)
+    sm = flexdyn.SmallDeformationModel(cm)
+    sd = sm.create_data()
+    X = np.array([sm.undeformed_state(rng.normal(size=6)) for _ in range(3)]) + 1e-4 * rng.normal(size=(3, sm.nx))
+    XD = 1e-2 * rng.normal(size=(3, sm.nx))
+    out = flexdyn.small_deformation_forward_dynamics_batch(sm, sd, X, XD, Uc)
+    for k in range(3):
+        np.testing.assert_allclose(out[k], flexdyn.small_deformation_forward_dynamics(sm, sd, X[k], XD[k], Uc[k]),
+                                   rtol=1e-12)
