@@ -48,7 +48,8 @@ add_library(flexdyn
   src/simulation/controller.cpp
   src/simulation/simulate.cpp
   src/simulation/cvode_integrator.cpp
-  src/simulation/fixed_step.cpp)
+  src/simulation/fixed_step.cpp
+  src/analysis/manipulability.cpp)
 add_library(flexdyn::flexdyn ALIAS flexdyn)
 set_target_properties(flexdyn PROPERTIES POSITION_INDEPENDENT_CODE ON
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})

@@ -29,3 +29,4 @@
 #include "flexdyn/simulation/trajectory.hpp"
 #include "flexdyn/simulation/controller.hpp"
 #include "flexdyn/simulation/simulate.hpp"
+#include "flexdyn/analysis/manipulability.hpp"

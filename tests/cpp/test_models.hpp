@@ -66,6 +66,11 @@ inline flexdyn::Model serial_chain(int n) {
   return model;
 }
 
+inline Eigen::MatrixXd random_matrix(int rows, int cols, std::mt19937& rng) {
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  return Eigen::MatrixXd::NullaryExpr(rows, cols, [&]() { return U(rng); });
+}
+
 inline Eigen::VectorXd random_vector(int n, std::mt19937& rng, double scale = 1.0) {
   std::uniform_real_distribution<double> U(-scale, scale);
   Eigen::VectorXd x(n);

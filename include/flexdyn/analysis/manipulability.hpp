@@ -1,0 +1,108 @@
+// Jacobian performance measures (SPEC §1.1-1.2, seed ch. 2-4).
+//
+// Kinematic measures of an m x n task Jacobian J with singular values
+// s_1 >= ... >= s_m (rank decisions: s_i <= rank_tol * max(1, s_1) counts as 0):
+//   Yoshikawa manipulability   w   = sqrt(det(J J^T)) = s_1 s_2 ... s_m        (0 at singularities)
+//   inverse condition number   1/k = s_m / s_1                                  (0 .. 1, scale-free)
+//   condition number           k   = s_1 / s_m                                  (+inf at singularities)
+//   minimum singular value     s_m                                              (task units per rad)
+//   harmonic-mean index        w_h = sqrt(m / sum_i s_i^-2)                     (0 at singularities)
+// The manipulability ellipsoid {J qdot : |qdot| <= 1} has semi-axes s_i along the left singular
+// vectors u_i.
+//
+// Task spaces of a frame (Jacobian in world-aligned axes at the frame origin): translational
+// (3 rows, m/rad), rotational (3 rows, rad/rad), full (6 rows), or chosen rows (a planar arm). With more task rows than joints (m > n) the m - n missing singular values are
+// 0, so every measure is 0 (condition number +inf) and E_s counts those directions as lost. For the full space the angular
+// rows are multiplied by a characteristic length L (m), so that every row is a velocity in m/s and
+// the measures do not depend on the choice of units; the default L = 1 m.
+//
+// Dynamic manipulability (Yoshikawa 1985): with q_dd = M^-1 (tau - h(q, v)), the task acceleration
+// is x_dd = J M^-1 tau + (J_dot v - J M^-1 h): unit torques |tau| <= 1 map onto the ellipsoid
+// with the matrix J M^-1 M^-T J^T, shifted by b = J_dot v - J M^-1 h (velocity and gravity terms).
+// Its measure is w_d = sqrt(det(J M^-1 M^-T J^T)).
+//
+// Stochastic singularity measure (SPEC §1.1): the expected squared velocity error of resolved
+// motion rate control, e = (I - J J^+) x_dot_d, when the desired direction x_dot_d is a random unit
+// vector with density P on the task sphere:
+//   E_s = E[x^T (I - J J^+) x] = trace((I - J J^+) Sigma),   Sigma = E[x x^T]
+// so a density enters only through its second moment Sigma. The uniform density has Sigma = I/m
+// and E_s = (m - r)/m exactly (r = rank J).
+#pragma once
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "flexdyn/algorithm/jacobian.hpp"
+#include "flexdyn/model/data.hpp"
+
+namespace flexdyn {
+
+enum class ManipulabilityKind { Yoshikawa, InverseCondition, Condition, MinSingular, HarmonicMean };
+ManipulabilityKind manipulability_kind_from_string(const std::string& s);
+
+enum class TaskSpace { Translational, Rotational, Full };
+
+/// The task: a space, or explicit rows of the world-aligned frame Jacobian [v; w] (0..5, e.g. {0, 2}
+/// for an arm in the xz plane); angular rows are scaled by length_scale (m) in the full space and
+/// when chosen explicitly.
+struct Task {
+  TaskSpace space = TaskSpace::Translational;
+  double length_scale = 1.0;
+  std::vector<int> rows;
+  Task() = default;
+  Task(TaskSpace s, double L = 1.0) : space(s), length_scale(L) {}  // NOLINT: a space is a task
+  explicit Task(std::vector<int> r, double L = 1.0) : length_scale(L), rows(std::move(r)) {}
+};
+TaskSpace task_space_from_string(const std::string& s);
+
+/// The measure of J (m x n). Throws ArgumentError for an empty or non-finite J.
+double manipulability(const Eigen::MatrixXd& J, ManipulabilityKind kind = ManipulabilityKind::Yoshikawa,
+                      double rank_tol = 1e-10);
+
+struct Ellipsoid {
+  Eigen::VectorXd axes;        ///< semi-axis lengths, largest first
+  Eigen::MatrixXd directions;  ///< unit axis directions (columns), task space
+  Eigen::VectorXd center;      ///< zero for the kinematic ellipsoid; the shift b for the dynamic one
+  int rank = 0;
+};
+Ellipsoid manipulability_ellipsoid(const Eigen::MatrixXd& J, double rank_tol = 1e-10);
+
+/// Task Jacobian of a frame at q (world-aligned axes at the frame origin), rows selected by `task`.
+Eigen::MatrixXd task_jacobian(const Model& model, Data& data, const Eigen::VectorXd& q, int frame,
+                              const Task& task = Task());
+
+struct DynamicManipulability {
+  double measure = 0;   ///< w_d = sqrt(det(J M^-1 M^-T J^T))
+  Ellipsoid ellipsoid;  ///< semi-axes and directions of J M^-1, centre b
+  Eigen::MatrixXd JMinv;
+};
+/// Dynamic manipulability of a frame at (q, v) (v = 0: gravity shift only).
+DynamicManipulability dynamic_manipulability(const Model& model, Data& data, const Eigen::VectorXd& q,
+                                             const Eigen::VectorXd& v, int frame, const Task& task = Task(),
+                                             double rank_tol = 1e-10);
+
+/// Gradient dmeasure/dq (size nv; configurations of 1-DOF joints) of a kinematic measure of a frame's
+/// task Jacobian: dJ/dq_k by forward-mode autodiff (Dual) of the Jacobian, then the first-order
+/// perturbation of the singular values, ds_i = u_i^T dJ v_i (exact for distinct singular values).
+Eigen::VectorXd manipulability_gradient(const Model& model, const Eigen::VectorXd& q, int frame,
+                                        ManipulabilityKind kind = ManipulabilityKind::Yoshikawa,
+                                        const Task& task = Task());
+
+/// Second moment Sigma = E[x x^T] of a direction density on the unit sphere of R^m (m = 2 or 3)
+/// by adaptive quadrature (trapezoid rule in angle for m = 2; Gauss-Legendre in cos(theta) x
+/// trapezoid in phi for m = 3), refined until two successive estimates differ by less than tol
+/// relative. `density` need not be normalised. `error` receives the last difference.
+Eigen::MatrixXd direction_second_moment(int m, const std::function<double(const Eigen::VectorXd&)>& density,
+                                        double tol = 1e-6, double* error = nullptr);
+
+/// The seed's deviation family (our definition, its text being lost): x = (u + g e)/|u + g e|
+/// with u uniform on the sphere, e the nominal task direction and g >= 0 the deviation magnitude
+/// (g = 0: uniform; g -> inf: always e). Its second moment, by the same quadrature.
+Eigen::MatrixXd deviation_second_moment(const Eigen::VectorXd& direction, double g, double tol = 1e-6,
+                                        double* error = nullptr);
+
+/// E_s = trace((I - J J^+) Sigma) (Sigma = I/m when empty: the uniform density).
+double stochastic_singularity_measure(const Eigen::MatrixXd& J, const Eigen::MatrixXd& Sigma = Eigen::MatrixXd(),
+                                      double rank_tol = 1e-10);
+
+}  // namespace flexdyn

@@ -1,0 +1,336 @@
+// Jacobian performance measures (analysis/manipulability.hpp).
+#include "flexdyn/analysis/manipulability.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/SVD>
+#include <cmath>
+
+#include "flexdyn/algorithm/crba.hpp"
+#include "flexdyn/algorithm/kinematics.hpp"
+#include "flexdyn/algorithm/rnea.hpp"
+#include "flexdyn/algorithm/static_deflection.hpp"
+#include "flexdyn/scalar/dual.hpp"
+
+namespace flexdyn {
+
+ManipulabilityKind manipulability_kind_from_string(const std::string& s) {
+  if (s == "yoshikawa") return ManipulabilityKind::Yoshikawa;
+  if (s == "inverse_condition") return ManipulabilityKind::InverseCondition;
+  if (s == "condition") return ManipulabilityKind::Condition;
+  if (s == "min_singular") return ManipulabilityKind::MinSingular;
+  if (s == "harmonic_mean") return ManipulabilityKind::HarmonicMean;
+  throw ArgumentError("unknown manipulability kind '" + s +
+                      "' (yoshikawa, inverse_condition, condition, min_singular, harmonic_mean)");
+}
+
+TaskSpace task_space_from_string(const std::string& s) {
+  if (s == "translational") return TaskSpace::Translational;
+  if (s == "rotational") return TaskSpace::Rotational;
+  if (s == "full") return TaskSpace::Full;
+  throw ArgumentError("unknown task space '" + s + "' (translational, rotational, full, or a list of rows)");
+}
+
+namespace {
+
+void check_jacobian(const Eigen::MatrixXd& J, const char* fn) {
+  if (J.size() == 0) throw ArgumentError(std::string(fn) + ": the Jacobian is empty");
+  if (!J.allFinite()) throw ArgumentError(std::string(fn) + ": the Jacobian has non-finite entries");
+}
+
+/// Singular values with the rank decision applied (values below the tolerance set to exactly 0).
+/// The m singular values of an m x n Jacobian (padded with zeros when m > n: the task directions
+/// no joint motion reaches), with the rank decision applied.
+Eigen::VectorXd singular_values(const Eigen::JacobiSVD<Eigen::MatrixXd>& svd, double rank_tol, int* rank = nullptr,
+                                Eigen::Index m = -1) {
+  Eigen::VectorXd s = Eigen::VectorXd::Zero(std::max<Eigen::Index>(m, svd.singularValues().size()));
+  s.head(svd.singularValues().size()) = svd.singularValues();
+  const double cut = rank_tol * std::max(1.0, s.size() ? s[0] : 0.0);
+  int r = 0;
+  for (Eigen::Index i = 0; i < s.size(); ++i) {
+    if (s[i] <= cut) s[i] = 0.0;
+    else ++r;
+  }
+  if (rank) *rank = r;
+  return s;
+}
+
+double measure_of(const Eigen::VectorXd& s, ManipulabilityKind kind) {
+  const Eigen::Index m = s.size();
+  const double smax = s[0], smin = s[m - 1];
+  switch (kind) {
+    case ManipulabilityKind::Yoshikawa: return s.prod();
+    case ManipulabilityKind::InverseCondition: return smax > 0 ? smin / smax : 0.0;
+    case ManipulabilityKind::Condition: return smin > 0 ? smax / smin : std::numeric_limits<double>::infinity();
+    case ManipulabilityKind::MinSingular: return smin;
+    case ManipulabilityKind::HarmonicMean: {
+      if (smin <= 0) return 0.0;
+      double sum = 0;
+      for (Eigen::Index i = 0; i < m; ++i) sum += 1.0 / (s[i] * s[i]);
+      return std::sqrt(double(m) / sum);
+    }
+  }
+  return 0;
+}
+
+Eigen::MatrixXd select_rows(const Matrix6X<double>& J6, const Task& task) {
+  const double L = task.length_scale;
+  if (!task.rows.empty()) {
+    Eigen::MatrixXd J(task.rows.size(), J6.cols());
+    for (std::size_t k = 0; k < task.rows.size(); ++k) {
+      const int r = task.rows[k];
+      if (r < 0 || r > 5) throw ArgumentError("task rows must be in 0..5 ([vx vy vz wx wy wz]), got " + std::to_string(r));
+      J.row(static_cast<Eigen::Index>(k)) = J6.row(r) * (r >= 3 ? L : 1.0);
+    }
+    return J;
+  }
+  switch (task.space) {
+    case TaskSpace::Translational: return J6.topRows<3>();
+    case TaskSpace::Rotational: return J6.bottomRows<3>();
+    case TaskSpace::Full: {
+      Eigen::MatrixXd J = J6;
+      J.bottomRows<3>() *= L;
+      return J;
+    }
+  }
+  return J6;
+}
+
+}  // namespace
+
+double manipulability(const Eigen::MatrixXd& J, ManipulabilityKind kind, double rank_tol) {
+  check_jacobian(J, "manipulability");
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(J);
+  return measure_of(singular_values(svd, rank_tol, nullptr, J.rows()), kind);
+}
+
+Ellipsoid manipulability_ellipsoid(const Eigen::MatrixXd& J, double rank_tol) {
+  check_jacobian(J, "manipulability_ellipsoid");
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(J, Eigen::ComputeFullU);
+  Ellipsoid e;
+  e.axes = singular_values(svd, rank_tol, &e.rank, J.rows());
+  e.directions = svd.matrixU();
+  e.center = Eigen::VectorXd::Zero(J.rows());
+  return e;
+}
+
+Eigen::MatrixXd task_jacobian(const Model& model, Data& data, const Eigen::VectorXd& q, int frame, const Task& task) {
+  if (!(task.length_scale > 0) || !std::isfinite(task.length_scale))
+    throw ArgumentError("task_jacobian: the length scale must be > 0 (m), got " + std::to_string(task.length_scale));
+  compute_joint_jacobians(model, data, q);
+  Matrix6X<double> J6(6, model.nv);
+  frame_jacobian(model, data, frame, ReferenceFrame::LocalWorldAligned, J6);
+  return select_rows(J6, task);
+}
+
+DynamicManipulability dynamic_manipulability(const Model& model, Data& data, const Eigen::VectorXd& q,
+                                             const Eigen::VectorXd& v, int frame, const Task& task,
+                                             double rank_tol) {
+  const Eigen::MatrixXd J = task_jacobian(model, data, q, frame, task);
+  const Eigen::MatrixXd M = crba(model, data, q);
+  const Eigen::VectorXd h = nonlinear_effects(model, data, q, v);
+  const Eigen::LLT<Eigen::MatrixXd> llt(M);
+  if (llt.info() != Eigen::Success)
+    throw ModelError("dynamic_manipulability: the mass matrix is not positive definite at this configuration");
+  DynamicManipulability d;
+  d.JMinv = llt.solve(J.transpose()).transpose();
+  // J_dot v: the frame's classical acceleration at q_dd = 0, world-aligned axes
+  forward_kinematics(model, data, q, v, Eigen::VectorXd::Zero(model.nv));
+  const FrameTpl<double>& fr = model.frames[frame];
+  const Vector6<double> vf = fr.placement.act_inv_motion(data.v[fr.parent_joint]);
+  const Vector6<double> af = fr.placement.act_inv_motion(data.a[fr.parent_joint]);
+  const Eigen::Matrix3d R = data.oMi[fr.parent_joint].R * fr.placement.R;
+  Matrix6X<double> a6(6, 1);
+  a6.col(0).head<3>() = R * (af.head<3>() + vf.tail<3>().cross(vf.head<3>()));
+  a6.col(0).tail<3>() = R * af.tail<3>();
+  const Eigen::VectorXd Jdv = select_rows(a6, task).col(0);
+  d.ellipsoid = manipulability_ellipsoid(d.JMinv, rank_tol);
+  d.ellipsoid.center = Jdv - d.JMinv * h;
+  d.measure = measure_of(d.ellipsoid.axes, ManipulabilityKind::Yoshikawa);
+  return d;
+}
+
+Eigen::VectorXd manipulability_gradient(const Model& model, const Eigen::VectorXd& q, int frame,
+                                        ManipulabilityKind kind, const Task& task) {
+  if (model.nq != model.nv)
+    throw ArgumentError("manipulability_gradient: the model has joints whose configuration is not their angle "
+                        "(free flyers, continuous joints); the gradient is taken for 1-DOF joints only");
+  detail::check_size<double>(q, model.nq, "q", "manipulability_gradient");
+  Data data(model);
+  const Eigen::MatrixXd J = task_jacobian(model, data, q, frame, task);
+  check_jacobian(J, "manipulability_gradient");
+  if (J.rows() > J.cols())
+    throw ArgumentError("manipulability_gradient: the task has more rows (" + std::to_string(J.rows()) +
+                        ") than the arm has joints (" + std::to_string(J.cols()) + "): every measure is 0 there");
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(J, Eigen::ComputeThinU | Eigen::ComputeThinV);
+  const Eigen::VectorXd s = singular_values(svd, 1e-10);
+  const Eigen::Index m = s.size();
+  if (kind == ManipulabilityKind::Condition && s[m - 1] <= 0)
+    throw ArgumentError("manipulability_gradient: the condition number is infinite at a singular configuration "
+                        "(use inverse_condition)");
+  const ModelTpl<Dual> md = model.cast<Dual>();
+  DataTpl<Dual> dd(md);
+  Eigen::VectorXd grad(model.nv);
+  for (int k = 0; k < model.nv; ++k) {
+    VectorX<Dual> qd(model.nq);
+    for (int i = 0; i < model.nq; ++i) qd[i] = Dual(q[i], i == k ? 1.0 : 0.0);
+    compute_joint_jacobians(md, dd, qd);
+    Matrix6X<Dual> J6(6, model.nv);
+    frame_jacobian(md, dd, frame, ReferenceFrame::LocalWorldAligned, J6);
+    Matrix6X<double> dJ6(6, model.nv);
+    for (int r = 0; r < 6; ++r)
+      for (int c = 0; c < model.nv; ++c) dJ6(r, c) = J6(r, c).deriv();
+    const Eigen::MatrixXd dJ = select_rows(dJ6, task);
+    Eigen::VectorXd ds(m);  // first-order perturbation of the singular values
+    for (Eigen::Index i = 0; i < m; ++i) ds[i] = svd.matrixU().col(i).dot(dJ * svd.matrixV().col(i));
+    double g = 0;
+    switch (kind) {
+      case ManipulabilityKind::Yoshikawa:
+        for (Eigen::Index i = 0; i < m; ++i) {
+          double p = ds[i];
+          for (Eigen::Index j = 0; j < m; ++j)
+            if (j != i) p *= s[j];
+          g += p;
+        }
+        break;
+      case ManipulabilityKind::MinSingular: g = ds[m - 1]; break;
+      case ManipulabilityKind::InverseCondition: g = (ds[m - 1] * s[0] - s[m - 1] * ds[0]) / (s[0] * s[0]); break;
+      case ManipulabilityKind::Condition: g = (ds[0] * s[m - 1] - s[0] * ds[m - 1]) / (s[m - 1] * s[m - 1]); break;
+      case ManipulabilityKind::HarmonicMean: {
+        if (s[m - 1] <= 0) {  // the leading term sqrt(m) s_min at a singularity
+          g = std::sqrt(double(m)) * ds[m - 1];
+          break;
+        }
+        const double w = measure_of(s, kind);
+        double sum = 0;
+        for (Eigen::Index i = 0; i < m; ++i) sum += ds[i] / (s[i] * s[i] * s[i]);
+        g = w * w * w / double(m) * sum;
+        break;
+      }
+    }
+    grad[k] = g;
+  }
+  return grad;
+}
+
+namespace {
+
+/// Gauss-Legendre nodes and weights on [-1, 1].
+void gauss_legendre(int n, Eigen::VectorXd& x, Eigen::VectorXd& w) {
+  x.resize(n);
+  w.resize(n);
+  for (int i = 0; i < n; ++i) {
+    double z = std::cos(M_PI * (i + 0.75) / (n + 0.5)), dp = 0;
+    for (int it = 0; it < 100; ++it) {
+      double p0 = 1, p1 = z;
+      for (int k = 2; k <= n; ++k) {
+        const double p2 = ((2 * k - 1) * z * p1 - (k - 1) * p0) / k;
+        p0 = p1;
+        p1 = p2;
+      }
+      dp = n * (z * p1 - p0) / (z * z - 1);
+      const double dz = p1 / dp;
+      z -= dz;
+      if (std::abs(dz) < 1e-15) break;
+    }
+    x[i] = z;
+    w[i] = 2 / ((1 - z * z) * dp * dp);
+  }
+}
+
+/// sum_k w_k p(u_k) F(u_k) / sum_k w_k p(u_k) over a rule of resolution `level` on the sphere of R^m.
+Eigen::MatrixXd sphere_rule(int m, int level, const std::function<double(const Eigen::VectorXd&)>& p,
+                            const std::function<Eigen::MatrixXd(const Eigen::VectorXd&)>& F) {
+  Eigen::MatrixXd acc = Eigen::MatrixXd::Zero(m, m);
+  double mass = 0;
+  auto add = [&](const Eigen::VectorXd& u, double w) {
+    const double pu = w * p(u);
+    if (!std::isfinite(pu) || pu < 0)
+      throw ArgumentError("direction density: the density must be finite and >= 0 (got " + std::to_string(pu / w) +
+                          ")");
+    if (pu == 0) return;
+    acc += pu * F(u);
+    mass += pu;
+  };
+  if (m == 2) {
+    const int n = 8 << level;
+    for (int k = 0; k < n; ++k) {
+      const double th = 2 * M_PI * (k + 0.5) / n;
+      add((Eigen::VectorXd(2) << std::cos(th), std::sin(th)).finished(), 1.0);
+    }
+  } else {
+    const int nz = 4 << level, nphi = 2 * nz;
+    Eigen::VectorXd z, wz;
+    gauss_legendre(nz, z, wz);
+    for (int i = 0; i < nz; ++i) {
+      const double r = std::sqrt(std::max(0.0, 1 - z[i] * z[i]));
+      for (int k = 0; k < nphi; ++k) {
+        const double ph = 2 * M_PI * (k + 0.5) / nphi;
+        add((Eigen::VectorXd(3) << r * std::cos(ph), r * std::sin(ph), z[i]).finished(), wz[i]);
+      }
+    }
+  }
+  if (!(mass > 0)) throw ArgumentError("direction density: the density vanishes on the whole sphere");
+  return acc / mass;
+}
+
+Eigen::MatrixXd adaptive_moment(int m, const std::function<double(const Eigen::VectorXd&)>& p,
+                                const std::function<Eigen::MatrixXd(const Eigen::VectorXd&)>& F, double tol,
+                                double* error, const char* fn) {
+  if (m != 2 && m != 3)
+    throw ArgumentError(std::string(fn) + ": direction densities are integrated on task spheres of dimension "
+                        "2 or 3 (got m = " + std::to_string(m) + ")");
+  if (!(tol > 0)) throw ArgumentError(std::string(fn) + ": tol must be > 0");
+  Eigen::MatrixXd prev = sphere_rule(m, 0, p, F);
+  for (int level = 1; level <= (m == 2 ? 16 : 8); ++level) {
+    const Eigen::MatrixXd cur = sphere_rule(m, level, p, F);
+    const double diff = (cur - prev).cwiseAbs().maxCoeff() / std::max(1e-300, cur.cwiseAbs().maxCoeff());
+    if (error) *error = diff;
+    if (diff < tol) return cur;
+    prev = cur;
+  }
+  throw ConvergenceError(std::string(fn) + ": the quadrature did not reach the tolerance " + std::to_string(tol) +
+                             " (the density is too concentrated; raise tol)");
+}
+
+}  // namespace
+
+Eigen::MatrixXd direction_second_moment(int m, const std::function<double(const Eigen::VectorXd&)>& density,
+                                        double tol, double* error) {
+  return adaptive_moment(m, density, [](const Eigen::VectorXd& u) { return Eigen::MatrixXd(u * u.transpose()); },
+                         tol, error, "direction_second_moment");
+}
+
+Eigen::MatrixXd deviation_second_moment(const Eigen::VectorXd& direction, double g, double tol, double* error) {
+  const int m = static_cast<int>(direction.size());
+  if (!(direction.norm() > 0) || !direction.allFinite())
+    throw ArgumentError("deviation_second_moment: the nominal direction must be a finite non-zero vector");
+  if (!(g >= 0) || !std::isfinite(g))
+    throw ArgumentError("deviation_second_moment: the deviation magnitude g must be finite and >= 0");
+  const Eigen::VectorXd e = direction.normalized();
+  return adaptive_moment(
+      m, [](const Eigen::VectorXd&) { return 1.0; },
+      [&](const Eigen::VectorXd& u) {
+        const Eigen::VectorXd x = u + g * e;
+        const double nx = x.norm();
+        if (nx < 1e-300) return Eigen::MatrixXd(Eigen::MatrixXd::Zero(m, m));
+        const Eigen::VectorXd s = x / nx;
+        return Eigen::MatrixXd(s * s.transpose());
+      },
+      tol, error, "deviation_second_moment");
+}
+
+double stochastic_singularity_measure(const Eigen::MatrixXd& J, const Eigen::MatrixXd& Sigma, double rank_tol) {
+  check_jacobian(J, "stochastic_singularity_measure");
+  const Eigen::Index m = J.rows();
+  const Eigen::MatrixXd S = Sigma.size() ? Sigma : Eigen::MatrixXd(Eigen::MatrixXd::Identity(m, m) / double(m));
+  if (S.rows() != m || S.cols() != m)
+    throw ArgumentError("stochastic_singularity_measure: the second moment must be " + std::to_string(m) + " x " +
+                        std::to_string(m));
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(J, Eigen::ComputeFullU);
+  int r = 0;
+  singular_values(svd, rank_tol, &r);
+  const Eigen::MatrixXd Ur = svd.matrixU().leftCols(r);
+  return S.trace() - (Ur.transpose() * S * Ur).trace();  // trace((I - U_r U_r^T) Sigma)
+}
+
+}  // namespace flexdyn

@@ -1,0 +1,148 @@
+// Jacobian performance measures: closed forms, rank formula of the stochastic singularity
+// measure, invariances, quadrature against Monte Carlo, gradients against finite differences,
+// finiteness at singularities, the dynamic ellipsoid's shift against ABA.
+#include <catch2/catch.hpp>
+
+#include "test_models.hpp"
+
+using namespace flexdyn;
+
+namespace {
+
+const ManipulabilityKind kinds[] = {ManipulabilityKind::Yoshikawa, ManipulabilityKind::InverseCondition,
+                                    ManipulabilityKind::MinSingular, ManipulabilityKind::HarmonicMean};
+
+const Task XZ(std::vector<int>{0, 2});  // the planar arm moves in the xz plane
+
+Eigen::MatrixXd planar_jacobian(const Model& m, Data& d, double q1, double q2) {
+  return task_jacobian(m, d, Eigen::Vector2d(q1, q2), m.frame_id("tool"), XZ);
+}
+
+}  // namespace
+
+TEST_CASE("planar 2R arm: w = l1 l2 |sin q2|, zero and finite at the singularity", "[manipulability]") {
+  const Model m = load_urdf(FLEXDYN_MODELS_DIR "/planar_2r.urdf");  // l1 = 1, l2 = 0.5
+  Data d(m);
+  for (double q2 : {-2.5, -1.0, 0.3, 1.2, 3.0}) {
+    const Eigen::MatrixXd J = planar_jacobian(m, d, 0.7, q2);
+    CHECK(manipulability(J) == Approx(1.0 * 0.5 * std::abs(std::sin(q2))).epsilon(1e-12));
+  }
+  const Eigen::MatrixXd Js = planar_jacobian(m, d, 0.4, 0.0);
+  for (auto k : kinds) {
+    const double w = manipulability(Js, k);
+    CHECK(std::isfinite(w));
+    CHECK(w == Approx(0.0).margin(1e-12));
+  }
+  CHECK(std::isinf(manipulability(Js, ManipulabilityKind::Condition)));
+  CHECK(stochastic_singularity_measure(Js) == Approx(0.5));  // (m - r) / m = 1/2
+  CHECK(stochastic_singularity_measure(planar_jacobian(m, d, 0.4, 1.0)) == Approx(0.0).margin(1e-14));
+  const Ellipsoid e = manipulability_ellipsoid(Js);
+  CHECK(e.rank == 1);
+  CHECK(e.axes[1] == 0.0);
+  CHECK(manipulability_gradient(m, Eigen::Vector2d(0.4, 0.0), m.frame_id("tool"), ManipulabilityKind::Yoshikawa, XZ)
+            .allFinite());
+}
+
+TEST_CASE("E_s = (m - r) / m for random Jacobians of every rank; measures are invariant", "[manipulability]") {
+  std::mt19937 rng(3);
+  for (int m = 2; m <= 6; ++m)
+    for (int r = 0; r <= m; ++r) {
+      const int n = m + 2;
+      const Eigen::MatrixXd J = flexdyn_test::random_matrix(m, r, rng) * flexdyn_test::random_matrix(r, n, rng);
+      CHECK(stochastic_singularity_measure(J.size() ? J : Eigen::MatrixXd::Zero(m, n)) ==
+            Approx(double(m - r) / m).margin(1e-12));
+    }
+  // rotating the base frame (J -> R J) and reordering the joints (J -> J P) change nothing
+  const Eigen::MatrixXd J = flexdyn_test::random_matrix(3, 5, rng);
+  const Eigen::Matrix3d R = Eigen::Quaterniond::UnitRandom().toRotationMatrix();
+  Eigen::PermutationMatrix<Eigen::Dynamic> P(5);
+  P.indices() << 3, 0, 4, 1, 2;
+  for (auto k : kinds) {
+    const double w = manipulability(J, k);
+    CHECK(manipulability(R * J, k) == Approx(w).epsilon(1e-12));
+    CHECK(manipulability(J * P, k) == Approx(w).epsilon(1e-12));
+  }
+  CHECK(manipulability(flexdyn_test::random_matrix(4, 3, rng)) == 0.0);  // more task rows than joints
+  CHECK(stochastic_singularity_measure(flexdyn_test::random_matrix(4, 3, rng)) == Approx(0.25));
+  CHECK_THROWS_AS(manipulability(Eigen::MatrixXd::Constant(2, 3, std::nan(""))), ArgumentError);
+}
+
+TEST_CASE("direction quadrature agrees with Monte Carlo; the deviation family's limits", "[manipulability][stochastic]") {
+  const Eigen::Vector3d e = Eigen::Vector3d(1, 2, 2).normalized();
+  auto density = [&](const Eigen::VectorXd& x) { return std::exp(3.0 * e.dot(x)); };
+  double err = 0;
+  const Eigen::MatrixXd S = direction_second_moment(3, density, 1e-9, &err);
+  CHECK(err < 1e-9);
+  CHECK(S.trace() == Approx(1.0).epsilon(1e-12));
+  // Monte Carlo by rejection sampling; each entry of x x^T is bounded by 1, so 5 sigma < 5 / sqrt(N)
+  std::mt19937 rng(7);
+  std::normal_distribution<double> N01;
+  std::uniform_real_distribution<double> U(0, 1);
+  const int N = 200000;
+  Eigen::Matrix3d mc = Eigen::Matrix3d::Zero();
+  int accepted = 0;
+  while (accepted < N) {
+    Eigen::Vector3d x(N01(rng), N01(rng), N01(rng));
+    x.normalize();
+    if (U(rng) * std::exp(3.0) > density(x)) continue;
+    mc += x * x.transpose();
+    ++accepted;
+  }
+  mc /= N;
+  CHECK((mc - S).cwiseAbs().maxCoeff() < 5.0 / std::sqrt(double(N)));
+  // deviation family: g = 0 is the uniform density, large g concentrates on e
+  CHECK((deviation_second_moment(e, 0.0) - Eigen::Matrix3d::Identity() / 3).cwiseAbs().maxCoeff() < 1e-6);
+  CHECK((deviation_second_moment(e, 50.0, 1e-6) - e * e.transpose()).cwiseAbs().maxCoeff() < 1e-3);
+  // a direction density changes E_s: a rank-2 Jacobian whose lost direction is e
+  Eigen::MatrixXd J(3, 3);
+  const Eigen::Vector3d a = e.unitOrthogonal(), b = e.cross(a);
+  J << a, b, Eigen::Vector3d::Zero();  // columns: the arm reaches span{a, b}, never e
+  CHECK(stochastic_singularity_measure(J) == Approx(1.0 / 3));
+  CHECK(stochastic_singularity_measure(J, S) == Approx(e.dot(S * e)).epsilon(1e-10));
+  CHECK(e.dot(S * e) > 0.5);  // the density favours e, so the lost direction costs more
+  CHECK_THROWS_AS(direction_second_moment(4, density), ArgumentError);
+  CHECK_THROWS_AS(direction_second_moment(2, [](const Eigen::VectorXd&) { return -1.0; }), ArgumentError);
+}
+
+TEST_CASE("gradients of the measures equal central finite differences", "[manipulability][gradient]") {
+  const Model m = flexdyn_test::serial_chain(4);
+  Data d(m);
+  const int tool = m.nframes() - 1;
+  std::mt19937 rng(11);
+  for (int trial = 0; trial < 3; ++trial) {
+    const Eigen::VectorXd q = flexdyn_test::random_vector(4, rng);
+    for (const Task& task : {Task(TaskSpace::Translational), Task(std::vector<int>{0, 1, 5}, 0.5)}) {
+      for (auto k : kinds) {
+        const Eigen::VectorXd g = manipulability_gradient(m, q, tool, k, task);
+        for (int i = 0; i < 4; ++i) {
+          const double h = 1e-6;
+          Eigen::VectorXd qp = q, qm = q;
+          qp[i] += h;
+          qm[i] -= h;
+          const double fd = (manipulability(task_jacobian(m, d, qp, tool, task), k) -
+                             manipulability(task_jacobian(m, d, qm, tool, task), k)) / (2 * h);
+          CHECK(g[i] == Approx(fd).epsilon(1e-5).margin(1e-8));
+        }
+      }
+    }
+  }
+}
+
+TEST_CASE("dynamic manipulability: J M^-1 and the shift b = J_dot v - J M^-1 h", "[manipulability][dynamic]") {
+  const Model m = load_urdf(FLEXDYN_MODELS_DIR "/planar_2r.urdf");
+  Data d(m);
+  const Eigen::Vector2d q(0.3, 1.1), v(0.7, -0.4);
+  const int tool = m.frame_id("tool");
+  const DynamicManipulability dm = dynamic_manipulability(m, d, q, v, tool, XZ);
+  const Eigen::MatrixXd J = task_jacobian(m, d, q, tool, XZ);
+  const Eigen::MatrixXd M = crba(m, d, q);
+  CHECK((dm.JMinv - J * M.inverse()).cwiseAbs().maxCoeff() < 1e-12);
+  // with zero torque the tool accelerates by b: J aba(q, v, 0) + J_dot v (J_dot by differences)
+  const Eigen::VectorXd qdd = aba(m, d, q, v, Eigen::Vector2d::Zero());
+  const double h = 1e-6;
+  const Eigen::MatrixXd Jdot = (task_jacobian(m, d, q + h * v, tool, XZ) -
+                                task_jacobian(m, d, q - h * v, tool, XZ)) / (2 * h);
+  const Eigen::VectorXd expected = J * qdd + Jdot * v;
+  CHECK((dm.ellipsoid.center - expected).cwiseAbs().maxCoeff() < 1e-7);
+  CHECK(dm.measure == Approx(std::sqrt((dm.JMinv * dm.JMinv.transpose()).determinant())).epsilon(1e-10));
+}
