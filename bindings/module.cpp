@@ -689,6 +689,109 @@ PYBIND11_MODULE(_core, m) {
         "Seed ch. 7: the motors follow `motion` exactly and the deformations are integrated; u holds the motor "
         "inputs that make them follow (inverse dynamics).");
 
+  // ---- Jacobian performance measures ----------------------------------------------------------
+  auto to_task = [](const py::object& task, double L) {
+    if (py::isinstance<py::str>(task)) return Task(task_space_from_string(task.cast<std::string>()), L);
+    try {
+      return Task(task.cast<std::vector<int>>(), L);
+    } catch (const py::cast_error&) {
+      throw ArgumentError("task must be 'translational', 'rotational', 'full' or a list of rows of [vx vy vz wx wy wz]");
+    }
+  };
+  auto ellipsoid_dict = [](const Ellipsoid& e) {
+    return py::dict(py::arg("axes") = e.axes, py::arg("directions") = e.directions, py::arg("center") = e.center,
+                    py::arg("rank") = e.rank);
+  };
+  m.def("manipulability",
+        [](const py::object& J, const std::string& kind, double tol) {
+          return manipulability(as_matrix(J, "J", "manipulability"), manipulability_kind_from_string(kind), tol);
+        },
+        py::arg("J"), py::arg("kind") = "yoshikawa", py::arg("rank_tol") = 1e-10,
+        "Kinematic measure of a task Jacobian J (m x n): 'yoshikawa' sqrt(det(J J^T)), 'inverse_condition' "
+        "s_min/s_max, 'condition' s_max/s_min (inf at singularities), 'min_singular', 'harmonic_mean' "
+        "sqrt(m / sum s_i^-2). Finite (0) at singular configurations.");
+  m.def("manipulability_ellipsoid",
+        [ellipsoid_dict](const py::object& J, double tol) {
+          return ellipsoid_dict(manipulability_ellipsoid(as_matrix(J, "J", "manipulability_ellipsoid"), tol));
+        },
+        py::arg("J"), py::arg("rank_tol") = 1e-10, "Semi-axes (singular values), directions (U), rank.");
+  m.def("task_jacobian",
+        [to_task](const Model& mo, Data& d, const py::object& q, const py::object& frame, const py::object& task,
+                  double L) -> MatrixXd {
+          check_data(mo, d, "task_jacobian");
+          return task_jacobian(mo, d, as_configuration(mo, q, "task_jacobian"), frame_index(mo, frame), to_task(task, L));
+        },
+        py::arg("model"), py::arg("data"), py::arg("q"), py::arg("frame"), py::arg("task") = "translational",
+        py::arg("length_scale") = 1.0,
+        "Frame Jacobian in world-aligned axes, rows of the task: 'translational', 'rotational', 'full' (angular rows "
+        "x length_scale) or a list of rows of [vx vy vz wx wy wz].");
+  m.def("dynamic_manipulability",
+        [to_task, ellipsoid_dict](const Model& mo, Data& d, const py::object& q_, const py::object& v_,
+                                  const py::object& frame, const py::object& task, double L) {
+          check_data(mo, d, "dynamic_manipulability");
+          const VectorXd q = as_configuration(mo, q_, "dynamic_manipulability");
+          const VectorXd v = v_.is_none() ? VectorXd::Zero(mo.nv) : as_vector(v_, "v", "dynamic_manipulability");
+          const DynamicManipulability r = dynamic_manipulability(mo, d, q, v, frame_index(mo, frame), to_task(task, L));
+          py::dict out = ellipsoid_dict(r.ellipsoid);
+          out["measure"] = r.measure;
+          out["JMinv"] = r.JMinv;
+          return out;
+        },
+        py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v") = py::none(), py::arg("frame") = "tool",
+        py::arg("task") = "translational", py::arg("length_scale") = 1.0,
+        "Yoshikawa's dynamic manipulability: measure sqrt(det(J M^-1 M^-T J^T)), the ellipsoid of task accelerations "
+        "for |tau| <= 1 (axes, directions) and its centre b = J_dot v - J M^-1 h (velocity and gravity terms).");
+  m.def("manipulability_gradient",
+        [to_task](const Model& mo, const py::object& q, const py::object& frame, const std::string& kind,
+                  const py::object& task, double L) -> VectorXd {
+          return manipulability_gradient(mo, as_vector(q, "q", "manipulability_gradient"), frame_index(mo, frame),
+                                         manipulability_kind_from_string(kind), to_task(task, L));
+        },
+        py::arg("model"), py::arg("q"), py::arg("frame"), py::arg("kind") = "yoshikawa",
+        py::arg("task") = "translational", py::arg("length_scale") = 1.0,
+        "d measure / dq by autodiff of the Jacobian and first-order singular-value perturbation.");
+  m.def("stochastic_singularity_measure",
+        [](const py::object& J_, const py::object& density, double tol, double rank_tol, double damping) {
+          const MatrixXd J = as_matrix(J_, "J", "stochastic_singularity_measure");
+          const int mrows = static_cast<int>(J.rows());
+          MatrixXd Sigma;
+          double err = 0;
+          if (density.is_none()) {
+            // uniform: Sigma = I / m, closed form
+          } else if (py::isinstance<py::tuple>(density) && py::len(density) == 3 &&
+                     py::str(density[py::int_(0)]).cast<std::string>() == "deviation") {
+            const double g = density[py::int_(1)].cast<double>();
+            const VectorXd e = as_vector(density[py::int_(2)], "direction", "stochastic_singularity_measure");
+            if (e.size() != mrows)
+              throw ArgumentError("stochastic_singularity_measure: the deviation direction has " +
+                                  std::to_string(e.size()) + " entries, the task " + std::to_string(mrows));
+            Sigma = deviation_second_moment(e, g, tol, &err);
+          } else if (PyCallable_Check(density.ptr())) {
+            Sigma = direction_second_moment(mrows, [&](const Eigen::VectorXd& x) {
+              return density(x).cast<double>();
+            }, tol, &err);
+          } else {
+            throw ArgumentError("stochastic_singularity_measure: density must be None (uniform), a callable p(x) on "
+                                "the unit sphere, or ('deviation', g, direction)");
+          }
+          return stochastic_singularity_measure(J, Sigma, rank_tol, damping);
+        },
+        py::arg("J"), py::arg("density") = py::none(), py::arg("tol") = 1e-6, py::arg("rank_tol") = 1e-10,
+        py::arg("damping") = 0.0,
+        "E_s = E[x^T (I - J J^+) x] for unit task directions x with the given density: None = uniform, exactly "
+        "(m - r)/m; a callable p(x) (need not be normalised) or ('deviation', g, direction), integrated over the "
+        "task sphere (m = 2 or 3) to relative tolerance tol. damping > 0: the damped least-squares inverse.");
+  m.def("direction_second_moment",
+        [](int mdim, const py::function& density, double tol) {
+          double err = 0;
+          const MatrixXd S = direction_second_moment(mdim, [&](const Eigen::VectorXd& x) {
+            return density(x).cast<double>();
+          }, tol, &err);
+          return py::make_tuple(S, err);
+        },
+        py::arg("m"), py::arg("density"), py::arg("tol") = 1e-6,
+        "(Sigma = E[x x^T], error estimate) of a direction density on the unit sphere of R^m (m = 2, 3).");
+
   m.def("load_compliant_urdf", [](const py::object& path, bool fb) {
           return load_compliant_urdf(py::str(py::module_::import("os").attr("fspath")(path)).cast<std::string>(), fb);
         }, py::arg("path"), py::arg("floating_base") = false,

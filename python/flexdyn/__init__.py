@@ -39,6 +39,8 @@ from ._core import (  # noqa: F401
     compliant_inverse_dynamics,
     compute_joint_jacobians,
     crba,
+    direction_second_moment,
+    dynamic_manipulability,
     end_effector_error,
     forward_kinematics,
     frame_jacobian,
@@ -46,6 +48,9 @@ from ._core import (  # noqa: F401
     generalized_gravity,
     integrate,
     load_compliant_urdf,
+    manipulability,
+    manipulability_ellipsoid,
+    manipulability_gradient,
     load_compliant_urdf_string,
     load_urdf,
     load_urdf_string,
@@ -66,6 +71,8 @@ from ._core import (  # noqa: F401
     small_to_exact_state,
     exact_to_small_state,
     static_deflection,
+    stochastic_singularity_measure,
+    task_jacobian,
 )
 
 

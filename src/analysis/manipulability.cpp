@@ -319,7 +319,10 @@ Eigen::MatrixXd deviation_second_moment(const Eigen::VectorXd& direction, double
       tol, error, "deviation_second_moment");
 }
 
-double stochastic_singularity_measure(const Eigen::MatrixXd& J, const Eigen::MatrixXd& Sigma, double rank_tol) {
+double stochastic_singularity_measure(const Eigen::MatrixXd& J, const Eigen::MatrixXd& Sigma, double rank_tol,
+                                      double damping) {
+  if (!(damping >= 0) || !std::isfinite(damping))
+    throw ArgumentError("stochastic_singularity_measure: damping must be finite and >= 0");
   check_jacobian(J, "stochastic_singularity_measure");
   const Eigen::Index m = J.rows();
   const Eigen::MatrixXd S = Sigma.size() ? Sigma : Eigen::MatrixXd(Eigen::MatrixXd::Identity(m, m) / double(m));
@@ -328,7 +331,13 @@ double stochastic_singularity_measure(const Eigen::MatrixXd& J, const Eigen::Mat
                         std::to_string(m));
   const Eigen::JacobiSVD<Eigen::MatrixXd> svd(J, Eigen::ComputeFullU);
   int r = 0;
-  singular_values(svd, rank_tol, &r);
+  const Eigen::VectorXd sv = singular_values(svd, rank_tol, &r, m);
+  if (damping > 0) {  // trace((I - U diag(s^2 / (s^2 + l^2)) U^T) Sigma)
+    const Eigen::MatrixXd US = svd.matrixU().transpose() * S * svd.matrixU();
+    double e = 0;
+    for (Eigen::Index i = 0; i < m; ++i) e += US(i, i) * damping * damping / (sv[i] * sv[i] + damping * damping);
+    return e;
+  }
   const Eigen::MatrixXd Ur = svd.matrixU().leftCols(r);
   return S.trace() - (Ur.transpose() * S * Ur).trace();  // trace((I - U_r U_r^T) Sigma)
 }

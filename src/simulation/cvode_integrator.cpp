@@ -11,6 +11,7 @@
 #include <sunmatrix/sunmatrix_dense.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <exception>
 #include <sstream>
 
@@ -66,10 +67,18 @@ int error_handler_install(CvodeRun& r) {
 }
 #endif
 
+/// CVodeGetReturnFlagName's text (the caller owns and frees the string SUNDIALS allocates).
+std::string flag_name(int flag) {
+  char* name = CVodeGetReturnFlagName(flag);
+  std::string s = name ? name : "unknown flag";
+  std::free(name);
+  return s;
+}
+
 void check(int flag, const char* call, CvodeRun& r) {
   if (flag >= 0) return;
   std::ostringstream os;
-  os << "CVODE: " << call << " failed with " << CVodeGetReturnFlagName(flag) << " (" << flag << ")";
+  os << "CVODE: " << call << " failed with " << flag_name(flag) << " (" << flag << ")";
   if (!r.message.empty()) os << ": " << r.message;
   throw SimulationError(os.str());
 }
@@ -328,7 +337,7 @@ void integrate_cvode(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd&
       if (r.failure) std::rethrow_exception(r.failure);
       if (flag < 0) {
         std::ostringstream os;
-        os << "CVODE failed at " << state_summary(t, view(r.y)) << " with " << CVodeGetReturnFlagName(flag) << " ("
+        os << "CVODE failed at " << state_summary(t, view(r.y)) << " with " << flag_name(flag) << " ("
            << flag << ")";
         if (!r.message.empty()) os << ": " << r.message;
         throw SimulationError(os.str());

@@ -36,6 +36,13 @@ TEST_CASE("planar 2R arm: w = l1 l2 |sin q2|, zero and finite at the singularity
   CHECK(std::isinf(manipulability(Js, ManipulabilityKind::Condition)));
   CHECK(stochastic_singularity_measure(Js) == Approx(0.5));  // (m - r) / m = 1/2
   CHECK(stochastic_singularity_measure(planar_jacobian(m, d, 0.4, 1.0)) == Approx(0.0).margin(1e-14));
+  // damped least squares: E_s = mean of lambda^2 / (s^2 + lambda^2); -> exact value as lambda -> 0
+  const Eigen::MatrixXd Jn = planar_jacobian(m, d, 0.4, 0.05);
+  const Eigen::VectorXd sv = Eigen::JacobiSVD<Eigen::MatrixXd>(Jn).singularValues();
+  const double lam = 0.1;
+  CHECK(stochastic_singularity_measure(Jn, Eigen::MatrixXd(), 1e-10, lam) ==
+        Approx(0.5 * (lam * lam / (sv[0] * sv[0] + lam * lam) + lam * lam / (sv[1] * sv[1] + lam * lam))));
+  CHECK(stochastic_singularity_measure(Js, Eigen::MatrixXd(), 1e-10, 1e-9) == Approx(0.5).epsilon(1e-6));
   const Ellipsoid e = manipulability_ellipsoid(Js);
   CHECK(e.rank == 1);
   CHECK(e.axes[1] == 0.0);

@@ -5,7 +5,7 @@ import sys
 
 import pytest
 
-EXPERIMENTS = ["seed_ch7", "seed_ch8", "work_precision"]
+EXPERIMENTS = ["seed_ch7", "seed_ch8", "work_precision", "manipulability"]
 
 
 @pytest.mark.parametrize("name", EXPERIMENTS)

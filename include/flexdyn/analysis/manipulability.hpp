@@ -26,7 +26,8 @@
 // vector with density P on the task sphere:
 //   E_s = E[x^T (I - J J^+) x] = trace((I - J J^+) Sigma),   Sigma = E[x x^T]
 // so a density enters only through its second moment Sigma. The uniform density has Sigma = I/m
-// and E_s = (m - r)/m exactly (r = rank J).
+// and E_s = (m - r)/m exactly (r = rank J). A damped least-squares variant (damping lambda, in task
+// units) weights each singular direction by lambda^2 / (s_i^2 + lambda^2) instead of 0 or 1.
 #pragma once
 #include <functional>
 #include <string>
@@ -101,8 +102,11 @@ Eigen::MatrixXd direction_second_moment(int m, const std::function<double(const 
 Eigen::MatrixXd deviation_second_moment(const Eigen::VectorXd& direction, double g, double tol = 1e-6,
                                         double* error = nullptr);
 
-/// E_s = trace((I - J J^+) Sigma) (Sigma = I/m when empty: the uniform density).
+/// E_s = trace((I - J J^+) Sigma) (Sigma = I/m when empty: the uniform density). With damping
+/// lambda > 0 the damped least-squares inverse J^T (J J^T + lambda^2 I)^-1 replaces J^+ (resolved
+/// rate control near singularities): J J^+ = U diag(s_i^2 / (s_i^2 + lambda^2)) U^T, and E_s
+/// rises smoothly as the arm approaches a singularity instead of jumping to (m - r)/m at it.
 double stochastic_singularity_measure(const Eigen::MatrixXd& J, const Eigen::MatrixXd& Sigma = Eigen::MatrixXd(),
-                                      double rank_tol = 1e-10);
+                                      double rank_tol = 1e-10, double damping = 0.0);
 
 }  // namespace flexdyn
