@@ -131,6 +131,18 @@ int main(int argc, char** argv) {
   algos.push_back({"compliant inverse dynamics, gear drive (small mode)",
                    small(DriveType::Gear, SmallDeformationProblem::Inverse), 212, -6, 192, -12,
                    "seed's joint-deformation algorithm (Table 7.1)"});
+  algos.push_back({"static-deflection residual, small mode (1+6n per step)",
+                   [](int n) {
+                     const SmallDeformationModel sm(compliant_serial_chain(n, DriveType::Gear));
+                     SmallDeformationDataTpl<Counted> d(sm);
+                     VectorX<Counted> x = constant(sm.nx(), 1e-3);
+                     for (int i = 0; i < n; ++i) x[7 * i] = Counted(0.3);
+                     const VectorX<Counted> rest = constant(sm.nx(), 0.0), hold = constant(n, 0.0);
+                     OpCountScope scope;
+                     small_deformation_dynamics<Counted>(sm, d, x, rest, hold, SmallDeformationProblem::Inverse);
+                     return scope.counts();
+                   },
+                   0, 0, 0, 0, ""});
   algos.push_back({"compliant forward dynamics, gear drive (exact mode)", compliant_fd(DriveType::Gear), 0, 0, 0, 0,
                    ""});
   algos.push_back({"compliant forward dynamics, direct drive (exact mode)", compliant_fd(DriveType::Direct), 0, 0,
