@@ -194,7 +194,7 @@ int schur_setup(SUNLinearSolver LS, SUNMatrix A) {
   return flag;
 }
 
-int schur_solve(SUNLinearSolver LS, SUNMatrix A, N_Vector x, N_Vector b, realtype tol) {
+int schur_solve(SUNLinearSolver LS, SUNMatrix, N_Vector x, N_Vector b, realtype tol) {
   SchurContent& c = schur(LS);
   const realtype* bb = N_VGetArrayPointer(b);
   realtype* xx = N_VGetArrayPointer(x);
