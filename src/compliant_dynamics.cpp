@@ -20,6 +20,11 @@ Eigen::VectorXd CompliantModel::undeformed_configuration(const Eigen::VectorXd& 
                              ? std::atan2(q_rigid[jr.idx_q + 1], q_rigid[jr.idx_q])
                              : q_rigid[jr.idx_q];
     if (rotor_joint[i] >= 0) q[augmented.joints[rotor_joint[i]].idx_q] = params[i].gear_ratio * angle;
+    if (jr.type == JointType::Prismatic) {  // X = (1, a q)
+      q.segment<3>(jl.idx_q) = jr.axis * angle;
+      q.segment<4>(jl.idx_q + 3) = Eigen::Quaterniond::Identity().coeffs();
+      continue;
+    }
     const Eigen::Quaterniond quat(Eigen::AngleAxisd(angle, jr.axis));
     q.segment<3>(jl.idx_q).setZero();
     q.segment<4>(jl.idx_q + 3) = quat.coeffs();  // x, y, z, w
@@ -41,7 +46,8 @@ Eigen::VectorXd CompliantModel::undeformed_velocity(const Eigen::VectorXd& q_rig
     }
     const double qd = v_rigid[jr.idx_v];
     if (rotor_joint[i] >= 0) v[augmented.joints[rotor_joint[i]].idx_v] = params[i].gear_ratio * qd;
-    v.segment<3>(jl.idx_v + 3) = jr.axis * qd;  // the axis is invariant under the joint rotation
+    if (jr.type == JointType::Prismatic) v.segment<3>(jl.idx_v) = jr.axis * qd;
+    else v.segment<3>(jl.idx_v + 3) = jr.axis * qd;  // the axis is invariant under the joint rotation
   }
   return v;
 }

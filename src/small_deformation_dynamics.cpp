@@ -59,6 +59,9 @@ SmallDeformationModel::SmallDeformationModel(const CompliantModel& cm) : complia
                        "(use the exact formulation, CompliantModel, for mixed robots)");
     SmallDeformationJoint& J = joints[static_cast<std::size_t>(i)];
     const auto& jm = rm.joints[i];
+    if (jm.type == JointType::Prismatic)
+      throw ModelError("small-deformation model: " + joint_label(cm, i) +
+                       " is a compliant prismatic joint; those are supported in the exact formulation only");
     const CompliantJointParams& par = cm.params[i];
     J.parent = rm.parents[i];
     J.drive = par.drive;

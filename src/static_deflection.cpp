@@ -54,7 +54,9 @@ VectorX<S> static_balance(const CompliantModel& cm, const ModelTpl<S>& aug, Data
     const SE3Tpl<S> X = joint_transform(jl, SE3Tpl<S>(), q);
     const Vector3<S> axis = cm.rigid.joints[i].axis.cast<S>();
     const JointSpringResult<S> s =
-        gear_joint_spring<S>(cm.params[i], axis, X, Vector6<S>::Zero(), q[jrot.idx_q], S(0));
+        cm.rigid.joints[i].type == JointType::Prismatic
+            ? prismatic_joint_spring<S>(cm.params[i], axis, X, Vector6<S>::Zero(), q[jrot.idx_q], S(0))
+            : gear_joint_spring<S>(cm.params[i], axis, X, Vector6<S>::Zero(), q[jrot.idx_q], S(0));
     r.template segment<6>(jl.idx_v) -= s.tau_link;
     r[jrot.idx_v] -= s.tau_rotor;
   }

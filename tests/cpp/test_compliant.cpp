@@ -568,3 +568,69 @@ TEST_CASE("rigid limit in motion: motor torques converge to rigid RNEA plus roto
     previous = err;
   }
 }
+
+namespace {
+
+/// A chain alternating compliant revolute and compliant prismatic joints (random axes, placements).
+CompliantModel mixed_chain(unsigned seed, BacklashLaw law, double backlash, double damping) {
+  std::mt19937 rng(seed);
+  std::srand(seed);
+  Model rigid;
+  for (int i = 1; i <= 4; ++i) {
+    const Eigen::Vector3d axis = Eigen::Vector3d::Random().normalized();
+    const JointType t = i % 2 ? JointType::Prismatic : JointType::Revolute;
+    const int id = rigid.add_joint(i - 1, JointModelTpl<double>::make(t, axis), flexdyn_test::random_placement(rng),
+                                   "j" + std::to_string(i));
+    rigid.append_body(id, flexdyn_test::random_inertia(rng));
+  }
+  CompliantJointParams p = anisotropic(1.0);
+  p.B_t = damping * Eigen::Vector3d(2, 3, 4).asDiagonal();
+  p.B_r = damping * Eigen::Matrix3d::Identity();
+  p.backlash = backlash;
+  p.backlash_law = law;
+  p.hertz_stiffness = 3e3;
+  p.hunt_crossley = 0.5;
+  p.rotor_damping = damping * 0.1;
+  return CompliantModel(rigid, std::vector<bool>(5, true), std::vector<CompliantJointParams>(5, p));
+}
+
+}  // namespace
+
+TEST_CASE("compliant prismatic joints: exact power balance, undamped and with dampers and backlash",
+          "[compliant][prismatic][energy]") {
+  std::mt19937 rng(21);
+  check_power_balance(mixed_chain(5, BacklashLaw::PiecewiseLinear, 0.0, 0.0), rng, 4, "undamped");
+  check_power_balance(mixed_chain(6, BacklashLaw::PiecewiseLinear, 0.004, 1.0), rng, 4, "piecewise-linear");
+  check_power_balance(mixed_chain(7, BacklashLaw::Hertz, 0.004, 1.0), rng, 4, "Hertz");
+  check_power_balance(mixed_chain(8, BacklashLaw::ContinuousTorque, 0.004, 1.0), rng, 4, "continuous");
+}
+
+TEST_CASE("compliant prismatic joints: a lifted mass sags m g / k; inverse and forward dynamics agree",
+          "[compliant][prismatic][static]") {
+  Model rigid;
+  const int id = rigid.add_joint(0, JointModelTpl<double>::make(JointType::Prismatic, Eigen::Vector3d::UnitZ()),
+                                 SE3(), "lift");
+  const double mass = 7.0, k = 2e5, N = 400.0;  // lead screw: 400 rad per metre
+  rigid.append_body(id, Inertia(mass, Eigen::Vector3d::Zero(), 0.1 * Eigen::Matrix3d::Identity()));
+  CompliantJointParams p = CompliantJointParams::isotropic(k, 10, 1e4, 1);
+  p.rotor_inertia = 1e-4 * Eigen::Matrix3d::Identity();
+  p.gear_ratio = N;
+  const CompliantModel cm(rigid, {false, true}, {CompliantJointParams(), p});
+  const StaticDeflectionResult res = static_deflection(cm, Eigen::VectorXd::Constant(1, 0.2));
+  const auto& jl = cm.augmented.joints[cm.link_joint[1]];
+  CHECK(res.q[jl.idx_q + 2] == Approx(0.2 - mass * 9.81 / k).epsilon(1e-9));  // X.p_z = q + d_z
+  CHECK(std::abs(res.u[0]) == Approx(mass * 9.81 / N).epsilon(1e-9));       // the screw holds m g
+  CHECK(sensed_configuration(cm, res.q)[0] == Approx(0.2));
+  // inverse dynamics then forward dynamics at a moving state
+  CompliantData cd(cm), cd2(cm);
+  Eigen::VectorXd q = res.q, v = Eigen::VectorXd::Zero(cm.nv());
+  v.setConstant(0.3);
+  const Eigen::VectorXd u = compliant_inverse_dynamics(cm, cd, q, v, Eigen::VectorXd::Constant(1, 1.5));
+  const Eigen::VectorXd ddq = compliant_forward_dynamics(cm, cd2, q, v, u);
+  CHECK((ddq - cd.data.ddq).cwiseAbs().maxCoeff() < 1e-8 * (1 + ddq.cwiseAbs().maxCoeff()));
+  CHECK(ddq[cm.augmented.joints[cm.rotor_joint[1]].idx_v] == Approx(N * 1.5).epsilon(1e-9));
+  // the small-deformation formulation refuses it with a named error
+  CHECK_THROWS_WITH(SmallDeformationModel(cm), Catch::Contains("'lift'") && Catch::Contains("prismatic"));
+  p.drive = DriveType::Direct;
+  CHECK_THROWS_WITH(CompliantModel(rigid, {false, true}, {CompliantJointParams(), p}), Catch::Contains("gear drive"));
+}

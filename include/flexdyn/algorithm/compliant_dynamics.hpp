@@ -46,7 +46,8 @@ void compliant_generalized_forces(const CompliantModel& cm, const ModelTpl<S>& a
     } else {
       const auto& jrot = aug.joints[cm.rotor_joint[i]];
       const S theta = q[jrot.idx_q], theta_dot = v[jrot.idx_v];
-      r = gear_joint_spring<S>(par, axis, X, v_rel, theta, theta_dot);
+      r = jr.type == JointType::Prismatic ? prismatic_joint_spring<S>(par, axis, X, v_rel, theta, theta_dot)
+                                          : gear_joint_spring<S>(par, axis, X, v_rel, theta, theta_dot);
       tau.template segment<6>(jl.idx_v) = r.tau_link;
       tau[jrot.idx_v] = r.tau_rotor + u[jr.idx_v] - S(par.rotor_damping) * theta_dot;
     }

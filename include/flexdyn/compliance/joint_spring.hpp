@@ -130,4 +130,62 @@ JointSpringResult<S> direct_joint_spring(const CompliantJointParams& par, const 
   return r;
 }
 
+/// Gear-driven compliant prismatic joint (a rotor on a lead screw, N rad per m: q = theta / N in m).
+/// The link pose is X = D J(q) with J(q) = (1, a q), so D = (R_X, d), d = p_X - R_X a q (frame C),
+/// delta = log R_X. The gear spring (and its clearance) is the axial component a . d of the
+/// translational spring; the rotational spring has no clearance. Virtual work gives
+///   on the link   tau_nu = -R_X^T g_d,  tau_w = -(R_X^T g_d) x (a q) - g_w
+///   on the rotor  tau_theta = a . (R_X^T g_d) / N
+/// with g_d = dV/dd + B_t d_dot and g_w = Jr(delta)^-T K_r delta + B_r w.
+template <typename S>
+JointSpringResult<S> prismatic_joint_spring(const CompliantJointParams& par, const Vector3<S>& a,
+                                            const SE3Tpl<S>& X, const Vector6<S>& v_rel, const S& theta,
+                                            const S& theta_dot) {
+  JointSpringResult<S> r;
+  const S N(par.gear_ratio);
+  const S q = theta / N, q_dot = theta_dot / N;
+  const Vector3<S> aq = a * q;
+  const Vector3<S> nu = v_rel.template head<3>(), w = v_rel.template tail<3>();
+  r.d = X.p - X.R * aq;
+  r.delta = so3_log<S>(X.R);
+  const Vector3<S> d_dot = X.R * (nu + aq.cross(w) - a * q_dot);
+  const Matrix3<S> K_t = par.K_t.template cast<S>(), B_t = par.B_t.template cast<S>();
+  const S d_a = a.dot(r.d);
+  Vector3<S> g_el, g_damp;
+  if (par.backlash_law == BacklashLaw::PiecewiseLinear) {
+    const S excess = detail::dead_zone<S>(d_a, par.backlash);
+    const Vector3<S> e = r.d - a * (d_a - excess);
+    const Vector3<S> Ke = K_t * e;
+    r.potential = S(0.5) * e.dot(Ke);
+    const bool inside = value_of(excess) == 0.0 && par.backlash > 0;
+    g_el = inside ? Vector3<S>(Ke - a * a.dot(Ke)) : Ke;
+    g_damp = B_t * d_dot;
+  } else {
+    const Matrix3<S> Pp = Matrix3<S>::Identity() - a * a.transpose();
+    const Vector3<S> Ke = K_t * (Pp * r.d);
+    r.potential = S(0.5) * (Pp * r.d).dot(Ke);
+    g_el = Pp * Ke;
+    g_damp = Pp * (B_t * (Pp * d_dot));
+    const Eigen::Vector3d ad(value_of(a[0]), value_of(a[1]), value_of(a[2]));
+    const AxialContact<S> ax = axial_contact<S>(par, d_a, a.dot(d_dot), ad.dot(par.K_t * ad), ad.dot(par.B_t * ad));
+    g_el += a * ax.elastic;
+    g_damp += a * ax.damping;
+    r.potential += ax.potential;
+  }
+  const Vector3<S> g_d = g_el + g_damp;
+  r.dissipation = d_dot.dot(g_damp);
+  const Matrix3<S> K_r = par.K_r.template cast<S>(), B_r = par.B_r.template cast<S>();
+  const Vector3<S> Kd = K_r * r.delta, Bw = B_r * w;
+  r.potential += S(0.5) * r.delta.dot(Kd);
+  r.dissipation += w.dot(Bw);
+  const Vector3<S> g_w = so3_right_jacobian_inverse<S>(r.delta).transpose() * Kd + Bw;
+  const Vector3<S> gb = X.R.transpose() * g_d;
+  r.tau_link.template head<3>() = -gb;
+  r.tau_link.template tail<3>() = -gb.cross(aq) - g_w;
+  r.tau_rotor = a.dot(gb) / N;
+  r.moment = -g_w;
+  r.force = -g_d;
+  return r;
+}
+
 }  // namespace flexdyn

@@ -17,7 +17,9 @@
 // generalized forces drive the augmented tree, whose forward dynamics is the
 // ordinary O(n) articulated-body algorithm: links are free bodies tied by
 // springs, rotors are coupled gyroscopically to the link that carries them.
-// Rigid joints stay ordinary joints of the augmented tree.
+// Rigid joints stay ordinary joints of the augmented tree. A compliant prismatic joint (gear drive:
+// a rotor on a lead screw, N rad/m) has J(q) = (1, a q); its gear spring is the axial component of
+// the translational spring (compliance/joint_spring.hpp, prismatic_joint_spring).
 #pragma once
 #include <cmath>
 #include <vector>
@@ -66,11 +68,15 @@ struct CompliantModel {
         link_joint[i] = augmented.add_joint(parent, jm, rigid.placements[i], name);
         copy_limits(i, link_joint[i]);
       } else {
-        if (jm.type != JointType::Revolute && jm.type != JointType::RevoluteUnbounded)
-          throw ModelError("joint '" + name + "': only revolute joints can be compliant for now (got " +
+        const bool prismatic = jm.type == JointType::Prismatic;
+        if (jm.type != JointType::Revolute && jm.type != JointType::RevoluteUnbounded && !prismatic)
+          throw ModelError("joint '" + name + "': only revolute and prismatic joints can be compliant (got " +
                            joint_type_name(jm.type) + ")");
         const CompliantJointParams& p = params[i];
         p.validate(name);
+        if (prismatic && p.drive != DriveType::Gear)
+          throw ModelError("joint '" + name + "': a compliant prismatic joint needs gear drive (a rotor on a lead "
+                           "screw, gear_ratio in rad/m); direct-drive and passive prismatic joints are not supported");
         if (p.drive == DriveType::Gear) {
           rotor_joint[i] = augmented.add_joint(
               parent, JointModelTpl<double>::make(JointType::Revolute, jm.axis), rigid.placements[i],
