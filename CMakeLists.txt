@@ -48,6 +48,7 @@ add_library(flexdyn
   src/simulation/controller.cpp
   src/simulation/simulate.cpp
   src/simulation/cvode_integrator.cpp
+  src/simulation/ida_integrator.cpp
   src/simulation/fixed_step.cpp
   src/analysis/manipulability.cpp)
 add_library(flexdyn::flexdyn ALIAS flexdyn)
@@ -59,7 +60,7 @@ target_include_directories(flexdyn PUBLIC
 target_include_directories(flexdyn SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS} ${TINYXML_INCLUDE_DIR})
 target_compile_definitions(flexdyn PRIVATE TIXML_USE_STL)
 target_link_libraries(flexdyn PUBLIC Eigen3::Eigen PRIVATE ${urdfdom_LIBRARIES} ${TINYXML_LIBRARY}
-  SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixband_shared SUNDIALS::sunlinsolband_shared
+  SUNDIALS::cvode_shared SUNDIALS::ida_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixband_shared SUNDIALS::sunlinsolband_shared
   SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared)
 target_compile_options(flexdyn PRIVATE -Wall -Wextra)
 

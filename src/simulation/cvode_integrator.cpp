@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "ode.hpp"
+#include "sundials_support.hpp"
 
 #include <Eigen/LU>
 
@@ -44,36 +45,8 @@ struct CvodeRun {
   }
 };
 
-// --- version-specific calls -------------------------------------------------------------------
-#if SUNDIALS_VERSION_MAJOR >= 7
-void create_context(CvodeRun& r) { SUNContext_Create(SUN_COMM_NULL, &r.ctx); }
-int error_handler_install(CvodeRun& r) {
-  return SUNContext_PushErrHandler(
-      r.ctx,
-      [](int, const char* func, const char*, const char* msg, SUNErrCode, void* data, SUNContext) {
-        static_cast<CvodeRun*>(data)->message = std::string(func) + ": " + msg;
-      },
-      &r);
-}
-#else
-void create_context(CvodeRun& r) { SUNContext_Create(nullptr, &r.ctx); }
-int error_handler_install(CvodeRun& r) {
-  return CVodeSetErrHandlerFn(
-      r.mem,
-      [](int, const char* module, const char* function, char* msg, void* data) {
-        static_cast<CvodeRun*>(data)->message = std::string(module) + "/" + function + ": " + msg;
-      },
-      &r);
-}
-#endif
 
-/// CVodeGetReturnFlagName's text (the caller owns and frees the string SUNDIALS allocates).
-std::string flag_name(int flag) {
-  char* name = CVodeGetReturnFlagName(flag);
-  std::string s = name ? name : "unknown flag";
-  std::free(name);
-  return s;
-}
+std::string flag_name(int flag) { return sundials_flag_name(CVodeGetReturnFlagName, flag); }
 
 void check(int flag, const char* call, CvodeRun& r) {
   if (flag >= 0) return;
@@ -289,14 +262,14 @@ void integrate_cvode(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd&
   r.ode = &ode;
   r.band = opt.linear_solver != SimulationOptions::LinearSolver::Dense;
   const sunindextype N = ode.size();
-  create_context(r);
+  r.ctx = sundials_context();
   if (!r.ctx) throw SimulationError("CVODE: SUNContext_Create failed");
   r.y = N_VNew_Serial(N, r.ctx);
   if (!r.y) throw SimulationError("CVODE: N_VNew_Serial failed");
   view(r.y) = y0;
   r.mem = CVodeCreate(CV_BDF, r.ctx);
   if (!r.mem) throw SimulationError("CVODE: CVodeCreate failed");
-  check(error_handler_install(r), "installing the error handler", r);
+  check(sundials_capture_errors(r.ctx, r.mem, CVodeSetErrHandlerFn, &r.message), "installing the error handler", r);
   check(CVodeInit(r.mem, rhs_cb, t_out[0], r.y), "CVodeInit", r);
   check(CVodeSetUserData(r.mem, &r), "CVodeSetUserData", r);
   N_Vector abstol = N_VNew_Serial(N, r.ctx);

@@ -31,6 +31,8 @@ using OutputFn = std::function<void(int k, double t, const Eigen::VectorXd& y)>;
 
 void integrate_cvode(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd& t_out, const SimulationOptions& opt,
                      const OutputFn& out, std::vector<std::pair<double, int>>& events, SimulationStats& stats);
+void integrate_ida(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd& t_out, const SimulationOptions& opt,
+                   const OutputFn& out, std::vector<std::pair<double, int>>& events, SimulationStats& stats);
 void integrate_fixed_step(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd& t_out,
                           const SimulationOptions& opt, const OutputFn& out,
                           std::vector<std::pair<double, int>>& events, SimulationStats& stats);

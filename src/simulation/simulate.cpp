@@ -16,9 +16,10 @@ namespace flexdyn {
 
 SimulationOptions::Method simulation_method_from_string(const std::string& s) {
   if (s == "cvode" || s == "cvode_bdf" || s == "bdf") return SimulationOptions::Method::CvodeBdf;
+  if (s == "ida") return SimulationOptions::Method::IdaBdf;
   if (s == "rk4") return SimulationOptions::Method::RK4;
   if (s == "newmark" || s == "newmark_beta") return SimulationOptions::Method::NewmarkBeta;
-  throw ArgumentError("unknown integration method '" + s + "' (cvode, rk4, newmark)");
+  throw ArgumentError("unknown integration method '" + s + "' (cvode, ida, rk4, newmark)");
 }
 
 namespace detail {
@@ -186,7 +187,8 @@ SimulationResult run(const SmallDeformationModel& sm, CompliantArmOde& ode, cons
       throw ArgumentError("simulate: output times must increase strictly (t_out[" + std::to_string(k) + "] = " +
                           std::to_string(t_out[k]) + ")");
   if (!t_out.allFinite()) throw ArgumentError("simulate: output times must be finite");
-  if (opt.method != SimulationOptions::Method::CvodeBdf && !(opt.step > 0))
+  const bool adaptive = opt.method == SimulationOptions::Method::CvodeBdf || opt.method == SimulationOptions::Method::IdaBdf;
+  if (!adaptive && !(opt.step > 0))
     throw ArgumentError("simulate: the fixed step must be > 0, got " + std::to_string(opt.step));
   if (!(opt.rtol > 0) || !(opt.atol > 0)) throw ArgumentError("simulate: rtol and atol must be > 0");
   const int n = sm.n();
@@ -210,6 +212,7 @@ SimulationResult run(const SmallDeformationModel& sm, CompliantArmOde& ode, cons
   std::vector<std::pair<double, int>> ev;
   const auto t0 = std::chrono::steady_clock::now();
   if (opt.method == SimulationOptions::Method::CvodeBdf) integrate_cvode(ode, y0, t_out, opt, out, ev, res.stats);
+  else if (opt.method == SimulationOptions::Method::IdaBdf) integrate_ida(ode, y0, t_out, opt, out, ev, res.stats);
   else integrate_fixed_step(ode, y0, t_out, opt, out, ev, res.stats);
   res.stats.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   for (const auto& e : ev)

@@ -83,7 +83,8 @@ TEST_CASE("a torsion pendulum oscillates at sqrt(k / I) under CVODE, RK4 and New
     SimulationOptions::Method method;
     double step, tol;
   };
-  for (const M& m : {M{SimulationOptions::Method::CvodeBdf, 0, 1e-7}, M{SimulationOptions::Method::RK4, 2e-5, 1e-7},
+  for (const M& m : {M{SimulationOptions::Method::CvodeBdf, 0, 1e-7}, M{SimulationOptions::Method::IdaBdf, 0, 1e-7},
+                     M{SimulationOptions::Method::RK4, 2e-5, 1e-7},
                      M{SimulationOptions::Method::NewmarkBeta, 2e-5, 2e-4}}) {
     SimulationOptions opt;
     opt.method = m.method;
@@ -108,7 +109,8 @@ TEST_CASE("backlash events: the teeth separate at t = pi / (2 omega)", "[simulat
   Eigen::VectorXd x = Eigen::VectorXd::Zero(7), xd = Eigen::VectorXd::Zero(7);
   x[6] = d0;
   const PointToPointTrajectory hold(Eigen::VectorXd::Zero(1), Eigen::VectorXd::Zero(1), 1.0, AccelerationProfile::BangBang);
-  for (auto method : {SimulationOptions::Method::CvodeBdf, SimulationOptions::Method::RK4}) {
+  for (auto method : {SimulationOptions::Method::CvodeBdf, SimulationOptions::Method::IdaBdf,
+                      SimulationOptions::Method::RK4}) {
     SimulationOptions opt;
     opt.method = method;
     opt.step = 1e-6;
@@ -150,6 +152,12 @@ TEST_CASE("the seed arm under PD control: CVODE, RK4 and Newmark agree", "[simul
   CHECK((rn.x - ref.x).cwiseAbs().maxCoeff() < 1e-4 * scale);
   CHECK(ref.stats.jacobian_evals > 0);
   CHECK(ref.stats.steps < r4.stats.steps);
+  // IDA on the residual form gives the same trajectory
+  SimulationOptions ida = cv;
+  ida.method = SimulationOptions::Method::IdaBdf;
+  const SimulationResult ri = simulate(sm, x0, xd0, t, pd, ida);
+  CHECK((ri.x - ref.x).cwiseAbs().maxCoeff() < 1e-6 * scale);
+  CHECK(ri.stats.jacobian_evals > 0);
   // the whole Newton system solved banded gives the same trajectory
   SimulationOptions band = cv;
   band.linear_solver = SimulationOptions::LinearSolver::Band;
@@ -169,7 +177,8 @@ TEST_CASE("simulation errors are named: NaN controller, too many steps, bad time
   CallbackController nan_ctrl([](double t, const Eigen::VectorXd&, const Eigen::VectorXd&, Eigen::VectorXd& u) {
     u = Eigen::VectorXd::Constant(1, t > 0.01 ? std::nan("") : 0.0);
   });
-  for (auto method : {SimulationOptions::Method::CvodeBdf, SimulationOptions::Method::RK4}) {
+  for (auto method : {SimulationOptions::Method::CvodeBdf, SimulationOptions::Method::IdaBdf,
+                      SimulationOptions::Method::RK4}) {
     SimulationOptions opt;
     opt.method = method;
     CHECK_THROWS_WITH(simulate(sm, x, xd, linspace(0, 0.05, 3), nan_ctrl, opt),
@@ -182,6 +191,9 @@ TEST_CASE("simulation errors are named: NaN controller, too many steps, bad time
   few.max_steps = 5;
   CHECK_THROWS_WITH(simulate(sm, x, xd, linspace(0, 1.0, 3), zero, few),
                     Catch::Contains("CV_TOO_MUCH_WORK") && Catch::Contains("t = "));
+  few.method = SimulationOptions::Method::IdaBdf;
+  CHECK_THROWS_WITH(simulate(sm, x, xd, linspace(0, 1.0, 3), zero, few),
+                    Catch::Contains("IDA_TOO_MUCH_WORK") && Catch::Contains("t = "));
   CHECK_THROWS_AS(simulate(sm, x, xd, Eigen::Vector2d(1.0, 0.5), zero), ArgumentError);
   CHECK_THROWS_AS(simulate(sm, Eigen::VectorXd::Zero(3), xd, Eigen::Vector2d(0, 1), zero), ArgumentError);
 }

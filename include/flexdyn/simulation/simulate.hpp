@@ -4,6 +4,8 @@
 //               autodiff scalar (Dual, compressed to the chain's block band: O(n) sweeps)
 //               or CVODE's difference quotients; the Newton systems reduced to the rates (the
 //               positions' rows are [I, -gamma I]) and solved banded, or band / dense as they are.
+//   IDA BDF     the same system in residual form y' - f(t, y) = 0 (the DAE path for closed chains
+//               and contacts), Jacobian c_j I - df/dy from the same autodiff band, band/dense solver.
 //   RK4         classical fixed step (the seed's 0.05 ms), cubic Hermite dense output.
 //   Newmark-beta  implicit fixed step on the second-order form (average acceleration,
 //               beta = 1/4, gamma = 1/2), Newton on the accelerations.
@@ -30,7 +32,7 @@ class SimulationError : public Error {
 };
 
 struct SimulationOptions {
-  enum class Method { CvodeBdf, RK4, NewmarkBeta };
+  enum class Method { CvodeBdf, IdaBdf, RK4, NewmarkBeta };
   enum class Jacobian { Autodiff, FiniteDifference };
   /// Band and Dense: SUNDIALS' direct solvers on the whole Newton system; ReducedBand (default):
   /// the position corrections are eliminated first (the system's second-order structure), and the

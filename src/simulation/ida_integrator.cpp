@@ -1,0 +1,176 @@
+// IDA (SUNDIALS 6.4): the same system in residual form F(t, y, y') = y' - f(t, y) = 0, BDF with
+// Newton iteration; Jacobian dF/dy + c_j dF/dy' = c_j I - df/dy from the ODE's autodiff band;
+// band or dense direct solver; root finding for events. This is the DAE path the closed-chain
+// and contact formulations plug into; for the ODE it integrates the same trajectories as CVODE.
+#include <ida/ida.h>
+#include <nvector/nvector_serial.h>
+#include <sunlinsol/sunlinsol_band.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_band.h>
+#include <sunmatrix/sunmatrix_dense.h>
+
+#include <exception>
+#include <sstream>
+
+#include "ode.hpp"
+#include "sundials_support.hpp"
+
+namespace flexdyn {
+namespace detail {
+namespace {
+
+struct IdaRun {
+  SUNContext ctx = nullptr;
+  void* mem = nullptr;
+  N_Vector y = nullptr, yp = nullptr;
+  SUNMatrix A = nullptr;
+  SUNLinearSolver LS = nullptr;
+  Ode* ode = nullptr;
+  bool band = true;
+  std::string message;
+  std::exception_ptr failure;
+  Eigen::VectorXd ybuf, fbuf;
+
+  ~IdaRun() {
+    if (LS) SUNLinSolFree(LS);
+    if (A) SUNMatDestroy(A);
+    if (y) N_VDestroy(y);
+    if (yp) N_VDestroy(yp);
+    if (mem) IDAFree(&mem);
+    if (ctx) SUNContext_Free(&ctx);
+  }
+};
+
+Eigen::Map<Eigen::VectorXd> view(N_Vector v) { return {N_VGetArrayPointer(v), static_cast<Eigen::Index>(N_VGetLength(v))}; }
+
+std::string flag_name(int flag) { return sundials_flag_name(IDAGetReturnFlagName, flag); }
+
+void check(int flag, const char* call, IdaRun& r) {
+  if (flag >= 0) return;
+  std::ostringstream os;
+  os << "IDA: " << call << " failed with " << flag_name(flag) << " (" << flag << ")";
+  if (!r.message.empty()) os << ": " << r.message;
+  throw SimulationError(os.str());
+}
+
+int residual_cb(realtype t, N_Vector y, N_Vector yp, N_Vector res, void* data) {
+  auto& r = *static_cast<IdaRun*>(data);
+  try {
+    r.ybuf = view(y);
+    r.ode->rhs(t, r.ybuf, r.fbuf);
+    view(res) = view(yp) - r.fbuf;
+    return 0;
+  } catch (...) {
+    r.failure = std::current_exception();
+    return -1;
+  }
+}
+
+int jac_cb(realtype t, realtype cj, N_Vector y, N_Vector, N_Vector, SUNMatrix J, void* data, N_Vector, N_Vector,
+           N_Vector) {
+  auto& r = *static_cast<IdaRun*>(data);
+  try {
+    SUNMatZero(J);
+    r.ybuf = view(y);
+    if (r.band) {
+      r.ode->band_jacobian(t, r.ybuf, [&](int i, int j, double v) { SM_ELEMENT_B(J, i, j) = -v; });
+      for (sunindextype i = 0; i < SM_COLUMNS_B(J); ++i) SM_ELEMENT_B(J, i, i) += cj;
+    } else {
+      r.ode->band_jacobian(t, r.ybuf, [&](int i, int j, double v) { SM_ELEMENT_D(J, i, j) = -v; });
+      for (sunindextype i = 0; i < SM_COLUMNS_D(J); ++i) SM_ELEMENT_D(J, i, i) += cj;
+    }
+    return 0;
+  } catch (...) {
+    r.failure = std::current_exception();
+    return -1;
+  }
+}
+
+int root_cb(realtype t, N_Vector y, N_Vector, realtype* g, void* data) {
+  auto& r = *static_cast<IdaRun*>(data);
+  r.ybuf = view(y);
+  r.ode->events(t, r.ybuf, g);
+  return 0;
+}
+
+}  // namespace
+
+void integrate_ida(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd& t_out, const SimulationOptions& opt,
+                   const OutputFn& out, std::vector<std::pair<double, int>>& events, SimulationStats& stats) {
+  IdaRun r;
+  r.ode = &ode;
+  r.band = opt.linear_solver != SimulationOptions::LinearSolver::Dense;
+  const sunindextype N = ode.size();
+  r.ctx = sundials_context();
+  if (!r.ctx) throw SimulationError("IDA: SUNContext_Create failed");
+  r.y = N_VNew_Serial(N, r.ctx);
+  r.yp = N_VNew_Serial(N, r.ctx);
+  if (!r.y || !r.yp) throw SimulationError("IDA: N_VNew_Serial failed");
+  view(r.y) = y0;
+  ode.rhs(t_out[0], y0, r.fbuf);  // consistent initial rates: y'(0) = f(0, y0)
+  view(r.yp) = r.fbuf;
+  r.mem = IDACreate(r.ctx);
+  if (!r.mem) throw SimulationError("IDA: IDACreate failed");
+  check(sundials_capture_errors(r.ctx, r.mem, IDASetErrHandlerFn, &r.message), "installing the error handler", r);
+  check(IDAInit(r.mem, residual_cb, t_out[0], r.y, r.yp), "IDAInit", r);
+  check(IDASetUserData(r.mem, &r), "IDASetUserData", r);
+  N_Vector abstol = N_VNew_Serial(N, r.ctx);
+  if (!abstol) throw SimulationError("IDA: N_VNew_Serial failed");
+  {
+    Eigen::Map<Eigen::VectorXd> a = view(abstol);
+    a.setConstant(opt.atol);
+    if (opt.rate_atol > 0)
+      for (int i : ode.rates) a[i] = opt.rate_atol;
+  }
+  const int tol_flag = IDASVtolerances(r.mem, opt.rtol, abstol);
+  N_VDestroy(abstol);
+  check(tol_flag, "IDASVtolerances", r);
+  check(IDASetMaxNumSteps(r.mem, opt.max_steps), "IDASetMaxNumSteps", r);
+  if (opt.max_step > 0) check(IDASetMaxStep(r.mem, opt.max_step), "IDASetMaxStep", r);
+  const sunindextype ml = ode.lower_bandwidth(), mu = ode.upper_bandwidth();
+  r.A = r.band ? SUNBandMatrix(N, mu, ml, r.ctx) : SUNDenseMatrix(N, N, r.ctx);
+  if (!r.A) throw SimulationError("IDA: could not create the Jacobian matrix");
+  r.LS = r.band ? SUNLinSol_Band(r.y, r.A, r.ctx) : SUNLinSol_Dense(r.y, r.A, r.ctx);
+  if (!r.LS) throw SimulationError("IDA: could not create the linear solver");
+  check(IDASetLinearSolver(r.mem, r.LS, r.A), "IDASetLinearSolver", r);
+  if (opt.jacobian == SimulationOptions::Jacobian::Autodiff) check(IDASetJacFn(r.mem, jac_cb), "IDASetJacFn", r);
+  const int nev = ode.num_events();
+  if (nev > 0 && opt.backlash_events) check(IDARootInit(r.mem, nev, root_cb), "IDARootInit", r);
+  out(0, t_out[0], y0);
+  std::vector<int> found(static_cast<std::size_t>(std::max(nev, 1)));
+  for (Eigen::Index k = 1; k < t_out.size(); ++k) {
+    realtype t = t_out[k - 1];
+    while (true) {
+      const int flag = IDASolve(r.mem, t_out[k], &t, r.y, r.yp, IDA_NORMAL);
+      if (r.failure) std::rethrow_exception(r.failure);
+      if (flag < 0) {
+        std::ostringstream os;
+        os << "IDA failed at " << state_summary(t, view(r.y)) << " with " << flag_name(flag) << " (" << flag << ")";
+        if (!r.message.empty()) os << ": " << r.message;
+        throw SimulationError(os.str());
+      }
+      if (flag == IDA_ROOT_RETURN) {
+        check(IDAGetRootInfo(r.mem, found.data()), "IDAGetRootInfo", r);
+        for (int e = 0; e < nev; ++e)
+          if (found[static_cast<std::size_t>(e)] != 0)
+            events.emplace_back(t, found[static_cast<std::size_t>(e)] > 0 ? e + 1 : -(e + 1));
+        continue;
+      }
+      break;
+    }
+    out(static_cast<int>(k), t, view(r.y));
+  }
+  long v = 0;
+  IDAGetNumSteps(r.mem, &v); stats.steps = v;
+  IDAGetNumResEvals(r.mem, &v); stats.rhs_evals = v;
+  long lin_res = 0;
+  IDAGetNumLinResEvals(r.mem, &lin_res); stats.rhs_evals += lin_res;
+  IDAGetNumJacEvals(r.mem, &v); stats.jacobian_evals = v;
+  IDAGetNumLinSolvSetups(r.mem, &v); stats.linear_setups = v;
+  IDAGetNumErrTestFails(r.mem, &v); stats.error_test_failures = v;
+  IDAGetNumNonlinSolvIters(r.mem, &v); stats.nonlinear_iterations = v;
+  IDAGetNumNonlinSolvConvFails(r.mem, &v); stats.nonlinear_convergence_failures = v;
+}
+
+}  // namespace detail
+}  // namespace flexdyn
