@@ -781,6 +781,35 @@ PYBIND11_MODULE(_core, m) {
         "E_s = E[x^T (I - J J^+) x] for unit task directions x with the given density: None = uniform, exactly "
         "(m - r)/m; a callable p(x) (need not be normalised) or ('deviation', g, direction), integrated over the "
         "task sphere (m = 2 or 3) to relative tolerance tol. damping > 0: the damped least-squares inverse.");
+  auto density_fn = [](const py::object& density) -> std::function<double(const Eigen::VectorXd&)> {
+    if (density.is_none()) return nullptr;
+    if (!PyCallable_Check(density.ptr()))
+      throw ArgumentError("density must be None (uniform) or a callable p(x) on the unit task sphere");
+    return [density](const Eigen::VectorXd& x) { return density(x).cast<double>(); };
+  };
+  m.def("stochastic_manipulability",
+        [density_fn](const py::object& J, const py::object& density, double tol, double rank_tol) {
+          return stochastic_manipulability(as_matrix(J, "J", "stochastic_manipulability"), density_fn(density), tol,
+                                           rank_tol);
+        },
+        py::arg("J"), py::arg("density") = py::none(), py::arg("tol") = 1e-6, py::arg("rank_tol") = 1e-10,
+        "E[r(x)]: the expected radius of the manipulability ellipsoid along a random unit task direction x "
+        "(uniform, or the callable density p(x)); m = 2 or 3.");
+  m.def("stochastic_dynamic_manipulability",
+        [to_task, density_fn](const Model& mo, Data& d, const py::object& q_, const py::object& v_,
+                              const py::object& frame, const py::object& task, double L, const py::object& density,
+                              double tol) {
+          check_data(mo, d, "stochastic_dynamic_manipulability");
+          const VectorXd q = as_configuration(mo, q_, "stochastic_dynamic_manipulability");
+          const VectorXd v = v_.is_none() ? VectorXd::Zero(mo.nv) : as_vector(v_, "v", "stochastic_dynamic_manipulability");
+          const DynamicManipulability r = dynamic_manipulability(mo, d, q, v, frame_index(mo, frame), to_task(task, L));
+          return stochastic_dynamic_manipulability(r, density_fn(density), tol);
+        },
+        py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v") = py::none(), py::arg("frame") = "tool",
+        py::arg("task") = "translational", py::arg("length_scale") = 1.0, py::arg("density") = py::none(),
+        py::arg("tol") = 1e-6,
+        "E[t(x)]: the expected largest task acceleration along a random unit direction that unit torques reach "
+        "from the dynamic ellipsoid shifted by the velocity and gravity terms.");
   m.def("direction_second_moment",
         [](int mdim, const py::function& density, double tol) {
           double err = 0;

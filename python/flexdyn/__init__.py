@@ -71,6 +71,8 @@ from ._core import (  # noqa: F401
     small_to_exact_state,
     exact_to_small_state,
     static_deflection,
+    stochastic_dynamic_manipulability,
+    stochastic_manipulability,
     stochastic_singularity_measure,
     task_jacobian,
 )

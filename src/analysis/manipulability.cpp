@@ -319,6 +319,77 @@ Eigen::MatrixXd deviation_second_moment(const Eigen::VectorXd& direction, double
       tol, error, "deviation_second_moment");
 }
 
+namespace {
+
+/// E_P[f(x)] over unit directions, by the adaptive sphere rule (f returns a scalar).
+double expectation(int m, const std::function<double(const Eigen::VectorXd&)>& density,
+                   const std::function<double(const Eigen::VectorXd&)>& f, double tol, double* error, const char* fn) {
+  const std::function<double(const Eigen::VectorXd&)> p =
+      density ? density : [](const Eigen::VectorXd&) { return 1.0; };
+  const Eigen::MatrixXd e = adaptive_moment(
+      m, p, [&](const Eigen::VectorXd& x) { return Eigen::MatrixXd::Constant(m, m, f(x)); }, tol, error, fn);
+  return e(0, 0);
+}
+
+/// The ellipsoid {b + A tau : |tau| <= 1} in the SVD of A (m x k): singular values, directions.
+struct EllipsoidSolve {
+  Eigen::VectorXd s;
+  Eigen::MatrixXd U;
+  double quad(const Eigen::VectorXd& y, bool* reachable) const {  // y^T (A A^T)^+ y, reachability
+    double v = 0;
+    *reachable = true;
+    for (Eigen::Index i = 0; i < s.size(); ++i) {
+      const double c = U.col(i).dot(y);
+      if (s[i] > 0) v += c * c / (s[i] * s[i]);
+      else if (std::abs(c) > 1e-12 * (1 + y.norm())) *reachable = false;
+    }
+    return v;
+  }
+};
+
+EllipsoidSolve ellipsoid_solve(const Eigen::MatrixXd& A, double rank_tol) {
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeFullU);
+  return {singular_values(svd, rank_tol, nullptr, A.rows()), svd.matrixU()};
+}
+
+}  // namespace
+
+double stochastic_manipulability(const Eigen::MatrixXd& J, const std::function<double(const Eigen::VectorXd&)>& density,
+                                 double tol, double rank_tol, double* error) {
+  check_jacobian(J, "stochastic_manipulability");
+  const EllipsoidSolve E = ellipsoid_solve(J, rank_tol);
+  return expectation(static_cast<int>(J.rows()), density, [&](const Eigen::VectorXd& x) {
+    bool ok = false;
+    const double q = E.quad(x, &ok);
+    return ok && q > 0 ? 1.0 / std::sqrt(q) : 0.0;
+  }, tol, error, "stochastic_manipulability");
+}
+
+double stochastic_dynamic_manipulability(const DynamicManipulability& dm,
+                                         const std::function<double(const Eigen::VectorXd&)>& density, double tol,
+                                         double rank_tol, double* error) {
+  check_jacobian(dm.JMinv, "stochastic_dynamic_manipulability");
+  const EllipsoidSolve E = ellipsoid_solve(dm.JMinv, rank_tol);
+  const Eigen::VectorXd& b = dm.ellipsoid.center;
+  return expectation(static_cast<int>(dm.JMinv.rows()), density, [&](const Eigen::VectorXd& x) {
+    // largest t >= 0 with (t x - b)^T W^+ (t x - b) <= 1: a t^2 - 2 c t + (e - 1) <= 0
+    bool okx = false, okb = false;
+    const double a = E.quad(x, &okx);
+    E.quad(b, &okb);
+    if (!okx || !okb || !(a > 0)) return 0.0;
+    double c = 0, e = 0;
+    for (Eigen::Index i = 0; i < E.s.size(); ++i)
+      if (E.s[i] > 0) {
+        const double ux = E.U.col(i).dot(x), ub = E.U.col(i).dot(b);
+        c += ux * ub / (E.s[i] * E.s[i]);
+        e += ub * ub / (E.s[i] * E.s[i]);
+      }
+    const double disc = c * c - a * (e - 1);
+    if (disc < 0) return 0.0;
+    return std::max(0.0, (c + std::sqrt(disc)) / a);
+  }, tol, error, "stochastic_dynamic_manipulability");
+}
+
 double stochastic_singularity_measure(const Eigen::MatrixXd& J, const Eigen::MatrixXd& Sigma, double rank_tol,
                                       double damping) {
   if (!(damping >= 0) || !std::isfinite(damping))

@@ -153,3 +153,42 @@ TEST_CASE("dynamic manipulability: J M^-1 and the shift b = J_dot v - J M^-1 h",
   CHECK((dm.ellipsoid.center - expected).cwiseAbs().maxCoeff() < 1e-7);
   CHECK(dm.measure == Approx(std::sqrt((dm.JMinv * dm.JMinv.transpose()).determinant())).epsilon(1e-10));
 }
+
+TEST_CASE("stochastic manipulability: the uniform average is s1 s2 / AGM(s1, s2)", "[manipulability][stochastic]") {
+  auto agm = [](double a, double b) {
+    for (int k = 0; k < 60; ++k) {
+      const double an = 0.5 * (a + b), bn = std::sqrt(a * b);
+      a = an;
+      b = bn;
+    }
+    return a;
+  };
+  Model m = load_urdf(FLEXDYN_MODELS_DIR "/planar_2r.urdf");
+  Data d(m);
+  const Eigen::MatrixXd J = planar_jacobian(m, d, 0.3, 1.2);
+  const Eigen::VectorXd s = Eigen::JacobiSVD<Eigen::MatrixXd>(J).singularValues();
+  double err = 0;
+  CHECK(stochastic_manipulability(J, nullptr, 1e-10, 1e-10, &err) == Approx(s[0] * s[1] / agm(s[0], s[1])).epsilon(1e-9));
+  CHECK(err < 1e-10);
+  // a density favouring the major axis raises it; at the singularity it is 0
+  const Eigen::Vector2d u0 = Eigen::JacobiSVD<Eigen::MatrixXd>(J, Eigen::ComputeFullU).matrixU().col(0);
+  auto major = [&](const Eigen::VectorXd& x) { return std::exp(5 * std::pow(u0.dot(x), 2)); };
+  CHECK(stochastic_manipulability(J, major) > stochastic_manipulability(J));
+  CHECK(stochastic_manipulability(planar_jacobian(m, d, 0.3, 0.0)) == 0.0);
+  // the dynamic version without gravity or velocity is the same average for J M^-1
+  m.gravity.setZero();
+  Data d0(m);
+  const DynamicManipulability dm = dynamic_manipulability(m, d0, Eigen::Vector2d(0.3, 1.2), Eigen::Vector2d::Zero(),
+                                                          m.frame_id("tool"), XZ);
+  const Eigen::VectorXd sd = dm.ellipsoid.axes;
+  CHECK(stochastic_dynamic_manipulability(dm, nullptr, 1e-10) == Approx(sd[0] * sd[1] / agm(sd[0], sd[1])).epsilon(1e-8));
+  // with gravity the shifted ellipsoid reaches less in some directions, more in others; stays finite
+  const Model mg = load_urdf(FLEXDYN_MODELS_DIR "/planar_2r.urdf");
+  Data dg(mg);
+  const DynamicManipulability dmg = dynamic_manipulability(mg, dg, Eigen::Vector2d(0.3, 1.2), Eigen::Vector2d::Zero(),
+                                                           mg.frame_id("tool"), XZ);
+  const double eg = stochastic_dynamic_manipulability(dmg);
+  CHECK(std::isfinite(eg));
+  CHECK(eg >= 0);
+  CHECK(eg <= dmg.ellipsoid.axes[0] + dmg.ellipsoid.center.norm());
+}

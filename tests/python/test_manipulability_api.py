@@ -74,3 +74,16 @@ def test_dynamic_manipulability(arm):
     # at rest the centre is the gravity-driven acceleration of the tool: J aba(q, 0, 0)
     r0 = flexdyn.dynamic_manipulability(m, d, q, frame="tool", task=XZ)
     np.testing.assert_allclose(r0["center"], J @ flexdyn.aba(m, d, q, np.zeros(2), np.zeros(2)), atol=1e-12)
+
+
+def test_stochastic_manipulability(arm):
+    m, d = arm
+    J = flexdyn.task_jacobian(m, d, [0.3, 1.2], "tool", task=XZ)
+    s = np.linalg.svd(J, compute_uv=False)
+    a, b = s
+    for _ in range(40):
+        a, b = (a + b) / 2, np.sqrt(a * b)
+    assert flexdyn.stochastic_manipulability(J, tol=1e-10) == pytest.approx(s[0] * s[1] / a, rel=1e-9)
+    assert flexdyn.stochastic_manipulability(J, density=lambda x: 1 + x[0] ** 2) > 0
+    e = flexdyn.stochastic_dynamic_manipulability(m, d, [0.3, 1.2], frame="tool", task=XZ)
+    assert np.isfinite(e) and e >= 0

@@ -102,6 +102,22 @@ Eigen::MatrixXd direction_second_moment(int m, const std::function<double(const 
 Eigen::MatrixXd deviation_second_moment(const Eigen::VectorXd& direction, double g, double tol = 1e-6,
                                         double* error = nullptr);
 
+/// Stochastic manipulability: E_P[r(x)], the expected radius r(x) of the manipulability ellipsoid
+/// along a random unit task direction x with density P (None / empty: uniform), where
+/// r(x) = 1 / sqrt(x^T (J J^T)^+ x) inside the range of J and 0 for directions it cannot reach.
+/// For a 2 x n Jacobian and the uniform density, E = s_1 s_2 / AGM(s_1, s_2) (arithmetic-geometric
+/// mean). Quadrature as direction_second_moment (m = 2, 3).
+double stochastic_manipulability(const Eigen::MatrixXd& J,
+                                 const std::function<double(const Eigen::VectorXd&)>& density = nullptr,
+                                 double tol = 1e-6, double rank_tol = 1e-10, double* error = nullptr);
+
+/// Stochastic dynamic manipulability: E_P[t(x)], where t(x) >= 0 is the largest task acceleration
+/// along x that unit torques reach from the shifted dynamic ellipsoid {b + J M^-1 tau : |tau| <= 1}
+/// (0 where the shift b, gravity and velocity terms, makes x unreachable).
+double stochastic_dynamic_manipulability(const DynamicManipulability& dm,
+                                         const std::function<double(const Eigen::VectorXd&)>& density = nullptr,
+                                         double tol = 1e-6, double rank_tol = 1e-10, double* error = nullptr);
+
 /// E_s = trace((I - J J^+) Sigma) (Sigma = I/m when empty: the uniform density). With damping
 /// lambda > 0 the damped least-squares inverse J^T (J J^T + lambda^2 I)^-1 replaces J^+ (resolved
 /// rate control near singularities): J J^+ = U diag(s_i^2 / (s_i^2 + lambda^2)) U^T, and E_s
