@@ -22,6 +22,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <memory>
 #include <random>
 #include <sstream>
 #include <string>
@@ -461,8 +462,9 @@ std::string vec_str(const Eigen::Vector3d& v) {
 
 std::string six_joint_urdf(const flexdyn::CompliantModel& cm) {
   const flexdyn::Model& m = cm.rigid;
+  const bool floating = m.njoints > 1 && m.joints[1].type == flexdyn::JointType::FreeFlyer;
   std::ostringstream u;
-  u << std::setprecision(17) << "<robot name=\"six_joint_" << m.name << "\">\n  <link name=\"L0\"/>\n";
+  u << std::setprecision(17) << "<robot name=\"six_joint_" << m.name << "\">\n";
   auto link = [&](const std::string& name, const flexdyn::Inertia& I) {
     const Eigen::Matrix3d& J = I.I_c;
     u << "  <link name=\"" << name << "\"><inertial><origin xyz=\"" << vec_str(I.com) << "\"/><mass value=\""
@@ -475,11 +477,22 @@ std::string six_joint_urdf(const flexdyn::CompliantModel& cm) {
       << "\"/><child link=\"" << child << "\"/><origin xyz=\"" << vec_str(X.p) << "\" rpy=\"" << rpy_of(X.R)
       << "\"/><axis xyz=\"" << vec_str(axis) << "\"/><limit lower=\"-10\" upper=\"10\" effort=\"1\" velocity=\"1\"/></joint>\n";
   };
+  // a floating base keeps its free flyer (the loader adds it): the base link is the URDF root
+  if (floating) link("L1", m.inertias[1]);
+  else u << "  <link name=\"L0\"/>\n";
   const flexdyn::Inertia tiny(1e-9, Eigen::Vector3d::Zero(), 1e-12 * Eigen::Matrix3d::Identity());
-  for (int i = 1; i < m.njoints; ++i) {
+  for (int i = floating ? 2 : 1; i < m.njoints; ++i) {
     const std::string parent = "L" + std::to_string(m.parents[i]), id = std::to_string(i);
     const flexdyn::SE3 C = m.placements[i], I3;
     const Eigen::Vector3d a = m.joints[i].axis;
+    if (!cm.compliant[i]) {  // a rigid joint stays one joint
+      const auto t = m.joints[i].type;
+      joint("j" + id, t == flexdyn::JointType::Prismatic ? "prismatic"
+                      : t == flexdyn::JointType::RevoluteUnbounded ? "continuous" : "revolute",
+            parent, "L" + id, C, a);
+      link("L" + id, m.inertias[i]);
+      continue;
+    }
     joint("j" + id + "_rotor", "revolute", parent, "rotor" + id, C, a);
     link("rotor" + id, flexdyn::Inertia(1e-9, Eigen::Vector3d::Zero(), cm.params[i].rotor_inertia));
     const char* names[6] = {"tx", "ty", "tz", "rx", "ry", "rz"};
@@ -495,6 +508,19 @@ std::string six_joint_urdf(const flexdyn::CompliantModel& cm) {
   }
   u << "</robot>\n";
   return u.str();
+}
+
+/// Every revolute joint compliant (gear drive, stiffness of the order of the seed's arm); prismatic
+/// joints and a floating base stay rigid.
+flexdyn::CompliantModel compliant_version(const flexdyn::Model& m) {
+  flexdyn::CompliantJointParams p = flexdyn::CompliantJointParams::isotropic(1e7, 1e3, 1e5, 1e2);
+  p.rotor_inertia = 0.01 * Eigen::Matrix3d::Identity();
+  p.gear_ratio = 60;
+  std::vector<bool> which(static_cast<std::size_t>(m.njoints), false);
+  for (int i = 1; i < m.njoints; ++i)
+    which[static_cast<std::size_t>(i)] = m.joints[i].type == flexdyn::JointType::Revolute ||
+                                         m.joints[i].type == flexdyn::JointType::RevoluteUnbounded;
+  return flexdyn::CompliantModel(m, which, std::vector<flexdyn::CompliantJointParams>(m.njoints, p));
 }
 
 struct CompliantRow {
@@ -728,12 +754,23 @@ int main(int argc, char** argv) {
     struct CSpec {
       std::string name;
       flexdyn::CompliantModel cm;
+      bool floating = false;
     };
     std::vector<CSpec> cspecs;
     try {
       cspecs.push_back({"seed_arm", flexdyn::load_compliant_urdf(FLEXDYN_BENCH_MODELS_DIR "/seed_elbow_6dof.urdf")});
     } catch (const std::exception& e) {
       std::printf("seed arm not loaded: %s\n", e.what());
+    }
+    for (const ModelSpec& spec : model_specs(opt)) {
+      if (spec.name != "ur5" && spec.name != "panda" && spec.name != "talos") continue;
+      try {
+        const flexdyn::Model rm = spec.is_xml ? flexdyn::load_urdf_string(spec.source, spec.floating, spec.name)
+                                              : flexdyn::load_urdf(spec.source, spec.floating);
+        cspecs.push_back({spec.name, compliant_version(rm), spec.floating});
+      } catch (const std::exception& e) {
+        std::printf("%s: no compliant version: %s\n", spec.name.c_str(), e.what());
+      }
     }
     for (int n : {24, 96}) {
       flexdyn::Model chain;
@@ -749,11 +786,16 @@ int main(int argc, char** argv) {
       p.gear_ratio = 60;
       cspecs.push_back({"chain" + std::to_string(n),
                         flexdyn::CompliantModel(chain, std::vector<bool>(n + 1, true),
-                                                std::vector<flexdyn::CompliantJointParams>(n + 1, p))});
+                                                std::vector<flexdyn::CompliantJointParams>(n + 1, p)),
+                        false});
     }
     for (const CSpec& cs : cspecs) {
       const flexdyn::CompliantModel& cm = cs.cm;
-      const flexdyn::SmallDeformationModel sm(cm);
+      std::unique_ptr<flexdyn::SmallDeformationModel> smp;  // needs every joint compliant
+      try {
+        smp = std::make_unique<flexdyn::SmallDeformationModel>(cm);
+      } catch (const flexdyn::ModelError&) {
+      }
       std::mt19937 rng(seed);
       std::uniform_real_distribution<double> U(-1.0, 1.0);
       std::vector<Eigen::VectorXd> qs, vs, us, xs, xds;
@@ -763,27 +805,32 @@ int main(int argc, char** argv) {
         qs.push_back(flexdyn::integrate(cm.augmented, cm.undeformed_configuration(qr), dq));
         vs.push_back(Eigen::VectorXd::NullaryExpr(cm.nv(), [&] { return U(rng); }));
         us.push_back(Eigen::VectorXd::NullaryExpr(cm.nu(), [&] { return U(rng); }));
-        Eigen::VectorXd x, xd;
-        flexdyn::exact_to_small_state(sm, qs.back(), vs.back(), x, xd);
-        xs.push_back(x);
-        xds.push_back(xd);
+        if (smp) {
+          Eigen::VectorXd x, xd;
+          flexdyn::exact_to_small_state(*smp, qs.back(), vs.back(), x, xd);
+          xs.push_back(x);
+          xds.push_back(xd);
+        }
       }
       flexdyn::CompliantData cd(cm);
-      flexdyn::SmallDeformationData sd(sm);
       int k = 0;
       auto next = [&] { k = (k + 1) % K; return k; };
       auto row = [&](const std::string& what, int nv, double ns) { crow.push_back({cs.name, what, nv, ns}); };
-      row("flexdyn compliant FD, small mode", sm.nx(), time_one([&] {
-            const int j = next();
-            return flexdyn::small_deformation_forward_dynamics<double>(sm, sd, xs[j], xds[j], us[j])[0];
-          }, reps, target_batch_ns));
+      if (smp) {
+        const flexdyn::SmallDeformationModel& sm = *smp;
+        flexdyn::SmallDeformationData sd(sm);
+        row("flexdyn compliant FD, small mode", sm.nx(), time_one([&] {
+              const int j = next();
+              return flexdyn::small_deformation_forward_dynamics<double>(sm, sd, xs[j], xds[j], us[j])[0];
+            }, reps, target_batch_ns));
+        row("flexdyn compliant ID, small mode", sm.nx(), time_one([&] {
+              const int j = next();
+              return flexdyn::small_deformation_inverse_dynamics<double>(sm, sd, xs[j], xds[j], us[j])[0];
+            }, reps, target_batch_ns));
+      }
       row("flexdyn compliant FD, exact mode", cm.nv(), time_one([&] {
             const int j = next();
             return flexdyn::compliant_forward_dynamics(cm, cd, qs[j], vs[j], us[j])[0];
-          }, reps, target_batch_ns));
-      row("flexdyn compliant ID, small mode", sm.nx(), time_one([&] {
-            const int j = next();
-            return flexdyn::small_deformation_inverse_dynamics<double>(sm, sd, xs[j], xds[j], us[j])[0];
           }, reps, target_batch_ns));
       row("flexdyn compliant ID, exact mode", cm.nv(), time_one([&] {
             const int j = next();
@@ -791,7 +838,7 @@ int main(int argc, char** argv) {
           }, reps, target_batch_ns));
       // the six-extra-joint model: ABA only (spring torques not included, in Pinocchio's favour)
       const std::string xml = six_joint_urdf(cm);
-      const flexdyn::Model six = flexdyn::load_urdf_string(xml, false, "six_joint");
+      const flexdyn::Model six = flexdyn::load_urdf_string(xml, cs.floating, "six_joint");
       flexdyn::Data sixd(six);
       const States st = make_states(six, K, seed);
       row("flexdyn ABA, six-extra-joint model", six.nv, time_one([&] {
@@ -801,7 +848,7 @@ int main(int argc, char** argv) {
 #ifdef FLEXDYN_HAVE_PINOCCHIO_REFERENCE
       if (api) {
         char msg[1024] = "";
-        fdpin_model* ph = api->load_urdf_xml(xml.c_str(), 0, msg, sizeof msg);
+        fdpin_model* ph = api->load_urdf_xml(xml.c_str(), cs.floating ? 1 : 0, msg, sizeof msg);
         if (ph && api->nv(ph) == six.nv) {
           const double ns = time_one([&] { return api->batch_aba(ph, FDPIN_LOCAL, K, 1, st.Q.data(), st.V.data(), st.TAU.data()); },
                                      reps, target_batch_ns) / K;

@@ -132,8 +132,10 @@ Worst ratio: {worst:.2f}. Regenerate with `make bench`.
 The same arm modelled as Pinocchio users model a compliant joint today: a rotor joint on the
 parent and six extra joints (3 prismatic + 3 revolute, massless links between them) carrying the
 link, then ABA. Only Pinocchio's ABA is timed on that model (computing its spring torques is not
-counted, in Pinocchio's favour). Gear drive; the chains are the bench chains (axes alternating z
-and y, 0.3 m links) with every joint compliant.
+counted, in Pinocchio's favour). Gear drive. UR5, Panda and Talos (floating base) have every
+revolute joint compliant (Panda's prismatic fingers and Talos' free flyer stay rigid; the small
+mode needs every joint compliant, so it runs on UR5, the seed arm and the chains); the chains are
+the bench chains (axes alternating z and y, 0.3 m links) with every joint compliant.
 
 {compliant_table(res)}
 
