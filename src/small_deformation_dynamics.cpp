@@ -16,17 +16,6 @@ namespace flexdyn {
 
 namespace {
 
-/// Newton step -J^-1 r; where J is singular (a joint resting inside its backlash clearance has no
-/// axial stiffness, so any position in the gap balances) the minimum-norm least-squares step.
-Eigen::VectorXd newton_step(const Eigen::MatrixXd& J, const Eigen::VectorXd& r) {
-  const Eigen::PartialPivLU<Eigen::MatrixXd> lu(J);
-  Eigen::VectorXd step = -lu.solve(r);
-  const double scale = 1.0 + r.cwiseAbs().maxCoeff();
-  if (step.allFinite() && (J * step + r).cwiseAbs().maxCoeff() <= 1e-8 * scale) return step;
-  Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(J);
-  cod.setThreshold(1e-10);
-  return -cod.solve(r);
-}
 
 /// A rotation taking e_z to the axis a: a signed permutation when a is a coordinate axis.
 Eigen::Matrix3d axis_frame(const Eigen::Vector3d& a) {
@@ -322,7 +311,7 @@ SmallStaticDeflectionResult small_static_deflection(const SmallDeformationModel&
       small_deformation_dynamics<Dual>(smooth, data_dual, xs, zero_dual, qdd_dual, SmallDeformationProblem::Inverse);
       for (int rr = 0; rr < m; ++rr) Jac(rr, c) = data_dual.xdd[idx[rr]].deriv();
     }
-    const Eigen::VectorXd step = newton_step(Jac, r);
+    const Eigen::VectorXd step = detail::static_newton_step(Jac, r);
     if (!step.allFinite())
       throw ConvergenceError("small_static_deflection: singular stiffness (the Jacobian could not be inverted)");
     // backtracking: the first step length that reduces the residual; if none does (crossing a

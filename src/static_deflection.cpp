@@ -13,11 +13,12 @@
 #include "flexdyn/scalar/dual.hpp"
 
 namespace flexdyn {
-namespace {
+
+namespace detail {
 
 /// Newton step -J^-1 r; where J is singular (a joint resting inside its backlash clearance has no
 /// axial stiffness, so any position in the gap balances) the minimum-norm least-squares step.
-Eigen::VectorXd newton_step(const Eigen::MatrixXd& J, const Eigen::VectorXd& r) {
+Eigen::VectorXd static_newton_step(const Eigen::MatrixXd& J, const Eigen::VectorXd& r) {
   const Eigen::PartialPivLU<Eigen::MatrixXd> lu(J);
   Eigen::VectorXd step = -lu.solve(r);
   const double scale = 1.0 + r.cwiseAbs().maxCoeff();
@@ -26,6 +27,10 @@ Eigen::VectorXd newton_step(const Eigen::MatrixXd& J, const Eigen::VectorXd& r) 
   cod.setThreshold(1e-10);
   return -cod.solve(r);
 }
+
+}  // namespace detail
+namespace {
+
 
 /// The static generalized-force balance g - J^T w - tau_spring on all augmented dofs.
 template <typename S>
@@ -140,7 +145,7 @@ StaticDeflectionResult static_deflection(const CompliantModel& cm, const Eigen::
       for (int rr = 0; rr < n; ++rr)
         if (!block_only || owner[rr] == owner[c]) J(rr, c) = rd[cols[rr]].deriv();
     }
-    const Eigen::VectorXd step = newton_step(J, r);
+    const Eigen::VectorXd step = detail::static_newton_step(J, r);
     if (!step.allFinite())
       throw ConvergenceError("static_deflection: singular stiffness (the Jacobian could not be inverted)");
     // a step below round-off cannot improve the residual: converged to machine precision

@@ -274,12 +274,7 @@ void integrate_cvode(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd&
   check(CVodeSetUserData(r.mem, &r), "CVodeSetUserData", r);
   N_Vector abstol = N_VNew_Serial(N, r.ctx);
   if (!abstol) throw SimulationError("CVODE: N_VNew_Serial failed");
-  {
-    Eigen::Map<Eigen::VectorXd> a = view(abstol);
-    a.setConstant(opt.atol);
-    if (opt.rate_atol > 0)
-      for (int i : ode.rates) a[i] = opt.rate_atol;
-  }
+  view(abstol) = absolute_tolerances(ode, opt);
   const int tol_flag = CVodeSVtolerances(r.mem, opt.rtol, abstol);  // CVODE keeps its own copy
   N_VDestroy(abstol);
   check(tol_flag, "CVodeSVtolerances", r);
@@ -317,9 +312,7 @@ void integrate_cvode(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd&
       }
       if (flag == CV_ROOT_RETURN) {
         check(CVodeGetRootInfo(r.mem, found.data()), "CVodeGetRootInfo", r);
-        for (int e = 0; e < nev; ++e)
-          if (found[static_cast<std::size_t>(e)] != 0)
-            events.emplace_back(t, found[static_cast<std::size_t>(e)] > 0 ? e + 1 : -(e + 1));
+        record_roots(found, nev, t, events);
         continue;
       }
       break;

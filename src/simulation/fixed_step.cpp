@@ -38,14 +38,18 @@ class Newmark {
     for (int attempt = 0; attempt < 2; ++attempt) {
       if (!have_matrix_ || attempt == 1) factor(t + h, y, h);
       bool converged = false;
-      for (int it = 0; it < 20; ++it) {
-        const Eigen::VectorXd x = x0 + h * v0 + h * h * ((0.5 - beta) * a0 + beta * a);
-        const Eigen::VectorXd v = v0 + h * ((1 - gamma) * a0 + gamma * a);
+      // Newmark's update of positions and rates for the end-of-step accelerations a
+      auto state_at = [&](const Eigen::VectorXd& acc) {
+        const Eigen::VectorXd x = x0 + h * v0 + h * h * ((0.5 - beta) * a0 + beta * acc);
+        const Eigen::VectorXd v = v0 + h * ((1 - gamma) * a0 + gamma * acc);
         for (int i = 0; i < m_; ++i) {
           yn[ode_.positions[i]] = x[i];
           yn[ode_.rates[i]] = v[i];
         }
         ode_.rhs(t + h, yn, fn);
+      };
+      for (int it = 0; it < 20; ++it) {
+        state_at(a);
         ++stats_.rhs_evals;
         ++stats_.nonlinear_iterations;
         Eigen::VectorXd r(m_);
@@ -58,13 +62,7 @@ class Newmark {
         }
       }
       if (converged) {
-        const Eigen::VectorXd x = x0 + h * v0 + h * h * ((0.5 - beta) * a0 + beta * a);
-        const Eigen::VectorXd v = v0 + h * ((1 - gamma) * a0 + gamma * a);
-        for (int i = 0; i < m_; ++i) {
-          yn[ode_.positions[i]] = x[i];
-          yn[ode_.rates[i]] = v[i];
-        }
-        ode_.rhs(t + h, yn, fn);
+        state_at(a);
         ++stats_.rhs_evals;
         y = yn;
         f = fn;

@@ -116,12 +116,7 @@ void integrate_ida(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd& t
   check(IDASetUserData(r.mem, &r), "IDASetUserData", r);
   N_Vector abstol = N_VNew_Serial(N, r.ctx);
   if (!abstol) throw SimulationError("IDA: N_VNew_Serial failed");
-  {
-    Eigen::Map<Eigen::VectorXd> a = view(abstol);
-    a.setConstant(opt.atol);
-    if (opt.rate_atol > 0)
-      for (int i : ode.rates) a[i] = opt.rate_atol;
-  }
+  view(abstol) = absolute_tolerances(ode, opt);
   const int tol_flag = IDASVtolerances(r.mem, opt.rtol, abstol);
   N_VDestroy(abstol);
   check(tol_flag, "IDASVtolerances", r);
@@ -151,9 +146,7 @@ void integrate_ida(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd& t
       }
       if (flag == IDA_ROOT_RETURN) {
         check(IDAGetRootInfo(r.mem, found.data()), "IDAGetRootInfo", r);
-        for (int e = 0; e < nev; ++e)
-          if (found[static_cast<std::size_t>(e)] != 0)
-            events.emplace_back(t, found[static_cast<std::size_t>(e)] > 0 ? e + 1 : -(e + 1));
+        record_roots(found, nev, t, events);
         continue;
       }
       break;

@@ -37,6 +37,22 @@ void integrate_fixed_step(Ode& ode, const Eigen::VectorXd& y0, const Eigen::Vect
                           const SimulationOptions& opt, const OutputFn& out,
                           std::vector<std::pair<double, int>>& events, SimulationStats& stats);
 
+/// Absolute tolerances per state entry: atol on positions, rate_atol (or atol) on rates.
+inline Eigen::VectorXd absolute_tolerances(const Ode& ode, const SimulationOptions& opt) {
+  Eigen::VectorXd a = Eigen::VectorXd::Constant(ode.size(), opt.atol);
+  if (opt.rate_atol > 0)
+    for (int i : ode.rates) a[i] = opt.rate_atol;
+  return a;
+}
+
+/// Appends the roots a solver reported (found[e] = +1 rising, -1 falling) as (t, +-(e + 1)).
+inline void record_roots(const std::vector<int>& found, int nev, double t, std::vector<std::pair<double, int>>& events) {
+  for (int e = 0; e < nev; ++e) {
+    const int dir = found[static_cast<std::size_t>(e)];
+    if (dir != 0) events.emplace_back(t, dir > 0 ? e + 1 : -(e + 1));
+  }
+}
+
 /// "t = ..., |y| = ..." for error messages.
 std::string state_summary(double t, const Eigen::VectorXd& y);
 

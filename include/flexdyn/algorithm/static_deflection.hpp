@@ -40,6 +40,12 @@ struct StaticDeflectionResult {
   std::vector<double> residual_history;
 };
 
+namespace detail {
+/// The Newton step -J^-1 r of both static-deflection solvers; where J is singular (a joint resting
+/// inside its backlash clearance) the minimum-norm least-squares step.
+Eigen::VectorXd static_newton_step(const Eigen::MatrixXd& J, const Eigen::VectorXd& r);
+}  // namespace detail
+
 StaticDeflectionResult static_deflection(const CompliantModel& cm, const Eigen::VectorXd& q_rigid,
                                          const StaticDeflectionOptions& options = StaticDeflectionOptions());
 
