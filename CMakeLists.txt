@@ -50,7 +50,11 @@ add_library(flexdyn
   src/simulation/cvode_integrator.cpp
   src/simulation/ida_integrator.cpp
   src/simulation/fixed_step.cpp
-  src/analysis/manipulability.cpp)
+  src/analysis/manipulability.cpp
+  src/closed_link_dynamics.cpp
+  src/loop_closure.cpp
+  src/closed_link_urdf.cpp
+  src/simulation/closed_link_simulation.cpp)
 add_library(flexdyn::flexdyn ALIAS flexdyn)
 set_target_properties(flexdyn PROPERTIES POSITION_INDEPENDENT_CODE ON
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})

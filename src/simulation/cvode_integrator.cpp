@@ -3,6 +3,7 @@
 // ODE's autodiff band or CVODE's difference quotients, root finding for events.
 // The SUNDIALS objects are owned by an RAII holder; every return code is checked.
 #include <cvode/cvode.h>
+#include <cvode/cvode_proj.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
 #include <sunlinsol/sunlinsol_band.h>
@@ -80,6 +81,21 @@ int jac_cb(realtype t, N_Vector y, N_Vector, SUNMatrix J, void* data, N_Vector, 
       r.ode->band_jacobian(t, r.ybuf, [&](int i, int j, double v) { SM_ELEMENT_B(J, i, j) = v; });
     else
       r.ode->band_jacobian(t, r.ybuf, [&](int i, int j, double v) { SM_ELEMENT_D(J, i, j) = v; });
+    return 0;
+  } catch (...) {
+    r.failure = std::current_exception();
+    return -1;
+  }
+}
+
+// corr = P(y) - y, the move back onto the system's invariants
+int proj_cb(realtype t, N_Vector y, N_Vector corr, realtype, N_Vector, void* data) {
+  auto& r = *static_cast<CvodeRun*>(data);
+  try {
+    r.ybuf = view(y);
+    r.fbuf = r.ybuf;
+    r.ode->project(t, r.fbuf);
+    view(corr) = r.fbuf - r.ybuf;
     return 0;
   } catch (...) {
     r.failure = std::current_exception();
@@ -260,7 +276,6 @@ void integrate_cvode(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd&
                      const OutputFn& out, std::vector<std::pair<double, int>>& events, SimulationStats& stats) {
   CvodeRun r;
   r.ode = &ode;
-  r.band = opt.linear_solver != SimulationOptions::LinearSolver::Dense;
   const sunindextype N = ode.size();
   r.ctx = sundials_context();
   if (!r.ctx) throw SimulationError("CVODE: SUNContext_Create failed");
@@ -281,12 +296,16 @@ void integrate_cvode(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd&
   check(CVodeSetMaxNumSteps(r.mem, opt.max_steps), "CVodeSetMaxNumSteps", r);
   if (opt.max_step > 0) check(CVodeSetMaxStep(r.mem, opt.max_step), "CVodeSetMaxStep", r);
   const sunindextype ml = ode.lower_bandwidth(), mu = ode.upper_bandwidth();
-  if (opt.linear_solver == SimulationOptions::LinearSolver::ReducedBand)
+  SimulationOptions::LinearSolver solver = opt.linear_solver;
+  if (solver == SimulationOptions::LinearSolver::ReducedBand && ode.positions.empty())
+    solver = SimulationOptions::LinearSolver::Band;  // no second-order structure to reduce
+  r.band = solver != SimulationOptions::LinearSolver::Dense;
+  if (solver == SimulationOptions::LinearSolver::ReducedBand)
     r.A = SUNBandMatrixStorage(N, mu, ml, mu, r.ctx);  // never factored: no room for pivoting
   else
     r.A = r.band ? SUNBandMatrix(N, mu, ml, r.ctx) : SUNDenseMatrix(N, N, r.ctx);
   if (!r.A) throw SimulationError("CVODE: could not create the Jacobian matrix");
-  switch (opt.linear_solver) {
+  switch (solver) {
     case SimulationOptions::LinearSolver::Dense: r.LS = SUNLinSol_Dense(r.y, r.A, r.ctx); break;
     case SimulationOptions::LinearSolver::Band: r.LS = SUNLinSol_Band(r.y, r.A, r.ctx); break;
     case SimulationOptions::LinearSolver::ReducedBand: r.LS = make_schur_solver(ode, r.ctx); break;
@@ -294,6 +313,10 @@ void integrate_cvode(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd&
   if (!r.LS) throw SimulationError("CVODE: could not create the linear solver");
   check(CVodeSetLinearSolver(r.mem, r.LS, r.A), "CVodeSetLinearSolver", r);
   if (opt.jacobian == SimulationOptions::Jacobian::Autodiff) check(CVodeSetJacFn(r.mem, jac_cb), "CVodeSetJacFn", r);
+  if (ode.has_projection()) {
+    check(CVodeSetProjFn(r.mem, proj_cb), "CVodeSetProjFn", r);
+    check(CVodeSetProjErrEst(r.mem, SUNFALSE), "CVodeSetProjErrEst", r);
+  }
   const int nev = ode.num_events();
   if (nev > 0 && opt.backlash_events) check(CVodeRootInit(r.mem, nev, root_cb), "CVodeRootInit", r);
   out(0, t_out[0], y0);

@@ -106,6 +106,8 @@ void integrate_fixed_step(Ode& ode, const Eigen::VectorXd& y0, const Eigen::Vect
                           const SimulationOptions& opt, const OutputFn& out,
                           std::vector<std::pair<double, int>>& events, SimulationStats& stats) {
   const bool rk4 = opt.method == SimulationOptions::Method::RK4;
+  if (!rk4 && (ode.positions.empty() || ode.has_projection()))
+    throw ArgumentError("Newmark-beta needs a second-order system without projection; use rk4 or cvode");
   const double t_end = t_out[t_out.size() - 1];
   const long nsteps = static_cast<long>(std::ceil((t_end - t_out[0]) / opt.step - 1e-9));
   if (nsteps > opt.max_steps)
@@ -131,6 +133,7 @@ void integrate_fixed_step(Ode& ode, const Eigen::VectorXd& y0, const Eigen::Vect
       ode.rhs(t + 0.5 * h, y + 0.5 * h * k2, k3);
       ode.rhs(t + h, y + h * k3, k4);
       y += h / 6 * (f + 2 * k2 + 2 * k3 + k4);
+      if (ode.has_projection()) ode.project(t + h, y);
       ode.rhs(t + h, y, f);  // first stage of the next step, and the slope for dense output
       stats.rhs_evals += 4;
     } else {

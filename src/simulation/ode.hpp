@@ -23,7 +23,13 @@ class Ode {
   virtual void band_jacobian(double t, const Eigen::VectorXd& y, const std::function<void(int, int, double)>& put) = 0;
   virtual int num_events() const { return 0; }
   virtual void events(double, const Eigen::VectorXd&, double*) {}
-  /// Indices of the positions and of their rates in y (same length).
+  /// Systems with invariants (unit quaternions, loop-closure constraints) move y back onto them
+  /// after each step (RK4) or each accepted step (CVODE's projection); the default does nothing.
+  virtual bool has_projection() const { return false; }
+  virtual void project(double /*t*/, Eigen::VectorXd& /*y*/) {}
+  /// Indices of the positions and of their rates in y (same length); systems whose position
+  /// derivatives are not their rates (quaternions) leave them empty: no Newmark-beta, no
+  /// reduced Newton systems.
   std::vector<int> positions, rates;
 };
 
@@ -36,6 +42,12 @@ void integrate_ida(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd& t
 void integrate_fixed_step(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd& t_out,
                           const SimulationOptions& opt, const OutputFn& out,
                           std::vector<std::pair<double, int>>& events, SimulationStats& stats);
+
+/// Throws ArgumentError (naming fn) for bad output times or options.
+void check_request(const Eigen::VectorXd& t_out, const SimulationOptions& opt, const char* fn);
+/// Runs the integrator opt.method asks for; stats.wall_time is set.
+void integrate(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd& t_out, const SimulationOptions& opt,
+               const OutputFn& out, std::vector<std::pair<double, int>>& events, SimulationStats& stats);
 
 /// Absolute tolerances per state entry: atol on positions, rate_atol (or atol) on rates.
 inline Eigen::VectorXd absolute_tolerances(const Ode& ode, const SimulationOptions& opt) {

@@ -31,6 +31,32 @@ std::string state_summary(double t, const Eigen::VectorXd& y) {
   return os.str();
 }
 
+void check_request(const Eigen::VectorXd& t_out, const SimulationOptions& opt, const char* fn) {
+  const std::string f(fn);
+  if (t_out.size() < 2) throw ArgumentError(f + ": t_out needs the start time and at least one output time");
+  for (Eigen::Index k = 1; k < t_out.size(); ++k)
+    if (!(t_out[k] > t_out[k - 1]))
+      throw ArgumentError(f + ": output times must increase strictly (t_out[" + std::to_string(k) + "] = " +
+                          std::to_string(t_out[k]) + ")");
+  if (!t_out.allFinite()) throw ArgumentError(f + ": output times must be finite");
+  const bool adaptive = opt.method == SimulationOptions::Method::CvodeBdf || opt.method == SimulationOptions::Method::IdaBdf;
+  if (!adaptive && !(opt.step > 0))
+    throw ArgumentError(f + ": the fixed step must be > 0, got " + std::to_string(opt.step));
+  if (!(opt.rtol > 0) || !(opt.atol > 0)) throw ArgumentError(f + ": rtol and atol must be > 0");
+}
+
+void integrate(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd& t_out, const SimulationOptions& opt,
+               const OutputFn& out, std::vector<std::pair<double, int>>& events, SimulationStats& stats) {
+  if (opt.method == SimulationOptions::Method::IdaBdf && ode.has_projection())
+    throw ArgumentError("IDA cannot project this system back onto its invariants (unit quaternions, closed loops); "
+                        "use cvode or rk4");
+  const auto t0 = std::chrono::steady_clock::now();
+  if (opt.method == SimulationOptions::Method::CvodeBdf) integrate_cvode(ode, y0, t_out, opt, out, events, stats);
+  else if (opt.method == SimulationOptions::Method::IdaBdf) integrate_ida(ode, y0, t_out, opt, out, events, stats);
+  else integrate_fixed_step(ode, y0, t_out, opt, out, events, stats);
+  stats.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
 namespace {
 
 class CompliantArmOde : public Ode {
@@ -181,16 +207,7 @@ SimulationResult run(const SmallDeformationModel& sm, CompliantArmOde& ode, cons
   const char* fn = "simulate";
   check_size<double>(x0, sm.nx(), "x0", fn);
   check_size<double>(xd0, sm.nx(), "xd0", fn);
-  if (t_out.size() < 2) throw ArgumentError("simulate: t_out needs the start time and at least one output time");
-  for (Eigen::Index k = 1; k < t_out.size(); ++k)
-    if (!(t_out[k] > t_out[k - 1]))
-      throw ArgumentError("simulate: output times must increase strictly (t_out[" + std::to_string(k) + "] = " +
-                          std::to_string(t_out[k]) + ")");
-  if (!t_out.allFinite()) throw ArgumentError("simulate: output times must be finite");
-  const bool adaptive = opt.method == SimulationOptions::Method::CvodeBdf || opt.method == SimulationOptions::Method::IdaBdf;
-  if (!adaptive && !(opt.step > 0))
-    throw ArgumentError("simulate: the fixed step must be > 0, got " + std::to_string(opt.step));
-  if (!(opt.rtol > 0) || !(opt.atol > 0)) throw ArgumentError("simulate: rtol and atol must be > 0");
+  check_request(t_out, opt, fn);
   const int n = sm.n();
   Eigen::VectorXd y0(14 * n);
   for (int i = 0; i < n; ++i) {
@@ -210,11 +227,7 @@ SimulationResult run(const SmallDeformationModel& sm, CompliantArmOde& ode, cons
     res.u.row(k) = ode.u().transpose();
   };
   std::vector<std::pair<double, int>> ev;
-  const auto t0 = std::chrono::steady_clock::now();
-  if (opt.method == SimulationOptions::Method::CvodeBdf) integrate_cvode(ode, y0, t_out, opt, out, ev, res.stats);
-  else if (opt.method == SimulationOptions::Method::IdaBdf) integrate_ida(ode, y0, t_out, opt, out, ev, res.stats);
-  else integrate_fixed_step(ode, y0, t_out, opt, out, ev, res.stats);
-  res.stats.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  integrate(ode, y0, t_out, opt, out, ev, res.stats);
   for (const auto& e : ev)
     res.events.push_back({e.first, ode.event_joint(std::abs(e.second) - 1), e.second > 0});
   return res;

@@ -1,0 +1,325 @@
+// simulate() for the compliant closed-link model and simulate_rigid_loop().
+#include "flexdyn/simulation/closed_link_simulation.hpp"
+
+#include <Eigen/Geometry>
+
+#include "ode.hpp"
+
+namespace flexdyn {
+
+namespace {
+
+template <typename S>
+ClosedLinkStateTpl<S> unpack(const ClosedLinkModel& m, const VectorX<S>& y) {
+  ClosedLinkStateTpl<S> x(m);
+  const int L = m.nlinks(), nr = m.nrotors, rates = 7 * L + nr;
+  for (int i = 1; i <= L; ++i) {
+    const int b = 7 * (i - 1);
+    x.r[i] = y.template segment<3>(b);
+    Eigen::Quaternion<S> q(y[b + 3], y[b + 4], y[b + 5], y[b + 6]);
+    q.normalize();
+    x.R[i] = q.toRotationMatrix();
+    x.v[i] = y.template segment<3>(rates + 6 * (i - 1));
+    x.w[i] = y.template segment<3>(rates + 6 * (i - 1) + 3);
+  }
+  x.theta = y.segment(7 * L, nr);
+  x.theta_dot = y.segment(rates + 6 * L, nr);
+  return x;
+}
+
+/// y' from the state y and the accelerations: r' = v, quaternion' = 1/2 q (0, w) (9.6), theta' = theta_dot.
+template <typename S>
+void state_derivative(const ClosedLinkModel& m, const VectorX<S>& y, const ClosedLinkDataTpl<S>& d, VectorX<S>& f) {
+  const int L = m.nlinks(), nr = m.nrotors, rates = 7 * L + nr;
+  f.resize(y.size());
+  for (int i = 1; i <= L; ++i) {
+    const int b = 7 * (i - 1), c = rates + 6 * (i - 1);
+    const S qw = y[b + 3], qx = y[b + 4], qy = y[b + 5], qz = y[b + 6];
+    const S wx = y[c + 3], wy = y[c + 4], wz = y[c + 5];
+    f.template segment<3>(b) = y.template segment<3>(c);
+    f[b + 3] = S(0.5) * (-qx * wx - qy * wy - qz * wz);
+    f[b + 4] = S(0.5) * (qw * wx + qy * wz - qz * wy);
+    f[b + 5] = S(0.5) * (qw * wy + qz * wx - qx * wz);
+    f[b + 6] = S(0.5) * (qw * wz + qx * wy - qy * wx);
+    f.template segment<3>(c) = d.v_dot[i];
+    f.template segment<3>(c + 3) = d.w_dot[i];
+  }
+  f.segment(7 * L, nr) = y.segment(rates + 6 * L, nr);
+  f.segment(rates + 6 * L, nr) = d.theta_ddot;
+}
+
+}  // namespace
+
+int closed_link_state_size(const ClosedLinkModel& m) { return 13 * m.nlinks() + 2 * m.nrotors; }
+
+Eigen::VectorXd pack_closed_link_state(const ClosedLinkModel& m, const ClosedLinkState& x) {
+  const int L = m.nlinks(), nr = m.nrotors, rates = 7 * L + nr;
+  if (static_cast<int>(x.r.size()) != L + 1 || x.theta.size() != nr || x.theta_dot.size() != nr)
+    throw ArgumentError("pack_closed_link_state: the state does not match the model (" + std::to_string(L) +
+                        " links, " + std::to_string(nr) + " rotors)");
+  Eigen::VectorXd y(closed_link_state_size(m));
+  for (int i = 1; i <= L; ++i) {
+    const int b = 7 * (i - 1);
+    const Eigen::Quaterniond q(x.R[i]);
+    y.segment<3>(b) = x.r[i];
+    y.segment<4>(b + 3) << q.w(), q.x(), q.y(), q.z();
+    y.segment<3>(rates + 6 * (i - 1)) = x.v[i];
+    y.segment<3>(rates + 6 * (i - 1) + 3) = x.w[i];
+  }
+  y.segment(7 * L, nr) = x.theta;
+  y.segment(rates + 6 * L, nr) = x.theta_dot;
+  return y;
+}
+
+ClosedLinkState unpack_closed_link_state(const ClosedLinkModel& m, const Eigen::VectorXd& y) {
+  if (y.size() != closed_link_state_size(m))
+    throw ArgumentError("unpack_closed_link_state: y has size " + std::to_string(y.size()) + ", expected " +
+                        std::to_string(closed_link_state_size(m)));
+  return unpack<double>(m, y);
+}
+
+SE3 closed_link_frame_placement(const ClosedLinkModel& m, const ClosedLinkState& x, int frame) {
+  if (frame < 0 || frame >= static_cast<int>(m.frames.size()))
+    throw ArgumentError("closed_link_frame_placement: frame index " + std::to_string(frame) + " out of range");
+  const ClosedLinkFrame& f = m.frames[static_cast<std::size_t>(frame)];
+  if (f.link == 0) return f.placement;
+  return SE3(x.R[f.link], x.r[f.link]) * f.placement;
+}
+
+// --- the seed's PD law -------------------------------------------------------------------------
+
+ClosedLinkPDController::ClosedLinkPDController(const ClosedLinkModel& m, std::shared_ptr<const Trajectory> desired,
+                                               bool velocity_feedforward)
+    : m_(m), desired_(std::move(desired)), ff_(velocity_feedforward) {
+  if (!desired_) throw ArgumentError("ClosedLinkPDController: no desired trajectory");
+  if (desired_->size() != m.ninputs)
+    throw ArgumentError("ClosedLinkPDController: the trajectory has " + std::to_string(desired_->size()) +
+                        " joints, the model " + std::to_string(m.ninputs) + " inputs");
+  kp.resize(m.ninputs);
+  kv.resize(m.ninputs);
+  ratio_.resize(m.ninputs);
+  rotor_of_input_.assign(static_cast<std::size_t>(m.ninputs), -1);
+  for (int j = 0; j < m.njoints(); ++j) {
+    const int k = m.input[j];
+    if (k < 0) continue;
+    if (m.rotor[j] < 0)
+      throw ModelError("ClosedLinkPDController: joint '" + m.joints[j].name +
+                       "' is direct-drive; the PD law acts on rotor angles (use a callback controller)");
+    kp[k] = m.joints[j].params.kp;
+    kv[k] = m.joints[j].params.kv;
+    ratio_[k] = m.joints[j].params.gear_ratio;
+    rotor_of_input_[static_cast<std::size_t>(k)] = m.rotor[j];
+  }
+}
+
+template <typename S>
+void ClosedLinkPDController::law(double t, const ClosedLinkStateTpl<S>& x, VectorX<S>& u) {
+  if (!(t == cached_t_)) {
+    cached_ = (*desired_)(t);
+    cached_t_ = t;
+  }
+  u.resize(m_.ninputs);
+  for (int k = 0; k < m_.ninputs; ++k) {
+    const int r = rotor_of_input_[static_cast<std::size_t>(k)];
+    const double N = ratio_[k];
+    const S rate_error = ff_ ? S(N * cached_.qd[k]) - x.theta_dot[r] : S(-x.theta_dot[r]);
+    u[k] = S(kp[k]) * (S(N * cached_.q[k]) - x.theta[r]) + S(kv[k]) * rate_error;
+  }
+}
+
+void ClosedLinkPDController::compute(double t, const ClosedLinkState& x, Eigen::VectorXd& u) { law<double>(t, x, u); }
+void ClosedLinkPDController::compute(double t, const ClosedLinkStateTpl<Dual>& x, VectorX<Dual>& u) {
+  law<Dual>(t, x, u);
+}
+
+namespace detail {
+namespace {
+
+class ClosedLinkOde : public Ode {
+ public:
+  ClosedLinkOde(const ClosedLinkModel& m, ClosedLinkController* c) : m_(m), ctrl_(c), d_(m), dd_(m) {
+    u_ = Eigen::VectorXd::Zero(m.ninputs);
+  }
+  int size() const override { return closed_link_state_size(m_); }
+  int lower_bandwidth() const override { return size() - 1; }
+  int upper_bandwidth() const override { return size() - 1; }
+  bool has_projection() const override { return true; }
+  void project(double, Eigen::VectorXd& y) override {
+    for (int i = 0; i < m_.nlinks(); ++i) y.segment<4>(7 * i + 3).normalize();
+  }
+
+  void inputs(double t, const Eigen::VectorXd& y) {
+    x_ = unpack<double>(m_, y);
+    if (!ctrl_) {
+      u_.setZero();
+      return;
+    }
+    ctrl_->compute(t, x_, u_);
+    if (u_.size() != m_.ninputs || !u_.allFinite())
+      throw SimulationError("the controller returned " + std::to_string(u_.size()) + " inputs" +
+                            (u_.allFinite() ? "" : " with non-finite entries") + " at t = " + std::to_string(t) +
+                            " s (expected " + std::to_string(m_.ninputs) + " finite values)");
+  }
+
+  void rhs(double t, const Eigen::VectorXd& y, Eigen::VectorXd& f) override {
+    inputs(t, y);
+    closed_link_dynamics<double>(m_, x_, u_, d_);
+    state_derivative<double>(m_, y, d_, f);
+    if (!f.allFinite()) {
+      std::string link = "?";
+      for (int i = 1; i <= m_.nlinks(); ++i)
+        if (!d_.v_dot[i].allFinite() || !d_.w_dot[i].allFinite()) { link = m_.links[i].name; break; }
+      throw SimulationError("the closed-link dynamics are not finite at " + state_summary(t, y) + ", link '" + link + "'");
+    }
+  }
+
+  void band_jacobian(double t, const Eigen::VectorXd& y, const std::function<void(int, int, double)>& put) override {
+    inputs(t, y);
+    const Eigen::VectorXd u_fixed = u_;
+    const int N = size();
+    VectorX<Dual> yd(N), f, u;
+    for (int col = 0; col < N; ++col) {
+      for (int k = 0; k < N; ++k) yd[k] = Dual(y[k], k == col ? 1.0 : 0.0);
+      const ClosedLinkStateTpl<Dual> x = unpack<Dual>(m_, yd);
+      if (ctrl_ && ctrl_->differentiable()) ctrl_->compute(t, x, u);
+      else u = u_fixed.cast<Dual>();
+      closed_link_dynamics<Dual>(m_, x, u, dd_);
+      state_derivative<Dual>(m_, yd, dd_, f);
+      for (int row = 0; row < N; ++row)
+        if (f[row].deriv() != 0.0) put(row, col, f[row].deriv());
+    }
+  }
+
+  const Eigen::VectorXd& u() const { return u_; }
+  const ClosedLinkData& data() const { return d_; }
+  const ClosedLinkState& state() const { return x_; }
+
+ private:
+  const ClosedLinkModel& m_;
+  ClosedLinkController* ctrl_;
+  ClosedLinkData d_;
+  ClosedLinkDataTpl<Dual> dd_;
+  ClosedLinkState x_;
+  Eigen::VectorXd u_;
+};
+
+class RigidLoopOde : public Ode {
+ public:
+  RigidLoopOde(const RigidLoopModel& m, const LoopTorqueFunction& tau, const RigidLoopSimulationOptions& o)
+      : m_(m), d_(m), tau_fn_(tau), o_(o), n_(m.nv()) {
+    for (int k = 0; k < n_; ++k) {
+      positions.push_back(k);
+      rates.push_back(n_ + k);
+    }
+    tau_ = Eigen::VectorXd::Zero(n_);
+  }
+  int size() const override { return 2 * n_; }
+  int lower_bandwidth() const override { return size() - 1; }
+  int upper_bandwidth() const override { return size() - 1; }
+  bool has_projection() const override { return o_.project; }
+  void project(double, Eigen::VectorXd& y) override {
+    Eigen::VectorXd q = y.head(n_), v = y.tail(n_);
+    project_to_constraints(m_, d_, q, v, o_.loop);
+    y << q, v;
+  }
+  void rhs(double t, const Eigen::VectorXd& y, Eigen::VectorXd& f) override {
+    const Eigen::VectorXd q = y.head(n_), v = y.tail(n_);
+    if (tau_fn_) {
+      tau_fn_(t, q, v, tau_);
+      if (tau_.size() != n_ || !tau_.allFinite())
+        throw SimulationError("the torque function returned " + std::to_string(tau_.size()) +
+                              " values (expected " + std::to_string(n_) + " finite ones) at t = " + std::to_string(t));
+    }
+    const ConstrainedDynamics cd =
+        constrained_forward_dynamics(m_, d_, q, v, tau_, o_.baumgarte_alpha, o_.baumgarte_beta, o_.loop);
+    f.resize(2 * n_);
+    f << v, cd.a;
+    if (!f.allFinite()) throw SimulationError("the rigid-loop dynamics are not finite at " + state_summary(t, y));
+  }
+  void band_jacobian(double t, const Eigen::VectorXd& y, const std::function<void(int, int, double)>& put) override {
+    // central differences (the constrained dynamics go through eigen-decompositions)
+    Eigen::VectorXd yp = y, fp, fm;
+    for (int c = 0; c < size(); ++c) {
+      const double h = 1e-7 * (1.0 + std::abs(y[c]));
+      yp[c] = y[c] + h;
+      rhs(t, yp, fp);
+      yp[c] = y[c] - h;
+      rhs(t, yp, fm);
+      yp[c] = y[c];
+      for (int r = 0; r < size(); ++r) {
+        const double v = (fp[r] - fm[r]) / (2 * h);
+        if (v != 0.0) put(r, c, v);
+      }
+    }
+  }
+  LoopData& data() { return d_; }
+
+ private:
+  const RigidLoopModel& m_;
+  LoopData d_;
+  LoopTorqueFunction tau_fn_;
+  RigidLoopSimulationOptions o_;
+  int n_;
+  Eigen::VectorXd tau_;
+};
+
+}  // namespace
+}  // namespace detail
+
+ClosedLinkSimulationResult simulate(const ClosedLinkModel& m, const ClosedLinkState& x0, const Eigen::VectorXd& t_out,
+                                    ClosedLinkController* controller, const SimulationOptions& options) {
+  detail::check_request(t_out, options, "simulate (closed-link)");
+  const Eigen::VectorXd y0 = pack_closed_link_state(m, x0);
+  if (!y0.allFinite()) throw ArgumentError("simulate (closed-link): the initial state has non-finite entries");
+  detail::ClosedLinkOde ode(m, controller);
+  ClosedLinkSimulationResult res;
+  const Eigen::Index K = t_out.size();
+  res.t = t_out;
+  res.y.resize(K, y0.size());
+  res.u.resize(K, m.ninputs);
+  res.joint_angle.resize(K, m.njoints());
+  Eigen::VectorXd f;
+  auto out = [&](int k, double t, const Eigen::VectorXd& y) {
+    ode.rhs(t, y, f);
+    res.y.row(k) = y.transpose();
+    res.u.row(k) = ode.u().transpose();
+    res.joint_angle.row(k) = ode.data().joint_angle.transpose();
+  };
+  std::vector<std::pair<double, int>> ev;
+  detail::integrate(ode, y0, t_out, options, out, ev, res.stats);
+  return res;
+}
+
+RigidLoopSimulationResult simulate_rigid_loop(const RigidLoopModel& m, const Eigen::VectorXd& q0,
+                                              const Eigen::VectorXd& v0, const Eigen::VectorXd& t_out,
+                                              const LoopTorqueFunction& tau, const SimulationOptions& options,
+                                              const RigidLoopSimulationOptions& loop_options) {
+  detail::check_request(t_out, options, "simulate_rigid_loop");
+  if (q0.size() != m.tree.nq || v0.size() != m.nv())
+    throw ArgumentError("simulate_rigid_loop: q0 and v0 must have sizes " + std::to_string(m.tree.nq) + " and " +
+                        std::to_string(m.nv()));
+  detail::RigidLoopOde ode(m, tau, loop_options);
+  SimulationOptions opt = options;
+  opt.jacobian = SimulationOptions::Jacobian::FiniteDifference;  // CVODE's own difference quotients
+  if (opt.linear_solver == SimulationOptions::LinearSolver::ReducedBand) opt.linear_solver = SimulationOptions::LinearSolver::Dense;
+  Eigen::VectorXd y0(2 * m.nv());
+  y0 << q0, v0;
+  if (loop_options.project) ode.project(t_out[0], y0);
+  RigidLoopSimulationResult res;
+  const Eigen::Index K = t_out.size();
+  res.t = t_out;
+  res.q.resize(K, m.tree.nq);
+  res.v.resize(K, m.nv());
+  res.constraint_error.resize(K);
+  auto out = [&](int k, double, const Eigen::VectorXd& y) {
+    res.q.row(k) = y.head(m.nv()).transpose();
+    res.v.row(k) = y.tail(m.nv()).transpose();
+    const Eigen::VectorXd phi = loop_residual(m, ode.data(), y.head(m.nv()));
+    res.constraint_error[k] = phi.size() ? phi.cwiseAbs().maxCoeff() : 0.0;
+  };
+  std::vector<std::pair<double, int>> ev;
+  detail::integrate(ode, y0, t_out, opt, out, ev, res.stats);
+  return res;
+}
+
+}  // namespace flexdyn

@@ -1,0 +1,349 @@
+// Closed kinematic chains: the joint graph and its URDF extension, rigid loop
+// closure (assembly against the four-bar's closed form, constrained dynamics,
+// parallel inverse dynamics, projection) and the compliant closed-link dynamics
+// of seed ch. 9 (energy conservation, convergence to the rigid loop).
+#include <catch2/catch.hpp>
+#include <flexdyn/flexdyn.hpp>
+
+#include <cmath>
+#include <random>
+
+using namespace flexdyn;
+
+namespace {
+
+const std::string kModels = FLEXDYN_MODELS_DIR;
+
+struct FourBar {
+  double a = 0.1, b = 0.35, c = 0.3, d = 0.4;  // crank, coupler, rocker, ground
+};
+
+CompliantJointParams joint_params(double k_t, double c_t, double k_r, double c_r, DriveType drive) {
+  CompliantJointParams p = CompliantJointParams::isotropic(k_t, c_t, k_r, c_r);
+  p.drive = drive;
+  if (drive == DriveType::Gear) {
+    p.gear_ratio = 10;
+    p.rotor_inertia = 1e-4 * Eigen::Matrix3d::Identity();
+  }
+  return p;
+}
+
+/// A planar four-bar in the x-z plane (axes -y), links along x at zero angles; the crank is
+/// `crank_drive`, the others passive; joint 3 (coupler-rocker) closes the loop.
+ClosedLinkModel four_bar(const FourBar& g, double k_t = 1e7, double c_t = 100, double k_r = 1e5, double c_r = 1,
+                         DriveType crank_drive = DriveType::Gear) {
+  ClosedLinkModel m;
+  m.name = "four_bar";
+  const Eigen::Vector3d axis(0, -1, 0);
+  auto rod = [](double mass, double len) {
+    return Eigen::Vector3d(1e-4, mass * len * len / 12, mass * len * len / 12).asDiagonal().toDenseMatrix();
+  };
+  const int crank = m.add_link("crank", 0.5, Eigen::Vector3d(g.a / 2, 0, 0), rod(0.5, g.a));
+  const int coupler = m.add_link("coupler", 1.0, Eigen::Vector3d(g.b / 2, 0, 0), rod(1.0, g.b));
+  const int rocker = m.add_link("rocker", 0.8, Eigen::Vector3d(g.c / 2, 0, 0), rod(0.8, g.c));
+  const SE3 I;
+  auto at = [](double x) { return SE3(Eigen::Matrix3d::Identity(), Eigen::Vector3d(x, 0, 0)); };
+  m.add_joint("crank", 0, crank, I, I, joint_params(k_t, c_t, k_r, c_r, crank_drive), axis);
+  m.add_joint("crank_coupler", crank, coupler, at(g.a), I, joint_params(k_t, c_t, k_r, c_r, DriveType::Passive), axis);
+  m.add_joint("rocker", 0, rocker, at(g.d), I, joint_params(k_t, c_t, k_r, c_r, DriveType::Passive), axis);
+  m.add_joint("coupler_rocker", rocker, coupler, at(g.c), at(g.b), joint_params(k_t, c_t, k_r, c_r, DriveType::Passive),
+              axis);
+  m.add_frame("coupler_point", coupler, at(g.b / 2));
+  return m;
+}
+
+/// Closed form: rocker angle theta4 for crank angle theta2 (absolute angles in the x-z plane),
+/// branch +1 / -1; the coupler's absolute angle theta3.
+void four_bar_closed_form(const FourBar& g, double th2, int branch, double& th3, double& th4) {
+  const Eigen::Vector2d B(g.a * std::cos(th2), g.a * std::sin(th2)), D(g.d, 0);
+  const Eigen::Vector2d e = B - D;
+  const double r = e.norm();
+  // C = D + c (cos th4, sin th4) with |C - B| = b: angle at D between DB and DC
+  const double cos_gamma = (g.c * g.c + r * r - g.b * g.b) / (2 * g.c * r);
+  const double gamma = std::acos(std::max(-1.0, std::min(1.0, cos_gamma)));
+  th4 = std::atan2(e.y(), e.x()) + branch * gamma;
+  const Eigen::Vector2d C = D + g.c * Eigen::Vector2d(std::cos(th4), std::sin(th4));
+  th3 = std::atan2(C.y() - B.y(), C.x() - B.x());
+}
+
+double wrap(double x) { return std::atan2(std::sin(x), std::cos(x)); }
+
+}  // namespace
+
+TEST_CASE("closed-chain URDF: the seed's 3-DOF arm has Table 9.3's joint sets", "[closed][urdf]") {
+  const ClosedLinkModel m = load_closed_link_urdf(kModels + "/seed_closed_link_3dof.urdf");
+  REQUIRE(m.nlinks() == 5);
+  REQUIRE(m.njoints() == 6);
+  CHECK(m.nrotors == 3);
+  CHECK(m.ninputs == 3);
+  auto names = [&](const std::vector<int>& js) {
+    std::vector<std::string> r;
+    for (int j : js) r.push_back(m.joints[j].name);
+    std::sort(r.begin(), r.end());
+    return r;
+  };
+  using V = std::vector<std::string>;
+  const int l1 = m.link_index("link1"), l2 = m.link_index("link2"), l3 = m.link_index("link3"),
+            l4 = m.link_index("link4"), l5 = m.link_index("link5");
+  CHECK(names(m.plus[l1]) == V{"joint2", "joint3"});
+  CHECK(names(m.minus[l1]) == V{"joint1"});
+  CHECK(names(m.plus[l2]) == V{"joint5"});
+  CHECK(names(m.minus[l2]) == V{"joint2"});
+  CHECK(names(m.plus[l3]) == V{"joint4"});
+  CHECK(names(m.minus[l3]) == V{"joint3"});
+  CHECK(names(m.plus[l4]) == V{"joint6"});
+  CHECK(names(m.minus[l4]) == V{"joint4"});
+  CHECK(names(m.plus[l5]).empty());
+  CHECK(names(m.minus[l5]) == V{"joint5", "joint6"});
+  // the rigid model: joints 1-3 actuated tree joints, joint 6 closes the loop, which is closed at q = 0
+  const RigidLoopModel rm(m);
+  REQUIRE(rm.loops.size() == 1);
+  CHECK(rm.loops[0].name == "joint6");
+  CHECK(rm.actuated.size() == 3);
+  LoopData d(rm);
+  CHECK(loop_residual(rm, d, Eigen::VectorXd::Zero(rm.nv())).cwiseAbs().maxCoeff() < 1e-12);
+}
+
+TEST_CASE("closed-chain URDF and graph errors name the joint, link and line", "[closed][urdf][errors]") {
+  const std::string text = read_urdf_file(kModels + "/four_bar.urdf");
+  std::string bad = text;
+  bad.replace(bad.find("<parent link=\"rocker_link\"/>"), 28, "<parent link=\"rocker_lnk\"/> ");
+  try {
+    load_closed_link_urdf_string(bad, "bad.urdf");
+    FAIL("expected UrdfError");
+  } catch (const UrdfError& e) {
+    const std::string msg = e.what();
+    CHECK(msg.find("bad.urdf:") != std::string::npos);
+    CHECK(msg.find("coupler_rocker") != std::string::npos);
+    CHECK(msg.find("rocker_lnk") != std::string::npos);
+  }
+  std::string no_comp = text;
+  const auto s = no_comp.find("<flexdyn:compliance>"), e = no_comp.find("</flexdyn:compliance>") + 21;
+  no_comp.erase(s, e - s);
+  CHECK_THROWS_WITH(load_closed_link_urdf_string(no_comp, "x.urdf"),
+                    Catch::Contains("joint 'crank'") && Catch::Contains("flexdyn:compliance"));
+  ClosedLinkModel m;
+  CHECK_THROWS_WITH(m.add_link("l", -1.0, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity()),
+                    Catch::Contains("link 'l'") && Catch::Contains("mass"));
+  CHECK_THROWS_WITH(m.add_link("l", 1.0, Eigen::Vector3d::Zero(), Eigen::Vector3d(1, 1, 5).asDiagonal().toDenseMatrix()),
+                    Catch::Contains("triangle"));
+  const int l = m.add_link("l", 1.0, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity());
+  CHECK_THROWS_WITH(m.add_joint("j", 0, 7, SE3(), SE3(), joint_params(1, 0, 1, 0, DriveType::Passive)),
+                    Catch::Contains("joint 'j'") && Catch::Contains("out of range"));
+  m.add_link("floating", 1.0, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity());
+  m.add_joint("j", 0, l, SE3(), SE3(), joint_params(1, 0, 1, 0, DriveType::Passive));
+  CHECK_THROWS_WITH(m.validate(), Catch::Contains("'floating'") && Catch::Contains("not connected"));
+}
+
+TEST_CASE("four-bar assembly equals the closed form over the full crank range, both branches", "[closed][assembly]") {
+  const FourBar g;
+  const RigidLoopModel rm(four_bar(g));
+  LoopData d(rm);
+  REQUIRE(rm.nv() == 3);
+  const int crank = rm.dof(0), coupler = rm.dof(1), rocker = rm.dof(2);
+  double worst = 0;
+  for (int branch : {+1, -1}) {
+    for (int k = 0; k < 36; ++k) {
+      const double th2 = 2 * M_PI * k / 36;
+      double th3, th4;
+      four_bar_closed_form(g, th2, branch, th3, th4);
+      Eigen::VectorXd q0(3);
+      q0[crank] = th2;
+      q0[coupler] = th3 - th2 + 0.05;  // a guess near the branch
+      q0[rocker] = th4 - 0.05;
+      const AssemblyResult r = assemble(rm, d, q0);
+      CHECK(r.q[crank] == th2);  // the actuated joint is held
+      worst = std::max({worst, std::abs(wrap(r.q[coupler] - (th3 - th2))), std::abs(wrap(r.q[rocker] - th4))});
+    }
+  }
+  CHECK(worst < 1e-9);
+  // the two branches are different configurations
+  double a3, a4, b3, b4;
+  four_bar_closed_form(g, 0.3, +1, a3, a4);
+  four_bar_closed_form(g, 0.3, -1, b3, b4);
+  CHECK(std::abs(wrap(a4 - b4)) > 0.5);
+}
+
+TEST_CASE("loop closure errors: unreachable closure and singular constraint Jacobian", "[closed][errors]") {
+  {  // coupler too short to reach the rocker for any crank angle
+    FourBar g;
+    g.b = 0.05;
+    const RigidLoopModel rm(four_bar(g));
+    LoopData d(rm);
+    CHECK_THROWS_AS(assemble(rm, d, Eigen::VectorXd::Zero(3)), LoopClosureError);
+    CHECK_THROWS_WITH(assemble(rm, d, Eigen::VectorXd::Zero(3)),
+                      Catch::Contains("coupler_rocker") && Catch::Contains("cannot close"));
+  }
+  {  // a parallelogram folded flat: the passive rates are not determined
+    FourBar g;
+    g.a = g.c = 0.2;
+    g.b = g.d = 0.4;
+    const RigidLoopModel rm(four_bar(g));
+    LoopData d(rm);
+    const Eigen::VectorXd q = Eigen::VectorXd::Zero(3);  // all links on the x axis: closed
+    REQUIRE(loop_residual(rm, d, q).cwiseAbs().maxCoeff() < 1e-14);
+    CHECK_THROWS_WITH(assemble_velocity(rm, d, q, Eigen::VectorXd::Ones(1)), Catch::Contains("singular"));
+  }
+  {  // the actuated joint listed last still ends up in the spanning tree
+    ClosedLinkModel m;
+    const Eigen::Vector3d axis(0, -1, 0);
+    const Eigen::Matrix3d I = 1e-3 * Eigen::Matrix3d::Identity();
+    const int l1 = m.add_link("crank", 0.5, Eigen::Vector3d::Zero(), I);
+    const int l2 = m.add_link("coupler", 1.0, Eigen::Vector3d::Zero(), I);
+    const int l3 = m.add_link("rocker", 0.8, Eigen::Vector3d::Zero(), I);
+    const SE3 o;
+    m.add_joint("a", 0, l1, o, o, joint_params(1, 0, 1, 0, DriveType::Passive), axis);
+    m.add_joint("b", l1, l2, o, o, joint_params(1, 0, 1, 0, DriveType::Passive), axis);
+    m.add_joint("c", 0, l3, o, o, joint_params(1, 0, 1, 0, DriveType::Passive), axis);
+    m.add_joint("motor", l3, l2, o, o, joint_params(1, 0, 1, 0, DriveType::Gear), axis);
+    const RigidLoopModel rm(m);
+    CHECK(rm.dof(3) >= 0);
+    REQUIRE(rm.loops.size() == 1);
+    CHECK(rm.loops[0].name != "motor");
+    // two actuated joints closing a loop on their own cannot both be tree joints
+    ClosedLinkModel m2;
+    const int k1 = m2.add_link("k1", 1.0, Eigen::Vector3d::Zero(), I);
+    m2.add_joint("m1", 0, k1, o, o, joint_params(1, 0, 1, 0, DriveType::Gear), axis);
+    m2.add_joint("m2", 0, k1, o, o, joint_params(1, 0, 1, 0, DriveType::Gear), axis);
+    CHECK_THROWS_WITH(RigidLoopModel(m2), Catch::Contains("'m2'") && Catch::Contains("actuated"));
+  }
+}
+
+TEST_CASE("constrained forward dynamics: constraints hold and the virtual work vanishes", "[closed][dynamics]") {
+  const FourBar g;
+  const RigidLoopModel rm(four_bar(g));
+  LoopData d(rm);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> U(-1, 1);
+  for (int trial = 0; trial < 10; ++trial) {
+    Eigen::VectorXd q0 = Eigen::VectorXd::Zero(3);
+    const double th2 = M_PI * U(rng);
+    double th3, th4;
+    four_bar_closed_form(g, th2, +1, th3, th4);
+    q0 << th2, th3 - th2, th4;
+    const Eigen::VectorXd q = assemble(rm, d, q0).q;
+    const Eigen::VectorXd v = assemble_velocity(rm, d, q, Eigen::VectorXd::Constant(1, 5 * U(rng)));
+    const Eigen::VectorXd G = assemble_velocity(rm, d, q, Eigen::VectorXd::Ones(1));  // admissible direction
+    const Eigen::VectorXd tau = Eigen::Vector3d(U(rng), U(rng), U(rng));
+    const ConstrainedDynamics cd = constrained_forward_dynamics(rm, d, q, v, tau);
+    CHECK(cd.rank == 2);  // 5 constraint rows of a planar loop, 2 independent
+    const Eigen::MatrixXd& J = loop_jacobian(rm, d, q);
+    const Eigen::VectorXd acc_residual = J * cd.a + loop_bias_acceleration(rm, d, q, v);
+    CHECK(acc_residual.cwiseAbs().maxCoeff() < 1e-9);
+    // d'Alembert: G^T (M a + h - tau) = 0 (rnea(q, v, a) = M a + h)
+    Data td(rm.tree);
+    const Eigen::VectorXd id = rnea(rm.tree, td, q, v, cd.a);
+    CHECK(std::abs(G.dot(id - tau)) < 1e-9 * (1 + tau.norm()));
+    // the parallel inverse dynamics gives back the crank torque that produces a crank acceleration
+    const ParallelInverseDynamics pid = parallel_inverse_dynamics(rm, d, q, q.segment<1>(rm.actuated[0]),
+                                                                  v.segment<1>(rm.actuated[0]), Eigen::VectorXd::Constant(1, 2.0));
+    Eigen::VectorXd tau_a = Eigen::VectorXd::Zero(3);
+    tau_a[rm.actuated[0]] = pid.u[0];
+    const ConstrainedDynamics back = constrained_forward_dynamics(rm, d, pid.q, pid.v, tau_a);
+    CHECK(back.a[rm.actuated[0]] == Approx(2.0).epsilon(1e-8));
+    CHECK((pid.q - q).norm() < 1e-9);
+  }
+}
+
+TEST_CASE("an undamped rigid four-bar conserves energy when projected onto its constraints", "[closed][energy]") {
+  const FourBar g;
+  const RigidLoopModel rm(four_bar(g, 1e7, 0, 1e5, 0, DriveType::Passive));
+  LoopData d(rm);
+  double th3, th4;
+  four_bar_closed_form(g, 0.4, +1, th3, th4);
+  Eigen::VectorXd q0(3);
+  q0 << 0.4, th3 - 0.4, th4;
+  q0 = assemble(rm, d, q0).q;
+  const Eigen::VectorXd v0 = Eigen::VectorXd::Zero(3);
+  const double E0 = loop_energy(rm, d, q0, v0);
+  Eigen::VectorXd t = Eigen::VectorXd::LinSpaced(11, 0, 1.0);
+  SimulationOptions opt;
+  opt.method = SimulationOptions::Method::RK4;
+  opt.step = 1e-3;
+  const RigidLoopSimulationResult r = simulate_rigid_loop(rm, q0, v0, t, nullptr, opt);
+  double drift = 0;
+  for (Eigen::Index k = 0; k < t.size(); ++k)
+    drift = std::max(drift, std::abs(loop_energy(rm, d, r.q.row(k).transpose(), r.v.row(k).transpose()) - E0));
+  const double scale = 1.8 * 9.81 * 0.3;  // m g h of the swing
+  CHECK(drift < 1e-6 * scale);
+  CHECK(r.constraint_error.maxCoeff() < 1e-11);
+  // it moves (the check is not trivially satisfied)
+  CHECK((r.q.row(t.size() - 1) - r.q.row(0)).norm() > 0.1);
+  // without projection and without Baumgarte terms the constraints drift
+  RigidLoopSimulationOptions free;
+  free.project = false;
+  opt.step = 1e-2;
+  const RigidLoopSimulationResult r2 = simulate_rigid_loop(rm, q0, v0, t, nullptr, opt, free);
+  CHECK(r2.constraint_error.maxCoeff() > 100 * r.constraint_error.maxCoeff());
+}
+
+TEST_CASE("compliant closed-link dynamics: the undamped four-bar conserves energy, quaternions stay unit",
+          "[closed][compliant][energy]") {
+  const FourBar g;
+  const ClosedLinkModel m = four_bar(g, 2e5, 0, 2e3, 0, DriveType::Gear);
+  const RigidLoopModel rm(m);
+  LoopData d(rm);
+  double th3, th4;
+  four_bar_closed_form(g, 0.4, +1, th3, th4);
+  Eigen::VectorXd q0(3);
+  q0 << 0.4, th3 - 0.4, th4;
+  q0 = assemble(rm, d, q0).q;
+  ClosedLinkState x0 = undeformed_closed_link_state(rm, d, q0, Eigen::VectorXd::Zero(3));
+  x0.theta_dot[0] = 20;  // the rotor spins up the crank through the gear spring
+  ClosedLinkData work(m);
+  const double E0 = closed_link_energy(m, x0, work);
+  REQUIRE(work.potential.sum() < 1e-12);  // undeformed
+  const Eigen::VectorXd t = Eigen::VectorXd::LinSpaced(6, 0, 0.05);
+  SimulationOptions opt;
+  opt.method = SimulationOptions::Method::CvodeBdf;
+  opt.rtol = 1e-10;
+  opt.atol = 1e-12;
+  const ClosedLinkSimulationResult r = simulate(m, x0, t, nullptr, opt);
+  double drift = 0, unit = 0, deformed = 0;
+  for (Eigen::Index k = 0; k < t.size(); ++k) {
+    const ClosedLinkState x = unpack_closed_link_state(m, r.y.row(k).transpose());
+    drift = std::max(drift, std::abs(closed_link_energy(m, x, work) - E0));
+    deformed = std::max(deformed, work.potential.sum());
+    for (int i = 0; i < m.nlinks(); ++i) unit = std::max(unit, std::abs(r.y.row(k).segment<4>(7 * i + 3).norm() - 1));
+  }
+  const double kinetic0 = 0.5 * 1e-4 * 20 * 20;  // the rotor's
+  CHECK(deformed > 1e-3 * kinetic0);  // the springs take up energy
+  CHECK(drift < 1e-6 * kinetic0);
+  CHECK(unit < 1e-12);
+}
+
+TEST_CASE("compliant closed-link four-bar converges to the rigid loop as stiffness grows", "[closed][compliant][limit]") {
+  const FourBar g;
+  double th3, th4;
+  four_bar_closed_form(g, 0.4, +1, th3, th4);
+  const Eigen::VectorXd t = Eigen::VectorXd::LinSpaced(3, 0, 0.2);
+  // rigid reference: the passive four-bar swinging under gravity
+  const RigidLoopModel rigid(four_bar(g, 1, 0, 1, 0, DriveType::Passive));
+  LoopData rd(rigid);
+  Eigen::VectorXd q0(3);
+  q0 << 0.4, th3 - 0.4, th4;
+  q0 = assemble(rigid, rd, q0).q;
+  SimulationOptions ro;
+  ro.method = SimulationOptions::Method::RK4;
+  ro.step = 1e-4;
+  const RigidLoopSimulationResult ref = simulate_rigid_loop(rigid, q0, Eigen::VectorXd::Zero(3), t, nullptr, ro);
+  const double crank_ref = ref.q(2, rigid.dof(0));
+  REQUIRE(std::abs(crank_ref - 0.4) > 0.05);
+  std::vector<double> err;
+  for (double s : {1.0, 10.0, 100.0}) {
+    // stiffness-proportional damping (critical for the stiff modes) keeps the runs smooth
+    const ClosedLinkModel m = four_bar(g, 1e5 * s, 30 * std::sqrt(s), 1e3 * s, 0.3 * std::sqrt(s), DriveType::Passive);
+    const RigidLoopModel rm(m);
+    LoopData d(rm);
+    const ClosedLinkState x0 = undeformed_closed_link_state(rm, d, q0, Eigen::VectorXd::Zero(3));
+    SimulationOptions opt;
+    opt.rtol = 1e-8;
+    opt.atol = 1e-10;
+    const ClosedLinkSimulationResult r = simulate(m, x0, t, nullptr, opt);
+    err.push_back(std::abs(wrap(r.joint_angle(2, 0) - crank_ref)));
+  }
+  INFO("crank angle error at t = 0.2 s for stiffness x1, x10, x100: " << err[0] << ", " << err[1] << ", " << err[2]);
+  CHECK(err[1] < err[0] / 4);
+  CHECK(err[2] < err[1] / 4);
+  CHECK(err[2] < 1e-3);
+}
