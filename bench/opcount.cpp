@@ -62,6 +62,67 @@ std::string linear(const Fit& f) {
   return buf;
 }
 
+
+/// A closed-link graph for the Table 9.1 fit: links along x (0.3 m), joints about z or y.
+struct GraphSpec {
+  std::string name;
+  int links;
+  std::vector<std::pair<int, int>> joints;  // (ir, it)
+  std::vector<bool> active;
+};
+
+ClosedLinkModel make_graph(const GraphSpec& g) {
+  ClosedLinkModel m;
+  m.name = g.name;
+  for (int i = 1; i <= g.links; ++i)
+    m.add_link("l" + std::to_string(i), 1.0 + 0.1 * i, Eigen::Vector3d(0.15, 0, 0), Eigen::Vector3d(0.01, 0.02, 0.025).asDiagonal().toDenseMatrix());
+  CompliantJointParams p = CompliantJointParams::isotropic(1e7, 1e3, 1e5, 1e2);
+  p.rotor_inertia = 0.01 * Eigen::Matrix3d::Identity();
+  p.gear_ratio = 50;
+  for (std::size_t j = 0; j < g.joints.size(); ++j) {
+    CompliantJointParams pj = p;
+    pj.drive = g.active[j] ? DriveType::Gear : DriveType::Passive;
+    const SE3 at_end(Eigen::Matrix3d::Identity(), Eigen::Vector3d(g.joints[j].first == 0 ? 0.0 : 0.3, 0, 0));
+    m.add_joint("j" + std::to_string(j + 1), g.joints[j].first, g.joints[j].second, at_end, SE3(), pj,
+                Eigen::Vector3d::Unit(j % 2 ? 1 : 2));
+  }
+  return m;
+}
+
+/// Operations of one closed_link_dynamics call at a generic deformed state.
+OpCounts closed_link_count(const ClosedLinkModel& m) {
+  ClosedLinkStateTpl<Counted> x(m);
+  for (int i = 1; i <= m.nlinks(); ++i) {
+    const Eigen::Matrix3d R = Eigen::AngleAxisd(0.2 + 0.01 * i, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+    x.R[i] = R.cast<Counted>();
+    x.r[i] = Eigen::Vector3d(0.3 * i, 0.01, 0.02 * i).cast<Counted>();
+    x.v[i] = Eigen::Vector3d(0.1, 0.2, 0.3).cast<Counted>();
+    x.w[i] = Eigen::Vector3d(0.3, 0.2, 0.1).cast<Counted>();
+  }
+  for (int k = 0; k < m.nrotors; ++k) {
+    x.theta[k] = Counted(0.3 + k);
+    x.theta_dot[k] = Counted(0.2);
+  }
+  ClosedLinkDataTpl<Counted> d(m);
+  const VectorX<Counted> u = constant(m.ninputs, 0.1);
+  OpCountScope scope;
+  closed_link_dynamics<Counted>(m, x, u, d);
+  return scope.counts();
+}
+
+struct GraphSize {
+  int L = 0, JA = 0, JP = 0, JL = 0;  // links, active and passive joints, sum of joints per link
+};
+
+GraphSize graph_size(const ClosedLinkModel& m) {
+  GraphSize s;
+  s.L = m.nlinks();
+  for (const auto& j : m.joints) {
+    (j.active() ? s.JA : s.JP) += 1;
+    s.JL += (j.ir != 0) + (j.it != 0);
+  }
+  return s;
+}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -254,10 +315,96 @@ int main(int argc, char** argv) {
   } catch (const std::exception& e) {
     std::printf("(the seed arm could not be loaded: %s)\n", e.what());
   }
-  std::printf("compliant closed-link dynamics (Table 9.2) and the 3-DOF closed-link arm: not implemented yet\n");
+  // --- compliant closed-link dynamics (seed ch. 9): C = C_L L + C_A J_A + C_P J_P + C_J sum J_L ----------
+  std::vector<GraphSpec> specs;
+  for (int n = 1; n <= 6; ++n) {
+    GraphSpec chain{"chain", n, {}, {}}, passive{"passive chain", n, {}, {}}, star{"star", n, {}, {}};
+    for (int i = 1; i <= n; ++i) {
+      chain.joints.push_back({i - 1, i});
+      chain.active.push_back(true);
+      passive.joints.push_back({i - 1, i});
+      passive.active.push_back(i == 1);
+      star.joints.push_back({0, i});
+      star.active.push_back(i % 2 == 1);
+    }
+    specs.push_back(chain);
+    specs.push_back(passive);
+    specs.push_back(star);
+  }
+  specs.push_back({"four-bar", 3, {{0, 1}, {1, 2}, {0, 3}, {3, 2}}, {true, false, false, false}});
+  specs.push_back({"five-bar", 4, {{0, 1}, {1, 2}, {0, 3}, {3, 4}, {4, 2}}, {true, false, true, false, false}});
+  std::vector<GraphSize> sizes;
+  std::vector<OpCounts> counts;
+  for (const GraphSpec& g : specs) {
+    const ClosedLinkModel m = make_graph(g);
+    sizes.push_back(graph_size(m));
+    counts.push_back(closed_link_count(m));
+  }
+  Eigen::MatrixXd A(static_cast<Eigen::Index>(specs.size()), 4);
+  for (std::size_t k = 0; k < sizes.size(); ++k)
+    A.row(static_cast<Eigen::Index>(k)) << sizes[k].L, sizes[k].JA, sizes[k].JP, sizes[k].JL;
+  struct Kind { const char* name; std::function<double(const OpCounts&)> get; double seed[4]; };
+  const std::vector<Kind> kinds = {
+      {"+", [](const OpCounts& c) { return double(c.additive()); }, {45, 133, 108, 36}},
+      {"x", [](const OpCounts& c) { return double(c.mul); }, {78, 188, 151, 33}},
+      {"/", [](const OpCounts& c) { return double(c.div); }, {0, 0, 0, 0}},
+      {"sin, cos", [](const OpCounts& c) { return double(c.trig); }, {0, 4, 2, 0}},
+      {"sqrt", [](const OpCounts& c) { return double(c.sqrt); }, {0, 2, 2, 0}},
+      {"inverse trig", [](const OpCounts& c) { return double(c.invtrig); }, {1, 0, 0, 0}}};
+  std::printf("\nCompliant closed-link dynamics (seed ch. 9), C = C_L L + C_A J_A + C_P J_P + C_J sum J_L, least-squares\n"
+              "fit over %zu graphs (chains, passive chains, stars, a four-bar, a five-bar), beside Table 9.1:\n",
+              specs.size());
+  std::printf("%-13s | %6s %6s %6s %6s | %9s | %-22s\n", "operation", "C_L", "C_A", "C_P", "C_J", "max resid",
+              "seed (C_L C_A C_P C_J)");
+  std::vector<std::string> fit_rows;
+  for (const Kind& k : kinds) {
+    Eigen::VectorXd y(static_cast<Eigen::Index>(specs.size()));
+    for (std::size_t i = 0; i < counts.size(); ++i) y[static_cast<Eigen::Index>(i)] = k.get(counts[i]);
+    const Eigen::Vector4d c = A.colPivHouseholderQr().solve(y);
+    const double resid = (A * c - y).cwiseAbs().maxCoeff();
+    std::printf("%-13s | %6.1f %6.1f %6.1f %6.1f | %9.2f | %4.0f %4.0f %4.0f %4.0f\n", k.name, c[0], c[1], c[2], c[3], resid,
+                k.seed[0], k.seed[1], k.seed[2], k.seed[3]);
+    char b[320];
+    std::snprintf(b, sizeof b, "{\"op\": \"%s\", \"C\": [%.2f, %.2f, %.2f, %.2f], \"max_residual\": %.3f, \"seed\": [%g, %g, %g, %g]}",
+                  k.name, c[0], c[1], c[2], c[3], resid, k.seed[0], k.seed[1], k.seed[2], k.seed[3]);
+    fit_rows.push_back(b);
+  }
+  // Table 9.2: whole counts of the seed's two arms
+  std::printf("\nTable 9.2 beside flexdyn's counts of the same arms as closed-link graphs:\n");
+  std::printf("%-40s | %7s %7s %5s %5s %7s | %7s %7s %5s %5s %7s\n", "arm", "+", "x", "sin", "sqrt", "inv.trig",
+              "seed +", "seed x", "sin", "sqrt", "inv.trig");
+  struct SeedArm { const char* file; const char* label; int add, mul, sin, sqrt, inv; };
+  std::vector<std::string> table92;
+  for (const SeedArm& a : {SeedArm{"seed_elbow_6dof.urdf", "6-DOF open arm (Table 8.2)", 1464, 1959, 24, 12, 6},
+                           SeedArm{"seed_closed_link_3dof.urdf", "3-DOF closed-link arm (Table 9.4)", 1131, 1770, 18, 12, 5}}) {
+    try {
+      const ClosedLinkModel m = load_closed_link_urdf(std::string(FLEXDYN_BENCH_MODELS_DIR "/") + a.file);
+      const OpCounts c = closed_link_count(m);
+      const GraphSize g = graph_size(m);
+      std::printf("%-40s | %7llu %7llu %5llu %5llu %7llu | %7d %7d %5d %5d %7d\n", a.label, (unsigned long long)c.additive(),
+                  (unsigned long long)c.mul, (unsigned long long)c.trig, (unsigned long long)c.sqrt,
+                  (unsigned long long)c.invtrig, a.add, a.mul, a.sin, a.sqrt, a.inv);
+      std::printf("%-40s   (L = %d, J_A = %d, J_P = %d, sum J_L = %d; also %llu divisions)\n", "", g.L, g.JA, g.JP, g.JL,
+                  (unsigned long long)c.div);
+      char b[400];
+      std::snprintf(b, sizeof b, "{\"name\": \"%s\", \"add\": %llu, \"mul\": %llu, \"div\": %llu, \"trig\": %llu, \"sqrt\": %llu, "
+                    "\"invtrig\": %llu, \"L\": %d, \"JA\": %d, \"JP\": %d, \"JL\": %d, \"seed\": {\"add\": %d, \"mul\": %d, "
+                    "\"sin\": %d, \"sqrt\": %d, \"invtrig\": %d}}",
+                    a.label, (unsigned long long)c.additive(), (unsigned long long)c.mul, (unsigned long long)c.div,
+                    (unsigned long long)c.trig, (unsigned long long)c.sqrt, (unsigned long long)c.invtrig, g.L, g.JA, g.JP,
+                    g.JL, a.add, a.mul, a.sin, a.sqrt, a.inv);
+      table92.push_back(b);
+    } catch (const std::exception& e) {
+      std::printf("(%s could not be loaded: %s)\n", a.file, e.what());
+    }
+  }
   if (js) {
     js << "\n  ],\n  \"seed_arm\": [";
     for (std::size_t i = 0; i < arm_rows.size(); ++i) js << (i ? ",\n    " : "\n    ") << arm_rows[i];
+    js << "\n  ],\n  \"closed_link_fit\": [";
+    for (std::size_t i = 0; i < fit_rows.size(); ++i) js << (i ? ",\n    " : "\n    ") << fit_rows[i];
+    js << "\n  ],\n  \"closed_link_arms\": [";
+    for (std::size_t i = 0; i < table92.size(); ++i) js << (i ? ",\n    " : "\n    ") << table92[i];
     js << "\n  ]\n}\n";
   }
   std::printf("\nRows marked with the seed's label are the published figures. The small mode is the seed's\n"

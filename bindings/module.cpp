@@ -121,6 +121,173 @@ VectorXd as_configuration(const Model& model, const py::handle& x, const std::st
   return q;
 }
 
+// ---- closed kinematic chains --------------------------------------------------------------
+
+std::string shape_of(const MatrixXd& M) {
+  return "(" + std::to_string(M.rows()) + ", " + std::to_string(M.cols()) + ")";
+}
+
+/// x as a vector of exactly n finite entries.
+VectorXd sized_vector(const py::handle& x, const char* name, Eigen::Index n, const std::string& fn) {
+  VectorXd v = as_vector(x, name, fn);
+  if (v.size() != n)
+    throw ArgumentError(fn + ": " + name + " has size " + std::to_string(v.size()) + ", expected " + std::to_string(n));
+  if (!v.allFinite()) throw ArgumentError(fn + ": " + name + " has non-finite entries");
+  return v;
+}
+
+/// A link of a closed-link model given by index or name.
+int closed_link_arg(const ClosedLinkModel& mo, const py::handle& link, const std::string& fn) {
+  if (py::isinstance<py::str>(link)) {
+    const std::string n = link.cast<std::string>();
+    const int i = mo.link_index(n);
+    if (i < 0) throw ModelError(fn + ": no link named '" + n + "'");
+    return i;
+  }
+  if (!py::isinstance<py::int_>(link))
+    throw ArgumentError(fn + ": a link must be a link name (str) or index (int), got " +
+                        py::str(py::type::of(link)).cast<std::string>());
+  const py::int_ idx = link.cast<py::int_>();
+  if (idx < py::int_(0) || idx > py::int_(mo.nlinks()))
+    throw ArgumentError(fn + ": link index " + py::repr(idx).cast<std::string>() + " out of range [0, " +
+                        std::to_string(mo.nlinks()) + "]");
+  return idx.cast<int>();
+}
+
+/// A joint of a closed-link model given by index or name.
+int closed_joint_arg(const ClosedLinkModel& mo, const py::handle& joint, const std::string& fn) {
+  if (py::isinstance<py::str>(joint)) {
+    const std::string n = joint.cast<std::string>();
+    const int j = mo.joint_index(n);
+    if (j < 0) throw ModelError(fn + ": no joint named '" + n + "'");
+    return j;
+  }
+  if (!py::isinstance<py::int_>(joint))
+    throw ArgumentError(fn + ": a joint must be a joint name (str) or index (int), got " +
+                        py::str(py::type::of(joint)).cast<std::string>());
+  const py::int_ idx = joint.cast<py::int_>();
+  if (idx < py::int_(0) || idx >= py::int_(mo.njoints()))
+    throw ArgumentError(fn + ": joint index " + py::repr(idx).cast<std::string>() + " out of range [0, " +
+                        std::to_string(mo.njoints()) + ")");
+  return idx.cast<int>();
+}
+
+/// A frame of a closed-link model (ClosedLinkModel::frames) given by index or name.
+int closed_frame_arg(const ClosedLinkModel& mo, const py::handle& frame, const std::string& fn) {
+  const int nf = static_cast<int>(mo.frames.size());
+  if (py::isinstance<py::str>(frame)) {
+    const std::string n = frame.cast<std::string>();
+    const int f = mo.frame_index(n);
+    if (f < 0) throw ModelError(fn + ": no frame named '" + n + "'");
+    return f;
+  }
+  if (!py::isinstance<py::int_>(frame))
+    throw ArgumentError(fn + ": frame must be a frame name (str) or index (int), got " +
+                        py::str(py::type::of(frame)).cast<std::string>());
+  const py::int_ idx = frame.cast<py::int_>();
+  if (idx < py::int_(0) || idx >= py::int_(nf))
+    throw ArgumentError(fn + ": frame index " + py::repr(idx).cast<std::string>() + " out of range [0, " +
+                        std::to_string(nf) + ")");
+  return idx.cast<int>();
+}
+
+/// The state was made for this model (sizes) and is finite.
+void check_closed_state(const ClosedLinkModel& mo, const ClosedLinkState& x, const std::string& fn) {
+  const auto L = static_cast<std::size_t>(mo.nlinks() + 1);
+  if (x.r.size() != L || x.v.size() != L || x.w.size() != L || x.R.size() != L || x.theta.size() != mo.nrotors ||
+      x.theta_dot.size() != mo.nrotors)
+    throw ArgumentError(fn + ": the state does not match the model (" + std::to_string(mo.nlinks()) + " links, " +
+                        std::to_string(mo.nrotors) + " rotors; the state has " + std::to_string(x.r.size() - 1) +
+                        " links, " + std::to_string(x.theta.size()) + " rotors): use ClosedLinkState(model)");
+  for (std::size_t i = 1; i < L; ++i)
+    if (!x.r[i].allFinite() || !x.v[i].allFinite() || !x.w[i].allFinite() || !x.R[i].allFinite())
+      throw ArgumentError(fn + ": the state of link '" + mo.links[i].name + "' has non-finite entries");
+  if (!x.theta.allFinite() || !x.theta_dot.allFinite())
+    throw ArgumentError(fn + ": the rotor angles or rates have non-finite entries");
+}
+
+void check_closed_data(const ClosedLinkModel& mo, const ClosedLinkData& d, const std::string& fn) {
+  if (d.force.size() != static_cast<std::size_t>(mo.nlinks() + 1) || d.d.size() != static_cast<std::size_t>(mo.njoints()) ||
+      d.theta_ddot.size() != mo.nrotors)
+    throw ArgumentError(fn + ": data was not created for this model (use ClosedLinkData(model))");
+}
+
+void check_loop_data(const RigidLoopModel& mo, const LoopData& d, const std::string& fn) {
+  if (!d.tree.fits(mo.tree) || !d.tree_dual.fits(mo.tree_dual) || d.Jframe.cols() != mo.nv())
+    throw ArgumentError(fn + ": data was not created for this model (use LoopData(model) / model.create_data())");
+}
+
+LoopOptions loop_options(double tolerance, int max_iterations, double rank_tolerance, const std::string& fn) {
+  if (!(tolerance > 0) || !std::isfinite(tolerance))
+    throw ArgumentError(fn + ": tolerance must be positive and finite, got " + std::to_string(tolerance));
+  if (max_iterations < 0) throw ArgumentError(fn + ": max_iterations must be >= 0, got " + std::to_string(max_iterations));
+  if (!(rank_tolerance >= 0) || !std::isfinite(rank_tolerance))
+    throw ArgumentError(fn + ": rank_tolerance must be finite and >= 0, got " + std::to_string(rank_tolerance));
+  LoopOptions o;
+  o.tolerance = tolerance;
+  o.max_iterations = max_iterations;
+  o.rank_tolerance = rank_tolerance;
+  return o;
+}
+
+/// Numpy views of the per-link vectors (or 3x3 matrices) of a state; `base` keeps the state alive.
+template <typename T>
+py::list link_views(AlignedVector<T>& items, const py::handle& base) {
+  py::list out;
+  for (auto& item : items) {
+    if (T::ColsAtCompileTime == 1)
+      out.append(py::array_t<double>({py::ssize_t(3)}, {py::ssize_t(sizeof(double))}, item.data(), base));
+    else  // column-major 3x3
+      out.append(py::array_t<double>({py::ssize_t(3), py::ssize_t(3)},
+                                     {py::ssize_t(sizeof(double)), py::ssize_t(3 * sizeof(double))}, item.data(), base));
+  }
+  return out;
+}
+
+/// Assigns a sequence of L + 1 three-vectors to the per-link vectors in place (the views stay valid).
+void set_link_vectors(AlignedVector<Eigen::Vector3d>& items, const py::object& val, const char* name) {
+  const std::string fn = std::string("ClosedLinkState.") + name;
+  if (!py::isinstance<py::sequence>(val) || py::isinstance<py::str>(val))
+    throw ArgumentError(fn + " must be a sequence of " + std::to_string(items.size()) +
+                        " 3-vectors (index 0: the base)");
+  const py::sequence seq = val.cast<py::sequence>();
+  if (static_cast<std::size_t>(py::len(seq)) != items.size())
+    throw ArgumentError(fn + " must have " + std::to_string(items.size()) + " entries (the base and every link), got " +
+                        std::to_string(py::len(seq)));
+  AlignedVector<Eigen::Vector3d> tmp(items.size());
+  for (std::size_t i = 0; i < items.size(); ++i)
+    tmp[i] = sized_vector(seq[i], ("entry " + std::to_string(i)).c_str(), 3, fn);
+  for (std::size_t i = 0; i < items.size(); ++i) items[i] = tmp[i];
+}
+
+void set_link_rotations(AlignedVector<Eigen::Matrix3d>& items, const py::object& val) {
+  const std::string fn = "ClosedLinkState.R";
+  if (!py::isinstance<py::sequence>(val) || py::isinstance<py::str>(val))
+    throw ArgumentError(fn + " must be a sequence of " + std::to_string(items.size()) +
+                        " 3x3 rotation matrices (index 0: the base)");
+  const py::sequence seq = val.cast<py::sequence>();
+  if (static_cast<std::size_t>(py::len(seq)) != items.size())
+    throw ArgumentError(fn + " must have " + std::to_string(items.size()) + " entries (the base and every link), got " +
+                        std::to_string(py::len(seq)));
+  AlignedVector<Eigen::Matrix3d> tmp(items.size());
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    const MatrixXd M = as_matrix(seq[i], ("entry " + std::to_string(i)).c_str(), fn);
+    if (M.rows() != 3 || M.cols() != 3)
+      throw ArgumentError(fn + ": entry " + std::to_string(i) + " must be 3x3, got " + shape_of(M));
+    if (!M.allFinite() || (M.transpose() * M - Eigen::Matrix3d::Identity()).norm() > 1e-6 || M.determinant() < 0)
+      throw ArgumentError(fn + ": entry " + std::to_string(i) + " is not a rotation matrix");
+    tmp[i] = M;
+  }
+  for (std::size_t i = 0; i < items.size(); ++i) items[i] = tmp[i];
+}
+
+/// Rows of per-link (or per-joint) 3-vectors as an (n, 3) array.
+MatrixXd stack3(const AlignedVector<Eigen::Vector3d>& items) {
+  MatrixXd out(static_cast<Eigen::Index>(items.size()), 3);
+  for (std::size_t i = 0; i < items.size(); ++i) out.row(static_cast<Eigen::Index>(i)) = items[i].transpose();
+  return out;
+}
+
 
 }  // namespace
 
@@ -134,6 +301,7 @@ PYBIND11_MODULE(_core, m) {
   static py::exception<ArgumentError> exc_arg(m, "ArgumentError", PyExc_ValueError);
   static py::exception<ConvergenceError> exc_conv(m, "ConvergenceError", exc_error.ptr());
   static py::exception<SimulationError> exc_sim(m, "SimulationError", exc_error.ptr());
+  static py::exception<LoopClosureError> exc_loop(m, "LoopClosureError", exc_error.ptr());
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);
@@ -147,6 +315,8 @@ PYBIND11_MODULE(_core, m) {
       exc_conv(e.what());
     } catch (const SimulationError& e) {
       exc_sim(e.what());
+    } catch (const LoopClosureError& e) {
+      exc_loop(e.what());
     } catch (const Error& e) {
       exc_error(e.what());
     }
@@ -623,17 +793,19 @@ PYBIND11_MODULE(_core, m) {
     o.backlash_events = events;
     return o;
   };
-  auto sim_result = [](const SimulationResult& r) {
+  auto sim_stats = [](const SimulationStats& s) {
+    return py::dict(py::arg("steps") = s.steps, py::arg("rhs_evals") = s.rhs_evals,
+                    py::arg("jacobian_evals") = s.jacobian_evals, py::arg("linear_setups") = s.linear_setups,
+                    py::arg("error_test_failures") = s.error_test_failures,
+                    py::arg("nonlinear_iterations") = s.nonlinear_iterations,
+                    py::arg("nonlinear_convergence_failures") = s.nonlinear_convergence_failures,
+                    py::arg("wall_time") = s.wall_time);
+  };
+  auto sim_result = [sim_stats](const SimulationResult& r) {
     py::list ev;
     for (const auto& e : r.events) ev.append(py::make_tuple(e.t, e.joint, e.contact ? "contact" : "separation"));
-    py::dict st(py::arg("steps") = r.stats.steps, py::arg("rhs_evals") = r.stats.rhs_evals,
-                py::arg("jacobian_evals") = r.stats.jacobian_evals, py::arg("linear_setups") = r.stats.linear_setups,
-                py::arg("error_test_failures") = r.stats.error_test_failures,
-                py::arg("nonlinear_iterations") = r.stats.nonlinear_iterations,
-                py::arg("nonlinear_convergence_failures") = r.stats.nonlinear_convergence_failures,
-                py::arg("wall_time") = r.stats.wall_time);
     return py::dict(py::arg("t") = r.t, py::arg("x") = r.x, py::arg("xd") = r.xd, py::arg("u") = r.u,
-                    py::arg("events") = ev, py::arg("stats") = st);
+                    py::arg("events") = ev, py::arg("stats") = sim_stats(r.stats));
   };
   m.def("simulate",
         [sim_options, sim_result](const SmallDeformationModel& sm, const py::object& x0, const py::object& xd0,
@@ -688,6 +860,582 @@ PYBIND11_MODULE(_core, m) {
         py::arg("linear_solver") = "reduced_band", py::arg("backlash_events") = false, py::arg("rate_atol") = -1.0,
         "Seed ch. 7: the motors follow `motion` exactly and the deformations are integrated; u holds the motor "
         "inputs that make them follow (inverse dynamics).");
+
+  // ---- closed kinematic chains: the joint graph, compliant closed-link dynamics, rigid loops ----
+  py::class_<ClosedLinkBody>(m, "ClosedLinkBody", "A link of a ClosedLinkModel (read-only copy).")
+      .def_property_readonly("name", [](const ClosedLinkBody& b) { return b.name; })
+      .def_property_readonly("mass", [](const ClosedLinkBody& b) { return b.mass; })
+      .def_property_readonly("inertia", [](const ClosedLinkBody& b) -> Eigen::Matrix3d { return b.inertia; },
+                             "3x3 inertia about the centre of mass, link (centre-of-mass) frame")
+      .def("__repr__", [](const ClosedLinkBody& b) {
+        return "<flexdyn.ClosedLinkBody '" + b.name + "' mass=" + py::repr(py::float_(b.mass)).cast<std::string>() + ">";
+      });
+  py::class_<ClosedLinkJoint>(m, "ClosedLinkJoint",
+      "A joint of a ClosedLinkModel (read-only copy): links ir (nearer the base) and it, its frame on each side "
+      "(4x4, in the link's centre-of-mass frame), axis and compliance parameters.")
+      .def_property_readonly("name", [](const ClosedLinkJoint& j) { return j.name; })
+      .def_property_readonly("ir", [](const ClosedLinkJoint& j) { return j.ir; }, "link on the base side")
+      .def_property_readonly("it", [](const ClosedLinkJoint& j) { return j.it; }, "link on the end-effector side")
+      .def_property_readonly("frame_ir", [](const ClosedLinkJoint& j) -> Eigen::Matrix4d { return j.frame_ir.homogeneous(); },
+                             "joint frame (4x4) in link ir's centre-of-mass frame")
+      .def_property_readonly("frame_it", [](const ClosedLinkJoint& j) -> Eigen::Matrix4d { return j.frame_it.homogeneous(); },
+                             "joint frame (4x4) in link it's centre-of-mass frame")
+      .def_property_readonly("axis", [](const ClosedLinkJoint& j) -> Eigen::Vector3d { return j.axis; })
+      .def_property_readonly("params", [](const ClosedLinkJoint& j) { return j.params; }, "a copy of its CompliantJointParams")
+      .def_property_readonly("drive", [](const ClosedLinkJoint& j) {
+        return std::string(j.params.drive == DriveType::Gear ? "gear" : j.params.drive == DriveType::Direct ? "direct" : "passive");
+      })
+      .def_property_readonly("active", &ClosedLinkJoint::active, "gear-driven (has a rotor state)")
+      .def("__repr__", [](const ClosedLinkJoint& j) {
+        return "<flexdyn.ClosedLinkJoint '" + j.name + "' ir=" + std::to_string(j.ir) + " it=" + std::to_string(j.it) + ">";
+      });
+  py::class_<ClosedLinkFrame>(m, "ClosedLinkFrame", "A named frame on a link of a ClosedLinkModel (read-only copy).")
+      .def_property_readonly("name", [](const ClosedLinkFrame& f) { return f.name; })
+      .def_property_readonly("link", [](const ClosedLinkFrame& f) { return f.link; })
+      .def_property_readonly("placement", [](const ClosedLinkFrame& f) -> Eigen::Matrix4d { return f.placement.homogeneous(); },
+                             "4x4 placement in the link's centre-of-mass frame");
+
+  py::class_<ClosedLinkModel>(m, "ClosedLinkModel",
+      "A robot whose links and joints form a graph (parallel and closed-link manipulators, seed ch. 9). Link 0 is "
+      "the base; every joint joins link ir (nearer the base) and link it, and is a 6-DOF spring-dashpot.")
+      .def(py::init<>())
+      .def_readwrite("name", &ClosedLinkModel::name)
+      .def_property("gravity", [](const ClosedLinkModel& mo) -> Eigen::Vector3d { return mo.gravity; },
+          [](ClosedLinkModel& mo, const py::object& x) {
+            mo.gravity = sized_vector(x, "gravity", 3, "ClosedLinkModel.gravity");
+          }, "gravity acceleration in the world frame (m/s^2), default (0, 0, -9.81)")
+      .def_property_readonly("nlinks", &ClosedLinkModel::nlinks, "number of links without the base")
+      .def_property_readonly("njoints", &ClosedLinkModel::njoints)
+      .def_property_readonly("nframes", [](const ClosedLinkModel& mo) { return static_cast<int>(mo.frames.size()); })
+      .def_property_readonly("nrotors", [](const ClosedLinkModel& mo) { return mo.nrotors; }, "gear-driven joints")
+      .def_property_readonly("ninputs", [](const ClosedLinkModel& mo) { return mo.ninputs; }, "gear and direct-drive joints")
+      .def_property_readonly("links", [](const ClosedLinkModel& mo) { return mo.links; },
+                             "ClosedLinkBody of every link, index 0 = the base")
+      .def_property_readonly("joints", [](const ClosedLinkModel& mo) { return mo.joints; })
+      .def_property_readonly("frames", [](const ClosedLinkModel& mo) { return mo.frames; })
+      .def_property_readonly("link_names", [](const ClosedLinkModel& mo) {
+        std::vector<std::string> out;
+        for (const auto& l : mo.links) out.push_back(l.name);
+        return out;
+      }, "index 0 = the base")
+      .def_property_readonly("joint_names", [](const ClosedLinkModel& mo) {
+        std::vector<std::string> out;
+        for (const auto& j : mo.joints) out.push_back(j.name);
+        return out;
+      })
+      .def_property_readonly("frame_names", [](const ClosedLinkModel& mo) {
+        std::vector<std::string> out;
+        for (const auto& f : mo.frames) out.push_back(f.name);
+        return out;
+      })
+      .def_property_readonly("plus", [](const ClosedLinkModel& mo) { return mo.plus; },
+                             "+i per link: the joints where link i is the ir side (joint indices)")
+      .def_property_readonly("minus", [](const ClosedLinkModel& mo) { return mo.minus; },
+                             "-i per link: the joints where link i is the it side (joint indices)")
+      .def_property_readonly("rotor", [](const ClosedLinkModel& mo) { return mo.rotor; },
+                             "per joint: index of its rotor state (gear drive) or -1")
+      .def_property_readonly("input", [](const ClosedLinkModel& mo) { return mo.input; },
+                             "per joint: index of its motor input (gear and direct drive) or -1")
+      .def("link_index", [](const ClosedLinkModel& mo, const std::string& n) {
+            const int i = mo.link_index(n);
+            if (i < 0) throw ModelError("no link named '" + n + "'");
+            return i;
+          }, py::arg("name"))
+      .def("joint_index", [](const ClosedLinkModel& mo, const std::string& n) {
+            const int j = mo.joint_index(n);
+            if (j < 0) throw ModelError("no joint named '" + n + "'");
+            return j;
+          }, py::arg("name"))
+      .def("frame_index", [](const ClosedLinkModel& mo, const std::string& n) {
+            const int f = mo.frame_index(n);
+            if (f < 0) throw ModelError("no frame named '" + n + "'");
+            return f;
+          }, py::arg("name"))
+      .def("com", [](const ClosedLinkModel& mo, const py::object& link) -> Eigen::Vector3d {
+            return mo.com(closed_link_arg(mo, link, "ClosedLinkModel.com"));
+          }, py::arg("link"), "centre of mass of a link (name or index) in the frame it was given in (add_link)")
+      .def("add_link",
+          [](ClosedLinkModel& mo, const std::string& name, double mass, const py::object& com, const py::object& I) {
+            const std::string fn = "ClosedLinkModel.add_link";
+            const Eigen::Vector3d c = sized_vector(com, "com", 3, fn);
+            const MatrixXd In = as_matrix(I, "inertia", fn);
+            if (In.rows() != 3 || In.cols() != 3) throw ArgumentError(fn + ": inertia must be 3x3, got " + shape_of(In));
+            return mo.add_link(name, mass, c, In);
+          },
+          py::arg("name"), py::arg("mass"), py::arg("com"), py::arg("inertia"),
+          "Adds a link of `mass` with its centre of mass at `com` and 3x3 inertia about it, both in the frame the "
+          "joints will be placed in; returns its index (1, 2, ...).")
+      .def("add_joint",
+          [](ClosedLinkModel& mo, const std::string& name, const py::object& ir, const py::object& it,
+             const Eigen::Matrix4d& placement_ir, const Eigen::Matrix4d& placement_it,
+             const CompliantJointParams& params, const py::object& axis) {
+            const std::string fn = "ClosedLinkModel.add_joint";
+            const int a = py::isinstance<py::int_>(ir) ? ir.cast<int>() : closed_link_arg(mo, ir, fn);
+            const int b = py::isinstance<py::int_>(it) ? it.cast<int>() : closed_link_arg(mo, it, fn);
+            return mo.add_joint(name, a, b, se3_from_matrix(placement_ir, "add_joint (placement_ir)"),
+                                se3_from_matrix(placement_it, "add_joint (placement_it)"), params,
+                                sized_vector(axis, "axis", 3, fn));
+          },
+          py::arg("name"), py::arg("ir"), py::arg("it"), py::arg("placement_ir") = Eigen::Matrix4d::Identity(),
+          py::arg("placement_it") = Eigen::Matrix4d::Identity(), py::arg("params"),
+          py::arg("axis") = Eigen::Vector3d::UnitZ(),
+          "Adds a joint between links ir (nearer the base) and it (index or name); the placements (4x4) are in the "
+          "frames the links were given in. params: CompliantJointParams (springs, dampers, drive, rotor). Returns "
+          "its index.")
+      .def("add_frame",
+          [](ClosedLinkModel& mo, const std::string& name, const py::object& link, const Eigen::Matrix4d& placement) {
+            const int l = py::isinstance<py::int_>(link) ? link.cast<int>()
+                                                        : closed_link_arg(mo, link, "ClosedLinkModel.add_frame");
+            return mo.add_frame(name, l, se3_from_matrix(placement, "add_frame"));
+          },
+          py::arg("name"), py::arg("link"), py::arg("placement") = Eigen::Matrix4d::Identity(),
+          "Adds a named frame on a link (index or name), placed in the frame the link was given in.")
+      .def("validate", &ClosedLinkModel::validate,
+           "Raises ModelError naming the first link not connected to the base through the joints.")
+      .def("__repr__", [](const ClosedLinkModel& mo) {
+        return "<flexdyn.ClosedLinkModel '" + mo.name + "' links=" + std::to_string(mo.nlinks()) +
+               " joints=" + std::to_string(mo.njoints()) + " rotors=" + std::to_string(mo.nrotors) + ">";
+      });
+
+  m.def("load_closed_link_urdf", [](const py::object& path) {
+          return load_closed_link_urdf(py::str(py::module_::import("os").attr("fspath")(path)).cast<std::string>());
+        }, py::arg("path"),
+        "Loads a closed-chain URDF: the tree joints with <flexdyn:compliance>, plus <flexdyn:loop_joint> and "
+        "<flexdyn:frame> elements (see the README).");
+  m.def("load_closed_link_urdf_string", &load_closed_link_urdf_string, py::arg("xml"),
+        py::arg("source_name") = "<string>");
+
+  py::class_<ClosedLinkState>(m, "ClosedLinkState",
+      "State of the compliant closed-link model. Per link (index 0, the base, is ignored): centre-of-mass position "
+      "r and velocity v (world), orientation R (world) and angular velocity w (link frame); per rotor its angle "
+      "theta and rate theta_dot. The list entries are numpy views into the state (x.r[1][2] = 0.5 writes through); "
+      "assigning a whole list copies it in.")
+      .def(py::init<const ClosedLinkModel&>(), py::arg("model"), "the model at rest: every link at the origin, R = I")
+      .def_property("r", [](py::object self) { return link_views(self.cast<ClosedLinkState&>().r, self); },
+                    [](ClosedLinkState& x, const py::object& val) { set_link_vectors(x.r, val, "r"); })
+      .def_property("v", [](py::object self) { return link_views(self.cast<ClosedLinkState&>().v, self); },
+                    [](ClosedLinkState& x, const py::object& val) { set_link_vectors(x.v, val, "v"); })
+      .def_property("w", [](py::object self) { return link_views(self.cast<ClosedLinkState&>().w, self); },
+                    [](ClosedLinkState& x, const py::object& val) { set_link_vectors(x.w, val, "w"); })
+      .def_property("R", [](py::object self) { return link_views(self.cast<ClosedLinkState&>().R, self); },
+                    [](ClosedLinkState& x, const py::object& val) { set_link_rotations(x.R, val); })
+      .def_property("theta",
+          [](py::object self) {
+            VectorXd& t = self.cast<ClosedLinkState&>().theta;
+            return py::array_t<double>({py::ssize_t(t.size())}, {py::ssize_t(sizeof(double))}, t.data(), self);
+          },
+          [](ClosedLinkState& x, const py::object& val) {
+            x.theta = sized_vector(val, "theta", x.theta.size(), "ClosedLinkState.theta");
+          }, "rotor angles (one per gear-driven joint)")
+      .def_property("theta_dot",
+          [](py::object self) {
+            VectorXd& t = self.cast<ClosedLinkState&>().theta_dot;
+            return py::array_t<double>({py::ssize_t(t.size())}, {py::ssize_t(sizeof(double))}, t.data(), self);
+          },
+          [](ClosedLinkState& x, const py::object& val) {
+            x.theta_dot = sized_vector(val, "theta_dot", x.theta_dot.size(), "ClosedLinkState.theta_dot");
+          }, "rotor rates")
+      .def_property_readonly("nlinks", [](const ClosedLinkState& x) { return static_cast<int>(x.r.size()) - 1; })
+      .def("copy", [](const ClosedLinkState& x) { return ClosedLinkState(x); })
+      .def("__copy__", [](const ClosedLinkState& x) { return ClosedLinkState(x); })
+      .def("__deepcopy__", [](const ClosedLinkState& x, const py::object&) { return ClosedLinkState(x); }, py::arg("memo"))
+      .def("__repr__", [](const ClosedLinkState& x) {
+        return "<flexdyn.ClosedLinkState links=" + std::to_string(x.r.size() - 1) +
+               " rotors=" + std::to_string(x.theta.size()) + ">";
+      });
+
+  py::class_<ClosedLinkData>(m, "ClosedLinkData",
+      "Results of closed_link_dynamics: per link (rows, index 0 = the base) force (world, without gravity), moment "
+      "about the centre of mass (link frame), v_dot (world), w_dot (link frame); per joint d, delta (rows), "
+      "joint_angle, potential (J), dissipation (W); theta_ddot per rotor.")
+      .def(py::init<const ClosedLinkModel&>(), py::arg("model"))
+      .def_property_readonly("v_dot", [](const ClosedLinkData& d) { return stack3(d.v_dot); })
+      .def_property_readonly("w_dot", [](const ClosedLinkData& d) { return stack3(d.w_dot); })
+      .def_property_readonly("force", [](const ClosedLinkData& d) { return stack3(d.force); })
+      .def_property_readonly("moment", [](const ClosedLinkData& d) { return stack3(d.moment); })
+      .def_property_readonly("d", [](const ClosedLinkData& d) { return stack3(d.d); }, "translational deformation per joint")
+      .def_property_readonly("delta", [](const ClosedLinkData& d) { return stack3(d.delta); }, "rotational deformation per joint")
+      .def_property_readonly("theta_ddot", [](const ClosedLinkData& d) { return VectorXd(d.theta_ddot); })
+      .def_property_readonly("joint_angle", [](const ClosedLinkData& d) { return VectorXd(d.joint_angle); },
+                             "theta / N (gear) or the free twist (passive, direct) per joint")
+      .def_property_readonly("potential", [](const ClosedLinkData& d) { return VectorXd(d.potential); })
+      .def_property_readonly("dissipation", [](const ClosedLinkData& d) { return VectorXd(d.dissipation); })
+      .def("as_dict", [](const ClosedLinkData& d) {
+        return py::dict(py::arg("v_dot") = stack3(d.v_dot), py::arg("w_dot") = stack3(d.w_dot),
+                        py::arg("theta_ddot") = d.theta_ddot, py::arg("force") = stack3(d.force),
+                        py::arg("moment") = stack3(d.moment), py::arg("d") = stack3(d.d),
+                        py::arg("delta") = stack3(d.delta), py::arg("joint_angle") = d.joint_angle,
+                        py::arg("potential") = d.potential, py::arg("dissipation") = d.dissipation);
+      });
+
+  m.def("closed_link_dynamics",
+        [](const ClosedLinkModel& mo, const ClosedLinkState& x, const py::object& u_, py::object data) {
+          const std::string fn = "closed_link_dynamics";
+          check_closed_state(mo, x, fn);
+          const VectorXd u = u_.is_none() ? VectorXd::Zero(mo.ninputs) : sized_vector(u_, "u", mo.ninputs, fn);
+          if (data.is_none()) data = py::cast(ClosedLinkData(mo));
+          ClosedLinkData& d = data.cast<ClosedLinkData&>();
+          check_closed_data(mo, d, fn);
+          closed_link_dynamics<double>(mo, x, u, d);
+          return data;
+        },
+        py::arg("model"), py::arg("state"), py::arg("u") = py::none(), py::arg("data") = py::none(),
+        "Link and rotor accelerations of the compliant closed-link model (seed Fig 9.6) under motor inputs u "
+        "(size ninputs; None: zero). Fills and returns `data` (a new ClosedLinkData when None).");
+  m.def("closed_link_energy",
+        [](const ClosedLinkModel& mo, const ClosedLinkState& x, py::object data) {
+          const std::string fn = "closed_link_energy";
+          check_closed_state(mo, x, fn);
+          if (data.is_none()) data = py::cast(ClosedLinkData(mo));
+          ClosedLinkData& d = data.cast<ClosedLinkData&>();
+          check_closed_data(mo, d, fn);
+          return closed_link_energy<double>(mo, x, d);
+        },
+        py::arg("model"), py::arg("state"), py::arg("data") = py::none(),
+        "Kinetic energy of links and rotors plus gravitational and spring potential energy (J).");
+  m.def("closed_link_state_size", &closed_link_state_size, py::arg("model"), "13 nlinks + 2 nrotors");
+  m.def("pack_closed_link_state",
+        [](const ClosedLinkModel& mo, const ClosedLinkState& x) -> VectorXd {
+          check_closed_state(mo, x, "pack_closed_link_state");
+          return pack_closed_link_state(mo, x);
+        },
+        py::arg("model"), py::arg("state"),
+        "Flat state y = [r_i, quaternion_i (w, x, y, z) for links 1..L; theta; v_i, w_i for links 1..L; theta_dot].");
+  m.def("unpack_closed_link_state",
+        [](const ClosedLinkModel& mo, const py::object& y) {
+          const std::string fn = "unpack_closed_link_state";
+          return unpack_closed_link_state(mo, sized_vector(y, "y", closed_link_state_size(mo), fn));
+        },
+        py::arg("model"), py::arg("y"), "The ClosedLinkState of a flat state (quaternions normalised).");
+  m.def("closed_link_frame_placement",
+        [](const ClosedLinkModel& mo, const ClosedLinkState& x, const py::object& frame) -> Eigen::Matrix4d {
+          const std::string fn = "closed_link_frame_placement";
+          check_closed_state(mo, x, fn);
+          return closed_link_frame_placement(mo, x, closed_frame_arg(mo, frame, fn)).homogeneous();
+        },
+        py::arg("model"), py::arg("state"), py::arg("frame"),
+        "World placement (4x4) of a frame (name or index into model.frames) at the state.");
+
+  // rigid loops
+  py::class_<RigidLoopModel>(m, "RigidLoopModel",
+      "The rigid-joint version of a ClosedLinkModel: a spanning tree of revolute joints (`tree`, an ordinary "
+      "Model) plus a 5-row loop-closure constraint for every joint left out of the tree. Copies the graph.")
+      .def(py::init<const ClosedLinkModel&>(), py::arg("model"))
+      .def_property_readonly("graph", [](const RigidLoopModel& r) { return r.graph; }, "a copy of the ClosedLinkModel")
+      .def_property_readonly("tree", [](const RigidLoopModel& r) { return r.tree; }, "a copy of the spanning tree")
+      .def_property_readonly("loops", [](const RigidLoopModel& r) {
+        std::vector<std::string> out;
+        for (const auto& l : r.loops) out.push_back(l.name);
+        return out;
+      }, "names of the graph joints that close loops")
+      .def_property_readonly("loop_joints", [](const RigidLoopModel& r) {
+        std::vector<int> out;
+        for (const auto& l : r.loops) out.push_back(l.graph_joint);
+        return out;
+      }, "graph joint index of every loop")
+      .def_property_readonly("actuated", [](const RigidLoopModel& r) { return r.actuated; },
+                             "tree dofs of the gear and direct-drive joints, in graph order")
+      .def_property_readonly("passive", [](const RigidLoopModel& r) { return r.passive; }, "the other tree dofs")
+      .def_property_readonly("tree_joint", [](const RigidLoopModel& r) { return r.tree_joint; },
+                             "per graph joint: its tree joint, or -1 when it closes a loop")
+      .def_property_readonly("link_joint", [](const RigidLoopModel& r) { return r.link_joint; },
+                             "per graph link: the tree joint that carries it (0: the base)")
+      .def_property_readonly("com_frame", [](const RigidLoopModel& r) { return r.com_frame; },
+                             "per graph link: the tree frame at its centre of mass")
+      .def_property_readonly("frame", [](const RigidLoopModel& r) { return r.frame; },
+                             "per graph frame (graph.frames): its tree frame")
+      .def_property_readonly("nq", [](const RigidLoopModel& r) { return r.tree.nq; })
+      .def_property_readonly("nv", &RigidLoopModel::nv)
+      .def_property_readonly("nc", &RigidLoopModel::nc, "constraint rows (5 per loop)")
+      .def("dof", [](const RigidLoopModel& r, const py::object& joint) {
+            return r.dof(closed_joint_arg(r.graph, joint, "RigidLoopModel.dof"));
+          }, py::arg("joint"), "tree dof of a graph joint (index or name); -1 for a loop joint")
+      .def("create_data", [](const RigidLoopModel& r) { return LoopData(r); })
+      .def("__repr__", [](const RigidLoopModel& r) {
+        return "<flexdyn.RigidLoopModel '" + r.tree.name + "' nv=" + std::to_string(r.nv()) +
+               " loops=" + std::to_string(r.loops.size()) + " nc=" + std::to_string(r.nc()) + ">";
+      });
+  py::class_<LoopData>(m, "LoopData", "Work space of the loop-closure algorithms for one RigidLoopModel.")
+      .def(py::init<const RigidLoopModel&>(), py::arg("model"), py::keep_alive<1, 2>())
+      .def_property_readonly("J", [](const LoopData& d) { return MatrixXd(d.J); },
+                             "the constraint Jacobian of the last loop_jacobian")
+      .def_property_readonly("tree", [](const LoopData& d) { return d.tree; }, "a copy of the tree's Data");
+
+  py::class_<AssemblyResult>(m, "AssemblyResult")
+      .def_property_readonly("q", [](const AssemblyResult& r) { return VectorXd(r.q); })
+      .def_readonly("iterations", &AssemblyResult::iterations)
+      .def_readonly("residual", &AssemblyResult::residual, "max |phi| at q")
+      .def("__repr__", [](const AssemblyResult& r) {
+        return "<flexdyn.AssemblyResult iterations=" + std::to_string(r.iterations) +
+               " residual=" + py::repr(py::float_(r.residual)).cast<std::string>() + ">";
+      });
+  py::class_<ConstrainedDynamics>(m, "ConstrainedDynamics")
+      .def_property_readonly("a", [](const ConstrainedDynamics& r) { return VectorXd(r.a); }, "tree accelerations")
+      .def_property_readonly("lambda_", [](const ConstrainedDynamics& r) { return VectorXd(r.lambda); },
+                             "constraint forces (nc; minimum norm where rows are redundant); also getattr(r, 'lambda')")
+      .def_property_readonly("lambda", [](const ConstrainedDynamics& r) { return VectorXd(r.lambda); })
+      .def_readonly("rank", &ConstrainedDynamics::rank, "rank of the constraint Jacobian");
+  py::class_<ParallelInverseDynamics>(m, "ParallelInverseDynamics")
+      .def_property_readonly("q", [](const ParallelInverseDynamics& r) { return VectorXd(r.q); })
+      .def_property_readonly("v", [](const ParallelInverseDynamics& r) { return VectorXd(r.v); })
+      .def_property_readonly("a", [](const ParallelInverseDynamics& r) { return VectorXd(r.a); })
+      .def_property_readonly("u", [](const ParallelInverseDynamics& r) { return VectorXd(r.u); },
+                             "actuator torques, one per actuated joint (graph order)")
+      .def_property_readonly("lambda_", [](const ParallelInverseDynamics& r) { return VectorXd(r.lambda); },
+                             "constraint forces; also getattr(r, 'lambda')")
+      .def_property_readonly("lambda", [](const ParallelInverseDynamics& r) { return VectorXd(r.lambda); });
+
+#define FLEXDYN_LOOP_OPTION_ARGS \
+  py::arg("tolerance") = 1e-12, py::arg("max_iterations") = 100, py::arg("rank_tolerance") = 1e-9
+  m.def("loop_residual",
+        [](const RigidLoopModel& mo, LoopData& d, const py::object& q_) {
+          const std::string fn = "loop_residual";
+          check_loop_data(mo, d, fn);
+          return loop_residual(mo, d, sized_vector(q_, "q", mo.tree.nq, fn));
+        },
+        py::arg("model"), py::arg("data"), py::arg("q"),
+        "phi(q): 5 rows per loop, [p_b - p_a; (R_a u1).(R_b a); (R_a u2).(R_b a)].");
+  m.def("loop_jacobian",
+        [](const RigidLoopModel& mo, LoopData& d, const py::object& q_) -> MatrixXd {
+          const std::string fn = "loop_jacobian";
+          check_loop_data(mo, d, fn);
+          return loop_jacobian(mo, d, sized_vector(q_, "q", mo.tree.nq, fn));
+        },
+        py::arg("model"), py::arg("data"), py::arg("q"), "The constraint Jacobian dphi/dq (nc x nv).");
+  m.def("loop_bias_acceleration",
+        [](const RigidLoopModel& mo, LoopData& d, const py::object& q_, const py::object& v_) {
+          const std::string fn = "loop_bias_acceleration";
+          check_loop_data(mo, d, fn);
+          return loop_bias_acceleration(mo, d, sized_vector(q_, "q", mo.tree.nq, fn), sized_vector(v_, "v", mo.nv(), fn));
+        },
+        py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v"),
+        "J_dot(q, v) v: on the constraint manifold J a = -J_dot v.");
+  m.def("assemble",
+        [](const RigidLoopModel& mo, LoopData& d, const py::object& q_, double tol, int it, double rtol) {
+          const std::string fn = "assemble";
+          check_loop_data(mo, d, fn);
+          return assemble(mo, d, sized_vector(q_, "q_guess", mo.tree.nq, fn), loop_options(tol, it, rtol, fn));
+        },
+        py::arg("model"), py::arg("data"), py::arg("q_guess"), FLEXDYN_LOOP_OPTION_ARGS,
+        "Solves phi(q) = 0 for the passive coordinates with the actuated ones held at q_guess's values (the guess "
+        "selects the branch). Raises LoopClosureError naming the loop when it cannot close.");
+  m.def("assemble_velocity",
+        [](const RigidLoopModel& mo, LoopData& d, const py::object& q_, const py::object& va_, double tol, int it,
+           double rtol) {
+          const std::string fn = "assemble_velocity";
+          check_loop_data(mo, d, fn);
+          return assemble_velocity(mo, d, sized_vector(q_, "q", mo.tree.nq, fn),
+                                   sized_vector(va_, "v_actuated", static_cast<Eigen::Index>(mo.actuated.size()), fn),
+                                   loop_options(tol, it, rtol, fn));
+        },
+        py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v_actuated"), FLEXDYN_LOOP_OPTION_ARGS,
+        "v with v[actuated] = v_actuated and J v = 0.");
+  m.def("assemble_acceleration",
+        [](const RigidLoopModel& mo, LoopData& d, const py::object& q_, const py::object& v_, const py::object& aa_,
+           double tol, int it, double rtol) {
+          const std::string fn = "assemble_acceleration";
+          check_loop_data(mo, d, fn);
+          return assemble_acceleration(mo, d, sized_vector(q_, "q", mo.tree.nq, fn), sized_vector(v_, "v", mo.nv(), fn),
+                                       sized_vector(aa_, "a_actuated", static_cast<Eigen::Index>(mo.actuated.size()), fn),
+                                       loop_options(tol, it, rtol, fn));
+        },
+        py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v"), py::arg("a_actuated"), FLEXDYN_LOOP_OPTION_ARGS,
+        "a with a[actuated] = a_actuated and J a = -J_dot v.");
+  m.def("constrained_forward_dynamics",
+        [](const RigidLoopModel& mo, LoopData& d, const py::object& q_, const py::object& v_, const py::object& tau_,
+           double alpha, double beta, double tol, int it, double rtol) {
+          const std::string fn = "constrained_forward_dynamics";
+          check_loop_data(mo, d, fn);
+          if (!std::isfinite(alpha) || !std::isfinite(beta))
+            throw ArgumentError(fn + ": baumgarte_alpha and baumgarte_beta must be finite");
+          return constrained_forward_dynamics(mo, d, sized_vector(q_, "q", mo.tree.nq, fn),
+                                              sized_vector(v_, "v", mo.nv(), fn), sized_vector(tau_, "tau", mo.nv(), fn),
+                                              alpha, beta, loop_options(tol, it, rtol, fn));
+        },
+        py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v"), py::arg("tau"), py::arg("baumgarte_alpha") = 0.0,
+        py::arg("baumgarte_beta") = 0.0, FLEXDYN_LOOP_OPTION_ARGS,
+        "M a + h = tau + J^T lambda with J a = -J_dot v - 2 alpha J v - beta^2 phi; redundant rows handled by a "
+        "rank-revealing solve. Returns a, lambda_ (minimum norm), rank.");
+  m.def("parallel_inverse_dynamics",
+        [](const RigidLoopModel& mo, LoopData& d, const py::object& qg_, const py::object& qa_, const py::object& va_,
+           const py::object& aa_, double tol, int it, double rtol) {
+          const std::string fn = "parallel_inverse_dynamics";
+          check_loop_data(mo, d, fn);
+          const auto na = static_cast<Eigen::Index>(mo.actuated.size());
+          return parallel_inverse_dynamics(mo, d, sized_vector(qg_, "q_guess", mo.tree.nq, fn),
+                                           sized_vector(qa_, "q_a", na, fn), sized_vector(va_, "v_a", na, fn),
+                                           sized_vector(aa_, "a_a", na, fn), loop_options(tol, it, rtol, fn));
+        },
+        py::arg("model"), py::arg("data"), py::arg("q_guess"), py::arg("q_a"), py::arg("v_a"), py::arg("a_a"),
+        FLEXDYN_LOOP_OPTION_ARGS,
+        "The actuated joints follow (q_a, v_a, a_a), the passive ones are assembled from q_guess's branch; returns "
+        "the assembled q, v, a, the actuator torques u and the constraint forces lambda_.");
+  m.def("project_to_constraints",
+        [](const RigidLoopModel& mo, LoopData& d, const py::object& q_, const py::object& v_, double tol, int it,
+           double rtol) {
+          const std::string fn = "project_to_constraints";
+          check_loop_data(mo, d, fn);
+          VectorXd q = sized_vector(q_, "q", mo.tree.nq, fn), v = sized_vector(v_, "v", mo.nv(), fn);
+          const int iterations = project_to_constraints(mo, d, q, v, loop_options(tol, it, rtol, fn));
+          return py::make_tuple(q, v, iterations);
+        },
+        py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v"), FLEXDYN_LOOP_OPTION_ARGS,
+        "(q, v, iterations): q projected onto phi = 0 and v onto J v = 0 in the kinetic-energy metric.");
+#undef FLEXDYN_LOOP_OPTION_ARGS
+  m.def("loop_energy",
+        [](const RigidLoopModel& mo, LoopData& d, const py::object& q_, const py::object& v_) {
+          const std::string fn = "loop_energy";
+          check_loop_data(mo, d, fn);
+          return loop_energy(mo, d, sized_vector(q_, "q", mo.tree.nq, fn), sized_vector(v_, "v", mo.nv(), fn));
+        },
+        py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v"),
+        "Kinetic plus gravitational potential energy of the rigid mechanism (J).");
+  m.def("undeformed_closed_link_state",
+        [](const RigidLoopModel& mo, LoopData& d, const py::object& q_, const py::object& v_) {
+          const std::string fn = "undeformed_closed_link_state";
+          check_loop_data(mo, d, fn);
+          const VectorXd v = v_.is_none() ? VectorXd::Zero(mo.nv()) : sized_vector(v_, "v", mo.nv(), fn);
+          return undeformed_closed_link_state(mo, d, sized_vector(q_, "q", mo.tree.nq, fn), v);
+        },
+        py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v") = py::none(),
+        "State of the compliant model (model.graph) with every joint undeformed at tree configuration q, link "
+        "velocities from v (None: at rest), rotor angles N q.");
+
+  // closed-chain simulation
+  py::class_<ClosedLinkController, std::shared_ptr<ClosedLinkController>>(m, "ClosedLinkController",
+      "Motor inputs of the compliant closed-link model. simulate() also takes a Python callable f(t, state) -> u.");
+  py::class_<ClosedLinkPDController, ClosedLinkController, std::shared_ptr<ClosedLinkPDController>>(
+      m, "ClosedLinkPDController",
+      "The seed's per-joint PD law on the rotors: u_j = kp (N q_d - theta) - kv theta_dot [+ kv N q_d_dot with "
+      "velocity feed-forward]; q_d from `desired` (one joint-side angle per input); gains from the joints' "
+      "CompliantJointParams, adjustable (kp, kv).")
+      .def(py::init<const ClosedLinkModel&, std::shared_ptr<const Trajectory>, bool>(), py::arg("model"),
+           py::arg("desired"), py::arg("velocity_feedforward") = false, py::keep_alive<1, 2>())
+      .def_property("kp", [](const ClosedLinkPDController& c) { return VectorXd(c.kp); },
+          [](ClosedLinkPDController& c, const py::object& x) {
+            c.kp = sized_vector(x, "kp", c.kp.size(), "ClosedLinkPDController.kp");
+          }, "per input")
+      .def_property("kv", [](const ClosedLinkPDController& c) { return VectorXd(c.kv); },
+          [](ClosedLinkPDController& c, const py::object& x) {
+            c.kv = sized_vector(x, "kv", c.kv.size(), "ClosedLinkPDController.kv");
+          }, "per input");
+
+  py::class_<ClosedLinkSimulationResult>(m, "ClosedLinkSimulationResult",
+      "t, y (one packed state per output time, pack_closed_link_state), u (inputs), joint_angle (per joint) and "
+      "stats; r['y'] works too.")
+      .def_property_readonly("t", [](const ClosedLinkSimulationResult& r) { return VectorXd(r.t); })
+      .def_property_readonly("y", [](const ClosedLinkSimulationResult& r) { return MatrixXd(r.y); })
+      .def_property_readonly("u", [](const ClosedLinkSimulationResult& r) { return MatrixXd(r.u); })
+      .def_property_readonly("joint_angle", [](const ClosedLinkSimulationResult& r) { return MatrixXd(r.joint_angle); })
+      .def_property_readonly("stats", [sim_stats](const ClosedLinkSimulationResult& r) { return sim_stats(r.stats); })
+      .def("__getitem__", [](const py::object& self, const std::string& key) {
+        if (key != "t" && key != "y" && key != "u" && key != "joint_angle" && key != "stats")
+          throw py::key_error(key);
+        return self.attr(key.c_str());
+      });
+  py::class_<RigidLoopSimulationResult>(m, "RigidLoopSimulationResult",
+      "t, q, v (rows per output time), constraint_error (max |phi| per output time) and stats; r['q'] works too.")
+      .def_property_readonly("t", [](const RigidLoopSimulationResult& r) { return VectorXd(r.t); })
+      .def_property_readonly("q", [](const RigidLoopSimulationResult& r) { return MatrixXd(r.q); })
+      .def_property_readonly("v", [](const RigidLoopSimulationResult& r) { return MatrixXd(r.v); })
+      .def_property_readonly("constraint_error", [](const RigidLoopSimulationResult& r) { return VectorXd(r.constraint_error); })
+      .def_property_readonly("stats", [sim_stats](const RigidLoopSimulationResult& r) { return sim_stats(r.stats); })
+      .def("__getitem__", [](const py::object& self, const std::string& key) {
+        if (key != "t" && key != "q" && key != "v" && key != "constraint_error" && key != "stats")
+          throw py::key_error(key);
+        return self.attr(key.c_str());
+      });
+
+  m.def("simulate",
+        [sim_options](const ClosedLinkModel& mo, const py::object& x0_, const py::object& t, const py::object& controller,
+                      const std::string& method, double rtol, double atol, double step, double max_step, long max_steps,
+                      const std::string& jacobian, const std::string& solver, bool events, double rate_atol) {
+          const std::string fn = "simulate";
+          if (events) throw ArgumentError("simulate: backlash_events are not supported for closed-link models");
+          const SimulationOptions o =
+              sim_options(method, rtol, atol, step, max_step, max_steps, jacobian, solver, false, rate_atol);
+          ClosedLinkState x0;
+          if (py::isinstance<ClosedLinkState>(x0_)) x0 = x0_.cast<ClosedLinkState>();
+          else x0 = unpack_closed_link_state(mo, sized_vector(x0_, "x0", closed_link_state_size(mo), fn));
+          check_closed_state(mo, x0, fn);
+          const VectorXd tt = as_vector(t, "t", fn);
+          ClosedLinkSimulationResult r;
+          if (controller.is_none()) {
+            py::gil_scoped_release release;
+            r = simulate(mo, x0, tt, nullptr, o);
+          } else if (py::isinstance<ClosedLinkController>(controller)) {
+            std::shared_ptr<ClosedLinkController> c = controller.cast<std::shared_ptr<ClosedLinkController>>();
+            py::gil_scoped_release release;
+            r = simulate(mo, x0, tt, c.get(), o);
+          } else {
+            if (!PyCallable_Check(controller.ptr()))
+              throw ArgumentError("simulate: controller must be None, a flexdyn ClosedLinkController or a callable "
+                                  "f(t, state) -> u");
+            const int n = mo.ninputs;
+            ClosedLinkCallbackController cb([controller, n](double time, const ClosedLinkState& x, VectorXd& u) {
+              u = as_vector(controller(time, x), "u returned by the controller", "simulate");
+              if (u.size() != n)
+                throw ArgumentError("simulate: the controller returned " + std::to_string(u.size()) +
+                                    " inputs, expected " + std::to_string(n));
+            });
+            r = simulate(mo, x0, tt, &cb, o);
+          }
+          return r;
+        },
+        py::arg("model"), py::arg("x0"), py::arg("t"), py::arg("controller") = py::none(),
+        py::arg("method") = "cvode", py::arg("rtol") = 1e-8, py::arg("atol") = 1e-10, py::arg("step") = 5e-5,
+        py::arg("max_step") = 0.0, py::arg("max_steps") = 500000, py::arg("jacobian") = "autodiff",
+        py::arg("linear_solver") = "reduced_band", py::arg("backlash_events") = false, py::arg("rate_atol") = -1.0,
+        "Forward dynamics of the compliant closed-link model from x0 (a ClosedLinkState or a packed vector) at "
+        "t[0], output at every t. controller: None (u = 0), a ClosedLinkPDController or a callable f(t, state) -> u "
+        "(size ninputs). Returns a ClosedLinkSimulationResult (t, y, u, joint_angle, stats).");
+  m.def("simulate_rigid_loop",
+        [sim_options](const RigidLoopModel& mo, const py::object& q0_, const py::object& v0_, const py::object& t,
+                      const py::object& tau, const std::string& method, double rtol, double atol, double step,
+                      double max_step, long max_steps, const std::string& jacobian, const std::string& solver,
+                      double rate_atol, bool project, double alpha, double beta, double tol, int it, double rank_tol) {
+          const std::string fn = "simulate_rigid_loop";
+          const SimulationOptions o =
+              sim_options(method, rtol, atol, step, max_step, max_steps, jacobian, solver, false, rate_atol);
+          RigidLoopSimulationOptions lo;
+          lo.project = project;
+          if (!std::isfinite(alpha) || !std::isfinite(beta))
+            throw ArgumentError(fn + ": baumgarte_alpha and baumgarte_beta must be finite");
+          lo.baumgarte_alpha = alpha;
+          lo.baumgarte_beta = beta;
+          lo.loop = loop_options(tol, it, rank_tol, fn);
+          const VectorXd q0 = sized_vector(q0_, "q0", mo.tree.nq, fn), v0 = sized_vector(v0_, "v0", mo.nv(), fn);
+          const VectorXd tt = as_vector(t, "t", fn);
+          RigidLoopSimulationResult r;
+          if (tau.is_none()) {
+            py::gil_scoped_release release;
+            r = simulate_rigid_loop(mo, q0, v0, tt, nullptr, o, lo);
+          } else if (!PyCallable_Check(tau.ptr())) {
+            const VectorXd tau_c = sized_vector(tau, "tau", mo.nv(), fn);  // constant generalized forces
+            const LoopTorqueFunction f = [tau_c](double, const VectorXd&, const VectorXd&, VectorXd& out) { out = tau_c; };
+            py::gil_scoped_release release;
+            r = simulate_rigid_loop(mo, q0, v0, tt, f, o, lo);
+          } else {
+            const int n = mo.nv();
+            const LoopTorqueFunction f = [tau, n](double time, const VectorXd& q, const VectorXd& v, VectorXd& out) {
+              out = as_vector(tau(time, q, v), "tau returned by the torque function", "simulate_rigid_loop");
+              if (out.size() != n)
+                throw ArgumentError("simulate_rigid_loop: the torque function returned " + std::to_string(out.size()) +
+                                    " values, expected " + std::to_string(n));
+            };
+            r = simulate_rigid_loop(mo, q0, v0, tt, f, o, lo);
+          }
+          return r;
+        },
+        py::arg("model"), py::arg("q0"), py::arg("v0"), py::arg("t"), py::arg("tau") = py::none(),
+        py::arg("method") = "cvode", py::arg("rtol") = 1e-8, py::arg("atol") = 1e-10, py::arg("step") = 5e-5,
+        py::arg("max_step") = 0.0, py::arg("max_steps") = 500000, py::arg("jacobian") = "autodiff",
+        py::arg("linear_solver") = "reduced_band", py::arg("rate_atol") = -1.0, py::arg("project") = true,
+        py::arg("baumgarte_alpha") = 0.0, py::arg("baumgarte_beta") = 0.0, py::arg("tolerance") = 1e-12,
+        py::arg("max_iterations") = 100, py::arg("rank_tolerance") = 1e-9,
+        "Forward dynamics of the rigid closed mechanism from an assembled (q0, v0). tau: None, constant generalized "
+        "forces (size nv) or a callable tau(t, q, v) -> tau. With project (default) q and v are projected onto the "
+        "constraints after every step; Baumgarte terms optional. Returns a RigidLoopSimulationResult.");
 
   // ---- Jacobian performance measures ----------------------------------------------------------
   auto to_task = [](const py::object& task, double L) {

@@ -85,24 +85,41 @@ struct JointSide {
   Vector3<S> p, p_dot, w;
 };
 
+/// R F for a constant F (column by column, skipping F's structural zeros and ones).
 template <typename S>
-JointSide<S> joint_side(const ClosedLinkStateTpl<S>& x, int link, const SE3Tpl<double>& F) {
+Matrix3<S> times_constant(const Matrix3<S>& R, const ConstMat3& F) {
+  Matrix3<S> r;
+  for (int k = 0; k < 3; ++k) {
+    const ConstVec3 f = F.col(k);
+    for (int i = 0; i < 3; ++i) r(i, k) = f.dot(Vector3<S>(R.row(i).transpose()));
+  }
+  return r;
+}
+
+/// R c for a constant c.
+template <typename S>
+Vector3<S> times_constant(const Matrix3<S>& R, const ConstVec3& c) {
+  return Vector3<S>(c.dot(Vector3<S>(R.row(0).transpose())), c.dot(Vector3<S>(R.row(1).transpose())),
+                    c.dot(Vector3<S>(R.row(2).transpose())));
+}
+
+template <typename S>
+JointSide<S> joint_side(const ClosedLinkStateTpl<S>& x, int link, const SE3Tpl<double>& F, const ConstMat3& FR,
+                        const ConstVec3& Fp) {
   JointSide<S> s;
-  const Matrix3<S> FR = F.R.template cast<S>();
-  const Vector3<S> Fp = F.p.template cast<S>();
   if (link == 0) {  // the base: constants
-    s.C = FR;
-    s.p = Fp;
+    s.C = F.R.template cast<S>();
+    s.p = F.p.template cast<S>();
     s.p_dot.setZero();
     s.w.setZero();
     return s;
   }
   const Matrix3<S>& R = x.R[link];
   const Vector3<S>& w = x.w[link];
-  s.C = R * FR;
-  s.p = x.r[link] + R * Fp;
-  s.p_dot = x.v[link] + R * w.cross(Fp);
-  s.w = FR.transpose() * w;
+  s.C = times_constant<S>(R, FR);
+  s.p = x.r[link] + times_constant<S>(R, Fp);
+  s.p_dot = x.v[link] + R * Vector3<S>(-Fp.cross<S>(w));
+  s.w = FR.transpose_times<S>(w);
   return s;
 }
 
@@ -120,8 +137,8 @@ void closed_link_dynamics(const ClosedLinkModel& m, const ClosedLinkStateTpl<S>&
   }
   for (int j = 0; j < m.njoints(); ++j) {
     const ClosedLinkJoint& jt = m.joints[j];
-    const detail::JointSide<S> a = detail::joint_side<S>(x, jt.ir, jt.frame_ir);
-    const detail::JointSide<S> b = detail::joint_side<S>(x, jt.it, jt.frame_it);
+    const detail::JointSide<S> a = detail::joint_side<S>(x, jt.ir, jt.frame_ir, jt.R_ir, jt.p_ir);
+    const detail::JointSide<S> b = detail::joint_side<S>(x, jt.it, jt.frame_it, jt.R_it, jt.p_it);
     // relative pose and twist of the it-side joint frame in the ir-side one (9.3, 9.7, 9.12, 9.14)
     SE3Tpl<S> X;
     X.R = a.C.transpose() * b.C;
@@ -156,14 +173,12 @@ void closed_link_dynamics(const ClosedLinkModel& m, const ClosedLinkStateTpl<S>&
     const Vector3<S> f_world = b.C * f;
     out.force[jt.it] += f_world;
     out.force[jt.ir] -= f_world;
-    const Matrix3<S> Fb = jt.frame_it.R.template cast<S>();
-    const Vector3<S> f_b = Fb * f;
-    out.moment[jt.it] += Fb * n + jt.frame_it.p.template cast<S>().cross(f_b);
+    const Vector3<S> f_b = jt.R_it * f;
+    out.moment[jt.it] += jt.R_it * n + jt.p_it.cross<S>(f_b);
     if (jt.ir != 0) {
-      const Matrix3<S> Fa = jt.frame_ir.R.template cast<S>();
-      const Vector3<S> f_a = Fa * (X.R * f);
-      const Vector3<S> arm = jt.frame_ir.p.template cast<S>() + Fa * X.p;
-      out.moment[jt.ir] -= Fa * (X.R * n) + arm.cross(f_a);
+      const Vector3<S> f_a = jt.R_ir * Vector3<S>(X.R * f);
+      const Vector3<S> arm = jt.p_ir.plus<S>(jt.R_ir * X.p);
+      out.moment[jt.ir] -= jt.R_ir * Vector3<S>(X.R * n) + arm.cross(f_a);
     }
   }
   // Newton-Euler per link (9.23-9.24)

@@ -26,6 +26,7 @@
 #include "flexdyn/compliance/joint_compliance.hpp"
 #include "flexdyn/exception.hpp"
 #include "flexdyn/spatial/se3.hpp"
+#include "flexdyn/spatial/sparse_constant.hpp"
 
 namespace flexdyn {
 
@@ -44,6 +45,15 @@ struct ClosedLinkJoint {
   Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();  ///< rotation axis in the joint frame (unit)
   CompliantJointParams params;                      ///< springs, dampers, backlash, drive, rotor
   bool active() const { return params.drive == DriveType::Gear; }
+  /// The placements as sparse constants (structural zeros and ones cost no operation).
+  ConstMat3 R_ir, R_it;
+  ConstVec3 p_ir, p_it;
+  void update_constants() {
+    R_ir = ConstMat3(frame_ir.R, 1e-12);
+    R_it = ConstMat3(frame_it.R, 1e-12);
+    p_ir = ConstVec3(frame_ir.p, 1e-12);
+    p_it = ConstVec3(frame_it.p, 1e-12);
+  }
 };
 
 /// A named point and orientation on a link (an end-effector, a tool frame).
@@ -110,6 +120,7 @@ class ClosedLinkModel {
     j.frame_it = shift(it, placement_it);
     j.axis = axis.normalized();
     j.params = params;
+    j.update_constants();
     if (params.drive != DriveType::Gear) check_isotropic_tilt(j, joint_name);
     const int index = njoints();
     joints.push_back(j);
