@@ -2,6 +2,11 @@
 #include "flexdyn/simulation/closed_link_simulation.hpp"
 
 #include <Eigen/Geometry>
+#include <Eigen/QR>
+#include <algorithm>
+#include <chrono>
+
+#include "flexdyn/algorithm/rnea.hpp"
 
 #include "ode.hpp"
 
@@ -263,6 +268,104 @@ class RigidLoopOde : public Ode {
   Eigen::VectorXd tau_;
 };
 
+/// The rigid loop as an index-2 stabilized DAE (Gear-Gupta-Leimkuhler) on the independent
+/// constraint rows s (chosen once, at the initial configuration, by a rank-revealing QR):
+///   q' = v + J_s^T mu,   rnea(q, v, v') = tau + J_s^T lambda,   J_s v = 0,   phi_s(q) = 0,
+/// y = [q, v, lambda, mu]; lambda and mu are algebraic (left out of IDA's error test).
+class RigidLoopDae : public Dae {
+ public:
+  RigidLoopDae(const RigidLoopModel& m, const LoopTorqueFunction& tau, const RigidLoopSimulationOptions& o,
+               const Eigen::VectorXd& q0)
+      : m_(m), d_(m), td_(m.tree), tau_fn_(tau), o_(o), n_(m.nv()) {
+    const Eigen::MatrixXd& J = loop_jacobian(m, d_, q0);
+    Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(J.transpose());
+    qr.setThreshold(o.loop.rank_tolerance);
+    for (Eigen::Index k = 0; k < qr.rank(); ++k) rows_.push_back(static_cast<int>(qr.colsPermutation().indices()[k]));
+    std::sort(rows_.begin(), rows_.end());
+    m_rows_ = static_cast<int>(rows_.size());
+    tau_ = Eigen::VectorXd::Zero(n_);
+  }
+  int size() const override { return 2 * n_ + 2 * m_rows_; }
+  int independent_rows() const { return m_rows_; }
+
+  void residual(double t, const Eigen::VectorXd& y, const Eigen::VectorXd& yp, Eigen::VectorXd& r) override {
+    const Eigen::VectorXd q = y.head(n_), v = y.segment(n_, n_);
+    const Eigen::VectorXd lambda = y.segment(2 * n_, m_rows_), mu = y.tail(m_rows_);
+    Eigen::MatrixXd J;
+    const Eigen::VectorXd phi = loop_residual(m_, d_, q, &J);
+    const Eigen::MatrixXd Js = select(J);
+    torques(t, q, v);
+    r.resize(size());
+    r.head(n_) = yp.head(n_) - v - Js.transpose() * mu;
+    r.segment(n_, n_) = rnea(m_.tree, td_, q, v, Eigen::VectorXd(yp.segment(n_, n_))) - tau_ - Js.transpose() * lambda;
+    r.segment(2 * n_, m_rows_) = Js * v;
+    for (int k = 0; k < m_rows_; ++k) r[2 * n_ + m_rows_ + k] = phi[rows_[static_cast<std::size_t>(k)]];
+  }
+
+  Eigen::VectorXd initial_rates(double t0, const Eigen::VectorXd& y0) override {
+    const Eigen::VectorXd q = y0.head(n_), v = y0.segment(n_, n_);
+    torques(t0, q, v);
+    const ConstrainedDynamics cd =
+        constrained_forward_dynamics(m_, d_, q, v, tau_, 0, 0, o_.loop);
+    Eigen::VectorXd yp = Eigen::VectorXd::Zero(size());
+    yp.head(n_) = v;
+    yp.segment(n_, n_) = cd.a;
+    return yp;
+  }
+
+  /// y0 = [q0, v0, lambda0, 0] with lambda0 the multipliers of the selected rows.
+  Eigen::VectorXd initial_state(double t0, const Eigen::VectorXd& q, const Eigen::VectorXd& v) {
+    torques(t0, q, v);
+    const ConstrainedDynamics cd = constrained_forward_dynamics(m_, d_, q, v, tau_, 0, 0, o_.loop);
+    // J^T lambda_full = J_s^T lambda_s: least squares on the selected rows
+    const Eigen::MatrixXd J = loop_jacobian(m_, d_, q);
+    const Eigen::MatrixXd Js = select(J);
+    const Eigen::VectorXd f = J.transpose() * cd.lambda;
+    Eigen::VectorXd y0 = Eigen::VectorXd::Zero(size());
+    y0.head(n_) = q;
+    y0.segment(n_, n_) = v;
+    y0.segment(2 * n_, m_rows_) = Js.transpose().colPivHouseholderQr().solve(f);
+    return y0;
+  }
+
+  /// The multipliers are algebraic: their tolerance only bounds the Newton iterations.
+  Eigen::VectorXd absolute_tolerances(const SimulationOptions& opt) const override {
+    Eigen::VectorXd a = Eigen::VectorXd::Constant(size(), opt.atol);
+    if (opt.rate_atol > 0) a.segment(n_, n_).setConstant(opt.rate_atol);
+    a.tail(2 * m_rows_).setConstant(1e-3);
+    return a;
+  }
+
+  Eigen::VectorXd differential() const override {
+    Eigen::VectorXd id = Eigen::VectorXd::Zero(size());
+    id.head(2 * n_).setOnes();
+    return id;
+  }
+  LoopData& data() { return d_; }
+
+ private:
+  Eigen::MatrixXd select(const Eigen::MatrixXd& J) const {
+    Eigen::MatrixXd Js(m_rows_, J.cols());
+    for (int k = 0; k < m_rows_; ++k) Js.row(k) = J.row(rows_[static_cast<std::size_t>(k)]);
+    return Js;
+  }
+  void torques(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& v) {
+    if (!tau_fn_) return;
+    tau_fn_(t, q, v, tau_);
+    if (tau_.size() != n_ || !tau_.allFinite())
+      throw SimulationError("the torque function returned " + std::to_string(tau_.size()) + " values (expected " +
+                            std::to_string(n_) + " finite ones) at t = " + std::to_string(t));
+  }
+  const RigidLoopModel& m_;
+  LoopData d_;
+  Data td_;
+  LoopTorqueFunction tau_fn_;
+  RigidLoopSimulationOptions o_;
+  int n_, m_rows_ = 0;
+  std::vector<int> rows_;
+  Eigen::VectorXd tau_;
+};
+
 }  // namespace
 }  // namespace detail
 
@@ -298,26 +401,39 @@ RigidLoopSimulationResult simulate_rigid_loop(const RigidLoopModel& m, const Eig
   if (q0.size() != m.tree.nq || v0.size() != m.nv())
     throw ArgumentError("simulate_rigid_loop: q0 and v0 must have sizes " + std::to_string(m.tree.nq) + " and " +
                         std::to_string(m.nv()));
-  detail::RigidLoopOde ode(m, tau, loop_options);
-  SimulationOptions opt = options;
-  opt.jacobian = SimulationOptions::Jacobian::FiniteDifference;  // CVODE's own difference quotients
-  if (opt.linear_solver == SimulationOptions::LinearSolver::ReducedBand) opt.linear_solver = SimulationOptions::LinearSolver::Dense;
-  Eigen::VectorXd y0(2 * m.nv());
-  y0 << q0, v0;
-  if (loop_options.project) ode.project(t_out[0], y0);
+  const int n = m.nv();
   RigidLoopSimulationResult res;
   const Eigen::Index K = t_out.size();
   res.t = t_out;
   res.q.resize(K, m.tree.nq);
-  res.v.resize(K, m.nv());
+  res.v.resize(K, n);
   res.constraint_error.resize(K);
-  auto out = [&](int k, double, const Eigen::VectorXd& y) {
-    res.q.row(k) = y.head(m.nv()).transpose();
-    res.v.row(k) = y.tail(m.nv()).transpose();
-    const Eigen::VectorXd phi = loop_residual(m, ode.data(), y.head(m.nv()));
+  LoopData ld(m);
+  auto out = [&](int k, double, const Eigen::VectorXd& y) {  // y = [q, v, ...]
+    res.q.row(k) = y.head(n).transpose();
+    res.v.row(k) = y.segment(n, n).transpose();
+    const Eigen::VectorXd phi = loop_residual(m, ld, y.head(n));
     res.constraint_error[k] = phi.size() ? phi.cwiseAbs().maxCoeff() : 0.0;
   };
+  SimulationOptions opt = options;
+  opt.jacobian = SimulationOptions::Jacobian::FiniteDifference;  // the solvers' own difference quotients
+  if (opt.linear_solver == SimulationOptions::LinearSolver::ReducedBand) opt.linear_solver = SimulationOptions::LinearSolver::Dense;
   std::vector<std::pair<double, int>> ev;
+  if (options.method == SimulationOptions::Method::IdaBdf) {
+    // the DAE: the integrator enforces the constraints itself (no projection, no Baumgarte)
+    Eigen::VectorXd q = q0, v = v0;
+    project_to_constraints(m, ld, q, v, loop_options.loop);
+    detail::RigidLoopDae dae(m, tau, loop_options, q);
+    opt.linear_solver = SimulationOptions::LinearSolver::Dense;
+    const auto t0 = std::chrono::steady_clock::now();
+    detail::integrate_ida_dae(dae, dae.initial_state(t_out[0], q, v), t_out, opt, out, ev, res.stats);
+    res.stats.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return res;
+  }
+  detail::RigidLoopOde ode(m, tau, loop_options);
+  Eigen::VectorXd y0(2 * n);
+  y0 << q0, v0;
+  if (loop_options.project) ode.project(t_out[0], y0);
   detail::integrate(ode, y0, t_out, opt, out, ev, res.stats);
   return res;
 }

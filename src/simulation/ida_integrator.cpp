@@ -1,7 +1,9 @@
-// IDA (SUNDIALS 6.4): the same system in residual form F(t, y, y') = y' - f(t, y) = 0, BDF with
-// Newton iteration; Jacobian dF/dy + c_j dF/dy' = c_j I - df/dy from the ODE's autodiff band;
-// band or dense direct solver; root finding for events. This is the DAE path the closed-chain
-// and contact formulations plug into; for the ODE it integrates the same trajectories as CVODE.
+// IDA (SUNDIALS 6.4) on an implicit system F(t, y, y') = 0 (Dae): BDF with Newton iteration, the
+// Jacobian dF/dy + c_j dF/dy' from the system or IDA's difference quotients, band or dense
+// direct solver, algebraic variables left out of the error test, root finding for events.
+// Explicit ODEs enter as F = y' - f(t, y) with the Jacobian c_j I - df/dy from the ODE's
+// autodiff band (the same trajectories as CVODE); the rigid-loop DAE (index-2 stabilized,
+// simulation/closed_link_simulation.hpp) is the closed-chain formulation.
 #include <ida/ida.h>
 #include <nvector/nvector_serial.h>
 #include <sunlinsol/sunlinsol_band.h>
@@ -25,11 +27,11 @@ struct IdaRun {
   N_Vector y = nullptr, yp = nullptr;
   SUNMatrix A = nullptr;
   SUNLinearSolver LS = nullptr;
-  Ode* ode = nullptr;
+  Dae* dae = nullptr;
   bool band = true;
   std::string message;
   std::exception_ptr failure;
-  Eigen::VectorXd ybuf, fbuf;
+  Eigen::VectorXd ybuf, ypbuf, fbuf;
 
   ~IdaRun() {
     if (LS) SUNLinSolFree(LS);
@@ -57,8 +59,9 @@ int residual_cb(realtype t, N_Vector y, N_Vector yp, N_Vector res, void* data) {
   auto& r = *static_cast<IdaRun*>(data);
   try {
     r.ybuf = view(y);
-    r.ode->rhs(t, r.ybuf, r.fbuf);
-    view(res) = view(yp) - r.fbuf;
+    r.ypbuf = view(yp);
+    r.dae->residual(t, r.ybuf, r.ypbuf, r.fbuf);
+    view(res) = r.fbuf;
     return 0;
   } catch (...) {
     r.failure = std::current_exception();
@@ -66,19 +69,17 @@ int residual_cb(realtype t, N_Vector y, N_Vector yp, N_Vector res, void* data) {
   }
 }
 
-int jac_cb(realtype t, realtype cj, N_Vector y, N_Vector, N_Vector, SUNMatrix J, void* data, N_Vector, N_Vector,
+int jac_cb(realtype t, realtype cj, N_Vector y, N_Vector yp, N_Vector, SUNMatrix J, void* data, N_Vector, N_Vector,
            N_Vector) {
   auto& r = *static_cast<IdaRun*>(data);
   try {
     SUNMatZero(J);
     r.ybuf = view(y);
-    if (r.band) {
-      r.ode->band_jacobian(t, r.ybuf, [&](int i, int j, double v) { SM_ELEMENT_B(J, i, j) = -v; });
-      for (sunindextype i = 0; i < SM_COLUMNS_B(J); ++i) SM_ELEMENT_B(J, i, i) += cj;
-    } else {
-      r.ode->band_jacobian(t, r.ybuf, [&](int i, int j, double v) { SM_ELEMENT_D(J, i, j) = -v; });
-      for (sunindextype i = 0; i < SM_COLUMNS_D(J); ++i) SM_ELEMENT_D(J, i, i) += cj;
-    }
+    r.ypbuf = view(yp);
+    if (r.band)
+      r.dae->jacobian(t, cj, r.ybuf, r.ypbuf, [&](int i, int j, double v) { SM_ELEMENT_B(J, i, j) += v; });
+    else
+      r.dae->jacobian(t, cj, r.ybuf, r.ypbuf, [&](int i, int j, double v) { SM_ELEMENT_D(J, i, j) += v; });
     return 0;
   } catch (...) {
     r.failure = std::current_exception();
@@ -89,26 +90,65 @@ int jac_cb(realtype t, realtype cj, N_Vector y, N_Vector, N_Vector, SUNMatrix J,
 int root_cb(realtype t, N_Vector y, N_Vector, realtype* g, void* data) {
   auto& r = *static_cast<IdaRun*>(data);
   r.ybuf = view(y);
-  r.ode->events(t, r.ybuf, g);
+  r.dae->events(t, r.ybuf, g);
   return 0;
 }
+
+/// An explicit ODE as F = y' - f(t, y).
+class OdeAsDae : public Dae {
+ public:
+  explicit OdeAsDae(Ode& ode) : ode_(ode) {}
+  int size() const override { return ode_.size(); }
+  void residual(double t, const Eigen::VectorXd& y, const Eigen::VectorXd& yp, Eigen::VectorXd& r) override {
+    ode_.rhs(t, y, f_);
+    r = yp - f_;
+  }
+  bool jacobian(double t, double cj, const Eigen::VectorXd& y, const Eigen::VectorXd&,
+                const std::function<void(int, int, double)>& put) override {
+    ode_.band_jacobian(t, y, [&](int i, int j, double v) { put(i, j, -v); });
+    for (int i = 0; i < size(); ++i) put(i, i, cj);
+    return true;
+  }
+  int lower_bandwidth() const override { return ode_.lower_bandwidth(); }
+  int upper_bandwidth() const override { return ode_.upper_bandwidth(); }
+  int num_events() const override { return ode_.num_events(); }
+  void events(double t, const Eigen::VectorXd& y, double* g) override { ode_.events(t, y, g); }
+  Eigen::VectorXd initial_rates(double t0, const Eigen::VectorXd& y0) override {
+    ode_.rhs(t0, y0, f_);
+    return f_;
+  }
+  Eigen::VectorXd absolute_tolerances(const SimulationOptions& opt) const override {
+    return detail::absolute_tolerances(ode_, opt);
+  }
+
+ private:
+  Ode& ode_;
+  Eigen::VectorXd f_;
+};
 
 }  // namespace
 
 void integrate_ida(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd& t_out, const SimulationOptions& opt,
                    const OutputFn& out, std::vector<std::pair<double, int>>& events, SimulationStats& stats) {
+  OdeAsDae dae(ode);
+  SimulationOptions o = opt;
+  if (opt.jacobian != SimulationOptions::Jacobian::Autodiff) o.jacobian = SimulationOptions::Jacobian::FiniteDifference;
+  integrate_ida_dae(dae, y0, t_out, o, out, events, stats);
+}
+
+void integrate_ida_dae(Dae& dae, const Eigen::VectorXd& y0, const Eigen::VectorXd& t_out, const SimulationOptions& opt,
+                       const OutputFn& out, std::vector<std::pair<double, int>>& events, SimulationStats& stats) {
   IdaRun r;
-  r.ode = &ode;
+  r.dae = &dae;
   r.band = opt.linear_solver != SimulationOptions::LinearSolver::Dense;
-  const sunindextype N = ode.size();
+  const sunindextype N = dae.size();
   r.ctx = sundials_context();
   if (!r.ctx) throw SimulationError("IDA: SUNContext_Create failed");
   r.y = N_VNew_Serial(N, r.ctx);
   r.yp = N_VNew_Serial(N, r.ctx);
   if (!r.y || !r.yp) throw SimulationError("IDA: N_VNew_Serial failed");
   view(r.y) = y0;
-  ode.rhs(t_out[0], y0, r.fbuf);  // consistent initial rates: y'(0) = f(0, y0)
-  view(r.yp) = r.fbuf;
+  view(r.yp) = dae.initial_rates(t_out[0], y0);
   r.mem = IDACreate(r.ctx);
   if (!r.mem) throw SimulationError("IDA: IDACreate failed");
   check(sundials_capture_errors(r.ctx, r.mem, IDASetErrHandlerFn, &r.message), "installing the error handler", r);
@@ -116,20 +156,30 @@ void integrate_ida(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd& t
   check(IDASetUserData(r.mem, &r), "IDASetUserData", r);
   N_Vector abstol = N_VNew_Serial(N, r.ctx);
   if (!abstol) throw SimulationError("IDA: N_VNew_Serial failed");
-  view(abstol) = absolute_tolerances(ode, opt);
+  view(abstol) = dae.absolute_tolerances(opt);
   const int tol_flag = IDASVtolerances(r.mem, opt.rtol, abstol);
   N_VDestroy(abstol);
   check(tol_flag, "IDASVtolerances", r);
   check(IDASetMaxNumSteps(r.mem, opt.max_steps), "IDASetMaxNumSteps", r);
   if (opt.max_step > 0) check(IDASetMaxStep(r.mem, opt.max_step), "IDASetMaxStep", r);
-  const sunindextype ml = ode.lower_bandwidth(), mu = ode.upper_bandwidth();
+  const Eigen::VectorXd ids = dae.differential();
+  if (ids.size() == N) {
+    N_Vector id = N_VNew_Serial(N, r.ctx);
+    if (!id) throw SimulationError("IDA: N_VNew_Serial failed");
+    view(id) = ids;
+    const int id_flag = IDASetId(r.mem, id);
+    N_VDestroy(id);
+    check(id_flag, "IDASetId", r);
+    check(IDASetSuppressAlg(r.mem, SUNTRUE), "IDASetSuppressAlg", r);
+  }
+  const sunindextype ml = dae.lower_bandwidth(), mu = dae.upper_bandwidth();
   r.A = r.band ? SUNBandMatrix(N, mu, ml, r.ctx) : SUNDenseMatrix(N, N, r.ctx);
   if (!r.A) throw SimulationError("IDA: could not create the Jacobian matrix");
   r.LS = r.band ? SUNLinSol_Band(r.y, r.A, r.ctx) : SUNLinSol_Dense(r.y, r.A, r.ctx);
   if (!r.LS) throw SimulationError("IDA: could not create the linear solver");
   check(IDASetLinearSolver(r.mem, r.LS, r.A), "IDASetLinearSolver", r);
   if (opt.jacobian == SimulationOptions::Jacobian::Autodiff) check(IDASetJacFn(r.mem, jac_cb), "IDASetJacFn", r);
-  const int nev = ode.num_events();
+  const int nev = dae.num_events();
   if (nev > 0 && opt.backlash_events) check(IDARootInit(r.mem, nev, root_cb), "IDARootInit", r);
   out(0, t_out[0], y0);
   std::vector<int> found(static_cast<std::size_t>(std::max(nev, 1)));

@@ -35,8 +35,34 @@ class Ode {
 
 using OutputFn = std::function<void(int k, double t, const Eigen::VectorXd& y)>;
 
+/// An implicit system F(t, y, y') = 0 for IDA (differential-algebraic: closed loops).
+class Dae {
+ public:
+  virtual ~Dae() = default;
+  virtual int size() const = 0;
+  virtual void residual(double t, const Eigen::VectorXd& y, const Eigen::VectorXd& yp, Eigen::VectorXd& r) = 0;
+  /// dF/dy + cj dF/dy' within the band: put(row, col, value); false: IDA's difference quotients.
+  virtual bool jacobian(double, double, const Eigen::VectorXd&, const Eigen::VectorXd&,
+                        const std::function<void(int, int, double)>&) {
+    return false;
+  }
+  virtual int lower_bandwidth() const { return size() - 1; }
+  virtual int upper_bandwidth() const { return size() - 1; }
+  virtual int num_events() const { return 0; }
+  virtual void events(double, const Eigen::VectorXd&, double*) {}
+  /// y'(t0) consistent with y(t0).
+  virtual Eigen::VectorXd initial_rates(double t0, const Eigen::VectorXd& y0) = 0;
+  /// Per entry: 1 differential, 0 algebraic (left out of the error test). Empty: all differential.
+  virtual Eigen::VectorXd differential() const { return Eigen::VectorXd(); }
+  virtual Eigen::VectorXd absolute_tolerances(const SimulationOptions& opt) const {
+    return Eigen::VectorXd::Constant(size(), opt.atol);
+  }
+};
+
 void integrate_cvode(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd& t_out, const SimulationOptions& opt,
                      const OutputFn& out, std::vector<std::pair<double, int>>& events, SimulationStats& stats);
+void integrate_ida_dae(Dae& dae, const Eigen::VectorXd& y0, const Eigen::VectorXd& t_out, const SimulationOptions& opt,
+                       const OutputFn& out, std::vector<std::pair<double, int>>& events, SimulationStats& stats);
 void integrate_ida(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd& t_out, const SimulationOptions& opt,
                    const OutputFn& out, std::vector<std::pair<double, int>>& events, SimulationStats& stats);
 void integrate_fixed_step(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd& t_out,

@@ -347,3 +347,34 @@ TEST_CASE("compliant closed-link four-bar converges to the rigid loop as stiffne
   CHECK(err[2] < err[1] / 4);
   CHECK(err[2] < 1e-3);
 }
+
+TEST_CASE("rigid four-bar as an index-2 DAE under IDA: constraints held, energy kept, same motion as RK4",
+          "[closed][dae]") {
+  const FourBar g;
+  const RigidLoopModel rm(four_bar(g, 1, 0, 1, 0, DriveType::Passive));
+  LoopData d(rm);
+  double th3, th4;
+  four_bar_closed_form(g, 0.4, +1, th3, th4);
+  Eigen::VectorXd q0(3);
+  q0 << 0.4, th3 - 0.4, th4;
+  q0 = assemble(rm, d, q0).q;
+  const Eigen::VectorXd v0 = Eigen::VectorXd::Zero(3);
+  const Eigen::VectorXd t = Eigen::VectorXd::LinSpaced(6, 0, 0.5);
+  SimulationOptions ida;
+  ida.method = SimulationOptions::Method::IdaBdf;
+  ida.rtol = 1e-9;
+  ida.atol = 1e-11;
+  const RigidLoopSimulationResult r = simulate_rigid_loop(rm, q0, v0, t, nullptr, ida);
+  SimulationOptions rk;
+  rk.method = SimulationOptions::Method::RK4;
+  rk.step = 2e-4;
+  const RigidLoopSimulationResult ref = simulate_rigid_loop(rm, q0, v0, t, nullptr, rk);
+  CHECK(r.constraint_error.maxCoeff() < 1e-9);
+  CHECK((r.q.bottomRows(1) - ref.q.bottomRows(1)).cwiseAbs().maxCoeff() < 1e-5);
+  const double E0 = loop_energy(rm, d, q0, v0);
+  double drift = 0;
+  for (Eigen::Index k = 0; k < t.size(); ++k)
+    drift = std::max(drift, std::abs(loop_energy(rm, d, r.q.row(k).transpose(), r.v.row(k).transpose()) - E0));
+  CHECK(drift < 1e-5 * (1.8 * 9.81 * 0.3));
+  CHECK(r.stats.steps > 0);
+}
