@@ -54,6 +54,7 @@ add_library(flexdyn
   src/closed_link_dynamics.cpp
   src/loop_closure.cpp
   src/closed_link_urdf.cpp
+  src/analysis/parallel_manipulability.cpp
   src/simulation/closed_link_simulation.cpp)
 add_library(flexdyn::flexdyn ALIAS flexdyn)
 set_target_properties(flexdyn PROPERTIES POSITION_INDEPENDENT_CODE ON

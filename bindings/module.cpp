@@ -893,7 +893,10 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("name", [](const ClosedLinkFrame& f) { return f.name; })
       .def_property_readonly("link", [](const ClosedLinkFrame& f) { return f.link; })
       .def_property_readonly("placement", [](const ClosedLinkFrame& f) -> Eigen::Matrix4d { return f.placement.homogeneous(); },
-                             "4x4 placement in the link's centre-of-mass frame");
+                             "4x4 placement in the link's centre-of-mass frame")
+      .def("__repr__", [](const ClosedLinkFrame& f) {
+        return "<flexdyn.ClosedLinkFrame '" + f.name + "' link=" + std::to_string(f.link) + ">";
+      });
 
   py::class_<ClosedLinkModel>(m, "ClosedLinkModel",
       "A robot whose links and joints form a graph (parallel and closed-link manipulators, seed ch. 9). Link 0 is "
@@ -1365,6 +1368,11 @@ PYBIND11_MODULE(_core, m) {
             r = simulate(mo, x0, tt, nullptr, o);
           } else if (py::isinstance<ClosedLinkController>(controller)) {
             std::shared_ptr<ClosedLinkController> c = controller.cast<std::shared_ptr<ClosedLinkController>>();
+            if (const auto* pd = dynamic_cast<const ClosedLinkPDController*>(c.get()))
+              if (pd->kp.size() != mo.ninputs || pd->kv.size() != mo.ninputs)
+                throw ArgumentError("simulate: the ClosedLinkPDController was made for a model with " +
+                                    std::to_string(pd->kp.size()) + " inputs, this model has " +
+                                    std::to_string(mo.ninputs));
             py::gil_scoped_release release;
             r = simulate(mo, x0, tt, c.get(), o);
           } else {

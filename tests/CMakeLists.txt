@@ -11,7 +11,8 @@ add_executable(flexdyn_tests
   cpp/test_small_deformation.cpp
   cpp/test_simulation.cpp
   cpp/test_manipulability.cpp
-  cpp/test_closed_chain.cpp)
+  cpp/test_closed_chain.cpp
+  cpp/test_parallel_manipulability.cpp)
 target_link_libraries(flexdyn_tests PRIVATE flexdyn::flexdyn Catch2::Catch2)
 target_compile_definitions(flexdyn_tests PRIVATE
   FLEXDYN_MODELS_DIR="${PROJECT_SOURCE_DIR}/models"

@@ -36,3 +36,4 @@
 #include "flexdyn/algorithm/loop_closure.hpp"
 #include "flexdyn/simulation/closed_link_simulation.hpp"
 #include "flexdyn/io/closed_link_urdf.hpp"
+#include "flexdyn/analysis/parallel_manipulability.hpp"

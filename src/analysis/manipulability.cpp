@@ -72,7 +72,10 @@ double measure_of(const Eigen::VectorXd& s, ManipulabilityKind kind) {
   return 0;
 }
 
-Eigen::MatrixXd select_rows(const Matrix6X<double>& J6, const Task& task) {
+
+}  // namespace
+
+Eigen::MatrixXd task_rows(const Matrix6X<double>& J6, const Task& task) {
   const double L = task.length_scale;
   if (!task.rows.empty()) {
     Eigen::MatrixXd J(task.rows.size(), J6.cols());
@@ -95,7 +98,20 @@ Eigen::MatrixXd select_rows(const Matrix6X<double>& J6, const Task& task) {
   return J6;
 }
 
-}  // namespace
+Vector6<double> frame_classical_acceleration(const Model& model, Data& data, const Eigen::VectorXd& q,
+                                             const Eigen::VectorXd& v, const Eigen::VectorXd& a, int frame) {
+  forward_kinematics(model, data, q, v, a);
+  const FrameTpl<double>& fr = model.frames[frame];
+  const Vector6<double> vf = fr.placement.act_inv_motion(data.v[fr.parent_joint]);
+  const Vector6<double> af = fr.placement.act_inv_motion(data.a[fr.parent_joint]);
+  const Eigen::Matrix3d R = data.oMi[fr.parent_joint].R * fr.placement.R;
+  Vector6<double> r;
+  r.head<3>() = R * (af.head<3>() + vf.tail<3>().cross(vf.head<3>()));
+  r.tail<3>() = R * af.tail<3>();
+  return r;
+}
+
+double measure_of_singular_values(const Eigen::VectorXd& s, ManipulabilityKind kind) { return measure_of(s, kind); }
 
 double manipulability(const Eigen::MatrixXd& J, ManipulabilityKind kind, double rank_tol) {
   check_jacobian(J, "manipulability");
@@ -119,7 +135,7 @@ Eigen::MatrixXd task_jacobian(const Model& model, Data& data, const Eigen::Vecto
   compute_joint_jacobians(model, data, q);
   Matrix6X<double> J6(6, model.nv);
   frame_jacobian(model, data, frame, ReferenceFrame::LocalWorldAligned, J6);
-  return select_rows(J6, task);
+  return task_rows(J6, task);
 }
 
 DynamicManipulability dynamic_manipulability(const Model& model, Data& data, const Eigen::VectorXd& q,
@@ -134,15 +150,9 @@ DynamicManipulability dynamic_manipulability(const Model& model, Data& data, con
   DynamicManipulability d;
   d.JMinv = llt.solve(J.transpose()).transpose();
   // J_dot v: the frame's classical acceleration at q_dd = 0, world-aligned axes
-  forward_kinematics(model, data, q, v, Eigen::VectorXd::Zero(model.nv));
-  const FrameTpl<double>& fr = model.frames[frame];
-  const Vector6<double> vf = fr.placement.act_inv_motion(data.v[fr.parent_joint]);
-  const Vector6<double> af = fr.placement.act_inv_motion(data.a[fr.parent_joint]);
-  const Eigen::Matrix3d R = data.oMi[fr.parent_joint].R * fr.placement.R;
   Matrix6X<double> a6(6, 1);
-  a6.col(0).head<3>() = R * (af.head<3>() + vf.tail<3>().cross(vf.head<3>()));
-  a6.col(0).tail<3>() = R * af.tail<3>();
-  const Eigen::VectorXd Jdv = select_rows(a6, task).col(0);
+  a6.col(0) = frame_classical_acceleration(model, data, q, v, Eigen::VectorXd::Zero(model.nv), frame);
+  const Eigen::VectorXd Jdv = task_rows(a6, task).col(0);
   d.ellipsoid = manipulability_ellipsoid(d.JMinv, rank_tol);
   d.ellipsoid.center = Jdv - d.JMinv * h;
   d.measure = measure_of(d.ellipsoid.axes, ManipulabilityKind::Yoshikawa);
@@ -179,7 +189,7 @@ Eigen::VectorXd manipulability_gradient(const Model& model, const Eigen::VectorX
     Matrix6X<double> dJ6(6, model.nv);
     for (int r = 0; r < 6; ++r)
       for (int c = 0; c < model.nv; ++c) dJ6(r, c) = J6(r, c).deriv();
-    const Eigen::MatrixXd dJ = select_rows(dJ6, task);
+    const Eigen::MatrixXd dJ = task_rows(dJ6, task);
     Eigen::VectorXd ds(m);  // first-order perturbation of the singular values
     for (Eigen::Index i = 0; i < m; ++i) ds[i] = svd.matrixU().col(i).dot(dJ * svd.matrixV().col(i));
     double g = 0;

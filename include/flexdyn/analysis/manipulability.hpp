@@ -68,6 +68,14 @@ struct Ellipsoid {
 };
 Ellipsoid manipulability_ellipsoid(const Eigen::MatrixXd& J, double rank_tol = 1e-10);
 
+/// The rows of a world-aligned 6 x n frame Jacobian [v; w] that `task` selects (angular rows scaled).
+Eigen::MatrixXd task_rows(const Matrix6X<double>& J6, const Task& task);
+/// Classical acceleration [a_origin; w_dot] of a frame (world-aligned axes) at (q, v, a).
+Vector6<double> frame_classical_acceleration(const Model& model, Data& data, const Eigen::VectorXd& q,
+                                             const Eigen::VectorXd& v, const Eigen::VectorXd& a, int frame);
+/// The measure `kind` of singular values s (largest first, zeros for lost directions).
+double measure_of_singular_values(const Eigen::VectorXd& s, ManipulabilityKind kind);
+
 /// Task Jacobian of a frame at q (world-aligned axes at the frame origin), rows selected by `task`.
 Eigen::MatrixXd task_jacobian(const Model& model, Data& data, const Eigen::VectorXd& q, int frame,
                               const Task& task = Task());
