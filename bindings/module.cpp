@@ -1566,6 +1566,75 @@ PYBIND11_MODULE(_core, m) {
         py::arg("tol") = 1e-6,
         "E[t(x)]: the expected largest task acceleration along a random unit direction that unit torques reach "
         "from the dynamic ellipsoid shifted by the velocity and gravity terms.");
+  // ---- parallel-driven (closed-loop) mechanisms ----
+  // frame: a name of the graph's frames (flexdyn:frame) or of the tree's frames, or a tree frame index
+  auto loop_frame = [](const RigidLoopModel& mo, const py::object& frame) {
+    if (py::isinstance<py::str>(frame)) {
+      const std::string n = frame.cast<std::string>();
+      const int g = mo.graph.frame_index(n);
+      if (g >= 0) return mo.frame[static_cast<std::size_t>(g)];
+    }
+    return frame_index(mo.tree, frame);
+  };
+  m.def("loop_velocity_map",
+        [](const RigidLoopModel& mo, LoopData& d, const py::object& q_) -> MatrixXd {
+          check_loop_data(mo, d, "loop_velocity_map");
+          return loop_velocity_map(mo, d, sized_vector(q_, "q", mo.tree.nq, "loop_velocity_map"));
+        },
+        py::arg("model"), py::arg("data"), py::arg("q"),
+        "G = dq/dq_a (nv x na) at an assembled q: tree rates per unit rate of each actuated joint.");
+  m.def("parallel_task_jacobian",
+        [to_task, loop_frame](const RigidLoopModel& mo, LoopData& d, const py::object& q_, const py::object& frame,
+                              const py::object& task, double L) -> MatrixXd {
+          check_loop_data(mo, d, "parallel_task_jacobian");
+          return parallel_task_jacobian(mo, d, sized_vector(q_, "q", mo.tree.nq, "parallel_task_jacobian"),
+                                        loop_frame(mo, frame), to_task(task, L));
+        },
+        py::arg("model"), py::arg("data"), py::arg("q"), py::arg("frame") = "end_effector",
+        py::arg("task") = "translational", py::arg("length_scale") = 1.0,
+        "Task Jacobian in the motors' coordinates, J_a = J G, of a closed mechanism at an assembled q.");
+  m.def("parallel_dynamic_manipulability",
+        [to_task, loop_frame, ellipsoid_dict](const RigidLoopModel& mo, LoopData& d, const py::object& q_,
+                                              const py::object& v_, const py::object& frame, const py::object& task,
+                                              double L) {
+          const std::string fn = "parallel_dynamic_manipulability";
+          check_loop_data(mo, d, fn);
+          const VectorXd q = sized_vector(q_, "q", mo.tree.nq, fn);
+          const VectorXd v = v_.is_none() ? VectorXd::Zero(mo.nv()) : sized_vector(v_, "v", mo.nv(), fn);
+          const DynamicManipulability r = parallel_dynamic_manipulability(mo, d, q, v, loop_frame(mo, frame), to_task(task, L));
+          py::dict out = ellipsoid_dict(r.ellipsoid);
+          out["measure"] = r.measure;
+          out["JMinv"] = r.JMinv;
+          return out;
+        },
+        py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v") = py::none(), py::arg("frame") = "end_effector",
+        py::arg("task") = "translational", py::arg("length_scale") = 1.0,
+        "Dynamic manipulability with the actuator dynamics of the closed mechanism (M_a = G^T M G): measure, "
+        "ellipsoid of task accelerations for |u| <= 1 and its centre (velocity and gravity terms).");
+  m.def("optimize_redundant_configuration",
+        [to_task, loop_frame](const RigidLoopModel& mo, LoopData& d, const py::object& q_, const py::object& frame,
+                              const py::object& task, double L, const std::string& kind, bool dynamic, int iters,
+                              double tol, double step) {
+          const std::string fn = "optimize_redundant_configuration";
+          check_loop_data(mo, d, fn);
+          RedundancyOptions o;
+          o.kind = manipulability_kind_from_string(kind);
+          o.dynamic = dynamic;
+          o.max_iterations = iters;
+          o.tolerance = tol;
+          o.initial_step = step;
+          const RedundancyOptimum r = optimize_redundant_configuration(mo, d, sized_vector(q_, "q0", mo.tree.nq, fn),
+                                                                       loop_frame(mo, frame), to_task(task, L), o);
+          return py::dict(py::arg("q") = r.q, py::arg("measure") = r.measure,
+                          py::arg("initial_measure") = r.initial_measure, py::arg("iterations") = r.iterations,
+                          py::arg("projected_gradient") = r.projected_gradient, py::arg("history") = r.history);
+        },
+        py::arg("model"), py::arg("data"), py::arg("q0"), py::arg("frame") = "end_effector",
+        py::arg("task") = "translational", py::arg("length_scale") = 1.0, py::arg("kind") = "yoshikawa",
+        py::arg("dynamic") = false, py::arg("max_iterations") = 200, py::arg("tolerance") = 1e-8,
+        py::arg("initial_step") = 0.1,
+        "Maximizes a measure over the self-motion of a redundant mechanism from the assembled q0, keeping the "
+        "frame's task position; returns q, measure, initial_measure, iterations, projected_gradient, history.");
   m.def("direction_second_moment",
         [](int mdim, const py::function& density, double tol) {
           double err = 0;

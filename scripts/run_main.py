@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """The main job (`make run`): after the build, load robots from URDF and print their
 dynamics quantities with the C++ demo, cross-check a few of them from Python, print the seed's
-operation-count tables, and run the seed's flexible-arm simulations (chapters 7 and 8), whose
-plots and summaries land in OUT/seed_ch7 and OUT/seed_ch8.
+operation-count tables, and run the seed's flexible-arm simulations (chapters 7 and 8) and its
+closed-link arm (chapter 9), whose plots and summaries land in OUT/seed_ch7, OUT/seed_ch8 and
+OUT/seed_ch9.
 """
 import argparse
 import json
@@ -64,7 +65,7 @@ def main():
     print(f"python: seed 6-DOF arm (Table 8.2) at q = 0: static deflection in {st['iterations']} Newton "
           f"iterations, tool error {1e3 * err['position']} mm, {1e3 * err['orientation']} mrad")
     log.append({"seed_arm_static_tool_error_m": err["position"].tolist(), "iterations": st["iterations"]})
-    for name in ("seed_ch7", "seed_ch8"):
+    for name in ("seed_ch7", "seed_ch8", "seed_ch9"):
         print(f"run_main: python -m flexdyn.experiments.{name} --out {out / name}", flush=True)
         res = subprocess.run([sys.executable, "-m", f"flexdyn.experiments.{name}", "--out", str(out / name)])
         if res.returncode != 0:

@@ -5,7 +5,7 @@ import sys
 
 import pytest
 
-EXPERIMENTS = ["seed_ch7", "seed_ch8", "work_precision", "manipulability"]
+EXPERIMENTS = ["seed_ch7", "seed_ch8", "seed_ch9", "work_precision", "manipulability"]
 
 
 @pytest.mark.parametrize("name", EXPERIMENTS)
@@ -21,6 +21,13 @@ def test_experiment_writes_plots_and_summary(name, tmp_path):
     if name == "seed_ch8":
         # the deformation the sensors cannot see is millimetres, not zero and not metres
         assert 0.1 < summary["max_unseen_deformation_error_mm"] < 50
+    if name == "seed_ch9":
+        # the servo lag dominates the error (millimetres); the deformation the motor sensors
+        # miss is a fraction of a millimetre; the two Table 9.5 arms differ by a few N m at most
+        assert 1 < summary["max_actual_error_mm"] < 100
+        assert 0.01 < summary["max_unseen_error_mm"] < 5
+        assert summary["max_unseen_error_mm"] < summary["max_actual_error_mm"]
+        assert 0 < max(summary["max_torque_difference_soft_minus_stiff_Nm"]) < 50
     if name == "work_precision":
         errors = [r["error_m"] for r in summary["runs"] if r["method"] == "rk4"]
         assert min(errors) < 1e-9  # RK4 at 0.05 ms is essentially exact on this problem
