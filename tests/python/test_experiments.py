@@ -5,7 +5,7 @@ import sys
 
 import pytest
 
-EXPERIMENTS = ["seed_ch7", "seed_ch8", "seed_ch9", "work_precision", "manipulability"]
+EXPERIMENTS = ["seed_ch7", "seed_ch8", "seed_ch9", "work_precision", "manipulability", "parallel_arms"]
 
 
 @pytest.mark.parametrize("name", EXPERIMENTS)
@@ -28,6 +28,13 @@ def test_experiment_writes_plots_and_summary(name, tmp_path):
         assert 0.01 < summary["max_unseen_error_mm"] < 5
         assert summary["max_unseen_error_mm"] < summary["max_actual_error_mm"]
         assert 0 < max(summary["max_torque_difference_soft_minus_stiff_Nm"]) < 50
+    if name == "parallel_arms":
+        r = summary["redundant_3dof"]
+        # the optimiser reaches the maximum that sampling the self-motion finds (kinematic measure)
+        k = r["kinematic_optimum"]
+        assert k["measure"] >= r["start_measure"]
+        assert abs(k["measure"] - k["sampled_max_on_branch"]) < 1e-3 * k["measure"]
+        assert k["projected_gradient"] < 1e-6
     if name == "work_precision":
         errors = [r["error_m"] for r in summary["runs"] if r["method"] == "rk4"]
         assert min(errors) < 1e-9  # RK4 at 0.05 ms is essentially exact on this problem

@@ -10,8 +10,7 @@ l2 = 0.5 m, moving in the xz plane), after the figure families of seed ch. 2-4:
   over the task plane (Figs 3.4-3.8 family);
 - kinematic and dynamic manipulability ellipsoids along the path (Figs 3.x, 4.x families).
 
-Not reproduced yet: the parallel-driven 2-DOF and 3-DOF arms and the optimum configuration of the
-redundant 3-DOF arm (they need closed chains, issue 6).
+The parallel-driven 2-DOF and 3-DOF arms and the redundant arm's optimum are in parallel_arms.py.
 """
 import numpy as np
 
