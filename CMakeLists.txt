@@ -66,7 +66,8 @@ target_include_directories(flexdyn SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS} ${TINY
 target_compile_definitions(flexdyn PRIVATE TIXML_USE_STL)
 target_link_libraries(flexdyn PUBLIC Eigen3::Eigen PRIVATE ${urdfdom_LIBRARIES} ${TINYXML_LIBRARY}
   SUNDIALS::cvode_shared SUNDIALS::ida_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixband_shared SUNDIALS::sunlinsolband_shared
-  SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared)
+  SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared
+  SUNDIALS::sunmatrixsparse_shared SUNDIALS::sunlinsolklu_shared)
 target_compile_options(flexdyn PRIVATE -Wall -Wextra)
 
 # --- install and package config: find_package(flexdyn CONFIG REQUIRED) -> flexdyn::flexdyn ---

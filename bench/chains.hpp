@@ -51,4 +51,24 @@ inline flexdyn::CompliantModel general_compliant_serial_chain(int n, flexdyn::Dr
   return CompliantModel(m, std::vector<bool>(n + 1, true), std::vector<CompliantJointParams>(n + 1, p));
 }
 
+/// The serial chain as a closed-link graph (seed ch. 9 model: links are free bodies), every joint
+/// gear-driven with the seed's PD gains, links 0.3 m along x, axes alternating z and y.
+inline flexdyn::ClosedLinkModel closed_link_chain(int n) {
+  using namespace flexdyn;
+  ClosedLinkModel m;
+  m.name = "closed_link_chain";
+  CompliantJointParams p = CompliantJointParams::isotropic(1e7, 1e3, 1e5, 1e2);
+  p.rotor_inertia = 0.01 * Eigen::Matrix3d::Identity();
+  p.gear_ratio = 50;
+  p.kp = 50;
+  p.kv = 2;
+  for (int i = 1; i <= n; ++i) {
+    m.add_link("l" + std::to_string(i), 1.0, Eigen::Vector3d(0.15, 0, 0),
+               Eigen::Vector3d(0.01, 0.02, 0.025).asDiagonal().toDenseMatrix());
+    const SE3 at(Eigen::Matrix3d::Identity(), Eigen::Vector3d(i == 1 ? 0.0 : 0.3, 0, 0));
+    m.add_joint("j" + std::to_string(i), i - 1, i, at, SE3(), p, Eigen::Vector3d::Unit(i % 2 ? 2 : 1));
+  }
+  return m;
+}
+
 }  // namespace flexdyn_bench

@@ -110,6 +110,42 @@ int main(int argc, char** argv) {
   std::printf("fitted exponent: wall time per simulated second %.3f, per step %.3f; t(1000)/t(100) = %.2f per "
               "simulated second (target <= 12), %.2f per step\n",
               exponent(t_sim), exponent(t_step), t_sim.back() / t_sim[3], t_step.back() / t_step[3]);
+  // --- the compliant closed-link model (seed ch. 9) of the same chains: KLU with the coloured
+  // autodiff Jacobian against the dense solver
+  const std::vector<int> ls = quick ? std::vector<int>{5, 10, 20} : std::vector<int>{5, 10, 20, 50, 100, 200};
+  const double Tc = quick ? 0.005 : 0.02;
+  std::vector<double> t_klu, t_dense;
+  std::printf("\nCompliant closed-link model of the chains (links as free bodies, seed ch. 9), CVODE rtol 1e-6, %g s held\n"
+              "by PD control: wall time per simulated second with KLU (sparse, coloured autodiff Jacobian) and with\n"
+              "the dense solver (up to 50 links)\n", Tc);
+  std::printf("%6s %10s %14s %14s %8s %8s\n", "links", "state", "KLU s/sim s", "dense s/sim s", "steps", "jac.evals");
+  for (int L : ls) {
+    const ClosedLinkModel cl = flexdyn_bench::closed_link_chain(L);
+    const RigidLoopModel rl(cl);
+    LoopData ld(rl);
+    const Eigen::VectorXd q0 = Eigen::VectorXd::Constant(rl.nv(), 0.3);
+    const ClosedLinkState x0 = undeformed_closed_link_state(rl, ld, q0, Eigen::VectorXd::Zero(rl.nv()));
+    auto hold = std::make_shared<PointToPointTrajectory>(q0, q0, 1.0, AccelerationProfile::BangBang);
+    ClosedLinkPDController pd(cl, hold);
+    SimulationOptions opt;
+    opt.rtol = 1e-6;
+    opt.atol = 1e-10;
+    const Eigen::VectorXd t = Eigen::VectorXd::LinSpaced(3, 0.0, Tc);
+    const ClosedLinkSimulationResult rk = simulate(cl, x0, t, &pd, opt);
+    t_klu.push_back(rk.stats.wall_time / Tc);
+    double dense = std::nan("");
+    if (L <= 50) {
+      SimulationOptions od = opt;
+      od.linear_solver = SimulationOptions::LinearSolver::Dense;
+      dense = simulate(cl, x0, t, &pd, od).stats.wall_time / Tc;
+    }
+    t_dense.push_back(dense);
+    std::printf("%6d %10d %14.3f %14.3f %8ld %8ld\n", L, closed_link_state_size(cl), t_klu.back(), dense, rk.stats.steps,
+                rk.stats.jacobian_evals);
+    std::fflush(stdout);
+  }
+  std::printf("KLU: t(%d)/t(%d) = %.2f for %gx the links\n", ls.back(), ls[1], t_klu.back() / t_klu[1],
+              double(ls.back()) / ls[1]);
   if (!json.empty()) {
     std::ofstream js(json);
     js << "{\"n\": [";
@@ -126,6 +162,12 @@ int main(int argc, char** argv) {
     for (std::size_t i = 0; i < ns.size(); ++i) js << (i ? ", " : "") << t_step[i];
     js << "], \"simulation_steps\": [";
     for (std::size_t i = 0; i < ns.size(); ++i) js << (i ? ", " : "") << steps[i];
+    js << "], \"closed_link_links\": [";
+    for (std::size_t i = 0; i < ls.size(); ++i) js << (i ? ", " : "") << ls[i];
+    js << "], \"closed_link_klu_s_per_simulated_s\": [";
+    for (std::size_t i = 0; i < ls.size(); ++i) js << (i ? ", " : "") << t_klu[i];
+    js << "], \"closed_link_dense_s_per_simulated_s\": [";
+    for (std::size_t i = 0; i < ls.size(); ++i) js << (i ? ", " : "") << (std::isnan(t_dense[i]) ? -1.0 : t_dense[i]);
     js << "], \"exponent_compliant_fd\": " << p_fd << ", \"exponent_small_fd\": " << p_small << ", \"exponent_rigid_aba\": " << p_aba << "}\n";
   }
   return 0;

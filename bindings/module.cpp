@@ -789,7 +789,8 @@ PYBIND11_MODULE(_core, m) {
     if (solver == "reduced_band") o.linear_solver = SimulationOptions::LinearSolver::ReducedBand;
     else if (solver == "band") o.linear_solver = SimulationOptions::LinearSolver::Band;
     else if (solver == "dense") o.linear_solver = SimulationOptions::LinearSolver::Dense;
-    else throw ArgumentError("simulate: linear_solver must be 'reduced_band', 'band' or 'dense', not '" + solver + "'");
+    else if (solver == "sparse" || solver == "klu") o.linear_solver = SimulationOptions::LinearSolver::Sparse;
+    else throw ArgumentError("simulate: linear_solver must be 'reduced_band', 'band', 'dense' or 'sparse', not '" + solver + "'");
     o.backlash_events = events;
     return o;
   };

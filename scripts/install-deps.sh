@@ -12,7 +12,7 @@ PYTHON=${PYTHON:-python3}
 what=${1:-all}
 
 apt_packages=(build-essential make cmake ninja-build pkg-config
-  libeigen3-dev libsundials-dev liburdfdom-dev liburdfdom-headers-dev
+  libeigen3-dev libsundials-dev libsuitesparse-dev liburdfdom-dev liburdfdom-headers-dev
   libtinyxml-dev libtinyxml2-dev libconsole-bridge-dev pybind11-dev catch2)
 
 if [ "$what" != "--python" ]; then

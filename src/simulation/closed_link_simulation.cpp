@@ -144,6 +144,7 @@ class ClosedLinkOde : public Ode {
  public:
   ClosedLinkOde(const ClosedLinkModel& m, ClosedLinkController* c) : m_(m), ctrl_(c), d_(m), dd_(m) {
     u_ = Eigen::VectorXd::Zero(m.ninputs);
+    color_columns();
   }
   int size() const override { return closed_link_state_size(m_); }
   int lower_bandwidth() const override { return size() - 1; }
@@ -178,34 +179,108 @@ class ClosedLinkOde : public Ode {
     }
   }
 
+  /// df/dy by forward-mode autodiff, one Dual sweep per column colour (compressed Jacobian).
   void band_jacobian(double t, const Eigen::VectorXd& y, const std::function<void(int, int, double)>& put) override {
     inputs(t, y);
     const Eigen::VectorXd u_fixed = u_;
     const int N = size();
     VectorX<Dual> yd(N), f, u;
-    for (int col = 0; col < N; ++col) {
-      for (int k = 0; k < N; ++k) yd[k] = Dual(y[k], k == col ? 1.0 : 0.0);
+    for (const Sweep& sw : sweeps_) {
+      for (int k = 0; k < N; ++k) yd[k] = Dual(y[k], 0.0);
+      for (int c : sw.seeds) yd[c] = Dual(y[c], 1.0);
       const ClosedLinkStateTpl<Dual> x = unpack<Dual>(m_, yd);
       if (ctrl_ && ctrl_->differentiable()) ctrl_->compute(t, x, u);
       else u = u_fixed.cast<Dual>();
       closed_link_dynamics<Dual>(m_, x, u, dd_);
       state_derivative<Dual>(m_, yd, dd_, f);
-      for (int row = 0; row < N; ++row)
-        if (f[row].deriv() != 0.0) put(row, col, f[row].deriv());
+      for (int row = 0; row < N; ++row) {
+        const int col = sw.column_of_row[static_cast<std::size_t>(row)];
+        if (col >= 0 && f[row].deriv() != 0.0) put(row, col, f[row].deriv());
+      }
     }
   }
+  int jacobian_sweeps() const { return static_cast<int>(sweeps_.size()); }
 
   const Eigen::VectorXd& u() const { return u_; }
   const ClosedLinkData& data() const { return d_; }
   const ClosedLinkState& state() const { return x_; }
 
  private:
+  /// One Dual sweep: the seeded columns and, per row, the column its derivative belongs to (-1: none).
+  struct Sweep {
+    std::vector<int> seeds, column_of_row;
+  };
+
+  /// The state splits into entities: a link (its 7 position and 6 rate entries) and a rotor (angle
+  /// and rate). The rows of an entity depend only on the columns of itself and of its neighbours
+  /// (links sharing a joint; a joint's rotor and its two links; a controller that feeds each rotor
+  /// its own angle and rate). Entities at distance > 2 never share a row, so they share colours
+  /// (greedy distance-2 colouring); a colour class takes one sweep per local column.
+  void color_columns() {
+    const int L = m_.nlinks(), nr = m_.nrotors, R0 = 7 * L + nr;
+    std::vector<std::vector<int>> cols;
+    for (int i = 1; i <= L; ++i) {
+      std::vector<int> c;
+      for (int k = 0; k < 7; ++k) c.push_back(7 * (i - 1) + k);
+      for (int k = 0; k < 6; ++k) c.push_back(R0 + 6 * (i - 1) + k);
+      cols.push_back(c);
+    }
+    for (int k = 0; k < nr; ++k) cols.push_back({7 * L + k, R0 + 6 * L + k});
+    const int E = static_cast<int>(cols.size());
+    std::vector<std::vector<bool>> adj(static_cast<std::size_t>(E), std::vector<bool>(static_cast<std::size_t>(E), false));
+    for (int e = 0; e < E; ++e) adj[e][e] = true;
+    auto link = [](int i) { return i - 1; };
+    for (int j = 0; j < m_.njoints(); ++j) {
+      const ClosedLinkJoint& jt = m_.joints[j];
+      std::vector<int> ents;
+      if (jt.ir != 0) ents.push_back(link(jt.ir));
+      ents.push_back(link(jt.it));
+      if (m_.rotor[j] >= 0) ents.push_back(L + m_.rotor[j]);
+      for (int a : ents)
+        for (int b : ents) adj[a][b] = true;
+    }
+    std::vector<int> color(static_cast<std::size_t>(E), -1);
+    int ncolors = 0;
+    for (int e = 0; e < E; ++e) {
+      std::vector<bool> used(static_cast<std::size_t>(E), false);
+      for (int g = 0; g < E; ++g)
+        if (adj[e][g])
+          for (int f = 0; f < E; ++f)
+            if (adj[g][f] && color[f] >= 0) used[color[f]] = true;
+      int c = 0;
+      while (used[c]) ++c;
+      color[e] = c;
+      ncolors = std::max(ncolors, c + 1);
+    }
+    std::vector<int> entity_of_row(static_cast<std::size_t>(size()));
+    for (int e = 0; e < E; ++e)
+      for (int r : cols[e]) entity_of_row[r] = e;
+    for (int c = 0; c < ncolors; ++c) {
+      std::size_t width = 0;
+      for (int e = 0; e < E; ++e)
+        if (color[e] == c) width = std::max(width, cols[e].size());
+      for (std::size_t l = 0; l < width; ++l) {
+        Sweep sw;
+        sw.column_of_row.assign(static_cast<std::size_t>(size()), -1);
+        for (int e = 0; e < E; ++e)
+          if (color[e] == c && l < cols[e].size()) sw.seeds.push_back(cols[e][l]);
+        for (int r = 0; r < size(); ++r) {
+          const int e = entity_of_row[r];
+          for (int f = 0; f < E; ++f)
+            if (adj[e][f] && color[f] == c && l < cols[f].size()) sw.column_of_row[r] = cols[f][l];
+        }
+        sweeps_.push_back(std::move(sw));
+      }
+    }
+  }
+
   const ClosedLinkModel& m_;
   ClosedLinkController* ctrl_;
   ClosedLinkData d_;
   ClosedLinkDataTpl<Dual> dd_;
   ClosedLinkState x_;
   Eigen::VectorXd u_;
+  std::vector<Sweep> sweeps_;
 };
 
 class RigidLoopOde : public Ode {
@@ -375,6 +450,11 @@ ClosedLinkSimulationResult simulate(const ClosedLinkModel& m, const ClosedLinkSt
   const Eigen::VectorXd y0 = pack_closed_link_state(m, x0);
   if (!y0.allFinite()) throw ArgumentError("simulate (closed-link): the initial state has non-finite entries");
   detail::ClosedLinkOde ode(m, controller);
+  SimulationOptions opt = options;
+  if (opt.linear_solver == SimulationOptions::LinearSolver::ReducedBand)  // the default: no 2nd-order split here
+    opt.linear_solver = opt.jacobian == SimulationOptions::Jacobian::Autodiff && opt.method == SimulationOptions::Method::CvodeBdf
+                            ? SimulationOptions::LinearSolver::Sparse
+                            : SimulationOptions::LinearSolver::Dense;
   ClosedLinkSimulationResult res;
   const Eigen::Index K = t_out.size();
   res.t = t_out;
@@ -389,7 +469,7 @@ ClosedLinkSimulationResult simulate(const ClosedLinkModel& m, const ClosedLinkSt
     res.joint_angle.row(k) = ode.data().joint_angle.transpose();
   };
   std::vector<std::pair<double, int>> ev;
-  detail::integrate(ode, y0, t_out, options, out, ev, res.stats);
+  detail::integrate(ode, y0, t_out, opt, out, ev, res.stats);
   return res;
 }
 

@@ -8,10 +8,13 @@
 #include <sundials/sundials_context.h>
 #include <sunlinsol/sunlinsol_band.h>
 #include <sunlinsol/sunlinsol_dense.h>
+#include <sunlinsol/sunlinsol_klu.h>
 #include <sunmatrix/sunmatrix_band.h>
 #include <sunmatrix/sunmatrix_dense.h>
+#include <sunmatrix/sunmatrix_sparse.h>
 
 #include <algorithm>
+#include <tuple>
 #include <cstdlib>
 #include <exception>
 #include <sstream>
@@ -33,6 +36,9 @@ struct CvodeRun {
   SUNLinearSolver LS = nullptr;
   Ode* ode = nullptr;
   bool band = true;
+  bool sparse = false;
+  std::vector<std::tuple<int, int, double>> triplets;  ///< sparse Jacobian entries (row, col, value)
+  std::vector<sunindextype> pattern_ptr, pattern_idx;  ///< the CSC pattern KLU last analysed
   std::string message;          ///< the last message of SUNDIALS' error handler
   std::exception_ptr failure;   ///< an exception thrown inside a callback
   Eigen::VectorXd ybuf, fbuf;
@@ -72,11 +78,51 @@ int rhs_cb(realtype t, N_Vector y, N_Vector ydot, void* data) {
   }
 }
 
+/// The Jacobian's entries into the compressed-sparse-column matrix J (diagonal always present, so
+/// that CVODE's I - gamma J keeps the pattern); KLU re-analyses when the pattern changes.
+void fill_sparse(CvodeRun& r, SUNMatrix J) {
+  const sunindextype N = SM_COLUMNS_S(J);
+  for (sunindextype i = 0; i < N; ++i) r.triplets.emplace_back(static_cast<int>(i), static_cast<int>(i), 0.0);
+  std::sort(r.triplets.begin(), r.triplets.end(), [](const auto& a, const auto& b) {
+    return std::get<1>(a) != std::get<1>(b) ? std::get<1>(a) < std::get<1>(b) : std::get<0>(a) < std::get<0>(b);
+  });
+  std::vector<sunindextype> ptr(static_cast<std::size_t>(N + 1), 0), idx;
+  std::vector<realtype> val;
+  int last_col = -1;
+  for (const auto& [row, col, v] : r.triplets) {
+    if (col == last_col && idx.back() == row) {  // a repeated entry (the diagonal)
+      val.back() += v;
+      continue;
+    }
+    idx.push_back(row);
+    val.push_back(v);
+    ++ptr[static_cast<std::size_t>(col + 1)];
+    last_col = col;
+  }
+  for (sunindextype c = 0; c < N; ++c) ptr[static_cast<std::size_t>(c + 1)] += ptr[static_cast<std::size_t>(c)];
+  const auto nnz = static_cast<sunindextype>(idx.size());
+  if (SM_NNZ_S(J) < nnz && SUNSparseMatrix_Reallocate(J, nnz) != 0)
+    throw SimulationError("CVODE: could not grow the sparse Jacobian to " + std::to_string(nnz) + " entries");
+  std::copy(ptr.begin(), ptr.end(), SM_INDEXPTRS_S(J));
+  std::copy(idx.begin(), idx.end(), SM_INDEXVALS_S(J));
+  std::copy(val.begin(), val.end(), SM_DATA_S(J));
+  if (!r.pattern_ptr.empty() && (ptr != r.pattern_ptr || idx != r.pattern_idx))
+    SUNLinSol_KLUReInit(r.LS, J, nnz, SUNKLU_REINIT_PARTIAL);
+  r.pattern_ptr = std::move(ptr);
+  r.pattern_idx = std::move(idx);
+  r.triplets.clear();
+}
+
 int jac_cb(realtype t, N_Vector y, N_Vector, SUNMatrix J, void* data, N_Vector, N_Vector, N_Vector) {
   auto& r = *static_cast<CvodeRun*>(data);
   try {
-    SUNMatZero(J);
     r.ybuf = view(y);
+    if (r.sparse) {
+      r.ode->band_jacobian(t, r.ybuf, [&](int i, int j, double v) { r.triplets.emplace_back(i, j, v); });
+      fill_sparse(r, J);
+      return 0;
+    }
+    SUNMatZero(J);
     if (r.band)
       r.ode->band_jacobian(t, r.ybuf, [&](int i, int j, double v) { SM_ELEMENT_B(J, i, j) = v; });
     else
@@ -299,8 +345,14 @@ void integrate_cvode(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd&
   SimulationOptions::LinearSolver solver = opt.linear_solver;
   if (solver == SimulationOptions::LinearSolver::ReducedBand && ode.positions.empty())
     solver = SimulationOptions::LinearSolver::Band;  // no second-order structure to reduce
-  r.band = solver != SimulationOptions::LinearSolver::Dense;
-  if (solver == SimulationOptions::LinearSolver::ReducedBand)
+  r.band = solver != SimulationOptions::LinearSolver::Dense && solver != SimulationOptions::LinearSolver::Sparse;
+  r.sparse = solver == SimulationOptions::LinearSolver::Sparse;
+  if (r.sparse && opt.jacobian != SimulationOptions::Jacobian::Autodiff)
+    throw ArgumentError("the sparse (KLU) solver needs the autodiff Jacobian (CVODE has no sparse difference quotients)");
+  if (r.sparse)
+    r.A = SUNSparseMatrix(N, N, std::max<sunindextype>(N, (ode.lower_bandwidth() + ode.upper_bandwidth() + 1) * N / 4),
+                          CSC_MAT, r.ctx);
+  else if (solver == SimulationOptions::LinearSolver::ReducedBand)
     r.A = SUNBandMatrixStorage(N, mu, ml, mu, r.ctx);  // never factored: no room for pivoting
   else
     r.A = r.band ? SUNBandMatrix(N, mu, ml, r.ctx) : SUNDenseMatrix(N, N, r.ctx);
@@ -309,6 +361,7 @@ void integrate_cvode(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd&
     case SimulationOptions::LinearSolver::Dense: r.LS = SUNLinSol_Dense(r.y, r.A, r.ctx); break;
     case SimulationOptions::LinearSolver::Band: r.LS = SUNLinSol_Band(r.y, r.A, r.ctx); break;
     case SimulationOptions::LinearSolver::ReducedBand: r.LS = make_schur_solver(ode, r.ctx); break;
+    case SimulationOptions::LinearSolver::Sparse: r.LS = SUNLinSol_KLU(r.y, r.A, r.ctx); break;
   }
   if (!r.LS) throw SimulationError("CVODE: could not create the linear solver");
   check(CVodeSetLinearSolver(r.mem, r.LS, r.A), "CVodeSetLinearSolver", r);

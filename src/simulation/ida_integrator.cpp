@@ -140,6 +140,8 @@ void integrate_ida_dae(Dae& dae, const Eigen::VectorXd& y0, const Eigen::VectorX
                        const OutputFn& out, std::vector<std::pair<double, int>>& events, SimulationStats& stats) {
   IdaRun r;
   r.dae = &dae;
+  if (opt.linear_solver == SimulationOptions::LinearSolver::Sparse)
+    throw ArgumentError("the sparse (KLU) solver is available with CVODE; use band or dense with IDA");
   r.band = opt.linear_solver != SimulationOptions::LinearSolver::Dense;
   const sunindextype N = dae.size();
   r.ctx = sundials_context();

@@ -378,3 +378,30 @@ TEST_CASE("rigid four-bar as an index-2 DAE under IDA: constraints held, energy 
   CHECK(drift < 1e-5 * (1.8 * 9.81 * 0.3));
   CHECK(r.stats.steps > 0);
 }
+
+TEST_CASE("closed-link simulation: KLU with the coloured autodiff Jacobian equals dense difference quotients",
+          "[closed][klu]") {
+  const ClosedLinkModel m = load_closed_link_urdf(kModels + "/seed_closed_link_3dof.urdf");
+  const RigidLoopModel rm(m);
+  LoopData d(rm);
+  ClosedLinkState x0 = undeformed_closed_link_state(rm, d, Eigen::VectorXd::Zero(rm.nv()), Eigen::VectorXd::Zero(rm.nv()));
+  auto traj = std::make_shared<PointToPointTrajectory>(Eigen::Vector3d::Zero(), Eigen::Vector3d::Constant(0.5), 0.5,
+                                                       AccelerationProfile::SecondDegree);
+  ClosedLinkPDController pd(m, traj);
+  const Eigen::VectorXd t = Eigen::VectorXd::LinSpaced(3, 0, 0.05);
+  SimulationOptions sparse;  // the default for closed-link models: KLU, autodiff
+  sparse.rtol = 1e-9;
+  sparse.atol = 1e-12;
+  SimulationOptions dense = sparse;
+  dense.linear_solver = SimulationOptions::LinearSolver::Dense;
+  dense.jacobian = SimulationOptions::Jacobian::FiniteDifference;
+  const ClosedLinkSimulationResult a = simulate(m, x0, t, &pd, sparse);
+  const ClosedLinkSimulationResult b = simulate(m, x0, t, &pd, dense);
+  CHECK((a.y - b.y).cwiseAbs().maxCoeff() < 1e-6);
+  CHECK((a.joint_angle - b.joint_angle).cwiseAbs().maxCoeff() < 1e-7);
+  // the Newton iterations converge as well with the exact Jacobian as with difference quotients
+  CHECK(a.stats.nonlinear_convergence_failures <= b.stats.nonlinear_convergence_failures + 2);
+  SimulationOptions ida = sparse;
+  ida.method = SimulationOptions::Method::IdaBdf;
+  CHECK_THROWS_AS(simulate(m, x0, t, &pd, ida), ArgumentError);  // no projection in IDA
+}

@@ -169,6 +169,13 @@ TEST_CASE("the seed arm under PD control: CVODE, RK4 and Newmark agree", "[simul
   fd.linear_solver = SimulationOptions::LinearSolver::Dense;
   const SimulationResult rf = simulate(sm, x0, xd0, t, pd, fd);
   CHECK((rf.x - ref.x).cwiseAbs().maxCoeff() < 1e-6 * scale);
+  // KLU on the sparse Newton system, the same trajectory; it needs the autodiff Jacobian
+  SimulationOptions klu = cv;
+  klu.linear_solver = SimulationOptions::LinearSolver::Sparse;
+  const SimulationResult rs = simulate(sm, x0, xd0, t, pd, klu);
+  CHECK((rs.x - ref.x).cwiseAbs().maxCoeff() < 1e-6 * scale);
+  klu.jacobian = SimulationOptions::Jacobian::FiniteDifference;
+  CHECK_THROWS_WITH(simulate(sm, x0, xd0, t, pd, klu), Catch::Contains("autodiff"));
 }
 
 TEST_CASE("simulation errors are named: NaN controller, too many steps, bad times", "[simulation][errors]") {

@@ -36,8 +36,10 @@ struct SimulationOptions {
   enum class Jacobian { Autodiff, FiniteDifference };
   /// Band and Dense: SUNDIALS' direct solvers on the whole Newton system; ReducedBand (default):
   /// the position corrections are eliminated first (the system's second-order structure), and the
-  /// rates' system, half the size and half the bandwidth, goes to SUNDIALS' band solver.
-  enum class LinearSolver { ReducedBand, Band, Dense };
+  /// rates' system, half the size and half the bandwidth, goes to SUNDIALS' band solver. Sparse:
+  /// KLU (SuiteSparse) on the compressed-sparse-column Newton matrix (CVODE; autodiff Jacobian),
+  /// for graphs whose Jacobian is sparse but not narrowly banded (closed chains).
+  enum class LinearSolver { ReducedBand, Band, Dense, Sparse };
   Method method = Method::CvodeBdf;
   double rtol = 1e-8;    ///< CVODE relative tolerance
   double atol = 1e-10;   ///< CVODE absolute tolerance of the positions (m, rad)
