@@ -405,3 +405,65 @@ TEST_CASE("closed-link simulation: KLU with the coloured autodiff Jacobian equal
   ida.method = SimulationOptions::Method::IdaBdf;
   CHECK_THROWS_AS(simulate(m, x0, t, &pd, ida), ArgumentError);  // no projection in IDA
 }
+
+TEST_CASE("closed-link operation counts follow C = C_L L + C_A J_A + C_P J_P + C_J sum J_L exactly",
+          "[closed][opcount]") {
+  // chains and stars of gear and passive joints: fit the four coefficients on four graphs, then
+  // predict three others (a four-bar among them)
+  struct G { int L; std::vector<std::pair<int, int>> joints; std::vector<bool> active; };
+  auto build = [](const G& g) {
+    ClosedLinkModel m;
+    for (int i = 1; i <= g.L; ++i)
+      m.add_link("l" + std::to_string(i), 1.0, Eigen::Vector3d(0.15, 0, 0), Eigen::Vector3d(0.01, 0.02, 0.025).asDiagonal().toDenseMatrix());
+    for (std::size_t j = 0; j < g.joints.size(); ++j) {
+      const SE3 at(Eigen::Matrix3d::Identity(), Eigen::Vector3d(g.joints[j].first ? 0.3 : 0.0, 0, 0));
+      m.add_joint("j" + std::to_string(j), g.joints[j].first, g.joints[j].second, at, SE3(),
+                  joint_params(1e7, 1e3, 1e5, 1e2, g.active[j] ? DriveType::Gear : DriveType::Passive),
+                  Eigen::Vector3d::Unit(j % 2 ? 1 : 2));
+    }
+    return m;
+  };
+  auto count = [](const ClosedLinkModel& m) {
+    ClosedLinkStateTpl<Counted> x(m);
+    for (int i = 1; i <= m.nlinks(); ++i) {
+      x.R[i] = Eigen::AngleAxisd(0.2 + 0.01 * i, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix().cast<Counted>();
+      x.r[i] = Eigen::Vector3d(0.3 * i, 0.01, 0.02).cast<Counted>();
+      x.v[i] = x.w[i] = Eigen::Vector3d(0.1, 0.2, 0.3).cast<Counted>();
+    }
+    for (int k = 0; k < m.nrotors; ++k) x.theta[k] = x.theta_dot[k] = Counted(0.3);
+    ClosedLinkDataTpl<Counted> d(m);
+    OpCountScope scope;
+    closed_link_dynamics<Counted>(m, x, VectorX<Counted>::Constant(m.ninputs, Counted(0.1)), d);
+    const OpCounts c = scope.counts();
+    return Eigen::Vector2d(double(c.mul), double(c.additive()));
+  };
+  auto row = [](const ClosedLinkModel& m) {
+    Eigen::RowVector4d r(m.nlinks(), 0, 0, 0);
+    for (const auto& j : m.joints) {
+      r[j.active() ? 1 : 2] += 1;
+      r[3] += (j.ir != 0) + (j.it != 0);
+    }
+    return r;
+  };
+  const std::vector<G> fit_graphs = {{1, {{0, 1}}, {true}},
+                                     {2, {{0, 1}, {1, 2}}, {true, false}},
+                                     {2, {{0, 1}, {0, 2}}, {false, false}},
+                                     {3, {{0, 1}, {1, 2}, {2, 3}}, {true, true, true}}};
+  const std::vector<G> check_graphs = {{3, {{0, 1}, {1, 2}, {0, 3}, {3, 2}}, {true, false, false, false}},
+                                       {4, {{0, 1}, {1, 2}, {2, 3}, {3, 4}}, {false, true, false, true}},
+                                       {3, {{0, 1}, {0, 2}, {0, 3}}, {true, false, true}}};
+  Eigen::Matrix4d A;
+  Eigen::Matrix<double, 4, 2> y;
+  for (int k = 0; k < 4; ++k) {
+    const ClosedLinkModel m = build(fit_graphs[static_cast<std::size_t>(k)]);
+    A.row(k) = row(m);
+    y.row(k) = count(m).transpose();
+  }
+  const Eigen::Matrix<double, 4, 2> C = A.fullPivLu().solve(y);
+  for (const G& g : check_graphs) {
+    const ClosedLinkModel m = build(g);
+    const Eigen::Vector2d predicted = (row(m) * C).transpose();
+    CHECK(std::abs(predicted[0] - count(m)[0]) < 1e-6);
+    CHECK(std::abs(predicted[1] - count(m)[1]) < 1e-6);
+  }
+}

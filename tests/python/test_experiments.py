@@ -28,6 +28,10 @@ def test_experiment_writes_plots_and_summary(name, tmp_path):
         assert 0.01 < summary["max_unseen_error_mm"] < 5
         assert summary["max_unseen_error_mm"] < summary["max_actual_error_mm"]
         assert 0 < max(summary["max_torque_difference_soft_minus_stiff_Nm"]) < 50
+    if name == "manipulability":
+        six = summary["six_dof"]
+        assert six["min_singular_at_it"] < 0.05  # the sweep passes close to the singularity
+        assert six["E_s_damped_max"] > 0.1       # and the damped E_s sees it
     if name == "parallel_arms":
         r = summary["redundant_3dof"]
         # the optimiser reaches the maximum that sampling the self-motion finds (kinematic measure)

@@ -10,6 +10,11 @@ l2 = 0.5 m, moving in the xz plane), after the figure families of seed ch. 2-4:
   over the task plane (Figs 3.4-3.8 family);
 - kinematic and dynamic manipulability ellipsoids along the path (Figs 3.x, 4.x families).
 
+and, for the seed's 6-DOF elbow-type arm (models/seed_elbow_6dof.urdf, rigid), the measures along
+a joint-space sweep past its stretched-elbow singularity (the wrist offsets keep the smallest singular
+value at 6 mm/rad there, so the exact E_s stays 0 and the damped one peaks) and contour maps over the elbow and
+shoulder angles (the 6-DOF figures of ch. 3).
+
 The parallel-driven 2-DOF and 3-DOF arms and the redundant arm's optimum are in parallel_arms.py.
 """
 import numpy as np
@@ -36,7 +41,7 @@ def main():
     d = m.create_data()
     n_path = 60 if args.quick else 400
     n_grid = 25 if args.quick else 121
-    prog = C.Progress(5, "manipulability")
+    prog = C.Progress(7, "manipulability")
     plt = C.pyplot()
     written = []
 
@@ -144,6 +149,70 @@ def main():
     ax.grid(alpha=0.3)
     C.save(fig, out, "fig3_8_ellipsoids.png", written)
     prog.step("ellipsoids")
+
+    # 5. the seed's 6-DOF elbow-type arm: a sweep of the elbow through its stretched singularity
+    arm = flexdyn.load_urdf(flexdyn.models_dir() / "seed_elbow_6dof.urdf")
+    ad = arm.create_data()
+    base = np.array([0.0, -0.6, 1.2, 0.0, 0.5, 0.0])
+
+    def arm_jac(q, task="translational"):
+        return flexdyn.task_jacobian(arm, ad, q, "tool", task, 0.5)
+
+    def smin(q3):
+        q = base.copy()
+        q[2] = q3
+        return np.linalg.svd(arm_jac(q), compute_uv=False)[-1]
+
+    grid3 = np.linspace(-0.4, 0.4, 801)
+    q3_sing = float(grid3[np.argmin([smin(x) for x in grid3])])
+    sweep = np.linspace(1.2, q3_sing - 0.4, n_path)
+    arm_meas = {k: [] for k in ("yoshikawa", "inverse_condition", "harmonic_mean")}
+    arm_es, arm_es_dls, arm_full = [], [], []
+    for x in sweep:
+        q = base.copy()
+        q[2] = x
+        J = arm_jac(q)
+        for k in arm_meas:
+            arm_meas[k].append(flexdyn.manipulability(J, k))
+        arm_es.append(flexdyn.stochastic_singularity_measure(J))
+        arm_es_dls.append(flexdyn.stochastic_singularity_measure(J, damping=0.05))
+        arm_full.append(flexdyn.manipulability(arm_jac(q, "full"), "inverse_condition"))
+    fig, axes = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
+    for k, v in arm_meas.items():
+        axes[0].plot(sweep, np.array(v) / max(v), label=f"{k} (translational, / max)")
+    axes[0].plot(sweep, arm_full, "--", label="inverse condition (full, L = 0.5 m)")
+    axes[0].axvline(q3_sing, color="0.5", ls=":")
+    axes[0].set(ylabel="measure", title=f"Seed 6-DOF arm: elbow swept past its stretched near-singularity (s_min = {1e3 * smin(q3_sing):.0f} mm/rad)")
+    axes[0].legend(fontsize=7)
+    axes[1].plot(sweep, arm_es, label="E_s, uniform (exact pseudo-inverse)")
+    axes[1].plot(sweep, arm_es_dls, label="E_s, damped least squares (lambda = 0.05 m)")
+    axes[1].axvline(q3_sing, color="0.5", ls=":", label="elbow angle of the smallest s_min")
+    axes[1].set(xlabel="elbow angle q3 (rad)", ylabel="E_s")
+    axes[1].legend(fontsize=7)
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    C.save(fig, out, "fig3_9_6dof_measures_sweep.png", written)
+    prog.step("6-DOF sweep")
+
+    g2 = np.linspace(-1.5, 1.5, n_grid)
+    g3 = np.linspace(-2.5, 2.5, n_grid)
+    W6 = np.zeros((n_grid, n_grid))
+    IC6 = np.zeros_like(W6)
+    for a, x2 in enumerate(g2):
+        for b, x3 in enumerate(g3):
+            q = base.copy()
+            q[1], q[2] = x2, x3
+            W6[b, a] = flexdyn.manipulability(arm_jac(q))
+            IC6[b, a] = flexdyn.manipulability(arm_jac(q, "full"), "inverse_condition")
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4.2))
+    for ax, Z, title in ((axes[0], W6, "translational Yoshikawa w (m^3)"),
+                         (axes[1], IC6, "inverse condition, full space (L = 0.5 m)")):
+        cs = ax.contourf(g2, g3, Z, levels=20, cmap="viridis")
+        fig.colorbar(cs, ax=ax)
+        ax.set(xlabel="shoulder q2 (rad)", ylabel="elbow q3 (rad)", title=title)
+    fig.suptitle("Seed 6-DOF arm: measures over joint space (q1 = q4 = q6 = 0, q5 = 0.5)")
+    C.save(fig, out, "fig3_10_6dof_contours.png", written)
+    prog.step("6-DOF contours")
     prog.done()
 
     summary = {
@@ -156,6 +225,9 @@ def main():
         "E_s_deviation_radial_at_singularity": float(es_radial[-1]),
         "max_abs_yoshikawa_minus_closed_form": float(np.abs(measures["yoshikawa"] - L1 * L2 * np.abs(np.sin(Q[:, 1]))).max()),
         "E_s_near_singular_vs_g": {str(k): v for k, v in es_dev.items()},
+        "six_dof": {"model": "models/seed_elbow_6dof.urdf", "singular_elbow_rad": q3_sing,
+                    "min_singular_at_it": float(smin(q3_sing)), "E_s_at_singular": float(np.interp(q3_sing, sweep[::-1], np.array(arm_es)[::-1])),
+                    "E_s_damped_max": float(max(arm_es_dls)), "max_translational_yoshikawa_m3": float(W6.max())},
         "plots": written,
     }
     C.write_summary(out, summary, written)

@@ -23,7 +23,7 @@ def main():
     x0 = flexdyn.small_static_deflection(sm, Q0)["x"]
     xd0 = np.zeros(sm.nx)
     runs = [("cvode", dict(rtol=r, atol=r * 1e-4), f"CVODE rtol {r:g}") for r in
-            ([1e-4, 1e-6, 1e-8] if args.quick else [1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10])]
+            ([1e-4, 1e-6, 1e-8] if args.quick else [1e-3, 5e-4, 2e-4, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10])]
     runs += [("rk4", dict(step=h), f"RK4 {1e3 * h:g} ms") for h in
              ([5e-5, 2e-4] if args.quick else [5e-5, 1e-4, 2e-4, 4e-4])]
     runs += [("newmark", dict(step=h), f"Newmark {1e3 * h:g} ms") for h in
