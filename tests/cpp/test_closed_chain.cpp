@@ -68,6 +68,15 @@ void four_bar_closed_form(const FourBar& g, double th2, int branch, double& th3,
 
 double wrap(double x) { return std::atan2(std::sin(x), std::cos(x)); }
 
+/// The four-bar assembled at crank angle th2 on branch +1 (tree order: crank, coupler, rocker).
+Eigen::VectorXd assembled_four_bar(const FourBar& g, const RigidLoopModel& rm, LoopData& d, double th2) {
+  double th3, th4;
+  four_bar_closed_form(g, th2, +1, th3, th4);
+  Eigen::VectorXd q0(3);
+  q0 << th2, th3 - th2, th4;
+  return assemble(rm, d, q0).q;
+}
+
 }  // namespace
 
 TEST_CASE("closed-chain URDF: the seed's 3-DOF arm has Table 9.3's joint sets", "[closed][urdf]") {
@@ -249,11 +258,7 @@ TEST_CASE("an undamped rigid four-bar conserves energy when projected onto its c
   const FourBar g;
   const RigidLoopModel rm(four_bar(g, 1e7, 0, 1e5, 0, DriveType::Passive));
   LoopData d(rm);
-  double th3, th4;
-  four_bar_closed_form(g, 0.4, +1, th3, th4);
-  Eigen::VectorXd q0(3);
-  q0 << 0.4, th3 - 0.4, th4;
-  q0 = assemble(rm, d, q0).q;
+  const Eigen::VectorXd q0 = assembled_four_bar(g, rm, d, 0.4);
   const Eigen::VectorXd v0 = Eigen::VectorXd::Zero(3);
   const double E0 = loop_energy(rm, d, q0, v0);
   Eigen::VectorXd t = Eigen::VectorXd::LinSpaced(11, 0, 1.0);
@@ -283,11 +288,7 @@ TEST_CASE("compliant closed-link dynamics: the undamped four-bar conserves energ
   const ClosedLinkModel m = four_bar(g, 2e5, 0, 2e3, 0, DriveType::Gear);
   const RigidLoopModel rm(m);
   LoopData d(rm);
-  double th3, th4;
-  four_bar_closed_form(g, 0.4, +1, th3, th4);
-  Eigen::VectorXd q0(3);
-  q0 << 0.4, th3 - 0.4, th4;
-  q0 = assemble(rm, d, q0).q;
+  const Eigen::VectorXd q0 = assembled_four_bar(g, rm, d, 0.4);
   ClosedLinkState x0 = undeformed_closed_link_state(rm, d, q0, Eigen::VectorXd::Zero(3));
   x0.theta_dot[0] = 20;  // the rotor spins up the crank through the gear spring
   ClosedLinkData work(m);
@@ -314,15 +315,11 @@ TEST_CASE("compliant closed-link dynamics: the undamped four-bar conserves energ
 
 TEST_CASE("compliant closed-link four-bar converges to the rigid loop as stiffness grows", "[closed][compliant][limit]") {
   const FourBar g;
-  double th3, th4;
-  four_bar_closed_form(g, 0.4, +1, th3, th4);
   const Eigen::VectorXd t = Eigen::VectorXd::LinSpaced(3, 0, 0.2);
   // rigid reference: the passive four-bar swinging under gravity
   const RigidLoopModel rigid(four_bar(g, 1, 0, 1, 0, DriveType::Passive));
   LoopData rd(rigid);
-  Eigen::VectorXd q0(3);
-  q0 << 0.4, th3 - 0.4, th4;
-  q0 = assemble(rigid, rd, q0).q;
+  const Eigen::VectorXd q0 = assembled_four_bar(g, rigid, rd, 0.4);
   SimulationOptions ro;
   ro.method = SimulationOptions::Method::RK4;
   ro.step = 1e-4;
@@ -353,11 +350,7 @@ TEST_CASE("rigid four-bar as an index-2 DAE under IDA: constraints held, energy 
   const FourBar g;
   const RigidLoopModel rm(four_bar(g, 1, 0, 1, 0, DriveType::Passive));
   LoopData d(rm);
-  double th3, th4;
-  four_bar_closed_form(g, 0.4, +1, th3, th4);
-  Eigen::VectorXd q0(3);
-  q0 << 0.4, th3 - 0.4, th4;
-  q0 = assemble(rm, d, q0).q;
+  const Eigen::VectorXd q0 = assembled_four_bar(g, rm, d, 0.4);
   const Eigen::VectorXd v0 = Eigen::VectorXd::Zero(3);
   const Eigen::VectorXd t = Eigen::VectorXd::LinSpaced(6, 0, 0.5);
   SimulationOptions ida;
@@ -408,8 +401,8 @@ TEST_CASE("closed-link simulation: KLU with the coloured autodiff Jacobian equal
 
 TEST_CASE("closed-link operation counts follow C = C_L L + C_A J_A + C_P J_P + C_J sum J_L exactly",
           "[closed][opcount]") {
-  // chains and stars of gear and passive joints: fit the four coefficients on four graphs, then
-  // predict three others (a four-bar among them)
+  // fit the four coefficients on four graphs (trees have L = J, so one of them must close a loop:
+  // a five-bar), then predict four others (a four-bar among them)
   struct G { int L; std::vector<std::pair<int, int>> joints; std::vector<bool> active; };
   auto build = [](const G& g) {
     ClosedLinkModel m;
@@ -448,8 +441,9 @@ TEST_CASE("closed-link operation counts follow C = C_L L + C_A J_A + C_P J_P + C
   const std::vector<G> fit_graphs = {{1, {{0, 1}}, {true}},
                                      {2, {{0, 1}, {1, 2}}, {true, false}},
                                      {2, {{0, 1}, {0, 2}}, {false, false}},
-                                     {3, {{0, 1}, {1, 2}, {2, 3}}, {true, true, true}}};
+                                     {4, {{0, 1}, {1, 2}, {0, 3}, {3, 4}, {4, 2}}, {true, false, true, false, false}}};
   const std::vector<G> check_graphs = {{3, {{0, 1}, {1, 2}, {0, 3}, {3, 2}}, {true, false, false, false}},
+                                       {3, {{0, 1}, {1, 2}, {2, 3}}, {true, true, true}},
                                        {4, {{0, 1}, {1, 2}, {2, 3}, {3, 4}}, {false, true, false, true}},
                                        {3, {{0, 1}, {0, 2}, {0, 3}}, {true, false, true}}};
   Eigen::Matrix4d A;
@@ -463,6 +457,8 @@ TEST_CASE("closed-link operation counts follow C = C_L L + C_A J_A + C_P J_P + C
   for (const G& g : check_graphs) {
     const ClosedLinkModel m = build(g);
     const Eigen::Vector2d predicted = (row(m) * C).transpose();
+    INFO("graph with " << m.nlinks() << " links, " << m.njoints() << " joints: predicted " << predicted.transpose()
+                       << ", counted " << count(m).transpose() << "; coefficients " << C.transpose());
     CHECK(std::abs(predicted[0] - count(m)[0]) < 1e-6);
     CHECK(std::abs(predicted[1] - count(m)[1]) < 1e-6);
   }

@@ -88,9 +88,7 @@ TEST_CASE("parallel dynamic manipulability: x_dd = J_a M_a^-1 u + b matches the 
     Task plane;
     plane.rows = {0, 2};
     const auto na = static_cast<Eigen::Index>(rm.actuated.size());
-    Eigen::VectorXd motors(na);
-    motors << 0.7, 2.4, 0.2;
-    if (na == 2) motors = motors.head(2).eval();
+    const Eigen::VectorXd motors = Eigen::Vector3d(0.7, 2.4, 0.2).head(na);
     const Eigen::VectorXd q = assemble_arm(rm, d, motors);
     const Eigen::VectorXd v = assemble_velocity(rm, d, q, Eigen::VectorXd::LinSpaced(na, 0.8, -0.5));
     const DynamicManipulability dm = parallel_dynamic_manipulability(rm, d, q, v, ee, plane);

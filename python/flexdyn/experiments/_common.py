@@ -129,3 +129,16 @@ def write_summary(out, summary, written):
     print(f"wrote {len(written)} plots and {path}:")
     for w in written:
         print(f"  {w}")
+
+
+def contour_pair(x, y, panels, xlabel, ylabel, suptitle):
+    """A figure of two filled contour maps side by side; panels = [(Z, title), (Z, title)] with
+    Z[j, i] the value at (x[i], y[j])."""
+    plt = pyplot()
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4.2))
+    for ax, (Z, title) in zip(axes, panels):
+        cs = ax.contourf(x, y, Z, levels=20, cmap="viridis")
+        fig.colorbar(cs, ax=ax)
+        ax.set(xlabel=xlabel, ylabel=ylabel, title=title)
+    fig.suptitle(suptitle)
+    return fig

@@ -204,13 +204,10 @@ def main():
             q[1], q[2] = x2, x3
             W6[b, a] = flexdyn.manipulability(arm_jac(q))
             IC6[b, a] = flexdyn.manipulability(arm_jac(q, "full"), "inverse_condition")
-    fig, axes = plt.subplots(1, 2, figsize=(10, 4.2))
-    for ax, Z, title in ((axes[0], W6, "translational Yoshikawa w (m^3)"),
-                         (axes[1], IC6, "inverse condition, full space (L = 0.5 m)")):
-        cs = ax.contourf(g2, g3, Z, levels=20, cmap="viridis")
-        fig.colorbar(cs, ax=ax)
-        ax.set(xlabel="shoulder q2 (rad)", ylabel="elbow q3 (rad)", title=title)
-    fig.suptitle("Seed 6-DOF arm: measures over joint space (q1 = q4 = q6 = 0, q5 = 0.5)")
+    fig = C.contour_pair(g2, g3, [(W6, "translational Yoshikawa w (m^3)"),
+                                  (IC6, "inverse condition, full space (L = 0.5 m)")],
+                         "shoulder q2 (rad)", "elbow q3 (rad)",
+                         "Seed 6-DOF arm: measures over joint space (q1 = q4 = q6 = 0, q5 = 0.5)")
     C.save(fig, out, "fig3_10_6dof_contours.png", written)
     prog.step("6-DOF contours")
     prog.done()

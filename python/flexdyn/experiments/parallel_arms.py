@@ -117,13 +117,10 @@ def main():
             q = arm2.configuration((t1, t1 + r - np.pi))
             W[b, a] = flexdyn.manipulability(flexdyn.parallel_task_jacobian(arm2.rm, arm2.d, q, task=XZ))
             WD[b, a] = flexdyn.parallel_dynamic_manipulability(arm2.rm, arm2.d, q, task=XZ)["measure"]
-    fig, axes = plt.subplots(1, 2, figsize=(10, 4.2))
-    for ax, Z, title in ((axes[0], W, "kinematic w = sqrt(det J_a J_a^T) (m^2)"),
-                         (axes[1], WD, "dynamic w_d (m^2/s^2 per (N m)^2)")):
-        cs = ax.contourf(m1, rel, Z, levels=20, cmap="viridis")
-        fig.colorbar(cs, ax=ax)
-        ax.set(xlabel="motor 1 (rad)", ylabel="elbow angle m2 + pi - m1 (rad)", title=title)
-    fig.suptitle("Parallel-driven 2-DOF arm: measures over the motor angles (Fig 4.6 family)")
+    fig = C.contour_pair(m1, rel, [(W, "kinematic w = sqrt(det J_a J_a^T) (m^2)"),
+                                   (WD, "dynamic w_d (m^2/s^2 per (N m)^2)")],
+                         "motor 1 (rad)", "elbow angle m2 + pi - m1 (rad)",
+                         "Parallel-driven 2-DOF arm: measures over the motor angles (Fig 4.6 family)")
     C.save(fig, out, "fig4_6_parallel_2dof_contours.png", written)
     prog.step("contours")
 
