@@ -4,13 +4,19 @@ end-effector position error against a reference computed by CVODE at rtol 1e-12,
 (BDF, autodiff band Jacobian, reduced band solver) at several tolerances (atol = 1e-4 rtol), RK4 at 0.05 ms and other steps, and
 Newmark-beta at 1 ms and 0.05 ms. The seed used RK4 at 0.05 ms and Newmark-beta at 1 ms.
 Target: CVODE reaches 1e-6 m at least 10x faster than RK4 at 0.05 ms.
-Wall times are the median of 3 runs of the C++ integration (no Python in the loop).
+Wall times are the median of 3 runs of the C++ integration (no Python in the loop). NumPy's
+BLAS is held to one thread, so that its idle worker threads do not compete with the timed runs.
 """
-import numpy as np
+import os
 
-import flexdyn
-from flexdyn.experiments import _common as C
-from flexdyn.experiments.seed_ch8 import Q0, DQ, T_MOVE
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # before NumPy loads its BLAS
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+import numpy as np  # noqa: E402
+
+import flexdyn  # noqa: E402
+from flexdyn.experiments import _common as C  # noqa: E402
+from flexdyn.experiments.seed_ch8 import Q0, DQ, T_MOVE  # noqa: E402
 
 
 def main():
