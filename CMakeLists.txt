@@ -55,6 +55,7 @@ add_library(flexdyn
   src/loop_closure.cpp
   src/closed_link_urdf.cpp
   src/analysis/parallel_manipulability.cpp
+  src/analysis/measure_gradients.cpp
   src/simulation/closed_link_simulation.cpp)
 add_library(flexdyn::flexdyn ALIAS flexdyn)
 set_target_properties(flexdyn PROPERTIES POSITION_INDEPENDENT_CODE ON

@@ -1567,6 +1567,37 @@ PYBIND11_MODULE(_core, m) {
         py::arg("tol") = 1e-6,
         "E[t(x)]: the expected largest task acceleration along a random unit direction that unit torques reach "
         "from the dynamic ellipsoid shifted by the velocity and gravity terms.");
+  m.def("measure_gradient",
+        [to_task, density_fn](const Model& mo, const py::object& q_, const py::object& frame, const std::string& measure,
+                              const py::object& task, double L, const py::object& v_, const py::object& density,
+                              double damping, double tol) -> VectorXd {
+          const char* fn = "measure_gradient";
+          const VectorXd q = as_vector(q_, "q", fn);
+          const VectorXd v = v_.is_none() ? VectorXd::Zero(mo.nv) : as_vector(v_, "v", fn);
+          const int f = frame_index(mo, frame);
+          const Task t = to_task(task, L);
+          if (measure == "dynamic") return dynamic_manipulability_gradient(mo, q, v, f, t);
+          if (measure == "stochastic_singularity") {
+            MatrixXd Sigma;
+            if (!density.is_none()) {
+              Data d(mo);
+              const auto rows = task_jacobian(mo, d, q, f, t).rows();
+              Sigma = direction_second_moment(static_cast<int>(rows), density_fn(density), tol);
+            }
+            return stochastic_singularity_measure_gradient(mo, q, f, t, Sigma, damping);
+          }
+          if (measure == "stochastic") return stochastic_manipulability_gradient(mo, q, f, t, density_fn(density), tol);
+          if (measure == "stochastic_dynamic")
+            return stochastic_dynamic_manipulability_gradient(mo, q, v, f, t, density_fn(density), tol);
+          return manipulability_gradient(mo, q, f, manipulability_kind_from_string(measure), t);
+        },
+        py::arg("model"), py::arg("q"), py::arg("frame"), py::arg("measure") = "yoshikawa",
+        py::arg("task") = "translational", py::arg("length_scale") = 1.0, py::arg("v") = py::none(),
+        py::arg("density") = py::none(), py::arg("damping") = 0.0, py::arg("tol") = 1e-6,
+        "d measure / dq by forward-mode autodiff: a kinematic kind ('yoshikawa', 'inverse_condition', "
+        "'min_singular', 'harmonic_mean', 'condition'), 'dynamic' (Yoshikawa's dynamic measure at v), "
+        "'stochastic_singularity' (E_s, with damping > 0; 0 without), 'stochastic' (stochastic manipulability) or "
+        "'stochastic_dynamic', with the direction density None (uniform) or a callable p(x).");
   // ---- parallel-driven (closed-loop) mechanisms ----
   // frame: a name of the graph's frames (flexdyn:frame) or of the tree's frames, or a tree frame index
   auto loop_frame = [](const RigidLoopModel& mo, const py::object& frame) {
@@ -1636,6 +1667,17 @@ PYBIND11_MODULE(_core, m) {
         py::arg("initial_step") = 0.1,
         "Maximizes a measure over the self-motion of a redundant mechanism from the assembled q0, keeping the "
         "frame's task position; returns q, measure, initial_measure, iterations, projected_gradient, history.");
+  m.def("direction_expectation",
+        [density_fn](int mdim, const py::function& f, const py::object& density, double tol) {
+          double err = 0;
+          const double e = direction_expectation(mdim, density_fn(density), [&](const Eigen::VectorXd& x) {
+            return f(x).cast<double>();
+          }, tol, &err);
+          return py::make_tuple(e, err);
+        },
+        py::arg("m"), py::arg("f"), py::arg("density") = py::none(), py::arg("tol") = 1e-6,
+        "E_P[f(x)] over unit directions x of R^m (m = 2 or 3), uniform or density p(x); returns (value, error "
+        "estimate) of the adaptive quadrature.");
   m.def("direction_second_moment",
         [](int mdim, const py::function& density, double tol) {
           double err = 0;

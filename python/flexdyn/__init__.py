@@ -108,6 +108,8 @@ from ._core import (  # noqa: F401  closed chains and parallel-driven mechanisms
     loop_jacobian,
     loop_residual,
     loop_velocity_map,
+    measure_gradient,
+    direction_expectation,
     optimize_redundant_configuration,
     pack_closed_link_state,
     parallel_dynamic_manipulability,

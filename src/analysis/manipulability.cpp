@@ -3,6 +3,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/SVD>
+#include <algorithm>
 #include <cmath>
 
 #include "flexdyn/algorithm/crba.hpp"
@@ -250,7 +251,7 @@ void gauss_legendre(int n, Eigen::VectorXd& x, Eigen::VectorXd& w) {
 /// sum_k w_k p(u_k) F(u_k) / sum_k w_k p(u_k) over a rule of resolution `level` on the sphere of R^m.
 Eigen::MatrixXd sphere_rule(int m, int level, const std::function<double(const Eigen::VectorXd&)>& p,
                             const std::function<Eigen::MatrixXd(const Eigen::VectorXd&)>& F) {
-  Eigen::MatrixXd acc = Eigen::MatrixXd::Zero(m, m);
+  Eigen::MatrixXd acc;
   double mass = 0;
   auto add = [&](const Eigen::VectorXd& u, double w) {
     const double pu = w * p(u);
@@ -258,7 +259,9 @@ Eigen::MatrixXd sphere_rule(int m, int level, const std::function<double(const E
       throw ArgumentError("direction density: the density must be finite and >= 0 (got " + std::to_string(pu / w) +
                           ")");
     if (pu == 0) return;
-    acc += pu * F(u);
+    const Eigen::MatrixXd Fu = F(u);
+    if (acc.size() == 0) acc = Eigen::MatrixXd::Zero(Fu.rows(), Fu.cols());
+    acc += pu * Fu;
     mass += pu;
   };
   if (m == 2) {
@@ -285,7 +288,7 @@ Eigen::MatrixXd sphere_rule(int m, int level, const std::function<double(const E
 
 Eigen::MatrixXd adaptive_moment(int m, const std::function<double(const Eigen::VectorXd&)>& p,
                                 const std::function<Eigen::MatrixXd(const Eigen::VectorXd&)>& F, double tol,
-                                double* error, const char* fn) {
+                                double* error, const char* fn, double floor = 0.0) {
   if (m != 2 && m != 3)
     throw ArgumentError(std::string(fn) + ": direction densities are integrated on task spheres of dimension "
                         "2 or 3 (got m = " + std::to_string(m) + ")");
@@ -293,7 +296,7 @@ Eigen::MatrixXd adaptive_moment(int m, const std::function<double(const Eigen::V
   Eigen::MatrixXd prev = sphere_rule(m, 0, p, F);
   for (int level = 1; level <= (m == 2 ? 16 : 8); ++level) {
     const Eigen::MatrixXd cur = sphere_rule(m, level, p, F);
-    const double diff = (cur - prev).cwiseAbs().maxCoeff() / std::max(1e-300, cur.cwiseAbs().maxCoeff());
+    const double diff = (cur - prev).cwiseAbs().maxCoeff() / std::max({1e-300, floor, cur.cwiseAbs().maxCoeff()});
     if (error) *error = diff;
     if (diff < tol) return cur;
     prev = cur;
@@ -331,16 +334,6 @@ Eigen::MatrixXd deviation_second_moment(const Eigen::VectorXd& direction, double
 
 namespace {
 
-/// E_P[f(x)] over unit directions, by the adaptive sphere rule (f returns a scalar).
-double expectation(int m, const std::function<double(const Eigen::VectorXd&)>& density,
-                   const std::function<double(const Eigen::VectorXd&)>& f, double tol, double* error, const char* fn) {
-  const std::function<double(const Eigen::VectorXd&)> p =
-      density ? density : [](const Eigen::VectorXd&) { return 1.0; };
-  const Eigen::MatrixXd e = adaptive_moment(
-      m, p, [&](const Eigen::VectorXd& x) { return Eigen::MatrixXd::Constant(m, m, f(x)); }, tol, error, fn);
-  return e(0, 0);
-}
-
 /// The ellipsoid {b + A tau : |tau| <= 1} in the SVD of A (m x k): singular values, directions.
 struct EllipsoidSolve {
   Eigen::VectorXd s;
@@ -364,15 +357,26 @@ EllipsoidSolve ellipsoid_solve(const Eigen::MatrixXd& A, double rank_tol) {
 
 }  // namespace
 
+double direction_expectation(int m, const std::function<double(const Eigen::VectorXd&)>& density,
+                             const std::function<double(const Eigen::VectorXd&)>& f, double tol, double* error,
+                             double scale) {
+  const std::function<double(const Eigen::VectorXd&)> p =
+      density ? density : [](const Eigen::VectorXd&) { return 1.0; };
+  const Eigen::MatrixXd e = adaptive_moment(
+      m, p, [&](const Eigen::VectorXd& x) { return Eigen::MatrixXd::Constant(1, 1, f(x)); }, tol, error,
+      "direction_expectation", scale);
+  return e(0, 0);
+}
+
 double stochastic_manipulability(const Eigen::MatrixXd& J, const std::function<double(const Eigen::VectorXd&)>& density,
                                  double tol, double rank_tol, double* error) {
   check_jacobian(J, "stochastic_manipulability");
   const EllipsoidSolve E = ellipsoid_solve(J, rank_tol);
-  return expectation(static_cast<int>(J.rows()), density, [&](const Eigen::VectorXd& x) {
+  return direction_expectation(static_cast<int>(J.rows()), density, [&](const Eigen::VectorXd& x) {
     bool ok = false;
     const double q = E.quad(x, &ok);
     return ok && q > 0 ? 1.0 / std::sqrt(q) : 0.0;
-  }, tol, error, "stochastic_manipulability");
+  }, tol, error);
 }
 
 double stochastic_dynamic_manipulability(const DynamicManipulability& dm,
@@ -381,7 +385,7 @@ double stochastic_dynamic_manipulability(const DynamicManipulability& dm,
   check_jacobian(dm.JMinv, "stochastic_dynamic_manipulability");
   const EllipsoidSolve E = ellipsoid_solve(dm.JMinv, rank_tol);
   const Eigen::VectorXd& b = dm.ellipsoid.center;
-  return expectation(static_cast<int>(dm.JMinv.rows()), density, [&](const Eigen::VectorXd& x) {
+  return direction_expectation(static_cast<int>(dm.JMinv.rows()), density, [&](const Eigen::VectorXd& x) {
     // largest t >= 0 with (t x - b)^T W^+ (t x - b) <= 1: a t^2 - 2 c t + (e - 1) <= 0
     bool okx = false, okb = false;
     const double a = E.quad(x, &okx);
@@ -397,7 +401,7 @@ double stochastic_dynamic_manipulability(const DynamicManipulability& dm,
     const double disc = c * c - a * (e - 1);
     if (disc < 0) return 0.0;
     return std::max(0.0, (c + std::sqrt(disc)) / a);
-  }, tol, error, "stochastic_dynamic_manipulability");
+  }, tol, error);
 }
 
 double stochastic_singularity_measure(const Eigen::MatrixXd& J, const Eigen::MatrixXd& Sigma, double rank_tol,

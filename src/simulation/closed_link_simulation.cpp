@@ -200,6 +200,7 @@ class ClosedLinkOde : public Ode {
     }
   }
   int jacobian_sweeps() const { return static_cast<int>(sweeps_.size()); }
+  long jacobian_nonzeros() const override { return nonzeros_; }
 
   const Eigen::VectorXd& u() const { return u_; }
   const ClosedLinkData& data() const { return d_; }
@@ -227,8 +228,11 @@ class ClosedLinkOde : public Ode {
     }
     for (int k = 0; k < nr; ++k) cols.push_back({7 * L + k, R0 + 6 * L + k});
     const int E = static_cast<int>(cols.size());
-    std::vector<std::vector<bool>> adj(static_cast<std::size_t>(E), std::vector<bool>(static_cast<std::size_t>(E), false));
-    for (int e = 0; e < E; ++e) adj[e][e] = true;
+    std::vector<std::vector<int>> adj(static_cast<std::size_t>(E));
+    auto connect = [&](int a, int b) {
+      if (std::find(adj[a].begin(), adj[a].end(), b) == adj[a].end()) adj[a].push_back(b);
+    };
+    for (int e = 0; e < E; ++e) connect(e, e);
     auto link = [](int i) { return i - 1; };
     for (int j = 0; j < m_.njoints(); ++j) {
       const ClosedLinkJoint& jt = m_.joints[j];
@@ -237,21 +241,23 @@ class ClosedLinkOde : public Ode {
       ents.push_back(link(jt.it));
       if (m_.rotor[j] >= 0) ents.push_back(L + m_.rotor[j]);
       for (int a : ents)
-        for (int b : ents) adj[a][b] = true;
+        for (int b : ents) connect(a, b);
     }
     std::vector<int> color(static_cast<std::size_t>(E), -1);
     int ncolors = 0;
     for (int e = 0; e < E; ++e) {
-      std::vector<bool> used(static_cast<std::size_t>(E), false);
-      for (int g = 0; g < E; ++g)
-        if (adj[e][g])
-          for (int f = 0; f < E; ++f)
-            if (adj[g][f] && color[f] >= 0) used[color[f]] = true;
+      std::vector<bool> used(static_cast<std::size_t>(E + 1), false);
+      for (int g : adj[e])
+        for (int f : adj[g])
+          if (color[f] >= 0) used[color[f]] = true;
       int c = 0;
       while (used[c]) ++c;
       color[e] = c;
       ncolors = std::max(ncolors, c + 1);
     }
+    nonzeros_ = 0;
+    for (int e = 0; e < E; ++e)
+      for (int f : adj[e]) nonzeros_ += static_cast<long>(cols[e].size() * cols[f].size());
     std::vector<int> entity_of_row(static_cast<std::size_t>(size()));
     for (int e = 0; e < E; ++e)
       for (int r : cols[e]) entity_of_row[r] = e;
@@ -264,11 +270,9 @@ class ClosedLinkOde : public Ode {
         sw.column_of_row.assign(static_cast<std::size_t>(size()), -1);
         for (int e = 0; e < E; ++e)
           if (color[e] == c && l < cols[e].size()) sw.seeds.push_back(cols[e][l]);
-        for (int r = 0; r < size(); ++r) {
-          const int e = entity_of_row[r];
-          for (int f = 0; f < E; ++f)
-            if (adj[e][f] && color[f] == c && l < cols[f].size()) sw.column_of_row[r] = cols[f][l];
-        }
+        for (int r = 0; r < size(); ++r)
+          for (int f : adj[entity_of_row[r]])
+            if (color[f] == c && l < cols[f].size()) sw.column_of_row[r] = cols[f][l];
         sweeps_.push_back(std::move(sw));
       }
     }
@@ -281,6 +285,7 @@ class ClosedLinkOde : public Ode {
   ClosedLinkState x_;
   Eigen::VectorXd u_;
   std::vector<Sweep> sweeps_;
+  long nonzeros_ = 0;
 };
 
 class RigidLoopOde : public Ode {

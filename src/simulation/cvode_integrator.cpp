@@ -350,8 +350,7 @@ void integrate_cvode(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd&
   if (r.sparse && opt.jacobian != SimulationOptions::Jacobian::Autodiff)
     throw ArgumentError("the sparse (KLU) solver needs the autodiff Jacobian (CVODE has no sparse difference quotients)");
   if (r.sparse)
-    r.A = SUNSparseMatrix(N, N, std::max<sunindextype>(N, (ode.lower_bandwidth() + ode.upper_bandwidth() + 1) * N / 4),
-                          CSC_MAT, r.ctx);
+    r.A = SUNSparseMatrix(N, N, static_cast<sunindextype>(ode.jacobian_nonzeros()) + N, CSC_MAT, r.ctx);
   else if (solver == SimulationOptions::LinearSolver::ReducedBand)
     r.A = SUNBandMatrixStorage(N, mu, ml, mu, r.ctx);  // never factored: no room for pivoting
   else

@@ -19,6 +19,10 @@ class Ode {
   /// Lower and upper bandwidths of df/dy (entries beyond them are neglected by the Newton matrix).
   virtual int lower_bandwidth() const = 0;
   virtual int upper_bandwidth() const = 0;
+  /// An upper bound of the entries band_jacobian puts (the sparse solver's first allocation).
+  virtual long jacobian_nonzeros() const {
+    return static_cast<long>(lower_bandwidth() + upper_bandwidth() + 1) * size();
+  }
   /// df/dy within the band, by forward-mode autodiff: put(row, col, value).
   virtual void band_jacobian(double t, const Eigen::VectorXd& y, const std::function<void(int, int, double)>& put) = 0;
   virtual int num_events() const { return 0; }

@@ -192,3 +192,46 @@ TEST_CASE("stochastic manipulability: the uniform average is s1 s2 / AGM(s1, s2)
   CHECK(eg >= 0);
   CHECK(eg <= dmg.ellipsoid.axes[0] + dmg.ellipsoid.center.norm());
 }
+
+TEST_CASE("gradients of the dynamic and stochastic measures equal central finite differences",
+          "[manipulability][gradient][stochastic][dynamic]") {
+  Model m = flexdyn_test::serial_chain(4);
+  m.gravity.setZero();  // keeps the dynamic ellipsoid's centre inside it: a smooth stochastic integrand
+  Data d(m);
+  const int tool = m.nframes() - 1;
+  std::mt19937 rng(13);
+  const Task task(TaskSpace::Translational);
+  const Task plane(std::vector<int>{0, 1});
+  auto density = [](const Eigen::VectorXd& x) { return 1.0 + 0.5 * x[0] * x[0]; };
+  for (int trial = 0; trial < 2; ++trial) {
+    const Eigen::VectorXd q = flexdyn_test::random_vector(4, rng), v = 0.1 * flexdyn_test::random_vector(4, rng);
+    const Eigen::VectorXd gd = dynamic_manipulability_gradient(m, q, v, tool, task);
+    const Eigen::VectorXd ge = stochastic_singularity_measure_gradient(m, q, tool, plane, Eigen::MatrixXd(), 0.2);
+    const Eigen::VectorXd gs = stochastic_manipulability_gradient(m, q, tool, plane, density, 1e-8);
+    const Eigen::VectorXd gsd = stochastic_dynamic_manipulability_gradient(m, q, v, tool, plane, nullptr, 1e-8);
+    CHECK(stochastic_singularity_measure_gradient(m, q, tool, plane).cwiseAbs().maxCoeff() == 0.0);  // piecewise constant
+    for (int i = 0; i < 4; ++i) {
+      const double h = 1e-6;
+      Eigen::VectorXd qp = q, qm = q;
+      qp[i] += h;
+      qm[i] -= h;
+      auto diff = [&](const std::function<double(const Eigen::VectorXd&)>& f) { return (f(qp) - f(qm)) / (2 * h); };
+      const double fd_d = diff([&](const Eigen::VectorXd& x) {
+        return dynamic_manipulability(m, d, x, v, tool, task).measure;
+      });
+      const double fd_e = diff([&](const Eigen::VectorXd& x) {
+        return stochastic_singularity_measure(task_jacobian(m, d, x, tool, plane), Eigen::MatrixXd(), 1e-10, 0.2);
+      });
+      const double fd_s = diff([&](const Eigen::VectorXd& x) {
+        return stochastic_manipulability(task_jacobian(m, d, x, tool, plane), density, 1e-10);
+      });
+      const double fd_sd = diff([&](const Eigen::VectorXd& x) {
+        return stochastic_dynamic_manipulability(dynamic_manipulability(m, d, x, v, tool, plane), nullptr, 1e-10);
+      });
+      CHECK(gd[i] == Approx(fd_d).epsilon(1e-5).margin(1e-8));
+      CHECK(ge[i] == Approx(fd_e).epsilon(1e-5).margin(1e-8));
+      CHECK(gs[i] == Approx(fd_s).epsilon(1e-4).margin(1e-7));
+      CHECK(gsd[i] == Approx(fd_sd).epsilon(1e-4).margin(1e-6));
+    }
+  }
+}

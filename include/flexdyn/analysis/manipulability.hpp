@@ -110,6 +110,13 @@ Eigen::MatrixXd direction_second_moment(int m, const std::function<double(const 
 Eigen::MatrixXd deviation_second_moment(const Eigen::VectorXd& direction, double g, double tol = 1e-6,
                                         double* error = nullptr);
 
+/// E_P[f(x)]: the expectation of f over unit task directions x (m = 2 or 3) with density P (empty:
+/// uniform), by the same adaptive quadrature, refined until two levels agree to tol relative to
+/// max(|E|, scale) (scale > 0 for integrals that may vanish, such as derivatives).
+double direction_expectation(int m, const std::function<double(const Eigen::VectorXd&)>& density,
+                             const std::function<double(const Eigen::VectorXd&)>& f, double tol = 1e-6,
+                             double* error = nullptr, double scale = 0.0);
+
 /// Stochastic manipulability: E_P[r(x)], the expected radius r(x) of the manipulability ellipsoid
 /// along a random unit task direction x with density P (None / empty: uniform), where
 /// r(x) = 1 / sqrt(x^T (J J^T)^+ x) inside the range of J and 0 for directions it cannot reach.
@@ -132,5 +139,24 @@ double stochastic_dynamic_manipulability(const DynamicManipulability& dm,
 /// rises smoothly as the arm approaches a singularity instead of jumping to (m - r)/m at it.
 double stochastic_singularity_measure(const Eigen::MatrixXd& J, const Eigen::MatrixXd& Sigma = Eigen::MatrixXd(),
                                       double rank_tol = 1e-10, double damping = 0.0);
+
+/// Gradients dmeasure/dq (1-DOF joints) of the dynamic and stochastic measures of a frame: forward-mode
+/// autodiff (Dual) of J, M, h and J_dot v along each joint, then the measure's formula in Dual
+/// arithmetic with Cholesky solves (the stochastic ones through the same quadrature). Where a measure
+/// is not differentiable (0 at a singularity; E_s without damping, which is piecewise constant) the
+/// gradient returned is 0.
+Eigen::VectorXd dynamic_manipulability_gradient(const Model& model, const Eigen::VectorXd& q, const Eigen::VectorXd& v,
+                                                int frame, const Task& task = Task());
+Eigen::VectorXd stochastic_singularity_measure_gradient(const Model& model, const Eigen::VectorXd& q, int frame,
+                                                        const Task& task = Task(),
+                                                        const Eigen::MatrixXd& Sigma = Eigen::MatrixXd(),
+                                                        double damping = 0.0);
+Eigen::VectorXd stochastic_manipulability_gradient(const Model& model, const Eigen::VectorXd& q, int frame,
+                                                   const Task& task = Task(),
+                                                   const std::function<double(const Eigen::VectorXd&)>& density = nullptr,
+                                                   double tol = 1e-6);
+Eigen::VectorXd stochastic_dynamic_manipulability_gradient(
+    const Model& model, const Eigen::VectorXd& q, const Eigen::VectorXd& v, int frame, const Task& task = Task(),
+    const std::function<double(const Eigen::VectorXd&)>& density = nullptr, double tol = 1e-6);
 
 }  // namespace flexdyn
