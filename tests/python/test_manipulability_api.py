@@ -87,3 +87,26 @@ def test_stochastic_manipulability(arm):
     assert flexdyn.stochastic_manipulability(J, density=lambda x: 1 + x[0] ** 2) > 0
     e = flexdyn.stochastic_dynamic_manipulability(m, d, [0.3, 1.2], frame="tool", task=XZ)
     assert np.isfinite(e) and e >= 0
+
+
+def test_measure_gradient_every_measure(arm):
+    """measure_gradient of the kinematic, dynamic and stochastic measures against central differences;
+    the planar 2R closed form w = l1 l2 |sin q2| gives dw/dq = (0, l1 l2 cos q2)."""
+    m, d = arm
+    q = np.array([0.4, 1.1])
+    g = flexdyn.measure_gradient(m, q, "tool", "yoshikawa", task=XZ)
+    assert np.allclose(g, [0.0, 1.0 * 0.5 * np.cos(1.1)], atol=1e-9)
+    v = np.array([0.3, -0.2])
+    measures = {
+        "dynamic": lambda x: flexdyn.dynamic_manipulability(m, d, x, v, "tool", task=XZ)["measure"],
+        "stochastic": lambda x: flexdyn.stochastic_manipulability(flexdyn.task_jacobian(m, d, x, "tool", XZ), tol=1e-10),
+        "stochastic_singularity": lambda x: flexdyn.stochastic_singularity_measure(
+            flexdyn.task_jacobian(m, d, x, "tool", XZ), damping=0.1),
+    }
+    for name, f in measures.items():
+        g = flexdyn.measure_gradient(m, q, "tool", name, task=XZ, v=v, damping=0.1, tol=1e-8)
+        h = 1e-6
+        fd = [(f(q + h * e) - f(q - h * e)) / (2 * h) for e in np.eye(2)]
+        assert np.allclose(g, fd, rtol=1e-4, atol=1e-7), name
+    with pytest.raises(flexdyn.ArgumentError):
+        flexdyn.measure_gradient(m, q, "tool", "no_such_measure", task=XZ)
