@@ -1643,6 +1643,17 @@ PYBIND11_MODULE(_core, m) {
         py::arg("task") = "translational", py::arg("length_scale") = 1.0,
         "Dynamic manipulability with the actuator dynamics of the closed mechanism (M_a = G^T M G): measure, "
         "ellipsoid of task accelerations for |u| <= 1 and its centre (velocity and gravity terms).");
+  m.def("parallel_manipulability_gradient",
+        [to_task, loop_frame](const RigidLoopModel& mo, LoopData& d, const py::object& q_, const py::object& frame,
+                              const std::string& kind, const py::object& task, double L) -> VectorXd {
+          check_loop_data(mo, d, "parallel_manipulability_gradient");
+          return parallel_manipulability_gradient(mo, d, sized_vector(q_, "q", mo.tree.nq, "parallel_manipulability_gradient"),
+                                                  loop_frame(mo, frame), manipulability_kind_from_string(kind),
+                                                  to_task(task, L));
+        },
+        py::arg("model"), py::arg("data"), py::arg("q"), py::arg("frame") = "end_effector", py::arg("kind") = "yoshikawa",
+        py::arg("task") = "translational", py::arg("length_scale") = 1.0,
+        "d measure / dq_a of a kinematic measure of J_a, by autodiff along the loop-consistent motion G e_k.");
   m.def("optimize_redundant_configuration",
         [to_task, loop_frame](const RigidLoopModel& mo, LoopData& d, const py::object& q_, const py::object& frame,
                               const py::object& task, double L, const std::string& kind, bool dynamic, int iters,

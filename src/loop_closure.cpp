@@ -242,6 +242,21 @@ Eigen::VectorXd loop_bias_acceleration(const RigidLoopModel& m, LoopData& d, con
   return r;
 }
 
+Eigen::MatrixXd loop_jacobian_derivative(const RigidLoopModel& m, LoopData& d, const Eigen::VectorXd& q,
+                                         const Eigen::VectorXd& dq) {
+  check_sizes(m, q, "loop_jacobian_derivative");
+  if (dq.size() != m.nv()) throw ArgumentError("loop_jacobian_derivative: dq must have size " + std::to_string(m.nv()));
+  VectorX<Dual> qd(q.size());
+  for (Eigen::Index k = 0; k < q.size(); ++k) qd[k] = Dual(q[k], dq[k]);
+  VectorX<Dual> phi;
+  MatrixX<Dual> J;
+  evaluate_loops<Dual>(m, m.tree_dual, d.tree_dual, qd, phi, &J);
+  Eigen::MatrixXd dJ(J.rows(), J.cols());
+  for (Eigen::Index r = 0; r < J.rows(); ++r)
+    for (Eigen::Index c = 0; c < J.cols(); ++c) dJ(r, c) = J(r, c).deriv();
+  return dJ;
+}
+
 AssemblyResult assemble(const RigidLoopModel& m, LoopData& d, const Eigen::VectorXd& q_guess, const LoopOptions& opt) {
   check_sizes(m, q_guess, "assemble");
   AssemblyResult res;

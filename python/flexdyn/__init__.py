@@ -114,6 +114,7 @@ from ._core import (  # noqa: F401  closed chains and parallel-driven mechanisms
     pack_closed_link_state,
     parallel_dynamic_manipulability,
     parallel_inverse_dynamics,
+    parallel_manipulability_gradient,
     parallel_task_jacobian,
     project_to_constraints,
     simulate_rigid_loop,

@@ -160,6 +160,36 @@ DynamicManipulability dynamic_manipulability(const Model& model, Data& data, con
   return d;
 }
 
+double measure_derivative(const Eigen::VectorXd& s, const Eigen::VectorXd& ds, ManipulabilityKind kind) {
+  double g = 0;
+  const Eigen::Index m = s.size();
+  switch (kind) {
+    case ManipulabilityKind::Yoshikawa:
+      for (Eigen::Index i = 0; i < m; ++i) {
+        double p = ds[i];
+        for (Eigen::Index j = 0; j < m; ++j)
+          if (j != i) p *= s[j];
+        g += p;
+      }
+      break;
+    case ManipulabilityKind::MinSingular: g = ds[m - 1]; break;
+    case ManipulabilityKind::InverseCondition: g = (ds[m - 1] * s[0] - s[m - 1] * ds[0]) / (s[0] * s[0]); break;
+    case ManipulabilityKind::Condition: g = (ds[0] * s[m - 1] - s[0] * ds[m - 1]) / (s[m - 1] * s[m - 1]); break;
+    case ManipulabilityKind::HarmonicMean: {
+      if (s[m - 1] <= 0) {  // the leading term sqrt(m) s_min at a singularity
+        g = std::sqrt(double(m)) * ds[m - 1];
+        break;
+      }
+      const double w = measure_of(s, kind);
+      double sum = 0;
+      for (Eigen::Index i = 0; i < m; ++i) sum += ds[i] / (s[i] * s[i] * s[i]);
+      g = w * w * w / double(m) * sum;
+      break;
+    }
+  }
+  return g;
+}
+
 Eigen::VectorXd manipulability_gradient(const Model& model, const Eigen::VectorXd& q, int frame,
                                         ManipulabilityKind kind, const Task& task) {
   if (model.nq != model.nv)
@@ -193,32 +223,7 @@ Eigen::VectorXd manipulability_gradient(const Model& model, const Eigen::VectorX
     const Eigen::MatrixXd dJ = task_rows(dJ6, task);
     Eigen::VectorXd ds(m);  // first-order perturbation of the singular values
     for (Eigen::Index i = 0; i < m; ++i) ds[i] = svd.matrixU().col(i).dot(dJ * svd.matrixV().col(i));
-    double g = 0;
-    switch (kind) {
-      case ManipulabilityKind::Yoshikawa:
-        for (Eigen::Index i = 0; i < m; ++i) {
-          double p = ds[i];
-          for (Eigen::Index j = 0; j < m; ++j)
-            if (j != i) p *= s[j];
-          g += p;
-        }
-        break;
-      case ManipulabilityKind::MinSingular: g = ds[m - 1]; break;
-      case ManipulabilityKind::InverseCondition: g = (ds[m - 1] * s[0] - s[m - 1] * ds[0]) / (s[0] * s[0]); break;
-      case ManipulabilityKind::Condition: g = (ds[0] * s[m - 1] - s[0] * ds[m - 1]) / (s[m - 1] * s[m - 1]); break;
-      case ManipulabilityKind::HarmonicMean: {
-        if (s[m - 1] <= 0) {  // the leading term sqrt(m) s_min at a singularity
-          g = std::sqrt(double(m)) * ds[m - 1];
-          break;
-        }
-        const double w = measure_of(s, kind);
-        double sum = 0;
-        for (Eigen::Index i = 0; i < m; ++i) sum += ds[i] / (s[i] * s[i] * s[i]);
-        g = w * w * w / double(m) * sum;
-        break;
-      }
-    }
-    grad[k] = g;
+    grad[k] = measure_derivative(s, ds, kind);
   }
   return grad;
 }

@@ -102,6 +102,48 @@ DynamicManipulability parallel_dynamic_manipulability(const RigidLoopModel& m, L
   return r;
 }
 
+Eigen::VectorXd parallel_manipulability_gradient(const RigidLoopModel& m, LoopData& d, const Eigen::VectorXd& q,
+                                                 int frame, ManipulabilityKind kind, const Task& task) {
+  check_frame(m, frame, "parallel_manipulability_gradient");
+  const Eigen::MatrixXd G = loop_velocity_map(m, d, q);
+  const Eigen::MatrixXd J = task_rows(frame_jacobian6(m, d, q, frame), task);
+  const Eigen::MatrixXd Ja = J * G;
+  if (Ja.rows() > Ja.cols())
+    throw ArgumentError("parallel_manipulability_gradient: more task rows than actuated joints: every measure is 0");
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(Ja, Eigen::ComputeThinU | Eigen::ComputeThinV);
+  const Eigen::VectorXd s = svd.singularValues();
+  const Eigen::MatrixXd& Jc = loop_jacobian(m, d, q);
+  Eigen::MatrixXd Jcp(Jc.rows(), static_cast<Eigen::Index>(m.passive.size()));
+  for (std::size_t k = 0; k < m.passive.size(); ++k) Jcp.col(static_cast<Eigen::Index>(k)) = Jc.col(m.passive[k]);
+  Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(Jcp);
+  cod.setThreshold(1e-9);
+  const ModelTpl<Dual>& md = m.tree_dual;
+  const auto na = static_cast<Eigen::Index>(m.actuated.size());
+  Eigen::VectorXd grad(na);
+  for (Eigen::Index k = 0; k < na; ++k) {
+    const Eigen::VectorXd dq = G.col(k);
+    // dJ along dq (Dual frame Jacobian)
+    VectorX<Dual> qd(q.size());
+    for (Eigen::Index i = 0; i < q.size(); ++i) qd[i] = Dual(q[i], dq[i]);
+    compute_joint_jacobians(md, d.tree_dual, qd);
+    Matrix6X<Dual> J6d(6, md.nv);
+    frame_jacobian(md, d.tree_dual, frame, ReferenceFrame::LocalWorldAligned, J6d);
+    Matrix6X<double> dJ6(6, md.nv);
+    for (int r = 0; r < 6; ++r)
+      for (int c = 0; c < md.nv; ++c) dJ6(r, c) = J6d(r, c).deriv();
+    // dG: the passive rows from the differentiated constraints
+    const Eigen::MatrixXd dJc = loop_jacobian_derivative(m, d, q, dq);
+    const Eigen::MatrixXd dGp = cod.solve(Eigen::MatrixXd(-dJc * G));
+    Eigen::MatrixXd dG = Eigen::MatrixXd::Zero(G.rows(), G.cols());
+    for (std::size_t p = 0; p < m.passive.size(); ++p) dG.row(m.passive[p]) = dGp.row(static_cast<Eigen::Index>(p));
+    const Eigen::MatrixXd dJa = task_rows(dJ6, task) * G + J * dG;
+    Eigen::VectorXd ds(s.size());
+    for (Eigen::Index i = 0; i < s.size(); ++i) ds[i] = svd.matrixU().col(i).dot(dJa * svd.matrixV().col(i));
+    grad[k] = measure_derivative(s, ds, kind);
+  }
+  return grad;
+}
+
 RedundancyOptimum optimize_redundant_configuration(const RigidLoopModel& m, LoopData& d, const Eigen::VectorXd& q0,
                                                    int frame, const Task& task, const RedundancyOptions& opt) {
   check_frame(m, frame, "optimize_redundant_configuration");
@@ -119,14 +161,18 @@ RedundancyOptimum optimize_redundant_configuration(const RigidLoopModel& m, Loop
     // projected gradient along the self-motion
     const Eigen::VectorXd qa = actuated_of(m, r.q);
     Eigen::VectorXd grad(na);
-    for (Eigen::Index k = 0; k < na; ++k) {
-      const double h = 1e-6;
-      Eigen::VectorXd p = qa, n = qa;
-      p[k] += h;
-      n[k] -= h;
-      grad[k] = (measure_at(m, d, with_actuated(m, d, r.q, p), frame, task, opt) -
-                 measure_at(m, d, with_actuated(m, d, r.q, n), frame, task, opt)) /
-                (2 * h);
+    if (!opt.dynamic) {
+      grad = parallel_manipulability_gradient(m, d, r.q, frame, opt.kind, task);
+    } else {
+      for (Eigen::Index k = 0; k < na; ++k) {
+        const double h = 1e-6;
+        Eigen::VectorXd p = qa, n = qa;
+        p[k] += h;
+        n[k] -= h;
+        grad[k] = (measure_at(m, d, with_actuated(m, d, r.q, p), frame, task, opt) -
+                   measure_at(m, d, with_actuated(m, d, r.q, n), frame, task, opt)) /
+                  (2 * h);
+      }
     }
     const Eigen::MatrixXd Ja = parallel_task_jacobian(m, d, r.q, frame, task);
     const Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(Ja);

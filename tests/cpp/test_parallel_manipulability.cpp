@@ -149,3 +149,27 @@ TEST_CASE("redundant parallel-driven 3-DOF arm: the optimum along the self-motio
   CHECK_THROWS_WITH(optimize_redundant_configuration(rm2, d2, assemble_arm(rm2, d2, Eigen::Vector2d(0.7, 2.4)), ee2, plane),
                     Catch::Contains("not redundant"));
 }
+
+TEST_CASE("parallel measures: autodiff gradient in motor coordinates equals differences through the assembly",
+          "[parallel][gradient]") {
+  const RigidLoopModel rm(load_closed_link_urdf(kModels + "/parallel_3dof.urdf"));
+  LoopData d(rm);
+  const int ee = rm.frame[static_cast<std::size_t>(rm.graph.frame_index("end_effector"))];
+  Task plane;
+  plane.rows = {0, 2};
+  const Eigen::Vector3d motors(0.8, 2.6, 0.4);
+  const Eigen::VectorXd q = assemble_arm(rm, d, motors);
+  for (auto kind : {ManipulabilityKind::Yoshikawa, ManipulabilityKind::InverseCondition, ManipulabilityKind::HarmonicMean}) {
+    const Eigen::VectorXd g = parallel_manipulability_gradient(rm, d, q, ee, kind, plane);
+    for (int k = 0; k < 3; ++k) {
+      const double h = 1e-6;
+      Eigen::Vector3d p = motors, n = motors;
+      p[k] += h;
+      n[k] -= h;
+      const double fd = (manipulability(parallel_task_jacobian(rm, d, assemble_arm(rm, d, p), ee, plane), kind) -
+                         manipulability(parallel_task_jacobian(rm, d, assemble_arm(rm, d, n), ee, plane), kind)) /
+                        (2 * h);
+      CHECK(g[k] == Approx(fd).epsilon(1e-5).margin(1e-8));
+    }
+  }
+}

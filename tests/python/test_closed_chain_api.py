@@ -511,3 +511,45 @@ def test_simulation_errors(four_bar, rigid):
         fd.simulate_rigid_loop(rm, np.zeros(2), np.zeros(3), t)
     with pytest.raises(flexdyn.ArgumentError, match="torque function returned 1 values, expected 3"):
         fd.simulate_rigid_loop(rm, assembled(rm, d, 0.4), np.zeros(3), t, lambda time, q, v: [1.0])
+
+
+def test_parallel_arm_measures_and_optimum():
+    """The redundant parallel-driven 3-DOF arm from Python: the motor-space Jacobian's Yoshikawa
+    measure equals the Cauchy-Binet closed form of absolute link angles, its autodiff gradient
+    equals differences through the assembly, and the optimiser keeps the end-effector in place."""
+    g = flexdyn.load_closed_link_urdf(MODELS / "parallel_3dof.urdf")
+    rm = flexdyn.RigidLoopModel(g)
+    d = flexdyn.LoopData(rm)
+    L = (0.5, 0.4, 0.25)
+
+    def assembled(m):
+        q = np.zeros(rm.nq)
+        vals = {"motor1": m[0], "motor2": m[1], "crank2_rod2": m[0] - m[1], "elbow": m[1] + np.pi - m[0],
+                "motor3": m[2], "crank3_rod3": m[0] - m[2], "bell_pivot": m[2] - m[0],
+                "bell_rod4": m[1] + np.pi - m[2], "wrist": m[2] - m[1] - np.pi}
+        for name, v in vals.items():
+            if rm.dof(name) >= 0:
+                q[rm.dof(name)] = v
+        return flexdyn.assemble(rm, d, q).q
+
+    motors = np.array([0.8, 2.6, 0.4])
+    q = assembled(motors)
+    phi = [motors[0], motors[1] + np.pi, motors[2]]
+    w2 = sum((L[i] * L[j] * np.sin(phi[i] - phi[j])) ** 2 for i in range(3) for j in range(i + 1, 3))
+    Ja = flexdyn.parallel_task_jacobian(rm, d, q, task=[0, 2])
+    assert np.isclose(flexdyn.manipulability(Ja), np.sqrt(w2), rtol=1e-9)
+    grad = flexdyn.parallel_manipulability_gradient(rm, d, q, task=[0, 2])
+    h = 1e-6
+    fd = [(flexdyn.manipulability(flexdyn.parallel_task_jacobian(rm, d, assembled(motors + h * e), task=[0, 2])) -
+           flexdyn.manipulability(flexdyn.parallel_task_jacobian(rm, d, assembled(motors - h * e), task=[0, 2]))) / (2 * h)
+          for e in np.eye(3)]
+    assert np.allclose(grad, fd, rtol=1e-5, atol=1e-8)
+    opt = flexdyn.optimize_redundant_configuration(rm, d, q, task=[0, 2])
+    assert opt["measure"] > opt["initial_measure"]
+    tree = rm.tree
+    td = tree.create_data()
+    flexdyn.forward_kinematics(tree, td, q)
+    p0 = flexdyn.frame_placement(tree, td, rm.frame[g.frame_index("end_effector")])[:3, 3]
+    flexdyn.forward_kinematics(tree, td, opt["q"])
+    p1 = flexdyn.frame_placement(tree, td, rm.frame[g.frame_index("end_effector")])[:3, 3]
+    assert np.allclose(p0[[0, 2]], p1[[0, 2]], atol=1e-9)

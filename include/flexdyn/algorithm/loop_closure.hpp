@@ -49,6 +49,10 @@ const Eigen::MatrixXd& loop_jacobian(const RigidLoopModel& m, LoopData& d, const
 Eigen::VectorXd loop_bias_acceleration(const RigidLoopModel& m, LoopData& d, const Eigen::VectorXd& q,
                                        const Eigen::VectorXd& v);
 
+/// d/de J(q + e dq) at e = 0: the constraint Jacobian's derivative along dq (nc x nv; Dual).
+Eigen::MatrixXd loop_jacobian_derivative(const RigidLoopModel& m, LoopData& d, const Eigen::VectorXd& q,
+                                         const Eigen::VectorXd& dq);
+
 struct AssemblyResult {
   Eigen::VectorXd q;
   int iterations = 0;

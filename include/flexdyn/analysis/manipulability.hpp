@@ -75,6 +75,8 @@ Vector6<double> frame_classical_acceleration(const Model& model, Data& data, con
                                              const Eigen::VectorXd& v, const Eigen::VectorXd& a, int frame);
 /// The measure `kind` of singular values s (largest first, zeros for lost directions).
 double measure_of_singular_values(const Eigen::VectorXd& s, ManipulabilityKind kind);
+/// Its first-order change when the singular values change by ds.
+double measure_derivative(const Eigen::VectorXd& s, const Eigen::VectorXd& ds, ManipulabilityKind kind);
 
 /// Task Jacobian of a frame at q (world-aligned axes at the frame origin), rows selected by `task`.
 Eigen::MatrixXd task_jacobian(const Model& model, Data& data, const Eigen::VectorXd& q, int frame,

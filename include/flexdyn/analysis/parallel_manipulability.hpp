@@ -11,8 +11,9 @@
 //
 // Redundant mechanisms (more actuated joints than task rows): optimize_redundant_configuration
 // moves along the self-motion (the null space of J_a) to the configuration that maximizes a
-// measure while the frame stays where it is (gradient projection with a position correction;
-// the gradient by central differences through the loop assembly).
+// measure while the frame stays where it is (gradient projection with a position correction; the
+// gradient of kinematic measures by autodiff, parallel_manipulability_gradient; of the dynamic one
+// by central differences through the loop assembly).
 #pragma once
 #include "flexdyn/algorithm/loop_closure.hpp"
 #include "flexdyn/analysis/manipulability.hpp"
@@ -30,6 +31,14 @@ Eigen::MatrixXd parallel_task_jacobian(const RigidLoopModel& m, LoopData& d, con
 DynamicManipulability parallel_dynamic_manipulability(const RigidLoopModel& m, LoopData& d, const Eigen::VectorXd& q,
                                                       const Eigen::VectorXd& v, int tree_frame,
                                                       const Task& task = Task(), double rank_tol = 1e-10);
+
+/// Gradient of a kinematic measure of J_a with respect to the actuated coordinates (size na), by
+/// forward-mode autodiff along the self-consistent motion dq = G e_k: dJ_a = dJ G + J dG with
+/// J_c,p dG_p = -dJ_c G (the constraints' derivative; dG's actuated rows are 0), then the
+/// singular values' first-order perturbation.
+Eigen::VectorXd parallel_manipulability_gradient(const RigidLoopModel& m, LoopData& d, const Eigen::VectorXd& q,
+                                                 int tree_frame, ManipulabilityKind kind = ManipulabilityKind::Yoshikawa,
+                                                 const Task& task = Task());
 
 struct RedundancyOptions {
   ManipulabilityKind kind = ManipulabilityKind::Yoshikawa;
