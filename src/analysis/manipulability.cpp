@@ -76,41 +76,7 @@ double measure_of(const Eigen::VectorXd& s, ManipulabilityKind kind) {
 
 }  // namespace
 
-Eigen::MatrixXd task_rows(const Matrix6X<double>& J6, const Task& task) {
-  const double L = task.length_scale;
-  if (!task.rows.empty()) {
-    Eigen::MatrixXd J(task.rows.size(), J6.cols());
-    for (std::size_t k = 0; k < task.rows.size(); ++k) {
-      const int r = task.rows[k];
-      if (r < 0 || r > 5) throw ArgumentError("task rows must be in 0..5 ([vx vy vz wx wy wz]), got " + std::to_string(r));
-      J.row(static_cast<Eigen::Index>(k)) = J6.row(r) * (r >= 3 ? L : 1.0);
-    }
-    return J;
-  }
-  switch (task.space) {
-    case TaskSpace::Translational: return J6.topRows<3>();
-    case TaskSpace::Rotational: return J6.bottomRows<3>();
-    case TaskSpace::Full: {
-      Eigen::MatrixXd J = J6;
-      J.bottomRows<3>() *= L;
-      return J;
-    }
-  }
-  return J6;
-}
 
-Vector6<double> frame_classical_acceleration(const Model& model, Data& data, const Eigen::VectorXd& q,
-                                             const Eigen::VectorXd& v, const Eigen::VectorXd& a, int frame) {
-  forward_kinematics(model, data, q, v, a);
-  const FrameTpl<double>& fr = model.frames[frame];
-  const Vector6<double> vf = fr.placement.act_inv_motion(data.v[fr.parent_joint]);
-  const Vector6<double> af = fr.placement.act_inv_motion(data.a[fr.parent_joint]);
-  const Eigen::Matrix3d R = data.oMi[fr.parent_joint].R * fr.placement.R;
-  Vector6<double> r;
-  r.head<3>() = R * (af.head<3>() + vf.tail<3>().cross(vf.head<3>()));
-  r.tail<3>() = R * af.tail<3>();
-  return r;
-}
 
 double measure_of_singular_values(const Eigen::VectorXd& s, ManipulabilityKind kind) { return measure_of(s, kind); }
 
@@ -139,25 +105,29 @@ Eigen::MatrixXd task_jacobian(const Model& model, Data& data, const Eigen::Vecto
   return task_rows(J6, task);
 }
 
+DynamicManipulability dynamic_ellipsoid(const Eigen::MatrixXd& J, const Eigen::MatrixXd& M, const Eigen::VectorXd& h,
+                                        const Eigen::VectorXd& drift, double rank_tol, const char* fn) {
+  const Eigen::LLT<Eigen::MatrixXd> llt(M);
+  if (llt.info() != Eigen::Success)
+    throw ModelError(std::string(fn) + ": the mass matrix is not positive definite at this configuration");
+  DynamicManipulability d;
+  d.JMinv = llt.solve(J.transpose()).transpose();
+  d.ellipsoid = manipulability_ellipsoid(d.JMinv, rank_tol);
+  d.ellipsoid.center = drift - d.JMinv * h;
+  d.measure = measure_of(d.ellipsoid.axes, ManipulabilityKind::Yoshikawa);
+  return d;
+}
+
 DynamicManipulability dynamic_manipulability(const Model& model, Data& data, const Eigen::VectorXd& q,
                                              const Eigen::VectorXd& v, int frame, const Task& task,
                                              double rank_tol) {
   const Eigen::MatrixXd J = task_jacobian(model, data, q, frame, task);
   const Eigen::MatrixXd M = crba(model, data, q);
   const Eigen::VectorXd h = nonlinear_effects(model, data, q, v);
-  const Eigen::LLT<Eigen::MatrixXd> llt(M);
-  if (llt.info() != Eigen::Success)
-    throw ModelError("dynamic_manipulability: the mass matrix is not positive definite at this configuration");
-  DynamicManipulability d;
-  d.JMinv = llt.solve(J.transpose()).transpose();
   // J_dot v: the frame's classical acceleration at q_dd = 0, world-aligned axes
   Matrix6X<double> a6(6, 1);
   a6.col(0) = frame_classical_acceleration(model, data, q, v, Eigen::VectorXd::Zero(model.nv), frame);
-  const Eigen::VectorXd Jdv = task_rows(a6, task).col(0);
-  d.ellipsoid = manipulability_ellipsoid(d.JMinv, rank_tol);
-  d.ellipsoid.center = Jdv - d.JMinv * h;
-  d.measure = measure_of(d.ellipsoid.axes, ManipulabilityKind::Yoshikawa);
-  return d;
+  return dynamic_ellipsoid(J, M, h, task_rows(a6, task).col(0), rank_tol, "dynamic_manipulability");
 }
 
 double measure_derivative(const Eigen::VectorXd& s, const Eigen::VectorXd& ds, ManipulabilityKind kind) {

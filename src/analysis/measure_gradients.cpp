@@ -1,4 +1,4 @@
-// Gradients dmeasure/dq of the dynamic and stochastic measures (analysis/manipulability.hpp):
+// Gradients dmeasure/dq of the dynamic and stochastic measures (SPEC §1.1-1.2, analysis/manipulability.hpp):
 // forward-mode autodiff (Dual) along each joint direction of the task Jacobian, the mass matrix,
 // the nonlinear effects and J_dot v, then the measure's own formula evaluated in Dual arithmetic
 // (Cholesky solves instead of singular value decompositions, so every step is differentiable).
@@ -17,19 +17,6 @@ namespace {
 using MatD = MatrixX<Dual>;
 using VecD = VectorX<Dual>;
 
-MatD dual_task_rows(const Matrix6X<Dual>& J6, const Task& task) {
-  std::vector<int> rows = task.rows;
-  if (rows.empty()) {
-    if (task.space == TaskSpace::Translational) rows = {0, 1, 2};
-    else if (task.space == TaskSpace::Rotational) rows = {3, 4, 5};
-    else rows = {0, 1, 2, 3, 4, 5};
-  }
-  const bool scale = !task.rows.empty() || task.space == TaskSpace::Full;
-  MatD J(static_cast<Eigen::Index>(rows.size()), J6.cols());
-  for (std::size_t k = 0; k < rows.size(); ++k)
-    J.row(static_cast<Eigen::Index>(k)) = J6.row(rows[k]) * Dual(rows[k] >= 3 && scale ? task.length_scale : 1.0);
-  return J;
-}
 
 /// The frame's task Jacobian and, for the dynamic measures, M, h and J_dot v, at q + eps e_k.
 struct DualTask {
@@ -45,20 +32,14 @@ DualTask dual_task(const ModelTpl<Dual>& md, DataTpl<Dual>& dd, const Eigen::Vec
   compute_joint_jacobians(md, dd, qd);
   Matrix6X<Dual> J6(6, md.nv);
   frame_jacobian(md, dd, frame, ReferenceFrame::LocalWorldAligned, J6);
-  t.J = dual_task_rows(J6, task);
+  t.J = task_rows<Dual>(J6, task);
   if (!dynamic) return t;
   const VecD vd = v.cast<Dual>();
   t.M = crba(md, dd, qd);
   t.h = nonlinear_effects(md, dd, qd, vd);
-  forward_kinematics(md, dd, qd, vd, VecD(VecD::Zero(md.nv)));
-  const FrameTpl<Dual>& fr = md.frames[frame];
-  const Vector6<Dual> vf = fr.placement.act_inv_motion(dd.v[fr.parent_joint]);
-  const Vector6<Dual> af = fr.placement.act_inv_motion(dd.a[fr.parent_joint]);
-  const Matrix3<Dual> R = dd.oMi[fr.parent_joint].R * fr.placement.R;
   Matrix6X<Dual> a6(6, 1);
-  a6.col(0).head<3>() = R * Vector3<Dual>(af.head<3>() + vf.tail<3>().cross(vf.head<3>()));
-  a6.col(0).tail<3>() = R * Vector3<Dual>(af.tail<3>());
-  t.Jdv = dual_task_rows(a6, task).col(0);
+  a6.col(0) = frame_classical_acceleration<Dual>(md, dd, qd, vd, VecD(VecD::Zero(md.nv)), frame);  // J_dot v
+  t.Jdv = task_rows<Dual>(a6, task).col(0);
   return t;
 }
 

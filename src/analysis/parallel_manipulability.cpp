@@ -18,12 +18,6 @@ void check_frame(const RigidLoopModel& m, int frame, const char* fn) {
   if (m.actuated.empty()) throw ArgumentError(std::string(fn) + ": the mechanism has no actuated joints");
 }
 
-Eigen::MatrixXd frame_jacobian6(const RigidLoopModel& m, LoopData& d, const Eigen::VectorXd& q, int frame) {
-  compute_joint_jacobians(m.tree, d.tree, q);
-  Matrix6X<double> J6(6, m.nv());
-  frame_jacobian(m.tree, d.tree, frame, ReferenceFrame::LocalWorldAligned, J6);
-  return J6;
-}
 
 /// Task coordinates of the frame's position (the task's translational rows; the rotational rows of
 /// a planar arm are taken as the angle about that axis, which has no global coordinate: they are
@@ -71,7 +65,7 @@ Eigen::MatrixXd parallel_task_jacobian(const RigidLoopModel& m, LoopData& d, con
                                        const Task& task) {
   check_frame(m, frame, "parallel_task_jacobian");
   const Eigen::MatrixXd G = loop_velocity_map(m, d, q);
-  return task_rows(frame_jacobian6(m, d, q, frame), task) * G;
+  return task_jacobian(m.tree, d.tree, q, frame, task) * G;
 }
 
 DynamicManipulability parallel_dynamic_manipulability(const RigidLoopModel& m, LoopData& d, const Eigen::VectorXd& q,
@@ -81,32 +75,24 @@ DynamicManipulability parallel_dynamic_manipulability(const RigidLoopModel& m, L
   if (v.size() != m.nv())
     throw ArgumentError("parallel_dynamic_manipulability: v must have size " + std::to_string(m.nv()));
   const Eigen::MatrixXd G = loop_velocity_map(m, d, q);
-  const Eigen::MatrixXd J = task_rows(frame_jacobian6(m, d, q, frame), task);
+  const Eigen::MatrixXd J = task_jacobian(m.tree, d.tree, q, frame, task);
   const Eigen::MatrixXd Ja = J * G;
   const Eigen::MatrixXd M = crba(m.tree, d.tree, q);
   const Eigen::VectorXd h = nonlinear_effects(m.tree, d.tree, q, v);
   const Eigen::VectorXd gv =
       assemble_acceleration(m, d, q, v, Eigen::VectorXd::Zero(static_cast<Eigen::Index>(m.actuated.size())));
-  const Eigen::MatrixXd Ma = G.transpose() * M * G;
-  const Eigen::VectorXd ha = G.transpose() * (h + M * gv);
-  const Eigen::LLT<Eigen::MatrixXd> llt(Ma);
-  if (llt.info() != Eigen::Success)
-    throw ModelError("parallel_dynamic_manipulability: the actuator-space mass matrix is not positive definite");
-  DynamicManipulability r;
-  r.JMinv = llt.solve(Ja.transpose()).transpose();
   Matrix6X<double> a6(6, 1);
   a6.col(0) = frame_classical_acceleration(m.tree, d.tree, q, v, gv, frame);  // J g_v + J_dot v
-  r.ellipsoid = manipulability_ellipsoid(r.JMinv, rank_tol);
-  r.ellipsoid.center = task_rows(a6, task).col(0) - r.JMinv * ha;
-  r.measure = measure_of_singular_values(r.ellipsoid.axes, ManipulabilityKind::Yoshikawa);
-  return r;
+  // actuator space: M_a = G^T M G, h_a = G^T (h + M g_v)
+  return dynamic_ellipsoid(Ja, G.transpose() * M * G, G.transpose() * (h + M * gv), task_rows(a6, task).col(0),
+                           rank_tol, "parallel_dynamic_manipulability");
 }
 
 Eigen::VectorXd parallel_manipulability_gradient(const RigidLoopModel& m, LoopData& d, const Eigen::VectorXd& q,
                                                  int frame, ManipulabilityKind kind, const Task& task) {
   check_frame(m, frame, "parallel_manipulability_gradient");
   const Eigen::MatrixXd G = loop_velocity_map(m, d, q);
-  const Eigen::MatrixXd J = task_rows(frame_jacobian6(m, d, q, frame), task);
+  const Eigen::MatrixXd J = task_jacobian(m.tree, d.tree, q, frame, task);
   const Eigen::MatrixXd Ja = J * G;
   if (Ja.rows() > Ja.cols())
     throw ArgumentError("parallel_manipulability_gradient: more task rows than actuated joints: every measure is 0");

@@ -69,10 +69,53 @@ struct Ellipsoid {
 Ellipsoid manipulability_ellipsoid(const Eigen::MatrixXd& J, double rank_tol = 1e-10);
 
 /// The rows of a world-aligned 6 x n frame Jacobian [v; w] that `task` selects (angular rows scaled).
-Eigen::MatrixXd task_rows(const Matrix6X<double>& J6, const Task& task);
+template <typename S>
+MatrixX<S> task_rows(const Matrix6X<S>& J6, const Task& task) {
+  const S L(task.length_scale);
+  if (!task.rows.empty()) {
+    MatrixX<S> J(static_cast<Eigen::Index>(task.rows.size()), J6.cols());
+    for (std::size_t k = 0; k < task.rows.size(); ++k) {
+      const int r = task.rows[k];
+      if (r < 0 || r > 5) throw ArgumentError("task rows must be in 0..5 ([vx vy vz wx wy wz]), got " + std::to_string(r));
+      J.row(static_cast<Eigen::Index>(k)) = r >= 3 ? MatrixX<S>(J6.row(r) * L) : MatrixX<S>(J6.row(r));
+    }
+    return J;
+  }
+  switch (task.space) {
+    case TaskSpace::Translational: return J6.template topRows<3>();
+    case TaskSpace::Rotational: return J6.template bottomRows<3>();
+    case TaskSpace::Full: {
+      MatrixX<S> J = J6;
+      J.template bottomRows<3>() *= L;
+      return J;
+    }
+  }
+  return J6;
+}
+
+namespace detail {
+template <typename T>
+struct non_deduced {
+  using type = T;
+};
+}  // namespace detail
+
 /// Classical acceleration [a_origin; w_dot] of a frame (world-aligned axes) at (q, v, a).
-Vector6<double> frame_classical_acceleration(const Model& model, Data& data, const Eigen::VectorXd& q,
-                                             const Eigen::VectorXd& v, const Eigen::VectorXd& a, int frame);
+template <typename S>
+Vector6<S> frame_classical_acceleration(const ModelTpl<S>& model, DataTpl<S>& data,
+                                        const typename detail::non_deduced<VectorX<S>>::type& q,
+                                        const typename detail::non_deduced<VectorX<S>>::type& v,
+                                        const typename detail::non_deduced<VectorX<S>>::type& a, int frame) {
+  forward_kinematics(model, data, q, v, a);
+  const FrameTpl<S>& fr = model.frames[frame];
+  const Vector6<S> vf = fr.placement.act_inv_motion(data.v[fr.parent_joint]);
+  const Vector6<S> af = fr.placement.act_inv_motion(data.a[fr.parent_joint]);
+  const Matrix3<S> R = data.oMi[fr.parent_joint].R * fr.placement.R;
+  Vector6<S> r;
+  r.template head<3>() = R * Vector3<S>(af.template head<3>() + vf.template tail<3>().cross(vf.template head<3>()));
+  r.template tail<3>() = R * Vector3<S>(af.template tail<3>());
+  return r;
+}
 /// The measure `kind` of singular values s (largest first, zeros for lost directions).
 double measure_of_singular_values(const Eigen::VectorXd& s, ManipulabilityKind kind);
 /// Its first-order change when the singular values change by ds.
@@ -87,6 +130,12 @@ struct DynamicManipulability {
   Ellipsoid ellipsoid;  ///< semi-axes and directions of J M^-1, centre b
   Eigen::MatrixXd JMinv;
 };
+/// The dynamic ellipsoid of x_dd = J M^-1 u + (drift - J M^-1 h) (Yoshikawa 1985, SPEC §1.2): the
+/// measure, axes, directions and centre from a task Jacobian J, an SPD mass matrix M, the bias h
+/// and the task acceleration at zero input `drift` (J_dot v, or its closed-loop version).
+DynamicManipulability dynamic_ellipsoid(const Eigen::MatrixXd& J, const Eigen::MatrixXd& M, const Eigen::VectorXd& h,
+                                        const Eigen::VectorXd& drift, double rank_tol = 1e-10,
+                                        const char* fn = "dynamic_ellipsoid");
 /// Dynamic manipulability of a frame at (q, v) (v = 0: gravity shift only).
 DynamicManipulability dynamic_manipulability(const Model& model, Data& data, const Eigen::VectorXd& q,
                                              const Eigen::VectorXd& v, int frame, const Task& task = Task(),

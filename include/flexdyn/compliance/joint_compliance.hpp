@@ -87,6 +87,22 @@ struct CompliantJointParams {
       throw ModelError("joint '" + joint + "': rotor damping must be >= 0, got " + std::to_string(rotor_damping));
   }
 
+  /// Direct-drive and passive joints turn freely about `axis`: the rotational stiffness and damping
+  /// must be the same about every axis perpendicular to it (the bearing's tilt), so the free axial
+  /// angle is exact (compliance/joint_spring.hpp, direct_joint_spring). Throws ModelError naming `joint`.
+  void check_isotropic_tilt(const Eigen::Vector3d& axis, const std::string& joint) const {
+    const Eigen::Vector3d a = axis.normalized();
+    const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - a * a.transpose();
+    for (const auto& [K, what] : {std::pair<const Eigen::Matrix3d*, const char*>{&K_r, "rotational stiffness"},
+                                  std::pair<const Eigen::Matrix3d*, const char*>{&B_r, "rotational damping"}}) {
+      const Eigen::Matrix3d Kp = P * (*K) * P;
+      const double k = 0.5 * Kp.trace();
+      if ((Kp - k * P).cwiseAbs().maxCoeff() > 1e-9 * (1.0 + std::abs(k)))
+        throw ModelError("joint '" + joint + "': a direct-drive or passive compliant joint needs its " + what +
+                         " equal about all axes perpendicular to the joint axis");
+    }
+  }
+
  private:
   static void check_spd(const Eigen::Matrix3d& M, const char* what, const std::string& joint, bool definite) {
     if (!M.allFinite()) throw ModelError("joint '" + joint + "': " + what + " has non-finite entries");

@@ -121,7 +121,7 @@ class ClosedLinkModel {
     j.axis = axis.normalized();
     j.params = params;
     j.update_constants();
-    if (params.drive != DriveType::Gear) check_isotropic_tilt(j, joint_name);
+    if (params.drive != DriveType::Gear) params.check_isotropic_tilt(j.axis, joint_name);
     const int index = njoints();
     joints.push_back(j);
     plus[ir].push_back(index);
@@ -193,19 +193,6 @@ class ClosedLinkModel {
     if (ev[2] > ev[0] + ev[1] + 1e-9 * ev[2])
       throw ModelError("link '" + link + "': inertia violates the triangle inequality (eigenvalues " +
                        std::to_string(ev[0]) + ", " + std::to_string(ev[1]) + ", " + std::to_string(ev[2]) + ")");
-  }
-
-  /// Passive and direct-drive joints rotate freely about the axis: the tilt stiffness and damping
-  /// must be the same about every axis perpendicular to it (compliance/joint_spring.hpp).
-  static void check_isotropic_tilt(const ClosedLinkJoint& j, const std::string& joint) {
-    const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - j.axis * j.axis.transpose();
-    for (const Eigen::Matrix3d* K : {&j.params.K_r, &j.params.B_r}) {
-      const Eigen::Matrix3d Kp = P * (*K) * P;
-      const double k = 0.5 * Kp.trace();
-      if ((Kp - k * P).cwiseAbs().maxCoeff() > 1e-9 * (1.0 + std::abs(k)))
-        throw ModelError("joint '" + joint + "': a passive or direct-drive joint needs its rotational stiffness and "
-                         "damping equal about all axes perpendicular to the joint axis");
-    }
   }
 };
 

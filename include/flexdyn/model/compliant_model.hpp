@@ -83,8 +83,7 @@ struct CompliantModel {
               name + "/rotor");
           augmented.append_body(rotor_joint[i], Inertia(0.0, Vector3<double>::Zero(), p.rotor_inertia));
         } else {
-          check_isotropic_tilt(p.K_r, jm.axis, name, "rotational stiffness");
-          check_isotropic_tilt(p.B_r, jm.axis, name, "rotational damping");
+          p.check_isotropic_tilt(jm.axis, name);
         }
         link_joint[i] = augmented.add_joint(
             parent, JointModelTpl<double>::make(JointType::FreeFlyer, Vector3<double>::UnitZ()),
@@ -107,18 +106,6 @@ struct CompliantModel {
   Eigen::VectorXd undeformed_velocity(const Eigen::VectorXd& q_rigid, const Eigen::VectorXd& v_rigid) const;
 
  private:
-  /// Direct and passive joints: the rotational stiffness and damping must be the same about every
-  /// axis perpendicular to the joint axis (the bearing's tilt), so the free axial angle is exact.
-  static void check_isotropic_tilt(const Eigen::Matrix3d& K, const Eigen::Vector3d& a, const std::string& joint,
-                                   const char* what) {
-    const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - a * a.transpose();
-    const Eigen::Matrix3d Kp = P * K * P;
-    const double k = 0.5 * Kp.trace();
-    if ((Kp - k * P).cwiseAbs().maxCoeff() > 1e-9 * (1.0 + std::abs(k)))
-      throw ModelError("joint '" + joint + "': a " + std::string("direct-drive or passive compliant joint needs its ") +
-                       what + " equal about all axes perpendicular to the joint axis");
-  }
-
   void copy_limits(int rigid_joint, int aug_joint) {
     const auto& jr = rigid.joints[rigid_joint];
     const auto& ja = augmented.joints[aug_joint];
