@@ -199,12 +199,10 @@ class ClosedLinkOde : public Ode {
       }
     }
   }
-  int jacobian_sweeps() const { return static_cast<int>(sweeps_.size()); }
   long jacobian_nonzeros() const override { return nonzeros_; }
 
   const Eigen::VectorXd& u() const { return u_; }
   const ClosedLinkData& data() const { return d_; }
-  const ClosedLinkState& state() const { return x_; }
 
  private:
   /// One Dual sweep: the seeded columns and, per row, the column its derivative belongs to (-1: none).
@@ -366,7 +364,6 @@ class RigidLoopDae : public Dae {
     tau_ = Eigen::VectorXd::Zero(n_);
   }
   int size() const override { return 2 * n_ + 2 * m_rows_; }
-  int independent_rows() const { return m_rows_; }
 
   void residual(double t, const Eigen::VectorXd& y, const Eigen::VectorXd& yp, Eigen::VectorXd& r) override {
     const Eigen::VectorXd q = y.head(n_), v = y.segment(n_, n_);
@@ -382,14 +379,11 @@ class RigidLoopDae : public Dae {
     for (int k = 0; k < m_rows_; ++k) r[2 * n_ + m_rows_ + k] = phi[rows_[static_cast<std::size_t>(k)]];
   }
 
-  Eigen::VectorXd initial_rates(double t0, const Eigen::VectorXd& y0) override {
-    const Eigen::VectorXd q = y0.head(n_), v = y0.segment(n_, n_);
-    torques(t0, q, v);
-    const ConstrainedDynamics cd =
-        constrained_forward_dynamics(m_, d_, q, v, tau_, 0, 0, o_.loop);
+  /// y'(t0) = [v0, a0, 0, 0], a0 from the constrained dynamics that initial_state solved.
+  Eigen::VectorXd initial_rates(double, const Eigen::VectorXd& y0) override {
     Eigen::VectorXd yp = Eigen::VectorXd::Zero(size());
-    yp.head(n_) = v;
-    yp.segment(n_, n_) = cd.a;
+    yp.head(n_) = y0.segment(n_, n_);
+    yp.segment(n_, n_) = a0_;
     return yp;
   }
 
@@ -397,6 +391,7 @@ class RigidLoopDae : public Dae {
   Eigen::VectorXd initial_state(double t0, const Eigen::VectorXd& q, const Eigen::VectorXd& v) {
     torques(t0, q, v);
     const ConstrainedDynamics cd = constrained_forward_dynamics(m_, d_, q, v, tau_, 0, 0, o_.loop);
+    a0_ = cd.a;
     // J^T lambda_full = J_s^T lambda_s: least squares on the selected rows
     const Eigen::MatrixXd J = loop_jacobian(m_, d_, q);
     const Eigen::MatrixXd Js = select(J);
@@ -443,7 +438,7 @@ class RigidLoopDae : public Dae {
   RigidLoopSimulationOptions o_;
   int n_, m_rows_ = 0;
   std::vector<int> rows_;
-  Eigen::VectorXd tau_;
+  Eigen::VectorXd tau_, a0_;
 };
 
 }  // namespace
