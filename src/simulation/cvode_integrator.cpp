@@ -14,11 +14,13 @@
 #include <sunmatrix/sunmatrix_sparse.h>
 
 #include <algorithm>
+#include <memory>
 #include <tuple>
 #include <cstdlib>
 #include <exception>
 #include <sstream>
 
+#include "block_band_lu.hpp"
 #include "ode.hpp"
 #include "sundials_support.hpp"
 
@@ -42,15 +44,84 @@ struct CvodeRun {
   std::string message;          ///< the last message of SUNDIALS' error handler
   std::exception_ptr failure;   ///< an exception thrown inside a callback
   Eigen::VectorXd ybuf, fbuf;
+  std::unique_ptr<struct BlockNewton> block;  ///< the block-banded reduced Newton system, if used
 
-  ~CvodeRun() {
+  ~CvodeRun();
+};
+
+// --- the block-banded reduced Newton system ------------------------------------------------------
+// CVODE's Newton matrix is I - gamma J with J = [[0, I], [A_x, A_v]] in (positions, rates). With
+// the positions' rows eliminated (dx = b_x + gamma dv) the rates solve
+//   S dv = b_v + gamma A_x b_x,   S = I - gamma A_v - gamma^2 A_x,
+// and when the ODE declares a block band (newton_block_size), A_x, A_v and S are kept as
+// block-banded matrices: CVODE gets our linear-system function (so it keeps no band copy of its
+// own), a placeholder matrix and a linear solver that factors S by block LU.
+struct BlockNewton {
+  BlockBandMatrix Ax, Av, S;
+  std::vector<int> pos, vel;            ///< full index of reduced position / rate k
+  std::vector<int> pos_of, vel_of;      ///< reduced index of a full index (-1: not one)
+  double gamma = 0;                     ///< the gamma S was formed with
+  std::vector<double> bx, dv;           ///< b's positions; the rates' right-hand side, then dv
+  sunindextype last_flag = 0;
+
+  explicit BlockNewton(const Ode& ode)
+      : pos(ode.positions), vel(ode.rates), pos_of(static_cast<std::size_t>(ode.size()), -1),
+        vel_of(static_cast<std::size_t>(ode.size()), -1), bx(ode.positions.size()),
+        dv(ode.positions.size()) {
+    const int m = static_cast<int>(pos.size()), b = ode.newton_block_size;
+    if (b <= 0 || m % b != 0)
+      throw SimulationError("CVODE: the ODE's Newton blocks (" + std::to_string(b) + ") do not divide its " +
+                            std::to_string(m) + " rates");
+    for (int k = 0; k < m; ++k) {
+      pos_of[static_cast<std::size_t>(pos[static_cast<std::size_t>(k)])] = k;
+      vel_of[static_cast<std::size_t>(vel[static_cast<std::size_t>(k)])] = k;
+    }
+    Ax = BlockBandMatrix(m / b, b, ode.newton_block_lower, ode.newton_block_upper);
+    Av = Ax;
+    S = Ax;
+  }
+
+  /// An entry of J: rates' rows go to A_x or A_v (the positions' rows are [0, I] by construction).
+  void put(int row, int col, double v) {
+    const int i = vel_of[static_cast<std::size_t>(row)];
+    if (i < 0) return;
+    const int jx = pos_of[static_cast<std::size_t>(col)], jv = vel_of[static_cast<std::size_t>(col)];
+    const int b = Ax.block_size(), j = jx >= 0 ? jx : jv;
+    if (j < 0 || !Ax.in_band(i / b, j / b)) return;  // outside the declared blocks: neglected
+    (jx >= 0 ? Ax : Av).at(i, j) = v;
+  }
+
+  void form(double g) {
+    gamma = g;
+    const std::vector<double>&ax = Ax.data(), &av = Av.data();
+    std::vector<double>& s = S.data();
+    for (std::size_t k = 0; k < s.size(); ++k) s[k] = -g * av[k] - g * g * ax[k];
+    const int b = S.block_size();
+    for (int I = 0; I < S.blocks(); ++I)
+      for (int c = 0; c < b; ++c) S.block(I, I)[c * b + c] += 1.0;
+  }
+
+  /// xx = (I - gamma J)^-1 bb with the factors of S.
+  void solve(const double* bb, double* xx) {
+    const std::size_t m = pos.size();
+    for (std::size_t k = 0; k < m; ++k) bx[k] = bb[pos[k]];
+    Ax.multiply(bx.data(), dv.data());
+    for (std::size_t k = 0; k < m; ++k) dv[k] = bb[vel[k]] + gamma * dv[k];
+    block_band_solve(S, dv.data());
+    for (std::size_t k = 0; k < m; ++k) {
+      xx[vel[k]] = dv[k];
+      xx[pos[k]] = bx[k] + gamma * dv[k];
+    }
+  }
+};
+
+CvodeRun::~CvodeRun() {
     if (LS) SUNLinSolFree(LS);
     if (A) SUNMatDestroy(A);
     if (y) N_VDestroy(y);
     if (mem) CVodeFree(&mem);
     if (ctx) SUNContext_Free(&ctx);
-  }
-};
+}
 
 
 std::string flag_name(int flag) { return sundials_flag_name(CVodeGetReturnFlagName, flag); }
@@ -316,6 +387,62 @@ SUNLinearSolver make_schur_solver(const Ode& ode, SUNContext ctx) {
   return LS;
 }
 
+// CVODE's linear-system function: J (when CVODE does not let us reuse it) and S = I - gamma J reduced.
+int block_linsys_cb(realtype t, N_Vector y, N_Vector, SUNMatrix, booleantype jok, booleantype* jcur, realtype gamma,
+                    void* data, N_Vector, N_Vector, N_Vector) {
+  auto& r = *static_cast<CvodeRun*>(data);
+  BlockNewton& bn = *r.block;
+  try {
+    *jcur = jok ? SUNFALSE : SUNTRUE;
+    if (!jok) {
+      r.ybuf = view(y);
+      bn.Ax.set_zero();
+      bn.Av.set_zero();
+      r.ode->band_jacobian(t, r.ybuf, [&bn](int i, int j, double v) { bn.put(i, j, v); });
+    }
+    bn.form(gamma);
+    return 0;
+  } catch (...) {
+    r.failure = std::current_exception();
+    return -1;
+  }
+}
+
+BlockNewton& block_newton(SUNLinearSolver LS) { return *static_cast<BlockNewton*>(LS->content); }
+
+/// The linear solver over BlockNewton (owned by the run, not by the solver); the matrix CVODE is
+/// given is a placeholder that only names the type.
+SUNLinearSolver make_block_solver(BlockNewton& bn, SUNContext ctx) {
+  SUNLinearSolver LS = SUNLinSolNewEmpty(ctx);
+  if (!LS) return nullptr;
+  LS->content = &bn;
+  LS->ops->gettype = [](SUNLinearSolver) { return SUNLINEARSOLVER_DIRECT; };
+  LS->ops->getid = [](SUNLinearSolver) { return SUNLINEARSOLVER_CUSTOM; };
+  LS->ops->setup = [](SUNLinearSolver L, SUNMatrix) {
+    BlockNewton& b = block_newton(L);
+    b.last_flag = block_band_factor(b.S) ? SUNLS_SUCCESS : SUNLS_LUFACT_FAIL;  // > 0: recoverable
+    return static_cast<int>(b.last_flag);
+  };
+  LS->ops->solve = [](SUNLinearSolver L, SUNMatrix, N_Vector x, N_Vector b, realtype) {
+    block_newton(L).solve(N_VGetArrayPointer(b), N_VGetArrayPointer(x));
+    return N_VGetArrayPointer(x) && view(x).allFinite() ? SUNLS_SUCCESS : SUNLS_PACKAGE_FAIL_REC;
+  };
+  LS->ops->lastflag = [](SUNLinearSolver L) { return block_newton(L).last_flag; };
+  LS->ops->free = [](SUNLinearSolver L) {
+    if (!L) return 0;
+    L->content = nullptr;
+    SUNLinSolFreeEmpty(L);
+    return 0;
+  };
+  return LS;
+}
+
+SUNMatrix make_placeholder_matrix(SUNContext ctx) {
+  SUNMatrix A = SUNMatNewEmpty(ctx);
+  if (A) A->ops->getid = [](SUNMatrix) { return SUNMATRIX_CUSTOM; };
+  return A;
+}
+
 }  // namespace
 
 void integrate_cvode(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd& t_out, const SimulationOptions& opt,
@@ -349,7 +476,12 @@ void integrate_cvode(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd&
   r.sparse = solver == SimulationOptions::LinearSolver::Sparse;
   if (r.sparse && opt.jacobian != SimulationOptions::Jacobian::Autodiff)
     throw ArgumentError("the sparse (KLU) solver needs the autodiff Jacobian (CVODE has no sparse difference quotients)");
-  if (r.sparse)
+  const bool blocks = solver == SimulationOptions::LinearSolver::ReducedBand && ode.newton_block_size > 0 &&
+                      opt.jacobian == SimulationOptions::Jacobian::Autodiff;
+  if (blocks) {
+    r.block = std::make_unique<BlockNewton>(ode);
+    r.A = make_placeholder_matrix(r.ctx);
+  } else if (r.sparse)
     r.A = SUNSparseMatrix(N, N, static_cast<sunindextype>(ode.jacobian_nonzeros()) + N, CSC_MAT, r.ctx);
   else if (solver == SimulationOptions::LinearSolver::ReducedBand)
     r.A = SUNBandMatrixStorage(N, mu, ml, mu, r.ctx);  // never factored: no room for pivoting
@@ -359,12 +491,15 @@ void integrate_cvode(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd&
   switch (solver) {
     case SimulationOptions::LinearSolver::Dense: r.LS = SUNLinSol_Dense(r.y, r.A, r.ctx); break;
     case SimulationOptions::LinearSolver::Band: r.LS = SUNLinSol_Band(r.y, r.A, r.ctx); break;
-    case SimulationOptions::LinearSolver::ReducedBand: r.LS = make_schur_solver(ode, r.ctx); break;
+    case SimulationOptions::LinearSolver::ReducedBand:
+      r.LS = blocks ? make_block_solver(*r.block, r.ctx) : make_schur_solver(ode, r.ctx);
+      break;
     case SimulationOptions::LinearSolver::Sparse: r.LS = SUNLinSol_KLU(r.y, r.A, r.ctx); break;
   }
   if (!r.LS) throw SimulationError("CVODE: could not create the linear solver");
   check(CVodeSetLinearSolver(r.mem, r.LS, r.A), "CVodeSetLinearSolver", r);
-  if (opt.jacobian == SimulationOptions::Jacobian::Autodiff) check(CVodeSetJacFn(r.mem, jac_cb), "CVodeSetJacFn", r);
+  if (blocks) check(CVodeSetLinSysFn(r.mem, block_linsys_cb), "CVodeSetLinSysFn", r);
+  else if (opt.jacobian == SimulationOptions::Jacobian::Autodiff) check(CVodeSetJacFn(r.mem, jac_cb), "CVodeSetJacFn", r);
   if (ode.has_projection()) {
     check(CVodeSetProjFn(r.mem, proj_cb), "CVodeSetProjFn", r);
     check(CVodeSetProjErrEst(r.mem, SUNFALSE), "CVodeSetProjErrEst", r);

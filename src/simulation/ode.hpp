@@ -35,6 +35,12 @@ class Ode {
   /// derivatives are not their rates (quaternions) leave them empty: no Newmark-beta, no
   /// reduced Newton systems.
   std::vector<int> positions, rates;
+  /// Block structure of the rates' Newton system, in the order of `positions`/`rates`: blocks of
+  /// newton_block_size unknowns (0: none declared), coupled to at most newton_block_lower blocks
+  /// before and newton_block_upper after (a chain joint's 7 deformation and rotor coordinates are a
+  /// block; its parent and child are its neighbours). Declared, CVODE's default solver factors
+  /// that system by block LU in compact storage.
+  int newton_block_size = 0, newton_block_lower = 0, newton_block_upper = 0;
 };
 
 using OutputFn = std::function<void(int k, double t, const Eigen::VectorXd& y)>;

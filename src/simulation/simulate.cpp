@@ -84,6 +84,9 @@ class CompliantArmOde : public Ode {
         if (j <= i) below = std::max(below, i - j);
         if (j >= i) above = std::max(above, j - i);
       }
+    newton_block_size = 7;
+    newton_block_lower = below;
+    newton_block_upper = above;
     ml_ = 14 * below + 13;
     mu_ = std::max(14 * above + 6, 7);
     for (int i = 1; i <= n_; ++i)

@@ -178,6 +178,48 @@ TEST_CASE("the seed arm under PD control: CVODE, RK4 and Newmark agree", "[simul
   CHECK_THROWS_WITH(simulate(sm, x0, xd0, t, pd, klu), Catch::Contains("autodiff"));
 }
 
+TEST_CASE("the block-banded Newton solver follows the dense one on a branched tree", "[simulation][solver]") {
+  // base -> j1 -> {j2 -> j3, j4 -> j5 -> j6} (depth-first): the siblings j2 and j4 couple blocks two apart
+  Model m;
+  const int parent[] = {0, 0, 1, 2, 1, 4, 5};
+  for (int i = 1; i <= 6; ++i) {
+    const Eigen::Vector3d axis = Eigen::Vector3d::Unit(i % 3);
+    const SE3 X(Eigen::AngleAxisd(0.2 * i, Eigen::Vector3d::UnitX()).toRotationMatrix(),
+                Eigen::Vector3d(0.25, i % 2 ? 0.05 : -0.05, 0.0));
+    const int id = m.add_joint(parent[i], JointModelTpl<double>::make(JointType::Revolute, axis), X, "j" + std::to_string(i));
+    m.append_body(id, Inertia(1.0 + 0.1 * i, Eigen::Vector3d(0.1, 0.01, 0), Eigen::Vector3d(0.01, 0.02, 0.03).asDiagonal()));
+  }
+  CompliantJointParams p = CompliantJointParams::isotropic(1e7, 1e3, 1e5, 1e2);
+  p.rotor_inertia = 0.01 * Eigen::Matrix3d::Identity();
+  p.gear_ratio = 50;
+  const SmallDeformationModel sm(CompliantModel(m, std::vector<bool>(7, true), std::vector<CompliantJointParams>(7, p)));
+  const Eigen::VectorXd q0 = Eigen::VectorXd::Constant(6, 0.2), q1 = Eigen::VectorXd::Constant(6, 0.6);
+  auto traj = std::make_shared<PointToPointTrajectory>(q0, q1, 0.1, AccelerationProfile::SecondDegree);
+  PDController pd(sm, traj, true);
+  pd.kp.setConstant(50.0);
+  pd.kv.setConstant(2.0);
+  pd.km.setConstant(1.0);
+  const Eigen::VectorXd x0 = sm.undeformed_state(q0), xd0 = Eigen::VectorXd::Zero(sm.nx());
+  const Eigen::VectorXd t = linspace(0, 0.1, 6);
+  SimulationOptions blocks;  // the default: reduced, block-banded
+  blocks.rtol = 1e-9;
+  blocks.atol = 1e-12;
+  SimulationOptions dense = blocks;
+  dense.linear_solver = SimulationOptions::LinearSolver::Dense;
+  const SimulationResult rb = simulate(sm, x0, xd0, t, pd, blocks), rd = simulate(sm, x0, xd0, t, pd, dense);
+  const double scale = rd.x.cwiseAbs().maxCoeff(), moved = (rd.x.row(5) - rd.x.row(0)).cwiseAbs().maxCoeff();
+  INFO("motion " << moved << "; block solver: " << rb.stats.steps << " steps, " << rb.stats.nonlinear_iterations << " Newton iterations, "
+                        << rb.stats.nonlinear_convergence_failures << " convergence failures; dense: " << rd.stats.steps
+                        << " steps; max |x_block - x_dense| = " << (rb.x - rd.x).cwiseAbs().maxCoeff());
+  CHECK(moved > 0.1);
+  CHECK((rb.x - rd.x).cwiseAbs().maxCoeff() < 1e-6 * scale);
+  CHECK((rb.xd - rd.xd).cwiseAbs().maxCoeff() < 1e-5 * rd.xd.cwiseAbs().maxCoeff());
+  // an exact Newton matrix converges as fast as the dense one: no more failures, nearly the same work
+  CHECK(rb.stats.nonlinear_convergence_failures <= rd.stats.nonlinear_convergence_failures + 1);
+  CHECK(std::abs(rb.stats.steps - rd.stats.steps) <= rd.stats.steps / 10 + 2);
+  CHECK(rb.stats.nonlinear_iterations <= rd.stats.nonlinear_iterations + rd.stats.nonlinear_iterations / 50 + 2);
+}
+
 TEST_CASE("simulation errors are named: NaN controller, too many steps, bad times", "[simulation][errors]") {
   const SmallDeformationModel sm = torsion_pendulum(2e4);
   const Eigen::VectorXd x = Eigen::VectorXd::Constant(7, 1e-4), xd = Eigen::VectorXd::Zero(7);

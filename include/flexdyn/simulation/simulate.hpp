@@ -3,7 +3,8 @@
 //   CVODE BDF   adaptive, variable order, Newton iteration; the Jacobian from the
 //               autodiff scalar (Dual, compressed to the chain's block band: O(n) sweeps)
 //               or CVODE's difference quotients; the Newton systems reduced to the rates (the
-//               positions' rows are [I, -gamma I]) and solved banded, or band / dense as they are.
+//               positions' rows are [I, -gamma I]) and solved by block-banded LU, or band / dense
+//               as they are.
 //   IDA BDF     the same system in residual form y' - f(t, y) = 0 (the DAE path for closed chains
 //               and contacts), Jacobian c_j I - df/dy from the same autodiff band, band/dense solver.
 //   RK4         classical fixed step (the seed's 0.05 ms), cubic Hermite dense output.
@@ -36,7 +37,9 @@ struct SimulationOptions {
   enum class Jacobian { Autodiff, FiniteDifference };
   /// Band and Dense: SUNDIALS' direct solvers on the whole Newton system; ReducedBand (default):
   /// the position corrections are eliminated first (the system's second-order structure), and the
-  /// rates' system, half the size and half the bandwidth, goes to SUNDIALS' band solver. Sparse:
+  /// rates' system, half the size, is kept in compact block-banded storage (one 7 x 7 block per
+  /// joint and neighbour) and factored by block LU; CVODE keeps no band copy of its own (with
+  /// difference-quotient Jacobians the reduced system goes to SUNDIALS' band solver). Sparse:
   /// KLU (SuiteSparse) on the compressed-sparse-column Newton matrix (CVODE; autodiff Jacobian),
   /// for graphs whose Jacobian is sparse but not narrowly banded (closed chains).
   enum class LinearSolver { ReducedBand, Band, Dense, Sparse };

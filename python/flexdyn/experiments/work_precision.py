@@ -1,7 +1,7 @@
 """Work-precision of the integrators on the seed's 6-DOF arm (Table 8.2) over 1 s of the ch. 8
 motion (PD control, every joint 0.5 rad in 1 s on the 2nd-degree curve): wall time versus the
 end-effector position error against a reference computed by CVODE at rtol 1e-12, for CVODE
-(BDF, autodiff band Jacobian, reduced band solver) at several tolerances (atol = 1e-4 rtol), RK4 at 0.05 ms and other steps, and
+(BDF, autodiff band Jacobian, reduced block-banded Newton solver) at several tolerances (atol = 1e-4 rtol), RK4 at 0.05 ms and other steps, and
 Newmark-beta at 1 ms and 0.05 ms. The seed used RK4 at 0.05 ms and Newmark-beta at 1 ms.
 Target: CVODE reaches 1e-6 m at least 10x faster than RK4 at 0.05 ms.
 Wall times are the median of 3 runs of the C++ integration (no Python in the loop). NumPy's
@@ -29,7 +29,8 @@ def main():
     x0 = flexdyn.small_static_deflection(sm, Q0)["x"]
     xd0 = np.zeros(sm.nx)
     runs = [("cvode", dict(rtol=r, atol=r * 1e-4), f"CVODE rtol {r:g}") for r in
-            ([1e-4, 1e-6, 1e-8] if args.quick else [1e-3, 5e-4, 2e-4, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10])]
+            ([1e-4, 1e-6, 1e-8] if args.quick else
+              [1e-3, 5e-4, 2e-4, 1e-4, 5e-5, 3e-5, 2e-5, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10])]
     runs += [("rk4", dict(step=h), f"RK4 {1e3 * h:g} ms") for h in
              ([5e-5, 2e-4] if args.quick else [5e-5, 1e-4, 2e-4, 4e-4])]
     runs += [("newmark", dict(step=h), f"Newmark {1e3 * h:g} ms") for h in
