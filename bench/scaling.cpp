@@ -1,6 +1,10 @@
-// Scaling of compliant forward dynamics (gear drive; exact and small-deformation
-// modes) on serial chains n = 10 ... 1000: median time per call versus n and the fitted exponent of
-// t ~ n^p (p = 1 for an O(n) algorithm). Benchmarks measure; they never fail.
+// Scaling on serial chains n = 10 ... 1000 of
+//  - compliant forward dynamics (gear drive; exact and small-deformation modes): median time per
+//    call versus n and the fitted exponent of t ~ n^p (p = 1 for an O(n) algorithm);
+//  - time integration with CVODE (small-deformation mode): wall time per simulated second and per
+//    step, for a struck chain (the target: t(1000) / t(100) <= 12) and a chain held under gravity;
+//  - the closed-link (free-body) model of the same chains under KLU and the dense solver.
+// Benchmarks measure; they never fail.
 //   flexdyn_bench_scaling [--json FILE] [--quick]
 #include <flexdyn/flexdyn.hpp>
 

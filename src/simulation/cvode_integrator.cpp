@@ -91,6 +91,7 @@ struct BlockNewton {
     (jx >= 0 ? Ax : Av).at(i, j) = v;
   }
 
+  /// S = I - g A_v - g^2 A_x, factored by the solver's setup.
   void form(double g) {
     gamma = g;
     const std::vector<double>&ax = Ax.data(), &av = Av.data();
@@ -425,7 +426,7 @@ SUNLinearSolver make_block_solver(BlockNewton& bn, SUNContext ctx) {
   };
   LS->ops->solve = [](SUNLinearSolver L, SUNMatrix, N_Vector x, N_Vector b, realtype) {
     block_newton(L).solve(N_VGetArrayPointer(b), N_VGetArrayPointer(x));
-    return N_VGetArrayPointer(x) && view(x).allFinite() ? SUNLS_SUCCESS : SUNLS_PACKAGE_FAIL_REC;
+    return view(x).allFinite() ? SUNLS_SUCCESS : SUNLS_PACKAGE_FAIL_REC;  // > 0: recoverable
   };
   LS->ops->lastflag = [](SUNLinearSolver L) { return block_newton(L).last_flag; };
   LS->ops->free = [](SUNLinearSolver L) {
