@@ -49,6 +49,7 @@ add_library(flexdyn
   src/simulation/simulate.cpp
   src/simulation/cvode_integrator.cpp
   src/simulation/block_band_lu.cpp
+  src/simulation/exact_simulation.cpp
   src/simulation/ida_integrator.cpp
   src/simulation/fixed_step.cpp
   src/analysis/manipulability.cpp

@@ -29,6 +29,7 @@
 #include "flexdyn/simulation/trajectory.hpp"
 #include "flexdyn/simulation/controller.hpp"
 #include "flexdyn/simulation/simulate.hpp"
+#include "flexdyn/simulation/exact_simulation.hpp"
 #include "flexdyn/analysis/manipulability.hpp"
 #include "flexdyn/model/closed_link_model.hpp"
 #include "flexdyn/algorithm/closed_link_dynamics.hpp"

@@ -64,6 +64,7 @@ from ._core import (  # noqa: F401
     sensed_configuration,
     simulate,
     simulate_prescribed,
+    simulate_exact,
     small_deformation_forward_dynamics,
     small_deformation_forward_dynamics_batch,
     small_deformation_inverse_dynamics,

@@ -270,3 +270,126 @@ TEST_CASE("computed-torque control tracks far better than the seed's PD law", "[
   CHECK(e_ct < 2e-3);
   CHECK(e_ct < 0.05 * e_pd);
 }
+
+// ---- the exact (finite-rotation) model -----------------------------------------------------------
+
+TEST_CASE("configuration_rate is the derivative of integrate", "[simulation][exact]") {
+  const CompliantModel cm = load_compliant_urdf(FLEXDYN_MODELS_DIR "/seed_elbow_6dof.urdf");
+  std::mt19937 rng(3);
+  const Eigen::VectorXd q = random_configuration(cm.augmented, rng);
+  std::normal_distribution<double> g;
+  Eigen::VectorXd v(cm.nv());
+  for (int k = 0; k < cm.nv(); ++k) v[k] = g(rng);
+  const double h = 1e-6;
+  const Eigen::VectorXd fd = (integrate(cm.augmented, q, h * v) - integrate(cm.augmented, q, -h * v)) / (2 * h);
+  CHECK((configuration_rate<double>(cm.augmented, q, v) - fd).cwiseAbs().maxCoeff() < 1e-8);
+}
+
+namespace {
+
+/// The seed arm (Table 8.2) with every damper removed.
+SmallDeformationModel undamped_seed_arm() {
+  const CompliantModel cm = load_compliant_urdf(FLEXDYN_MODELS_DIR "/seed_elbow_6dof.urdf");
+  std::vector<CompliantJointParams> p = cm.params;
+  for (auto& pj : p) {
+    pj.B_t.setZero();
+    pj.B_r.setZero();
+    pj.rotor_damping = 0;
+  }
+  return SmallDeformationModel(CompliantModel(cm.rigid, cm.compliant, p));
+}
+
+}  // namespace
+
+TEST_CASE("the exact model simulated undamped keeps its energy; RK4 and CVODE agree", "[simulation][exact]") {
+  const SmallDeformationModel sm = undamped_seed_arm();
+  const CompliantModel& cm = sm.compliant;
+  Eigen::VectorXd q0(6);
+  q0 << 0.0, -0.6, 1.2, 0.0, 0.5, 0.0;
+  // released from the undeformed arm under gravity, motors off: the springs ring
+  Eigen::VectorXd q, v;
+  small_to_exact_state(sm, sm.undeformed_state(q0), Eigen::VectorXd::Zero(sm.nx()), q, v);
+  CallbackController off([](double, const Eigen::VectorXd&, const Eigen::VectorXd&, Eigen::VectorXd& u) {
+    u = Eigen::VectorXd::Zero(6);
+  });
+  const Eigen::VectorXd t = linspace(0, 0.05, 26);
+  SimulationOptions cv;
+  cv.rtol = 1e-10;
+  cv.atol = 1e-12;
+  const ExactSimulationResult r = simulate_exact(sm, q, v, t, off, cv);
+  CompliantData cd(cm);
+  const Eigen::VectorXd u0 = Eigen::VectorXd::Zero(cm.nu());
+  const double E0 = compliant_energy(cm, cd, q, v, u0).total;
+  double drift = 0, kinetic = 0;
+  for (int k = 0; k < t.size(); ++k) {
+    const CompliantEnergy e = compliant_energy(cm, cd, r.q.row(k).transpose(), r.v.row(k).transpose(), u0);
+    drift = std::max(drift, std::abs(e.total - E0));
+    kinetic = std::max(kinetic, e.kinetic);
+  }
+  INFO("CVODE " << r.stats.steps << " steps; max kinetic energy " << kinetic << " J, energy drift " << drift << " J");
+  CHECK(kinetic > 1e-4);
+  CHECK(drift < 1e-6 * kinetic);
+  // quaternions stay unit (projection)
+  CHECK_NOTHROW(check_configuration(cm.augmented, r.q.row(t.size() - 1).transpose(), "test"));
+  SimulationOptions rk;
+  rk.method = SimulationOptions::Method::RK4;
+  rk.step = 1e-5;
+  const ExactSimulationResult r4 = simulate_exact(sm, q, v, t, off, rk);
+  INFO("max |q_rk4 - q_cvode| " << (r4.q - r.q).cwiseAbs().maxCoeff());
+  CHECK((r4.q - r.q).cwiseAbs().maxCoeff() < 1e-8);
+}
+
+TEST_CASE("exact and small-deformation simulations of the seed arm agree to the deformations' order", "[simulation][exact]") {
+  const SmallDeformationModel sm(load_compliant_urdf(FLEXDYN_MODELS_DIR "/seed_elbow_6dof.urdf"));
+  Eigen::VectorXd q0(6);
+  q0 << 0.0, -0.6, 1.2, 0.0, 0.5, 0.0;
+  auto traj = std::make_shared<PointToPointTrajectory>(q0, (q0.array() + 0.5).matrix(), 0.3, AccelerationProfile::SecondDegree);
+  PDController pd(sm, traj, true, true);
+  const Eigen::VectorXd x0 = small_static_deflection(sm, q0).x, xd0 = Eigen::VectorXd::Zero(sm.nx());
+  const Eigen::VectorXd t = linspace(0, 0.3, 31);
+  SimulationOptions opt;
+  opt.rtol = 1e-9;
+  opt.atol = 1e-12;
+  const SimulationResult rs = simulate(sm, x0, xd0, t, pd, opt);
+  Eigen::VectorXd q, v;
+  small_to_exact_state(sm, x0, xd0, q, v);
+  const ExactSimulationResult re = simulate_exact(sm, q, v, t, pd, opt);
+  double dq = 0, ddef = 0, def = 0;
+  for (int k = 0; k < t.size(); ++k) {
+    Eigen::VectorXd x, xd;
+    exact_to_small_state(sm, re.q.row(k).transpose(), re.v.row(k).transpose(), x, xd);
+    for (int i = 0; i < 6; ++i) {
+      dq = std::max(dq, std::abs(x[7 * i] - rs.x(k, 7 * i)));
+      for (int c = 1; c < 7; ++c) {
+        ddef = std::max(ddef, std::abs(x[7 * i + c] - rs.x(k, 7 * i + c)));
+        def = std::max(def, std::abs(rs.x(k, 7 * i + c)));
+      }
+    }
+  }
+  INFO("motor angles differ by " << dq << " rad; deformations by " << ddef << " of " << def << "; exact run "
+                                 << re.stats.steps << " steps, small " << rs.stats.steps);
+  CHECK((rs.x.col(0).tail(1) - rs.x.col(0).head(1)).cwiseAbs().maxCoeff() > 0.4);  // the arm moved
+  // the small mode drops terms of second order in the deformations (relative 0.84 s, README); here
+  // s ~ 7.5e-3: the deformations agree to 0.5 %, the motor angles to a tenth of the deformations
+  CHECK(ddef < 0.02 * def);
+  CHECK(dq < 0.1 * def);
+}
+
+TEST_CASE("simulate_exact rejects what it cannot integrate", "[simulation][exact][errors]") {
+  const SmallDeformationModel sm(load_compliant_urdf(FLEXDYN_MODELS_DIR "/seed_elbow_6dof.urdf"));
+  Eigen::VectorXd q, v;
+  small_to_exact_state(sm, sm.undeformed_state(Eigen::VectorXd::Zero(6)), Eigen::VectorXd::Zero(sm.nx()), q, v);
+  CallbackController off([](double, const Eigen::VectorXd&, const Eigen::VectorXd&, Eigen::VectorXd& u) {
+    u = Eigen::VectorXd::Zero(6);
+  });
+  SimulationOptions nm;
+  nm.method = SimulationOptions::Method::NewmarkBeta;
+  CHECK_THROWS_WITH(simulate_exact(sm, q, v, linspace(0, 0.01, 3), off, nm), Catch::Contains("Newmark"));
+  SimulationOptions ida;
+  ida.method = SimulationOptions::Method::IdaBdf;
+  CHECK_THROWS_WITH(simulate_exact(sm, q, v, linspace(0, 0.01, 3), off, ida), Catch::Contains("IDA"));
+  Eigen::VectorXd bad = q;
+  bad[sm.compliant.augmented.joints[sm.compliant.link_joint[2]].idx_q + 6] = 2.0;  // a quaternion of norm > 1
+  CHECK_THROWS_AS(simulate_exact(sm, bad, v, linspace(0, 0.01, 3), off), ArgumentError);
+  CHECK_THROWS_WITH(simulate_exact(sm, q, v.head(3), linspace(0, 0.01, 3), off), Catch::Contains("v0"));
+}

@@ -73,3 +73,30 @@ def test_errors(arm):
         flexdyn.simulate(arm, x0, x0, [0, 1.0], flexdyn.PDController(arm, tr), max_steps=3)
     with pytest.raises(flexdyn.ArgumentError, match="unknown integration method"):
         flexdyn.simulate(arm, x0, x0, [0, 1.0], flexdyn.PDController(arm, tr), method="euler")
+
+
+def test_simulate_exact_follows_the_small_model_and_takes_python_controllers(arm):
+    q0 = np.array([0.0, -0.6, 1.2, 0.0, 0.5, 0.0])
+    tr = flexdyn.PointToPointTrajectory(q0, q0 + 0.3, 0.2, "second_degree")
+    x0 = flexdyn.small_static_deflection(arm, q0)["x"]
+    xd0 = np.zeros(arm.nx)
+    t = np.linspace(0, 0.2, 5)
+    pd = flexdyn.PDController(arm, tr, gravity_compensation=True, velocity_feedforward=True)
+    small = flexdyn.simulate(arm, x0, xd0, t, pd, rtol=1e-9, atol=1e-12)
+    q, v = flexdyn.small_to_exact_state(arm, x0, xd0)
+    ex = flexdyn.simulate_exact(arm, q, v, t, pd, rtol=1e-9, atol=1e-12)
+    assert ex["q"].shape == (5, arm.compliant.nq) and ex["v"].shape == (5, arm.compliant.nv)
+    assert ex["u"].shape == (5, 6) and ex["stats"]["jacobian_evals"] > 0
+    x_end, _ = flexdyn.exact_to_small_state(arm, ex["q"][-1], ex["v"][-1])
+    motors = slice(0, arm.nx, 7)
+    assert np.abs(small["x"][-1, motors] - small["x"][0, motors]).max() > 0.25  # the arm moved
+    # the two models differ at second order in the deformations (~1e-2 here)
+    assert np.abs(x_end[motors] - small["x"][-1, motors]).max() < 1e-3
+    # a Python callable works as the controller
+    law = lambda time, x, xd: np.zeros(6)  # noqa: E731
+    off = flexdyn.simulate_exact(arm, q, v, t[:3], law, method="rk4", step=1e-4)
+    assert np.all(np.isfinite(off["q"])) and np.abs(off["u"]).max() == 0
+    with pytest.raises(flexdyn.ArgumentError, match="Newmark"):
+        flexdyn.simulate_exact(arm, q, v, t, pd, method="newmark")
+    with pytest.raises(flexdyn.ArgumentError, match="controller"):
+        flexdyn.simulate_exact(arm, q, v, t, "not a controller")

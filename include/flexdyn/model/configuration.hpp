@@ -64,6 +64,38 @@ inline VectorX<double> integrate(const ModelTpl<double>& model,
   return out;
 }
 
+/// dq/dt of a motion with velocity v at q (any scalar): v for revolute and prismatic joints,
+/// (-sin, cos) v for the (cos, sin) pair of an unbounded joint, and for a free flyer (v in the
+/// local frame) p' = R nu and quaternion' = 1/2 quat (0, w), stored [x y z w] like q.
+template <typename S>
+VectorX<S> configuration_rate(const ModelTpl<S>& model, const VectorX<S>& q, const VectorX<S>& v) {
+  detail::check_size<S>(q, model.nq, "q", "configuration_rate");
+  detail::check_size<S>(v, model.nv, "v", "configuration_rate");
+  VectorX<S> qd(model.nq);
+  for (int i = 1; i < model.njoints; ++i) {
+    const auto& jm = model.joints[i];
+    const int iq = jm.idx_q, iv = jm.idx_v;
+    switch (jm.type) {
+      case JointType::Revolute:
+      case JointType::Prismatic: qd[iq] = v[iv]; break;
+      case JointType::RevoluteUnbounded:
+        qd[iq] = -q[iq + 1] * v[iv];
+        qd[iq + 1] = q[iq] * v[iv];
+        break;
+      case JointType::FreeFlyer: {
+        const Eigen::Quaternion<S> quat(q[iq + 6], q[iq + 3], q[iq + 4], q[iq + 5]);
+        const Vector3<S> nu = v.template segment<3>(iv), w = v.template segment<3>(iv + 3);
+        const Vector3<S> e = quat.vec();
+        qd.template segment<3>(iq) = quat.toRotationMatrix() * nu;
+        qd.template segment<3>(iq + 3) = S(0.5) * (quat.w() * w + e.cross(w));
+        qd[iq + 6] = S(-0.5) * e.dot(w);
+        break;
+      }
+    }
+  }
+  return qd;
+}
+
 /// A random configuration: uniform within finite position limits, in [-pi, pi] for
 /// unbounded revolute joints, in [-1, 1]^3 and a uniform random rotation for a free flyer.
 inline VectorX<double> random_configuration(const ModelTpl<double>& model, std::mt19937& rng) {
