@@ -808,8 +808,22 @@ PYBIND11_MODULE(_core, m) {
     return py::dict(py::arg("t") = r.t, py::arg("x") = r.x, py::arg("xd") = r.xd, py::arg("u") = r.u,
                     py::arg("events") = ev, py::arg("stats") = sim_stats(r.stats));
   };
+  // a flexdyn controller as it is, or a Python callable f(t, x, xd) -> u (n inputs) wrapped
+  auto as_controller = [](const py::object& controller, int n, const char* fn) -> std::shared_ptr<Controller> {
+    if (py::isinstance<Controller>(controller)) return controller.cast<std::shared_ptr<Controller>>();
+    if (!PyCallable_Check(controller.ptr()))
+      throw ArgumentError(std::string(fn) + ": controller must be a flexdyn controller or a callable f(t, x, xd) -> u");
+    const std::string name(fn);
+    return std::make_shared<CallbackController>(
+        [controller, n, name](double time, const VectorXd& xs, const VectorXd& xds, VectorXd& u) {
+          u = as_vector(controller(time, xs, xds), "u returned by the controller", name.c_str());
+          if (u.size() != n)
+            throw ArgumentError(name + ": the controller returned " + std::to_string(u.size()) + " inputs, expected " +
+                                std::to_string(n));
+        });
+  };
   m.def("simulate",
-        [sim_options, sim_result](const SmallDeformationModel& sm, const py::object& x0, const py::object& xd0,
+        [sim_options, sim_result, as_controller](const SmallDeformationModel& sm, const py::object& x0, const py::object& xd0,
                                   const py::object& t, const py::object& controller, const std::string& method,
                                   double rtol, double atol, double step, double max_step, long max_steps,
                                   const std::string& jacobian, const std::string& solver, bool events, double rate_atol) {
@@ -817,20 +831,8 @@ PYBIND11_MODULE(_core, m) {
           const SimulationOptions o =
               sim_options(method, rtol, atol, step, max_step, max_steps, jacobian, solver, events, rate_atol);
           const VectorXd x = as_vector(x0, "x0", fn), xd = as_vector(xd0, "xd0", fn), tt = as_vector(t, "t", fn);
-          if (py::isinstance<Controller>(controller)) {
-            std::shared_ptr<Controller> c = controller.cast<std::shared_ptr<Controller>>();
-            return sim_result(simulate(sm, x, xd, tt, *c, o));
-          }
-          if (!PyCallable_Check(controller.ptr()))
-            throw ArgumentError("simulate: controller must be a flexdyn controller or a callable f(t, x, xd) -> u");
-          const int n = sm.n();
-          CallbackController cb([controller, n](double time, const VectorXd& xs, const VectorXd& xds, VectorXd& u) {
-            u = as_vector(controller(time, xs, xds), "u returned by the controller", "simulate");
-            if (u.size() != n)
-              throw ArgumentError("simulate: the controller returned " + std::to_string(u.size()) +
-                                  " inputs, expected " + std::to_string(n));
-          });
-          return sim_result(simulate(sm, x, xd, tt, cb, o));
+          const std::shared_ptr<Controller> c = as_controller(controller, sm.n(), fn);
+          return sim_result(simulate(sm, x, xd, tt, *c, o));
         },
         py::arg("model"), py::arg("x0"), py::arg("xd0"), py::arg("t"), py::arg("controller"),
         py::arg("method") = "cvode", py::arg("rtol") = 1e-8, py::arg("atol") = 1e-10, py::arg("step") = 5e-5,
@@ -863,7 +865,7 @@ PYBIND11_MODULE(_core, m) {
         "inputs that make them follow (inverse dynamics).");
 
   m.def("simulate_exact",
-        [sim_options, sim_stats](const SmallDeformationModel& sm, const py::object& q0, const py::object& v0,
+        [sim_options, sim_stats, as_controller](const SmallDeformationModel& sm, const py::object& q0, const py::object& v0,
                                  const py::object& t, const py::object& controller, const std::string& method,
                                  double rtol, double atol, double step, double max_step, long max_steps,
                                  const std::string& jacobian, const std::string& solver, double rate_atol) {
@@ -875,20 +877,8 @@ PYBIND11_MODULE(_core, m) {
             return py::dict(py::arg("t") = r.t, py::arg("q") = r.q, py::arg("v") = r.v, py::arg("u") = r.u,
                             py::arg("stats") = sim_stats(r.stats));
           };
-          if (py::isinstance<Controller>(controller)) {
-            std::shared_ptr<Controller> c = controller.cast<std::shared_ptr<Controller>>();
-            return result(simulate_exact(sm, q, v, tt, *c, o));
-          }
-          if (!PyCallable_Check(controller.ptr()))
-            throw ArgumentError("simulate_exact: controller must be a flexdyn controller or a callable f(t, x, xd) -> u");
-          const int n = sm.n();
-          CallbackController cb([controller, n](double time, const VectorXd& xs, const VectorXd& xds, VectorXd& u) {
-            u = as_vector(controller(time, xs, xds), "u returned by the controller", "simulate_exact");
-            if (u.size() != n)
-              throw ArgumentError("simulate_exact: the controller returned " + std::to_string(u.size()) +
-                                  " inputs, expected " + std::to_string(n));
-          });
-          return result(simulate_exact(sm, q, v, tt, cb, o));
+          const std::shared_ptr<Controller> c = as_controller(controller, sm.n(), fn);
+          return result(simulate_exact(sm, q, v, tt, *c, o));
         },
         py::arg("model"), py::arg("q0"), py::arg("v0"), py::arg("t"), py::arg("controller"),
         py::arg("method") = "cvode", py::arg("rtol") = 1e-8, py::arg("atol") = 1e-10, py::arg("step") = 5e-5,

@@ -78,4 +78,19 @@ inline Eigen::VectorXd random_vector(int n, std::mt19937& rng, double scale = 1.
   return x;
 }
 
+/// The seed arm (models/seed_elbow_6dof.urdf, Table 8.2) without dampers and backlash: an
+/// energy-conserving system.
+inline flexdyn::CompliantModel undamped_seed_arm() {
+  const flexdyn::CompliantModel cm = flexdyn::load_compliant_urdf(FLEXDYN_MODELS_DIR "/seed_elbow_6dof.urdf");
+  std::vector<flexdyn::CompliantJointParams> p = cm.params;
+  for (auto& pj : p) {
+    pj.B_t.setZero();
+    pj.B_r.setZero();
+    pj.rotor_damping = 0;
+    pj.backlash = 0;
+  }
+  return flexdyn::CompliantModel(cm.rigid, cm.compliant, p);
+}
+
 }  // namespace flexdyn_test
+

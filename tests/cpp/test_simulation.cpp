@@ -285,24 +285,8 @@ TEST_CASE("configuration_rate is the derivative of integrate", "[simulation][exa
   CHECK((configuration_rate<double>(cm.augmented, q, v) - fd).cwiseAbs().maxCoeff() < 1e-8);
 }
 
-namespace {
-
-/// The seed arm (Table 8.2) with every damper removed.
-SmallDeformationModel undamped_seed_arm() {
-  const CompliantModel cm = load_compliant_urdf(FLEXDYN_MODELS_DIR "/seed_elbow_6dof.urdf");
-  std::vector<CompliantJointParams> p = cm.params;
-  for (auto& pj : p) {
-    pj.B_t.setZero();
-    pj.B_r.setZero();
-    pj.rotor_damping = 0;
-  }
-  return SmallDeformationModel(CompliantModel(cm.rigid, cm.compliant, p));
-}
-
-}  // namespace
-
 TEST_CASE("the exact model simulated undamped keeps its energy; RK4 and CVODE agree", "[simulation][exact]") {
-  const SmallDeformationModel sm = undamped_seed_arm();
+  const SmallDeformationModel sm(flexdyn_test::undamped_seed_arm());
   const CompliantModel& cm = sm.compliant;
   Eigen::VectorXd q0(6);
   q0 << 0.0, -0.6, 1.2, 0.0, 0.5, 0.0;

@@ -224,15 +224,7 @@ TEST_CASE("small-deformation static deflection: O(delta^2) from the exact one, h
 }
 
 TEST_CASE("small-deformation energy drift of an undamped arm is reported and small", "[small][energy]") {
-  const CompliantModel base = load_compliant_urdf(FLEXDYN_MODELS_DIR "/seed_elbow_6dof.urdf");
-  std::vector<CompliantJointParams> par = base.params;
-  for (auto& p : par) {
-    p.B_t.setZero();
-    p.B_r.setZero();
-    p.rotor_damping = 0;
-    p.backlash = 0;
-  }
-  const SmallDeformationModel sm(CompliantModel(base.rigid, base.compliant, par));
+  const SmallDeformationModel sm(flexdyn_test::undamped_seed_arm());
   SmallDeformationData d(sm);
   const Eigen::VectorXd qr = (Eigen::VectorXd(6) << 0.3, -0.5, 0.8, 0.2, -0.4, 0.1).finished();
   Eigen::VectorXd x = small_static_deflection(sm, qr).x, xd = Eigen::VectorXd::Zero(sm.nx());
