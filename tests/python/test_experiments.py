@@ -21,6 +21,10 @@ def test_experiment_writes_plots_and_summary(name, tmp_path):
     if name == "seed_ch8":
         # the deformation the sensors cannot see is millimetres, not zero and not metres
         assert 0.1 < summary["max_unseen_deformation_error_mm"] < 50
+        # the exact model tracks like the small one: micrometres apart on millimetres of error
+        ex = summary["exact_model"]
+        assert ex["max_tool_difference_exact_minus_small_um"] < 0.01 * 1e3 * ex["max_actual_error_mm"]
+        assert abs(ex["max_actual_error_mm"] - summary["max_actual_error_mm"]) < 0.01 * summary["max_actual_error_mm"]
     if name == "seed_ch9":
         # the servo lag dominates the error (millimetres); the deformation the motor sensors
         # miss is a fraction of a millimetre; the two Table 9.5 arms differ by a few N m at most

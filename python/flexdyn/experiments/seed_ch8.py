@@ -6,6 +6,8 @@ small-deformation model integrated by CVODE.
 - Fig 8.6: the part the sensors cannot see (actual - sensed tool position), per axis.
 - Fig 8.7: link-side motor torque of the compliant arm versus the rigid arm's torque.
 - Fig 8.8: joint-2 torque with backlash 0, 5e-5, 2e-4 and 5e-4 rad on every joint.
+- (not in the seed) the same motion integrated on the exact finite-rotation model
+  (simulate_exact): its tool error beside the small-deformation model's, and their difference.
 
 PD law u = k_m (k_p N (q_d - q) + k_v N (q_dot_d - q_dot)) on motor-side angles (SPEC §1.4 (r))
 with the rigid arm's gravity torques at q_d as feed-forward. The seed's reconstructed law damps
@@ -45,7 +47,7 @@ def main():
     args, out = C.parse_args(__doc__, "out/seed_ch8")
     t = np.linspace(0.0, 0.4 if args.quick else T_END, 201 if args.quick else 1501)
     backlashes = [0.0, 5e-5, 2e-4, 5e-4]
-    prog = C.Progress(2 + len(backlashes), "seed ch. 8")
+    prog = C.Progress(3 + len(backlashes), "seed ch. 8")
     plt = C.pyplot()
     written = []
     cm, sm = C.seed_arm("8.2")
@@ -83,6 +85,27 @@ def main():
     ax.legend()
     ax.grid(alpha=0.3)
     C.save(fig, out, "fig8_6_deformation_error.png", written)
+
+    # the exact finite-rotation model under the same controller
+    pd = flexdyn.PDController(sm, traj, gravity_compensation=True, velocity_feedforward=True)
+    x0 = flexdyn.small_static_deflection(sm, Q0)["x"]
+    qe, ve = flexdyn.small_to_exact_state(sm, x0, np.zeros(sm.nx))
+    exact = flexdyn.simulate_exact(sm, qe, ve, t, pd, rtol=1e-8, atol=1e-11)
+    actual_exact = np.array([flexdyn.end_effector_error(sm.compliant, q, "tool")["actual"][:3, 3]
+                             for q in exact["q"]])
+    e_exact = 1e3 * np.linalg.norm(actual_exact - desired, axis=1)
+    model_gap_um = 1e6 * np.linalg.norm(actual_exact - actual, axis=1)
+    prog.step("the exact model")
+    fig, axes = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
+    axes[0].plot(t, e_act, label="small-deformation model")
+    axes[0].plot(t, e_exact, "--", label="exact model (simulate_exact)")
+    axes[0].set(ylabel="tool positioning error (mm)", title="The ch. 8 motion on both formulations")
+    axes[0].legend()
+    axes[1].plot(t, model_gap_um)
+    axes[1].set(xlabel="time (s)", ylabel="|tool exact - tool small| (µm)")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    C.save(fig, out, "exact_vs_small_model.png", written)
 
     tau_c = res["u"] * N
     cm_r = flexdyn.CompliantModel(cm.rigid, {j: stiffer(cm.params(j), 1e4) for j in cm.compliant_joints})
@@ -131,6 +154,9 @@ def main():
         "max_unseen_deformation_error_mm": float(1e3 * np.linalg.norm(actual - sensed, axis=1).max()),
         "final_actual_error_mm": float(e_act[-1]),
         "max_torque_difference_compliant_minus_rigid_Nm": np.abs(tau_c - tau_r).max(axis=0),
+        "exact_model": {"max_actual_error_mm": float(e_exact.max()),
+                        "max_tool_difference_exact_minus_small_um": float(model_gap_um.max()),
+                        "stats": exact["stats"]},
         "backlash": backlash_summary,
         "plots": written,
     }
