@@ -137,7 +137,7 @@ void check(int flag, const char* call, CvodeRun& r) {
 
 Eigen::Map<Eigen::VectorXd> view(N_Vector v) { return {N_VGetArrayPointer(v), static_cast<Eigen::Index>(N_VGetLength(v))}; }
 
-int rhs_cb(realtype t, N_Vector y, N_Vector ydot, void* data) {
+int rhs_cb(sunrealtype t, N_Vector y, N_Vector ydot, void* data) {
   auto& r = *static_cast<CvodeRun*>(data);
   try {
     r.ybuf = view(y);
@@ -159,7 +159,7 @@ void fill_sparse(CvodeRun& r, SUNMatrix J) {
     return std::get<1>(a) != std::get<1>(b) ? std::get<1>(a) < std::get<1>(b) : std::get<0>(a) < std::get<0>(b);
   });
   std::vector<sunindextype> ptr(static_cast<std::size_t>(N + 1), 0), idx;
-  std::vector<realtype> val;
+  std::vector<sunrealtype> val;
   int last_col = -1;
   for (const auto& [row, col, v] : r.triplets) {
     if (col == last_col && idx.back() == row) {  // a repeated entry (the diagonal)
@@ -185,7 +185,7 @@ void fill_sparse(CvodeRun& r, SUNMatrix J) {
   r.triplets.clear();
 }
 
-int jac_cb(realtype t, N_Vector y, N_Vector, SUNMatrix J, void* data, N_Vector, N_Vector, N_Vector) {
+int jac_cb(sunrealtype t, N_Vector y, N_Vector, SUNMatrix J, void* data, N_Vector, N_Vector, N_Vector) {
   auto& r = *static_cast<CvodeRun*>(data);
   try {
     r.ybuf = view(y);
@@ -207,7 +207,7 @@ int jac_cb(realtype t, N_Vector y, N_Vector, SUNMatrix J, void* data, N_Vector, 
 }
 
 // corr = P(y) - y, the move back onto the system's invariants
-int proj_cb(realtype t, N_Vector y, N_Vector corr, realtype, N_Vector, void* data) {
+int proj_cb(sunrealtype t, N_Vector y, N_Vector corr, sunrealtype, N_Vector, void* data) {
   auto& r = *static_cast<CvodeRun*>(data);
   try {
     r.ybuf = view(y);
@@ -221,7 +221,7 @@ int proj_cb(realtype t, N_Vector y, N_Vector corr, realtype, N_Vector, void* dat
   }
 }
 
-int root_cb(realtype t, N_Vector y, realtype* g, void* data) {
+int root_cb(sunrealtype t, N_Vector y, sunrealtype* g, void* data) {
   auto& r = *static_cast<CvodeRun*>(data);
   r.ybuf = view(y);
   r.ode->events(t, r.ybuf, g);
@@ -301,13 +301,13 @@ int schur_setup(SUNLinearSolver LS, SUNMatrix A) {
   return flag;
 }
 
-int schur_solve(SUNLinearSolver LS, SUNMatrix, N_Vector x, N_Vector b, realtype tol) {
+int schur_solve(SUNLinearSolver LS, SUNMatrix, N_Vector x, N_Vector b, sunrealtype tol) {
   SchurContent& c = schur(LS);
-  const realtype* bb = N_VGetArrayPointer(b);
-  realtype* xx = N_VGetArrayPointer(x);
-  realtype* r = N_VGetArrayPointer(c.rv);
+  const sunrealtype* bb = N_VGetArrayPointer(b);
+  sunrealtype* xx = N_VGetArrayPointer(x);
+  sunrealtype* r = N_VGetArrayPointer(c.rv);
   for (sunindextype i = 0; i < c.m; ++i) {
-    realtype v = bb[c.vel[i]];
+    sunrealtype v = bb[c.vel[i]];
     const double* a = c.Avx.col(i).data();
     const sunindextype j0 = std::max<sunindextype>(0, i - c.rml), j1 = std::min(c.m - 1, i + c.rmu);
     for (sunindextype j = j0; j <= j1; ++j) v -= a[j - i + c.rml] * bb[c.pos[j]];
@@ -389,7 +389,7 @@ SUNLinearSolver make_schur_solver(const Ode& ode, SUNContext ctx) {
 }
 
 // CVODE's linear-system function: J (when CVODE does not let us reuse it) and S = I - gamma J reduced.
-int block_linsys_cb(realtype t, N_Vector y, N_Vector, SUNMatrix, booleantype jok, booleantype* jcur, realtype gamma,
+int block_linsys_cb(sunrealtype t, N_Vector y, N_Vector, SUNMatrix, sunbooleantype jok, sunbooleantype* jcur, sunrealtype gamma,
                     void* data, N_Vector, N_Vector, N_Vector) {
   auto& r = *static_cast<CvodeRun*>(data);
   BlockNewton& bn = *r.block;
@@ -424,7 +424,7 @@ SUNLinearSolver make_block_solver(BlockNewton& bn, SUNContext ctx) {
     b.last_flag = block_band_factor(b.S) ? SUNLS_SUCCESS : SUNLS_LUFACT_FAIL;  // > 0: recoverable
     return static_cast<int>(b.last_flag);
   };
-  LS->ops->solve = [](SUNLinearSolver L, SUNMatrix, N_Vector x, N_Vector b, realtype) {
+  LS->ops->solve = [](SUNLinearSolver L, SUNMatrix, N_Vector x, N_Vector b, sunrealtype) {
     block_newton(L).solve(N_VGetArrayPointer(b), N_VGetArrayPointer(x));
     return view(x).allFinite() ? SUNLS_SUCCESS : SUNLS_PACKAGE_FAIL_REC;  // > 0: recoverable
   };
@@ -510,7 +510,7 @@ void integrate_cvode(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd&
   out(0, t_out[0], y0);
   std::vector<int> found(static_cast<std::size_t>(std::max(nev, 1)));
   for (Eigen::Index k = 1; k < t_out.size(); ++k) {
-    realtype t = t_out[k - 1];
+    sunrealtype t = t_out[k - 1];
     while (true) {
       const int flag = CVode(r.mem, t_out[k], r.y, &t, CV_NORMAL);
       if (r.failure) std::rethrow_exception(r.failure);

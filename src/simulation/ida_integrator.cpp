@@ -55,7 +55,7 @@ void check(int flag, const char* call, IdaRun& r) {
   throw SimulationError(os.str());
 }
 
-int residual_cb(realtype t, N_Vector y, N_Vector yp, N_Vector res, void* data) {
+int residual_cb(sunrealtype t, N_Vector y, N_Vector yp, N_Vector res, void* data) {
   auto& r = *static_cast<IdaRun*>(data);
   try {
     r.ybuf = view(y);
@@ -69,7 +69,7 @@ int residual_cb(realtype t, N_Vector y, N_Vector yp, N_Vector res, void* data) {
   }
 }
 
-int jac_cb(realtype t, realtype cj, N_Vector y, N_Vector yp, N_Vector, SUNMatrix J, void* data, N_Vector, N_Vector,
+int jac_cb(sunrealtype t, sunrealtype cj, N_Vector y, N_Vector yp, N_Vector, SUNMatrix J, void* data, N_Vector, N_Vector,
            N_Vector) {
   auto& r = *static_cast<IdaRun*>(data);
   try {
@@ -87,7 +87,7 @@ int jac_cb(realtype t, realtype cj, N_Vector y, N_Vector yp, N_Vector, SUNMatrix
   }
 }
 
-int root_cb(realtype t, N_Vector y, N_Vector, realtype* g, void* data) {
+int root_cb(sunrealtype t, N_Vector y, N_Vector, sunrealtype* g, void* data) {
   auto& r = *static_cast<IdaRun*>(data);
   r.ybuf = view(y);
   r.dae->events(t, r.ybuf, g);
@@ -186,7 +186,7 @@ void integrate_ida_dae(Dae& dae, const Eigen::VectorXd& y0, const Eigen::VectorX
   out(0, t_out[0], y0);
   std::vector<int> found(static_cast<std::size_t>(std::max(nev, 1)));
   for (Eigen::Index k = 1; k < t_out.size(); ++k) {
-    realtype t = t_out[k - 1];
+    sunrealtype t = t_out[k - 1];
     while (true) {
       const int flag = IDASolve(r.mem, t_out[k], &t, r.y, r.yp, IDA_NORMAL);
       if (r.failure) std::rethrow_exception(r.failure);
