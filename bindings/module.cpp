@@ -868,14 +868,16 @@ PYBIND11_MODULE(_core, m) {
         [sim_options, sim_stats, as_controller](const SmallDeformationModel& sm, const py::object& q0, const py::object& v0,
                                  const py::object& t, const py::object& controller, const std::string& method,
                                  double rtol, double atol, double step, double max_step, long max_steps,
-                                 const std::string& jacobian, const std::string& solver, double rate_atol) {
+                                 const std::string& jacobian, const std::string& solver, bool events, double rate_atol) {
           const char* fn = "simulate_exact";
           const SimulationOptions o =
-              sim_options(method, rtol, atol, step, max_step, max_steps, jacobian, solver, false, rate_atol);
+              sim_options(method, rtol, atol, step, max_step, max_steps, jacobian, solver, events, rate_atol);
           const VectorXd q = as_vector(q0, "q0", fn), v = as_vector(v0, "v0", fn), tt = as_vector(t, "t", fn);
           auto result = [&sim_stats](const ExactSimulationResult& r) {
+            py::list ev;
+            for (const auto& e : r.events) ev.append(py::make_tuple(e.t, e.joint, e.contact ? "contact" : "separation"));
             return py::dict(py::arg("t") = r.t, py::arg("q") = r.q, py::arg("v") = r.v, py::arg("u") = r.u,
-                            py::arg("stats") = sim_stats(r.stats));
+                            py::arg("events") = ev, py::arg("stats") = sim_stats(r.stats));
           };
           const std::shared_ptr<Controller> c = as_controller(controller, sm.n(), fn);
           return result(simulate_exact(sm, q, v, tt, *c, o));
@@ -883,11 +885,11 @@ PYBIND11_MODULE(_core, m) {
         py::arg("model"), py::arg("q0"), py::arg("v0"), py::arg("t"), py::arg("controller"),
         py::arg("method") = "cvode", py::arg("rtol") = 1e-8, py::arg("atol") = 1e-10, py::arg("step") = 5e-5,
         py::arg("max_step") = 0.0, py::arg("max_steps") = 500000, py::arg("jacobian") = "autodiff",
-        py::arg("linear_solver") = "dense", py::arg("rate_atol") = -1.0,
+        py::arg("linear_solver") = "dense", py::arg("backlash_events") = false, py::arg("rate_atol") = -1.0,
         "Forward dynamics of the exact (finite-rotation) model model.compliant from its augmented (q0, v0) at t[0] "
         "(small_to_exact_state converts a small-deformation state), output at every t. The controller sees the "
         "small-deformation state (t, x, xd), as in simulate. method: 'cvode' (BDF, dense autodiff Jacobian) or "
-        "'rk4'. Returns t, q, v, u (rows per output time) and stats.");
+        "'rk4'. Returns t, q, v, u (rows per output time), events [(t, joint, 'contact'|'separation')] and stats.");
 
   // ---- closed kinematic chains: the joint graph, compliant closed-link dynamics, rigid loops ----
   py::class_<ClosedLinkBody>(m, "ClosedLinkBody", "A link of a ClosedLinkModel (read-only copy).")

@@ -2,6 +2,8 @@
 // y = (q, v), y' = (configuration_rate(q, v), compliant_forward_dynamics(q, v, u)).
 #include "flexdyn/simulation/exact_simulation.hpp"
 
+#include <cstdlib>
+
 #include "flexdyn/algorithm/compliant_dynamics.hpp"
 #include "flexdyn/model/configuration.hpp"
 #include "ode.hpp"
@@ -14,7 +16,10 @@ class ExactArmOde : public Ode {
  public:
   ExactArmOde(const SmallDeformationModel& sm, Controller& ctrl)
       : sm_(sm), cm_(sm.compliant), ctrl_(ctrl), cd_(cm_), aug_(cm_.augmented.cast<Dual>()), ad_(aug_),
-        nq_(cm_.nq()), nv_(cm_.nv()) {}
+        nq_(cm_.nq()), nv_(cm_.nv()) {
+    for (int i = 1; i <= sm.n(); ++i)
+      if (sm.joints[i].drive == DriveType::Gear && sm.joints[i].params.backlash > 0) backlash_joints_.push_back(i);
+  }
 
   int size() const override { return nq_ + nv_; }
   int lower_bandwidth() const override { return size() - 1; }
@@ -60,6 +65,19 @@ class ExactArmOde : public Ode {
     }
   }
 
+  /// Backlash contact (delta_z^2 = b^2) of every gear joint with a clearance; delta_z is the
+  /// axial component of the exact rotational deformation log R_D.
+  int num_events() const override { return static_cast<int>(backlash_joints_.size()); }
+  void events(double, const Eigen::VectorXd& y, double* g) override {
+    exact_to_small_state(sm_, y.head(nq_), y.tail(nv_), ex_, exd_);
+    for (std::size_t k = 0; k < backlash_joints_.size(); ++k) {
+      const int i = backlash_joints_[k];
+      const double dz = ex_[7 * (i - 1) + 6], b = sm_.joints[i].params.backlash;
+      g[k] = dz * dz - b * b;
+    }
+  }
+  int event_joint(int k) const { return backlash_joints_[static_cast<std::size_t>(k)]; }
+
   const Eigen::VectorXd& u() const { return u_; }
 
  private:
@@ -70,7 +88,8 @@ class ExactArmOde : public Ode {
   ModelTpl<Dual> aug_;
   DataTpl<Dual> ad_;
   int nq_, nv_;
-  Eigen::VectorXd q_, v_, x_, xd_, u_;
+  Eigen::VectorXd q_, v_, x_, xd_, u_, ex_, exd_;
+  std::vector<int> backlash_joints_;
 };
 
 }  // namespace
@@ -109,6 +128,7 @@ ExactSimulationResult simulate_exact(const SmallDeformationModel& sm, const Eige
   };
   std::vector<std::pair<double, int>> events;
   detail::integrate(ode, y0, t_out, opt, out, events, res.stats);
+  for (const auto& e : events) res.events.push_back({e.first, ode.event_joint(std::abs(e.second) - 1), e.second > 0});
   return res;
 }
 

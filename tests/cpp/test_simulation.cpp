@@ -359,6 +359,41 @@ TEST_CASE("exact and small-deformation simulations of the seed arm agree to the 
   CHECK(dq < 0.1 * def);
 }
 
+TEST_CASE("backlash events of the exact model match the free-rotor closed form", "[simulation][exact][events]") {
+  // the torsion pendulum with its rotor free: the twist oscillates at w^2 = k (1/I + 1/(N^2 I_a))
+  // against the gap edge, so the teeth separate at pi / (2 w) and meet after the flight 2b / ((d0 - b) w)
+  const double k = 2e4, I = 0.5, Ia = 0.01, N = 10, b = 2e-4, d0 = 1e-3;
+  const double w = std::sqrt(k * (1 / I + 1 / (N * N * Ia)));
+  const SmallDeformationModel sm = torsion_pendulum(k, b);
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(7), xd = Eigen::VectorXd::Zero(7), q, v;
+  x[6] = d0;
+  small_to_exact_state(sm, x, xd, q, v);
+  CallbackController off([](double, const Eigen::VectorXd&, const Eigen::VectorXd&, Eigen::VectorXd& u) {
+    u = Eigen::VectorXd::Zero(1);
+  });
+  for (auto method : {SimulationOptions::Method::CvodeBdf, SimulationOptions::Method::RK4}) {
+    SimulationOptions opt;
+    opt.method = method;
+    opt.step = 1e-6;
+    opt.rtol = 1e-10;
+    opt.atol = 1e-14;
+    opt.backlash_events = true;
+    const ExactSimulationResult r = simulate_exact(sm, q, v, linspace(0, 0.02, 5), off, opt);
+    const SimulationResult rs = simulate(sm, x, xd, linspace(0, 0.02, 5), off, opt);  // the small model
+    REQUIRE(r.events.size() >= 2);
+    REQUIRE(rs.events.size() >= 2);
+    INFO("method " << int(method) << ": separation at " << r.events[0].t << " s (closed form " << M_PI / (2 * w)
+                   << "), flight " << r.events[1].t - r.events[0].t << " s (closed form " << 2 * b / ((d0 - b) * w)
+                   << "); small model " << rs.events[0].t << " s");
+    CHECK(r.events[0].joint == 1);
+    CHECK_FALSE(r.events[0].contact);
+    CHECK(r.events[0].t == Approx(M_PI / (2 * w)).epsilon(1e-5));
+    CHECK(r.events[1].contact);
+    CHECK(r.events[1].t - r.events[0].t == Approx(2 * b / ((d0 - b) * w)).epsilon(1e-4));
+    CHECK(rs.events[0].t == Approx(r.events[0].t).epsilon(1e-4));
+  }
+}
+
 TEST_CASE("simulate_exact rejects what it cannot integrate", "[simulation][exact][errors]") {
   const SmallDeformationModel sm(load_compliant_urdf(FLEXDYN_MODELS_DIR "/seed_elbow_6dof.urdf"));
   Eigen::VectorXd q, v;

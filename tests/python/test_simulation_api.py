@@ -86,7 +86,7 @@ def test_simulate_exact_follows_the_small_model_and_takes_python_controllers(arm
     q, v = flexdyn.small_to_exact_state(arm, x0, xd0)
     ex = flexdyn.simulate_exact(arm, q, v, t, pd, rtol=1e-9, atol=1e-12)
     assert ex["q"].shape == (5, arm.compliant.nq) and ex["v"].shape == (5, arm.compliant.nv)
-    assert ex["u"].shape == (5, 6) and ex["stats"]["jacobian_evals"] > 0
+    assert ex["u"].shape == (5, 6) and ex["stats"]["jacobian_evals"] > 0 and ex["events"] == []
     x_end, _ = flexdyn.exact_to_small_state(arm, ex["q"][-1], ex["v"][-1])
     motors = slice(0, arm.nx, 7)
     assert np.abs(small["x"][-1, motors] - small["x"][0, motors]).max() > 0.25  # the arm moved

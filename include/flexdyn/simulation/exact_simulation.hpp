@@ -8,6 +8,7 @@
 //               entry (the articulated-body accelerations couple every joint), with the motor
 //               inputs held fixed; quaternions projected back to unit norm after every step.
 //   RK4         fixed step, quaternions normalised after every step.
+// Events: backlash contact and separation of every gear joint with a clearance (options.backlash_events).
 // Newmark-beta and IDA need a second-order system without projection; they raise ArgumentError.
 // The dense Jacobian makes a step cost O(n^2) sweeps' worth: meant for arms, not long chains
 // (simulate() on the small-deformation model is O(n) per step).
@@ -19,6 +20,7 @@ namespace flexdyn {
 struct ExactSimulationResult {
   Eigen::VectorXd t;        ///< output times
   Eigen::MatrixXd q, v, u;  ///< one row per output time: augmented configuration, velocity, motor inputs
+  std::vector<BacklashEvent> events;  ///< with options.backlash_events (delta_z = log R_D about the axis)
   SimulationStats stats;
 };
 
