@@ -16,10 +16,7 @@ class ExactArmOde : public Ode {
  public:
   ExactArmOde(const SmallDeformationModel& sm, Controller& ctrl)
       : sm_(sm), cm_(sm.compliant), ctrl_(ctrl), cd_(cm_), aug_(cm_.augmented.cast<Dual>()), ad_(aug_),
-        nq_(cm_.nq()), nv_(cm_.nv()) {
-    for (int i = 1; i <= sm.n(); ++i)
-      if (sm.joints[i].drive == DriveType::Gear && sm.joints[i].params.backlash > 0) backlash_joints_.push_back(i);
-  }
+        nq_(cm_.nq()), nv_(cm_.nv()), gaps_(sm) {}
 
   int size() const override { return nq_ + nv_; }
   int lower_bandwidth() const override { return size() - 1; }
@@ -67,16 +64,12 @@ class ExactArmOde : public Ode {
 
   /// Backlash contact (delta_z^2 = b^2) of every gear joint with a clearance; delta_z is the
   /// axial component of the exact rotational deformation log R_D.
-  int num_events() const override { return static_cast<int>(backlash_joints_.size()); }
+  int num_events() const override { return gaps_.size(); }
   void events(double, const Eigen::VectorXd& y, double* g) override {
     exact_to_small_state(sm_, y.head(nq_), y.tail(nv_), ex_, exd_);
-    for (std::size_t k = 0; k < backlash_joints_.size(); ++k) {
-      const int i = backlash_joints_[k];
-      const double dz = ex_[7 * (i - 1) + 6], b = sm_.joints[i].params.backlash;
-      g[k] = dz * dz - b * b;
-    }
+    gaps_.evaluate([this](int i) { return ex_[7 * (i - 1) + 6]; }, g);
   }
-  int event_joint(int k) const { return backlash_joints_[static_cast<std::size_t>(k)]; }
+  int event_joint(int k) const { return gaps_.joint(k); }
 
   const Eigen::VectorXd& u() const { return u_; }
 
@@ -89,7 +82,7 @@ class ExactArmOde : public Ode {
   DataTpl<Dual> ad_;
   int nq_, nv_;
   Eigen::VectorXd q_, v_, x_, xd_, u_, ex_, exd_;
-  std::vector<int> backlash_joints_;
+  BacklashGaps gaps_;
 };
 
 }  // namespace

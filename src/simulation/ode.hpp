@@ -43,6 +43,30 @@ class Ode {
   int newton_block_size = 0, newton_block_lower = 0, newton_block_upper = 0;
 };
 
+/// The backlash event functions of a compliant arm: g_k = delta_z^2 - b^2 for every gear joint k
+/// with a clearance b (zero when the teeth meet or separate).
+class BacklashGaps {
+ public:
+  explicit BacklashGaps(const SmallDeformationModel& sm) : sm_(sm) {
+    for (int i = 1; i <= sm.n(); ++i)
+      if (sm.joints[i].drive == DriveType::Gear && sm.joints[i].params.backlash > 0) joints_.push_back(i);
+  }
+  int size() const { return static_cast<int>(joints_.size()); }
+  int joint(int k) const { return joints_[static_cast<std::size_t>(k)]; }
+  /// delta_z(i): the axial rotational deformation of joint i (1..n).
+  template <typename DeltaZ>
+  void evaluate(DeltaZ delta_z, double* g) const {
+    for (std::size_t k = 0; k < joints_.size(); ++k) {
+      const double dz = delta_z(joints_[k]), b = sm_.joints[joints_[k]].params.backlash;
+      g[k] = dz * dz - b * b;
+    }
+  }
+
+ private:
+  const SmallDeformationModel& sm_;
+  std::vector<int> joints_;
+};
+
 using OutputFn = std::function<void(int k, double t, const Eigen::VectorXd& y)>;
 
 /// An implicit system F(t, y, y') = 0 for IDA (differential-algebraic: closed loops).

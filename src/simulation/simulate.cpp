@@ -62,7 +62,7 @@ namespace {
 class CompliantArmOde : public Ode {
  public:
   CompliantArmOde(const SmallDeformationModel& sm, Controller* ctrl, const Trajectory* motion)
-      : sm_(sm), ctrl_(ctrl), motion_(motion), d_(sm), dd_(sm), n_(sm.n()) {
+      : sm_(sm), ctrl_(ctrl), motion_(motion), d_(sm), dd_(sm), n_(sm.n()), gaps_(sm) {
     const int nx = sm.nx();
     x_.resize(nx);
     xd_.resize(nx);
@@ -89,8 +89,6 @@ class CompliantArmOde : public Ode {
     newton_block_upper = above;
     ml_ = 14 * below + 13;
     mu_ = std::max(14 * above + 6, 7);
-    for (int i = 1; i <= n_; ++i)
-      if (sm.joints[i].drive == DriveType::Gear && sm.joints[i].params.backlash > 0) backlash_joints_.push_back(i);
   }
 
   int size() const override { return 14 * n_; }
@@ -181,15 +179,11 @@ class CompliantArmOde : public Ode {
     }
   }
 
-  int num_events() const override { return static_cast<int>(backlash_joints_.size()); }
+  int num_events() const override { return gaps_.size(); }
   void events(double, const Eigen::VectorXd& y, double* g) override {
-    for (std::size_t k = 0; k < backlash_joints_.size(); ++k) {
-      const int i = backlash_joints_[k];
-      const double dz = y[14 * (i - 1) + 6], b = sm_.joints[i].params.backlash;
-      g[k] = dz * dz - b * b;
-    }
+    gaps_.evaluate([&y](int i) { return y[14 * (i - 1) + 6]; }, g);
   }
-  int event_joint(int k) const { return backlash_joints_[static_cast<std::size_t>(k)]; }
+  int event_joint(int k) const { return gaps_.joint(k); }
   const Eigen::VectorXd& x() const { return x_; }
   const Eigen::VectorXd& xd() const { return xd_; }
   const Eigen::VectorXd& u() const { return u_; }
@@ -202,7 +196,7 @@ class CompliantArmOde : public Ode {
   SmallDeformationDataTpl<Dual> dd_;
   int n_, ml_ = 0, mu_ = 0;
   Eigen::VectorXd x_, xd_, u_, in_;
-  std::vector<int> backlash_joints_;
+  BacklashGaps gaps_;
 };
 
 SimulationResult run(const SmallDeformationModel& sm, CompliantArmOde& ode, const Eigen::VectorXd& x0,
