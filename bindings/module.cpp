@@ -1488,6 +1488,12 @@ PYBIND11_MODULE(_core, m) {
     return py::dict(py::arg("axes") = e.axes, py::arg("directions") = e.directions, py::arg("center") = e.center,
                     py::arg("rank") = e.rank);
   };
+  auto dynamic_dict = [ellipsoid_dict](const DynamicManipulability& r) {  // serial and parallel arms
+    py::dict out = ellipsoid_dict(r.ellipsoid);
+    out["measure"] = r.measure;
+    out["JMinv"] = r.JMinv;
+    return out;
+  };
   m.def("manipulability",
         [](const py::object& J, const std::string& kind, double tol) {
           return manipulability(as_matrix(J, "J", "manipulability"), manipulability_kind_from_string(kind), tol);
@@ -1512,16 +1518,13 @@ PYBIND11_MODULE(_core, m) {
         "Frame Jacobian in world-aligned axes, rows of the task: 'translational', 'rotational', 'full' (angular rows "
         "x length_scale) or a list of rows of [vx vy vz wx wy wz].");
   m.def("dynamic_manipulability",
-        [to_task, ellipsoid_dict](const Model& mo, Data& d, const py::object& q_, const py::object& v_,
+        [to_task, dynamic_dict](const Model& mo, Data& d, const py::object& q_, const py::object& v_,
                                   const py::object& frame, const py::object& task, double L) {
           check_data(mo, d, "dynamic_manipulability");
           const VectorXd q = as_configuration(mo, q_, "dynamic_manipulability");
           const VectorXd v = v_.is_none() ? VectorXd::Zero(mo.nv) : as_vector(v_, "v", "dynamic_manipulability");
           const DynamicManipulability r = dynamic_manipulability(mo, d, q, v, frame_index(mo, frame), to_task(task, L));
-          py::dict out = ellipsoid_dict(r.ellipsoid);
-          out["measure"] = r.measure;
-          out["JMinv"] = r.JMinv;
-          return out;
+          return dynamic_dict(r);
         },
         py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v") = py::none(), py::arg("frame") = "tool",
         py::arg("task") = "translational", py::arg("length_scale") = 1.0,
@@ -1655,7 +1658,7 @@ PYBIND11_MODULE(_core, m) {
         py::arg("task") = "translational", py::arg("length_scale") = 1.0,
         "Task Jacobian in the motors' coordinates, J_a = J G, of a closed mechanism at an assembled q.");
   m.def("parallel_dynamic_manipulability",
-        [to_task, loop_frame, ellipsoid_dict](const RigidLoopModel& mo, LoopData& d, const py::object& q_,
+        [to_task, loop_frame, dynamic_dict](const RigidLoopModel& mo, LoopData& d, const py::object& q_,
                                               const py::object& v_, const py::object& frame, const py::object& task,
                                               double L) {
           const std::string fn = "parallel_dynamic_manipulability";
@@ -1663,10 +1666,7 @@ PYBIND11_MODULE(_core, m) {
           const VectorXd q = sized_vector(q_, "q", mo.tree.nq, fn);
           const VectorXd v = v_.is_none() ? VectorXd::Zero(mo.nv()) : sized_vector(v_, "v", mo.nv(), fn);
           const DynamicManipulability r = parallel_dynamic_manipulability(mo, d, q, v, loop_frame(mo, frame), to_task(task, L));
-          py::dict out = ellipsoid_dict(r.ellipsoid);
-          out["measure"] = r.measure;
-          out["JMinv"] = r.JMinv;
-          return out;
+          return dynamic_dict(r);
         },
         py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v") = py::none(), py::arg("frame") = "end_effector",
         py::arg("task") = "translational", py::arg("length_scale") = 1.0,

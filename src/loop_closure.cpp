@@ -199,7 +199,7 @@ std::string worst_loop(const RigidLoopModel& m, const Eigen::VectorXd& phi) {
 
 /// Solves J_p x_p = rhs for the passive coordinates (least squares, complete orthogonal
 /// decomposition); throws when the passive coordinates are not determined by the constraints.
-Eigen::VectorXd solve_passive(const RigidLoopModel& m, const Eigen::MatrixXd& J, const Eigen::VectorXd& rhs,
+Eigen::MatrixXd solve_passive(const RigidLoopModel& m, const Eigen::MatrixXd& J, const Eigen::MatrixXd& rhs,
                               const LoopOptions& opt, const char* what) {
   const Eigen::MatrixXd Jp = columns(J, m.passive);
   Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(Jp);
@@ -310,6 +310,35 @@ Eigen::VectorXd assemble_velocity(const RigidLoopModel& m, LoopData& d, const Ei
   const Eigen::VectorXd vp = solve_passive(m, J, -(J * v), opt, "assemble_velocity");
   for (std::size_t k = 0; k < m.passive.size(); ++k) v[m.passive[k]] = vp[static_cast<Eigen::Index>(k)];
   return v;
+}
+
+Eigen::MatrixXd loop_velocity_map(const RigidLoopModel& m, LoopData& d, const Eigen::VectorXd& q,
+                                  const LoopOptions& opt) {
+  const Eigen::MatrixXd& J = loop_jacobian(m, d, q);
+  const auto na = static_cast<Eigen::Index>(m.actuated.size());
+  Eigen::MatrixXd G = Eigen::MatrixXd::Zero(m.nv(), na);
+  for (Eigen::Index k = 0; k < na; ++k) G(m.actuated[static_cast<std::size_t>(k)], k) = 1.0;
+  const Eigen::MatrixXd Gp = solve_passive(m, J, -(J * G), opt, "loop_velocity_map");  // J_p G_p = -J_a
+  for (std::size_t k = 0; k < m.passive.size(); ++k) G.row(m.passive[k]) = Gp.row(static_cast<Eigen::Index>(k));
+  return G;
+}
+
+std::vector<Eigen::MatrixXd> loop_velocity_map_derivatives(const RigidLoopModel& m, LoopData& d,
+                                                           const Eigen::VectorXd& q, const Eigen::MatrixXd& G,
+                                                           const LoopOptions& opt) {
+  const Eigen::Index na = G.cols();
+  Eigen::MatrixXd rhs;  // [-(dJ.dq_0) G, -(dJ.dq_1) G, ...]
+  for (Eigen::Index k = 0; k < na; ++k) {
+    const Eigen::MatrixXd dJG = loop_jacobian_derivative(m, d, q, G.col(k)) * G;
+    if (k == 0) rhs.resize(dJG.rows(), na * na);
+    rhs.middleCols(k * na, na) = -dJG;
+  }
+  const Eigen::MatrixXd dGp = solve_passive(m, loop_jacobian(m, d, q), rhs, opt, "loop_velocity_map_derivatives");
+  std::vector<Eigen::MatrixXd> dG(static_cast<std::size_t>(na), Eigen::MatrixXd::Zero(G.rows(), na));
+  for (Eigen::Index k = 0; k < na; ++k)
+    for (std::size_t p = 0; p < m.passive.size(); ++p)
+      dG[static_cast<std::size_t>(k)].row(m.passive[p]) = dGp.block(static_cast<Eigen::Index>(p), k * na, 1, na);
+  return dG;
 }
 
 Eigen::VectorXd assemble_acceleration(const RigidLoopModel& m, LoopData& d, const Eigen::VectorXd& q,

@@ -181,21 +181,28 @@ Eigen::VectorXd manipulability_gradient(const Model& model, const Eigen::VectorX
   const ModelTpl<Dual> md = model.cast<Dual>();
   DataTpl<Dual> dd(md);
   Eigen::VectorXd grad(model.nv);
-  for (int k = 0; k < model.nv; ++k) {
-    VectorX<Dual> qd(model.nq);
-    for (int i = 0; i < model.nq; ++i) qd[i] = Dual(q[i], i == k ? 1.0 : 0.0);
-    compute_joint_jacobians(md, dd, qd);
-    Matrix6X<Dual> J6(6, model.nv);
-    frame_jacobian(md, dd, frame, ReferenceFrame::LocalWorldAligned, J6);
-    Matrix6X<double> dJ6(6, model.nv);
-    for (int r = 0; r < 6; ++r)
-      for (int c = 0; c < model.nv; ++c) dJ6(r, c) = J6(r, c).deriv();
-    const Eigen::MatrixXd dJ = task_rows(dJ6, task);
-    Eigen::VectorXd ds(m);  // first-order perturbation of the singular values
-    for (Eigen::Index i = 0; i < m; ++i) ds[i] = svd.matrixU().col(i).dot(dJ * svd.matrixV().col(i));
-    grad[k] = measure_derivative(s, ds, kind);
-  }
+  for (int k = 0; k < model.nv; ++k)  // the joints are the coordinates: dq = e_k
+    grad[k] = measure_derivative(svd, s, task_jacobian_derivative(md, dd, q, Eigen::VectorXd::Unit(model.nq, k), frame, task),
+                                 kind);
   return grad;
+}
+
+double measure_derivative(const Eigen::JacobiSVD<Eigen::MatrixXd>& svd, const Eigen::VectorXd& s,
+                          const Eigen::MatrixXd& dJ, ManipulabilityKind kind) {
+  Eigen::VectorXd ds(s.size());  // first-order perturbation of the singular values
+  for (Eigen::Index i = 0; i < s.size(); ++i) ds[i] = svd.matrixU().col(i).dot(dJ * svd.matrixV().col(i));
+  return measure_derivative(s, ds, kind);
+}
+
+Eigen::MatrixXd task_jacobian_derivative(const ModelTpl<Dual>& md, DataTpl<Dual>& dd, const Eigen::VectorXd& q,
+                                         const Eigen::VectorXd& dq, int frame, const Task& task) {
+  VectorX<Dual> qd(q.size());
+  for (Eigen::Index i = 0; i < q.size(); ++i) qd[i] = Dual(q[i], dq[i]);
+  compute_joint_jacobians(md, dd, qd);
+  Matrix6X<Dual> J6(6, md.nv);
+  frame_jacobian(md, dd, frame, ReferenceFrame::LocalWorldAligned, J6);
+  const Matrix6X<double> dJ6 = J6.unaryExpr([](const Dual& x) { return x.deriv(); });
+  return task_rows(dJ6, task);
 }
 
 namespace {

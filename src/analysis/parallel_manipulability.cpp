@@ -53,14 +53,6 @@ Eigen::VectorXd actuated_of(const RigidLoopModel& m, const Eigen::VectorXd& q) {
 
 }  // namespace
 
-Eigen::MatrixXd loop_velocity_map(const RigidLoopModel& m, LoopData& d, const Eigen::VectorXd& q) {
-  const auto na = static_cast<Eigen::Index>(m.actuated.size());
-  Eigen::MatrixXd G(m.nv(), na);
-  for (Eigen::Index k = 0; k < na; ++k)
-    G.col(k) = assemble_velocity(m, d, q, Eigen::VectorXd::Unit(na, k));
-  return G;
-}
-
 Eigen::MatrixXd parallel_task_jacobian(const RigidLoopModel& m, LoopData& d, const Eigen::VectorXd& q, int frame,
                                        const Task& task) {
   check_frame(m, frame, "parallel_task_jacobian");
@@ -98,34 +90,13 @@ Eigen::VectorXd parallel_manipulability_gradient(const RigidLoopModel& m, LoopDa
     throw ArgumentError("parallel_manipulability_gradient: more task rows than actuated joints: every measure is 0");
   const Eigen::JacobiSVD<Eigen::MatrixXd> svd(Ja, Eigen::ComputeThinU | Eigen::ComputeThinV);
   const Eigen::VectorXd s = svd.singularValues();
-  const Eigen::MatrixXd& Jc = loop_jacobian(m, d, q);
-  Eigen::MatrixXd Jcp(Jc.rows(), static_cast<Eigen::Index>(m.passive.size()));
-  for (std::size_t k = 0; k < m.passive.size(); ++k) Jcp.col(static_cast<Eigen::Index>(k)) = Jc.col(m.passive[k]);
-  Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(Jcp);
-  cod.setThreshold(1e-9);
-  const ModelTpl<Dual>& md = m.tree_dual;
+  const std::vector<Eigen::MatrixXd> dG = loop_velocity_map_derivatives(m, d, q, G);
   const auto na = static_cast<Eigen::Index>(m.actuated.size());
   Eigen::VectorXd grad(na);
-  for (Eigen::Index k = 0; k < na; ++k) {
-    const Eigen::VectorXd dq = G.col(k);
-    // dJ along dq (Dual frame Jacobian)
-    VectorX<Dual> qd(q.size());
-    for (Eigen::Index i = 0; i < q.size(); ++i) qd[i] = Dual(q[i], dq[i]);
-    compute_joint_jacobians(md, d.tree_dual, qd);
-    Matrix6X<Dual> J6d(6, md.nv);
-    frame_jacobian(md, d.tree_dual, frame, ReferenceFrame::LocalWorldAligned, J6d);
-    Matrix6X<double> dJ6(6, md.nv);
-    for (int r = 0; r < 6; ++r)
-      for (int c = 0; c < md.nv; ++c) dJ6(r, c) = J6d(r, c).deriv();
-    // dG: the passive rows from the differentiated constraints
-    const Eigen::MatrixXd dJc = loop_jacobian_derivative(m, d, q, dq);
-    const Eigen::MatrixXd dGp = cod.solve(Eigen::MatrixXd(-dJc * G));
-    Eigen::MatrixXd dG = Eigen::MatrixXd::Zero(G.rows(), G.cols());
-    for (std::size_t p = 0; p < m.passive.size(); ++p) dG.row(m.passive[p]) = dGp.row(static_cast<Eigen::Index>(p));
-    const Eigen::MatrixXd dJa = task_rows(dJ6, task) * G + J * dG;
-    Eigen::VectorXd ds(s.size());
-    for (Eigen::Index i = 0; i < s.size(); ++i) ds[i] = svd.matrixU().col(i).dot(dJa * svd.matrixV().col(i));
-    grad[k] = measure_derivative(s, ds, kind);
+  for (Eigen::Index k = 0; k < na; ++k) {  // along the loop-consistent motion G e_k of motor k
+    const Eigen::MatrixXd dJa = task_jacobian_derivative(m.tree_dual, d.tree_dual, q, G.col(k), frame, task) * G +
+                                J * dG[static_cast<std::size_t>(k)];  // dJ_a = dJ G + J dG
+    grad[k] = measure_derivative(svd, s, dJa, kind);
   }
   return grad;
 }

@@ -471,8 +471,9 @@ void integrate_cvode(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd&
   if (opt.max_step > 0) check(CVodeSetMaxStep(r.mem, opt.max_step), "CVodeSetMaxStep", r);
   const sunindextype ml = ode.lower_bandwidth(), mu = ode.upper_bandwidth();
   SimulationOptions::LinearSolver solver = opt.linear_solver;
-  if (solver == SimulationOptions::LinearSolver::ReducedBand && ode.positions.empty())
-    solver = SimulationOptions::LinearSolver::Band;  // no second-order structure to reduce
+  if (solver == SimulationOptions::LinearSolver::ReducedBand && ode.positions.empty())  // nothing to reduce:
+    solver = ml >= N - 1 && mu >= N - 1 ? SimulationOptions::LinearSolver::Dense  // a full band is dense
+                                        : SimulationOptions::LinearSolver::Band;
   r.band = solver != SimulationOptions::LinearSolver::Dense && solver != SimulationOptions::LinearSolver::Sparse;
   r.sparse = solver == SimulationOptions::LinearSolver::Sparse;
   if (r.sparse && opt.jacobian != SimulationOptions::Jacobian::Autodiff)

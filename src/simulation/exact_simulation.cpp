@@ -98,12 +98,6 @@ ExactSimulationResult simulate_exact(const SmallDeformationModel& sm, const Eige
   check_configuration(cm.augmented, q0, fn);
   if (!v0.allFinite()) throw ArgumentError(std::string(fn) + ": v0 has non-finite entries");
   detail::check_request(t_out, options, fn);
-  if (options.method == SimulationOptions::Method::NewmarkBeta)
-    throw ArgumentError(std::string(fn) + ": Newmark-beta needs a second-order system in vector coordinates; the "
-                        "exact model's orientations are quaternions (use cvode or rk4)");
-  SimulationOptions opt = options;
-  if (opt.linear_solver == SimulationOptions::LinearSolver::ReducedBand)  // the default: no second-order split
-    opt.linear_solver = SimulationOptions::LinearSolver::Dense;
   detail::ExactArmOde ode(sm, controller);
   Eigen::VectorXd y0(ode.size());
   y0 << q0, v0;
@@ -120,7 +114,7 @@ ExactSimulationResult simulate_exact(const SmallDeformationModel& sm, const Eige
     res.u.row(k) = ode.u().transpose();
   };
   std::vector<std::pair<double, int>> events;
-  detail::integrate(ode, y0, t_out, opt, out, events, res.stats);
+  detail::integrate(ode, y0, t_out, options, out, events, res.stats);
   for (const auto& e : events) res.events.push_back({e.first, ode.event_joint(std::abs(e.second) - 1), e.second > 0});
   return res;
 }

@@ -30,6 +30,16 @@ Eigen::MatrixXd closed_form_jacobian(const Eigen::Vector3d& motors) {
   return J;
 }
 
+/// The end-effector frame of a parallel arm, and its planar (x, z) position task.
+int end_effector(const RigidLoopModel& rm) {
+  return rm.frame[static_cast<std::size_t>(rm.graph.frame_index("end_effector"))];
+}
+Task xz_plane() {
+  Task t;
+  t.rows = {0, 2};
+  return t;
+}
+
 /// Assembled configuration of a parallel arm for motor angles (a guess on the parallelogram branch).
 Eigen::VectorXd assemble_arm(const RigidLoopModel& rm, LoopData& d, const Eigen::VectorXd& motors) {
   Eigen::VectorXd q = Eigen::VectorXd::Zero(rm.nv());
@@ -61,9 +71,8 @@ TEST_CASE("parallel-driven 3-DOF arm: motor-space task Jacobian equals the absol
   REQUIRE(rm.actuated.size() == 3);
   REQUIRE(rm.loops.size() == 3);
   LoopData d(rm);
-  const int ee = rm.frame[static_cast<std::size_t>(rm.graph.frame_index("end_effector"))];
-  Task plane;
-  plane.rows = {0, 2};
+  const int ee = end_effector(rm);
+  const Task plane = xz_plane();
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> U(-1, 1);
   for (int trial = 0; trial < 8; ++trial) {
@@ -84,9 +93,8 @@ TEST_CASE("parallel dynamic manipulability: x_dd = J_a M_a^-1 u + b matches the 
   for (const char* file : {"/parallel_2dof.urdf", "/parallel_3dof.urdf"}) {
     const RigidLoopModel rm(load_closed_link_urdf(kModels + file));
     LoopData d(rm);
-    const int ee = rm.frame[static_cast<std::size_t>(rm.graph.frame_index("end_effector"))];
-    Task plane;
-    plane.rows = {0, 2};
+    const int ee = end_effector(rm);
+    const Task plane = xz_plane();
     const auto na = static_cast<Eigen::Index>(rm.actuated.size());
     const Eigen::VectorXd motors = Eigen::Vector3d(0.7, 2.4, 0.2).head(na);
     const Eigen::VectorXd q = assemble_arm(rm, d, motors);
@@ -110,9 +118,8 @@ TEST_CASE("parallel dynamic manipulability: x_dd = J_a M_a^-1 u + b matches the 
 TEST_CASE("redundant parallel-driven 3-DOF arm: the optimum along the self-motion", "[parallel][optimum]") {
   const RigidLoopModel rm(load_closed_link_urdf(kModels + "/parallel_3dof.urdf"));
   LoopData d(rm);
-  const int ee = rm.frame[static_cast<std::size_t>(rm.graph.frame_index("end_effector"))];
-  Task plane;
-  plane.rows = {0, 2};
+  const int ee = end_effector(rm);
+  const Task plane = xz_plane();
   const Eigen::Vector3d m0(1.0, 2.9, 0.9);
   const Eigen::VectorXd q0 = assemble_arm(rm, d, m0);
   forward_kinematics(rm.tree, d.tree, q0);
@@ -145,7 +152,7 @@ TEST_CASE("redundant parallel-driven 3-DOF arm: the optimum along the self-motio
   // not redundant: the 2-DOF arm for a planar position task
   const RigidLoopModel rm2(load_closed_link_urdf(kModels + "/parallel_2dof.urdf"));
   LoopData d2(rm2);
-  const int ee2 = rm2.frame[static_cast<std::size_t>(rm2.graph.frame_index("end_effector"))];
+  const int ee2 = end_effector(rm2);
   CHECK_THROWS_WITH(optimize_redundant_configuration(rm2, d2, assemble_arm(rm2, d2, Eigen::Vector2d(0.7, 2.4)), ee2, plane),
                     Catch::Contains("not redundant"));
 }
@@ -154,9 +161,8 @@ TEST_CASE("parallel measures: autodiff gradient in motor coordinates equals diff
           "[parallel][gradient]") {
   const RigidLoopModel rm(load_closed_link_urdf(kModels + "/parallel_3dof.urdf"));
   LoopData d(rm);
-  const int ee = rm.frame[static_cast<std::size_t>(rm.graph.frame_index("end_effector"))];
-  Task plane;
-  plane.rows = {0, 2};
+  const int ee = end_effector(rm);
+  const Task plane = xz_plane();
   const Eigen::Vector3d motors(0.8, 2.6, 0.4);
   const Eigen::VectorXd q = assemble_arm(rm, d, motors);
   for (auto kind : {ManipulabilityKind::Yoshikawa, ManipulabilityKind::InverseCondition, ManipulabilityKind::HarmonicMean}) {

@@ -67,6 +67,17 @@ AssemblyResult assemble(const RigidLoopModel& m, LoopData& d, const Eigen::Vecto
 /// Velocity level: v with v[actuated] = v_actuated and J v = 0.
 Eigen::VectorXd assemble_velocity(const RigidLoopModel& m, LoopData& d, const Eigen::VectorXd& q,
                                   const Eigen::VectorXd& v_actuated, const LoopOptions& opt = LoopOptions());
+/// The velocity map G = dq/dq_a at an assembled q (nv x na): v = G v_actuated for every
+/// v_actuated, from one factorisation of the passive columns. Throws LoopClosureError at a
+/// singular configuration.
+Eigen::MatrixXd loop_velocity_map(const RigidLoopModel& m, LoopData& d, const Eigen::VectorXd& q,
+                                  const LoopOptions& opt = LoopOptions());
+/// Derivatives of the velocity map along the loop-consistent motions of the motors: dG[k] =
+/// d G / d s along dq = G e_k, from the differentiated constraints J_p dG_p = -(dJ . dq) G (the
+/// actuated rows are 0); one factorisation for all k.
+std::vector<Eigen::MatrixXd> loop_velocity_map_derivatives(const RigidLoopModel& m, LoopData& d,
+                                                           const Eigen::VectorXd& q, const Eigen::MatrixXd& G,
+                                                           const LoopOptions& opt = LoopOptions());
 /// Acceleration level: a with a[actuated] = a_actuated and J a = -J_dot v.
 Eigen::VectorXd assemble_acceleration(const RigidLoopModel& m, LoopData& d, const Eigen::VectorXd& q,
                                       const Eigen::VectorXd& v, const Eigen::VectorXd& a_actuated,

@@ -29,12 +29,14 @@
 // and E_s = (m - r)/m exactly (r = rank J). A damped least-squares variant (damping lambda, in task
 // units) weights each singular direction by lambda^2 / (s_i^2 + lambda^2) instead of 0 or 1.
 #pragma once
+#include <Eigen/SVD>
 #include <functional>
 #include <string>
 #include <vector>
 
 #include "flexdyn/algorithm/jacobian.hpp"
 #include "flexdyn/model/data.hpp"
+#include "flexdyn/scalar/dual.hpp"
 
 namespace flexdyn {
 
@@ -120,10 +122,19 @@ Vector6<S> frame_classical_acceleration(const ModelTpl<S>& model, DataTpl<S>& da
 double measure_of_singular_values(const Eigen::VectorXd& s, ManipulabilityKind kind);
 /// Its first-order change when the singular values change by ds.
 double measure_derivative(const Eigen::VectorXd& s, const Eigen::VectorXd& ds, ManipulabilityKind kind);
+/// Its first-order change when J (thin SVD `svd`, singular values s) changes by dJ:
+/// ds_i = u_i^T dJ v_i (simple singular values).
+double measure_derivative(const Eigen::JacobiSVD<Eigen::MatrixXd>& svd, const Eigen::VectorXd& s,
+                          const Eigen::MatrixXd& dJ, ManipulabilityKind kind);
 
 /// Task Jacobian of a frame at q (world-aligned axes at the frame origin), rows selected by `task`.
 Eigen::MatrixXd task_jacobian(const Model& model, Data& data, const Eigen::VectorXd& q, int frame,
                               const Task& task = Task());
+
+/// Derivative of the task Jacobian along dq at q, by forward-mode autodiff (md: the model cast to
+/// Dual, dd its data).
+Eigen::MatrixXd task_jacobian_derivative(const ModelTpl<Dual>& md, DataTpl<Dual>& dd, const Eigen::VectorXd& q,
+                                         const Eigen::VectorXd& dq, int frame, const Task& task = Task());
 
 struct DynamicManipulability {
   double measure = 0;   ///< w_d = sqrt(det(J M^-1 M^-T J^T))

@@ -20,9 +20,6 @@
 
 namespace flexdyn {
 
-/// G = dq/dq_a at an assembled q (nv x na). Throws LoopClosureError at a singular configuration.
-Eigen::MatrixXd loop_velocity_map(const RigidLoopModel& m, LoopData& d, const Eigen::VectorXd& q);
-
 /// J_a = J G for a frame of the tree (RigidLoopModel::frame maps the graph's frames).
 Eigen::MatrixXd parallel_task_jacobian(const RigidLoopModel& m, LoopData& d, const Eigen::VectorXd& q, int tree_frame,
                                        const Task& task = Task());

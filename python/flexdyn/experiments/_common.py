@@ -142,3 +142,21 @@ def contour_pair(x, y, panels, xlabel, ylabel, suptitle):
         ax.set(xlabel=xlabel, ylabel=ylabel, title=title)
     fig.suptitle(suptitle)
     return fig
+
+
+def measure_grid(x, y, configuration, measures):
+    """Maps for contour_pair: Z[k][j, i] = measures[k](configuration(x[i], y[j]))."""
+    Z = [np.zeros((len(y), len(x))) for _ in measures]
+    for i, xi in enumerate(x):
+        for j, yj in enumerate(y):
+            q = configuration(xi, yj)
+            for Zk, f in zip(Z, measures):
+                Zk[j, i] = f(q)
+    return Z
+
+
+def plot_ellipse(ax, center, e, scale, *style, **kw):
+    """The planar ellipse of a measure's result e (axes, directions), scaled and centred."""
+    t = np.linspace(0, 2 * np.pi, 100)
+    pts = np.asarray(e["directions"]) @ np.vstack([e["axes"][0] * np.cos(t), e["axes"][1] * np.sin(t)])
+    ax.plot(center[0] + scale * pts[0], center[1] + scale * pts[1], *style, **kw)

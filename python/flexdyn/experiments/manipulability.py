@@ -130,17 +130,12 @@ def main():
 
     # 4. kinematic and dynamic ellipsoids along the path
     fig, ax = plt.subplots(figsize=(7, 5))
-    t = np.linspace(0, 2 * np.pi, 100)
     for r in np.linspace(0.8, 1.45, 5):
         q = ik(r * np.cos(ang), r * np.sin(ang))
         flexdyn.forward_kinematics(m, d, q)
         p = flexdyn.frame_placement(m, d, "tool")[:3, 3][XZ]
-        e = flexdyn.manipulability_ellipsoid(jac(q))
-        pts = e["directions"] @ np.vstack([e["axes"][0] * np.cos(t), e["axes"][1] * np.sin(t)])
-        ax.plot(p[0] + 0.3 * pts[0], p[1] + 0.3 * pts[1], "C0")
-        dm = flexdyn.dynamic_manipulability(m, d, q, frame="tool", task=XZ)
-        pts = dm["directions"] @ np.vstack([dm["axes"][0] * np.cos(t), dm["axes"][1] * np.sin(t)])
-        ax.plot(p[0] + 0.3 * pts[0], p[1] + 0.3 * pts[1], "C1")
+        C.plot_ellipse(ax, p, flexdyn.manipulability_ellipsoid(jac(q)), 0.3, "C0")
+        C.plot_ellipse(ax, p, flexdyn.dynamic_manipulability(m, d, q, frame="tool", task=XZ), 0.3, "C1")
         ax.plot(*p, "k.")
     ax.plot([], [], "C0", label="kinematic (0.3 x J q_dot, |q_dot| <= 1)")
     ax.plot([], [], "C1", label="dynamic (0.3 x J M^-1 tau, |tau| <= 1)")
@@ -196,14 +191,14 @@ def main():
 
     g2 = np.linspace(-1.5, 1.5, n_grid)
     g3 = np.linspace(-2.5, 2.5, n_grid)
-    W6 = np.zeros((n_grid, n_grid))
-    IC6 = np.zeros_like(W6)
-    for a, x2 in enumerate(g2):
-        for b, x3 in enumerate(g3):
-            q = base.copy()
-            q[1], q[2] = x2, x3
-            W6[b, a] = flexdyn.manipulability(arm_jac(q))
-            IC6[b, a] = flexdyn.manipulability(arm_jac(q, "full"), "inverse_condition")
+    def shoulder_elbow(x2, x3):
+        q = base.copy()
+        q[1], q[2] = x2, x3
+        return q
+
+    W6, IC6 = C.measure_grid(g2, g3, shoulder_elbow,
+                             [lambda q: flexdyn.manipulability(arm_jac(q)),
+                              lambda q: flexdyn.manipulability(arm_jac(q, "full"), "inverse_condition")])
     fig = C.contour_pair(g2, g3, [(W6, "translational Yoshikawa w (m^3)"),
                                   (IC6, "inverse condition, full space (L = 0.5 m)")],
                          "shoulder q2 (rad)", "elbow q3 (rad)",

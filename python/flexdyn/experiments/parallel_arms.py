@@ -73,12 +73,6 @@ def draw_arm(ax, arm, q, color="0.3", lw=1.5):
     ax.plot(p[0], p[1], "o", color=color, ms=4)
 
 
-def ellipse(ax, center, e, scale, color):
-    t = np.linspace(0, 2 * np.pi, 80)
-    pts = np.asarray(e["directions"]) @ np.vstack([e["axes"][0] * np.cos(t), e["axes"][1] * np.sin(t)])
-    ax.plot(center[0] + scale * pts[0], center[1] + scale * pts[1], color=color)
-
-
 def main():
     args, out = C.parse_args(__doc__, "out/parallel_arms")
     n_grid = 21 if args.quick else 81
@@ -95,9 +89,9 @@ def main():
         q = arm2.configuration(mot)
         draw_arm(ax, arm2, q, color="0.6" if k else "0.2", lw=1.0)
         p = arm2.tool(q)
-        ellipse(ax, p, flexdyn.manipulability_ellipsoid(flexdyn.parallel_task_jacobian(arm2.rm, arm2.d, q, task=XZ)),
-                0.15, "C0")
-        ellipse(ax, p, flexdyn.parallel_dynamic_manipulability(arm2.rm, arm2.d, q, task=XZ), 0.02, "C1")
+        J = flexdyn.parallel_task_jacobian(arm2.rm, arm2.d, q, task=XZ)
+        C.plot_ellipse(ax, p, flexdyn.manipulability_ellipsoid(J), 0.15, "C0")
+        C.plot_ellipse(ax, p, flexdyn.parallel_dynamic_manipulability(arm2.rm, arm2.d, q, task=XZ), 0.02, "C1")
     ax.plot([], [], "C0", label="kinematic: 0.15 x J_a q_a_dot, |q_a_dot| <= 1")
     ax.plot([], [], "C1", label="dynamic: 0.02 x J_a M_a^-1 u, |u| <= 1 N m")
     ax.set(xlabel="x (m)", ylabel="z (m)", aspect="equal",
@@ -110,13 +104,10 @@ def main():
     # 2. contours over the motor angles
     m1 = np.linspace(-0.2, 1.8, n_grid)
     rel = np.linspace(0.15, np.pi - 0.15, n_grid)  # elbow angle m2 + pi - m1 (0 and pi: singular)
-    W = np.zeros((n_grid, n_grid))
-    WD = np.zeros_like(W)
-    for a, t1 in enumerate(m1):
-        for b, r in enumerate(rel):
-            q = arm2.configuration((t1, t1 + r - np.pi))
-            W[b, a] = flexdyn.manipulability(flexdyn.parallel_task_jacobian(arm2.rm, arm2.d, q, task=XZ))
-            WD[b, a] = flexdyn.parallel_dynamic_manipulability(arm2.rm, arm2.d, q, task=XZ)["measure"]
+    W, WD = C.measure_grid(
+        m1, rel, lambda t1, r: arm2.configuration((t1, t1 + r - np.pi)),
+        [lambda q: flexdyn.manipulability(flexdyn.parallel_task_jacobian(arm2.rm, arm2.d, q, task=XZ)),
+         lambda q: flexdyn.parallel_dynamic_manipulability(arm2.rm, arm2.d, q, task=XZ)["measure"]])
     fig = C.contour_pair(m1, rel, [(W, "kinematic w = sqrt(det J_a J_a^T) (m^2)"),
                                    (WD, "dynamic w_d (m^2/s^2 per (N m)^2)")],
                          "motor 1 (rad)", "elbow angle m2 + pi - m1 (rad)",
