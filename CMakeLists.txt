@@ -33,32 +33,32 @@ message(STATUS "flexdyn: urdfdom from ${urdfdom_DIR}")
 
 # --- the library ---
 add_library(flexdyn
-  src/urdf.cpp
-  src/instantiate_kinematics.cpp
-  src/instantiate_rnea.cpp
-  src/instantiate_crba.cpp
-  src/instantiate_aba.cpp
-  src/derivatives.cpp
-  src/compliant_dynamics.cpp
-  src/compliant_urdf.cpp
-  src/static_deflection.cpp
-  src/end_effector_error.cpp
-  src/small_deformation_dynamics.cpp
+  src/algorithm/kinematics.cpp
+  src/algorithm/rnea.cpp
+  src/algorithm/crba.cpp
+  src/algorithm/aba.cpp
+  src/algorithm/derivatives.cpp
+  src/compliant/dynamics.cpp
+  src/compliant/static_deflection.cpp
+  src/compliant/end_effector_error.cpp
+  src/small_deformation/dynamics.cpp
+  src/closed_chain/closed_link_dynamics.cpp
+  src/closed_chain/loop_closure.cpp
   src/simulation/trajectory.cpp
   src/simulation/controller.cpp
   src/simulation/simulate.cpp
-  src/simulation/cvode_integrator.cpp
-  src/simulation/block_band_lu.cpp
   src/simulation/exact_simulation.cpp
-  src/simulation/ida_integrator.cpp
-  src/simulation/fixed_step.cpp
+  src/simulation/closed_link_simulation.cpp
+  src/simulation/integrators/cvode.cpp
+  src/simulation/integrators/block_band_lu.cpp
+  src/simulation/integrators/ida.cpp
+  src/simulation/integrators/fixed_step.cpp
   src/analysis/manipulability.cpp
-  src/closed_link_dynamics.cpp
-  src/loop_closure.cpp
-  src/closed_link_urdf.cpp
   src/analysis/parallel_manipulability.cpp
   src/analysis/measure_gradients.cpp
-  src/simulation/closed_link_simulation.cpp)
+  src/io/urdf.cpp
+  src/io/compliant_urdf.cpp
+  src/io/closed_link_urdf.cpp)
 add_library(flexdyn::flexdyn ALIAS flexdyn)
 set_target_properties(flexdyn PROPERTIES POSITION_INDEPENDENT_CODE ON
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})

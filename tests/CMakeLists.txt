@@ -3,16 +3,17 @@ include(Catch)
 
 add_executable(flexdyn_tests
   cpp/main.cpp
-  cpp/test_spatial.cpp
-  cpp/test_algorithms.cpp
-  cpp/test_urdf.cpp
-  cpp/test_scalars.cpp
-  cpp/test_compliant.cpp
-  cpp/test_small_deformation.cpp
-  cpp/test_simulation.cpp
-  cpp/test_manipulability.cpp
-  cpp/test_closed_chain.cpp
-  cpp/test_parallel_manipulability.cpp)
+  cpp/spatial/test_spatial.cpp
+  cpp/scalar/test_scalars.cpp
+  cpp/algorithm/test_algorithms.cpp
+  cpp/io/test_urdf.cpp
+  cpp/compliant/test_compliant.cpp
+  cpp/small_deformation/test_small_deformation.cpp
+  cpp/simulation/test_simulation.cpp
+  cpp/analysis/test_manipulability.cpp
+  cpp/closed_chain/test_closed_chain.cpp
+  cpp/analysis/test_parallel_manipulability.cpp)
+target_include_directories(flexdyn_tests PRIVATE cpp)
 target_link_libraries(flexdyn_tests PRIVATE flexdyn::flexdyn Catch2::Catch2)
 target_compile_definitions(flexdyn_tests PRIVATE
   FLEXDYN_MODELS_DIR="${PROJECT_SOURCE_DIR}/models"
@@ -23,7 +24,8 @@ catch_discover_tests(flexdyn_tests)
 # Heap allocations inside algorithm calls, counted by an interposed malloc
 # (AddressSanitizer owns malloc, so not in the sanitizer build).
 if(NOT FLEXDYN_SANITIZE)
-  add_executable(flexdyn_test_noalloc cpp/main.cpp cpp/test_no_allocation.cpp)
+  add_executable(flexdyn_test_noalloc cpp/main.cpp cpp/algorithm/test_no_allocation.cpp)
+  target_include_directories(flexdyn_test_noalloc PRIVATE cpp)
   target_link_libraries(flexdyn_test_noalloc PRIVATE flexdyn::flexdyn Catch2::Catch2)
   target_compile_definitions(flexdyn_test_noalloc PRIVATE FLEXDYN_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
   catch_discover_tests(flexdyn_test_noalloc)

@@ -8,7 +8,7 @@
 
 #include "flexdyn/algorithm/rnea.hpp"
 
-#include "ode.hpp"
+#include "integrators/ode.hpp"
 
 namespace flexdyn {
 

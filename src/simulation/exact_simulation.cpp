@@ -4,9 +4,9 @@
 
 #include <cstdlib>
 
-#include "flexdyn/algorithm/compliant_dynamics.hpp"
+#include "flexdyn/compliant/dynamics.hpp"
 #include "flexdyn/model/configuration.hpp"
-#include "ode.hpp"
+#include "integrators/ode.hpp"
 
 namespace flexdyn {
 namespace detail {

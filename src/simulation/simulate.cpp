@@ -9,8 +9,8 @@
 #include <cmath>
 #include <sstream>
 
-#include "flexdyn/algorithm/small_deformation_dynamics.hpp"
-#include "ode.hpp"
+#include "flexdyn/small_deformation/dynamics.hpp"
+#include "integrators/ode.hpp"
 
 namespace flexdyn {
 

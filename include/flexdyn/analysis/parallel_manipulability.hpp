@@ -15,7 +15,7 @@
 // gradient of kinematic measures by autodiff, parallel_manipulability_gradient; of the dynamic one
 // by central differences through the loop assembly).
 #pragma once
-#include "flexdyn/algorithm/loop_closure.hpp"
+#include "flexdyn/closed_chain/loop_closure.hpp"
 #include "flexdyn/analysis/manipulability.hpp"
 
 namespace flexdyn {

@@ -23,7 +23,7 @@
 #pragma once
 #include <string>
 
-#include "flexdyn/model/closed_link_model.hpp"
+#include "flexdyn/closed_chain/closed_link_model.hpp"
 
 namespace flexdyn {
 

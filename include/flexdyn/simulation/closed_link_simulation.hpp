@@ -11,8 +11,8 @@
 #include <functional>
 #include <memory>
 
-#include "flexdyn/algorithm/closed_link_dynamics.hpp"
-#include "flexdyn/algorithm/loop_closure.hpp"
+#include "flexdyn/closed_chain/closed_link_dynamics.hpp"
+#include "flexdyn/closed_chain/loop_closure.hpp"
 #include "flexdyn/simulation/simulate.hpp"
 
 namespace flexdyn {

@@ -16,7 +16,7 @@
 #include <memory>
 
 #include "flexdyn/model/data.hpp"
-#include "flexdyn/model/small_deformation_model.hpp"
+#include "flexdyn/small_deformation/model.hpp"
 #include "flexdyn/scalar/dual.hpp"
 #include "flexdyn/simulation/trajectory.hpp"
 

@@ -19,7 +19,7 @@
 #include <vector>
 
 #include "flexdyn/exception.hpp"
-#include "flexdyn/model/small_deformation_model.hpp"
+#include "flexdyn/small_deformation/model.hpp"
 #include "flexdyn/simulation/controller.hpp"
 #include "flexdyn/simulation/trajectory.hpp"
 

@@ -2,7 +2,7 @@
 // its state to and from the exact formulation, and its static deflection
 // (see model/small_deformation_model.hpp, algorithm/small_deformation_dynamics.hpp).
 #define FLEXDYN_INSTANTIATING
-#include "flexdyn/algorithm/small_deformation_dynamics.hpp"
+#include "flexdyn/small_deformation/dynamics.hpp"
 
 #include <Eigen/Geometry>
 #include <Eigen/LU>

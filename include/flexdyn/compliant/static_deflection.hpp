@@ -11,7 +11,7 @@
 #pragma once
 #include <string>
 
-#include "flexdyn/model/compliant_model.hpp"
+#include "flexdyn/compliant/model.hpp"
 
 namespace flexdyn {
 

@@ -23,7 +23,7 @@
 #include <string>
 #include <vector>
 
-#include "flexdyn/model/compliant_model.hpp"
+#include "flexdyn/compliant/model.hpp"
 #include "flexdyn/spatial/sparse_constant.hpp"
 
 namespace flexdyn {

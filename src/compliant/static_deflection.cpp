@@ -1,6 +1,6 @@
 // Static deflection by Newton's method with an autodiff Jacobian (see
 // algorithm/static_deflection.hpp).
-#include "flexdyn/algorithm/static_deflection.hpp"
+#include "flexdyn/compliant/static_deflection.hpp"
 
 #include <Eigen/LU>
 #include <Eigen/QR>

@@ -9,11 +9,11 @@
 // J M^-1 J^T with a relative threshold `rank_tolerance`, so redundant rows are
 // dropped consistently and the multipliers are the minimum-norm ones.
 #pragma once
-#include "flexdyn/algorithm/closed_link_dynamics.hpp"
+#include "flexdyn/closed_chain/closed_link_dynamics.hpp"
 #include "flexdyn/algorithm/jacobian.hpp"
 #include "flexdyn/exception.hpp"
 #include "flexdyn/model/data.hpp"
-#include "flexdyn/model/rigid_loop_model.hpp"
+#include "flexdyn/closed_chain/rigid_loop_model.hpp"
 
 namespace flexdyn {
 

@@ -9,7 +9,7 @@
 #pragma once
 #include "flexdyn/algorithm/aba.hpp"
 #include "flexdyn/compliance/joint_spring.hpp"
-#include "flexdyn/model/compliant_model.hpp"
+#include "flexdyn/compliant/model.hpp"
 #include "flexdyn/model/data.hpp"
 
 namespace flexdyn {

@@ -26,7 +26,7 @@
 #pragma once
 #include "flexdyn/config.hpp"
 #include "flexdyn/compliance/joint_spring.hpp"
-#include "flexdyn/model/closed_link_model.hpp"
+#include "flexdyn/closed_chain/closed_link_model.hpp"
 #include "flexdyn/spatial/types.hpp"
 
 namespace flexdyn {

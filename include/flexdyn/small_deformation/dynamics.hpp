@@ -30,9 +30,9 @@
 
 #include "flexdyn/algorithm/check.hpp"
 #include "flexdyn/config.hpp"
-#include "flexdyn/algorithm/static_deflection.hpp"
+#include "flexdyn/compliant/static_deflection.hpp"
 #include "flexdyn/compliance/backlash_law.hpp"
-#include "flexdyn/model/small_deformation_model.hpp"
+#include "flexdyn/small_deformation/model.hpp"
 
 namespace flexdyn {
 

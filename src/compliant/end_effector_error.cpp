@@ -1,5 +1,5 @@
 // Actual versus sensed end-effector pose (see algorithm/end_effector_error.hpp).
-#include "flexdyn/algorithm/end_effector_error.hpp"
+#include "flexdyn/compliant/end_effector_error.hpp"
 
 #include "flexdyn/algorithm/kinematics.hpp"
 #include "flexdyn/spatial/so3.hpp"

@@ -1,13 +1,13 @@
 // Rigid loops: the spanning tree of a closed-link graph and the loop-closure
 // solvers of algorithm/loop_closure.hpp.
-#include "flexdyn/algorithm/loop_closure.hpp"
+#include "flexdyn/closed_chain/loop_closure.hpp"
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/QR>
 #include <algorithm>
 #include <sstream>
 
-#include "flexdyn/algorithm/closed_link_dynamics.hpp"
+#include "flexdyn/closed_chain/closed_link_dynamics.hpp"
 #include "flexdyn/algorithm/crba.hpp"
 #include "flexdyn/algorithm/rnea.hpp"
 

@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-#include "flexdyn/model/closed_link_model.hpp"
+#include "flexdyn/closed_chain/closed_link_model.hpp"
 #include "flexdyn/model/model.hpp"
 #include "flexdyn/scalar/dual.hpp"
 

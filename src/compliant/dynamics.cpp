@@ -1,5 +1,5 @@
 // Compliant-joint forward dynamics and energy (see algorithm/compliant_dynamics.hpp).
-#include "flexdyn/algorithm/compliant_dynamics.hpp"
+#include "flexdyn/compliant/dynamics.hpp"
 
 #include "flexdyn/algorithm/aba.hpp"
 #include "flexdyn/algorithm/kinematics.hpp"
