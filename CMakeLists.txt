@@ -38,23 +38,34 @@ add_library(flexdyn
   src/algorithm/crba.cpp
   src/algorithm/aba.cpp
   src/algorithm/derivatives.cpp
+  src/numerics/newton.cpp
+  src/compliant/model.cpp
   src/compliant/dynamics.cpp
   src/compliant/static_deflection.cpp
   src/compliant/end_effector_error.cpp
+  src/small_deformation/model.cpp
   src/small_deformation/dynamics.cpp
+  src/small_deformation/state_conversion.cpp
+  src/small_deformation/static_deflection.cpp
+  src/closed_chain/closed_link_data.cpp
   src/closed_chain/closed_link_dynamics.cpp
+  src/closed_chain/rigid_loop_model.cpp
   src/closed_chain/loop_closure.cpp
+  src/closed_chain/constrained_dynamics.cpp
+  src/simulation/options.cpp
   src/simulation/trajectory.cpp
   src/simulation/controller.cpp
-  src/simulation/simulate.cpp
-  src/simulation/exact_simulation.cpp
+  src/simulation/compliant_simulation.cpp
+  src/simulation/small_deformation_simulation.cpp
   src/simulation/closed_link_simulation.cpp
+  src/simulation/rigid_loop_simulation.cpp
+  src/simulation/integrators/integrate.cpp
   src/simulation/integrators/cvode.cpp
   src/simulation/integrators/block_band_lu.cpp
   src/simulation/integrators/ida.cpp
   src/simulation/integrators/fixed_step.cpp
   src/analysis/manipulability.cpp
-  src/analysis/parallel_manipulability.cpp
+  src/analysis/closed_chain_manipulability.cpp
   src/analysis/measure_gradients.cpp
   src/io/urdf.cpp
   src/io/compliant_urdf.cpp

@@ -106,7 +106,7 @@ OpCounts closed_link_count(const ClosedLinkModel& m) {
   ClosedLinkDataTpl<Counted> d(m);
   const VectorX<Counted> u = constant(m.ninputs, 0.1);
   OpCountScope scope;
-  closed_link_dynamics<Counted>(m, x, u, d);
+  closed_link_dynamics<Counted>(m, d, x, u);
   return scope.counts();
 }
 

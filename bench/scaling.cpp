@@ -125,7 +125,7 @@ int main(int argc, char** argv) {
       double wall = 1e300, total = 0;
       int run = 0;
       for (; run < (quick ? 1 : 15) && (run < (quick ? 1 : 3) || total < 1.0); ++run) {
-        r = simulate(sm, sm.undeformed_state(q0), xd0, t, pd, opt);
+        r = simulate(sm, sm.undeformed_state(q0), xd0, t, &pd, opt);
         wall = std::min(wall, r.stats.wall_time);
         total += r.stats.wall_time;
       }
@@ -156,16 +156,16 @@ int main(int argc, char** argv) {
   for (int L : ls) {
     const ClosedLinkModel cl = flexdyn_bench::closed_link_chain(L);
     const RigidLoopModel rl(cl);
-    LoopData ld(rl);
+    RigidLoopData ld(rl);
     const Eigen::VectorXd q0 = Eigen::VectorXd::Constant(rl.nv(), 0.3);
     const ClosedLinkState x0 = undeformed_closed_link_state(rl, ld, q0, Eigen::VectorXd::Zero(rl.nv()));
     auto hold = std::make_shared<PointToPointTrajectory>(q0, q0, 1.0, AccelerationProfile::BangBang);
-    ClosedLinkPDController pd(cl, hold);
+    PDController pd(cl, hold);
     SimulationOptions opt;
     opt.rtol = 1e-6;
     opt.atol = 1e-10;
     const Eigen::VectorXd t = Eigen::VectorXd::LinSpaced(3, 0.0, Tc);
-    const ClosedLinkSimulationResult rk = simulate(cl, x0, t, &pd, opt);
+    const SimulationResult rk = simulate(cl, x0, t, &pd, opt);
     t_klu.push_back(rk.stats.wall_time / Tc);
     double dense = std::nan("");
     if (L <= 50) {

@@ -12,7 +12,7 @@ add_executable(flexdyn_tests
   cpp/simulation/test_simulation.cpp
   cpp/analysis/test_manipulability.cpp
   cpp/closed_chain/test_closed_chain.cpp
-  cpp/analysis/test_parallel_manipulability.cpp)
+  cpp/analysis/test_closed_chain_manipulability.cpp)
 target_include_directories(flexdyn_tests PRIVATE cpp)
 target_link_libraries(flexdyn_tests PRIVATE flexdyn::flexdyn Catch2::Catch2)
 target_compile_definitions(flexdyn_tests PRIVATE

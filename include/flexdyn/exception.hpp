@@ -1,5 +1,12 @@
-// Exceptions thrown by flexdyn. Every message names the offending item
+// Every exception flexdyn throws, in one place. Every message names the offending item
 // (file, line, link, joint, argument, value).
+//   Error
+//   ├── ArgumentError      wrong sizes, non-finite entries, unknown names, bad options
+//   ├── ModelError         an inconsistent model (bad inertia, joint, parameter)
+//   │   └── UrdfError      a URDF that cannot be read or describes an invalid robot
+//   ├── ConvergenceError   static deflection, quadrature
+//   ├── LoopClosureError   loops that cannot close, singular loop configurations
+//   └── SimulationError    integrator failures
 #pragma once
 #include <stdexcept>
 #include <string>
@@ -28,6 +35,27 @@ class ModelError : public Error {
 class UrdfError : public ModelError {
  public:
   using ModelError::ModelError;
+};
+
+/// An iteration (static deflection, quadrature) did not converge; the message gives the residual
+/// and the joint where it is largest.
+class ConvergenceError : public Error {
+ public:
+  using Error::Error;
+};
+
+/// A loop cannot close (no configuration satisfies the constraints for the given active joints),
+/// or a solve met a singular configuration. The message names the loop or the joints.
+class LoopClosureError : public Error {
+ public:
+  using Error::Error;
+};
+
+/// An integration failed: the message carries the time, a state summary and the integrator's own
+/// message (SUNDIALS return code and text).
+class SimulationError : public Error {
+ public:
+  using Error::Error;
 };
 
 }  // namespace flexdyn

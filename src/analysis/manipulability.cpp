@@ -9,7 +9,7 @@
 #include "flexdyn/algorithm/crba.hpp"
 #include "flexdyn/algorithm/kinematics.hpp"
 #include "flexdyn/algorithm/rnea.hpp"
-#include "flexdyn/compliant/static_deflection.hpp"
+#include "flexdyn/exception.hpp"
 #include "flexdyn/scalar/dual.hpp"
 
 namespace flexdyn {

@@ -1,5 +1,4 @@
-// Rigid loops: the spanning tree of a closed-link graph and the loop-closure
-// solvers of algorithm/loop_closure.hpp.
+// Rigid loops: constraints, assembly, velocity maps, projection and energy (closed_chain/loop_closure.hpp).
 #include "flexdyn/closed_chain/loop_closure.hpp"
 
 #include <Eigen/Eigenvalues>
@@ -7,120 +6,56 @@
 #include <algorithm>
 #include <sstream>
 
-#include "flexdyn/closed_chain/closed_link_dynamics.hpp"
 #include "flexdyn/algorithm/crba.hpp"
+#include "flexdyn/algorithm/jacobian.hpp"
+#include "flexdyn/algorithm/kinematics.hpp"
 #include "flexdyn/algorithm/rnea.hpp"
+#include "loop_solvers.hpp"
 
 namespace flexdyn {
+namespace detail {
+
+void check_loop_configuration(const RigidLoopModel& m, const Eigen::VectorXd& q, const char* fn) {
+  if (q.size() != m.tree.nq)
+    throw ArgumentError(std::string(fn) + ": q has size " + std::to_string(q.size()) + ", expected " +
+                        std::to_string(m.tree.nq));
+  if (!q.allFinite()) throw ArgumentError(std::string(fn) + ": q has non-finite entries");
+}
+
+/// Pseudo-inverse solve of the symmetric positive semi-definite A x = b (eigenvalues below
+
+int psd_pinv_solve(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, double tol, Eigen::VectorXd& x) {
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(A);
+  const Eigen::VectorXd& ev = es.eigenvalues();
+  const double top = ev.size() ? std::max(ev.maxCoeff(), 0.0) : 0.0;
+  Eigen::VectorXd c = es.eigenvectors().transpose() * b;
+  int rank = 0;
+  for (Eigen::Index k = 0; k < ev.size(); ++k) {
+    if (ev[k] > tol * top && ev[k] > 0) {
+      c[k] /= ev[k];
+      ++rank;
+    } else {
+      c[k] = 0;
+    }
+  }
+  x = es.eigenvectors() * c;
+  return rank;
+}
+
+
+Eigen::MatrixXd columns(const Eigen::MatrixXd& J, const std::vector<int>& cols) {
+  Eigen::MatrixXd r(J.rows(), static_cast<Eigen::Index>(cols.size()));
+  for (std::size_t k = 0; k < cols.size(); ++k) r.col(static_cast<Eigen::Index>(k)) = J.col(cols[k]);
+  return r;
+}
+
+}  // namespace detail
 
 namespace {
 
-/// Two unit vectors completing a to a right-handed orthonormal basis (u1, u2, a).
-void complete_basis(const Eigen::Vector3d& a, Eigen::Vector3d& u1, Eigen::Vector3d& u2) {
-  const Eigen::Vector3d t = std::abs(a.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
-  u1 = (t - a * a.dot(t)).normalized();
-  u2 = a.cross(u1);
-}
+using detail::columns;
+using detail::psd_pinv_solve;
 
-}  // namespace
-
-RigidLoopModel::RigidLoopModel(const ClosedLinkModel& g) : graph(g) {
-  graph.validate();
-  const int L = g.nlinks(), NJ = g.njoints();
-  tree.name = g.name;
-  tree.gravity.setZero();
-  tree.gravity.template head<3>() = g.gravity;
-  tree_joint.assign(static_cast<std::size_t>(NJ), -1);
-  link_joint.assign(static_cast<std::size_t>(L + 1), -1);
-  link_joint[0] = 0;
-  // link frame (centre of mass) relative to the tree-joint frame carrying it
-  std::vector<SE3> com_in_joint(static_cast<std::size_t>(L + 1));
-  // spanning tree with the actuated joints first (greedy on the graph's cycle matroid: it holds
-  // every actuated joint unless they form a loop by themselves), then oriented from the base
-  std::vector<int> order(static_cast<std::size_t>(NJ)), root(static_cast<std::size_t>(L + 1));
-  for (int j = 0; j < NJ; ++j) order[j] = j;
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
-    return g.joints[a].params.drive != DriveType::Passive && g.joints[b].params.drive == DriveType::Passive;
-  });
-  for (int i = 0; i <= L; ++i) root[i] = i;
-  auto find = [&](int i) {
-    while (root[i] != i) i = root[i] = root[root[i]];
-    return i;
-  };
-  std::vector<bool> in_tree(static_cast<std::size_t>(NJ), false);
-  for (int j : order) {
-    const int a = find(g.joints[j].ir), b = find(g.joints[j].it);
-    if (a == b) continue;
-    root[a] = b;
-    in_tree[j] = true;
-  }
-  for (bool grew = true; grew;) {
-    grew = false;
-    for (int j = 0; j < NJ; ++j) {
-      const ClosedLinkJoint& jt = g.joints[j];
-      if (!in_tree[j] || tree_joint[j] >= 0) continue;
-      const bool a_in = link_joint[jt.ir] >= 0, b_in = link_joint[jt.it] >= 0;
-      if (a_in == b_in) continue;
-      const bool forward = a_in;
-      const int parent_link = forward ? jt.ir : jt.it, child_link = forward ? jt.it : jt.ir;
-      const SE3& F_parent = forward ? jt.frame_ir : jt.frame_it;
-      const SE3& F_child = forward ? jt.frame_it : jt.frame_ir;
-      const SE3 placement = parent_link == 0 ? F_parent : com_in_joint[parent_link] * F_parent;
-      const Eigen::Vector3d axis = forward ? jt.axis : Eigen::Vector3d(-jt.axis);
-      const int tj = tree.add_joint(link_joint[parent_link], JointModelTpl<double>::make(JointType::Revolute, axis),
-                                    placement, jt.name);
-      com_in_joint[child_link] = F_child.inverse();
-      const SE3& T = com_in_joint[child_link];
-      tree.append_body(tj, Inertia(g.links[child_link].mass, T.p, T.R * g.links[child_link].inertia * T.R.transpose()));
-      tree_joint[j] = tj;
-      link_joint[child_link] = tj;
-      grew = true;
-    }
-  }
-  com_frame.assign(static_cast<std::size_t>(L + 1), 0);
-  for (int i = 1; i <= L; ++i) {
-    FrameTpl<double> f;
-    f.name = g.links[i].name;
-    f.parent_joint = link_joint[i];
-    f.parent_frame = 0;
-    f.placement = com_in_joint[i];
-    f.type = FrameType::Body;
-    com_frame[i] = tree.add_frame(f);
-  }
-  auto frame_on = [&](const std::string& nm, int link, const SE3& F) {
-    FrameTpl<double> f;
-    f.name = nm;
-    f.parent_joint = link_joint[link];
-    f.placement = link == 0 ? F : com_in_joint[link] * F;
-    f.type = FrameType::Operational;
-    return tree.add_frame(f);
-  };
-  for (const ClosedLinkFrame& fr : g.frames) frame.push_back(frame_on(fr.name, fr.link, fr.placement));
-  for (int j = 0; j < NJ; ++j) {
-    const ClosedLinkJoint& jt = g.joints[j];
-    if (tree_joint[j] >= 0) {
-      (jt.params.drive != DriveType::Passive ? actuated : passive).push_back(tree.joints[tree_joint[j]].idx_v);
-      continue;
-    }
-    if (jt.params.drive != DriveType::Passive)
-      throw ModelError("joint '" + jt.name + "' is actuated but closes a loop of the rigid model: the actuated "
-                       "joints form a loop by themselves, so no spanning tree holds them all");
-    LoopClosure lc;
-    lc.name = jt.name;
-    lc.graph_joint = j;
-    lc.frame_a = frame_on(jt.name + "/ir", jt.ir, jt.frame_ir);
-    lc.frame_b = frame_on(jt.name + "/it", jt.it, jt.frame_it);
-    lc.axis = jt.axis;
-    complete_basis(jt.axis, lc.u1, lc.u2);
-    loops.push_back(lc);
-  }
-  std::sort(passive.begin(), passive.end());
-  tree_dual = tree.cast<Dual>();
-}
-
-namespace {
-
-/// phi (and, when J_out is given, J) of every loop from frame placements and Jacobians.
 template <typename S>
 void evaluate_loops(const RigidLoopModel& m, const ModelTpl<S>& tree, DataTpl<S>& d, const VectorX<S>& q,
                     VectorX<S>& phi, MatrixX<S>* J_out) {
@@ -148,40 +83,6 @@ void evaluate_loops(const RigidLoopModel& m, const ModelTpl<S>& tree, DataTpl<S>
   }
 }
 
-void check_sizes(const RigidLoopModel& m, const Eigen::VectorXd& q, const char* fn) {
-  if (q.size() != m.tree.nq)
-    throw ArgumentError(std::string(fn) + ": q has size " + std::to_string(q.size()) + ", expected " +
-                        std::to_string(m.tree.nq));
-  if (!q.allFinite()) throw ArgumentError(std::string(fn) + ": q has non-finite entries");
-}
-
-/// Pseudo-inverse solve of the symmetric positive semi-definite A x = b (eigenvalues below
-/// tol * max dropped); returns the rank.
-int psd_pinv_solve(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, double tol, Eigen::VectorXd& x) {
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(A);
-  const Eigen::VectorXd& ev = es.eigenvalues();
-  const double top = ev.size() ? std::max(ev.maxCoeff(), 0.0) : 0.0;
-  Eigen::VectorXd c = es.eigenvectors().transpose() * b;
-  int rank = 0;
-  for (Eigen::Index k = 0; k < ev.size(); ++k) {
-    if (ev[k] > tol * top && ev[k] > 0) {
-      c[k] /= ev[k];
-      ++rank;
-    } else {
-      c[k] = 0;
-    }
-  }
-  x = es.eigenvectors() * c;
-  return rank;
-}
-
-/// Rows of J restricted to the given columns.
-Eigen::MatrixXd columns(const Eigen::MatrixXd& J, const std::vector<int>& cols) {
-  Eigen::MatrixXd r(J.rows(), static_cast<Eigen::Index>(cols.size()));
-  for (std::size_t k = 0; k < cols.size(); ++k) r.col(static_cast<Eigen::Index>(k)) = J.col(cols[k]);
-  return r;
-}
-
 std::string worst_loop(const RigidLoopModel& m, const Eigen::VectorXd& phi) {
   int worst = 0;
   double w = -1;
@@ -198,7 +99,7 @@ std::string worst_loop(const RigidLoopModel& m, const Eigen::VectorXd& phi) {
 }
 
 /// Solves J_p x_p = rhs for the passive coordinates (least squares, complete orthogonal
-/// decomposition); throws when the passive coordinates are not determined by the constraints.
+
 Eigen::MatrixXd solve_passive(const RigidLoopModel& m, const Eigen::MatrixXd& J, const Eigen::MatrixXd& rhs,
                               const LoopOptions& opt, const char* what) {
   const Eigen::MatrixXd Jp = columns(J, m.passive);
@@ -215,21 +116,21 @@ Eigen::MatrixXd solve_passive(const RigidLoopModel& m, const Eigen::MatrixXd& J,
 
 }  // namespace
 
-Eigen::VectorXd loop_residual(const RigidLoopModel& m, LoopData& d, const Eigen::VectorXd& q, Eigen::MatrixXd* J) {
-  check_sizes(m, q, "loop_residual");
+Eigen::VectorXd loop_residual(const RigidLoopModel& m, RigidLoopData& d, const Eigen::VectorXd& q, Eigen::MatrixXd* J) {
+  detail::check_loop_configuration(m, q, "loop_residual");
   Eigen::VectorXd phi;
   evaluate_loops<double>(m, m.tree, d.tree, q, phi, J);
   return phi;
 }
 
-const Eigen::MatrixXd& loop_jacobian(const RigidLoopModel& m, LoopData& d, const Eigen::VectorXd& q) {
+const Eigen::MatrixXd& loop_jacobian(const RigidLoopModel& m, RigidLoopData& d, const Eigen::VectorXd& q) {
   loop_residual(m, d, q, &d.J);
   return d.J;
 }
 
-Eigen::VectorXd loop_bias_acceleration(const RigidLoopModel& m, LoopData& d, const Eigen::VectorXd& q,
+Eigen::VectorXd loop_bias_acceleration(const RigidLoopModel& m, RigidLoopData& d, const Eigen::VectorXd& q,
                                        const Eigen::VectorXd& v) {
-  check_sizes(m, q, "loop_bias_acceleration");
+  detail::check_loop_configuration(m, q, "loop_bias_acceleration");
   // d/dt (J(q) v) at fixed v is the derivative along q_dot = v (revolute trees: nq == nv)
   VectorX<Dual> qd(q.size());
   for (Eigen::Index k = 0; k < q.size(); ++k) qd[k] = Dual(q[k], v[k]);
@@ -242,9 +143,9 @@ Eigen::VectorXd loop_bias_acceleration(const RigidLoopModel& m, LoopData& d, con
   return r;
 }
 
-Eigen::MatrixXd loop_jacobian_derivative(const RigidLoopModel& m, LoopData& d, const Eigen::VectorXd& q,
+Eigen::MatrixXd loop_jacobian_derivative(const RigidLoopModel& m, RigidLoopData& d, const Eigen::VectorXd& q,
                                          const Eigen::VectorXd& dq) {
-  check_sizes(m, q, "loop_jacobian_derivative");
+  detail::check_loop_configuration(m, q, "loop_jacobian_derivative");
   if (dq.size() != m.nv()) throw ArgumentError("loop_jacobian_derivative: dq must have size " + std::to_string(m.nv()));
   VectorX<Dual> qd(q.size());
   for (Eigen::Index k = 0; k < q.size(); ++k) qd[k] = Dual(q[k], dq[k]);
@@ -257,8 +158,8 @@ Eigen::MatrixXd loop_jacobian_derivative(const RigidLoopModel& m, LoopData& d, c
   return dJ;
 }
 
-AssemblyResult assemble(const RigidLoopModel& m, LoopData& d, const Eigen::VectorXd& q_guess, const LoopOptions& opt) {
-  check_sizes(m, q_guess, "assemble");
+AssemblyResult assemble(const RigidLoopModel& m, RigidLoopData& d, const Eigen::VectorXd& q_guess, const LoopOptions& opt) {
+  detail::check_loop_configuration(m, q_guess, "assemble");
   AssemblyResult res;
   res.q = q_guess;
   Eigen::MatrixXd J;
@@ -300,7 +201,7 @@ AssemblyResult assemble(const RigidLoopModel& m, LoopData& d, const Eigen::Vecto
   throw LoopClosureError(os.str());
 }
 
-Eigen::VectorXd assemble_velocity(const RigidLoopModel& m, LoopData& d, const Eigen::VectorXd& q,
+Eigen::VectorXd assemble_velocity(const RigidLoopModel& m, RigidLoopData& d, const Eigen::VectorXd& q,
                                   const Eigen::VectorXd& v_actuated, const LoopOptions& opt) {
   if (v_actuated.size() != static_cast<Eigen::Index>(m.actuated.size()))
     throw ArgumentError("assemble_velocity: expected " + std::to_string(m.actuated.size()) + " actuated rates");
@@ -312,7 +213,7 @@ Eigen::VectorXd assemble_velocity(const RigidLoopModel& m, LoopData& d, const Ei
   return v;
 }
 
-Eigen::MatrixXd loop_velocity_map(const RigidLoopModel& m, LoopData& d, const Eigen::VectorXd& q,
+Eigen::MatrixXd loop_velocity_map(const RigidLoopModel& m, RigidLoopData& d, const Eigen::VectorXd& q,
                                   const LoopOptions& opt) {
   const Eigen::MatrixXd& J = loop_jacobian(m, d, q);
   const auto na = static_cast<Eigen::Index>(m.actuated.size());
@@ -323,7 +224,7 @@ Eigen::MatrixXd loop_velocity_map(const RigidLoopModel& m, LoopData& d, const Ei
   return G;
 }
 
-std::vector<Eigen::MatrixXd> loop_velocity_map_derivatives(const RigidLoopModel& m, LoopData& d,
+std::vector<Eigen::MatrixXd> loop_velocity_map_derivatives(const RigidLoopModel& m, RigidLoopData& d,
                                                            const Eigen::VectorXd& q, const Eigen::MatrixXd& G,
                                                            const LoopOptions& opt) {
   const Eigen::Index na = G.cols();
@@ -341,7 +242,7 @@ std::vector<Eigen::MatrixXd> loop_velocity_map_derivatives(const RigidLoopModel&
   return dG;
 }
 
-Eigen::VectorXd assemble_acceleration(const RigidLoopModel& m, LoopData& d, const Eigen::VectorXd& q,
+Eigen::VectorXd assemble_acceleration(const RigidLoopModel& m, RigidLoopData& d, const Eigen::VectorXd& q,
                                       const Eigen::VectorXd& v, const Eigen::VectorXd& a_actuated,
                                       const LoopOptions& opt) {
   if (a_actuated.size() != static_cast<Eigen::Index>(m.actuated.size()))
@@ -356,64 +257,9 @@ Eigen::VectorXd assemble_acceleration(const RigidLoopModel& m, LoopData& d, cons
   return a;
 }
 
-ConstrainedDynamics constrained_forward_dynamics(const RigidLoopModel& m, LoopData& d, const Eigen::VectorXd& q,
-                                                 const Eigen::VectorXd& v, const Eigen::VectorXd& tau,
-                                                 double alpha, double beta, const LoopOptions& opt) {
-  check_sizes(m, q, "constrained_forward_dynamics");
-  if (v.size() != m.nv() || tau.size() != m.nv())
-    throw ArgumentError("constrained_forward_dynamics: v and tau must have size " + std::to_string(m.nv()));
-  ConstrainedDynamics r;
-  const Eigen::MatrixXd M = crba(m.tree, d.tree, q);
-  const Eigen::VectorXd h = nonlinear_effects(m.tree, d.tree, q, v);
-  const Eigen::LLT<Eigen::MatrixXd> llt(M);
-  const Eigen::VectorXd a0 = llt.solve(tau - h);
-  if (m.nc() == 0) {
-    r.a = a0;
-    return r;
-  }
-  Eigen::MatrixXd J;
-  const Eigen::VectorXd phi = loop_residual(m, d, q, &J);
-  Eigen::VectorXd rhs = -loop_bias_acceleration(m, d, q, v) - J * a0;
-  if (alpha != 0) rhs -= 2 * alpha * (J * v);
-  if (beta != 0) rhs -= beta * beta * phi;
-  const Eigen::MatrixXd MinvJt = llt.solve(J.transpose());
-  r.rank = psd_pinv_solve(J * MinvJt, rhs, opt.rank_tolerance, r.lambda);
-  r.a = a0 + MinvJt * r.lambda;
-  return r;
-}
-
-ParallelInverseDynamics parallel_inverse_dynamics(const RigidLoopModel& m, LoopData& d, const Eigen::VectorXd& q_guess,
-                                                  const Eigen::VectorXd& q_a, const Eigen::VectorXd& v_a,
-                                                  const Eigen::VectorXd& a_a, const LoopOptions& opt) {
-  const auto na = static_cast<Eigen::Index>(m.actuated.size());
-  if (q_a.size() != na || v_a.size() != na || a_a.size() != na)
-    throw ArgumentError("parallel_inverse_dynamics: q_a, v_a and a_a must have one entry per actuated joint (" +
-                        std::to_string(na) + ")");
-  check_sizes(m, q_guess, "parallel_inverse_dynamics");
-  ParallelInverseDynamics r;
-  Eigen::VectorXd q0 = q_guess;
-  for (Eigen::Index k = 0; k < na; ++k) q0[m.actuated[k]] = q_a[k];
-  r.q = assemble(m, d, q0, opt).q;
-  r.v = assemble_velocity(m, d, r.q, v_a, opt);
-  r.a = assemble_acceleration(m, d, r.q, r.v, a_a, opt);
-  const Eigen::VectorXd tau = rnea(m.tree, d.tree, r.q, r.v, r.a);
-  const Eigen::MatrixXd& J = loop_jacobian(m, d, r.q);
-  // passive rows: 0 = tau_p - J_p^T lambda; actuated rows: u = tau_a - J_a^T lambda
-  const Eigen::MatrixXd Jp = columns(J, m.passive);
-  Eigen::VectorXd tau_p(static_cast<Eigen::Index>(m.passive.size()));
-  for (std::size_t k = 0; k < m.passive.size(); ++k) tau_p[static_cast<Eigen::Index>(k)] = tau[m.passive[k]];
-  Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(Jp.transpose());
-  cod.setThreshold(opt.rank_tolerance);
-  r.lambda = cod.solve(tau_p);
-  const Eigen::VectorXd JtL = J.transpose() * r.lambda;
-  r.u.resize(na);
-  for (Eigen::Index k = 0; k < na; ++k) r.u[k] = tau[m.actuated[k]] - JtL[m.actuated[k]];
-  return r;
-}
-
-int project_to_constraints(const RigidLoopModel& m, LoopData& d, Eigen::VectorXd& q, Eigen::VectorXd& v,
+int project_to_constraints(const RigidLoopModel& m, RigidLoopData& d, Eigen::VectorXd& q, Eigen::VectorXd& v,
                            const LoopOptions& opt) {
-  check_sizes(m, q, "project_to_constraints");
+  detail::check_loop_configuration(m, q, "project_to_constraints");
   if (m.nc() == 0) return 0;
   const Eigen::MatrixXd M = crba(m.tree, d.tree, q);
   const Eigen::LLT<Eigen::MatrixXd> llt(M);
@@ -435,7 +281,7 @@ int project_to_constraints(const RigidLoopModel& m, LoopData& d, Eigen::VectorXd
   return it;
 }
 
-double loop_energy(const RigidLoopModel& m, LoopData& d, const Eigen::VectorXd& q, const Eigen::VectorXd& v) {
+double loop_energy(const RigidLoopModel& m, RigidLoopData& d, const Eigen::VectorXd& q, const Eigen::VectorXd& v) {
   const Eigen::MatrixXd M = crba(m.tree, d.tree, q);
   double E = 0.5 * v.dot(M * v);
   forward_kinematics(m.tree, d.tree, q);
@@ -446,9 +292,9 @@ double loop_energy(const RigidLoopModel& m, LoopData& d, const Eigen::VectorXd& 
   return E;
 }
 
-ClosedLinkState undeformed_closed_link_state(const RigidLoopModel& m, LoopData& d, const Eigen::VectorXd& q,
+ClosedLinkState undeformed_closed_link_state(const RigidLoopModel& m, RigidLoopData& d, const Eigen::VectorXd& q,
                                             const Eigen::VectorXd& v) {
-  check_sizes(m, q, "undeformed_closed_link_state");
+  detail::check_loop_configuration(m, q, "undeformed_closed_link_state");
   if (v.size() != m.nv()) throw ArgumentError("undeformed_closed_link_state: v must have size " + std::to_string(m.nv()));
   const ClosedLinkModel& g = m.graph;
   ClosedLinkState x(g);
@@ -473,5 +319,6 @@ ClosedLinkState undeformed_closed_link_state(const RigidLoopModel& m, LoopData& 
   }
   return x;
 }
+
 
 }  // namespace flexdyn

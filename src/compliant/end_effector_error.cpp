@@ -1,4 +1,4 @@
-// Actual versus sensed end-effector pose (see algorithm/end_effector_error.hpp).
+// Actual versus sensed end-effector pose (see compliant/end_effector_error.hpp).
 #include "flexdyn/compliant/end_effector_error.hpp"
 
 #include "flexdyn/algorithm/kinematics.hpp"

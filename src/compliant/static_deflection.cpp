@@ -1,9 +1,7 @@
-// Static deflection by Newton's method with an autodiff Jacobian (see
-// algorithm/static_deflection.hpp).
+// Static deflection of the exact model by Newton's method with an autodiff Jacobian
+// (compliant/static_deflection.hpp), on the shared solver (numerics/newton.hpp).
 #include "flexdyn/compliant/static_deflection.hpp"
 
-#include <Eigen/LU>
-#include <Eigen/QR>
 #include <sstream>
 
 #include "flexdyn/algorithm/kinematics.hpp"
@@ -11,24 +9,10 @@
 #include "flexdyn/compliance/joint_spring.hpp"
 #include "flexdyn/model/configuration.hpp"
 #include "flexdyn/scalar/dual.hpp"
+#include "../numerics/newton.hpp"
 
 namespace flexdyn {
 
-namespace detail {
-
-/// Newton step -J^-1 r; where J is singular (a joint resting inside its backlash clearance has no
-/// axial stiffness, so any position in the gap balances) the minimum-norm least-squares step.
-Eigen::VectorXd static_newton_step(const Eigen::MatrixXd& J, const Eigen::VectorXd& r) {
-  const Eigen::PartialPivLU<Eigen::MatrixXd> lu(J);
-  Eigen::VectorXd step = -lu.solve(r);
-  const double scale = 1.0 + r.cwiseAbs().maxCoeff();
-  if (step.allFinite() && (J * step + r).cwiseAbs().maxCoeff() <= 1e-8 * scale) return step;
-  Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(J);
-  cod.setThreshold(1e-10);
-  return -cod.solve(r);
-}
-
-}  // namespace detail
 namespace {
 
 
@@ -88,6 +72,12 @@ VectorX<Dual> seeded_configuration(const Eigen::VectorXd& q, int iq, int k) {
 
 }  // namespace
 
+StaticDeflectionOptions::Method static_deflection_method_from_string(const std::string& s) {
+  if (s == "newton") return StaticDeflectionOptions::Method::Newton;
+  if (s == "fixed_point") return StaticDeflectionOptions::Method::FixedPoint;
+  throw ArgumentError("static_deflection: method must be 'newton' or 'fixed_point', got '" + s + "'");
+}
+
 StaticDeflectionResult static_deflection(const CompliantModel& cm, const Eigen::VectorXd& q_rigid,
                                          const StaticDeflectionOptions& opt) {
   const Model& aug = cm.augmented;
@@ -109,64 +99,48 @@ StaticDeflectionResult static_deflection(const CompliantModel& cm, const Eigen::
         owner.push_back(i);
       }
   const int n = static_cast<int>(cols.size());
-  StaticDeflectionResult res;
-  res.q = cm.undeformed_configuration(q_rigid);
   Data data(aug);
   const ModelTpl<Dual> aug_dual = aug.cast<Dual>();
   DataTpl<Dual> data_dual(aug_dual);
-  auto residual = [&](const Eigen::VectorXd& q) {
+  const bool block_only = opt.method == StaticDeflectionOptions::Method::FixedPoint;
+  detail::NewtonSystem sys;
+  sys.residual = [&](const Eigen::VectorXd& q) {
     const Eigen::VectorXd full = static_balance<double>(cm, aug, data, q, opt);
     Eigen::VectorXd r(n);
     for (int c = 0; c < n; ++c) r[c] = full[cols[c]];
-    return std::make_pair(r, full);
+    return r;
   };
-  const double scale = 1.0 + residual(res.q).second.cwiseAbs().maxCoeff();
-  auto [r, full] = residual(res.q);
-  for (res.iterations = 0;; ++res.iterations) {
-    res.residual = n ? r.cwiseAbs().maxCoeff() : 0.0;
-    res.residual_history.push_back(res.residual);
-    if (res.residual <= opt.tolerance * scale) break;
-    if (res.iterations >= opt.max_iterations) {
-      Eigen::Index worst = 0;
-      r.cwiseAbs().maxCoeff(&worst);
-      std::ostringstream os;
-      os << "static_deflection: " << (opt.method == StaticDeflectionOptions::Method::Newton ? "Newton" : "fixed-point")
-         << " iteration did not converge in " << opt.max_iterations << " iterations (residual " << res.residual
-         << " at joint '" << cm.rigid.names[owner[worst]] << "', tolerance " << opt.tolerance * scale << ")";
-      throw ConvergenceError(os.str());
-    }
-    // Jacobian dr/dx by forward-mode autodiff, one sweep per unknown
+  // dr/dx by forward-mode autodiff, one sweep per unknown (fixed point: the 6x6 diagonal blocks)
+  sys.jacobian = [&](const Eigen::VectorXd& q) {
     Eigen::MatrixXd J = Eigen::MatrixXd::Zero(n, n);
     for (int c = 0; c < n; ++c) {
-      const int joint = cm.link_joint[owner[c]];
-      const bool block_only = opt.method == StaticDeflectionOptions::Method::FixedPoint;
-      const VectorX<Dual> qd = seeded_configuration(res.q, aug.joints[joint].idx_q, c % 6);
+      const VectorX<Dual> qd = seeded_configuration(q, aug.joints[cm.link_joint[owner[c]]].idx_q, c % 6);
       const VectorX<Dual> rd = static_balance<Dual>(cm, aug_dual, data_dual, qd, opt);
       for (int rr = 0; rr < n; ++rr)
         if (!block_only || owner[rr] == owner[c]) J(rr, c) = rd[cols[rr]].deriv();
     }
-    const Eigen::VectorXd step = detail::static_newton_step(J, r);
-    if (!step.allFinite())
-      throw ConvergenceError("static_deflection: singular stiffness (the Jacobian could not be inverted)");
-    // a step below round-off cannot improve the residual: converged to machine precision
-    // (stiff springs put the residual's round-off floor at about K * eps)
-    if (step.cwiseAbs().maxCoeff() < 1e-14) break;
-    // backtracking: accept the first step length that reduces the residual
-    double t = 1.0;
-    for (int ls = 0; ls < 30; ++ls, t *= 0.5) {
-      Eigen::VectorXd dv = Eigen::VectorXd::Zero(aug.nv);
-      for (int c = 0; c < n; ++c) dv[cols[c]] = t * step[c];
-      const Eigen::VectorXd q_try = integrate(aug, res.q, dv);
-      auto trial = residual(q_try);
-      if (trial.first.cwiseAbs().maxCoeff() < res.residual || ls == 29) {
-        res.q = q_try;
-        r = trial.first;
-        full = trial.second;
-        break;
-      }
-    }
-  }
+    return J;
+  };
+  sys.retract = [&](const Eigen::VectorXd& q, const Eigen::VectorXd& s) {
+    Eigen::VectorXd dv = Eigen::VectorXd::Zero(aug.nv);
+    for (int c = 0; c < n; ++c) dv[cols[c]] = s[c];
+    return integrate(aug, q, dv);
+  };
+  sys.describe = [&](Eigen::Index k) { return "joint '" + cm.rigid.names[owner[k]] + "'"; };
+  detail::NewtonSettings set;
+  const Eigen::VectorXd q0 = cm.undeformed_configuration(q_rigid);
+  set.tolerance = opt.tolerance;
+  set.scale = 1.0 + static_balance<double>(cm, aug, data, q0, opt).cwiseAbs().maxCoeff();
+  set.max_iterations = opt.max_iterations;
+  set.what = std::string("static_deflection: ") + (block_only ? "fixed-point" : "Newton") + " iteration";
+  const detail::NewtonResult nr = detail::solve_newton(sys, q0, set);
+  StaticDeflectionResult res;
+  res.q = nr.x;
+  res.iterations = nr.iterations;
+  res.residual = nr.residual;
+  res.residual_history = nr.residual_history;
   // holding inputs: the rotor (or rigid joint) rows of the balance
+  const Eigen::VectorXd full = static_balance<double>(cm, aug, data, res.q, opt);
   res.u = Eigen::VectorXd::Zero(cm.nu());
   for (int i = 1; i < cm.rigid.njoints; ++i) {
     const auto& jr = cm.rigid.joints[i];

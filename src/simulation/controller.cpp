@@ -1,10 +1,10 @@
-// Controllers (simulation/controller.hpp).
+// Motor maps and controllers (simulation/controller.hpp).
 #include "flexdyn/simulation/controller.hpp"
 
-#include "flexdyn/algorithm/crba.hpp"
-#include "flexdyn/algorithm/rnea.hpp"
-
 #include <cmath>
+
+#include "flexdyn/algorithm/rnea.hpp"
+#include "flexdyn/compliant/joint_twist.hpp"
 
 namespace flexdyn {
 
@@ -12,111 +12,290 @@ void Controller::compute(double, const VectorX<Dual>&, const VectorX<Dual>&, Vec
   throw Error("this controller has no differentiable version");
 }
 
-Eigen::VectorXd motor_angles(const SmallDeformationModel& sm, const Eigen::VectorXd& x) {
-  Eigen::VectorXd q(sm.n());
-  for (int i = 0; i < sm.n(); ++i) q[i] = x[7 * i];
-  return q;
-}
-
 namespace {
 
-/// The rigid model's configuration at motor-side angles q (continuous joints: cos, sin).
-Eigen::VectorXd rigid_q(const Model& rm, const Eigen::VectorXd& q) {
-  Eigen::VectorXd r(rm.nq);
-  for (int i = 1; i < rm.njoints; ++i) {
-    const auto& j = rm.joints[i];
-    if (j.type == JointType::RevoluteUnbounded) {
-      r[j.idx_q] = std::cos(q[i - 1]);
-      r[j.idx_q + 1] = std::sin(q[i - 1]);
+bool one_dof(JointType t) { return t != JointType::FreeFlyer; }
+
+/// The gains, ratio and rotor of a compliant joint's motor.
+void set_drive(MotorCoordinate& mc, const CompliantJointParams& p, const Eigen::Vector3d& axis) {
+  mc.kp = p.kp;
+  mc.kv = p.kv;
+  mc.km = p.motor_constant;
+  if (p.drive == DriveType::Gear) {
+    mc.ratio = p.gear_ratio;
+    mc.reflected_inertia = p.gear_ratio * p.gear_ratio * axis.dot(p.rotor_inertia * axis);
+  }
+}
+
+}  // namespace
+
+MotorMap motor_map(const CompliantModel& cm) {
+  MotorMap map;
+  map.nu = cm.nu();
+  map.rigid = &cm.rigid;
+  map.model = &cm;
+  map.model_kind = "CompliantModel";
+  const Model& aug = cm.augmented;
+  for (int i = 1; i < cm.rigid.njoints; ++i) {
+    const auto& jr = cm.rigid.joints[i];
+    if (!one_dof(jr.type)) continue;  // a floating base is not driven
+    MotorCoordinate mc;
+    mc.input = jr.idx_v;
+    mc.joint = cm.rigid.names[i];
+    mc.rigid_joint = i;
+    mc.axis = jr.axis;
+    const auto& jl = aug.joints[cm.link_joint[i]];
+    if (!cm.compliant[i]) {
+      mc.kind = jr.type == JointType::RevoluteUnbounded ? MotorCoordinate::Kind::CosSin : MotorCoordinate::Kind::Scaled;
+      mc.iq = jl.idx_q;
+      mc.iv = jl.idx_v;
+      mc.kp = cm.params[i].kp;
+      mc.kv = cm.params[i].kv;
+      mc.km = cm.params[i].motor_constant;
     } else {
-      r[j.idx_q] = q[i - 1];
+      set_drive(mc, cm.params[i], jr.axis);
+      if (cm.rotor_joint[i] >= 0) {  // the rotor angle over N
+        const auto& jrot = aug.joints[cm.rotor_joint[i]];
+        mc.iq = jrot.idx_q;
+        mc.iv = jrot.idx_v;
+        mc.scale = 1.0 / cm.params[i].gear_ratio;
+      } else {  // direct drive and passive: the link's free twist
+        mc.kind = MotorCoordinate::Kind::Twist;
+        mc.iq = jl.idx_q;
+        mc.iv = jl.idx_v;
+      }
+    }
+    map.motors.push_back(mc);
+  }
+  return map;
+}
+
+MotorMap motor_map(const SmallDeformationModel& sm) {
+  MotorMap map;
+  map.nu = sm.n();
+  map.rigid = &sm.compliant.rigid;
+  map.model = &sm;
+  map.model_kind = "SmallDeformationModel";
+  for (int i = 1; i <= sm.n(); ++i) {
+    const SmallDeformationJoint& J = sm.joints[static_cast<std::size_t>(i)];
+    MotorCoordinate mc;
+    mc.iq = mc.iv = 7 * (i - 1);  // x holds the motor-side angle
+    mc.input = i - 1;
+    mc.joint = sm.compliant.rigid.names[i];
+    mc.rigid_joint = i;
+    set_drive(mc, J.params, sm.compliant.rigid.joints[i].axis);
+    if (J.drive == DriveType::Gear) mc.reflected_inertia = J.gear_ratio * J.gear_ratio * J.rotor_Ia;
+    map.motors.push_back(mc);
+  }
+  return map;
+}
+
+MotorMap motor_map(const ClosedLinkModel& m) {
+  MotorMap map;
+  map.nu = m.ninputs;
+  map.model = &m;
+  map.model_kind = "ClosedLinkModel";
+  std::vector<MotorCoordinate> by_input(static_cast<std::size_t>(m.ninputs));
+  for (int j = 0; j < m.njoints(); ++j) {
+    const int k = m.input[j];
+    if (k < 0) continue;
+    const ClosedLinkJoint& jt = m.joints[j];
+    if (m.rotor[j] < 0)
+      throw ModelError("PDController: joint '" + jt.name +
+                       "' of the closed-link model is direct-drive; the PD law acts on rotor angles (use a "
+                       "callback controller)");
+    MotorCoordinate& mc = by_input[static_cast<std::size_t>(k)];
+    mc.iq = 7 * m.nlinks() + m.rotor[j];
+    mc.iv = 6 * m.nlinks() + m.rotor[j];
+    mc.scale = 1.0 / jt.params.gear_ratio;
+    mc.input = k;
+    mc.joint = jt.name;
+    set_drive(mc, jt.params, jt.axis);
+    mc.km = 1.0;  // u is the command; the dynamics apply k_m u (seed 9.25)
+  }
+  map.motors = by_input;
+  return map;
+}
+
+MotorMap motor_map(const RigidLoopModel& m) {
+  MotorMap map;
+  map.nu = m.nv();
+  map.model = &m;
+  map.model_kind = "RigidLoopModel";
+  for (std::size_t k = 0; k < m.actuated.size(); ++k) {
+    MotorCoordinate mc;
+    mc.iq = mc.iv = mc.input = m.actuated[k];
+    for (int j = 0; j < m.graph.njoints(); ++j)
+      if (m.dof(j) == m.actuated[k]) {
+        mc.joint = m.graph.joints[j].name;
+        mc.kp = m.graph.joints[j].params.kp;
+        mc.kv = m.graph.joints[j].params.kv;
+      }
+    map.motors.push_back(mc);  // u is the generalized force itself: s = 1, k_m = 1
+  }
+  return map;
+}
+
+template <typename S>
+void motor_angles(const MotorMap& map, const VectorX<S>& q, const VectorX<S>& v, VectorX<S>& qm, VectorX<S>& qm_dot) {
+  using std::atan2;
+  qm.resize(map.size());
+  qm_dot.resize(map.size());
+  for (int k = 0; k < map.size(); ++k) {
+    const MotorCoordinate& mc = map.motors[static_cast<std::size_t>(k)];
+    switch (mc.kind) {
+      case MotorCoordinate::Kind::Scaled:
+        qm[k] = S(mc.scale) * q[mc.iq];
+        qm_dot[k] = S(mc.scale) * v[mc.iv];
+        break;
+      case MotorCoordinate::Kind::CosSin:
+        qm[k] = atan2(q[mc.iq + 1], q[mc.iq]);
+        qm_dot[k] = v[mc.iv];
+        break;
+      case MotorCoordinate::Kind::Twist: {
+        const Eigen::Quaternion<S> quat(q[mc.iq + 6], q[mc.iq + 3], q[mc.iq + 4], q[mc.iq + 5]);
+        const auto tw = free_twist<S>(mc.axis.cast<S>(), quat.normalized(), Vector3<S>(v.template segment<3>(mc.iv + 3)));
+        qm[k] = tw.first;
+        qm_dot[k] = tw.second;
+        break;
+      }
+    }
+  }
+}
+
+template void motor_angles<double>(const MotorMap&, const VectorX<double>&, const VectorX<double>&, VectorX<double>&,
+                                   VectorX<double>&);
+template void motor_angles<Dual>(const MotorMap&, const VectorX<Dual>&, const VectorX<Dual>&, VectorX<Dual>&,
+                                 VectorX<Dual>&);
+
+Eigen::VectorXd rigid_configuration(const MotorMap& map, const Eigen::VectorXd& qm, const char* fn) {
+  if (!map.rigid)
+    throw ArgumentError(std::string(fn) + ": the " + map.model_kind + " has no rigid tree robot (gravity "
+                        "feed-forward and computed torque need one)");
+  const Model& rm = *map.rigid;
+  for (int i = 1; i < rm.njoints; ++i)
+    if (rm.joints[i].type == JointType::FreeFlyer)
+      throw ArgumentError(std::string(fn) + ": the robot has a floating base ('" + rm.names[i] +
+                          "'); gravity feed-forward and computed torque need a fixed base");
+  Eigen::VectorXd r = Eigen::VectorXd::Zero(rm.nq);
+  for (int k = 0; k < map.size(); ++k) {
+    const auto& j = rm.joints[map.motors[static_cast<std::size_t>(k)].rigid_joint];
+    if (j.type == JointType::RevoluteUnbounded) {
+      r[j.idx_q] = std::cos(qm[k]);
+      r[j.idx_q + 1] = std::sin(qm[k]);
+    } else {
+      r[j.idx_q] = qm[k];
     }
   }
   return r;
 }
 
-void check_trajectory(const SmallDeformationModel& sm, const std::shared_ptr<const Trajectory>& t, const char* who) {
+namespace {
+
+void check_trajectory(const MotorMap& map, const std::shared_ptr<const Trajectory>& t, const char* who) {
   if (!t) throw ArgumentError(std::string(who) + ": no desired trajectory");
-  if (t->size() != sm.n())
-    throw ArgumentError(std::string(who) + ": the trajectory has " + std::to_string(t->size()) +
-                        " joints, the model " + std::to_string(sm.n()));
+  if (t->size() != map.size())
+    throw ArgumentError(std::string(who) + ": the trajectory has " + std::to_string(t->size()) + " joints, the " +
+                        map.model_kind + " " + std::to_string(map.size()) + " motors");
 }
 
 }  // namespace
 
-PDController::PDController(const SmallDeformationModel& sm, std::shared_ptr<const Trajectory> desired,
-                           bool gravity_compensation, bool velocity_feedforward)
-    : sm_(sm), desired_(std::move(desired)), gravity_(gravity_compensation), velocity_ff_(velocity_feedforward),
-      rigid_data_(sm.compliant.rigid) {
-  check_trajectory(sm, desired_, "PDController");
-  const int n = sm.n();
+PDController::PDController(const CompliantModel& cm, std::shared_ptr<const Trajectory> desired, bool gravity, bool vff)
+    : PDController(motor_map(cm), std::move(desired), gravity, vff) {}
+PDController::PDController(const SmallDeformationModel& sm, std::shared_ptr<const Trajectory> desired, bool gravity,
+                           bool vff)
+    : PDController(motor_map(sm), std::move(desired), gravity, vff) {}
+PDController::PDController(const ClosedLinkModel& m, std::shared_ptr<const Trajectory> desired, bool gravity, bool vff)
+    : PDController(motor_map(m), std::move(desired), gravity, vff) {}
+PDController::PDController(const RigidLoopModel& m, std::shared_ptr<const Trajectory> desired, bool gravity, bool vff)
+    : PDController(motor_map(m), std::move(desired), gravity, vff) {}
+
+PDController::PDController(MotorMap map, std::shared_ptr<const Trajectory> desired, bool gravity, bool vff)
+    : map_(std::move(map)), desired_(std::move(desired)), gravity_(gravity), velocity_ff_(vff) {
+  check_trajectory(map_, desired_, "PDController");
+  if (gravity_) {
+    rigid_configuration(map_, Eigen::VectorXd::Zero(map_.size()), "PDController(gravity_compensation=True)");
+    rigid_data_ = std::make_unique<Data>(*map_.rigid);
+  }
+  const int n = map_.size();
   kp.resize(n);
   kv.resize(n);
   km.resize(n);
   scale.resize(n);
-  for (int i = 1; i <= n; ++i) {
-    const CompliantJointParams& p = sm.joints[i].params;
-    kp[i - 1] = p.kp;
-    kv[i - 1] = p.kv;
-    km[i - 1] = p.motor_constant;
-    scale[i - 1] = p.drive == DriveType::Gear ? p.gear_ratio : 1.0;
+  for (int k = 0; k < n; ++k) {
+    const MotorCoordinate& mc = map_.motors[static_cast<std::size_t>(k)];
+    kp[k] = mc.kp;
+    kv[k] = mc.kv;
+    km[k] = mc.km;
+    scale[k] = mc.ratio;
   }
 }
 
 template <typename S>
-void PDController::law(double t, const VectorX<S>& x, const VectorX<S>& xd, VectorX<S>& u) {
-  const int n = sm_.n();
+void PDController::law(double t, const VectorX<S>& q, const VectorX<S>& v, VectorX<S>& u) {
+  const int n = map_.size();
   if (!(t == cached_t_)) {
     desired_->evaluate(t, cached_.q, cached_.qd, cached_.qdd);
     cached_gravity_ = Eigen::VectorXd::Zero(n);
     if (gravity_) {
-      const Model& rm = sm_.compliant.rigid;
-      const Eigen::VectorXd& g = generalized_gravity(rm, rigid_data_, rigid_q(rm, cached_.q));
-      for (int i = 0; i < n; ++i) cached_gravity_[i] = g[rm.joints[i + 1].idx_v] / scale[i];
+      const Model& rm = *map_.rigid;
+      const Eigen::VectorXd& g = generalized_gravity(rm, *rigid_data_, rigid_configuration(map_, cached_.q, "PDController"));
+      for (int k = 0; k < n; ++k)
+        cached_gravity_[k] = g[rm.joints[map_.motors[static_cast<std::size_t>(k)].rigid_joint].idx_v] / scale[k];
     }
     cached_t_ = t;
   }
   const TrajectoryPoint& d = cached_;
-  u.resize(n);
-  for (int i = 0; i < n; ++i)
-    u[i] = S(km[i]) * (S(kp[i] * scale[i]) * (S(d.q[i]) - x[7 * i]) +
-                       S(kv[i] * scale[i]) * (S(velocity_ff_ ? d.qd[i] : 0.0) - xd[7 * i])) +
-           S(cached_gravity_[i]);
+  VectorX<S> qm, qm_dot;
+  motor_angles<S>(map_, q, v, qm, qm_dot);
+  u = VectorX<S>::Zero(map_.nu);
+  for (int k = 0; k < n; ++k)
+    u[map_.motors[static_cast<std::size_t>(k)].input] =
+        S(km[k]) * (S(kp[k] * scale[k]) * (S(d.q[k]) - qm[k]) +
+                    S(kv[k] * scale[k]) * (S(velocity_ff_ ? d.qd[k] : 0.0) - qm_dot[k])) +
+        S(cached_gravity_[k]);
 }
 
-void PDController::compute(double t, const Eigen::VectorXd& x, const Eigen::VectorXd& xd, Eigen::VectorXd& u) {
-  law<double>(t, x, xd, u);
+void PDController::compute(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& v, Eigen::VectorXd& u) {
+  law<double>(t, q, v, u);
 }
-void PDController::compute(double t, const VectorX<Dual>& x, const VectorX<Dual>& xd, VectorX<Dual>& u) {
-  law<Dual>(t, x, xd, u);
+void PDController::compute(double t, const VectorX<Dual>& q, const VectorX<Dual>& v, VectorX<Dual>& u) {
+  law<Dual>(t, q, v, u);
 }
 
+ComputedTorqueController::ComputedTorqueController(const CompliantModel& cm, std::shared_ptr<const Trajectory> desired,
+                                                   double kp, double kv)
+    : ComputedTorqueController(motor_map(cm), std::move(desired), kp, kv) {}
 ComputedTorqueController::ComputedTorqueController(const SmallDeformationModel& sm,
                                                    std::shared_ptr<const Trajectory> desired, double kp, double kv)
-    : sm_(sm), desired_(std::move(desired)), kp_(kp), kv_(kv), data_(sm.compliant.rigid) {
-  check_trajectory(sm, desired_, "ComputedTorqueController");
-  rotor_ = Eigen::VectorXd::Zero(sm.n());
-  for (int i = 1; i <= sm.n(); ++i)
-    if (sm.joints[i].drive == DriveType::Gear)
-      rotor_[i - 1] = sm.joints[i].gear_ratio * sm.joints[i].gear_ratio * sm.joints[i].rotor_Ia;
+    : ComputedTorqueController(motor_map(sm), std::move(desired), kp, kv) {}
+
+ComputedTorqueController::ComputedTorqueController(MotorMap map, std::shared_ptr<const Trajectory> desired, double kp,
+                                                   double kv)
+    : map_(std::move(map)), desired_(std::move(desired)), kp_(kp), kv_(kv), data_(*map_.rigid) {
+  check_trajectory(map_, desired_, "ComputedTorqueController");
+  rigid_configuration(map_, Eigen::VectorXd::Zero(map_.size()), "ComputedTorqueController");
 }
 
-void ComputedTorqueController::compute(double t, const Eigen::VectorXd& x, const Eigen::VectorXd& xd,
+void ComputedTorqueController::compute(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& v,
                                        Eigen::VectorXd& u) {
   const TrajectoryPoint d = (*desired_)(t);
-  const int n = sm_.n();
-  Eigen::VectorXd q(n), qd(n);
-  for (int i = 0; i < n; ++i) {
-    q[i] = x[7 * i];
-    qd[i] = xd[7 * i];
+  Eigen::VectorXd qm, qm_dot;
+  motor_angles<double>(map_, q, v, qm, qm_dot);
+  const Eigen::VectorXd a = d.qdd + kv_ * (d.qd - qm_dot) + kp_ * (d.q - qm);
+  const Model& rm = *map_.rigid;
+  Eigen::VectorXd vr = Eigen::VectorXd::Zero(rm.nv), ar = Eigen::VectorXd::Zero(rm.nv);
+  for (int k = 0; k < map_.size(); ++k) {
+    const int iv = rm.joints[map_.motors[static_cast<std::size_t>(k)].rigid_joint].idx_v;
+    vr[iv] = qm_dot[k];
+    ar[iv] = a[k];
   }
-  const Eigen::VectorXd a = d.qdd + kv_ * (d.qd - qd) + kp_ * (d.q - q);
-  const Model& rm = sm_.compliant.rigid;
-  const Eigen::VectorXd tau = rnea(rm, data_, rigid_q(rm, q), qd, a);
-  u.resize(n);
-  for (int i = 0; i < n; ++i) {
-    const double s = sm_.joints[i + 1].drive == DriveType::Gear ? sm_.joints[i + 1].gear_ratio : 1.0;
-    u[i] = (tau[rm.joints[i + 1].idx_v] + rotor_[i] * a[i]) / s;
+  const Eigen::VectorXd tau = rnea(rm, data_, rigid_configuration(map_, qm, "ComputedTorqueController"), vr, ar);
+  u = Eigen::VectorXd::Zero(map_.nu);
+  for (int k = 0; k < map_.size(); ++k) {
+    const MotorCoordinate& mc = map_.motors[static_cast<std::size_t>(k)];
+    u[mc.input] = (tau[rm.joints[mc.rigid_joint].idx_v] + mc.reflected_inertia * a[k]) / mc.ratio;
   }
 }
 

@@ -2,7 +2,7 @@
 // Fig 9.6): every link is a free body, every joint a 6-DOF spring-dashpot between
 // the two links it joins, and the link poses are the state. O(L + J).
 //
-// For joint j between links ir and it (model/closed_link_model.hpp):
+// For joint j between links ir and it (closed_chain/closed_link_model.hpp):
 //   joint frames    C_ir = R_ir F_ir,  p_ir = r_ir + R_ir J_ir           (9.1-9.2, 9.10)
 //                   C_it = R_it F_it,  p_it = r_it + R_it J_it           (9.4-9.5, 9.11)
 //   deformation     X = (C_ir^T C_it, C_ir^T (p_it - p_ir))              (9.3, 9.12)
@@ -26,54 +26,11 @@
 #pragma once
 #include "flexdyn/config.hpp"
 #include "flexdyn/compliance/joint_spring.hpp"
+#include "flexdyn/closed_chain/closed_link_data.hpp"
 #include "flexdyn/closed_chain/closed_link_model.hpp"
 #include "flexdyn/spatial/types.hpp"
 
 namespace flexdyn {
-
-/// State of the compliant closed-link model: per link (index 0, the base, is ignored) the
-/// centre-of-mass position r and velocity v (world), the orientation R (world) and angular
-/// velocity w (link frame); per rotor its angle theta and rate.
-template <typename S>
-struct ClosedLinkStateTpl {
-  AlignedVector<Vector3<S>> r, v, w;
-  AlignedVector<Matrix3<S>> R;
-  VectorX<S> theta, theta_dot;
-
-  ClosedLinkStateTpl() = default;
-  explicit ClosedLinkStateTpl(const ClosedLinkModel& m)
-      : r(static_cast<std::size_t>(m.nlinks() + 1), Vector3<S>::Zero()),
-        v(r),
-        w(r),
-        R(static_cast<std::size_t>(m.nlinks() + 1), Matrix3<S>::Identity()),
-        theta(VectorX<S>::Zero(m.nrotors)),
-        theta_dot(VectorX<S>::Zero(m.nrotors)) {}
-};
-using ClosedLinkState = ClosedLinkStateTpl<double>;
-
-/// Results of closed_link_dynamics.
-template <typename S>
-struct ClosedLinkDataTpl {
-  AlignedVector<Vector3<S>> force;   ///< total force on each link (world, without gravity)
-  AlignedVector<Vector3<S>> moment;  ///< total moment about the centre of mass (link frame)
-  AlignedVector<Vector3<S>> v_dot, w_dot;  ///< link accelerations (world; link frame)
-  VectorX<S> theta_ddot;                   ///< rotor accelerations
-  AlignedVector<Vector3<S>> d, delta;      ///< per joint: translational and rotational deformation
-  VectorX<S> joint_angle;  ///< per joint: theta / N (gear), the free twist (passive, direct)
-  VectorX<S> potential, dissipation;       ///< per joint: spring energy (J), damper power (W)
-
-  ClosedLinkDataTpl() = default;
-  explicit ClosedLinkDataTpl(const ClosedLinkModel& m) {
-    const auto L = static_cast<std::size_t>(m.nlinks() + 1), J = static_cast<std::size_t>(m.njoints());
-    force.assign(L, Vector3<S>::Zero());
-    moment = v_dot = w_dot = force;
-    d.assign(J, Vector3<S>::Zero());
-    delta = d;
-    theta_ddot = VectorX<S>::Zero(m.nrotors);
-    joint_angle = potential = dissipation = VectorX<S>::Zero(m.njoints());
-  }
-};
-using ClosedLinkData = ClosedLinkDataTpl<double>;
 
 namespace detail {
 
@@ -126,10 +83,12 @@ JointSide<S> joint_side(const ClosedLinkStateTpl<S>& x, int link, const SE3Tpl<d
 }  // namespace detail
 
 /// Link and rotor accelerations of the compliant closed-link model at state x under motor
-/// inputs u (size m.ninputs: rotor command for gear drive, axial torque command for direct drive).
+/// inputs u (size m.nu(): rotor command for gear drive, axial torque command for direct drive;
+/// the torque is k_m u). Results in `out` (v_dot, w_dot, theta_ddot, the joints' deformations,
+/// angles and energies), returned.
 template <typename S>
-void closed_link_dynamics(const ClosedLinkModel& m, const ClosedLinkStateTpl<S>& x, const VectorX<S>& u,
-                          ClosedLinkDataTpl<S>& out) {
+const ClosedLinkDataTpl<S>& closed_link_dynamics(const ClosedLinkModel& m, ClosedLinkDataTpl<S>& out,
+                                                 const ClosedLinkStateTpl<S>& x, const VectorX<S>& u) {
   const int L = m.nlinks();
   for (int i = 0; i <= L; ++i) {
     out.force[i].setZero();
@@ -190,12 +149,13 @@ void closed_link_dynamics(const ClosedLinkModel& m, const ClosedLinkStateTpl<S>&
     out.w_dot[i] = body.inertia_inverse.template cast<S>() *
                    Vector3<S>(out.moment[i] - w.cross(body.inertia.template cast<S>() * w));
   }
+  return out;
 }
 
 /// Kinetic energy of the links and rotors, gravitational and spring potential energy (J).
 template <typename S>
-S closed_link_energy(const ClosedLinkModel& m, const ClosedLinkStateTpl<S>& x, ClosedLinkDataTpl<S>& work) {
-  closed_link_dynamics<S>(m, x, VectorX<S>::Zero(m.ninputs), work);
+S closed_link_energy(const ClosedLinkModel& m, ClosedLinkDataTpl<S>& work, const ClosedLinkStateTpl<S>& x) {
+  closed_link_dynamics<S>(m, work, x, VectorX<S>::Zero(m.ninputs));
   S E = work.potential.sum();
   for (int i = 1; i <= m.nlinks(); ++i) {
     const ClosedLinkBody& b = m.links[i];
@@ -211,7 +171,14 @@ S closed_link_energy(const ClosedLinkModel& m, const ClosedLinkStateTpl<S>& x, C
   return E;
 }
 
-FLEXDYN_EXTERN_TEMPLATE void closed_link_dynamics<double>(const ClosedLinkModel&, const ClosedLinkState&,
-                                                          const VectorX<double>&, ClosedLinkData&);
+FLEXDYN_EXTERN_TEMPLATE const ClosedLinkData& closed_link_dynamics<double>(const ClosedLinkModel&, ClosedLinkData&,
+                                                                          const ClosedLinkState&, const VectorX<double>&);
+
+/// Per joint: theta / N (gear) or the free twist (passive, direct drive) at the configuration q
+/// (closed_chain/closed_link_data.hpp); work is scratch.
+Eigen::VectorXd closed_link_joint_angles(const ClosedLinkModel& m, ClosedLinkData& work, const Eigen::VectorXd& q);
+
+/// World placement of frame `frame` of the model (ClosedLinkModel::frames) at state x.
+SE3 closed_link_frame_placement(const ClosedLinkModel& m, const ClosedLinkState& x, int frame);
 
 }  // namespace flexdyn

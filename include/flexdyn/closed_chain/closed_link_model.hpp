@@ -13,9 +13,9 @@
 // Drives (CompliantJointParams::drive): Gear joints are active, with a rotor whose
 // angle is a state (seed 9.25); Direct joints take the motor torque about the axis;
 // Passive joints rotate freely about the axis. The same graph builds
-//   - the compliant closed-link model of seed ch. 9 (algorithm/closed_link_dynamics.hpp):
+//   - the compliant closed-link model of seed ch. 9 (closed_chain/closed_link_dynamics.hpp):
 //     every link a free body, every joint a 6-DOF spring-dashpot;
-//   - the rigid-loop model (model/rigid_loop_model.hpp): a spanning tree of revolute
+//   - the rigid-loop model (closed_chain/rigid_loop_model.hpp): a spanning tree of revolute
 //     joints plus loop-closure constraints for the joints left out of the tree.
 #pragma once
 #include <Eigen/Eigenvalues>
@@ -77,6 +77,10 @@ class ClosedLinkModel {
 
   int nlinks() const { return static_cast<int>(links.size()) - 1; }  ///< L (without the base)
   int njoints() const { return static_cast<int>(joints.size()); }
+  /// Sizes of the state as vectors (closed_chain/closed_link_data.hpp) and of the motor inputs.
+  int nq() const { return 7 * nlinks() + nrotors; }
+  int nv() const { return 6 * nlinks() + nrotors; }
+  int nu() const { return ninputs; }
 
   /// Adds link `name` of mass m with its centre of mass at `com` and inertia I_c about it, both
   /// in the frame the joints will be placed in (`frame`); returns its index. Joint placements

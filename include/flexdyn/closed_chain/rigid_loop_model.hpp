@@ -12,7 +12,7 @@
 //   phi_j = [ p_b - p_a ;  (R_a u1) . (R_b a) ;  (R_a u2) . (R_b a) ] = 0
 // on its two joint frames (positions coincide, axes aligned; u1, u2 complete the
 // axis a to an orthonormal basis). Planar mechanisms make some rows redundant: the
-// solvers (algorithm/loop_closure.hpp) work with rank-deficient constraint Jacobians.
+// solvers (closed_chain/loop_closure.hpp) work with rank-deficient constraint Jacobians.
 #pragma once
 #include <string>
 #include <vector>
@@ -45,7 +45,10 @@ class RigidLoopModel {
 
   explicit RigidLoopModel(const ClosedLinkModel& g);
 
+  int nq() const { return tree.nq; }
   int nv() const { return tree.nv; }
+  /// Motor inputs of the rigid loop: generalized forces on the tree coordinates (size nv).
+  int nu() const { return tree.nv; }
   int nc() const { return 5 * static_cast<int>(loops.size()); }  ///< constraint rows
   /// Tree dof of graph joint j (-1 for a loop joint).
   int dof(int graph_joint) const {

@@ -1,5 +1,5 @@
 // Spring-dashpot and backlash of one gear-driven compliant joint in the exact
-// (finite-rotation) formulation of model/compliant_model.hpp.
+// (finite-rotation) formulation of compliant/model.hpp.
 //
 // Inputs: the link pose X = (R_X, p_X) relative to the parent-side joint frame C,
 // the link's relative twist v_rel = [nu; w] in the link frame, the rotor angle

@@ -1,5 +1,5 @@
 // Forward dynamics of robots with compliant joints (SPEC §1.4, seed ch. 8),
-// exact finite-rotation formulation (model/compliant_model.hpp):
+// exact finite-rotation formulation (compliant/model.hpp):
 //   1. spring, damper and backlash forces of every compliant joint from its
 //      local state (link pose relative to the joint frame, rotor angle), O(1) each;
 //   2. rotor damping and motor torques;
@@ -10,6 +10,7 @@
 #include "flexdyn/algorithm/aba.hpp"
 #include "flexdyn/compliance/joint_spring.hpp"
 #include "flexdyn/compliant/model.hpp"
+#include "flexdyn/compliant/data.hpp"
 #include "flexdyn/model/data.hpp"
 
 namespace flexdyn {
@@ -64,15 +65,6 @@ const VectorX<S>& compliant_forward_dynamics(const CompliantModel& cm, const Mod
   return aba(aug, data, q, v, tau);
 }
 
-struct CompliantData {
-  explicit CompliantData(const CompliantModel& cm);
-  Data data;              ///< scratch and results of the augmented tree (data.ddq: accelerations)
-  Eigen::VectorXd tau;    ///< generalized forces on the augmented tree
-  std::vector<JointSpringResult<double>> springs;  ///< per rigid joint (compliant ones filled)
-  Eigen::VectorXd u;            ///< motor inputs found by compliant_inverse_dynamics (size nu)
-  Eigen::VectorXd qdd_given;    ///< prescribed accelerations on the augmented tree (inverse dynamics)
-  std::vector<bool> prescribed; ///< augmented joints whose acceleration is prescribed: rotors, rigid joints
-};
 
 /// Generalized forces on the augmented tree: springs, dampers, backlash, rotor damping, and the
 /// motor inputs u (size cm.nu(): rotor torque for gear drive, joint torque for rigid joints).

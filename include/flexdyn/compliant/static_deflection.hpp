@@ -10,42 +10,41 @@
 // diagonal blocks of that Jacobian.
 #pragma once
 #include <string>
+#include <vector>
 
 #include "flexdyn/compliant/model.hpp"
 
 namespace flexdyn {
 
-/// Raised when an iteration does not converge; the message gives the residual and the joint.
-class ConvergenceError : public Error {
- public:
-  using Error::Error;
-};
-
 struct StaticDeflectionOptions {
   enum class Method { Newton, FixedPoint };
   Method method = Method::Newton;
-  double tolerance = 1e-9;   ///< on max |r| relative to 1 + max |g| (N, N m); also converged when the
-                             ///< Newton step falls below 1e-14 (m, rad): the round-off floor of stiff springs
+  double tolerance = 1e-10;  ///< on max |r| relative to 1 + max |r| at the start (N, N m); also converged
+                             ///< when the Newton step falls below 1e-14 (m, rad): the round-off floor
+                             ///< of stiff springs
   int max_iterations = 50;
-  int frame = -1;            ///< frame of the external wrench (-1: none)
+  int frame = -1;            ///< frame of the external wrench (-1: none; exact model only)
   Eigen::Matrix<double, 6, 1> wrench = Eigen::Matrix<double, 6, 1>::Zero();
   ///< [force; moment] acting at the frame origin, world axes
 };
 
+/// StaticDeflectionOptions::Method from "newton" or "fixed_point" (ArgumentError otherwise).
+StaticDeflectionOptions::Method static_deflection_method_from_string(const std::string& s);
+
+/// The equilibrium of either compliant formulation.
 struct StaticDeflectionResult {
-  Eigen::VectorXd q;        ///< augmented configuration at equilibrium
+  Eigen::VectorXd q;        ///< the model's configuration at equilibrium: the augmented q (CompliantModel)
+                            ///< or the state x (SmallDeformationModel)
   Eigen::VectorXd u;        ///< motor inputs that hold it (rotor torque for gear drive), size nu
   int iterations = 0;
   double residual = 0;      ///< max |r| at the solution (N or N m)
   std::vector<double> residual_history;
 };
 
-namespace detail {
-/// The Newton step -J^-1 r of both static-deflection solvers; where J is singular (a joint resting
-/// inside its backlash clearance) the minimum-norm least-squares step.
-Eigen::VectorXd static_newton_step(const Eigen::MatrixXd& J, const Eigen::VectorXd& r);
-}  // namespace detail
-
+/// Static deflection of the exact model under gravity (and options.wrench on options.frame) with
+/// the motor-side configuration held at q_rigid (a configuration of cm.rigid). Gear-driven and
+/// rigid joints; throws ModelError for direct-drive and passive compliant joints, ConvergenceError
+/// naming the joint if Newton's method does not converge.
 StaticDeflectionResult static_deflection(const CompliantModel& cm, const Eigen::VectorXd& q_rigid,
                                          const StaticDeflectionOptions& options = StaticDeflectionOptions());
 

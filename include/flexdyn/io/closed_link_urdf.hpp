@@ -18,7 +18,7 @@
 //   <flexdyn:frame name="end_effector" link="link5"><origin xyz="0.7 0 0"/></flexdyn:frame>
 //
 // Loop joints are revolute (their drive may be passive, gear or direct; an actuated
-// joint must stay in the spanning tree, model/rigid_loop_model.hpp). Errors name the
+// joint must stay in the spanning tree, closed_chain/rigid_loop_model.hpp). Errors name the
 // file, line and joint or link.
 #pragma once
 #include <string>

@@ -1,6 +1,6 @@
 // O(n) inverse and forward dynamics of the seed's small-deformation model
 // (SPEC §1.3-1.4, seed Figs 7.5 and 8.2; frames and state in
-// model/small_deformation_model.hpp). Every vector is in a link's axis frame;
+// small_deformation/model.hpp). Every vector is in a link's axis frame;
 // p is the parent of link i, R = R_i, Rz = Rz(q_i), z the joint axis.
 //
 // 1. forward, angular velocities (eq 7.30, first order in delta):
@@ -30,36 +30,12 @@
 
 #include "flexdyn/algorithm/check.hpp"
 #include "flexdyn/config.hpp"
-#include "flexdyn/compliant/static_deflection.hpp"
 #include "flexdyn/compliance/backlash_law.hpp"
+#include "flexdyn/small_deformation/data.hpp"
 #include "flexdyn/small_deformation/model.hpp"
 
 namespace flexdyn {
 
-template <typename S>
-struct SmallDeformationDataTpl {
-  explicit SmallDeformationDataTpl(const SmallDeformationModel& sm)
-      : omega(static_cast<std::size_t>(sm.n() + 1), Vector3<S>::Zero()),
-        y(omega), f(omega), n(omega), F(omega), M(omega), omega_dot(omega), a(omega),
-        cq(static_cast<std::size_t>(sm.n() + 1), S(0)), sq(cq), tau_rotor(cq),
-        xdd(VectorX<S>::Zero(sm.nx())), u(VectorX<S>::Zero(sm.n())),
-        rhs(omega), beta(omega), alpha(cq), A(static_cast<std::size_t>(sm.n() + 1), Matrix3<S>::Zero()), A_inv(A) {}
-
-  AlignedVector<Vector3<S>> omega;      ///< link angular velocity (link axis frame)
-  AlignedVector<Vector3<S>> y;          ///< parent's angular velocity in the joint's axis frame
-  AlignedVector<Vector3<S>> f, n;       ///< spring force and moment on the link (frame of D)
-  AlignedVector<Vector3<S>> F, M;       ///< net force and moment on the link about its origin
-  AlignedVector<Vector3<S>> omega_dot;  ///< link angular acceleration
-  AlignedVector<Vector3<S>> a;          ///< link origin acceleration, gravity removed (a - g)
-  std::vector<S> cq, sq, tau_rotor;     ///< cos q, sin q; torque on the rotor (forward dynamics)
-  VectorX<S> xdd;                       ///< rate of the state rate: [q_dd, d_dd, delta_dd] per joint
-  VectorX<S> u;                         ///< motor inputs (inverse dynamics)
-  // inverse dynamics with direct-drive joints: u_i = alpha_i + beta_i . w_dot_p couples the links
-  AlignedVector<Vector3<S>> rhs, beta;
-  std::vector<S> alpha;
-  AlignedVector<Matrix3<S>> A, A_inv;   ///< articulated rotational inertia of the link and its inverse
-};
-using SmallDeformationData = SmallDeformationDataTpl<double>;
 
 enum class SmallDeformationProblem { Forward, Inverse };
 
@@ -263,19 +239,5 @@ const VectorX<S>& small_deformation_inverse_dynamics(const SmallDeformationModel
 FLEXDYN_EXTERN_TEMPLATE const VectorX<double>& small_deformation_dynamics<double>(
     const SmallDeformationModel&, SmallDeformationData&, const VectorX<double>&, const VectorX<double>&,
     const VectorX<double>&, SmallDeformationProblem);
-
-struct SmallStaticDeflectionResult {
-  Eigen::VectorXd x;   ///< small-deformation state at equilibrium
-  Eigen::VectorXd u;   ///< motor inputs (rotor torques) that hold it
-  int iterations = 0;
-  double residual = 0;  ///< max |state acceleration| at the solution
-  std::vector<double> residual_history;
-};
-
-/// Static deflection under gravity with the motor angles held at q_rigid (gear-driven and
-/// passive joints), by Newton's method on the state accelerations with an autodiff Jacobian.
-/// Throws ConvergenceError (algorithm/static_deflection.hpp) if it does not converge.
-SmallStaticDeflectionResult small_static_deflection(const SmallDeformationModel& sm, const Eigen::VectorXd& q_rigid,
-                                                    double tolerance = 1e-10, int max_iterations = 50);
 
 }  // namespace flexdyn

@@ -18,7 +18,7 @@
 // Links are free bodies tied by the joint springs; the rotor of a gear-driven
 // joint spins on the link that carries it (massless, inertia symmetric about
 // its axis), so each link's accelerations follow from the forces on it alone
-// (algorithm/small_deformation_dynamics.hpp).
+// (small_deformation/dynamics.hpp).
 #pragma once
 #include <string>
 #include <vector>
@@ -72,15 +72,5 @@ struct SmallDeformationModel {
   Eigen::VectorXd undeformed_state(const Eigen::VectorXd& q_rigid) const;
   Eigen::VectorXd undeformed_rate(const Eigen::VectorXd& v_rigid) const;
 };
-
-/// The exact-formulation state (augmented q, v of `sm.compliant`) with the same deformation
-/// coordinates: R_D = exp(delta) and the rate of delta as the rotation vector's rate.
-void small_to_exact_state(const SmallDeformationModel& sm, const Eigen::VectorXd& x, const Eigen::VectorXd& xd,
-                          Eigen::VectorXd& q, Eigen::VectorXd& v);
-/// The inverse map: delta = log R_D (for direct/passive joints the swing part, q the twist angle).
-/// If ddq (augmented accelerations) is given, xdd receives the matching state accelerations.
-void exact_to_small_state(const SmallDeformationModel& sm, const Eigen::VectorXd& q, const Eigen::VectorXd& v,
-                          Eigen::VectorXd& x, Eigen::VectorXd& xd, const Eigen::VectorXd* ddq = nullptr,
-                          Eigen::VectorXd* xdd = nullptr);
 
 }  // namespace flexdyn

@@ -21,7 +21,7 @@ class ParallelArm:
     def __init__(self, file):
         self.graph = flexdyn.load_closed_link_urdf(flexdyn.models_dir() / file)
         self.rm = flexdyn.RigidLoopModel(self.graph)
-        self.d = flexdyn.LoopData(self.rm)
+        self.d = flexdyn.RigidLoopData(self.rm)
         self.na = len(self.rm.actuated)
 
     def guess(self, motors):

@@ -32,7 +32,7 @@ class Arm:
     def __init__(self, file):
         self.model = flexdyn.load_closed_link_urdf(flexdyn.models_dir() / file)
         self.rigid = flexdyn.RigidLoopModel(self.model)
-        self.data = flexdyn.LoopData(self.rigid)
+        self.data = flexdyn.RigidLoopData(self.rigid)
         self.ee = self.rigid.frame[self.model.frame_index("end_effector")]
         self.N = np.array([j.params.gear_ratio for j in self.model.joints if j.active])
         self.km = np.array([j.params.motor_constant for j in self.model.joints if j.active])

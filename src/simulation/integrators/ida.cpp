@@ -3,7 +3,7 @@
 // direct solver, algebraic variables left out of the error test, root finding for events.
 // Explicit ODEs enter as F = y' - f(t, y) with the Jacobian c_j I - df/dy from the ODE's
 // autodiff band (the same trajectories as CVODE); the rigid-loop DAE (index-2 stabilized,
-// simulation/closed_link_simulation.hpp) is the closed-chain formulation.
+// simulation/simulate.hpp, closed_chain/) is the closed-chain formulation.
 #include <ida/ida.h>
 #include <nvector/nvector_serial.h>
 #include <sunlinsol/sunlinsol_band.h>

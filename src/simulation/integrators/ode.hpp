@@ -5,7 +5,11 @@
 #include <functional>
 #include <vector>
 
-#include "flexdyn/simulation/simulate.hpp"
+#include "flexdyn/exception.hpp"
+#include "flexdyn/scalar/dual.hpp"
+#include "flexdyn/simulation/controller.hpp"
+#include "flexdyn/simulation/options.hpp"
+#include "flexdyn/simulation/result.hpp"
 
 namespace flexdyn {
 namespace detail {
@@ -43,28 +47,37 @@ class Ode {
   int newton_block_size = 0, newton_block_lower = 0, newton_block_upper = 0;
 };
 
-/// The backlash event functions of a compliant arm: g_k = delta_z^2 - b^2 for every gear joint k
-/// with a clearance b (zero when the teeth meet or separate).
+/// The backlash event functions of a compliant robot: g_k = delta_z^2 - b^2 for every gear joint
+/// k with a clearance b (zero when the teeth meet or separate).
 class BacklashGaps {
  public:
-  explicit BacklashGaps(const SmallDeformationModel& sm) : sm_(sm) {
-    for (int i = 1; i <= sm.n(); ++i)
-      if (sm.joints[i].drive == DriveType::Gear && sm.joints[i].params.backlash > 0) joints_.push_back(i);
-  }
-  int size() const { return static_cast<int>(joints_.size()); }
-  int joint(int k) const { return joints_[static_cast<std::size_t>(k)]; }
-  /// delta_z(i): the axial rotational deformation of joint i (1..n).
+  struct Gap {
+    int joint;          ///< the model's joint index
+    std::string name;
+    double clearance;
+  };
+  void add(int joint, const std::string& name, double clearance) { gaps_.push_back({joint, name, clearance}); }
+  int size() const { return static_cast<int>(gaps_.size()); }
+  const Gap& gap(int k) const { return gaps_[static_cast<std::size_t>(k)]; }
+  /// delta_z(k): the axial rotational deformation of gap k's joint.
   template <typename DeltaZ>
   void evaluate(DeltaZ delta_z, double* g) const {
-    for (std::size_t k = 0; k < joints_.size(); ++k) {
-      const double dz = delta_z(joints_[k]), b = sm_.joints[joints_[k]].params.backlash;
+    for (int k = 0; k < size(); ++k) {
+      const double dz = delta_z(k), b = gaps_[static_cast<std::size_t>(k)].clearance;
       g[k] = dz * dz - b * b;
     }
   }
+  SimulationEvent event(double t, int k, bool rising) const {
+    SimulationEvent e;
+    e.t = t;
+    e.kind = rising ? SimulationEvent::Kind::BacklashContact : SimulationEvent::Kind::BacklashSeparation;
+    e.joint = gap(k).joint;
+    e.joint_name = gap(k).name;
+    return e;
+  }
 
  private:
-  const SmallDeformationModel& sm_;
-  std::vector<int> joints_;
+  std::vector<Gap> gaps_;
 };
 
 using OutputFn = std::function<void(int k, double t, const Eigen::VectorXd& y)>;
@@ -105,6 +118,32 @@ void integrate_fixed_step(Ode& ode, const Eigen::VectorXd& y0, const Eigen::Vect
 
 /// Throws ArgumentError (naming fn) for bad output times or options.
 void check_request(const Eigen::VectorXd& t_out, const SimulationOptions& opt, const char* fn);
+/// An ODE as simulate() runs it for one model: the model's (q, v, u) at an output, and its events.
+class ModelOde : public Ode {
+ public:
+  virtual int nq() const = 0;
+  virtual int nv() const = 0;
+  virtual int nu() const = 0;
+  /// The model's configuration, velocity and motor inputs at (t, y).
+  virtual void output(double t, const Eigen::VectorXd& y, Eigen::Ref<Eigen::VectorXd> q, Eigen::Ref<Eigen::VectorXd> v,
+                      Eigen::Ref<Eigen::VectorXd> u) = 0;
+  /// The event of root k crossing zero at t (rising: from below).
+  virtual SimulationEvent event(double t, int k, bool rising) const = 0;
+};
+
+/// Runs `ode` from y0 (check_request first) and collects every output and event.
+SimulationResult run_simulation(ModelOde& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd& t_out,
+                                const SimulationOptions& opt, const char* fn);
+
+/// ArgumentError when the controller was made for another model than `model`.
+void check_controller(const Controller* c, const void* model, const char* model_kind, const char* fn);
+/// u = c(t, q, v), or 0 without a controller; SimulationError when u has the wrong size or non-finite entries.
+void controller_inputs(Controller* c, double t, const Eigen::VectorXd& q, const Eigen::VectorXd& v, int nu,
+                       Eigen::VectorXd& u);
+/// The inputs of a Jacobian sweep: a differentiable controller's Dual version, else u_fixed held.
+void controller_inputs(Controller* c, double t, const VectorX<Dual>& q, const VectorX<Dual>& v,
+                       const Eigen::VectorXd& u_fixed, VectorX<Dual>& u);
+
 /// Runs the integrator opt.method asks for; stats.wall_time is set.
 void integrate(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd& t_out, const SimulationOptions& opt,
                const OutputFn& out, std::vector<std::pair<double, int>>& events, SimulationStats& stats);

@@ -69,12 +69,19 @@ void four_bar_closed_form(const FourBar& g, double th2, int branch, double& th3,
 double wrap(double x) { return std::atan2(std::sin(x), std::cos(x)); }
 
 /// The four-bar assembled at crank angle th2 on branch +1 (tree order: crank, coupler, rocker).
-Eigen::VectorXd assembled_four_bar(const FourBar& g, const RigidLoopModel& rm, LoopData& d, double th2) {
+Eigen::VectorXd assembled_four_bar(const FourBar& g, const RigidLoopModel& rm, RigidLoopData& d, double th2) {
   double th3, th4;
   four_bar_closed_form(g, th2, +1, th3, th4);
   Eigen::VectorXd q0(3);
   q0 << th2, th3 - th2, th4;
   return assemble(rm, d, q0).q;
+}
+
+/// max |phi| over the outputs of a rigid-loop simulation.
+double constraint_error(const RigidLoopModel& rm, RigidLoopData& d, const SimulationResult& r) {
+  double e = 0;
+  for (Eigen::Index k = 0; k < r.q.rows(); ++k) e = std::max(e, loop_residual(rm, d, r.q.row(k).transpose()).cwiseAbs().maxCoeff());
+  return e;
 }
 
 }  // namespace
@@ -109,7 +116,7 @@ TEST_CASE("closed-chain URDF: the seed's 3-DOF arm has Table 9.3's joint sets", 
   REQUIRE(rm.loops.size() == 1);
   CHECK(rm.loops[0].name == "joint6");
   CHECK(rm.actuated.size() == 3);
-  LoopData d(rm);
+  RigidLoopData d(rm);
   CHECK(loop_residual(rm, d, Eigen::VectorXd::Zero(rm.nv())).cwiseAbs().maxCoeff() < 1e-12);
 }
 
@@ -147,7 +154,7 @@ TEST_CASE("closed-chain URDF and graph errors name the joint, link and line", "[
 TEST_CASE("four-bar assembly equals the closed form over the full crank range, both branches", "[closed][assembly]") {
   const FourBar g;
   const RigidLoopModel rm(four_bar(g));
-  LoopData d(rm);
+  RigidLoopData d(rm);
   REQUIRE(rm.nv() == 3);
   const int crank = rm.dof(0), coupler = rm.dof(1), rocker = rm.dof(2);
   double worst = 0;
@@ -178,7 +185,7 @@ TEST_CASE("loop closure errors: unreachable closure and singular constraint Jaco
     FourBar g;
     g.b = 0.05;
     const RigidLoopModel rm(four_bar(g));
-    LoopData d(rm);
+    RigidLoopData d(rm);
     CHECK_THROWS_AS(assemble(rm, d, Eigen::VectorXd::Zero(3)), LoopClosureError);
     CHECK_THROWS_WITH(assemble(rm, d, Eigen::VectorXd::Zero(3)),
                       Catch::Contains("coupler_rocker") && Catch::Contains("cannot close"));
@@ -188,7 +195,7 @@ TEST_CASE("loop closure errors: unreachable closure and singular constraint Jaco
     g.a = g.c = 0.2;
     g.b = g.d = 0.4;
     const RigidLoopModel rm(four_bar(g));
-    LoopData d(rm);
+    RigidLoopData d(rm);
     const Eigen::VectorXd q = Eigen::VectorXd::Zero(3);  // all links on the x axis: closed
     REQUIRE(loop_residual(rm, d, q).cwiseAbs().maxCoeff() < 1e-14);
     CHECK_THROWS_WITH(assemble_velocity(rm, d, q, Eigen::VectorXd::Ones(1)), Catch::Contains("singular"));
@@ -221,7 +228,7 @@ TEST_CASE("loop closure errors: unreachable closure and singular constraint Jaco
 TEST_CASE("constrained forward dynamics: constraints hold and the virtual work vanishes", "[closed][dynamics]") {
   const FourBar g;
   const RigidLoopModel rm(four_bar(g));
-  LoopData d(rm);
+  RigidLoopData d(rm);
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> U(-1, 1);
   for (int trial = 0; trial < 10; ++trial) {
@@ -234,30 +241,31 @@ TEST_CASE("constrained forward dynamics: constraints hold and the virtual work v
     const Eigen::VectorXd v = assemble_velocity(rm, d, q, Eigen::VectorXd::Constant(1, 5 * U(rng)));
     const Eigen::VectorXd G = assemble_velocity(rm, d, q, Eigen::VectorXd::Ones(1));  // admissible direction
     const Eigen::VectorXd tau = Eigen::Vector3d(U(rng), U(rng), U(rng));
-    const ConstrainedDynamics cd = constrained_forward_dynamics(rm, d, q, v, tau);
-    CHECK(cd.rank == 2);  // 5 constraint rows of a planar loop, 2 independent
+    const Eigen::VectorXd cd_a = constrained_forward_dynamics(rm, d, q, v, tau);
+    CHECK(d.rank == 2);  // 5 constraint rows of a planar loop, 2 independent
     const Eigen::MatrixXd& J = loop_jacobian(rm, d, q);
-    const Eigen::VectorXd acc_residual = J * cd.a + loop_bias_acceleration(rm, d, q, v);
+    const Eigen::VectorXd acc_residual = J * cd_a + loop_bias_acceleration(rm, d, q, v);
     CHECK(acc_residual.cwiseAbs().maxCoeff() < 1e-9);
     // d'Alembert: G^T (M a + h - tau) = 0 (rnea(q, v, a) = M a + h)
     Data td(rm.tree);
-    const Eigen::VectorXd id = rnea(rm.tree, td, q, v, cd.a);
+    const Eigen::VectorXd id = rnea(rm.tree, td, q, v, cd_a);
     CHECK(std::abs(G.dot(id - tau)) < 1e-9 * (1 + tau.norm()));
     // the parallel inverse dynamics gives back the crank torque that produces a crank acceleration
-    const ParallelInverseDynamics pid = parallel_inverse_dynamics(rm, d, q, q.segment<1>(rm.actuated[0]),
-                                                                  v.segment<1>(rm.actuated[0]), Eigen::VectorXd::Constant(1, 2.0));
+    loop_inverse_dynamics(rm, d, q, q.segment<1>(rm.actuated[0]), v.segment<1>(rm.actuated[0]),
+                          Eigen::VectorXd::Constant(1, 2.0));
+    const Eigen::VectorXd pid_q = d.q, pid_v = d.v;
     Eigen::VectorXd tau_a = Eigen::VectorXd::Zero(3);
-    tau_a[rm.actuated[0]] = pid.u[0];
-    const ConstrainedDynamics back = constrained_forward_dynamics(rm, d, pid.q, pid.v, tau_a);
-    CHECK(back.a[rm.actuated[0]] == Approx(2.0).epsilon(1e-8));
-    CHECK((pid.q - q).norm() < 1e-9);
+    tau_a[rm.actuated[0]] = d.u[0];
+    const Eigen::VectorXd back_a = constrained_forward_dynamics(rm, d, pid_q, pid_v, tau_a);
+    CHECK(back_a[rm.actuated[0]] == Approx(2.0).epsilon(1e-8));
+    CHECK((pid_q - q).norm() < 1e-9);
   }
 }
 
 TEST_CASE("an undamped rigid four-bar conserves energy when projected onto its constraints", "[closed][energy]") {
   const FourBar g;
   const RigidLoopModel rm(four_bar(g, 1e7, 0, 1e5, 0, DriveType::Passive));
-  LoopData d(rm);
+  RigidLoopData d(rm);
   const Eigen::VectorXd q0 = assembled_four_bar(g, rm, d, 0.4);
   const Eigen::VectorXd v0 = Eigen::VectorXd::Zero(3);
   const double E0 = loop_energy(rm, d, q0, v0);
@@ -265,21 +273,20 @@ TEST_CASE("an undamped rigid four-bar conserves energy when projected onto its c
   SimulationOptions opt;
   opt.method = SimulationOptions::Method::RK4;
   opt.step = 1e-3;
-  const RigidLoopSimulationResult r = simulate_rigid_loop(rm, q0, v0, t, nullptr, opt);
+  const SimulationResult r = simulate(rm, q0, v0, t, nullptr, opt);
   double drift = 0;
   for (Eigen::Index k = 0; k < t.size(); ++k)
     drift = std::max(drift, std::abs(loop_energy(rm, d, r.q.row(k).transpose(), r.v.row(k).transpose()) - E0));
   const double scale = 1.8 * 9.81 * 0.3;  // m g h of the swing
   CHECK(drift < 1e-6 * scale);
-  CHECK(r.constraint_error.maxCoeff() < 1e-11);
+  CHECK(constraint_error(rm, d, r) < 1e-11);
   // it moves (the check is not trivially satisfied)
   CHECK((r.q.row(t.size() - 1) - r.q.row(0)).norm() > 0.1);
   // without projection and without Baumgarte terms the constraints drift
-  RigidLoopSimulationOptions free;
-  free.project = false;
+  opt.project = false;
   opt.step = 1e-2;
-  const RigidLoopSimulationResult r2 = simulate_rigid_loop(rm, q0, v0, t, nullptr, opt, free);
-  CHECK(r2.constraint_error.maxCoeff() > 100 * r.constraint_error.maxCoeff());
+  const SimulationResult r2 = simulate(rm, q0, v0, t, nullptr, opt);
+  CHECK(constraint_error(rm, d, r2) > 100 * constraint_error(rm, d, r));
 }
 
 TEST_CASE("compliant closed-link dynamics: the undamped four-bar conserves energy, quaternions stay unit",
@@ -287,25 +294,25 @@ TEST_CASE("compliant closed-link dynamics: the undamped four-bar conserves energ
   const FourBar g;
   const ClosedLinkModel m = four_bar(g, 2e5, 0, 2e3, 0, DriveType::Gear);
   const RigidLoopModel rm(m);
-  LoopData d(rm);
+  RigidLoopData d(rm);
   const Eigen::VectorXd q0 = assembled_four_bar(g, rm, d, 0.4);
   ClosedLinkState x0 = undeformed_closed_link_state(rm, d, q0, Eigen::VectorXd::Zero(3));
   x0.theta_dot[0] = 20;  // the rotor spins up the crank through the gear spring
   ClosedLinkData work(m);
-  const double E0 = closed_link_energy(m, x0, work);
+  const double E0 = closed_link_energy(m, work, x0);
   REQUIRE(work.potential.sum() < 1e-12);  // undeformed
   const Eigen::VectorXd t = Eigen::VectorXd::LinSpaced(6, 0, 0.05);
   SimulationOptions opt;
   opt.method = SimulationOptions::Method::CvodeBdf;
   opt.rtol = 1e-10;
   opt.atol = 1e-12;
-  const ClosedLinkSimulationResult r = simulate(m, x0, t, nullptr, opt);
+  const SimulationResult r = simulate(m, x0, t, nullptr, opt);
   double drift = 0, unit = 0, deformed = 0;
   for (Eigen::Index k = 0; k < t.size(); ++k) {
-    const ClosedLinkState x = unpack_closed_link_state(m, r.y.row(k).transpose());
-    drift = std::max(drift, std::abs(closed_link_energy(m, x, work) - E0));
+    const ClosedLinkState x = closed_link_state(m, r.q.row(k).transpose(), r.v.row(k).transpose());
+    drift = std::max(drift, std::abs(closed_link_energy(m, work, x) - E0));
     deformed = std::max(deformed, work.potential.sum());
-    for (int i = 0; i < m.nlinks(); ++i) unit = std::max(unit, std::abs(r.y.row(k).segment<4>(7 * i + 3).norm() - 1));
+    for (int i = 0; i < m.nlinks(); ++i) unit = std::max(unit, std::abs(r.q.row(k).segment<4>(7 * i + 3).norm() - 1));
   }
   const double kinetic0 = 0.5 * 1e-4 * 20 * 20;  // the rotor's
   CHECK(deformed > 1e-3 * kinetic0);  // the springs take up energy
@@ -318,12 +325,12 @@ TEST_CASE("compliant closed-link four-bar converges to the rigid loop as stiffne
   const Eigen::VectorXd t = Eigen::VectorXd::LinSpaced(3, 0, 0.2);
   // rigid reference: the passive four-bar swinging under gravity
   const RigidLoopModel rigid(four_bar(g, 1, 0, 1, 0, DriveType::Passive));
-  LoopData rd(rigid);
+  RigidLoopData rd(rigid);
   const Eigen::VectorXd q0 = assembled_four_bar(g, rigid, rd, 0.4);
   SimulationOptions ro;
   ro.method = SimulationOptions::Method::RK4;
   ro.step = 1e-4;
-  const RigidLoopSimulationResult ref = simulate_rigid_loop(rigid, q0, Eigen::VectorXd::Zero(3), t, nullptr, ro);
+  const SimulationResult ref = simulate(rigid, q0, Eigen::VectorXd::Zero(3), t, nullptr, ro);
   const double crank_ref = ref.q(2, rigid.dof(0));
   REQUIRE(std::abs(crank_ref - 0.4) > 0.05);
   std::vector<double> err;
@@ -331,13 +338,14 @@ TEST_CASE("compliant closed-link four-bar converges to the rigid loop as stiffne
     // stiffness-proportional damping (critical for the stiff modes) keeps the runs smooth
     const ClosedLinkModel m = four_bar(g, 1e5 * s, 30 * std::sqrt(s), 1e3 * s, 0.3 * std::sqrt(s), DriveType::Passive);
     const RigidLoopModel rm(m);
-    LoopData d(rm);
+    RigidLoopData d(rm);
     const ClosedLinkState x0 = undeformed_closed_link_state(rm, d, q0, Eigen::VectorXd::Zero(3));
     SimulationOptions opt;
     opt.rtol = 1e-8;
     opt.atol = 1e-10;
-    const ClosedLinkSimulationResult r = simulate(m, x0, t, nullptr, opt);
-    err.push_back(std::abs(wrap(r.joint_angle(2, 0) - crank_ref)));
+    const SimulationResult r = simulate(m, x0, t, nullptr, opt);
+    ClosedLinkData work(m);
+    err.push_back(std::abs(wrap(closed_link_joint_angles(m, work, r.q.row(2).transpose())[0] - crank_ref)));
   }
   INFO("crank angle error at t = 0.2 s for stiffness x1, x10, x100: " << err[0] << ", " << err[1] << ", " << err[2]);
   CHECK(err[1] < err[0] / 4);
@@ -349,7 +357,7 @@ TEST_CASE("rigid four-bar as an index-2 DAE under IDA: constraints held, energy 
           "[closed][dae]") {
   const FourBar g;
   const RigidLoopModel rm(four_bar(g, 1, 0, 1, 0, DriveType::Passive));
-  LoopData d(rm);
+  RigidLoopData d(rm);
   const Eigen::VectorXd q0 = assembled_four_bar(g, rm, d, 0.4);
   const Eigen::VectorXd v0 = Eigen::VectorXd::Zero(3);
   const Eigen::VectorXd t = Eigen::VectorXd::LinSpaced(6, 0, 0.5);
@@ -357,12 +365,12 @@ TEST_CASE("rigid four-bar as an index-2 DAE under IDA: constraints held, energy 
   ida.method = SimulationOptions::Method::IdaBdf;
   ida.rtol = 1e-9;
   ida.atol = 1e-11;
-  const RigidLoopSimulationResult r = simulate_rigid_loop(rm, q0, v0, t, nullptr, ida);
+  const SimulationResult r = simulate(rm, q0, v0, t, nullptr, ida);
   SimulationOptions rk;
   rk.method = SimulationOptions::Method::RK4;
   rk.step = 2e-4;
-  const RigidLoopSimulationResult ref = simulate_rigid_loop(rm, q0, v0, t, nullptr, rk);
-  CHECK(r.constraint_error.maxCoeff() < 1e-9);
+  const SimulationResult ref = simulate(rm, q0, v0, t, nullptr, rk);
+  CHECK(constraint_error(rm, d, r) < 1e-9);
   CHECK((r.q.bottomRows(1) - ref.q.bottomRows(1)).cwiseAbs().maxCoeff() < 1e-5);
   const double E0 = loop_energy(rm, d, q0, v0);
   double drift = 0;
@@ -376,11 +384,11 @@ TEST_CASE("closed-link simulation: KLU with the coloured autodiff Jacobian equal
           "[closed][klu]") {
   const ClosedLinkModel m = load_closed_link_urdf(kModels + "/seed_closed_link_3dof.urdf");
   const RigidLoopModel rm(m);
-  LoopData d(rm);
+  RigidLoopData d(rm);
   ClosedLinkState x0 = undeformed_closed_link_state(rm, d, Eigen::VectorXd::Zero(rm.nv()), Eigen::VectorXd::Zero(rm.nv()));
   auto traj = std::make_shared<PointToPointTrajectory>(Eigen::Vector3d::Zero(), Eigen::Vector3d::Constant(0.5), 0.5,
                                                        AccelerationProfile::SecondDegree);
-  ClosedLinkPDController pd(m, traj);
+  PDController pd(m, traj);
   const Eigen::VectorXd t = Eigen::VectorXd::LinSpaced(3, 0, 0.05);
   SimulationOptions sparse;  // the default for closed-link models: KLU, autodiff
   sparse.rtol = 1e-9;
@@ -388,10 +396,14 @@ TEST_CASE("closed-link simulation: KLU with the coloured autodiff Jacobian equal
   SimulationOptions dense = sparse;
   dense.linear_solver = SimulationOptions::LinearSolver::Dense;
   dense.jacobian = SimulationOptions::Jacobian::FiniteDifference;
-  const ClosedLinkSimulationResult a = simulate(m, x0, t, &pd, sparse);
-  const ClosedLinkSimulationResult b = simulate(m, x0, t, &pd, dense);
-  CHECK((a.y - b.y).cwiseAbs().maxCoeff() < 1e-6);
-  CHECK((a.joint_angle - b.joint_angle).cwiseAbs().maxCoeff() < 1e-7);
+  const SimulationResult a = simulate(m, x0, t, &pd, sparse);
+  const SimulationResult b = simulate(m, x0, t, &pd, dense);
+  CHECK((a.q - b.q).cwiseAbs().maxCoeff() < 1e-6);
+  CHECK((a.v - b.v).cwiseAbs().maxCoeff() < 1e-6);
+  ClosedLinkData work(m);
+  for (int k = 0; k < t.size(); ++k)
+    CHECK((closed_link_joint_angles(m, work, a.q.row(k).transpose()) -
+           closed_link_joint_angles(m, work, b.q.row(k).transpose())).cwiseAbs().maxCoeff() < 1e-7);
   // the Newton iterations converge as well with the exact Jacobian as with difference quotients
   CHECK(a.stats.nonlinear_convergence_failures <= b.stats.nonlinear_convergence_failures + 2);
   SimulationOptions ida = sparse;
@@ -426,7 +438,7 @@ TEST_CASE("closed-link operation counts follow C = C_L L + C_A J_A + C_P J_P + C
     for (int k = 0; k < m.nrotors; ++k) x.theta[k] = x.theta_dot[k] = Counted(0.3);
     ClosedLinkDataTpl<Counted> d(m);
     OpCountScope scope;
-    closed_link_dynamics<Counted>(m, x, VectorX<Counted>::Constant(m.ninputs, Counted(0.1)), d);
+    closed_link_dynamics<Counted>(m, d, x, VectorX<Counted>::Constant(m.ninputs, Counted(0.1)));
     const OpCounts c = scope.counts();
     return Eigen::Vector2d(double(c.mul), double(c.additive()));
   };

@@ -26,6 +26,13 @@ SmallDeformationModel torsion_pendulum(double k, double backlash = 0.0, double d
 
 Eigen::VectorXd linspace(double a, double b, int n) { return Eigen::VectorXd::LinSpaced(n, a, b); }
 
+/// The motor-side angles q_i of a small-deformation state (its entries 7 (i - 1)).
+Eigen::VectorXd motor_side(const Eigen::VectorXd& x) {
+  Eigen::VectorXd q(x.size() / 7);
+  for (Eigen::Index i = 0; i < q.size(); ++i) q[i] = x[7 * i];
+  return q;
+}
+
 }  // namespace
 
 TEST_CASE("acceleration profiles integrate consistently and reach the goal", "[simulation][trajectory]") {
@@ -93,13 +100,13 @@ TEST_CASE("a torsion pendulum oscillates at sqrt(k / I) under CVODE, RK4 and New
     opt.atol = 1e-14;
     const SimulationResult r = simulate_prescribed(sm, hold, x, xd, t, opt);
     double err = 0;
-    for (int j = 0; j < t.size(); ++j) err = std::max(err, std::abs(r.x(j, 6) - d0 * std::cos(w * t[j])));
+    for (int j = 0; j < t.size(); ++j) err = std::max(err, std::abs(r.q(j, 6) - d0 * std::cos(w * t[j])));
     INFO("method " << int(m.method) << ": max error " << err << " rad, " << r.stats.steps << " steps, "
                    << r.stats.rhs_evals << " rhs");
     CHECK(err < m.tol * 10);
     CHECK(r.stats.steps > 0);
     // the rotor is held: the motor balances the gear spring's reaction k delta / N on the rotor
-    CHECK(r.u(10, 0) == Approx(-k * r.x(10, 6) / 10).epsilon(1e-6).margin(1e-9));
+    CHECK(r.u(10, 0) == Approx(-k * r.q(10, 6) / 10).epsilon(1e-6).margin(1e-9));
   }
 }
 
@@ -118,10 +125,10 @@ TEST_CASE("backlash events: the teeth separate at t = pi / (2 omega)", "[simulat
     const SimulationResult r = simulate_prescribed(sm, hold, x, xd, linspace(0, 0.02, 5), opt);
     REQUIRE(r.events.size() >= 2);
     CHECK(r.events[0].joint == 1);
-    CHECK_FALSE(r.events[0].contact);
+    CHECK_FALSE(r.events[0].contact());
     CHECK(r.events[0].t == Approx(M_PI / (2 * w)).epsilon(1e-5));
     // free flight across the gap 2b at the speed (d0 - b) w, then contact on the other side
-    CHECK(r.events[1].contact);
+    CHECK(r.events[1].contact());
     CHECK(r.events[1].t - r.events[0].t == Approx(2 * b / ((d0 - b) * w)).epsilon(1e-4));
   }
 }
@@ -130,52 +137,52 @@ TEST_CASE("the seed arm under PD control: CVODE, RK4 and Newmark agree", "[simul
   const SmallDeformationModel sm(load_compliant_urdf(FLEXDYN_MODELS_DIR "/seed_elbow_6dof.urdf"));
   const Eigen::VectorXd q0 = Eigen::VectorXd::Zero(6), q1 = Eigen::VectorXd::Constant(6, 0.5);
   auto traj = std::make_shared<PointToPointTrajectory>(q0, q1, 1.0, AccelerationProfile::SecondDegree);
-  const Eigen::VectorXd x0 = small_static_deflection(sm, q0).x, xd0 = Eigen::VectorXd::Zero(sm.nx());
+  const Eigen::VectorXd x0 = static_deflection(sm, q0).q, xd0 = Eigen::VectorXd::Zero(sm.nx());
   const Eigen::VectorXd t = linspace(0, 0.2, 11);
   SimulationOptions cv;
   cv.rtol = 1e-9;
   cv.atol = 1e-12;
   PDController pd(sm, traj, true);
-  const SimulationResult ref = simulate(sm, x0, xd0, t, pd, cv);
+  const SimulationResult ref = simulate(sm, x0, xd0, t, &pd, cv);
   SimulationOptions rk;
   rk.method = SimulationOptions::Method::RK4;
   rk.step = 5e-5;
-  const SimulationResult r4 = simulate(sm, x0, xd0, t, pd, rk);
+  const SimulationResult r4 = simulate(sm, x0, xd0, t, &pd, rk);
   SimulationOptions nm = rk;
   nm.method = SimulationOptions::Method::NewmarkBeta;
   nm.step = 5e-5;
-  const SimulationResult rn = simulate(sm, x0, xd0, t, pd, nm);
-  const double scale = ref.x.cwiseAbs().maxCoeff();
+  const SimulationResult rn = simulate(sm, x0, xd0, t, &pd, nm);
+  const double scale = ref.q.cwiseAbs().maxCoeff();
   INFO("CVODE " << ref.stats.steps << " steps; RK4 " << r4.stats.steps << "; max |RK4 - CVODE| "
-                << (r4.x - ref.x).cwiseAbs().maxCoeff() << ", |Newmark - CVODE| " << (rn.x - ref.x).cwiseAbs().maxCoeff());
-  CHECK((r4.x - ref.x).cwiseAbs().maxCoeff() < 1e-7 * scale);
-  CHECK((rn.x - ref.x).cwiseAbs().maxCoeff() < 1e-4 * scale);
+                << (r4.q - ref.q).cwiseAbs().maxCoeff() << ", |Newmark - CVODE| " << (rn.q - ref.q).cwiseAbs().maxCoeff());
+  CHECK((r4.q - ref.q).cwiseAbs().maxCoeff() < 1e-7 * scale);
+  CHECK((rn.q - ref.q).cwiseAbs().maxCoeff() < 1e-4 * scale);
   CHECK(ref.stats.jacobian_evals > 0);
   CHECK(ref.stats.steps < r4.stats.steps);
   // IDA on the residual form gives the same trajectory
   SimulationOptions ida = cv;
   ida.method = SimulationOptions::Method::IdaBdf;
-  const SimulationResult ri = simulate(sm, x0, xd0, t, pd, ida);
-  CHECK((ri.x - ref.x).cwiseAbs().maxCoeff() < 1e-6 * scale);
+  const SimulationResult ri = simulate(sm, x0, xd0, t, &pd, ida);
+  CHECK((ri.q - ref.q).cwiseAbs().maxCoeff() < 1e-6 * scale);
   CHECK(ri.stats.jacobian_evals > 0);
   // the whole Newton system solved banded gives the same trajectory
   SimulationOptions band = cv;
   band.linear_solver = SimulationOptions::LinearSolver::Band;
-  const SimulationResult rb = simulate(sm, x0, xd0, t, pd, band);
-  CHECK((rb.x - ref.x).cwiseAbs().maxCoeff() < 1e-6 * scale);
+  const SimulationResult rb = simulate(sm, x0, xd0, t, &pd, band);
+  CHECK((rb.q - ref.q).cwiseAbs().maxCoeff() < 1e-6 * scale);
   // with the dense linear solver and difference-quotient Jacobians, the same trajectory
   SimulationOptions fd = cv;
   fd.jacobian = SimulationOptions::Jacobian::FiniteDifference;
   fd.linear_solver = SimulationOptions::LinearSolver::Dense;
-  const SimulationResult rf = simulate(sm, x0, xd0, t, pd, fd);
-  CHECK((rf.x - ref.x).cwiseAbs().maxCoeff() < 1e-6 * scale);
+  const SimulationResult rf = simulate(sm, x0, xd0, t, &pd, fd);
+  CHECK((rf.q - ref.q).cwiseAbs().maxCoeff() < 1e-6 * scale);
   // KLU on the sparse Newton system, the same trajectory; it needs the autodiff Jacobian
   SimulationOptions klu = cv;
   klu.linear_solver = SimulationOptions::LinearSolver::Sparse;
-  const SimulationResult rs = simulate(sm, x0, xd0, t, pd, klu);
-  CHECK((rs.x - ref.x).cwiseAbs().maxCoeff() < 1e-6 * scale);
+  const SimulationResult rs = simulate(sm, x0, xd0, t, &pd, klu);
+  CHECK((rs.q - ref.q).cwiseAbs().maxCoeff() < 1e-6 * scale);
   klu.jacobian = SimulationOptions::Jacobian::FiniteDifference;
-  CHECK_THROWS_WITH(simulate(sm, x0, xd0, t, pd, klu), Catch::Contains("autodiff"));
+  CHECK_THROWS_WITH(simulate(sm, x0, xd0, t, &pd, klu), Catch::Contains("autodiff"));
 }
 
 TEST_CASE("the block-banded Newton solver follows the dense one on a branched tree", "[simulation][solver]") {
@@ -206,14 +213,14 @@ TEST_CASE("the block-banded Newton solver follows the dense one on a branched tr
   blocks.atol = 1e-12;
   SimulationOptions dense = blocks;
   dense.linear_solver = SimulationOptions::LinearSolver::Dense;
-  const SimulationResult rb = simulate(sm, x0, xd0, t, pd, blocks), rd = simulate(sm, x0, xd0, t, pd, dense);
-  const double scale = rd.x.cwiseAbs().maxCoeff(), moved = (rd.x.row(5) - rd.x.row(0)).cwiseAbs().maxCoeff();
+  const SimulationResult rb = simulate(sm, x0, xd0, t, &pd, blocks), rd = simulate(sm, x0, xd0, t, &pd, dense);
+  const double scale = rd.q.cwiseAbs().maxCoeff(), moved = (rd.q.row(5) - rd.q.row(0)).cwiseAbs().maxCoeff();
   INFO("motion " << moved << "; block solver: " << rb.stats.steps << " steps, " << rb.stats.nonlinear_iterations << " Newton iterations, "
                         << rb.stats.nonlinear_convergence_failures << " convergence failures; dense: " << rd.stats.steps
-                        << " steps; max |x_block - x_dense| = " << (rb.x - rd.x).cwiseAbs().maxCoeff());
+                        << " steps; max |x_block - x_dense| = " << (rb.q - rd.q).cwiseAbs().maxCoeff());
   CHECK(moved > 0.1);
-  CHECK((rb.x - rd.x).cwiseAbs().maxCoeff() < 1e-6 * scale);
-  CHECK((rb.xd - rd.xd).cwiseAbs().maxCoeff() < 1e-5 * rd.xd.cwiseAbs().maxCoeff());
+  CHECK((rb.q - rd.q).cwiseAbs().maxCoeff() < 1e-6 * scale);
+  CHECK((rb.v - rd.v).cwiseAbs().maxCoeff() < 1e-5 * rd.v.cwiseAbs().maxCoeff());
   // an exact Newton matrix converges as fast as the dense one: no more failures, nearly the same work
   CHECK(rb.stats.nonlinear_convergence_failures <= rd.stats.nonlinear_convergence_failures + 1);
   CHECK(std::abs(rb.stats.steps - rd.stats.steps) <= rd.stats.steps / 10 + 2);
@@ -230,7 +237,7 @@ TEST_CASE("simulation errors are named: NaN controller, too many steps, bad time
                       SimulationOptions::Method::RK4}) {
     SimulationOptions opt;
     opt.method = method;
-    CHECK_THROWS_WITH(simulate(sm, x, xd, linspace(0, 0.05, 3), nan_ctrl, opt),
+    CHECK_THROWS_WITH(simulate(sm, x, xd, linspace(0, 0.05, 3), &nan_ctrl, opt),
                       Catch::Contains("controller") && Catch::Contains("non-finite") && Catch::Contains("t = 0.01"));
   }
   CallbackController zero([](double, const Eigen::VectorXd&, const Eigen::VectorXd&, Eigen::VectorXd& u) {
@@ -238,13 +245,13 @@ TEST_CASE("simulation errors are named: NaN controller, too many steps, bad time
   });
   SimulationOptions few;
   few.max_steps = 5;
-  CHECK_THROWS_WITH(simulate(sm, x, xd, linspace(0, 1.0, 3), zero, few),
+  CHECK_THROWS_WITH(simulate(sm, x, xd, linspace(0, 1.0, 3), &zero, few),
                     Catch::Contains("CV_TOO_MUCH_WORK") && Catch::Contains("t = "));
   few.method = SimulationOptions::Method::IdaBdf;
-  CHECK_THROWS_WITH(simulate(sm, x, xd, linspace(0, 1.0, 3), zero, few),
+  CHECK_THROWS_WITH(simulate(sm, x, xd, linspace(0, 1.0, 3), &zero, few),
                     Catch::Contains("IDA_TOO_MUCH_WORK") && Catch::Contains("t = "));
-  CHECK_THROWS_AS(simulate(sm, x, xd, Eigen::Vector2d(1.0, 0.5), zero), ArgumentError);
-  CHECK_THROWS_AS(simulate(sm, Eigen::VectorXd::Zero(3), xd, Eigen::Vector2d(0, 1), zero), ArgumentError);
+  CHECK_THROWS_AS(simulate(sm, x, xd, Eigen::Vector2d(1.0, 0.5), &zero), ArgumentError);
+  CHECK_THROWS_AS(simulate(sm, Eigen::VectorXd::Zero(3), xd, Eigen::Vector2d(0, 1), &zero), ArgumentError);
 }
 
 TEST_CASE("computed-torque control tracks far better than the seed's PD law", "[simulation][controller]") {
@@ -252,15 +259,15 @@ TEST_CASE("computed-torque control tracks far better than the seed's PD law", "[
   const Eigen::VectorXd q0 = (Eigen::VectorXd(6) << 0.0, -0.6, 1.2, 0.0, 0.5, 0.0).finished();
   auto traj = std::make_shared<PointToPointTrajectory>(q0, q0 + Eigen::VectorXd::Constant(6, 0.5), 1.0,
                                                        AccelerationProfile::SecondDegree);
-  const Eigen::VectorXd x0 = small_static_deflection(sm, q0).x, xd0 = Eigen::VectorXd::Zero(sm.nx());
+  const Eigen::VectorXd x0 = static_deflection(sm, q0).q, xd0 = Eigen::VectorXd::Zero(sm.nx());
   const Eigen::VectorXd t = linspace(0, 1.0, 21);
   SimulationOptions opt;
   opt.rtol = 1e-7;
   opt.atol = 1e-10;
   auto tracking = [&](Controller& c) {
-    const SimulationResult r = simulate(sm, x0, xd0, t, c, opt);
+    const SimulationResult r = simulate(sm, x0, xd0, t, &c, opt);
     double e = 0;
-    for (int k = 0; k < t.size(); ++k) e = std::max(e, (motor_angles(sm, r.x.row(k).transpose()) - (*traj)(t[k]).q).cwiseAbs().maxCoeff());
+    for (int k = 0; k < t.size(); ++k) e = std::max(e, (motor_side(r.q.row(k).transpose()) - (*traj)(t[k]).q).cwiseAbs().maxCoeff());
     return e;
   };
   ComputedTorqueController ct(sm, traj, 400.0, 40.0);
@@ -300,7 +307,7 @@ TEST_CASE("the exact model simulated undamped keeps its energy; RK4 and CVODE ag
   SimulationOptions cv;
   cv.rtol = 1e-10;
   cv.atol = 1e-12;
-  const ExactSimulationResult r = simulate_exact(sm, q, v, t, off, cv);
+  const SimulationResult r = simulate(sm.compliant, q, v, t, &off, cv);
   CompliantData cd(cm);
   const Eigen::VectorXd u0 = Eigen::VectorXd::Zero(cm.nu());
   const double E0 = compliant_energy(cm, cd, q, v, u0).total;
@@ -318,7 +325,7 @@ TEST_CASE("the exact model simulated undamped keeps its energy; RK4 and CVODE ag
   SimulationOptions rk;
   rk.method = SimulationOptions::Method::RK4;
   rk.step = 1e-5;
-  const ExactSimulationResult r4 = simulate_exact(sm, q, v, t, off, rk);
+  const SimulationResult r4 = simulate(sm.compliant, q, v, t, &off, rk);
   INFO("max |q_rk4 - q_cvode| " << (r4.q - r.q).cwiseAbs().maxCoeff());
   CHECK((r4.q - r.q).cwiseAbs().maxCoeff() < 1e-8);
 }
@@ -329,30 +336,31 @@ TEST_CASE("exact and small-deformation simulations of the seed arm agree to the 
   q0 << 0.0, -0.6, 1.2, 0.0, 0.5, 0.0;
   auto traj = std::make_shared<PointToPointTrajectory>(q0, (q0.array() + 0.5).matrix(), 0.3, AccelerationProfile::SecondDegree);
   PDController pd(sm, traj, true, true);
-  const Eigen::VectorXd x0 = small_static_deflection(sm, q0).x, xd0 = Eigen::VectorXd::Zero(sm.nx());
+  const Eigen::VectorXd x0 = static_deflection(sm, q0).q, xd0 = Eigen::VectorXd::Zero(sm.nx());
   const Eigen::VectorXd t = linspace(0, 0.3, 31);
   SimulationOptions opt;
   opt.rtol = 1e-9;
   opt.atol = 1e-12;
-  const SimulationResult rs = simulate(sm, x0, xd0, t, pd, opt);
+  const SimulationResult rs = simulate(sm, x0, xd0, t, &pd, opt);
   Eigen::VectorXd q, v;
   small_to_exact_state(sm, x0, xd0, q, v);
-  const ExactSimulationResult re = simulate_exact(sm, q, v, t, pd, opt);
+  PDController pd_exact(sm.compliant, traj, true, true);
+  const SimulationResult re = simulate(sm.compliant, q, v, t, &pd_exact, opt);
   double dq = 0, ddef = 0, def = 0;
   for (int k = 0; k < t.size(); ++k) {
     Eigen::VectorXd x, xd;
     exact_to_small_state(sm, re.q.row(k).transpose(), re.v.row(k).transpose(), x, xd);
     for (int i = 0; i < 6; ++i) {
-      dq = std::max(dq, std::abs(x[7 * i] - rs.x(k, 7 * i)));
+      dq = std::max(dq, std::abs(x[7 * i] - rs.q(k, 7 * i)));
       for (int c = 1; c < 7; ++c) {
-        ddef = std::max(ddef, std::abs(x[7 * i + c] - rs.x(k, 7 * i + c)));
-        def = std::max(def, std::abs(rs.x(k, 7 * i + c)));
+        ddef = std::max(ddef, std::abs(x[7 * i + c] - rs.q(k, 7 * i + c)));
+        def = std::max(def, std::abs(rs.q(k, 7 * i + c)));
       }
     }
   }
   INFO("motor angles differ by " << dq << " rad; deformations by " << ddef << " of " << def << "; exact run "
                                  << re.stats.steps << " steps, small " << rs.stats.steps);
-  CHECK((rs.x.col(0).tail(1) - rs.x.col(0).head(1)).cwiseAbs().maxCoeff() > 0.4);  // the arm moved
+  CHECK((rs.q.col(0).tail(1) - rs.q.col(0).head(1)).cwiseAbs().maxCoeff() > 0.4);  // the arm moved
   // the small mode drops terms of second order in the deformations (relative 0.84 s, README); here
   // s ~ 7.5e-3: the deformations agree to 0.5 %, the motor angles to a tenth of the deformations
   CHECK(ddef < 0.02 * def);
@@ -378,23 +386,23 @@ TEST_CASE("backlash events of the exact model match the free-rotor closed form",
     opt.rtol = 1e-10;
     opt.atol = 1e-14;
     opt.backlash_events = true;
-    const ExactSimulationResult r = simulate_exact(sm, q, v, linspace(0, 0.02, 5), off, opt);
-    const SimulationResult rs = simulate(sm, x, xd, linspace(0, 0.02, 5), off, opt);  // the small model
+    const SimulationResult r = simulate(sm.compliant, q, v, linspace(0, 0.02, 5), &off, opt);
+    const SimulationResult rs = simulate(sm, x, xd, linspace(0, 0.02, 5), &off, opt);  // the small model
     REQUIRE(r.events.size() >= 2);
     REQUIRE(rs.events.size() >= 2);
     INFO("method " << int(method) << ": separation at " << r.events[0].t << " s (closed form " << M_PI / (2 * w)
                    << "), flight " << r.events[1].t - r.events[0].t << " s (closed form " << 2 * b / ((d0 - b) * w)
                    << "); small model " << rs.events[0].t << " s");
     CHECK(r.events[0].joint == 1);
-    CHECK_FALSE(r.events[0].contact);
+    CHECK_FALSE(r.events[0].contact());
     CHECK(r.events[0].t == Approx(M_PI / (2 * w)).epsilon(1e-5));
-    CHECK(r.events[1].contact);
+    CHECK(r.events[1].contact());
     CHECK(r.events[1].t - r.events[0].t == Approx(2 * b / ((d0 - b) * w)).epsilon(1e-4));
     CHECK(rs.events[0].t == Approx(r.events[0].t).epsilon(1e-4));
   }
 }
 
-TEST_CASE("simulate_exact rejects what it cannot integrate", "[simulation][exact][errors]") {
+TEST_CASE("simulate on the exact model rejects what it cannot integrate", "[simulation][exact][errors]") {
   const SmallDeformationModel sm(load_compliant_urdf(FLEXDYN_MODELS_DIR "/seed_elbow_6dof.urdf"));
   Eigen::VectorXd q, v;
   small_to_exact_state(sm, sm.undeformed_state(Eigen::VectorXd::Zero(6)), Eigen::VectorXd::Zero(sm.nx()), q, v);
@@ -403,12 +411,12 @@ TEST_CASE("simulate_exact rejects what it cannot integrate", "[simulation][exact
   });
   SimulationOptions nm;
   nm.method = SimulationOptions::Method::NewmarkBeta;
-  CHECK_THROWS_WITH(simulate_exact(sm, q, v, linspace(0, 0.01, 3), off, nm), Catch::Contains("Newmark"));
+  CHECK_THROWS_WITH(simulate(sm.compliant, q, v, linspace(0, 0.01, 3), &off, nm), Catch::Contains("Newmark"));
   SimulationOptions ida;
   ida.method = SimulationOptions::Method::IdaBdf;
-  CHECK_THROWS_WITH(simulate_exact(sm, q, v, linspace(0, 0.01, 3), off, ida), Catch::Contains("IDA"));
+  CHECK_THROWS_WITH(simulate(sm.compliant, q, v, linspace(0, 0.01, 3), &off, ida), Catch::Contains("IDA"));
   Eigen::VectorXd bad = q;
   bad[sm.compliant.augmented.joints[sm.compliant.link_joint[2]].idx_q + 6] = 2.0;  // a quaternion of norm > 1
-  CHECK_THROWS_AS(simulate_exact(sm, bad, v, linspace(0, 0.01, 3), off), ArgumentError);
-  CHECK_THROWS_WITH(simulate_exact(sm, q, v.head(3), linspace(0, 0.01, 3), off), Catch::Contains("v0"));
+  CHECK_THROWS_AS(simulate(sm.compliant, bad, v, linspace(0, 0.01, 3), &off), ArgumentError);
+  CHECK_THROWS_WITH(simulate(sm.compliant, q, v.head(3), linspace(0, 0.01, 3), &off), Catch::Contains("v0"));
 }

@@ -180,10 +180,10 @@ TEST_CASE("direct-drive static deflection holds the arm: zero accelerations, tor
   Data rd(seed.rigid);
   const Eigen::VectorXd g = generalized_gravity(seed.rigid, rd, qr);
   const SmallDeformationModel sm(CompliantModel(seed.rigid, seed.compliant, par));
-  const SmallStaticDeflectionResult res = small_static_deflection(sm, qr);
+  const StaticDeflectionResult res = static_deflection(sm, qr);
   SmallDeformationData d(sm);
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(sm.nx());
-  CHECK(max_abs(small_deformation_forward_dynamics<double>(sm, d, res.x, zero, res.u)) < 1e-6);
+  CHECK(max_abs(small_deformation_forward_dynamics<double>(sm, d, res.q, zero, res.u)) < 1e-6);
   INFO("holding torques " << res.u.transpose() << " vs rigid gravity torques " << g.transpose());
   CHECK(max_abs(res.u - g) < 5e-3 * max_abs(g));
 }
@@ -202,7 +202,7 @@ TEST_CASE("small-deformation static deflection: O(delta^2) from the exact one, h
       p.K_r *= scale;
     }
     const SmallDeformationModel sm(CompliantModel(seed.rigid, seed.compliant, par));
-    const SmallStaticDeflectionResult res = small_static_deflection(sm, qr);
+    const StaticDeflectionResult res = static_deflection(sm, qr);
     CHECK(res.iterations < 10);
     StaticDeflectionOptions tight;
     tight.tolerance = 1e-11;
@@ -210,7 +210,7 @@ TEST_CASE("small-deformation static deflection: O(delta^2) from the exact one, h
     Eigen::VectorXd xe, xde;
     exact_to_small_state(sm, ex.q, Eigen::VectorXd::Zero(sm.compliant.nv()), xe, xde);
     size.push_back(max_abs(xe - sm.undeformed_state(qr)));
-    diff.push_back(max_abs(res.x - xe));
+    diff.push_back(max_abs(res.q - xe));
     torque_err.push_back(max_abs(60.0 * res.u - g));
     INFO("stiffness scale " << scale << ": deformation " << size.back() << ", small - exact " << diff.back()
                             << ", max |N u - g| " << torque_err.back());
@@ -227,7 +227,7 @@ TEST_CASE("small-deformation energy drift of an undamped arm is reported and sma
   const SmallDeformationModel sm(flexdyn_test::undamped_seed_arm());
   SmallDeformationData d(sm);
   const Eigen::VectorXd qr = (Eigen::VectorXd(6) << 0.3, -0.5, 0.8, 0.2, -0.4, 0.1).finished();
-  Eigen::VectorXd x = small_static_deflection(sm, qr).x, xd = Eigen::VectorXd::Zero(sm.nx());
+  Eigen::VectorXd x = static_deflection(sm, qr).q, xd = Eigen::VectorXd::Zero(sm.nx());
   for (int i = 1; i <= 6; ++i) xd[7 * (i - 1)] = 0.5;  // start moving: the springs ring
   const Eigen::VectorXd u = Eigen::VectorXd::Zero(6);
   auto energy = [&]() {
@@ -252,7 +252,7 @@ TEST_CASE("small-deformation energy drift of an undamped arm is reported and sma
   }
   // the exact mode from the same state, same integrator
   Eigen::VectorXd q, v;
-  small_to_exact_state(sm, small_static_deflection(sm, qr).x, Eigen::VectorXd::Zero(sm.nx()), q, v);
+  small_to_exact_state(sm, static_deflection(sm, qr).q, Eigen::VectorXd::Zero(sm.nx()), q, v);
   Eigen::VectorXd xd0 = Eigen::VectorXd::Zero(sm.nx());
   for (int i = 1; i <= 6; ++i) xd0[7 * (i - 1)] = 0.5;
   {
@@ -354,18 +354,18 @@ TEST_CASE("small-deformation operation counts are linear and within the seed's t
 TEST_CASE("static deflection with backlash: loaded gears rest one clearance further", "[small][static]") {
   const CompliantModel seed = load_compliant_urdf(FLEXDYN_MODELS_DIR "/seed_elbow_6dof.urdf");
   const Eigen::VectorXd qr = (Eigen::VectorXd(6) << 0.0, -0.6, 1.2, 0.0, 0.5, 0.0).finished();
-  const SmallStaticDeflectionResult tight = small_static_deflection(SmallDeformationModel(seed), qr);
+  const StaticDeflectionResult tight = static_deflection(SmallDeformationModel(seed), qr);
   for (double b : {5e-5, 5e-4}) {
     std::vector<CompliantJointParams> par = seed.params;
     for (auto& p : par) p.backlash = b;
     const SmallDeformationModel sm(CompliantModel(seed.rigid, seed.compliant, par));
-    const SmallStaticDeflectionResult res = small_static_deflection(sm, qr);
+    const StaticDeflectionResult res = static_deflection(sm, qr);
     CHECK(res.iterations < 10);
     SmallDeformationData d(sm);
     const Eigen::VectorXd zero = Eigen::VectorXd::Zero(sm.nx());
-    CHECK(max_abs(small_deformation_forward_dynamics<double>(sm, d, res.x, zero, res.u)) < 1e-6);
+    CHECK(max_abs(small_deformation_forward_dynamics<double>(sm, d, res.q, zero, res.u)) < 1e-6);
     for (int i : {2, 3, 5}) {  // the joints gravity loads about their axes
-      const double dz0 = tight.x[7 * (i - 1) + 6], dz = res.x[7 * (i - 1) + 6];
+      const double dz0 = tight.q[7 * (i - 1) + 6], dz = res.q[7 * (i - 1) + 6];
       INFO("joint " << i << ": gear twist " << dz0 << " without clearance, " << dz << " with b = " << b);
       CHECK(std::abs(dz - dz0) == Approx(b).epsilon(0.02));
       CHECK(dz * dz0 > 0);

@@ -118,7 +118,7 @@ def test_seed_model_has_table_9_3_joint_sets():
     assert len(rm.actuated) == 3 and rm.nv == 5 and rm.nc == 5
     assert sorted(rm.actuated + rm.passive) == list(range(rm.nv))
     assert isinstance(rm.tree, flexdyn.Model) and rm.tree.nv == rm.nv
-    d = fd.LoopData(rm)
+    d = fd.RigidLoopData(rm)
     assert np.abs(fd.loop_residual(rm, d, np.zeros(rm.nq))).max() < 1e-12
 
 
@@ -231,7 +231,7 @@ def test_velocity_acceleration_and_constrained_dynamics(rigid):
         assert abs(G @ residual) < 1e-9 * (1 + np.linalg.norm(tau))
         np.testing.assert_allclose(residual, J.T @ cd.lambda_, atol=1e-9)
         # parallel inverse dynamics: the crank torque for a crank acceleration of 2 rad/s^2 gives it back
-        pid = fd.parallel_inverse_dynamics(rm, d, q, [q[crank]], [v[crank]], [2.0])
+        pid = fd.loop_inverse_dynamics(rm, d, q, [q[crank]], [v[crank]], [2.0])
         tau_a = np.zeros(3)
         tau_a[crank] = pid.u[0]
         back = fd.constrained_forward_dynamics(rm, d, pid.q, pid.v, tau_a)
@@ -381,7 +381,7 @@ def test_controller_and_loop_data_keep_the_model_alive():
     gc.collect()
     assert alive() is None  # the RigidLoopModel copied the graph
     ralive = weakref.ref(rm)
-    d = fd.LoopData(rm)
+    d = fd.RigidLoopData(rm)
     del rm
     gc.collect()
     assert ralive() is not None
@@ -519,7 +519,7 @@ def test_parallel_arm_measures_and_optimum():
     equals differences through the assembly, and the optimiser keeps the end-effector in place."""
     g = flexdyn.load_closed_link_urdf(MODELS / "parallel_3dof.urdf")
     rm = flexdyn.RigidLoopModel(g)
-    d = flexdyn.LoopData(rm)
+    d = flexdyn.RigidLoopData(rm)
     L = (0.5, 0.4, 0.25)
 
     def assembled(m):
@@ -536,12 +536,12 @@ def test_parallel_arm_measures_and_optimum():
     q = assembled(motors)
     phi = [motors[0], motors[1] + np.pi, motors[2]]
     w2 = sum((L[i] * L[j] * np.sin(phi[i] - phi[j])) ** 2 for i in range(3) for j in range(i + 1, 3))
-    Ja = flexdyn.parallel_task_jacobian(rm, d, q, task=[0, 2])
+    Ja = flexdyn.task_jacobian(rm, d, q, task=[0, 2])
     assert np.isclose(flexdyn.manipulability(Ja), np.sqrt(w2), rtol=1e-9)
-    grad = flexdyn.parallel_manipulability_gradient(rm, d, q, task=[0, 2])
+    grad = flexdyn.manipulability_gradient(rm, d, q, task=[0, 2])
     h = 1e-6
-    fd = [(flexdyn.manipulability(flexdyn.parallel_task_jacobian(rm, d, assembled(motors + h * e), task=[0, 2])) -
-           flexdyn.manipulability(flexdyn.parallel_task_jacobian(rm, d, assembled(motors - h * e), task=[0, 2]))) / (2 * h)
+    fd = [(flexdyn.manipulability(flexdyn.task_jacobian(rm, d, assembled(motors + h * e), task=[0, 2])) -
+           flexdyn.manipulability(flexdyn.task_jacobian(rm, d, assembled(motors - h * e), task=[0, 2]))) / (2 * h)
           for e in np.eye(3)]
     assert np.allclose(grad, fd, rtol=1e-5, atol=1e-8)
     opt = flexdyn.optimize_redundant_configuration(rm, d, q, task=[0, 2])

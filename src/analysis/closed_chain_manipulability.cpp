@@ -1,5 +1,5 @@
-// Measures of parallel-driven mechanisms (analysis/parallel_manipulability.hpp).
-#include "flexdyn/analysis/parallel_manipulability.hpp"
+// Measures of parallel-driven mechanisms (analysis/closed_chain_manipulability.hpp).
+#include "flexdyn/analysis/closed_chain_manipulability.hpp"
 
 #include <Eigen/Cholesky>
 #include <Eigen/QR>
@@ -22,7 +22,7 @@ void check_frame(const RigidLoopModel& m, int frame, const char* fn) {
 /// Task coordinates of the frame's position (the task's translational rows; the rotational rows of
 /// a planar arm are taken as the angle about that axis, which has no global coordinate: they are
 /// held by the Jacobian step only).
-Eigen::VectorXd task_position(const RigidLoopModel& m, LoopData& d, const Eigen::VectorXd& q, int frame,
+Eigen::VectorXd task_position(const RigidLoopModel& m, RigidLoopData& d, const Eigen::VectorXd& q, int frame,
                               const Task& task) {
   forward_kinematics(m.tree, d.tree, q);
   const Eigen::Vector3d p = update_frame_placement(m.tree, d.tree, frame).p;
@@ -31,15 +31,15 @@ Eigen::VectorXd task_position(const RigidLoopModel& m, LoopData& d, const Eigen:
   return task_rows(P, task).col(0);
 }
 
-double measure_at(const RigidLoopModel& m, LoopData& d, const Eigen::VectorXd& q, int frame, const Task& task,
+double measure_at(const RigidLoopModel& m, RigidLoopData& d, const Eigen::VectorXd& q, int frame, const Task& task,
                   const RedundancyOptions& opt) {
   if (opt.dynamic)
-    return parallel_dynamic_manipulability(m, d, q, Eigen::VectorXd::Zero(m.nv()), frame, task).measure;
-  return manipulability(parallel_task_jacobian(m, d, q, frame, task), opt.kind);
+    return dynamic_manipulability(m, d, q, Eigen::VectorXd::Zero(m.nv()), frame, task).measure;
+  return manipulability(task_jacobian(m, d, q, frame, task), opt.kind);
 }
 
 /// The assembled configuration with actuated coordinates q_a (passive ones from the branch of q).
-Eigen::VectorXd with_actuated(const RigidLoopModel& m, LoopData& d, const Eigen::VectorXd& q, const Eigen::VectorXd& qa) {
+Eigen::VectorXd with_actuated(const RigidLoopModel& m, RigidLoopData& d, const Eigen::VectorXd& q, const Eigen::VectorXd& qa) {
   Eigen::VectorXd g = q;
   for (std::size_t k = 0; k < m.actuated.size(); ++k) g[m.actuated[k]] = qa[static_cast<Eigen::Index>(k)];
   return assemble(m, d, g).q;
@@ -53,19 +53,19 @@ Eigen::VectorXd actuated_of(const RigidLoopModel& m, const Eigen::VectorXd& q) {
 
 }  // namespace
 
-Eigen::MatrixXd parallel_task_jacobian(const RigidLoopModel& m, LoopData& d, const Eigen::VectorXd& q, int frame,
+Eigen::MatrixXd task_jacobian(const RigidLoopModel& m, RigidLoopData& d, const Eigen::VectorXd& q, int frame,
                                        const Task& task) {
-  check_frame(m, frame, "parallel_task_jacobian");
+  check_frame(m, frame, "task_jacobian");
   const Eigen::MatrixXd G = loop_velocity_map(m, d, q);
   return task_jacobian(m.tree, d.tree, q, frame, task) * G;
 }
 
-DynamicManipulability parallel_dynamic_manipulability(const RigidLoopModel& m, LoopData& d, const Eigen::VectorXd& q,
+DynamicManipulability dynamic_manipulability(const RigidLoopModel& m, RigidLoopData& d, const Eigen::VectorXd& q,
                                                       const Eigen::VectorXd& v, int frame, const Task& task,
                                                       double rank_tol) {
-  check_frame(m, frame, "parallel_dynamic_manipulability");
+  check_frame(m, frame, "dynamic_manipulability");
   if (v.size() != m.nv())
-    throw ArgumentError("parallel_dynamic_manipulability: v must have size " + std::to_string(m.nv()));
+    throw ArgumentError("dynamic_manipulability: v must have size " + std::to_string(m.nv()));
   const Eigen::MatrixXd G = loop_velocity_map(m, d, q);
   const Eigen::MatrixXd J = task_jacobian(m.tree, d.tree, q, frame, task);
   const Eigen::MatrixXd Ja = J * G;
@@ -77,17 +77,17 @@ DynamicManipulability parallel_dynamic_manipulability(const RigidLoopModel& m, L
   a6.col(0) = frame_classical_acceleration(m.tree, d.tree, q, v, gv, frame);  // J g_v + J_dot v
   // actuator space: M_a = G^T M G, h_a = G^T (h + M g_v)
   return dynamic_ellipsoid(Ja, G.transpose() * M * G, G.transpose() * (h + M * gv), task_rows(a6, task).col(0),
-                           rank_tol, "parallel_dynamic_manipulability");
+                           rank_tol, "dynamic_manipulability");
 }
 
-Eigen::VectorXd parallel_manipulability_gradient(const RigidLoopModel& m, LoopData& d, const Eigen::VectorXd& q,
+Eigen::VectorXd manipulability_gradient(const RigidLoopModel& m, RigidLoopData& d, const Eigen::VectorXd& q,
                                                  int frame, ManipulabilityKind kind, const Task& task) {
-  check_frame(m, frame, "parallel_manipulability_gradient");
+  check_frame(m, frame, "manipulability_gradient");
   const Eigen::MatrixXd G = loop_velocity_map(m, d, q);
   const Eigen::MatrixXd J = task_jacobian(m.tree, d.tree, q, frame, task);
   const Eigen::MatrixXd Ja = J * G;
   if (Ja.rows() > Ja.cols())
-    throw ArgumentError("parallel_manipulability_gradient: more task rows than actuated joints: every measure is 0");
+    throw ArgumentError("manipulability_gradient: more task rows than actuated joints: every measure is 0");
   const Eigen::JacobiSVD<Eigen::MatrixXd> svd(Ja, Eigen::ComputeThinU | Eigen::ComputeThinV);
   const Eigen::VectorXd s = svd.singularValues();
   const std::vector<Eigen::MatrixXd> dG = loop_velocity_map_derivatives(m, d, q, G);
@@ -101,14 +101,14 @@ Eigen::VectorXd parallel_manipulability_gradient(const RigidLoopModel& m, LoopDa
   return grad;
 }
 
-RedundancyOptimum optimize_redundant_configuration(const RigidLoopModel& m, LoopData& d, const Eigen::VectorXd& q0,
+RedundancyOptimum optimize_redundant_configuration(const RigidLoopModel& m, RigidLoopData& d, const Eigen::VectorXd& q0,
                                                    int frame, const Task& task, const RedundancyOptions& opt) {
   check_frame(m, frame, "optimize_redundant_configuration");
   RedundancyOptimum r;
   r.q = assemble(m, d, q0).q;
   const Eigen::VectorXd x0 = task_position(m, d, r.q, frame, task);
   const auto na = static_cast<Eigen::Index>(m.actuated.size());
-  const Eigen::MatrixXd J0 = parallel_task_jacobian(m, d, r.q, frame, task);
+  const Eigen::MatrixXd J0 = task_jacobian(m, d, r.q, frame, task);
   if (J0.rows() >= na)
     throw ArgumentError("optimize_redundant_configuration: the mechanism is not redundant for this task (" +
                         std::to_string(na) + " actuated joints, " + std::to_string(J0.rows()) + " task rows)");
@@ -119,7 +119,7 @@ RedundancyOptimum optimize_redundant_configuration(const RigidLoopModel& m, Loop
     const Eigen::VectorXd qa = actuated_of(m, r.q);
     Eigen::VectorXd grad(na);
     if (!opt.dynamic) {
-      grad = parallel_manipulability_gradient(m, d, r.q, frame, opt.kind, task);
+      grad = manipulability_gradient(m, d, r.q, frame, opt.kind, task);
     } else {
       for (Eigen::Index k = 0; k < na; ++k) {
         const double h = 1e-6;
@@ -131,7 +131,7 @@ RedundancyOptimum optimize_redundant_configuration(const RigidLoopModel& m, Loop
                   (2 * h);
       }
     }
-    const Eigen::MatrixXd Ja = parallel_task_jacobian(m, d, r.q, frame, task);
+    const Eigen::MatrixXd Ja = task_jacobian(m, d, r.q, frame, task);
     const Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(Ja);
     const Eigen::VectorXd g_null = grad - cod.pseudoInverse() * (Ja * grad);
     r.projected_gradient = g_null.norm();
@@ -147,7 +147,7 @@ RedundancyOptimum optimize_redundant_configuration(const RigidLoopModel& m, Loop
         for (int c = 0; c < 20; ++c) {
           const Eigen::VectorXd e = x0 - task_position(m, d, q_new, frame, task);
           if (e.norm() < opt.position_tolerance) break;
-          const Eigen::MatrixXd Jc = parallel_task_jacobian(m, d, q_new, frame, task);
+          const Eigen::MatrixXd Jc = task_jacobian(m, d, q_new, frame, task);
           qa_new += Jc.completeOrthogonalDecomposition().solve(e);
           q_new = with_actuated(m, d, q_new, qa_new);
         }

@@ -1,68 +1,26 @@
-// simulate() and simulate_prescribed(): the small-deformation arm as a
+// simulate() and simulate_prescribed() of the small-deformation model: the arm as a
 // first-order system with interleaved per-joint blocks [x_i (7), xd_i (7)], so
 // that its Jacobian is block-banded (a joint's accelerations depend on its own
 // spring, its parent's, its children's and its siblings').
-#include "flexdyn/simulation/simulate.hpp"
-
 #include <algorithm>
-#include <chrono>
 #include <cmath>
-#include <sstream>
 
+#include "flexdyn/simulation/simulate.hpp"
 #include "flexdyn/small_deformation/dynamics.hpp"
 #include "integrators/ode.hpp"
 
 namespace flexdyn {
-
-SimulationOptions::Method simulation_method_from_string(const std::string& s) {
-  if (s == "cvode" || s == "cvode_bdf" || s == "bdf") return SimulationOptions::Method::CvodeBdf;
-  if (s == "ida") return SimulationOptions::Method::IdaBdf;
-  if (s == "rk4") return SimulationOptions::Method::RK4;
-  if (s == "newmark" || s == "newmark_beta") return SimulationOptions::Method::NewmarkBeta;
-  throw ArgumentError("unknown integration method '" + s + "' (cvode, ida, rk4, newmark)");
-}
-
 namespace detail {
-
-std::string state_summary(double t, const Eigen::VectorXd& y) {
-  std::ostringstream os;
-  os << "t = " << t << " s, max |y| = " << (y.size() ? y.cwiseAbs().maxCoeff() : 0.0);
-  if (!y.allFinite()) os << " (the state has non-finite entries)";
-  return os.str();
-}
-
-void check_request(const Eigen::VectorXd& t_out, const SimulationOptions& opt, const char* fn) {
-  const std::string f(fn);
-  if (t_out.size() < 2) throw ArgumentError(f + ": t_out needs the start time and at least one output time");
-  for (Eigen::Index k = 1; k < t_out.size(); ++k)
-    if (!(t_out[k] > t_out[k - 1]))
-      throw ArgumentError(f + ": output times must increase strictly (t_out[" + std::to_string(k) + "] = " +
-                          std::to_string(t_out[k]) + ")");
-  if (!t_out.allFinite()) throw ArgumentError(f + ": output times must be finite");
-  const bool adaptive = opt.method == SimulationOptions::Method::CvodeBdf || opt.method == SimulationOptions::Method::IdaBdf;
-  if (!adaptive && !(opt.step > 0))
-    throw ArgumentError(f + ": the fixed step must be > 0, got " + std::to_string(opt.step));
-  if (!(opt.rtol > 0) || !(opt.atol > 0)) throw ArgumentError(f + ": rtol and atol must be > 0");
-}
-
-void integrate(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd& t_out, const SimulationOptions& opt,
-               const OutputFn& out, std::vector<std::pair<double, int>>& events, SimulationStats& stats) {
-  if (opt.method == SimulationOptions::Method::IdaBdf && ode.has_projection())
-    throw ArgumentError("IDA cannot project this system back onto its invariants (unit quaternions, closed loops); "
-                        "use cvode or rk4");
-  const auto t0 = std::chrono::steady_clock::now();
-  if (opt.method == SimulationOptions::Method::CvodeBdf) integrate_cvode(ode, y0, t_out, opt, out, events, stats);
-  else if (opt.method == SimulationOptions::Method::IdaBdf) integrate_ida(ode, y0, t_out, opt, out, events, stats);
-  else integrate_fixed_step(ode, y0, t_out, opt, out, events, stats);
-  stats.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 namespace {
 
-class CompliantArmOde : public Ode {
+class SmallDeformationOde : public ModelOde {
  public:
-  CompliantArmOde(const SmallDeformationModel& sm, Controller* ctrl, const Trajectory* motion)
-      : sm_(sm), ctrl_(ctrl), motion_(motion), d_(sm), dd_(sm), n_(sm.n()), gaps_(sm) {
+  SmallDeformationOde(const SmallDeformationModel& sm, Controller* ctrl, const Trajectory* motion)
+      : sm_(sm), ctrl_(ctrl), motion_(motion), d_(sm), dd_(sm), n_(sm.n()) {
+    for (int i = 1; i <= sm.n(); ++i)
+      if (sm.joints[i].drive == DriveType::Gear && sm.joints[i].params.backlash > 0)
+        gaps_.add(i, sm.compliant.rigid.names[i], sm.joints[i].params.backlash);
     const int nx = sm.nx();
     x_.resize(nx);
     xd_.resize(nx);
@@ -92,6 +50,9 @@ class CompliantArmOde : public Ode {
   }
 
   int size() const override { return 14 * n_; }
+  int nq() const override { return sm_.nx(); }
+  int nv() const override { return sm_.nx(); }
+  int nu() const override { return n_; }
   int lower_bandwidth() const override { return std::min(ml_, size() - 1); }
   int upper_bandwidth() const override { return std::min(mu_, size() - 1); }
 
@@ -110,11 +71,7 @@ class CompliantArmOde : public Ode {
       motion_->evaluate(t, q, qd, in_);
       u_ = small_deformation_inverse_dynamics<double>(sm_, d_, x_, xd_, in_);
     } else {
-      ctrl_->compute(t, x_, xd_, u_);
-      if (u_.size() != n_ || !u_.allFinite())
-        throw SimulationError("the controller returned " + std::to_string(u_.size()) + " inputs" +
-                              (u_.allFinite() ? "" : " with non-finite entries") + " at t = " + std::to_string(t) +
-                              " s (expected " + std::to_string(n_) + " finite values)");
+      controller_inputs(ctrl_, t, x_, xd_, n_, u_);
       small_deformation_forward_dynamics<double>(sm_, d_, x_, xd_, u_);
     }
     return d_.xdd;
@@ -128,7 +85,7 @@ class CompliantArmOde : public Ode {
       return;
     }
     split(y);
-    ctrl_->compute(t, x_, xd_, u_);
+    controller_inputs(ctrl_, t, x_, xd_, n_, u_);
   }
 
   void rhs(double t, const Eigen::VectorXd& y, Eigen::VectorXd& f) override {
@@ -165,8 +122,7 @@ class CompliantArmOde : public Ode {
         small_deformation_dynamics<Dual>(sm_, dd_, x, xd, qdd, SmallDeformationProblem::Inverse);
         xdd = &dd_.xdd;
       } else {
-        if (ctrl_->differentiable()) ctrl_->compute(t, x, xd, u);
-        else u = u_fixed.cast<Dual>();
+        controller_inputs(ctrl_, t, x, xd, u_fixed, u);
         small_deformation_dynamics<Dual>(sm_, dd_, x, xd, u, SmallDeformationProblem::Forward);
         xdd = &dd_.xdd;
       }
@@ -181,12 +137,16 @@ class CompliantArmOde : public Ode {
 
   int num_events() const override { return gaps_.size(); }
   void events(double, const Eigen::VectorXd& y, double* g) override {
-    gaps_.evaluate([&y](int i) { return y[14 * (i - 1) + 6]; }, g);
+    gaps_.evaluate([&](int k) { return y[14 * (gaps_.gap(k).joint - 1) + 6]; }, g);
   }
-  int event_joint(int k) const { return gaps_.joint(k); }
-  const Eigen::VectorXd& x() const { return x_; }
-  const Eigen::VectorXd& xd() const { return xd_; }
-  const Eigen::VectorXd& u() const { return u_; }
+  SimulationEvent event(double t, int k, bool rising) const override { return gaps_.event(t, k, rising); }
+  void output(double t, const Eigen::VectorXd& y, Eigen::Ref<Eigen::VectorXd> q, Eigen::Ref<Eigen::VectorXd> v,
+              Eigen::Ref<Eigen::VectorXd> u) override {
+    inputs(t, y);
+    q = x_;
+    v = xd_;
+    u = u_;
+  }
 
  private:
   const SmallDeformationModel& sm_;
@@ -199,44 +159,28 @@ class CompliantArmOde : public Ode {
   BacklashGaps gaps_;
 };
 
-SimulationResult run(const SmallDeformationModel& sm, CompliantArmOde& ode, const Eigen::VectorXd& x0,
-                     const Eigen::VectorXd& xd0, const Eigen::VectorXd& t_out, const SimulationOptions& opt) {
-  const char* fn = "simulate";
+
+/// y0: interleaved per-joint blocks [x_i (7), xd_i (7)].
+Eigen::VectorXd interleave(const SmallDeformationModel& sm, const Eigen::VectorXd& x0, const Eigen::VectorXd& xd0,
+                           const char* fn) {
   check_size<double>(x0, sm.nx(), "x0", fn);
   check_size<double>(xd0, sm.nx(), "xd0", fn);
-  check_request(t_out, opt, fn);
-  const int n = sm.n();
-  Eigen::VectorXd y0(14 * n);
-  for (int i = 0; i < n; ++i) {
+  Eigen::VectorXd y0(14 * sm.n());
+  for (int i = 0; i < sm.n(); ++i) {
     y0.segment<7>(14 * i) = x0.segment<7>(7 * i);
     y0.segment<7>(14 * i + 7) = xd0.segment<7>(7 * i);
   }
-  SimulationResult res;
-  const Eigen::Index K = t_out.size();
-  res.t = t_out;
-  res.x.resize(K, sm.nx());
-  res.xd.resize(K, sm.nx());
-  res.u.resize(K, n);
-  auto out = [&](int k, double t, const Eigen::VectorXd& y) {
-    ode.inputs(t, y);
-    res.x.row(k) = ode.x().transpose();
-    res.xd.row(k) = ode.xd().transpose();
-    res.u.row(k) = ode.u().transpose();
-  };
-  std::vector<std::pair<double, int>> ev;
-  integrate(ode, y0, t_out, opt, out, ev, res.stats);
-  for (const auto& e : ev)
-    res.events.push_back({e.first, ode.event_joint(std::abs(e.second) - 1), e.second > 0});
-  return res;
+  return y0;
 }
 
 }  // namespace
 }  // namespace detail
 
 SimulationResult simulate(const SmallDeformationModel& sm, const Eigen::VectorXd& x0, const Eigen::VectorXd& xd0,
-                          const Eigen::VectorXd& t_out, Controller& controller, const SimulationOptions& options) {
-  detail::CompliantArmOde ode(sm, &controller, nullptr);
-  return detail::run(sm, ode, x0, xd0, t_out, options);
+                          const Eigen::VectorXd& t_out, Controller* controller, const SimulationOptions& options) {
+  detail::check_controller(controller, &sm, "SmallDeformationModel", "simulate");
+  detail::SmallDeformationOde ode(sm, controller, nullptr);
+  return detail::run_simulation(ode, detail::interleave(sm, x0, xd0, "simulate"), t_out, options, "simulate");
 }
 
 SimulationResult simulate_prescribed(const SmallDeformationModel& sm, const Trajectory& motion,
@@ -258,8 +202,9 @@ SimulationResult simulate_prescribed(const SmallDeformationModel& sm, const Traj
     x[7 * i] = p.q[i];
     xd[7 * i] = p.qd[i];
   }
-  detail::CompliantArmOde ode(sm, nullptr, &motion);
-  return detail::run(sm, ode, x, xd, t_out, options);
+  detail::SmallDeformationOde ode(sm, nullptr, &motion);
+  return detail::run_simulation(ode, detail::interleave(sm, x, xd, "simulate_prescribed"), t_out, options,
+                                "simulate_prescribed");
 }
 
 }  // namespace flexdyn

@@ -1,4 +1,5 @@
-// Performance measures of parallel-driven (closed-loop) mechanisms (SPEC §1.2, seed ch. 3-4):
+// Performance measures of closed-chain (parallel-driven) mechanisms, the RigidLoopModel overloads
+// of analysis/manipulability.hpp (SPEC §1.2, seed ch. 3-4):
 // the motors drive the actuated joints q_a; the passive ones follow the loop constraints.
 //
 //   velocity map        v = G q_a_dot,  G = dq/dq_a (nv x na, from J v = 0; assemble_velocity)
@@ -12,20 +13,21 @@
 // Redundant mechanisms (more actuated joints than task rows): optimize_redundant_configuration
 // moves along the self-motion (the null space of J_a) to the configuration that maximizes a
 // measure while the frame stays where it is (gradient projection with a position correction; the
-// gradient of kinematic measures by autodiff, parallel_manipulability_gradient; of the dynamic one
+// gradient of kinematic measures by autodiff, manipulability_gradient; of the dynamic one
 // by central differences through the loop assembly).
 #pragma once
+#include "flexdyn/closed_chain/constrained_dynamics.hpp"
 #include "flexdyn/closed_chain/loop_closure.hpp"
 #include "flexdyn/analysis/manipulability.hpp"
 
 namespace flexdyn {
 
 /// J_a = J G for a frame of the tree (RigidLoopModel::frame maps the graph's frames).
-Eigen::MatrixXd parallel_task_jacobian(const RigidLoopModel& m, LoopData& d, const Eigen::VectorXd& q, int tree_frame,
+Eigen::MatrixXd task_jacobian(const RigidLoopModel& m, RigidLoopData& d, const Eigen::VectorXd& q, int tree_frame,
                                        const Task& task = Task());
 
 /// Dynamic manipulability with the actuator dynamics of the closed mechanism at (q, v) (assembled).
-DynamicManipulability parallel_dynamic_manipulability(const RigidLoopModel& m, LoopData& d, const Eigen::VectorXd& q,
+DynamicManipulability dynamic_manipulability(const RigidLoopModel& m, RigidLoopData& d, const Eigen::VectorXd& q,
                                                       const Eigen::VectorXd& v, int tree_frame,
                                                       const Task& task = Task(), double rank_tol = 1e-10);
 
@@ -33,7 +35,7 @@ DynamicManipulability parallel_dynamic_manipulability(const RigidLoopModel& m, L
 /// forward-mode autodiff along the self-consistent motion dq = G e_k: dJ_a = dJ G + J dG with
 /// J_c,p dG_p = -dJ_c G (the constraints' derivative; dG's actuated rows are 0), then the
 /// singular values' first-order perturbation.
-Eigen::VectorXd parallel_manipulability_gradient(const RigidLoopModel& m, LoopData& d, const Eigen::VectorXd& q,
+Eigen::VectorXd manipulability_gradient(const RigidLoopModel& m, RigidLoopData& d, const Eigen::VectorXd& q,
                                                  int tree_frame, ManipulabilityKind kind = ManipulabilityKind::Yoshikawa,
                                                  const Task& task = Task());
 
@@ -57,7 +59,7 @@ struct RedundancyOptimum {
 
 /// Maximizes the measure over the self-motion of a redundant mechanism from the assembled q0,
 /// keeping the frame's task coordinates (task rows of its position) fixed.
-RedundancyOptimum optimize_redundant_configuration(const RigidLoopModel& m, LoopData& d, const Eigen::VectorXd& q0,
+RedundancyOptimum optimize_redundant_configuration(const RigidLoopModel& m, RigidLoopData& d, const Eigen::VectorXd& q0,
                                                    int tree_frame, const Task& task = Task(),
                                                    const RedundancyOptions& opt = RedundancyOptions());
 

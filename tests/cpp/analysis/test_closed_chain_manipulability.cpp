@@ -41,7 +41,7 @@ Task xz_plane() {
 }
 
 /// Assembled configuration of a parallel arm for motor angles (a guess on the parallelogram branch).
-Eigen::VectorXd assemble_arm(const RigidLoopModel& rm, LoopData& d, const Eigen::VectorXd& motors) {
+Eigen::VectorXd assemble_arm(const RigidLoopModel& rm, RigidLoopData& d, const Eigen::VectorXd& motors) {
   Eigen::VectorXd q = Eigen::VectorXd::Zero(rm.nv());
   const ClosedLinkModel& g = rm.graph;
   auto set = [&](const char* joint, double value) {
@@ -70,7 +70,7 @@ TEST_CASE("parallel-driven 3-DOF arm: motor-space task Jacobian equals the absol
   const RigidLoopModel rm(load_closed_link_urdf(kModels + "/parallel_3dof.urdf"));
   REQUIRE(rm.actuated.size() == 3);
   REQUIRE(rm.loops.size() == 3);
-  LoopData d(rm);
+  RigidLoopData d(rm);
   const int ee = end_effector(rm);
   const Task plane = xz_plane();
   std::mt19937 rng(5);
@@ -78,7 +78,7 @@ TEST_CASE("parallel-driven 3-DOF arm: motor-space task Jacobian equals the absol
   for (int trial = 0; trial < 8; ++trial) {
     const Eigen::Vector3d motors(0.6 + 0.5 * U(rng), 2.2 + 0.5 * U(rng), 0.3 + 0.8 * U(rng));
     const Eigen::VectorXd q = assemble_arm(rm, d, motors);
-    const Eigen::MatrixXd Ja = parallel_task_jacobian(rm, d, q, ee, plane);
+    const Eigen::MatrixXd Ja = task_jacobian(rm, d, q, ee, plane);
     CHECK((Ja - closed_form_jacobian(motors)).cwiseAbs().maxCoeff() < 1e-9);
     // Cauchy-Binet: w^2 = sum_{i<j} (L_i L_j sin(phi_i - phi_j))^2
     const Eigen::Vector3d p = directions(motors);
@@ -92,22 +92,22 @@ TEST_CASE("parallel dynamic manipulability: x_dd = J_a M_a^-1 u + b matches the 
           "[parallel][dynamic]") {
   for (const char* file : {"/parallel_2dof.urdf", "/parallel_3dof.urdf"}) {
     const RigidLoopModel rm(load_closed_link_urdf(kModels + file));
-    LoopData d(rm);
+    RigidLoopData d(rm);
     const int ee = end_effector(rm);
     const Task plane = xz_plane();
     const auto na = static_cast<Eigen::Index>(rm.actuated.size());
     const Eigen::VectorXd motors = Eigen::Vector3d(0.7, 2.4, 0.2).head(na);
     const Eigen::VectorXd q = assemble_arm(rm, d, motors);
     const Eigen::VectorXd v = assemble_velocity(rm, d, q, Eigen::VectorXd::LinSpaced(na, 0.8, -0.5));
-    const DynamicManipulability dm = parallel_dynamic_manipulability(rm, d, q, v, ee, plane);
+    const DynamicManipulability dm = dynamic_manipulability(rm, d, q, v, ee, plane);
     std::mt19937 rng(9);
     std::uniform_real_distribution<double> U(-1, 1);
     for (int trial = 0; trial < 4; ++trial) {
       Eigen::VectorXd uvec(na), tau = Eigen::VectorXd::Zero(rm.nv());
       for (Eigen::Index k = 0; k < na; ++k) tau[rm.actuated[k]] = uvec[k] = 5 * U(rng);
-      const ConstrainedDynamics cd = constrained_forward_dynamics(rm, d, q, v, tau);
+      const Eigen::VectorXd a = constrained_forward_dynamics(rm, d, q, v, tau);
       Matrix6X<double> a6(6, 1);
-      a6.col(0) = frame_classical_acceleration(rm.tree, d.tree, q, v, cd.a, ee);
+      a6.col(0) = frame_classical_acceleration(rm.tree, d.tree, q, v, a, ee);
       const Eigen::VectorXd xdd = task_rows(a6, plane).col(0);
       INFO(file);
       CHECK((xdd - (dm.JMinv * uvec + dm.ellipsoid.center)).cwiseAbs().maxCoeff() < 1e-8 * (1 + xdd.norm()));
@@ -117,7 +117,7 @@ TEST_CASE("parallel dynamic manipulability: x_dd = J_a M_a^-1 u + b matches the 
 
 TEST_CASE("redundant parallel-driven 3-DOF arm: the optimum along the self-motion", "[parallel][optimum]") {
   const RigidLoopModel rm(load_closed_link_urdf(kModels + "/parallel_3dof.urdf"));
-  LoopData d(rm);
+  RigidLoopData d(rm);
   const int ee = end_effector(rm);
   const Task plane = xz_plane();
   const Eigen::Vector3d m0(1.0, 2.9, 0.9);
@@ -151,7 +151,7 @@ TEST_CASE("redundant parallel-driven 3-DOF arm: the optimum along the self-motio
   for (double dh : {-0.05, -0.01, 0.01, 0.05}) CHECK(measure_at_hand(po[2] + dh) <= opt.measure + 1e-9);
   // not redundant: the 2-DOF arm for a planar position task
   const RigidLoopModel rm2(load_closed_link_urdf(kModels + "/parallel_2dof.urdf"));
-  LoopData d2(rm2);
+  RigidLoopData d2(rm2);
   const int ee2 = end_effector(rm2);
   CHECK_THROWS_WITH(optimize_redundant_configuration(rm2, d2, assemble_arm(rm2, d2, Eigen::Vector2d(0.7, 2.4)), ee2, plane),
                     Catch::Contains("not redundant"));
@@ -160,20 +160,20 @@ TEST_CASE("redundant parallel-driven 3-DOF arm: the optimum along the self-motio
 TEST_CASE("parallel measures: autodiff gradient in motor coordinates equals differences through the assembly",
           "[parallel][gradient]") {
   const RigidLoopModel rm(load_closed_link_urdf(kModels + "/parallel_3dof.urdf"));
-  LoopData d(rm);
+  RigidLoopData d(rm);
   const int ee = end_effector(rm);
   const Task plane = xz_plane();
   const Eigen::Vector3d motors(0.8, 2.6, 0.4);
   const Eigen::VectorXd q = assemble_arm(rm, d, motors);
   for (auto kind : {ManipulabilityKind::Yoshikawa, ManipulabilityKind::InverseCondition, ManipulabilityKind::HarmonicMean}) {
-    const Eigen::VectorXd g = parallel_manipulability_gradient(rm, d, q, ee, kind, plane);
+    const Eigen::VectorXd g = manipulability_gradient(rm, d, q, ee, kind, plane);
     for (int k = 0; k < 3; ++k) {
       const double h = 1e-6;
       Eigen::Vector3d p = motors, n = motors;
       p[k] += h;
       n[k] -= h;
-      const double fd = (manipulability(parallel_task_jacobian(rm, d, assemble_arm(rm, d, p), ee, plane), kind) -
-                         manipulability(parallel_task_jacobian(rm, d, assemble_arm(rm, d, n), ee, plane), kind)) /
+      const double fd = (manipulability(task_jacobian(rm, d, assemble_arm(rm, d, p), ee, plane), kind) -
+                         manipulability(task_jacobian(rm, d, assemble_arm(rm, d, n), ee, plane), kind)) /
                         (2 * h);
       CHECK(g[k] == Approx(fd).epsilon(1e-5).margin(1e-8));
     }

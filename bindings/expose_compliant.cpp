@@ -1,0 +1,264 @@
+// Python bindings of the joint laws (compliance/) and of the exact compliant formulation
+// (compliant/): CompliantJointParams, CompliantModel and CompliantData, forward and inverse
+// dynamics, energy, static deflection and the end-effector error.
+#include "batch.hpp"
+#include "expose.hpp"
+
+namespace flexdyn_py {
+
+using namespace flexdyn;
+
+namespace {
+
+/// (q, v, u) read in place for the compliant model.
+struct CompliantArgs {
+  VectorArg q, v, u;
+  CompliantArgs(const CompliantModel& c, CompliantData& d, const Array& q_, const Array& v_, const Array& u_,
+                const char* u_name, const char* fn)
+      : q(q_, "q", fn), v(v_, "v", fn), u(u_, u_name, fn) {
+    if (!d.data.fits(c.augmented)) throw ArgumentError(std::string(fn) + ": data was not created for this model (model.create_data())");
+  }
+};
+
+}  // namespace
+
+void expose_compliant(py::module_& m) {
+  py::class_<CompliantJointParams>(m, "CompliantJointParams",
+      "Spring-dashpot, backlash and actuator parameters of one compliant joint (joint frame).")
+      .def(py::init<>(), "Zero springs and dampers, gear drive with ratio 1 (set the fields).")
+      .def_static("isotropic", &CompliantJointParams::isotropic, py::arg("k_t"), py::arg("c_t"),
+                  py::arg("k_r"), py::arg("c_r"), "K_t = k_t I, B_t = c_t I, K_r = k_r I, B_r = c_r I.")
+      .def_readwrite("K_t", &CompliantJointParams::K_t, "translational stiffness 3x3 (N/m)")
+      .def_readwrite("B_t", &CompliantJointParams::B_t, "translational damping 3x3 (N s/m)")
+      .def_readwrite("K_r", &CompliantJointParams::K_r, "rotational stiffness 3x3 (N m/rad)")
+      .def_readwrite("B_r", &CompliantJointParams::B_r, "rotational damping 3x3 (N m s/rad)")
+      .def_readwrite("backlash", &CompliantJointParams::backlash, "clearance about the joint axis (rad)")
+      .def_property("backlash_law",
+          [](const CompliantJointParams& p) {
+            return std::string(p.backlash_law == BacklashLaw::PiecewiseLinear ? "piecewise_linear"
+                               : p.backlash_law == BacklashLaw::Hertz         ? "hertz"
+                                                                              : "continuous_torque");
+          },
+          [](CompliantJointParams& p, const std::string& s) {
+            if (s == "piecewise_linear") p.backlash_law = BacklashLaw::PiecewiseLinear;
+            else if (s == "hertz") p.backlash_law = BacklashLaw::Hertz;
+            else if (s == "continuous_torque") p.backlash_law = BacklashLaw::ContinuousTorque;
+            else throw ArgumentError("backlash_law must be 'piecewise_linear', 'hertz' or 'continuous_torque', not '" + s + "'");
+          }, "'piecewise_linear' (seed Fig 7.4), 'hertz' (tooth impact) or 'continuous_torque'")
+      .def_readwrite("hertz_stiffness", &CompliantJointParams::hertz_stiffness, "k_h of the Hertz law")
+      .def_readwrite("hertz_exponent", &CompliantJointParams::hertz_exponent, "e of the Hertz law (1.5)")
+      .def_readwrite("hunt_crossley", &CompliantJointParams::hunt_crossley, "lambda of the Hertz law's damping")
+      .def_property("drive",
+          [](const CompliantJointParams& p) { return drive_name(p.drive); },
+          [](CompliantJointParams& p, const std::string& s) { p.drive = drive_from(s); },
+          "'gear' (a rotor through the gear spring), 'direct' (motor torque about the axis) or 'passive'")
+      .def_readwrite("rotor_inertia", &CompliantJointParams::rotor_inertia, "3x3 about the rotor centre, joint frame (kg m^2)")
+      .def_readwrite("rotor_damping", &CompliantJointParams::rotor_damping, "viscous rotor damping (N m s/rad)")
+      .def_readwrite("gear_ratio", &CompliantJointParams::gear_ratio, "N: rotor angle = N x motor-side joint angle")
+      .def_readwrite("motor_constant", &CompliantJointParams::motor_constant, "k_m: motor torque per unit command")
+      .def_readwrite("kp", &CompliantJointParams::kp, "PD gain k_p (1/rad), seed Fig 8.4")
+      .def_readwrite("kv", &CompliantJointParams::kv, "PD gain k_v (s/rad), seed Fig 8.4");
+
+  py::class_<CompliantData>(m, "CompliantData", "Scratch and results of the compliant algorithms for one CompliantModel.")
+      .def(py::init<const CompliantModel&>(), py::arg("model"))
+      .def_property_readonly("tau", [](const CompliantData& d) { return to_array(d.tau); },
+                             "generalized forces on the augmented tree of the last call")
+      .def_property_readonly("ddq", [](const CompliantData& d) { return to_array(d.data.ddq); },
+                             "accelerations of the augmented tree of the last call")
+      .def_property_readonly("u", [](const CompliantData& d) { return to_array(d.u); },
+                             "motor inputs of the last compliant_inverse_dynamics")
+      .def_property_readonly("data", [](const CompliantData& d) { return d.data; }, "a copy of the augmented tree's Data")
+      .def("deformation", [](const CompliantData& d, int joint) {
+        if (joint < 1 || joint >= static_cast<int>(d.springs.size()))
+          throw ArgumentError("deformation: joint index " + std::to_string(joint) + " out of range");
+        const auto& s = d.springs[joint];
+        return py::dict(py::arg("d") = s.d, py::arg("delta") = s.delta, py::arg("force") = s.force,
+                        py::arg("moment") = s.moment, py::arg("potential") = s.potential);
+      }, py::arg("joint"), "translational and rotational deformation of a rigid-model joint index, from the last call");
+
+  py::class_<CompliantModel>(m, "CompliantModel",
+      "A robot with compliant joints: the rigid model plus per-joint CompliantJointParams.")
+      .def(py::init([](const Model& rigid, const py::dict& spec) {
+             std::vector<bool> is(static_cast<std::size_t>(rigid.njoints), false);
+             std::vector<CompliantJointParams> par(static_cast<std::size_t>(rigid.njoints));
+             for (const auto& kv : spec) {
+               const int j = rigid.joint_id(kv.first.cast<std::string>());
+               is[j] = true;
+               par[j] = kv.second.cast<CompliantJointParams>();
+             }
+             return CompliantModel(rigid, is, par);
+           }),
+           py::arg("rigid"), py::arg("compliance"),
+           "compliance: {joint name: CompliantJointParams} for the compliant joints; others stay rigid")
+      .def_property_readonly("rigid", [](const CompliantModel& c) { return c.rigid; })
+      .def_property_readonly("augmented", [](const CompliantModel& c) { return c.augmented; })
+      .def_property_readonly("nq", &CompliantModel::nq)
+      .def_property_readonly("nv", &CompliantModel::nv)
+      .def_property_readonly("nu", &CompliantModel::nu)
+      .def("params", [](const CompliantModel& c, const std::string& joint) {
+        const int j = c.rigid.joint_id(joint);
+        if (!c.compliant[j]) throw ModelError("joint '" + joint + "' is rigid");
+        return c.params[j];
+      }, py::arg("joint"))
+      .def_property_readonly("compliant_joints", [](const CompliantModel& c) {
+        std::vector<std::string> out;
+        for (int i = 1; i < c.rigid.njoints; ++i) if (c.compliant[i]) out.push_back(c.rigid.names[i]);
+        return out;
+      })
+      .def_readonly("link_joint", &CompliantModel::link_joint)
+      .def_readonly("rotor_joint", &CompliantModel::rotor_joint)
+      .def("create_data", [](const CompliantModel& c) { return CompliantData(c); })
+      .def("undeformed_configuration", &CompliantModel::undeformed_configuration, py::arg("q_rigid"))
+      .def("undeformed_velocity", &CompliantModel::undeformed_velocity, py::arg("q_rigid"), py::arg("v_rigid"));
+
+
+  py::class_<CompliantModel>(m, "CompliantModel",
+      "A robot with compliant joints (the exact, finite-rotation formulation): the rigid model plus per-joint "
+      "CompliantJointParams. Its configuration q and velocity v are those of the augmented tree (every compliant "
+      "link a free body relative to its joint frame, every gear rotor a revolute joint); rigid, prismatic and "
+      "floating-base joints mix freely.")
+      .def(py::init([](const Model& rigid, const py::dict& spec) {
+             std::vector<bool> is(static_cast<std::size_t>(rigid.njoints), false);
+             std::vector<CompliantJointParams> par(static_cast<std::size_t>(rigid.njoints));
+             for (const auto& kv : spec) {
+               const int j = rigid.joint_id(kv.first.cast<std::string>());
+               is[j] = true;
+               par[j] = kv.second.cast<CompliantJointParams>();
+             }
+             return CompliantModel(rigid, is, par);
+           }),
+           py::arg("rigid"), py::arg("compliance"),
+           "compliance: {joint name: CompliantJointParams} for the compliant joints; others stay rigid")
+      .def_property_readonly("rigid", [](const CompliantModel& c) { return c.rigid; }, "a copy of the rigid robot")
+      .def_property_readonly("augmented", [](const CompliantModel& c) { return c.augmented; },
+                             "a copy of the augmented tree the dynamics run on")
+      .def_property_readonly("nq", &CompliantModel::nq, "size of q (the augmented tree's)")
+      .def_property_readonly("nv", &CompliantModel::nv, "size of v")
+      .def_property_readonly("nu", &CompliantModel::nu, "motor inputs: one per rigid dof")
+      .def("params", [](const CompliantModel& c, const std::string& joint) {
+        const int j = c.rigid.joint_id(joint);
+        if (!c.compliant[j]) throw ModelError("joint '" + joint + "' is rigid");
+        return c.params[j];
+      }, py::arg("joint"), "A copy of a compliant joint's CompliantJointParams.")
+      .def_property_readonly("compliant_joints", [](const CompliantModel& c) {
+        std::vector<std::string> out;
+        for (int i = 1; i < c.rigid.njoints; ++i) if (c.compliant[i]) out.push_back(c.rigid.names[i]);
+        return out;
+      }, "names of the compliant joints")
+      .def_readonly("link_joint", &CompliantModel::link_joint, "per rigid joint: the augmented joint carrying its link")
+      .def_readonly("rotor_joint", &CompliantModel::rotor_joint, "per rigid joint: its rotor's augmented joint, or -1")
+      .def("create_data", [](const CompliantModel& c) { return CompliantData(c); }, "A new CompliantData.")
+      .def("undeformed_configuration",
+           [](const CompliantModel& c, const Array& q) {
+             return to_array(c.undeformed_configuration(VectorArg(q, "q_rigid", "undeformed_configuration").map()));
+           },
+           py::arg("q_rigid"), "q with zero deformation at the rigid configuration q_rigid (rotor angles N q).")
+      .def("undeformed_velocity",
+           [](const CompliantModel& c, const Array& q, const Array& v) {
+             return to_array(c.undeformed_velocity(VectorArg(q, "q_rigid", "undeformed_velocity").map(),
+                                                   VectorArg(v, "v_rigid", "undeformed_velocity").map()));
+           },
+           py::arg("q_rigid"), py::arg("v_rigid"), "v with zero deformation rate at the rigid velocity v_rigid.")
+      .def("__repr__", [](const CompliantModel& c) {
+        int n = 0;
+        for (bool b : c.compliant) n += b;
+        return "<flexdyn.CompliantModel '" + c.rigid.name + "' nq=" + std::to_string(c.nq()) + " nv=" +
+               std::to_string(c.nv()) + " nu=" + std::to_string(c.nu()) + " compliant joints=" + std::to_string(n) + ">";
+      });
+
+  m.def("compliant_forward_dynamics",
+        [](const CompliantModel& c, CompliantData& d, const Array& q, const Array& v, const Array& u) {
+          const CompliantArgs a(c, d, q, v, u, "u", "compliant_forward_dynamics");
+          return to_array(compliant_forward_dynamics(c, d, a.q.map(), a.v.map(), a.u.map()));
+        },
+        py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v"), py::arg("u"),
+        "Accelerations of the augmented tree (links as free bodies tied by springs, rotors) under motor inputs u "
+        "(size nu: rotor torque for gear drive, axial torque for direct drive, joint torque for rigid joints).");
+  m.def("compliant_generalized_forces",
+        [](const CompliantModel& c, CompliantData& d, const Array& q, const Array& v, const Array& u) {
+          const CompliantArgs a(c, d, q, v, u, "u", "compliant_generalized_forces");
+          return to_array(compliant_generalized_forces(c, d, a.q.map(), a.v.map(), a.u.map()));
+        },
+        py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v"), py::arg("u"),
+        "Generalized forces of the springs, dampers, backlash, rotor damping and motor inputs on the augmented tree.");
+  m.def("compliant_inverse_dynamics",
+        [](const CompliantModel& c, CompliantData& d, const Array& q, const Array& v, const Array& qdd) {
+          const CompliantArgs a(c, d, q, v, qdd, "qdd_motor", "compliant_inverse_dynamics");
+          const VectorXd u = compliant_inverse_dynamics(c, d, a.q.map(), a.v.map(), a.u.map());
+          return py::make_tuple(to_array(u), to_array(d.data.ddq));
+        },
+        py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v"), py::arg("qdd_motor"),
+        "Motor inputs u (size nu) and accelerations of every augmented coordinate (the links' deformation "
+        "accelerations included) when the motors follow the prescribed motor-side accelerations.");
+  m.def("sensed_configuration",
+        [](const CompliantModel& c, const Array& q) {
+          return to_array(sensed_configuration(c, VectorArg(q, "q", "sensed_configuration").map()));
+        },
+        py::arg("model"), py::arg("q"), "Motor-side joint angles read by the sensors (a rigid-model configuration).");
+  m.def("end_effector_error",
+        [](const CompliantModel& c, const Array& q, const std::string& frame) {
+          const EndEffectorError e = end_effector_error(c, VectorArg(q, "q", "end_effector_error").map(), frame);
+          return py::dict(py::arg("actual") = e.actual.homogeneous(), py::arg("sensed") = e.sensed.homogeneous(),
+                          py::arg("position") = e.position, py::arg("orientation") = e.orientation);
+        },
+        py::arg("model"), py::arg("q"), py::arg("frame"),
+        "Actual pose of a frame versus the pose the joint-angle sensors report: a dict of actual, sensed (4x4), "
+        "position error (m) and orientation error log(R_actual R_sensed^T) (rad), world axes.");
+  m.def("compliant_energy",
+        [](const CompliantModel& c, CompliantData& d, const Array& q, const Array& v, const Array& u) {
+          const CompliantArgs a(c, d, q, v, u, "u", "compliant_energy");
+          const CompliantEnergy e = compliant_energy(c, d, a.q.map(), a.v.map(), a.u.map());
+          return py::dict(py::arg("kinetic") = e.kinetic, py::arg("gravity") = e.gravity,
+                          py::arg("elastic") = e.elastic, py::arg("total") = e.total,
+                          py::arg("motor_power") = e.motor_power, py::arg("dissipation") = e.dissipation);
+        },
+        py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v"), py::arg("u"),
+        "Energy balance (J, W): kinetic, gravity, elastic, total; motor_power and dissipation, with "
+        "d(total)/dt = motor_power - dissipation.");
+  m.def("compliant_forward_dynamics_batch",
+        [](const CompliantModel& c, CompliantData& d, const Array& Q, const Array& V, const Array& U, int threads) {
+          const char* fn = "compliant_forward_dynamics_batch";
+          const Rows3 r(Q, "q", c.nq(), V, "v", c.nv(), U, "u", c.nu(), fn);
+          return run_rows(d, r.rows(), c.nv(), thread_count(threads, r.rows(), fn), [&](CompliantData& dk, Eigen::Index k) {
+            return compliant_forward_dynamics(c, dk, Rows3::row(r.a, k), Rows3::row(r.b, k), Rows3::row(r.c, k));
+          });
+        },
+        py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v"), py::arg("u"), py::arg("threads") = 1,
+        "Compliant forward dynamics for every row of q, v, u; returns N x nv accelerations. threads: as rnea_batch.");
+
+  // ---- static deflection: one options set and one result for both compliant formulations ----
+  py::class_<StaticDeflectionResult>(m, "StaticDeflectionResult",
+      "The equilibrium of static_deflection: q (the model's configuration: the augmented q of a CompliantModel, "
+      "the state x of a SmallDeformationModel), u (the motor inputs that hold it), iterations, residual (max |r|, "
+      "N or N m) and residual_history.")
+      .def_property_readonly("q", [](const StaticDeflectionResult& r) { return to_array(r.q); })
+      .def_property_readonly("u", [](const StaticDeflectionResult& r) { return to_array(r.u); })
+      .def_readonly("iterations", &StaticDeflectionResult::iterations)
+      .def_readonly("residual", &StaticDeflectionResult::residual)
+      .def_readonly("residual_history", &StaticDeflectionResult::residual_history)
+      .def("__repr__", [](const StaticDeflectionResult& r) {
+        return "<flexdyn.StaticDeflectionResult iterations=" + std::to_string(r.iterations) +
+               " residual=" + py::repr(py::float_(r.residual)).cast<std::string>() + ">";
+      });
+  const StaticDeflectionOptions defaults;
+  m.def("static_deflection",
+      [](const CompliantModel& c, const Array& q, const std::string& method, double tol, int max_iter,
+         const py::object& frame, const py::object& wrench) {
+        StaticDeflectionOptions o;
+        o.method = static_deflection_method_from_string(method);
+        o.tolerance = tol;
+        o.max_iterations = max_iter;
+        if (!frame.is_none()) {
+          o.frame = frame_index(c.augmented, frame);
+          o.wrench = VectorArg(wrench, "wrench", "static_deflection").sized(6).map();
+        }
+        return static_deflection(c, VectorArg(q, "q_rigid", "static_deflection").map(), o);
+      },
+      py::arg("model"), py::arg("q_rigid"), py::arg("method") = "newton", py::arg("tolerance") = defaults.tolerance,
+      py::arg("max_iterations") = defaults.max_iterations, py::arg("frame") = py::none(), py::arg("wrench") = py::none(),
+      "Static equilibrium of the exact model under gravity (and a wrench [force; moment], world axes, at a frame) "
+      "with the motor-side configuration held at q_rigid; method 'newton' or 'fixed_point' (the seed's). Returns a "
+      "StaticDeflectionResult (q: the augmented configuration).");
+}
+
+}  // namespace flexdyn_py

@@ -1,0 +1,302 @@
+// Python bindings of the simulation layer (simulation/): one options class, one result class, the
+// trajectories, the controllers of every model, and simulate() for every model.
+#include "convert.hpp"
+#include "expose.hpp"
+
+namespace flexdyn_py {
+
+using namespace flexdyn;
+
+namespace {
+
+/// SimulationOptions with the keyword overrides applied (through the bound class's properties).
+SimulationOptions options_from(const py::object& options, const py::kwargs& overrides, const char* fn) {
+  py::object o = options.is_none() ? py::cast(SimulationOptions()) : py::cast(options.cast<SimulationOptions>());
+  for (const auto& kv : overrides) {
+    const std::string key = kv.first.cast<std::string>();
+    if (!py::hasattr(py::type::of(o), key.c_str()) || key.rfind("_", 0) == 0)
+      throw ArgumentError(std::string(fn) + ": unknown option '" + key + "' (see flexdyn.SimulationOptions)");
+    o.attr(key.c_str()) = kv.second;
+  }
+  return o.cast<SimulationOptions>();
+}
+
+/// The controller of a simulation: None (u = 0), a flexdyn controller, a callable f(t, q, v) -> u
+/// (the model's own state), or constant inputs (an array of size nu).
+struct ControllerArg {
+  std::shared_ptr<Controller> owned;
+  Controller* ptr = nullptr;
+  bool python = false;  ///< calls back into Python: keep the GIL
+  ControllerArg(const py::object& c, int nu, const char* fn) {
+    const std::string name(fn);
+    if (c.is_none()) return;
+    if (py::isinstance<Controller>(c)) {
+      owned = c.cast<std::shared_ptr<Controller>>();
+    } else if (PyCallable_Check(c.ptr())) {
+      python = true;
+      owned = std::make_shared<CallbackController>([c, nu, name](double t, const VectorXd& q, const VectorXd& v, VectorXd& u) {
+        const py::object r = c(t, to_array(q), to_array(v));
+        u = sized_vector(r, "u returned by the controller", nu, name);
+      });
+    } else {
+      const VectorXd u_const = sized_vector(c, "controller (constant inputs)", nu, name);
+      owned = std::make_shared<CallbackController>(
+          [u_const](double, const VectorXd&, const VectorXd&, VectorXd& u) { u = u_const; });
+    }
+    ptr = owned.get();
+  }
+};
+
+template <typename T>
+struct Tag {
+  using type = T;
+};
+
+/// Runs a simulation, without the GIL unless the controller is Python code.
+template <typename Run>
+SimulationResult run(const ControllerArg& c, Run&& run) {
+  if (c.python) return run();
+  py::gil_scoped_release release;
+  return run();
+}
+
+template <typename E>
+void enum_property(py::class_<SimulationOptions>& cls, const char* name, E SimulationOptions::*member,
+                   E (*from)(const std::string&), const char* (*to)(E), const char* doc) {
+  cls.def_property(name, [member, to](const SimulationOptions& o) { return std::string(to(o.*member)); },
+                   [member, from](SimulationOptions& o, const std::string& s) { o.*member = from(s); }, doc);
+}
+
+}  // namespace
+
+void expose_simulation(py::module_& m) {
+  // ---- options: the C++ struct's defaults, the one place they are written -----------------
+  py::class_<SimulationOptions> opts(m, "SimulationOptions",
+      "Options of simulate() for every model; SimulationOptions(**kw) sets any of them, and simulate(..., **kw) "
+      "overrides them for one call. Defaults: flexdyn/simulation/options.hpp.");
+  opts.def(py::init([](const py::kwargs& kw) { return options_from(py::none(), kw, "SimulationOptions"); }),
+           "SimulationOptions(method='cvode', rtol=1e-8, ...): any option by keyword.");
+  enum_property(opts, "method", &SimulationOptions::method, &simulation_method_from_string,
+                static_cast<const char* (*)(SimulationOptions::Method)>(&to_string),
+                "'cvode' (BDF, adaptive), 'ida' (BDF on the residual form), 'rk4' or 'newmark' (fixed `step`)");
+  enum_property(opts, "jacobian", &SimulationOptions::jacobian, &simulation_jacobian_from_string,
+                static_cast<const char* (*)(SimulationOptions::Jacobian)>(&to_string),
+                "'autodiff' (exact, compressed sweeps) or 'finite_difference' (the solver's)");
+  enum_property(opts, "linear_solver", &SimulationOptions::linear_solver, &simulation_linear_solver_from_string,
+                static_cast<const char* (*)(SimulationOptions::LinearSolver)>(&to_string),
+                "'reduced_band' (block LU of the rates' system), 'band', 'dense' or 'sparse' (KLU)");
+  opts.def_readwrite("rtol", &SimulationOptions::rtol, "relative tolerance (CVODE, IDA)")
+      .def_readwrite("atol", &SimulationOptions::atol, "absolute tolerance of the positions (m, rad)")
+      .def_readwrite("rate_atol", &SimulationOptions::rate_atol, "absolute tolerance of the rates (< 0: atol)")
+      .def_readwrite("step", &SimulationOptions::step, "fixed step of rk4 and newmark (s)")
+      .def_readwrite("max_step", &SimulationOptions::max_step, "largest adaptive step (0: unlimited)")
+      .def_readwrite("max_steps", &SimulationOptions::max_steps, "per output interval (adaptive) or in total (fixed)")
+      .def_readwrite("backlash_events", &SimulationOptions::backlash_events,
+                     "record backlash contact and separation (compliant models)")
+      .def_readwrite("newmark_beta", &SimulationOptions::newmark_beta)
+      .def_readwrite("newmark_gamma", &SimulationOptions::newmark_gamma)
+      .def_readwrite("project", &SimulationOptions::project,
+                     "rigid loops: project q and v onto the constraints after every step")
+      .def_property("baumgarte_alpha", [](const SimulationOptions& o) { return o.loop.baumgarte_alpha; },
+                    [](SimulationOptions& o, double a) { o.loop.baumgarte_alpha = a; },
+                    "rigid loops: J a = -J_dot v - 2 alpha J v - beta^2 phi")
+      .def_property("baumgarte_beta", [](const SimulationOptions& o) { return o.loop.baumgarte_beta; },
+                    [](SimulationOptions& o, double b) { o.loop.baumgarte_beta = b; })
+      .def_property("loop_tolerance", [](const SimulationOptions& o) { return o.loop.tolerance; },
+                    [](SimulationOptions& o, double t) { o.loop.tolerance = t; }, "rigid loops: on max |phi| (m, rad)")
+      .def("__repr__", [](const py::object& self) {
+        std::string s = "SimulationOptions(";
+        bool first = true;
+        for (const char* k : {"method", "rtol", "atol", "rate_atol", "step", "max_step", "max_steps", "jacobian",
+                              "linear_solver", "backlash_events", "project", "baumgarte_alpha", "baumgarte_beta"}) {
+          s += (first ? "" : ", ") + std::string(k) + "=" + py::repr(self.attr(k)).cast<std::string>();
+          first = false;
+        }
+        return s + ")";
+      });
+
+  // ---- results ------------------------------------------------------------------------------
+  py::class_<SimulationStats>(m, "SimulationStats", "The integrator's counters and its own wall time (s).")
+      .def_readonly("steps", &SimulationStats::steps)
+      .def_readonly("rhs_evals", &SimulationStats::rhs_evals)
+      .def_readonly("jacobian_evals", &SimulationStats::jacobian_evals)
+      .def_readonly("linear_setups", &SimulationStats::linear_setups)
+      .def_readonly("error_test_failures", &SimulationStats::error_test_failures)
+      .def_readonly("nonlinear_iterations", &SimulationStats::nonlinear_iterations)
+      .def_readonly("nonlinear_convergence_failures", &SimulationStats::nonlinear_convergence_failures)
+      .def_readonly("wall_time", &SimulationStats::wall_time)
+      .def("__repr__", [](const SimulationStats& s) {
+        return "<flexdyn.SimulationStats steps=" + std::to_string(s.steps) + " rhs_evals=" + std::to_string(s.rhs_evals) +
+               " jacobian_evals=" + std::to_string(s.jacobian_evals) + " wall_time=" + std::to_string(s.wall_time) + ">";
+      });
+  py::class_<SimulationEvent>(m, "SimulationEvent", "An event the integrator located: t, kind, joint, joint_name.")
+      .def_readonly("t", &SimulationEvent::t)
+      .def_property_readonly("kind", [](const SimulationEvent& e) { return std::string(to_string(e.kind)); },
+                             "'backlash_contact' (the teeth meet) or 'backlash_separation'")
+      .def_readonly("joint", &SimulationEvent::joint, "the model's joint index")
+      .def_readonly("joint_name", &SimulationEvent::joint_name)
+      .def_property_readonly("contact", &SimulationEvent::contact, "True when the teeth meet")
+      .def("__repr__", [](const SimulationEvent& e) {
+        return "<flexdyn.SimulationEvent t=" + std::to_string(e.t) + " " + to_string(e.kind) + " '" + e.joint_name + "'>";
+      });
+  py::class_<SimulationResult>(m, "SimulationResult",
+      "What simulate() returns for every model: t (K), q (K x nq), v (K x nv), u (K x nu) at the output times, "
+      "events and stats. For a SmallDeformationModel q and v are the state x and rate xd; for a ClosedLinkModel "
+      "the vectors of pack_closed_link_state.")
+      .def_property_readonly("t", [](const SimulationResult& r) { return to_array(r.t); })
+      .def_property_readonly("q", [](const SimulationResult& r) { return to_array(r.q); })
+      .def_property_readonly("v", [](const SimulationResult& r) { return to_array(r.v); })
+      .def_property_readonly("u", [](const SimulationResult& r) { return to_array(r.u); })
+      .def_readonly("events", &SimulationResult::events)
+      .def_readonly("stats", &SimulationResult::stats)
+      .def("__repr__", [](const SimulationResult& r) {
+        return "<flexdyn.SimulationResult outputs=" + std::to_string(r.t.size()) + " nq=" + std::to_string(r.q.cols()) +
+               " events=" + std::to_string(r.events.size()) + " steps=" + std::to_string(r.stats.steps) + ">";
+      });
+
+  // ---- trajectories ---------------------------------------------------------------------------
+  py::class_<Trajectory, std::shared_ptr<Trajectory>>(m, "Trajectory", "Joint positions, velocities and accelerations over time.")
+      .def_property_readonly("size", &Trajectory::size, "number of joints")
+      .def("__call__", [](const Trajectory& tr, double t) {
+            const TrajectoryPoint p = tr(t);
+            return py::make_tuple(to_array(p.q), to_array(p.qd), to_array(p.qdd));
+          }, py::arg("t"), "(q, qd, qdd) at time t");
+  py::class_<PointToPointTrajectory, Trajectory, std::shared_ptr<PointToPointTrajectory>>(m, "PointToPointTrajectory",
+      "From q0 to q1 in `duration` seconds starting at t0, with the acceleration profile 'second_degree' (the "
+      "seed's), 'bang_bang' or 'triangular'.")
+      .def(py::init([](const py::object& q0, const py::object& q1, double T, const std::string& profile, double t0) {
+             return std::make_shared<PointToPointTrajectory>(as_vector(q0, "q0", "PointToPointTrajectory"),
+                                                             as_vector(q1, "q1", "PointToPointTrajectory"), T,
+                                                             acceleration_profile_from_string(profile), t0);
+           }),
+           py::arg("q0"), py::arg("q1"), py::arg("duration"), py::arg("profile") = "second_degree", py::arg("t0") = 0.0,
+           "Rests at q0 before t0 and at q1 after t0 + duration.");
+  py::class_<SplineTrajectory, Trajectory, std::shared_ptr<SplineTrajectory>>(m, "SplineTrajectory",
+      "Natural cubic spline through points (K x n) at strictly increasing times (K).")
+      .def(py::init([](const py::object& t, const py::object& pts) {
+             return std::make_shared<SplineTrajectory>(as_vector(t, "times", "SplineTrajectory"),
+                                                       as_matrix(pts, "points", "SplineTrajectory"));
+           }),
+           py::arg("times"), py::arg("points"), "Constant outside [times[0], times[-1]].");
+
+  // ---- controllers ----------------------------------------------------------------------------
+  py::class_<Controller, std::shared_ptr<Controller>>(m, "Controller",
+      "Motor inputs u(t, q, v) of a model. simulate() also takes a Python callable f(t, q, v) -> u (the model's "
+      "own state) or a constant array.");
+  py::class_<PDController, Controller, std::shared_ptr<PDController>> pd(m, "PDController",
+      "Seed Fig 8.4: u = k_m (k_p s (q_d - q_m) - k_v s q_m_dot) on the motor-side angles q_m, s = N for gear "
+      "drive; with velocity feed-forward k_v s (q_d_dot - q_m_dot); optional gravity feed-forward of the rigid "
+      "robot at q_d. Gains from the joints (kp, kv, motor_constant), adjustable. One desired angle per motor "
+      "(motors: every 1-DOF joint of a tree model; the input joints of a closed-link model; the actuated joints of "
+      "a rigid loop). Made for one model.");
+  auto pd_init = [&pd](auto model_tag) {
+    using M = typename decltype(model_tag)::type;
+    pd.def(py::init<const M&, std::shared_ptr<const Trajectory>, bool, bool>(), py::arg("model"), py::arg("desired"),
+           py::arg("gravity_compensation") = false, py::arg("velocity_feedforward") = false, py::keep_alive<1, 2>());
+  };
+  pd_init(Tag<CompliantModel>{});
+  pd_init(Tag<SmallDeformationModel>{});
+  pd_init(Tag<ClosedLinkModel>{});
+  pd_init(Tag<RigidLoopModel>{});
+  auto gains = [&pd](const char* name, Eigen::VectorXd PDController::*member, const char* doc) {
+    pd.def_property(name, [member](const PDController& c) { return to_array(c.*member); },
+        [member, name](PDController& c, const Array& x) {
+          const std::string fn = std::string("PDController.") + name;
+          c.*member = sized_vector(x.obj, name, (c.*member).size(), fn);
+        }, doc);
+  };
+  gains("kp", &PDController::kp, "per motor (1/rad)");
+  gains("kv", &PDController::kv, "per motor (s/rad)");
+  gains("km", &PDController::km, "per motor: k_m");
+  gains("scale", &PDController::scale, "per motor: s (N for gear drive, else 1)");
+  pd.def_property_readonly("motors", [](const PDController& c) {
+        std::vector<std::string> out;
+        for (const auto& mc : c.motors().motors) out.push_back(mc.joint);
+        return out;
+      }, "the motors' joint names, in the desired trajectory's order");
+  py::class_<ComputedTorqueController, Controller, std::shared_ptr<ComputedTorqueController>> ct(m, "ComputedTorqueController",
+      "u = (M(q_m) (q_d_dd + kv (q_d_dot - q_m_dot) + kp (q_d - q_m)) + h) / s on the rigid robot with the rotors "
+      "(N^2 I_a added); fixed-base tree models.");
+  ct.def(py::init<const CompliantModel&, std::shared_ptr<const Trajectory>, double, double>(), py::arg("model"),
+         py::arg("desired"), py::arg("kp"), py::arg("kv"), py::keep_alive<1, 2>());
+  ct.def(py::init<const SmallDeformationModel&, std::shared_ptr<const Trajectory>, double, double>(), py::arg("model"),
+         py::arg("desired"), py::arg("kp"), py::arg("kv"), py::keep_alive<1, 2>());
+
+  // ---- simulate(): one per model -------------------------------------------------------------
+  const char* sim_doc =
+      "simulate(model, q0, v0, t, controller=None, options=None, **options): the model's forward dynamics from "
+      "its configuration q0 and velocity v0 at t[0], outputs at every t. controller: None (u = 0), a flexdyn "
+      "controller made for this model, a callable f(t, q, v) -> u or a constant array. options: a "
+      "SimulationOptions; keyword options override it. Returns a SimulationResult.";
+  m.def("simulate",
+        [](const CompliantModel& cm, const Array& q0, const Array& v0, const Array& t, const py::object& controller,
+           const py::object& options, const py::kwargs& kw) {
+          const SimulationOptions o = options_from(options, kw, "simulate");
+          const ControllerArg c(controller, cm.nu(), "simulate");
+          const VectorXd q = VectorArg(q0, "q0", "simulate").map(), v = VectorArg(v0, "v0", "simulate").map();
+          const VectorXd tt = VectorArg(t, "t", "simulate").map();
+          return run(c, [&] { return simulate(cm, q, v, tt, c.ptr, o); });
+        },
+        py::arg("model"), py::arg("q0"), py::arg("v0"), py::arg("t"), py::arg("controller") = py::none(),
+        py::arg("options") = py::none(), sim_doc);
+  m.def("simulate",
+        [](const SmallDeformationModel& sm, const Array& x0, const Array& xd0, const Array& t,
+           const py::object& controller, const py::object& options, const py::kwargs& kw) {
+          const SimulationOptions o = options_from(options, kw, "simulate");
+          const ControllerArg c(controller, sm.n(), "simulate");
+          const VectorXd x = VectorArg(x0, "x0", "simulate").map(), xd = VectorArg(xd0, "xd0", "simulate").map();
+          const VectorXd tt = VectorArg(t, "t", "simulate").map();
+          return run(c, [&] { return simulate(sm, x, xd, tt, c.ptr, o); });
+        },
+        py::arg("model"), py::arg("q0"), py::arg("v0"), py::arg("t"), py::arg("controller") = py::none(),
+        py::arg("options") = py::none(), sim_doc);
+  m.def("simulate",
+        [](const ClosedLinkModel& cl, const ClosedLinkState& x0, const Array& t, const py::object& controller,
+           const py::object& options, const py::kwargs& kw) {
+          check_closed_state(cl, x0, "simulate");
+          const SimulationOptions o = options_from(options, kw, "simulate");
+          const ControllerArg c(controller, cl.nu(), "simulate");
+          const VectorXd tt = VectorArg(t, "t", "simulate").map();
+          return run(c, [&] { return simulate(cl, x0, tt, c.ptr, o); });
+        },
+        py::arg("model"), py::arg("state"), py::arg("t"), py::arg("controller") = py::none(),
+        py::arg("options") = py::none(), "simulate(model, state, t, ...): a ClosedLinkModel from a ClosedLinkState.");
+  m.def("simulate",
+        [](const ClosedLinkModel& cl, const Array& q0, const Array& v0, const Array& t, const py::object& controller,
+           const py::object& options, const py::kwargs& kw) {
+          const SimulationOptions o = options_from(options, kw, "simulate");
+          const ControllerArg c(controller, cl.nu(), "simulate");
+          const VectorXd q = VectorArg(q0, "q0", "simulate").map(), v = VectorArg(v0, "v0", "simulate").map();
+          const VectorXd tt = VectorArg(t, "t", "simulate").map();
+          return run(c, [&] { return simulate(cl, q, v, tt, c.ptr, o); });
+        },
+        py::arg("model"), py::arg("q0"), py::arg("v0"), py::arg("t"), py::arg("controller") = py::none(),
+        py::arg("options") = py::none(), sim_doc);
+  m.def("simulate",
+        [](const RigidLoopModel& rl, const Array& q0, const Array& v0, const Array& t, const py::object& controller,
+           const py::object& options, const py::kwargs& kw) {
+          const SimulationOptions o = options_from(options, kw, "simulate");
+          const ControllerArg c(controller, rl.nu(), "simulate");
+          const VectorXd q = VectorArg(q0, "q0", "simulate").map(), v = VectorArg(v0, "v0", "simulate").map();
+          const VectorXd tt = VectorArg(t, "t", "simulate").map();
+          return run(c, [&] { return simulate(rl, q, v, tt, c.ptr, o); });
+        },
+        py::arg("model"), py::arg("q0"), py::arg("v0"), py::arg("t"), py::arg("controller") = py::none(),
+        py::arg("options") = py::none(), sim_doc);
+  m.def("simulate_prescribed",
+        [](const SmallDeformationModel& sm, const Trajectory& motion, const Array& x0, const Array& xd0, const Array& t,
+           const py::object& options, const py::kwargs& kw) {
+          const char* fn = "simulate_prescribed";
+          const SimulationOptions o = options_from(options, kw, fn);
+          const VectorXd x = VectorArg(x0, "x0", fn).map(), xd = VectorArg(xd0, "xd0", fn).map();
+          const VectorXd tt = VectorArg(t, "t", fn).map();
+          py::gil_scoped_release release;
+          return simulate_prescribed(sm, motion, x, xd, tt, o);
+        },
+        py::arg("model"), py::arg("motion"), py::arg("q0"), py::arg("v0"), py::arg("t"), py::arg("options") = py::none(),
+        "Seed ch. 7 on the small-deformation model: the motors follow `motion` exactly and the deformations are "
+        "integrated from (q0, v0) = (x0, xd0); u holds the motor inputs that make them follow (inverse dynamics). "
+        "Returns a SimulationResult.");
+}
+
+}  // namespace flexdyn_py

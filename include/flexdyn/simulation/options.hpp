@@ -1,0 +1,54 @@
+// The options of every simulation (simulation/simulate.hpp), for every model: one type, its
+// defaults written here once (the Python class flexdyn.SimulationOptions binds this struct).
+#pragma once
+#include <string>
+
+#include "flexdyn/closed_chain/rigid_loop_data.hpp"
+
+namespace flexdyn {
+
+struct SimulationOptions {
+  /// CVODE BDF (adaptive, variable order, Newton iteration), IDA BDF (the same system in residual
+  /// form; the DAE path of rigid loops), RK4 (classical fixed step, cubic Hermite dense output),
+  /// Newmark-beta (implicit fixed step on the second-order form; systems without quaternions).
+  enum class Method { CvodeBdf, IdaBdf, RK4, NewmarkBeta };
+  /// The Newton matrix's Jacobian: forward-mode autodiff (Dual, compressed to the system's
+  /// structure) or the solver's difference quotients.
+  enum class Jacobian { Autodiff, FiniteDifference };
+  /// ReducedBand (default): the position corrections are eliminated first (the system's
+  /// second-order structure) and the rates' system, half the size, is kept in compact
+  /// block-banded storage (one 7 x 7 block per joint and neighbour) and factored by block LU;
+  /// models without that structure fall back to Dense (or Sparse for closed links). Band and
+  /// Dense: SUNDIALS' direct solvers on the whole Newton system. Sparse: KLU (SuiteSparse) on the
+  /// compressed-sparse-column Newton matrix, for graphs whose Jacobian is sparse but not narrowly
+  /// banded (closed chains).
+  enum class LinearSolver { ReducedBand, Band, Dense, Sparse };
+
+  Method method = Method::CvodeBdf;
+  double rtol = 1e-8;       ///< relative tolerance (CVODE, IDA)
+  double atol = 1e-10;      ///< absolute tolerance of the positions (m, rad)
+  double rate_atol = -1;    ///< absolute tolerance of the rates (m/s, rad/s); < 0: atol
+  double step = 5e-5;       ///< fixed step of RK4 and Newmark-beta (s)
+  double max_step = 0;      ///< largest adaptive step (0: unlimited)
+  long max_steps = 500000;  ///< per output interval (CVODE, IDA) or in total (fixed step)
+  Jacobian jacobian = Jacobian::Autodiff;
+  LinearSolver linear_solver = LinearSolver::ReducedBand;
+  bool backlash_events = false;  ///< record backlash contact and separation (compliant models)
+  double newmark_beta = 0.25, newmark_gamma = 0.5;  ///< average acceleration
+  // rigid loops (RigidLoopModel)
+  bool project = true;      ///< project q and v onto the constraints after every step (not with IDA)
+  LoopOptions loop;         ///< assembly tolerances, and the Baumgarte terms of the constrained dynamics
+};
+
+/// "cvode" ("cvode_bdf", "bdf"), "ida", "rk4", "newmark" ("newmark_beta"); ArgumentError otherwise.
+SimulationOptions::Method simulation_method_from_string(const std::string& s);
+/// "autodiff", "finite_difference".
+SimulationOptions::Jacobian simulation_jacobian_from_string(const std::string& s);
+/// "reduced_band", "band", "dense", "sparse".
+SimulationOptions::LinearSolver simulation_linear_solver_from_string(const std::string& s);
+/// The names above, for printing.
+const char* to_string(SimulationOptions::Method m);
+const char* to_string(SimulationOptions::Jacobian j);
+const char* to_string(SimulationOptions::LinearSolver s);
+
+}  // namespace flexdyn
