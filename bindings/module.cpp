@@ -450,6 +450,9 @@ PYBIND11_MODULE(_core, m) {
               throw ArgumentError("Model.friction must have size nv = " + std::to_string(mo.nv) + ", got " + std::to_string(val.size()));
             mo.friction = val;
           })
+      .def_property_readonly("warnings", [](const Model& mo) { return mo.warnings; },
+          "what the loader accepted but you should read (e.g. physically inconsistent URDF inertias), "
+          "one message per item naming file, line, link and values")
       .def("create_data", [](const Model& mo) { return Data(mo); })
       .def("joint_id", &Model::joint_id, py::arg("name"))
       .def("frame_id", [](const Model& mo, const std::string& n) { return mo.frame_id(n, FrameType::Body); },
@@ -1736,12 +1739,41 @@ PYBIND11_MODULE(_core, m) {
   m.def("load_compliant_urdf_string", &load_compliant_urdf_string, py::arg("xml"),
         py::arg("floating_base") = false, py::arg("source_name") = "<string>");
 
-  m.def("load_urdf", [](const py::object& path, bool fb) {
-          return load_urdf(py::str(py::module_::import("os").attr("fspath")(path)).cast<std::string>(), fb);
-        }, py::arg("path"), py::arg("floating_base") = false,
-        "Loads a URDF file (joint order and layout as Pinocchio's parser).");
-  m.def("load_urdf_string", &load_urdf_string, py::arg("xml"), py::arg("floating_base") = false,
-        py::arg("source_name") = "<string>");
+  {  // URDF loading: strict / repair keywords, and each of Model.warnings as a Python UserWarning
+    auto urdf_options = [](bool strict, const py::object& repair) {
+      UrdfOptions o;
+      o.strict = strict;
+      if (!repair.is_none()) {
+        if (!py::isinstance<py::str>(repair))
+          throw ArgumentError("load_urdf: repair must be None or a string ('clamp'), got " +
+                              py::repr(repair).cast<std::string>());
+        o.repair = inertia_repair_from_name(repair.cast<std::string>());
+      }
+      return o;
+    };
+    auto emit_warnings = [](const Model& mo) {
+      for (const auto& w : mo.warnings)
+        if (PyErr_WarnEx(PyExc_UserWarning, w.c_str(), 1) < 0) throw py::error_already_set();
+    };
+    m.def("load_urdf", [=](const py::object& path, bool fb, bool strict, const py::object& repair) {
+          Model mo = load_urdf(py::str(py::module_::import("os").attr("fspath")(path)).cast<std::string>(), fb,
+                               urdf_options(strict, repair));
+          emit_warnings(mo);
+          return mo;
+        }, py::arg("path"), py::arg("floating_base") = false, py::arg("strict") = false,
+        py::arg("repair") = py::none(),
+        "Loads a URDF file (joint order and layout as Pinocchio's parser). strict=True refuses physically "
+        "inconsistent inertias (UrdfError) instead of warning; repair='clamp' makes them consistent (see "
+        "InertiaRepair::Clamp in io/urdf.hpp). Each of model.warnings is also issued as a UserWarning.");
+    m.def("load_urdf_string", [=](const std::string& xml, bool fb, const std::string& source, bool strict,
+                                  const py::object& repair) {
+          Model mo = load_urdf_string(xml, fb, source, urdf_options(strict, repair));
+          emit_warnings(mo);
+          return mo;
+        }, py::arg("xml"), py::arg("floating_base") = false, py::arg("source_name") = "<string>",
+        py::arg("strict") = false, py::arg("repair") = py::none(),
+        "Loads a URDF from its XML text (source_name names it in errors and warnings); options as load_urdf.");
+  }
 
   m.def("rnea",
       [](const Model& mo, Data& d, const py::object& q_, const py::object& v_, const py::object& a_,

@@ -8,12 +8,18 @@
 #include <tinyxml.h>
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <random>
 #include <regex>
+#include <set>
 #include <sstream>
 #include <urdf_parser/urdf_parser.h>
+
+#include "flexdyn/model/configuration.hpp"
+#include "flexdyn/model/joint_motion.hpp"
 
 namespace flexdyn {
 namespace {
@@ -32,6 +38,48 @@ std::mutex& console_mutex() {
   return m;
 }
 
+// Thresholds of the inertia checks (documented in io/urdf.hpp).
+constexpr double kRoundOff = 1e-9;         ///< relative to the largest principal moment
+constexpr double kRoundOffLength = 1e-6;   ///< m: the link's mass at this distance is round-off
+constexpr double kRepairFloor = 1e-3;      ///< s_min / max_k s_k of InertiaRepair::Clamp
+constexpr double kSingular = 1e-10;        ///< articulated / composite inertia below this: singular
+constexpr unsigned kCheckSeed = 20240613;  ///< configurations of the singularity check
+
+/// Principal moments and axes of a rotational inertia (moments ascending).
+struct Principal {
+  Vector3<double> moments;
+  Matrix3<double> axes;
+  explicit Principal(const Matrix3<double>& I) {
+    const Eigen::SelfAdjointEigenSolver<Matrix3<double>> es(I);
+    moments = es.eigenvalues();
+    axes = es.eigenvectors();
+  }
+};
+
+/// Principal moments below this are round-off (see io/urdf.hpp).
+double round_off(const Vector3<double>& moments, double mass) {
+  return kRoundOff * moments.cwiseAbs().maxCoeff() + mass * kRoundOffLength * kRoundOffLength;
+}
+
+std::string moments_list(const Vector3<double>& m) {
+  std::ostringstream os;
+  os << "principal moments " << m[0] << ", " << m[1] << ", " << m[2] << " kg m^2";
+  return os.str();
+}
+std::string moments_text(const Vector3<double>& m) { return "(" + moments_list(m) + ")"; }
+
+/// InertiaRepair::Clamp: second moments s_k = tr/2 - l_k raised to s_min, l'_k = sum(s') - s'_k.
+Matrix3<double> clamp_second_moments(const Principal& p) {
+  const Vector3<double> s = Vector3<double>::Constant(p.moments.sum() / 2) - p.moments;
+  const double s_min = kRepairFloor * std::max(0.0, s.maxCoeff());
+  const Vector3<double> s_clamped = s.cwiseMax(s_min);
+  const Vector3<double> l = Vector3<double>::Constant(s_clamped.sum()) - s_clamped;
+  const Matrix3<double> I = p.axes * l.asDiagonal() * p.axes.transpose();
+  return (I + I.transpose()) / 2;
+}
+
+bool is_zero(const Inertia& Y) { return Y.mass == 0 && Y.I_c.isZero(0); }
+
 /// Line numbers of the <link> and <joint> elements, by name.
 struct XmlLines {
   std::map<std::string, int> link, joint;
@@ -39,10 +87,14 @@ struct XmlLines {
 
 class UrdfBuilder {
  public:
-  UrdfBuilder(const std::string& source, const XmlLines& lines) : source_(source), lines_(lines) {}
+  UrdfBuilder(const std::string& source, const XmlLines& lines, const UrdfOptions& options)
+      : source_(source), lines_(lines), options_(options) {}
 
   [[noreturn]] void fail_link(const std::string& link, const std::string& what) const {
     throw UrdfError(where("link", link, lines_.link) + ": " + what);
+  }
+  void warn_link(const std::string& link, const std::string& what) {
+    warnings_.push_back(where("link", link, lines_.link) + ": " + what);
   }
   [[noreturn]] void fail_joint(const std::string& joint, const std::string& what) const {
     throw UrdfError(where("joint", joint, lines_.joint) + ": " + what);
@@ -57,11 +109,14 @@ class UrdfBuilder {
     if (floating_base) {
       root_joint = model.add_joint(0, JointModelTpl<double>::make(JointType::FreeFlyer, Vector3<double>::UnitZ()),
                                    SE3(), "root_joint");
+      moving_link_[root_joint] = root->name;
     }
     append_link_inertia(model, *root, root_joint, SE3());
     const int root_frame = add_frame(model, root->name, root_joint, 0, SE3(), FrameType::Body);
     for (const auto& child : root->child_links) visit(model, *child, root_joint, root_frame, SE3());
-    check_massless_bodies(model, urdf);
+    check_bodies(model);
+    check_articulated_inertias(model);
+    model.warnings = warnings_;
     return model;
   }
 
@@ -95,9 +150,9 @@ class UrdfBuilder {
     return model.add_frame(f);
   }
 
-  /// The link's inertia in its own frame, after checking it is physical. A link moved by a
-  /// joint needs a positive-definite rotational inertia; others may be point masses or empty.
-  Inertia link_inertia(const urdf::Link& link, bool moving) const {
+  /// The link's inertia in its own frame. Non-finite values and negative masses are errors;
+  /// a physically inconsistent inertia is a warning (an error when strict), repaired on request.
+  Inertia link_inertia(const urdf::Link& link) {
     const urdf::Inertial& in = *link.inertial;
     const double values[] = {in.mass, in.ixx, in.ixy, in.ixz, in.iyy, in.iyz, in.izz};
     for (double x : values)
@@ -105,30 +160,52 @@ class UrdfBuilder {
     if (in.mass < 0) fail_link(link.name, "negative mass " + std::to_string(in.mass) + " kg");
     Matrix3<double> I;
     I << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
-    const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Matrix3<double>>(I).eigenvalues();
-    const double scale = std::max(1e-300, ev.cwiseAbs().maxCoeff());
-    const double tol = 1e-9 * scale;
-    std::ostringstream evs;
-    evs << "(principal moments " << ev[0] << ", " << ev[1] << ", " << ev[2] << " kg m^2)";
-    if (moving && !(ev[0] > 0))
-      fail_link(link.name, "rotational inertia of a link moved by joint '" + link.parent_joint->name +
-                               "' must be positive definite " + evs.str());
-    if (ev[0] < -tol) fail_link(link.name, "rotational inertia is not positive semi-definite " + evs.str());
-    if (ev[0] + ev[1] < ev[2] - tol)
-      fail_link(link.name, "rotational inertia violates the triangle inequality I1 + I2 >= I3 " + evs.str());
+    const Principal p(I);
+    const Vector3<double>& ev = p.moments;
+    const double tol = round_off(ev, in.mass);
+    std::string problem;
+    bool repairable = true;
+    if (ev[0] < -tol) {
+      problem = "rotational inertia is not positive semi-definite";
+      not_psd_links_.insert(link.name);
+    } else if (ev[0] + ev[1] < ev[2] - tol) {
+      problem = "rotational inertia violates the triangle inequality I1 + I2 >= I3";
+    } else if (in.mass == 0 && ev[2] > tol) {
+      problem = "has zero mass but a rotational inertia, which a body without mass cannot have";
+      repairable = false;
+    }
+    if (!problem.empty()) {
+      const std::string what = problem + " " + moments_text(ev);
+      if (options_.strict) fail_link(link.name, what + "; strict loading refuses physically inconsistent inertias");
+      if (options_.repair == InertiaRepair::Clamp && repairable) {
+        I = clamp_second_moments(p);
+        not_psd_links_.erase(link.name);
+        warn_link(link.name, what + "; repaired (clamp) to " + moments_text(Principal(I).moments));
+      } else {
+        warn_link(link.name, what + "; kept as written");
+      }
+    }
     const SE3 X = to_se3(in.origin);
     return Inertia(in.mass, X.p, X.R * I * X.R.transpose());
   }
 
-  void append_link_inertia(Model& model, const urdf::Link& link, int joint, const SE3& placement,
-                           bool moving = false) {
+  /// Attaches the link's inertia (if any) to the body of `joint`, and remembers what the link is.
+  void append_link_inertia(Model& model, const urdf::Link& link, int joint, const SE3& placement) {
+    body_links_[joint].push_back(link.name);
     if (!link.inertial) {
-      if (moving)
-        fail_link(link.name, "has no <inertial>, but joint '" + link.parent_joint->name +
-                                 "' moves it (give it a mass and an inertia)");
+      link_text_[link.name] = "has no <inertial>";
       return;
     }
-    model.append_body(joint, link_inertia(link, moving), placement);
+    const Inertia Y = link_inertia(link);
+    std::ostringstream os;
+    if (is_zero(Y)) {
+      os << "has zero mass and no rotational inertia";
+    } else {
+      os << "has mass " << Y.mass << " kg and " << moments_list(Principal(Y.I_c).moments);
+      inertial_links_.insert(link.name);
+    }
+    link_text_[link.name] = os.str();
+    model.append_body(joint, Y, placement);
   }
 
   void visit(Model& model, const urdf::Link& link, int parent_joint, int parent_frame,
@@ -177,7 +254,7 @@ class UrdfBuilder {
           fail_joint(uj.name, "<limit> lower = " + std::to_string(uj.limits->lower) + " exceeds upper = " +
                                   std::to_string(uj.limits->upper));
         link_placement = SE3();
-        append_link_inertia(model, link, joint, SE3(), true);
+        append_link_inertia(model, link, joint, SE3());
         break;
       }
       case urdf::Joint::PLANAR:
@@ -189,24 +266,110 @@ class UrdfBuilder {
     for (const auto& child : link.child_links) visit(model, *child, joint, body_frame, link_placement);
   }
 
-  /// A moving joint whose subtree carries no mass makes the mass matrix singular.
-  void check_massless_bodies(const Model& model, const urdf::ModelInterface&) const {
-    std::vector<double> subtree(static_cast<std::size_t>(model.njoints), 0.0);
-    for (int i = model.njoints - 1; i > 0; --i) {
-      subtree[i] += model.inertias[i].mass;
-      subtree[model.parents[i]] += subtree[i];
-    }
+  /// A body moved by a joint (its link and the links fixed to it) needs a positive
+  /// semi-definite rotational inertia: otherwise its kinetic energy is negative for some motions.
+  void check_bodies(const Model& model) const {
     for (int i = 1; i < model.njoints; ++i) {
-      if (subtree[i] > 0) continue;
-      const std::string link = moving_link_.count(i) ? moving_link_.at(i) : model.names[i];
-      fail_link(link, "has zero mass, nor does anything it carries, but joint '" + model.names[i] +
-                          "' moves it: the mass matrix would be singular");
+      const Inertia& Y = model.inertias[i];
+      const Vector3<double> ev = Principal(Y.I_c).moments;
+      if (!(ev[0] < -round_off(ev, Y.mass))) continue;
+      std::string link = moving_link_.at(i);
+      for (const auto& l : body_links_.at(i))
+        if (not_psd_links_.count(l)) { link = l; break; }
+      fail_link(link, "the body that joint '" + model.names[i] +
+                          "' moves (this link and the links fixed to it) has a rotational inertia that is not "
+                          "positive semi-definite " + moments_text(ev) +
+                          ": its kinetic energy would be negative for some motions, where the algorithms need "
+                          "positive definite inertias; load with repair (InertiaRepair::Clamp, Python "
+                          "repair=\"clamp\") to make the link consistent");
     }
+  }
+
+  /// Joints about which the articulated-body inertia I^A (RBDA section 7.3, the backward pass of
+  /// ABA) is singular at q: D = S^T I^A S, compared with the same projection of the composite
+  /// inertia I^C of the joint's subtree (I^A <= I^C), is below kSingular. A singular joint is then
+  /// treated as locked, so its ancestors are judged on their own.
+  static std::vector<int> singular_joints(const Model& model, const VectorX<double>& q) {
+    const int n = model.njoints;
+    AlignedVector<Matrix6<double>> IA(static_cast<std::size_t>(n)), IC(static_cast<std::size_t>(n));
+    for (int i = 1; i < n; ++i) IA[i] = IC[i] = model.inertias[i].matrix();
+    std::vector<int> singular;
+    for (int i = n - 1; i > 0; --i) {
+      const auto& jm = model.joints[i];
+      const int parent = model.parents[i];
+      if (jm.type == JointType::FreeFlyer) {
+        // I^A must be positive definite; compared with I^C after scaling I^C to a unit diagonal.
+        const Vector6<double> d = IC[i].diagonal();
+        bool ok = (d.array() > 0).all();
+        if (ok) {
+          const Vector6<double> w = d.cwiseSqrt().cwiseInverse();
+          const Matrix6<double> A = w.asDiagonal() * IA[i] * w.asDiagonal();
+          ok = Eigen::SelfAdjointEigenSolver<Matrix6<double>>(A, Eigen::EigenvaluesOnly).eigenvalues()[0] > kSingular;
+        }
+        if (!ok) singular.push_back(i);
+        continue;  // a free flyer passes no inertia to its parent (see aba.hpp)
+      }
+      const Vector6<double> U = matrix_times_subspace(jm, IA[i]);
+      const double D = joint_project(jm, U);
+      const double scale = joint_project(jm, Vector6<double>(matrix_times_subspace(jm, IC[i])));
+      const bool ok = scale > 0 && D > kSingular * scale;
+      if (!ok) singular.push_back(i);
+      if (parent == 0) continue;
+      const SE3 X = joint_transform(jm, model.placements[i], q);
+      const Matrix6<double> Ia = ok ? Matrix6<double>(IA[i] - U * U.transpose() / D) : IA[i];
+      IA[parent] += transform_inertia_matrix(X, Ia);
+      IC[parent] += transform_inertia_matrix(X, IC[i]);
+    }
+    std::reverse(singular.begin(), singular.end());
+    return singular;
+  }
+
+  /// A joint that moves no mass or inertia its own motion could act on makes ABA divide by zero
+  /// and the mass matrix singular: checked at two random configurations (a joint singular at
+  /// only one of them meets a kinematic singularity there, which is not a modelling error).
+  void check_articulated_inertias(const Model& model) const {
+    if (model.nv == 0) return;
+    std::mt19937 rng(kCheckSeed);
+    std::vector<int> bad = singular_joints(model, random_configuration(model, rng));
+    if (bad.empty()) return;
+    const std::vector<int> again = singular_joints(model, random_configuration(model, rng));
+    std::vector<int> both;
+    std::set_intersection(bad.begin(), bad.end(), again.begin(), again.end(), std::back_inserter(both));
+    if (both.empty()) return;
+    const int i = both.front();
+    const std::string& link = moving_link_.at(i);
+    bool carries = false;
+    for (int k = i + 1; k < model.njoints && !carries; ++k) {
+      const auto& path = model.supports[k];
+      carries = std::find(path.begin(), path.end(), i) != path.end() && !is_zero(model.inertias[k]);
+    }
+    for (const auto& l : body_links_.at(i))
+      if (l != link && inertial_links_.count(l)) carries = true;
+    const bool own = inertial_links_.count(link) > 0;
+    const char* what_it_carries = carries ? ", and what it carries does not make up for it"
+                                  : own   ? ", and carries nothing"
+                                          : ", nor does anything it carries";
+    std::string what = link_text_.at(link) + what_it_carries + ": joint '" + model.names[i] +
+                       "' moves no mass or inertia that its own motion could act on, so the articulated-body "
+                       "inertia about it is singular: ABA would divide by zero and the mass matrix of CRBA would "
+                       "not be invertible; give the link a mass and an inertia";
+    if (both.size() > 1) {
+      what += " (singular about " + std::to_string(both.size()) + " joints in all:";
+      for (std::size_t k = 1; k < both.size() && k <= 6; ++k) what += " '" + model.names[both[k]] + "'";
+      what += both.size() > 7 ? " ...)" : ")";
+    }
+    fail_link(link, what);
   }
 
   std::string source_;
   const XmlLines& lines_;
-  std::map<int, std::string> moving_link_;
+  UrdfOptions options_;
+  std::vector<std::string> warnings_;
+  std::map<int, std::string> moving_link_;               ///< the link a moving joint moves, by joint
+  std::map<int, std::vector<std::string>> body_links_;   ///< the links of each joint's body
+  std::map<std::string, std::string> link_text_;         ///< "has no <inertial>", "has mass ...", by link
+  std::set<std::string> not_psd_links_;                  ///< links left with a non-PSD inertia
+  std::set<std::string> inertial_links_;                 ///< links with a mass or a rotational inertia
 };
 
 XmlLines check_xml(const std::string& xml, const std::string& source) {
@@ -249,7 +412,14 @@ std::string describe_urdfdom_failure(const std::string& source, const XmlLines& 
 
 }  // namespace
 
-Model load_urdf_string(const std::string& xml, bool floating_base, const std::string& source) {
+InertiaRepair inertia_repair_from_name(const std::string& name) {
+  if (name == "none") return InertiaRepair::None;
+  if (name == "clamp") return InertiaRepair::Clamp;
+  throw ArgumentError("unknown inertia repair '" + name + "' (choices: 'none', 'clamp')");
+}
+
+Model load_urdf_string(const std::string& xml, bool floating_base, const std::string& source,
+                       const UrdfOptions& options) {
   const XmlLines lines = check_xml(xml, source);
   urdf::ModelInterfaceSharedPtr parsed;
   std::vector<std::string> log;
@@ -267,7 +437,7 @@ Model load_urdf_string(const std::string& xml, bool floating_base, const std::st
   }
   // urdfdom may log an error (e.g. an unparsable <inertial>) and still return a model
   if (!parsed || !log.empty()) throw UrdfError(describe_urdfdom_failure(source, lines, log));
-  UrdfBuilder builder(source, lines);
+  UrdfBuilder builder(source, lines, options);
   try {
     return builder.build(*parsed, floating_base);
   } catch (const UrdfError&) {
@@ -288,8 +458,8 @@ std::string read_urdf_file(const std::string& path) {
   return ss.str();
 }
 
-Model load_urdf(const std::string& path, bool floating_base) {
-  return load_urdf_string(read_urdf_file(path), floating_base, path);
+Model load_urdf(const std::string& path, bool floating_base, const UrdfOptions& options) {
+  return load_urdf_string(read_urdf_file(path), floating_base, path, options);
 }
 
 }  // namespace flexdyn

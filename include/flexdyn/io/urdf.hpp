@@ -6,8 +6,29 @@
 //    body and a fixed_joint frame and a body frame are added;
 //  - "continuous" joints are revolute_unbounded (q = [cos, sin]);
 //  - floating_base = true adds a free-flyer joint "root_joint" under the root link.
+//
+// Inertias. Every URDF that urdfdom parses is accepted when the algorithms can
+// handle it. A link's inertia that is physically inconsistent (rotational
+// inertia not positive semi-definite, principal moments violating the triangle
+// inequality I1 + I2 >= I3, or a rotational inertia without mass) is reported in
+// Model::warnings, and kept as written unless UrdfOptions::repair says otherwise;
+// UrdfOptions::strict refuses it instead. Links without <inertial> and massless
+// links are fine wherever the bodies below them keep the articulated inertia
+// positive definite.
+//
 // Every failure raises UrdfError naming the file and, where there is one, the
-// link or joint and its line in the file.
+// link or joint and its line in the file. Failures that no option turns into a
+// warning, because the model could not be simulated:
+//  - a non-finite number or a negative mass in an <inertial>;
+//  - a body moved by a joint (a link and the links fixed to it) whose rotational
+//    inertia is not positive semi-definite beyond round-off: its kinetic energy
+//    would be negative for some motions (repair makes it consistent);
+//  - a joint about which the articulated-body inertia is singular, because the
+//    links it moves carry no mass or inertia that its own motion could act on
+//    (e.g. a massless leaf link, or a massless link between two coaxial joints):
+//    ABA would divide by zero and the mass matrix would be singular.
+// Round-off: a principal moment or triangle defect counts only beyond
+// 1e-9 of the largest principal moment plus mass * (1 um)^2.
 #pragma once
 #include <string>
 
@@ -15,14 +36,44 @@
 
 namespace flexdyn {
 
+/// What the loader does with a link whose inertia is physically inconsistent.
+enum class InertiaRepair {
+  /// Keep the inertia as written (it is listed in Model::warnings).
+  None,
+  /// Clamp the link's second moments of mass. With principal moments l1, l2, l3 (axes R),
+  /// the second moments along the principal axes are s_k = (l1 + l2 + l3)/2 - l_k (they
+  /// are m * variance of the mass distribution, and a physical body has s_k >= 0, which is
+  /// the triangle inequality). Each s_k is raised to at least s_min = 1e-3 * max_k s_k
+  /// (a plate about 3 % as thick as it is wide), and the inertia becomes
+  /// R diag(l'_k) R^T with l'_k = s'_1 + s'_2 + s'_3 - s'_k. Hence: the largest principal
+  /// moment is kept, the two smaller ones are raised by the same amount, the result is
+  /// positive definite and satisfies I1 + I2 > I3 (when no s_k is positive, e.g. a negative
+  /// definite inertia, the link becomes a point mass). Mass, centre of mass and axes are kept;
+  /// consistent links (including point masses and massless links) are left as written.
+  /// A link with zero mass but a rotational inertia is reported, not changed.
+  Clamp,
+};
+
+/// Options of the URDF loader; the defaults accept every model the algorithms can handle.
+struct UrdfOptions {
+  /// Refuse physically inconsistent inertias (UrdfError) instead of listing them in
+  /// Model::warnings. The file is checked as written, whatever `repair` says.
+  bool strict = false;
+  /// Repair of physically inconsistent inertias (each repair is still listed in the warnings).
+  InertiaRepair repair = InertiaRepair::None;
+};
+
+/// The repair named `name` ("none" or "clamp"); ArgumentError naming the choices otherwise.
+InertiaRepair inertia_repair_from_name(const std::string& name);
+
 /// Loads the URDF file at `path`.
-Model load_urdf(const std::string& path, bool floating_base = false);
+Model load_urdf(const std::string& path, bool floating_base = false, const UrdfOptions& options = UrdfOptions());
 
 /// The text of a URDF file; UrdfError naming the path when it cannot be read.
 std::string read_urdf_file(const std::string& path);
 
-/// Loads a URDF from its XML text; `source_name` is used in error messages.
+/// Loads a URDF from its XML text; `source_name` is used in error messages and warnings.
 Model load_urdf_string(const std::string& xml, bool floating_base = false,
-                       const std::string& source_name = "<string>");
+                       const std::string& source_name = "<string>", const UrdfOptions& options = UrdfOptions());
 
 }  // namespace flexdyn

@@ -44,6 +44,10 @@ struct ModelTpl {
   VectorX<S> lower_position_limit, upper_position_limit;  // nq
   VectorX<S> velocity_limit, effort_limit, damping, friction;  // nv
 
+  /// What the loader accepted but the user should read (e.g. physically inconsistent inertias
+  /// in a URDF), one message per item, naming the file, line, link and values.
+  std::vector<std::string> warnings;
+
   ModelTpl() {
     FrameTpl<S> f;
     f.name = "universe";
@@ -178,6 +182,7 @@ struct ModelTpl {
     m.effort_limit = effort_limit.template cast<T>();
     m.damping = damping.template cast<T>();
     m.friction = friction.template cast<T>();
+    m.warnings = warnings;
     return m;
   }
 

@@ -47,8 +47,6 @@ def test_malformed_xml_names_file_and_line(tmp_path):
     (robot(joint("j1", "revolute", "l1") + link("l1", -1)), r"link 'l1'.*negative mass"),
     (robot(joint("j1", "revolute", "l1") + link("l1", 1, GOOD_INERTIA.replace('ixy="0"', 'ixy="0.5"'))),
      r"link 'l1'.*positive definite"),
-    (robot(joint("j1", "revolute", "l1") + link("l1", 1, GOOD_INERTIA.replace('izz="0.1"', 'izz="0.5"'))),
-     r"link 'l1'.*triangle inequality"),
     (robot(joint("p", "planar", "l1") + link("l1", 1)), r"joint 'p'.*planar"),
     (robot(joint("z", "revolute", "l1", axis="0 0 0") + link("l1", 1)), r"joint 'z'.*axis"),
 ])
@@ -56,6 +54,17 @@ def test_bad_urdf_raises_named_error(xml, pattern):
     with pytest.raises(flexdyn.UrdfError, match=pattern):
         flexdyn.load_urdf_string(xml, source_name="t.urdf")
     assert issubclass(flexdyn.UrdfError, flexdyn.Error)
+
+
+def test_inconsistent_inertia_is_a_warning_and_strict_refuses_it():
+    # a violated triangle inequality is a warning (the algorithms handle it), an error when strict
+    xml = robot(joint("j1", "revolute", "l1") + link("l1", 1, GOOD_INERTIA.replace('izz="0.1"', 'izz="0.5"')))
+    pattern = r"t\.urdf:5: link 'l1'.*triangle inequality"
+    with pytest.warns(UserWarning, match=pattern):
+        m = flexdyn.load_urdf_string(xml, source_name="t.urdf")
+    assert len(m.warnings) == 1
+    with pytest.raises(flexdyn.UrdfError, match=pattern):
+        flexdyn.load_urdf_string(xml, source_name="t.urdf", strict=True)
 
 
 def test_wrong_sizes_and_nan_are_value_errors(arm):
