@@ -124,6 +124,9 @@ void expose_model(py::module_& m) {
             mo.gravity.tail<3>().setZero();
           },
           "gravity acceleration in the world frame (m/s^2), default (0, 0, -9.81)")
+      .def_property_readonly("warnings", [](const Model& mo) { return mo.warnings; },
+          "what the loader accepted but you should read (e.g. physically inconsistent URDF inertias), "
+          "one message per item naming file, line, link and values")
       .def("create_data", [](const Model& mo) { return Data(mo); }, "A new Data for this model.")
       .def("joint_id", &Model::joint_id, py::arg("name"), "Joint index by name (ModelError if there is none).")
       .def("frame_id", [](const Model& mo, const std::string& n) { return mo.frame_id(n, FrameType::Body); },
