@@ -61,6 +61,7 @@ add_library(flexdyn
   src/simulation/rigid_loop_simulation.cpp
   src/simulation/integrators/integrate.cpp
   src/simulation/integrators/cvode.cpp
+  src/simulation/integrators/schur_band_solver.cpp
   src/simulation/integrators/block_band_lu.cpp
   src/simulation/integrators/ida.cpp
   src/simulation/integrators/fixed_step.cpp

@@ -16,8 +16,27 @@ pybind11_add_module(_core
   expose_analysis.cpp
   expose_io.cpp)
 target_link_libraries(_core PRIVATE flexdyn::flexdyn)
+
+# Type stubs (_core.pyi) generated from the built module by pybind11-stubgen, shipped beside it with
+# py.typed, so that type checkers and editors see every function's signature and docstring.
+execute_process(COMMAND "${Python_EXECUTABLE}" -c "import pybind11_stubgen" RESULT_VARIABLE _fd_no_stubgen
+                OUTPUT_QUIET ERROR_QUIET)
+if(_fd_no_stubgen EQUAL 0)
+  set(_fd_stub_dir ${CMAKE_CURRENT_BINARY_DIR}/stubs)
+  add_custom_command(TARGET _core POST_BUILD
+    COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=$<TARGET_FILE_DIR:_core>
+            "${Python_EXECUTABLE}" -m pybind11_stubgen _core -o ${_fd_stub_dir} --numpy-array-remove-parameters
+            --ignore-invalid-expressions ".*" --exit-code
+    COMMENT "flexdyn: type stubs _core.pyi (pybind11-stubgen)" VERBATIM)
+  set(FLEXDYN_STUBS ${_fd_stub_dir}/_core.pyi)
+else()
+  message(WARNING "flexdyn: pybind11-stubgen not found (pip install pybind11-stubgen): no type stubs")
+endif()
 if(SKBUILD)
   install(TARGETS _core LIBRARY DESTINATION flexdyn COMPONENT python)
+  if(FLEXDYN_STUBS)
+    install(FILES ${FLEXDYN_STUBS} ${PROJECT_SOURCE_DIR}/python/flexdyn/py.typed DESTINATION flexdyn COMPONENT python)
+  endif()
   # the shipped robot models, for the experiments (flexdyn.models_dir())
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/models/ DESTINATION flexdyn/models COMPONENT python FILES_MATCHING PATTERN "*.urdf")
 else()

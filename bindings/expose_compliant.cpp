@@ -77,42 +77,6 @@ void expose_compliant(py::module_& m) {
       }, py::arg("joint"), "translational and rotational deformation of a rigid-model joint index, from the last call");
 
   py::class_<CompliantModel>(m, "CompliantModel",
-      "A robot with compliant joints: the rigid model plus per-joint CompliantJointParams.")
-      .def(py::init([](const Model& rigid, const py::dict& spec) {
-             std::vector<bool> is(static_cast<std::size_t>(rigid.njoints), false);
-             std::vector<CompliantJointParams> par(static_cast<std::size_t>(rigid.njoints));
-             for (const auto& kv : spec) {
-               const int j = rigid.joint_id(kv.first.cast<std::string>());
-               is[j] = true;
-               par[j] = kv.second.cast<CompliantJointParams>();
-             }
-             return CompliantModel(rigid, is, par);
-           }),
-           py::arg("rigid"), py::arg("compliance"),
-           "compliance: {joint name: CompliantJointParams} for the compliant joints; others stay rigid")
-      .def_property_readonly("rigid", [](const CompliantModel& c) { return c.rigid; })
-      .def_property_readonly("augmented", [](const CompliantModel& c) { return c.augmented; })
-      .def_property_readonly("nq", &CompliantModel::nq)
-      .def_property_readonly("nv", &CompliantModel::nv)
-      .def_property_readonly("nu", &CompliantModel::nu)
-      .def("params", [](const CompliantModel& c, const std::string& joint) {
-        const int j = c.rigid.joint_id(joint);
-        if (!c.compliant[j]) throw ModelError("joint '" + joint + "' is rigid");
-        return c.params[j];
-      }, py::arg("joint"))
-      .def_property_readonly("compliant_joints", [](const CompliantModel& c) {
-        std::vector<std::string> out;
-        for (int i = 1; i < c.rigid.njoints; ++i) if (c.compliant[i]) out.push_back(c.rigid.names[i]);
-        return out;
-      })
-      .def_readonly("link_joint", &CompliantModel::link_joint)
-      .def_readonly("rotor_joint", &CompliantModel::rotor_joint)
-      .def("create_data", [](const CompliantModel& c) { return CompliantData(c); })
-      .def("undeformed_configuration", &CompliantModel::undeformed_configuration, py::arg("q_rigid"))
-      .def("undeformed_velocity", &CompliantModel::undeformed_velocity, py::arg("q_rigid"), py::arg("v_rigid"));
-
-
-  py::class_<CompliantModel>(m, "CompliantModel",
       "A robot with compliant joints (the exact, finite-rotation formulation): the rigid model plus per-joint "
       "CompliantJointParams. Its configuration q and velocity v are those of the augmented tree (every compliant "
       "link a free body relative to its joint frame, every gear rotor a revolute joint); rigid, prismatic and "

@@ -34,7 +34,9 @@ void expose_rigid_loop(py::module_& m) {
       "The rigid-joint version of a ClosedLinkModel: a spanning tree of revolute joints (`tree`, an ordinary "
       "Model) plus a 5-row loop-closure constraint for every joint left out of the tree. Copies the graph.")
       .def(py::init<const ClosedLinkModel&>(), py::arg("model"))
-      .def_property_readonly("graph", [](const RigidLoopModel& r) { return r.graph; }, "a copy of the ClosedLinkModel")
+      .def_property_readonly("graph", [](const RigidLoopModel& r) -> const ClosedLinkModel& { return r.graph; },
+                             py::return_value_policy::reference_internal,
+                             "the ClosedLinkModel it was made from (a view: it lives as long as this model)")
       .def_property_readonly("tree", [](const RigidLoopModel& r) { return r.tree; }, "a copy of the spanning tree")
       .def_property_readonly("loops", [](const RigidLoopModel& r) {
         std::vector<std::string> out;

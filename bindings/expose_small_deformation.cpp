@@ -29,8 +29,9 @@ void expose_small_deformation(py::module_& m) {
       "first-order deformation kinematics, links as free bodies. State x and rate xd (its q and v): 7 numbers per "
       "joint, [q, d (3), delta (3)] in the joint's axis frame (the URDF joint frame turned so the axis is z).")
       .def(py::init<const CompliantModel&>(), py::arg("compliant_model"))
-      .def_property_readonly("compliant", [](const SmallDeformationModel& s) { return s.compliant; },
-                             "a copy of the exact model of the same robot")
+      .def_property_readonly("compliant", [](const SmallDeformationModel& s) -> const CompliantModel& { return s.compliant; },
+                             py::return_value_policy::reference_internal,
+                             "the exact model of the same robot (a view: it lives as long as this model)")
       .def_property_readonly("n", &SmallDeformationModel::n, "number of joints")
       .def_property_readonly("nx", &SmallDeformationModel::nx, "size of the state: 7 n")
       .def_property_readonly("nq", &SmallDeformationModel::nx, "size of q = x: 7 n")

@@ -10,12 +10,23 @@ add_executable(flexdyn_tests
   cpp/compliant/test_compliant.cpp
   cpp/small_deformation/test_small_deformation.cpp
   cpp/simulation/test_simulation.cpp
+  cpp/simulation/test_robot_simulation.cpp
   cpp/analysis/test_manipulability.cpp
   cpp/closed_chain/test_closed_chain.cpp
   cpp/analysis/test_closed_chain_manipulability.cpp)
 target_include_directories(flexdyn_tests PRIVATE cpp)
 target_link_libraries(flexdyn_tests PRIVATE flexdyn::flexdyn Catch2::Catch2)
+# example-robot-data's robots (a test-only reference, from PyPI); the robot tests warn and pass without it
+find_program(FLEXDYN_TEST_PYTHON NAMES python3 python)
+set(FLEXDYN_ROBOTS_DIR "" CACHE PATH "example-robot-data robots directory (empty: ask the Python interpreter)")
+set(_fd_robots "${FLEXDYN_ROBOTS_DIR}")
+if(NOT _fd_robots AND FLEXDYN_TEST_PYTHON)
+  execute_process(COMMAND "${FLEXDYN_TEST_PYTHON}" -c
+    "import sysconfig, os; ps = sysconfig.get_paths(); print(next((p for p in (os.path.join(ps[k], 'cmeel.prefix', 'share', 'example-robot-data', 'robots') for k in ('purelib', 'platlib')) if os.path.isdir(p)), ''))"
+    OUTPUT_VARIABLE _fd_robots OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+endif()
 target_compile_definitions(flexdyn_tests PRIVATE
+  FLEXDYN_ROBOTS_DIR="${_fd_robots}"
   FLEXDYN_MODELS_DIR="${PROJECT_SOURCE_DIR}/models"
   FLEXDYN_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 target_compile_options(flexdyn_tests PRIVATE -Wall -Wextra)
