@@ -59,28 +59,13 @@ void expose_compliant(py::module_& m) {
       .def_readwrite("kp", &CompliantJointParams::kp, "PD gain k_p (1/rad), seed Fig 8.4")
       .def_readwrite("kv", &CompliantJointParams::kv, "PD gain k_v (s/rad), seed Fig 8.4");
 
-  py::class_<CompliantData>(m, "CompliantData", "Scratch and results of the compliant algorithms for one CompliantModel.")
-      .def(py::init<const CompliantModel&>(), py::arg("model"))
-      .def_property_readonly("tau", [](const CompliantData& d) { return to_array(d.tau); },
-                             "generalized forces on the augmented tree of the last call")
-      .def_property_readonly("ddq", [](const CompliantData& d) { return to_array(d.data.ddq); },
-                             "accelerations of the augmented tree of the last call")
-      .def_property_readonly("u", [](const CompliantData& d) { return to_array(d.u); },
-                             "motor inputs of the last compliant_inverse_dynamics")
-      .def_property_readonly("data", [](const CompliantData& d) { return d.data; }, "a copy of the augmented tree's Data")
-      .def("deformation", [](const CompliantData& d, int joint) {
-        if (joint < 1 || joint >= static_cast<int>(d.springs.size()))
-          throw ArgumentError("deformation: joint index " + std::to_string(joint) + " out of range");
-        const auto& s = d.springs[joint];
-        return py::dict(py::arg("d") = s.d, py::arg("delta") = s.delta, py::arg("force") = s.force,
-                        py::arg("moment") = s.moment, py::arg("potential") = s.potential);
-      }, py::arg("joint"), "translational and rotational deformation of a rigid-model joint index, from the last call");
-
-  py::class_<CompliantModel>(m, "CompliantModel",
+  py::class_<CompliantModel> cmodel(m, "CompliantModel",
       "A robot with compliant joints (the exact, finite-rotation formulation): the rigid model plus per-joint "
       "CompliantJointParams. Its configuration q and velocity v are those of the augmented tree (every compliant "
       "link a free body relative to its joint frame, every gear rotor a revolute joint); rigid, prismatic and "
-      "floating-base joints mix freely.")
+      "floating-base joints mix freely.");
+  py::class_<CompliantData> cdata(m, "CompliantData", "Scratch and results of the compliant algorithms for one CompliantModel.");
+  cmodel
       .def(py::init([](const Model& rigid, const py::dict& spec) {
              std::vector<bool> is(static_cast<std::size_t>(rigid.njoints), false);
              std::vector<CompliantJointParams> par(static_cast<std::size_t>(rigid.njoints));
@@ -129,6 +114,23 @@ void expose_compliant(py::module_& m) {
         return "<flexdyn.CompliantModel '" + c.rigid.name + "' nq=" + std::to_string(c.nq()) + " nv=" +
                std::to_string(c.nv()) + " nu=" + std::to_string(c.nu()) + " compliant joints=" + std::to_string(n) + ">";
       });
+
+  cdata
+      .def(py::init<const CompliantModel&>(), py::arg("model"))
+      .def_property_readonly("tau", [](const CompliantData& d) { return to_array(d.tau); },
+                             "generalized forces on the augmented tree of the last call")
+      .def_property_readonly("ddq", [](const CompliantData& d) { return to_array(d.data.ddq); },
+                             "accelerations of the augmented tree of the last call")
+      .def_property_readonly("u", [](const CompliantData& d) { return to_array(d.u); },
+                             "motor inputs of the last compliant_inverse_dynamics")
+      .def_property_readonly("data", [](const CompliantData& d) { return d.data; }, "a copy of the augmented tree's Data")
+      .def("deformation", [](const CompliantData& d, int joint) {
+        if (joint < 1 || joint >= static_cast<int>(d.springs.size()))
+          throw ArgumentError("deformation: joint index " + std::to_string(joint) + " out of range");
+        const auto& s = d.springs[joint];
+        return py::dict(py::arg("d") = s.d, py::arg("delta") = s.delta, py::arg("force") = s.force,
+                        py::arg("moment") = s.moment, py::arg("potential") = s.potential);
+      }, py::arg("joint"), "translational and rotational deformation of a rigid-model joint index, from the last call");
 
   m.def("compliant_forward_dynamics",
         [](const CompliantModel& c, CompliantData& d, const Array& q, const Array& v, const Array& u) {

@@ -22,37 +22,9 @@ VectorXd as_configuration(const Model& model, const py::handle& x, const char* f
 }  // namespace
 
 void expose_model(py::module_& m) {
-  py::class_<Data>(m, "Data", "Scratch space and results of the rigid algorithms for one Model (one per thread).")
-      .def(py::init<const Model&>(), py::arg("model"))
-      .def_property_readonly("tau", [](const Data& d) { return d.tau; }, "joint torques of the last rnea")
-      .def_property_readonly("ddq", [](const Data& d) { return d.ddq; }, "joint accelerations of the last aba")
-      .def_property_readonly("M", [](const Data& d) { return d.M; }, "mass matrix of the last crba")
-      .def_property_readonly("nle", [](const Data& d) { return d.nle; })
-      .def_property_readonly("g", [](const Data& d) { return d.g; })
-      .def_property_readonly("J", [](const Data& d) { return d.J; }, "world-frame joint Jacobians of the last compute_joint_jacobians")
-      .def_property_readonly("oMi", [](const Data& d) {
-        std::vector<Eigen::Matrix4d> out;
-        for (const auto& X : d.oMi) out.push_back(X.homogeneous());
-        return out;
-      }, "world placement (4x4) of every joint frame, from the last forward_kinematics")
-      .def_property_readonly("oMf", [](const Data& d) {
-        std::vector<Eigen::Matrix4d> out;
-        for (const auto& X : d.oMf) out.push_back(X.homogeneous());
-        return out;
-      }, "world placement (4x4) of every frame, from the last forward_kinematics")
-      .def_property_readonly("v", [](const Data& d) {
-        MatrixXd out(d.v.size(), 6);
-        for (std::size_t i = 0; i < d.v.size(); ++i) out.row(i) = d.v[i].transpose();
-        return out;
-      }, "spatial velocity [v; w] of every joint frame, in that frame (njoints x 6)")
-      .def_property_readonly("a", [](const Data& d) {
-        MatrixXd out(d.a.size(), 6);
-        for (std::size_t i = 0; i < d.a.size(); ++i) out.row(i) = d.a[i].transpose();
-        return out;
-      }, "spatial acceleration (without gravity) of every joint frame, in that frame (njoints x 6), "
-         "from forward_kinematics(model, data, q, v, a)");
-
+  // both classes first, so that each one's signatures name the other (and so do the stubs)
   py::class_<Model> model(m, "Model", "What the robot is: joints, bodies, frames, gravity (immutable during algorithm calls).");
+  py::class_<Data> data(m, "Data", "Scratch space and results of the rigid algorithms for one Model (one per thread).");
   // per-coordinate limits and joint properties (URDF <limit> and <dynamics>), sizes nq or nv
   auto limits = [&model](const char* name, VectorXd Model::*member, bool per_q, const char* doc) {
     model.def_property(name, [member](const Model& mo) { return to_array(mo.*member); },
@@ -180,6 +152,36 @@ void expose_model(py::module_& m) {
         return "<flexdyn.Model '" + mo.name + "' nq=" + std::to_string(mo.nq) + " nv=" +
                std::to_string(mo.nv) + " joints=" + std::to_string(mo.njoints - 1) + ">";
       });
+
+  data
+      .def(py::init<const Model&>(), py::arg("model"))
+      .def_property_readonly("tau", [](const Data& d) { return d.tau; }, "joint torques of the last rnea")
+      .def_property_readonly("ddq", [](const Data& d) { return d.ddq; }, "joint accelerations of the last aba")
+      .def_property_readonly("M", [](const Data& d) { return d.M; }, "mass matrix of the last crba")
+      .def_property_readonly("nle", [](const Data& d) { return d.nle; })
+      .def_property_readonly("g", [](const Data& d) { return d.g; })
+      .def_property_readonly("J", [](const Data& d) { return d.J; }, "world-frame joint Jacobians of the last compute_joint_jacobians")
+      .def_property_readonly("oMi", [](const Data& d) {
+        std::vector<Eigen::Matrix4d> out;
+        for (const auto& X : d.oMi) out.push_back(X.homogeneous());
+        return out;
+      }, "world placement (4x4) of every joint frame, from the last forward_kinematics")
+      .def_property_readonly("oMf", [](const Data& d) {
+        std::vector<Eigen::Matrix4d> out;
+        for (const auto& X : d.oMf) out.push_back(X.homogeneous());
+        return out;
+      }, "world placement (4x4) of every frame, from the last forward_kinematics")
+      .def_property_readonly("v", [](const Data& d) {
+        MatrixXd out(d.v.size(), 6);
+        for (std::size_t i = 0; i < d.v.size(); ++i) out.row(i) = d.v[i].transpose();
+        return out;
+      }, "spatial velocity [v; w] of every joint frame, in that frame (njoints x 6)")
+      .def_property_readonly("a", [](const Data& d) {
+        MatrixXd out(d.a.size(), 6);
+        for (std::size_t i = 0; i < d.a.size(); ++i) out.row(i) = d.a[i].transpose();
+        return out;
+      }, "spatial acceleration (without gravity) of every joint frame, in that frame (njoints x 6), "
+         "from forward_kinematics(model, data, q, v, a)");
 
   m.def("forward_kinematics",
       [](const Model& mo, Data& d, const Array& q_, const py::object& v, const py::object& a) {

@@ -17,26 +17,21 @@ void check_small_data(const SmallDeformationModel& s, const SmallDeformationData
 }  // namespace
 
 void expose_small_deformation(py::module_& m) {
-  py::class_<SmallDeformationData>(m, "SmallDeformationData",
-      "Scratch and results of the small-deformation dynamics for one SmallDeformationModel.")
-      .def(py::init<const SmallDeformationModel&>(), py::arg("model"))
-      .def_property_readonly("xdd", [](const SmallDeformationData& d) { return to_array(d.xdd); },
-                             "the state's rate of rate of the last call")
-      .def_property_readonly("u", [](const SmallDeformationData& d) { return to_array(d.u); },
-                             "motor inputs of the last inverse dynamics");
-  py::class_<SmallDeformationModel>(m, "SmallDeformationModel",
+  py::class_<SmallDeformationModel> smodel(m, "SmallDeformationModel",
       "The seed's small-deformation formulation of a CompliantModel whose joints are all compliant: "
       "first-order deformation kinematics, links as free bodies. State x and rate xd (its q and v): 7 numbers per "
-      "joint, [q, d (3), delta (3)] in the joint's axis frame (the URDF joint frame turned so the axis is z).")
-      .def(py::init<const CompliantModel&>(), py::arg("compliant_model"))
+      "joint, [q, d (3), delta (3)] in the joint's axis frame (the URDF joint frame turned so the axis is z).");
+  py::class_<SmallDeformationData> sdata(m, "SmallDeformationData",
+      "Scratch and results of the small-deformation dynamics for one SmallDeformationModel.");
+  smodel.def(py::init<const CompliantModel&>(), py::arg("compliant_model"))
       .def_property_readonly("compliant", [](const SmallDeformationModel& s) -> const CompliantModel& { return s.compliant; },
                              py::return_value_policy::reference_internal,
                              "the exact model of the same robot (a view: it lives as long as this model)")
       .def_property_readonly("n", &SmallDeformationModel::n, "number of joints")
       .def_property_readonly("nx", &SmallDeformationModel::nx, "size of the state: 7 n")
-      .def_property_readonly("nq", &SmallDeformationModel::nx, "size of q = x: 7 n")
-      .def_property_readonly("nv", &SmallDeformationModel::nx, "size of v = xd: 7 n")
-      .def_property_readonly("nu", &SmallDeformationModel::n, "motor inputs: one per joint")
+      .def_property_readonly("nq", &SmallDeformationModel::nq, "size of q = x: 7 n")
+      .def_property_readonly("nv", &SmallDeformationModel::nv, "size of v = xd: 7 n")
+      .def_property_readonly("nu", &SmallDeformationModel::nu, "motor inputs: one per joint")
       .def("axis_frame", [](const SmallDeformationModel& s, int joint) -> Eigen::Matrix3d {
             if (joint < 1 || joint > s.n()) throw ArgumentError("axis_frame: joint index out of range");
             return s.joints[static_cast<std::size_t>(joint)].R_axis;
@@ -57,6 +52,12 @@ void expose_small_deformation(py::module_& m) {
         return "<flexdyn.SmallDeformationModel '" + s.compliant.rigid.name + "' n=" + std::to_string(s.n()) +
                " nx=" + std::to_string(s.nx()) + ">";
       });
+  sdata
+      .def(py::init<const SmallDeformationModel&>(), py::arg("model"))
+      .def_property_readonly("xdd", [](const SmallDeformationData& d) { return to_array(d.xdd); },
+                             "the state's rate of rate of the last call")
+      .def_property_readonly("u", [](const SmallDeformationData& d) { return to_array(d.u); },
+                             "motor inputs of the last inverse dynamics");
   m.def("small_deformation_forward_dynamics",
         [](const SmallDeformationModel& s, SmallDeformationData& d, const Array& x, const Array& xd, const Array& u) {
           const char* fn = "small_deformation_forward_dynamics";

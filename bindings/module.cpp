@@ -14,14 +14,20 @@ PYBIND11_MODULE(_core, m) {
   static py::exception<Error> exc_error(m, "Error", PyExc_RuntimeError);
   static py::exception<ModelError> exc_model(m, "ModelError", exc_error.ptr());
   static py::exception<UrdfError> exc_urdf(m, "UrdfError", exc_model.ptr());
-  static py::exception<ArgumentError> exc_arg(m, "ArgumentError", PyExc_ValueError);
+  // ArgumentError is a flexdyn.Error and a ValueError (bad values), as in C++ it is an Error
+  static py::object exc_arg = [&] {
+    py::tuple bases = py::make_tuple(exc_error, py::handle(PyExc_ValueError));
+    py::object e = py::reinterpret_steal<py::object>(PyErr_NewException("flexdyn._core.ArgumentError", bases.ptr(), nullptr));
+    m.attr("ArgumentError") = e;
+    return e;
+  }();
   static py::exception<ConvergenceError> exc_conv(m, "ConvergenceError", exc_error.ptr());
   static py::exception<SimulationError> exc_sim(m, "SimulationError", exc_error.ptr());
   static py::exception<LoopClosureError> exc_loop(m, "LoopClosureError", exc_error.ptr());
   exc_error.doc() = "Base class of every error flexdyn raises (a RuntimeError).";
   exc_model.doc() = "An inconsistent model: bad inertia, joint, parameter or name.";
   exc_urdf.doc() = "A URDF that cannot be read or describes an invalid robot (the message names file, line, link, joint).";
-  exc_arg.doc() = "A bad argument: wrong size, non-finite entries, unknown name, bad option (a ValueError).";
+  exc_arg.attr("__doc__") = "A bad argument: wrong size, non-finite entries, unknown name, bad option (a flexdyn.Error and a ValueError).";
   exc_conv.doc() = "An iteration that did not converge (static deflection, quadrature).";
   exc_sim.doc() = "An integration that failed; the message names the time and the cause.";
   exc_loop.doc() = "A loop that cannot close, or a singular loop configuration.";
@@ -33,7 +39,7 @@ PYBIND11_MODULE(_core, m) {
     } catch (const ModelError& e) {
       py::set_error(exc_model, e.what());
     } catch (const ArgumentError& e) {
-      py::set_error(exc_arg, e.what());
+      PyErr_SetString(exc_arg.ptr(), e.what());
     } catch (const ConvergenceError& e) {
       py::set_error(exc_conv, e.what());
     } catch (const SimulationError& e) {

@@ -63,6 +63,9 @@ struct SmallDeformationModel {
 
   int n() const { return static_cast<int>(joints.size()) - 1; }
   int nx() const { return 7 * n(); }  ///< size of the state (and of its rate)
+  int nq() const { return nx(); }     ///< the state x is the model's configuration q
+  int nv() const { return nx(); }     ///< and its rate xd the velocity v
+  int nu() const { return n(); }      ///< motor inputs: one per joint
 
   /// Throws ModelError naming the joint if the model has a rigid joint, a non-revolute
   /// compliant joint, or a rotor inertia that is not symmetric about the joint axis.
