@@ -44,6 +44,9 @@ constexpr double kRoundOffLength = 1e-6;   ///< m: the link's mass at this dista
 constexpr double kRepairFloor = 1e-3;      ///< s_min / max_k s_k of InertiaRepair::Clamp
 constexpr double kSingular = 1e-10;        ///< articulated / composite inertia below this: singular
 constexpr unsigned kCheckSeed = 20240613;  ///< configurations of the singularity check
+constexpr double kSphereMass = 1e-3;       ///< kg: what InertiaRepair::Clamp adds to a singular joint's body
+constexpr double kSphereRadius = 1e-2;     ///< m: the radius of that solid sphere
+constexpr double kSphereInertia = 0.4 * kSphereMass * kSphereRadius * kSphereRadius;  ///< (2/5) m r^2, kg m^2
 
 /// Principal moments and axes of a rotational inertia (moments ascending).
 struct Principal {
@@ -114,7 +117,6 @@ class UrdfBuilder {
     append_link_inertia(model, *root, root_joint, SE3());
     const int root_frame = add_frame(model, root->name, root_joint, 0, SE3(), FrameType::Body);
     for (const auto& child : root->child_links) visit(model, *child, root_joint, root_frame, SE3());
-    check_bodies(model);
     check_articulated_inertias(model);
     model.warnings = warnings_;
     return model;
@@ -266,54 +268,41 @@ class UrdfBuilder {
     for (const auto& child : link.child_links) visit(model, *child, joint, body_frame, link_placement);
   }
 
-  /// A body moved by a joint (its link and the links fixed to it) needs a positive
-  /// semi-definite rotational inertia: otherwise its kinetic energy is negative for some motions.
-  void check_bodies(const Model& model) const {
-    for (int i = 1; i < model.njoints; ++i) {
-      const Inertia& Y = model.inertias[i];
-      const Vector3<double> ev = Principal(Y.I_c).moments;
-      if (!(ev[0] < -round_off(ev, Y.mass))) continue;
-      std::string link = moving_link_.at(i);
-      for (const auto& l : body_links_.at(i))
-        if (not_psd_links_.count(l)) { link = l; break; }
-      fail_link(link, "the body that joint '" + model.names[i] +
-                          "' moves (this link and the links fixed to it) has a rotational inertia that is not "
-                          "positive semi-definite " + moments_text(ev) +
-                          ": its kinetic energy would be negative for some motions, where the algorithms need "
-                          "positive definite inertias; load with repair (InertiaRepair::Clamp, Python "
-                          "repair=\"clamp\") to make the link consistent");
-    }
-  }
+  /// A joint about which the articulated-body inertia is not positive definite.
+  struct Singular {
+    int joint;
+    bool negative;  ///< D < 0 (an indefinite mass matrix) rather than D ~ 0 (a singular one)
+  };
 
   /// Joints about which the articulated-body inertia I^A (RBDA section 7.3, the backward pass of
   /// ABA) is singular at q: D = S^T I^A S, compared with the same projection of the composite
   /// inertia I^C of the joint's subtree (I^A <= I^C), is below kSingular. A singular joint is then
   /// treated as locked, so its ancestors are judged on their own.
-  static std::vector<int> singular_joints(const Model& model, const VectorX<double>& q) {
+  static std::vector<Singular> singular_joints(const Model& model, const VectorX<double>& q) {
     const int n = model.njoints;
     AlignedVector<Matrix6<double>> IA(static_cast<std::size_t>(n)), IC(static_cast<std::size_t>(n));
     for (int i = 1; i < n; ++i) IA[i] = IC[i] = model.inertias[i].matrix();
-    std::vector<int> singular;
+    std::vector<Singular> singular;
     for (int i = n - 1; i > 0; --i) {
       const auto& jm = model.joints[i];
       const int parent = model.parents[i];
       if (jm.type == JointType::FreeFlyer) {
         // I^A must be positive definite; compared with I^C after scaling I^C to a unit diagonal.
         const Vector6<double> d = IC[i].diagonal();
-        bool ok = (d.array() > 0).all();
-        if (ok) {
+        double lowest = 0;
+        if ((d.array() > 0).all()) {
           const Vector6<double> w = d.cwiseSqrt().cwiseInverse();
           const Matrix6<double> A = w.asDiagonal() * IA[i] * w.asDiagonal();
-          ok = Eigen::SelfAdjointEigenSolver<Matrix6<double>>(A, Eigen::EigenvaluesOnly).eigenvalues()[0] > kSingular;
+          lowest = Eigen::SelfAdjointEigenSolver<Matrix6<double>>(A, Eigen::EigenvaluesOnly).eigenvalues()[0];
         }
-        if (!ok) singular.push_back(i);
+        if (!(lowest > kSingular)) singular.push_back({i, lowest < -kSingular});
         continue;  // a free flyer passes no inertia to its parent (see aba.hpp)
       }
       const Vector6<double> U = matrix_times_subspace(jm, IA[i]);
       const double D = joint_project(jm, U);
       const double scale = joint_project(jm, Vector6<double>(matrix_times_subspace(jm, IC[i])));
       const bool ok = scale > 0 && D > kSingular * scale;
-      if (!ok) singular.push_back(i);
+      if (!ok) singular.push_back({i, D < -kSingular * scale});
       if (parent == 0) continue;
       const SE3 X = joint_transform(jm, model.placements[i], q);
       const Matrix6<double> Ia = ok ? Matrix6<double>(IA[i] - U * U.transpose() / D) : IA[i];
@@ -324,20 +313,31 @@ class UrdfBuilder {
     return singular;
   }
 
-  /// A joint that moves no mass or inertia its own motion could act on makes ABA divide by zero
-  /// and the mass matrix singular: checked at two random configurations (a joint singular at
-  /// only one of them meets a kinematic singularity there, which is not a modelling error).
-  void check_articulated_inertias(const Model& model) const {
-    if (model.nv == 0) return;
+  /// The joints singular at two random configurations (a joint singular at only one of them meets
+  /// a kinematic singularity there, which is not a modelling error), in joint order.
+  static std::vector<Singular> singular_everywhere(const Model& model) {
+    if (model.nv == 0) return {};
     std::mt19937 rng(kCheckSeed);
-    std::vector<int> bad = singular_joints(model, random_configuration(model, rng));
-    if (bad.empty()) return;
-    const std::vector<int> again = singular_joints(model, random_configuration(model, rng));
-    std::vector<int> both;
-    std::set_intersection(bad.begin(), bad.end(), again.begin(), again.end(), std::back_inserter(both));
-    if (both.empty()) return;
-    const int i = both.front();
+    const std::vector<Singular> first = singular_joints(model, random_configuration(model, rng));
+    if (first.empty()) return {};
+    const std::vector<Singular> second = singular_joints(model, random_configuration(model, rng));
+    std::vector<Singular> both;
+    for (const Singular& s : first)
+      for (const Singular& t : second)
+        if (s.joint == t.joint) both.push_back({s.joint, s.negative || t.negative});
+    return both;
+  }
+
+  /// What is wrong about singular joint s, starting with its link's inertia (without the location).
+  std::string describe_singular(const Model& model, const Singular& s) const {
+    const int i = s.joint;
     const std::string& link = moving_link_.at(i);
+    const std::string& joint = model.names[i];
+    if (s.negative)
+      return link_text_.at(link) + ": the articulated-body inertia about joint '" + joint +
+             "' is negative (the inertias of the bodies it moves make the kinetic energy of its motion negative), "
+             "so the mass matrix is not positive definite about joint '" + joint +
+             "'; forward dynamics (aba) is undefined there";
     bool carries = false;
     for (int k = i + 1; k < model.njoints && !carries; ++k) {
       const auto& path = model.supports[k];
@@ -349,16 +349,92 @@ class UrdfBuilder {
     const char* what_it_carries = carries ? ", and what it carries does not make up for it"
                                   : own   ? ", and carries nothing"
                                           : ", nor does anything it carries";
-    std::string what = link_text_.at(link) + what_it_carries + ": joint '" + model.names[i] +
-                       "' moves no mass or inertia that its own motion could act on, so the articulated-body "
-                       "inertia about it is singular: ABA would divide by zero and the mass matrix of CRBA would "
-                       "not be invertible; give the link a mass and an inertia";
-    if (both.size() > 1) {
-      what += " (singular about " + std::to_string(both.size()) + " joints in all:";
-      for (std::size_t k = 1; k < both.size() && k <= 6; ++k) what += " '" + model.names[both[k]] + "'";
-      what += both.size() > 7 ? " ...)" : ")";
+    return link_text_.at(link) + what_it_carries + ": joint '" + joint +
+           "' moves no mass or inertia that its own motion could act on, so the mass matrix is singular about "
+           "joint '" + joint + "'; forward dynamics (aba) is undefined there";
+  }
+
+  /// Joints about which the mass matrix is singular or indefinite (the articulated-body inertia is
+  /// not positive definite) at every configuration checked: aba cannot run there (it raises
+  /// ModelError), the other algorithms can. Each is a warning (strict: an error naming the first);
+  /// InertiaRepair::Clamp gives the body of each a solid sphere of kSphereMass, kSphereRadius at the
+  /// joint. Then, bodies moved by a joint whose rotational inertia is not positive semi-definite
+  /// (their links are already warned about) are warnings too, saying whether the mass matrix stays
+  /// positive definite about the joint.
+  void check_articulated_inertias(Model& model) {
+    std::vector<Singular> bad = singular_everywhere(model);
+    if (options_.strict && !bad.empty()) {
+      std::string what = describe_singular(model, bad.front());
+      if (bad.size() > 1) {
+        what += " (singular about " + std::to_string(bad.size()) + " joints in all:";
+        for (std::size_t k = 1; k < bad.size() && k <= 6; ++k) what += " '" + model.names[bad[k].joint] + "'";
+        what += bad.size() > 7 ? " ...)" : ")";
+      }
+      fail_link(moving_link_.at(bad.front().joint),
+                what + "; strict loading refuses a mass matrix that is not positive definite");
     }
-    fail_link(link, what);
+    std::vector<std::string> texts;  // as written, for the warnings
+    for (const Singular& s : bad) texts.push_back(describe_singular(model, s));
+    std::set<int> repaired;
+    if (options_.repair == InertiaRepair::Clamp) {
+      // adding mass never lowers an articulated inertia, so no other joint becomes singular
+      for (const Singular& s : bad) {
+        model.append_body(s.joint, Inertia(kSphereMass, Vector3<double>::Zero(),
+                                           Matrix3<double>::Identity() * kSphereInertia));
+        repaired.insert(s.joint);
+      }
+      const std::vector<Singular> todo = singular_everywhere(model);
+      std::set<int> still;
+      for (const Singular& s : todo) still.insert(s.joint);
+      for (std::size_t k = 0; k < bad.size(); ++k) {
+        const int i = bad[k].joint;
+        std::ostringstream os;
+        if (still.count(i))
+          os << "; repair (clamp) added a solid sphere of " << kSphereMass << " kg and radius " << kSphereRadius
+             << " m at the joint and could not make the mass matrix regular there";
+        else
+          os << "; repaired (clamp): the body of joint '" << model.names[i] << "' got a solid sphere of " << kSphereMass
+             << " kg and radius " << kSphereRadius << " m centred at the joint (" << kSphereInertia
+             << " kg m^2 about every axis through it), so aba is defined there; the dynamics change slightly";
+        texts[k] += os.str();
+      }
+    }
+    const std::string hint =
+        " (aba raises ModelError; RNEA, CRBA, kinematics and Jacobians work); load with repair "
+        "(InertiaRepair::Clamp, Python repair=\"clamp\") to make the inertias consistent and give the body of "
+        "the joint a tiny inertia";
+    for (std::size_t k = 0; k < bad.size(); ++k)  // in joint order
+      warn_link(moving_link_.at(bad[k].joint), texts[k] + (repaired.count(bad[k].joint) ? "" : hint));
+    warn_bodies(model, bad);
+  }
+
+  /// A body moved by a joint (its link and the links fixed to it) whose rotational inertia is not
+  /// positive semi-definite beyond round-off: its own kinetic energy would be negative for some
+  /// motions. What counts is the mass matrix, which the rest of the body's subtree and the body's
+  /// mass away from the joint may keep positive definite: a warning either way, saying which.
+  void warn_bodies(const Model& model, const std::vector<Singular>& bad) {
+    for (int i = 1; i < model.njoints; ++i) {
+      const Inertia& Y = model.inertias[i];
+      const Vector3<double> ev = Principal(Y.I_c).moments;
+      if (!(ev[0] < -round_off(ev, Y.mass))) continue;
+      std::string link = moving_link_.at(i);
+      for (const auto& l : body_links_.at(i))
+        if (not_psd_links_.count(l)) { link = l; break; }
+      const std::string& joint = model.names[i];
+      const bool regular =
+          std::none_of(bad.begin(), bad.end(), [&](const Singular& s) { return s.joint == i; });
+      const std::string what =
+          "the body that joint '" + joint + "' moves (this link and the links fixed to it) has a rotational inertia " +
+          "that is not positive semi-definite " + moments_text(ev) +
+          ": on its own its kinetic energy would be negative for some motions; " +
+          (regular ? "the mass matrix stays positive definite about joint '" + joint +
+                         "' (the mass away from the joint and the bodies it carries make up for it), so the "
+                         "algorithms handle it"
+                   : std::string("the mass matrix is not positive definite about joint '") + joint + "'") +
+          "; kept as written (repair (InertiaRepair::Clamp, Python repair=\"clamp\") makes the link consistent)";
+      if (options_.strict) fail_link(link, what + "; strict loading refuses physically inconsistent inertias");
+      warn_link(link, what);
+    }
   }
 
   std::string source_;

@@ -4,6 +4,10 @@
 #pragma once
 #include "flexdyn/config.hpp"
 #include <Eigen/Cholesky>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <string>
 #include <vector>
 
 #include "flexdyn/algorithm/check.hpp"
@@ -11,7 +15,52 @@
 
 namespace flexdyn {
 
+/// A joint's articulated-body inertia counts as singular when D = S^T I^A S is at most this
+/// fraction of the size of I^A in the joint's units (the trace of its angular block for a revolute
+/// joint, of its linear block for a prismatic one; D is at most that trace), and a free flyer's
+/// when a Cholesky pivot of I^A is at most this fraction of the trace of the block (linear or
+/// angular) of its diagonal entry.
+/// Round-off leaves about 1e-16; physical bodies stay far above (a rod about its own axis:
+/// (radius / length)^2).
+constexpr double kAbaSingularRatio = 1e-12;
+
 namespace detail {
+
+/// The error of aba about joint `joint` (the message is built only when it is thrown). `pivot` is
+/// D = S^T I^A S (1 dof) or a Cholesky pivot of I^A (free flyer), `size` what it was compared with;
+/// a free flyer whose Cholesky factorization failed passes NaN for both.
+#if defined(__GNUC__) || defined(__clang__)
+[[gnu::cold, gnu::noinline]]
+#endif
+[[noreturn]] inline void throw_singular_articulated_inertia(const std::string& joint, bool free_flyer,
+                                                            double pivot, double size) {
+  std::ostringstream os;
+  os.precision(3);
+  const bool negative = std::isnan(pivot) || pivot < -kAbaSingularRatio * size;
+  os << "aba: the mass matrix is " << (negative ? "not positive definite" : "singular") << " about joint '" << joint
+     << "', so forward dynamics is undefined there: ";
+  if (free_flyer && std::isnan(pivot))
+    os << "the articulated-body inertia of the free flyer is not positive definite (its Cholesky factorization fails)";
+  else if (free_flyer)
+    os << "the articulated-body inertia of the free flyer is singular (a Cholesky pivot is " << pivot
+       << ", against a trace of " << size << " of its block)";
+  else
+    os << "the articulated-body inertia about its axis, D = S^T I^A S = " << pivot << ", is "
+       << (negative ? "negative" : "not positive") << " (the size of I^A in the same units is " << size << ")";
+  os << (negative ? "; the bodies it moves have inertias that make its kinetic energy negative"
+                  : "; the bodies it moves carry no mass or inertia that its motion could act on")
+     << " (loading a URDF with repair = InertiaRepair::Clamp, Python repair=\"clamp\", makes inertias consistent and "
+        "gives the bodies of such joints a tiny inertia)";
+  throw ModelError(os.str());
+}
+
+/// Size of an articulated inertia in the units of D = S^T I^A S (|S| = 1): the trace of its
+/// linear block (prismatic) or angular block (revolute). Plain doubles: no operation of S.
+template <typename S>
+inline double articulated_size(const JointModelTpl<S>& jm, const Matrix6<S>& Ia) {
+  const int k = jm.type == JointType::Prismatic ? 0 : 3;
+  return value_of(Ia(k, k)) + value_of(Ia(k + 1, k + 1)) + value_of(Ia(k + 2, k + 2));
+}
 
 /// Backward step of joint i with NV degrees of freedom (1, or 6 for a free flyer).
 template <int NV, typename S>
@@ -36,18 +85,30 @@ inline void aba_backward_step(const ModelTpl<S>& model, DataTpl<S>& data, int i,
   if constexpr (NV == 1) {
     U = matrix_times_subspace(jm, Ia);          // U = I^A S
     const S D = joint_project(jm, Vector6<S>(U));  // D = S^T U
-    if (!(value_of(D) > 0.0))
-      throw ModelError("aba: articulated inertia about joint '" + model.names[i] +
-                       "' is not positive (the bodies it moves have no mass or inertia about its axis)");
+    // singular (or indefinite) articulated inertia: a named error instead of a division by ~0.
+    // One comparison of doubles per joint (no operation of S, nothing allocated unless it throws).
+    const double size = articulated_size(jm, Ia);
+    if (!(value_of(D) > kAbaSingularRatio * size))
+      throw_singular_articulated_inertia(model.names[i], false, value_of(D), size);
     Dinv(0, 0) = S(1) / D;
     u[0] = tau[iv] - joint_project(jm, pa);     // u = tau - S^T p^A
   } else {
     // A free flyer (S = 1): its body's absolute acceleration is (I^A)^-1 (tau - p^A), whatever the
     // parent does. Keep the Cholesky factor of I^A (in the Dinv block) for the forward pass.
     Eigen::LLT<Matrix6<S>> llt(Ia);
-    if (llt.info() != Eigen::Success)
-      throw ModelError("aba: articulated inertia of free-flyer joint '" + model.names[i] +
-                       "' is not positive definite");
+    if (llt.info() != Eigen::Success) {
+      constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+      throw_singular_articulated_inertia(model.names[i], true, nan, nan);
+    }
+    // pivots L_kk^2 (Schur complements) against the trace of their block (linear or angular): doubles only
+    const Matrix6<S>& L = llt.matrixLLT();
+    const double size[2] = {value_of(Ia(0, 0)) + value_of(Ia(1, 1)) + value_of(Ia(2, 2)),
+                            value_of(Ia(3, 3)) + value_of(Ia(4, 4)) + value_of(Ia(5, 5))};
+    for (int k = 0; k < 6; ++k) {
+      const double l = value_of(L(k, k));
+      if (!(l * l > kAbaSingularRatio * size[k / 3]))
+        throw_singular_articulated_inertia(model.names[i], true, l * l, size[k / 3]);
+    }
     data.Dinv.template block<6, 6>(iv, 0) = llt.matrixL();
     data.u.template segment<6>(iv) = tau.template segment<6>(iv) - pa;
     // It transmits no inertia: I^a = I^A - I^A (I^A)^-1 I^A = 0 and p^a = p^A + u = tau,

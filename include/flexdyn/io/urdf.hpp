@@ -16,17 +16,33 @@
 // links are fine wherever the bodies below them keep the articulated inertia
 // positive definite.
 //
+// Mass matrices that are not positive definite. The loader runs the backward pass
+// of ABA (the articulated-body inertias I^A, RBDA section 7.3) at two random
+// configurations. A joint about which D = S^T I^A S is at most 1e-10 of the same
+// projection of the composite inertia of its subtree at both (for a free flyer:
+// I^A scaled to a unit diagonal has an eigenvalue at most 1e-10) is one about
+// which the mass matrix is singular: the links it moves carry no mass or inertia
+// that its own motion could act on (a massless leaf link such as Romeo's fingers,
+// a link without <inertial>, a point mass on its own axis, a massless link between
+// two coaxial joints). When D is negative the mass matrix is indefinite there
+// (bodies with inconsistent inertias). Each such joint is a warning in
+// Model::warnings, naming file, line, link and joint: "the mass matrix is singular
+// about joint X; forward dynamics (aba) is undefined there". The model loads:
+// rnea, crba, kinematics, frames and Jacobians work (and agree with Pinocchio);
+// aba raises ModelError naming the joint (see aba.hpp). strict refuses the model
+// (UrdfError naming the first such joint's link and line, and how many there are).
+// InertiaRepair::Clamp makes them usable, see there.
+// A body moved by a joint (a link and the links fixed to it) whose rotational
+// inertia is not positive semi-definite (a link's warning already says so) is
+// also listed in the warnings, saying whether the mass matrix stays positive
+// definite about its joint; with a positive definite mass matrix the algorithms
+// handle it, as Pinocchio does (romeo_laas_small's hips and base).
+//
 // Every failure raises UrdfError naming the file and, where there is one, the
 // link or joint and its line in the file. Failures that no option turns into a
-// warning, because the model could not be simulated:
-//  - a non-finite number or a negative mass in an <inertial>;
-//  - a body moved by a joint (a link and the links fixed to it) whose rotational
-//    inertia is not positive semi-definite beyond round-off: its kinetic energy
-//    would be negative for some motions (repair makes it consistent);
-//  - a joint about which the articulated-body inertia is singular, because the
-//    links it moves carry no mass or inertia that its own motion could act on
-//    (e.g. a massless leaf link, or a massless link between two coaxial joints):
-//    ABA would divide by zero and the mass matrix would be singular.
+// warning, because the model could not be built: a non-finite number or a
+// negative mass in an <inertial>, a zero joint axis, a planar joint, limits with
+// lower > upper, and whatever urdfdom refuses.
 // Round-off: a principal moment or triangle defect counts only beyond
 // 1e-9 of the largest principal moment plus mass * (1 um)^2.
 #pragma once
@@ -51,13 +67,25 @@ enum class InertiaRepair {
   /// definite inertia, the link becomes a point mass). Mass, centre of mass and axes are kept;
   /// consistent links (including point masses and massless links) are left as written.
   /// A link with zero mass but a rotational inertia is reported, not changed.
+  ///
+  /// Clamp also regularizes every joint about which the mass matrix is singular (see above):
+  /// the body of each such joint gets a solid sphere of mass 1e-3 kg (1 g) and radius 1e-2 m
+  /// centred at the origin of the joint frame, i.e. mass 1e-3 kg at the joint and a rotational
+  /// inertia of (2/5) m r^2 = 4e-8 kg m^2 about every axis through it. Then the articulated
+  /// inertia about the joint is positive definite and aba is defined. This changes the dynamics
+  /// slightly: 1 g (9.8e-3 N of weight) more at each such joint, and the regularized joints get
+  /// large but finite accelerations (1 N m on a finger with nothing else to move: 2.5e7 rad/s^2).
+  /// Each regularized joint is listed in the warnings ("repaired (clamp)"); one that is still
+  /// singular with its sphere (a massless link between two coaxial joints under a body of more
+  /// than about 400 kg m^2 about the axis) is listed as such.
   Clamp,
 };
 
 /// Options of the URDF loader; the defaults accept every model the algorithms can handle.
 struct UrdfOptions {
-  /// Refuse physically inconsistent inertias (UrdfError) instead of listing them in
-  /// Model::warnings. The file is checked as written, whatever `repair` says.
+  /// Refuse physically inconsistent inertias and mass matrices that are not positive definite
+  /// (UrdfError) instead of listing them in Model::warnings. The file is checked as written,
+  /// whatever `repair` says.
   bool strict = false;
   /// Repair of physically inconsistent inertias (each repair is still listed in the warnings).
   InertiaRepair repair = InertiaRepair::None;

@@ -237,3 +237,76 @@ TEST_CASE("bad arguments raise ArgumentError naming the argument", "[errors]") {
   CHECK_THROWS_AS(m2.add_joint(0, JointModelTpl<double>::make(JointType::Revolute, Eigen::Vector3d::Zero()), SE3(), "x"),
                   ModelError);
 }
+
+TEST_CASE("aba names the joint where the mass matrix is singular, never a NaN", "[aba][errors]") {
+  const auto rz = JointModelTpl<double>::make(JointType::Revolute, Eigen::Vector3d::UnitZ());
+  const auto rx = JointModelTpl<double>::make(JointType::Revolute, Eigen::Vector3d::UnitX());
+  const Inertia arm(2.0, Eigen::Vector3d(0.3, 0, 0), Eigen::Vector3d(0.01, 0.02, 0.02).asDiagonal());
+  auto aba_at = [](const Model& m, double angle) {
+    Data d(m);
+    const Eigen::VectorXd q = Eigen::VectorXd::Constant(m.nv, angle), v = Eigen::VectorXd::Constant(m.nv, 0.5);
+    return Eigen::VectorXd(aba(m, d, q, v, Eigen::VectorXd::Ones(m.nv)));
+  };
+  SECTION("a massless link under a revolute joint (Romeo's fingers): D = S^T I^A S = 0") {
+    Model m;
+    const int shoulder = m.add_joint(0, rz, SE3(), "shoulder");
+    m.append_body(shoulder, arm);
+    m.add_joint(shoulder, rx, SE3(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.6, 0, 0)), "finger");
+    for (double angle : {0.0, 0.7})
+      CHECK_THROWS_WITH(aba_at(m, angle),
+                        Catch::Contains("aba: the mass matrix is singular about joint 'finger'") &&
+                            Catch::Contains("forward dynamics is undefined there") &&
+                            Catch::Contains("no mass or inertia"));
+    CHECK_THROWS_AS(aba_at(m, 0.3), ModelError);
+    // the same on the other scalars (the check compares value_of(D), no operation of the scalar)
+    const ModelTpl<Counted> mc = m.cast<Counted>();
+    DataTpl<Counted> dc(mc);
+    const VectorX<Counted> xc = VectorX<Counted>::Constant(2, Counted(0.2));
+    CHECK_THROWS_WITH(aba(mc, dc, xc, xc, xc), Catch::Contains("joint 'finger'"));
+    const ModelTpl<Dual> md = m.cast<Dual>();
+    DataTpl<Dual> dd(md);
+    const VectorX<Dual> xd = VectorX<Dual>::Constant(2, Dual(0.2));
+    CHECK_THROWS_WITH(aba(md, dd, xd, xd, xd), Catch::Contains("joint 'finger'"));
+    // a tiny inertia on the finger (what InertiaRepair::Clamp adds) makes it regular: finite, consistent
+    m.append_body(2, Inertia(1e-3, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity() * 4e-8));
+    Data d(m);
+    const Eigen::VectorXd q = Eigen::VectorXd::Constant(2, 0.7), v = Eigen::VectorXd::Constant(2, 0.5);
+    const Eigen::VectorXd tau = Eigen::VectorXd::Ones(2);
+    const Eigen::VectorXd ddq = aba(m, d, q, v, tau);
+    REQUIRE(ddq.allFinite());
+    CHECK((rnea(m, d, q, v, ddq) - tau).norm() < 1e-9 * ddq.norm());
+  }
+  SECTION("a massless link between two coaxial joints: D is round-off, not an exact zero") {
+    Model m;
+    const int a = m.add_joint(0, rz, SE3(), "a");
+    m.add_joint(a, rz, SE3(), "b");
+    m.append_body(2, arm);
+    for (double angle : {0.0, 0.3, 1.1, -2.0})
+      CHECK_THROWS_WITH(aba_at(m, angle), Catch::Contains("singular about joint 'a'"));
+  }
+  SECTION("an indefinite body about its own axis: D < 0") {
+    Model m;
+    const int j = m.add_joint(0, rz, SE3(), "j");
+    m.append_body(j, Inertia(1.0, Eigen::Vector3d::Zero(), Eigen::Vector3d(0.1, 0.1, -0.05).asDiagonal()));
+    CHECK_THROWS_WITH(aba_at(m, 0.2), Catch::Contains("not positive definite about joint 'j'") &&
+                                          Catch::Contains("negative"));
+  }
+  SECTION("a free flyer over a massless base") {
+    Model m;
+    const int root = m.add_joint(0, JointModelTpl<double>::make(JointType::FreeFlyer, Eigen::Vector3d::UnitZ()),
+                                 SE3(), "root_joint");
+    m.append_body(m.add_joint(root, rz, SE3(), "j"), arm);
+    Data d(m);
+    const Eigen::VectorXd q = neutral(m), v = Eigen::VectorXd::Zero(m.nv);
+    CHECK_THROWS_WITH(aba(m, d, q, v, v), Catch::Contains("about joint 'root_joint'") && Catch::Contains("free flyer"));
+  }
+  SECTION("physical bodies stay far from the threshold: a thin rod about its own axis") {
+    Model m;
+    const int j = m.add_joint(0, rz, SE3(), "j");  // rod along z, 1 m long, 1 mm radius, centre 0.5 m up
+    const double mass = 1, r = 1e-3, L = 1;
+    m.append_body(j, Inertia(mass, Eigen::Vector3d(0, 0, 0.5),
+                             Eigen::Vector3d(mass * L * L / 12, mass * L * L / 12, mass * r * r / 2).asDiagonal()));
+    const Eigen::VectorXd ddq = aba_at(m, 0.4);
+    CHECK(ddq[0] == Approx(1 / (mass * r * r / 2)));  // tau = 1, no velocity-product torque about the axis
+  }
+}

@@ -70,8 +70,14 @@ TEST_CASE("continuous joints are unbounded revolute, floating base adds a free f
   CHECK(fixed.nv == 1);
   CHECK(fixed.joints[1].type == JointType::RevoluteUnbounded);
   // A floating base needs a base with inertia: with the massless <link name="base"/> of `xml`, turning
-  // the base about the joint axis while l1 stands still costs no energy (singular mass matrix).
-  CHECK_THROWS_WITH(load_urdf_string(xml, true, "t.urdf"),
+  // the base about the joint axis while l1 stands still costs no energy (singular mass matrix): a
+  // warning, an error when strict.
+  const Model massless_base = load_urdf_string(xml, true, "t.urdf");
+  REQUIRE(massless_base.warnings.size() == 1);
+  CHECK_THAT(massless_base.warnings[0], Contains("t.urdf:3: link 'base'") && Contains("joint 'root_joint'") &&
+                                            Contains("the mass matrix is singular about joint 'root_joint'; "
+                                                     "forward dynamics (aba) is undefined there"));
+  CHECK_THROWS_WITH(load_urdf_string(xml, true, "t.urdf", strict),
                     Contains("link 'base'") && Contains("joint 'root_joint'") && Contains("singular"));
   std::string massive_base = xml;
   massive_base.replace(massive_base.find("<link name=\"base\"/>"), 19, link("base", "1", good_inertia));
@@ -98,10 +104,15 @@ TEST_CASE("every bad URDF raises a UrdfError naming the problem", "[urdf][errors
                                        false, "t.urdf"),
                       Contains("t.urdf") && Contains("weird"));
   }
-  SECTION("missing inertial on a moving link") {
-    CHECK_THROWS_WITH(load_urdf_string(robot(joint("j1", "revolute", "l1") + "<link name=\"l1\"/>"), false, "t.urdf"),
+  SECTION("missing inertial on a moving link (a singular mass matrix: a warning, an error when strict)") {
+    const std::string xml = robot(joint("j1", "revolute", "l1") + "<link name=\"l1\"/>");
+    const Model m = load_urdf_string(xml, false, "t.urdf");
+    REQUIRE(m.warnings.size() == 1);
+    CHECK_THAT(m.warnings[0], Contains("t.urdf:5") && Contains("link 'l1'") && Contains("no <inertial>") &&
+                                  Contains("joint 'j1'") && Contains("the mass matrix is singular about joint 'j1'"));
+    CHECK_THROWS_WITH(load_urdf_string(xml, false, "t.urdf", strict),
                       Contains("t.urdf:5") && Contains("link 'l1'") && Contains("no <inertial>") &&
-                          Contains("joint 'j1'"));
+                          Contains("joint 'j1'") && Contains("strict"));
   }
   SECTION("negative mass") {
     CHECK_THROWS_WITH(load_urdf_string(robot(joint("j1", "revolute", "l1") + link("l1", "-2", good_inertia)),
@@ -116,12 +127,22 @@ TEST_CASE("every bad URDF raises a UrdfError naming the problem", "[urdf][errors
     CHECK_THROWS_WITH(load_urdf_string(xml, false, "t.urdf", strict),
                       Contains("link 'l1'") && Contains("zero mass"));
   }
-  SECTION("inertia not positive semi-definite") {
-    CHECK_THROWS_WITH(
-        load_urdf_string(robot(joint("j1", "revolute", "l1") +
-                               link("l1", "1", "ixx=\"0.1\" ixy=\"0.5\" ixz=\"0\" iyy=\"0.1\" iyz=\"0\" izz=\"0.1\"")),
-                         false, "t.urdf"),
-        Contains("link 'l1'") && Contains("positive definite"));
+  SECTION("inertia not positive semi-definite on a moving link (a warning, an error when strict)") {
+    // principal moments -0.4, 0.1, 0.6, but the joint turns it about z only: D = izz = 0.1 > 0, as in
+    // romeo_laas_small's hips, so the mass matrix is positive definite and the algorithms handle it
+    const std::string xml = robot(joint("j1", "revolute", "l1") +
+                                  link("l1", "1", "ixx=\"0.1\" ixy=\"0.5\" ixz=\"0\" iyy=\"0.1\" iyz=\"0\" izz=\"0.1\""));
+    const Model m = load_urdf_string(xml, false, "t.urdf");
+    REQUIRE(m.warnings.size() == 2);
+    CHECK_THAT(m.warnings[0], Contains("t.urdf:5: link 'l1'") && Contains("not positive semi-definite") &&
+                                  Contains("kept as written"));
+    CHECK_THAT(m.warnings[1], Contains("link 'l1'") && Contains("the body that joint 'j1' moves") &&
+                                  Contains("the mass matrix stays positive definite about joint 'j1'"));
+    Data d(m);
+    const Eigen::VectorXd q = Eigen::VectorXd::Constant(1, 0.3), v = Eigen::VectorXd::Constant(1, 0.2);
+    CHECK(aba(m, d, q, v, Eigen::VectorXd::Ones(1))[0] == Approx(10));  // 1 N m / 0.1 kg m^2
+    CHECK_THROWS_WITH(load_urdf_string(xml, false, "t.urdf", strict),
+                      Contains("link 'l1'") && Contains("not positive semi-definite") && Contains("strict"));
   }
   SECTION("inertia violating the triangle inequality (a warning, an error when strict)") {
     const std::string xml = robot(joint("j1", "revolute", "l1") +
@@ -156,13 +177,23 @@ TEST_CASE("every bad URDF raises a UrdfError naming the problem", "[urdf][errors
                                        false, "t.urdf"),
                       Contains("t.urdf") && Contains("l1") && Contains("inertial"));
   }
-  SECTION("a massless moving link is rejected even when it carries mass") {
+  SECTION("a massless link between two coaxial joints is singular even when it carries mass") {
     const std::string child = "<joint name=\"j2\" type=\"revolute\"><parent link=\"l1\"/><child link=\"l2\"/>"
                               "<axis xyz=\"0 0 1\"/><limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/></joint>\n" +
                               link("l2", "1", good_inertia);
-    CHECK_THROWS_WITH(load_urdf_string(robot(joint("j1", "revolute", "l1") + "<link name=\"l1\"/>\n" + child), false,
-                                       "t.urdf"),
-                      Contains("link 'l1'") && Contains("no <inertial>"));
+    const std::string xml = robot(joint("j1", "revolute", "l1") + "<link name=\"l1\"/>\n" + child);
+    const Model m = load_urdf_string(xml, false, "t.urdf");
+    REQUIRE(m.warnings.size() == 1);
+    CHECK_THAT(m.warnings[0], Contains("link 'l1'") && Contains("no <inertial>") &&
+                                  Contains("what it carries does not make up for it") &&
+                                  Contains("singular about joint 'j1'"));
+    CHECK_THROWS_WITH(load_urdf_string(xml, false, "t.urdf", strict), Contains("link 'l1'") && Contains("no <inertial>"));
+    Data d(m);
+    const Eigen::VectorXd q = Eigen::VectorXd::Constant(2, 0.4), v = Eigen::VectorXd::Constant(2, 0.1);
+    CHECK_THROWS_WITH(aba(m, d, q, v, v), Contains("singular about joint 'j1'"));
+    const Model repaired = load_urdf_string(xml, false, "t.urdf", clamp);
+    const Eigen::VectorXd ddq = aba(repaired, d, q, v, v);
+    CHECK(ddq.allFinite());
   }
   SECTION("lower limit above upper limit") {
     std::string j = joint("j1", "revolute", "l1");
@@ -240,7 +271,11 @@ TEST_CASE("repair clamps the second moments: every inertia consistent and positi
                                   child_joint("j2", "prismatic", "l1", "placeholder", "0 1 0") +
                                   link("placeholder", "0.000001",
                                        "ixx=\"0\" ixy=\"0\" ixz=\"0\" iyy=\"0\" iyz=\"0\" izz=\"3e-6\""));
-    CHECK_THROWS_WITH(load_urdf_string(xml, false, "t.urdf"), Contains("link 'l1'") && Contains("positive definite"));
+    const Model as_written = load_urdf_string(xml, false, "t.urdf");  // warnings: l1, placeholder, l1's body
+    REQUIRE(as_written.warnings.size() >= 3);
+    CHECK_THAT(as_written.warnings[0], Contains("link 'l1'") && Contains("not positive semi-definite"));
+    CHECK_THAT(as_written.warnings[2], Contains("link 'l1'") && Contains("positive definite"));
+    CHECK_THROWS_WITH(load_urdf_string(xml, false, "t.urdf", strict), Contains("link 'l1'") && Contains("strict"));
     const Model m = load_urdf_string(xml, false, "t.urdf", clamp);
     REQUIRE(m.warnings.size() == 2);
     CHECK_THAT(m.warnings[0], Contains("link 'l1'") && Contains("not positive semi-definite") && Contains("repaired"));
@@ -299,13 +334,45 @@ TEST_CASE("massless links are fine wherever the articulated inertia stays positi
   }
 }
 
-TEST_CASE("a singular articulated inertia is an error naming the link and the joint", "[urdf][inertia][errors]") {
+TEST_CASE("a singular mass matrix is a warning naming the link and the joint (strict: an error; clamp regularizes)",
+          "[urdf][inertia][errors]") {
+  // Every algorithm but aba works on such a model; aba raises ModelError naming the joint.
+  auto check_repaired = [](const Model& m, const std::vector<std::string>& joints) {
+    for (const auto& j : joints) {
+      const int i = m.joint_id(j);
+      INFO(j);
+      CHECK(m.inertias[i].mass >= 1e-3);
+    }
+    Data d(m);
+    std::mt19937 rng(8);
+    const Eigen::VectorXd q = random_configuration(m, rng), v = Eigen::VectorXd::Constant(m.nv, 0.3);
+    const Eigen::VectorXd tau = Eigen::VectorXd::Constant(m.nv, 0.01);
+    const Eigen::VectorXd ddq = aba(m, d, q, v, tau);
+    REQUIRE(ddq.allFinite());
+    CHECK((rnea(m, d, q, v, ddq) - tau).norm() < 1e-8 * (1 + tau.norm()));
+  };
   SECTION("a prismatic joint moving a massless rotor") {
-    CHECK_THROWS_WITH(load_urdf_string(robot(joint("slider", "prismatic", "l1") + link("l1", "0", good_inertia)),
-                                       false, "t.urdf"),
-                      Contains("t.urdf:5: link 'l1'") && Contains("joint 'slider'") && Contains("singular"));
+    const std::string xml = robot(joint("slider", "prismatic", "l1") + link("l1", "0", good_inertia));
+    const Model m = load_urdf_string(xml, false, "t.urdf");
+    REQUIRE(m.warnings.size() == 2);  // the link's zero mass, then the joint
+    CHECK_THAT(m.warnings[0], Contains("link 'l1'") && Contains("zero mass but a rotational inertia"));
+    CHECK_THAT(m.warnings[1], Contains("t.urdf:5: link 'l1'") && Contains("joint 'slider'") && Contains("singular") &&
+                                  Contains("forward dynamics (aba) is undefined there") &&
+                                  Contains("RNEA, CRBA, kinematics and Jacobians work"));
+    CHECK_THROWS_WITH(load_urdf_string(xml, false, "t.urdf", strict),
+                      Contains("t.urdf:5: link 'l1'") && Contains("zero mass") && Contains("strict"));
+    Data d(m);
+    const Eigen::VectorXd z = Eigen::VectorXd::Zero(1);
+    CHECK_THROWS_AS(aba(m, d, z, z, z), ModelError);
+    CHECK(rnea(m, d, z, z, Eigen::VectorXd::Ones(1)).isZero());  // no mass: no force
+    const Model r = load_urdf_string(xml, false, "t.urdf", clamp);
+    REQUIRE(r.warnings.size() == 2);
+    CHECK_THAT(r.warnings[1], Contains("joint 'slider'") && Contains("repaired (clamp)") &&
+                                  Contains("solid sphere of 0.001 kg and radius 0.01 m"));
+    CHECK(r.inertias[1].mass == Approx(1e-3));
+    check_repaired(r, {"slider"});
   }
-  SECTION("a massless hand: the wrist and every finger (Romeo), the topmost named, the others counted") {
+  SECTION("a massless hand: the wrist and every finger (Romeo), each a warning; strict names the topmost") {
     const std::string zero = "<inertial><mass value=\"0\"/><inertia ixx=\"0\" ixy=\"0\" ixz=\"0\" iyy=\"0\" "
                              "iyz=\"0\" izz=\"0\"/></inertial>";
     const std::string xml = robot(joint("arm", "revolute", "forearm") + link("forearm", "1", good_inertia) +
@@ -315,21 +382,57 @@ TEST_CASE("a singular articulated inertia is an error naming the link and the jo
                                   "<link name=\"f1\">" + zero + "</link>\n" +
                                   child_joint("finger2", "revolute", "hand", "f2", "0 1 0", "0 -0.1 0") +
                                   "<link name=\"f2\"/>\n");
-    CHECK_THROWS_WITH(load_urdf_string(xml, false, "t.urdf"),
+    CHECK_THROWS_WITH(load_urdf_string(xml, false, "t.urdf", strict),
                       Contains("t.urdf:7: link 'hand'") && Contains("has zero mass and no rotational inertia") &&
                           Contains("nor does anything it carries") && Contains("joint 'wrist'") &&
-                          Contains("3 joints in all: 'finger1' 'finger2'"));
-    CHECK_THROWS_WITH(load_urdf_string(xml, false, "t.urdf", clamp), Contains("joint 'wrist'"));
+                          Contains("3 joints in all: 'finger1' 'finger2'") && Contains("strict"));
+    const Model m = load_urdf_string(xml, false, "t.urdf");
+    REQUIRE(m.warnings.size() == 3);
+    CHECK_THAT(m.warnings[0], Contains("t.urdf:7: link 'hand'") && Contains("has zero mass and no rotational inertia") &&
+                                  Contains("nor does anything it carries") &&
+                                  Contains("the mass matrix is singular about joint 'wrist'; forward dynamics (aba) "
+                                           "is undefined there"));
+    CHECK_THAT(m.warnings[1], Contains("t.urdf:9: link 'f1'") && Contains("joint 'finger1'"));
+    CHECK_THAT(m.warnings[2], Contains("t.urdf:11: link 'f2'") && Contains("has no <inertial>") &&
+                                  Contains("joint 'finger2'"));
+    // the model works but for aba, which names the last singular joint it meets (leaves first)
+    Data d(m);
+    std::mt19937 rng(2);
+    const Eigen::VectorXd q = random_configuration(m, rng), v = Eigen::VectorXd::Constant(4, 0.2);
+    CHECK_THROWS_WITH(aba(m, d, q, v, v), Contains("singular about joint 'finger2'"));
+    const Eigen::MatrixXd M = crba(m, d, q);
+    CHECK(M.allFinite());
+    CHECK(M(0, 0) > 0);
+    CHECK(M.bottomRightCorner<3, 3>().isZero());  // the hand moves nothing
+    CHECK(rnea(m, d, q, v, v).allFinite());
+    const Model r = load_urdf_string(xml, false, "t.urdf", clamp);
+    REQUIRE(r.warnings.size() == 3);
+    for (const auto& w : r.warnings) CHECK_THAT(w, Contains("repaired (clamp)") && Contains("aba is defined there"));
+    check_repaired(r, {"wrist", "finger1", "finger2"});
   }
   SECTION("a floating base over massless links") {
-    CHECK_THROWS_WITH(load_urdf_string(robot(joint("j1", "revolute", "l1") + "<link name=\"l1\"/>"), true, "t.urdf"),
+    const std::string xml = robot(joint("j1", "revolute", "l1") + "<link name=\"l1\"/>");
+    CHECK_THROWS_WITH(load_urdf_string(xml, true, "t.urdf", strict),
                       Contains("link 'base'") && Contains("joint 'root_joint'") && Contains("singular"));
+    const Model m = load_urdf_string(xml, true, "t.urdf");
+    REQUIRE(m.warnings.size() == 2);
+    CHECK_THAT(m.warnings[0], Contains("link 'base'") && Contains("joint 'root_joint'") && Contains("singular"));
+    CHECK_THAT(m.warnings[1], Contains("link 'l1'") && Contains("joint 'j1'") && Contains("singular"));
+    Data d(m);
+    const Eigen::VectorXd q = neutral(m), v = Eigen::VectorXd::Zero(m.nv);
+    CHECK_THROWS_WITH(aba(m, d, q, v, v), Contains("about joint 'j1'"));
+    check_repaired(load_urdf_string(xml, true, "t.urdf", clamp), {"root_joint", "j1"});
   }
   SECTION("a point mass on its own axis") {
-    CHECK_THROWS_WITH(load_urdf_string(robot(joint("j1", "revolute", "l1") +
-                                             link("l1", "1", "ixx=\"0\" ixy=\"0\" ixz=\"0\" iyy=\"0\" iyz=\"0\" izz=\"0\"")),
-                                       false, "t.urdf"),
+    const std::string xml = robot(joint("j1", "revolute", "l1") +
+                                  link("l1", "1", "ixx=\"0\" ixy=\"0\" ixz=\"0\" iyy=\"0\" iyz=\"0\" izz=\"0\""));
+    const std::vector<std::string> w = load_urdf_string(xml, false, "t.urdf").warnings;
+    REQUIRE(w.size() == 1);
+    CHECK_THAT(w[0], Contains("link 'l1'") && Contains("has mass 1 kg") && Contains("carries nothing") &&
+                         Contains("joint 'j1'"));
+    CHECK_THROWS_WITH(load_urdf_string(xml, false, "t.urdf", strict),
                       Contains("link 'l1'") && Contains("has mass 1 kg") && Contains("carries nothing") &&
                           Contains("joint 'j1'"));
+    check_repaired(load_urdf_string(xml, false, "t.urdf", clamp), {"j1"});
   }
 }
