@@ -242,7 +242,7 @@ void expose_closed_chain(py::module_& m) {
                                 sized_vector(axis, "axis", 3, fn));
           },
           py::arg("name"), py::arg("ir"), py::arg("it"), py::arg("placement_ir") = Eigen::Matrix4d::Identity(),
-          py::arg("placement_it") = Eigen::Matrix4d::Identity(), py::arg("params"),
+          py::arg("placement_it") = Eigen::Matrix4d::Identity(), py::kw_only(), py::arg("params"),
           py::arg("axis") = Eigen::Vector3d::UnitZ(),
           "Adds a joint between links ir (nearer the base) and it (index or name); the placements (4x4) are in the "
           "frames the links were given in. params: CompliantJointParams (springs, dampers, drive, rotor). Returns "

@@ -118,7 +118,7 @@ void expose_model(py::module_& m) {
             return mo.add_joint(parent, JointModelTpl<double>::make(t, axis), se3_from_matrix(placement, "add_joint"), name);
           },
           py::arg("parent"), py::arg("type"), py::arg("axis") = Eigen::Vector3d::UnitZ(),
-          py::arg("placement") = Eigen::Matrix4d::Identity(), py::arg("name"),
+          py::arg("placement") = Eigen::Matrix4d::Identity(), py::kw_only(), py::arg("name"),
           "Adds a joint under joint `parent` placed at `placement` (4x4) in the parent joint frame; returns its index.")
       .def("append_body",
           [](Model& mo, int joint, double mass, const Eigen::Vector3d& com, const Eigen::Matrix3d& I,

@@ -17,7 +17,7 @@ PYBIND11_MODULE(_core, m) {
   // ArgumentError is a flexdyn.Error and a ValueError (bad values), as in C++ it is an Error
   static py::object exc_arg = [&] {
     py::tuple bases = py::make_tuple(exc_error, py::handle(PyExc_ValueError));
-    py::object e = py::reinterpret_steal<py::object>(PyErr_NewException("flexdyn._core.ArgumentError", bases.ptr(), nullptr));
+    py::object e = py::reinterpret_steal<py::object>(PyErr_NewException((m.attr("__name__").cast<std::string>() + ".ArgumentError").c_str(), bases.ptr(), nullptr));
     m.attr("ArgumentError") = e;
     return e;
   }();
