@@ -65,6 +65,40 @@ def compliant_table(res):
     return "\n".join(lines)
 
 
+def python_tables(po):
+    """The tables of bench/python_overhead.py's JSON: flexdyn and Pinocchio side by side from Python
+    (per call), the batched calls against the bare C++ call (per state), the compliant rows."""
+    target = po.get("target", 1.1)
+
+    def us(x, spec=".3f"):
+        return "–" if x is None else format(x, spec)
+
+    def ratio(x):
+        return "–" if x is None else f"{x:.2f}" + (" (!)" if x > target else "")
+
+    lines = [f"{po['states']} random states per model (the same states for both libraries), best of {po['repeats']} "
+             f"passes, flexdyn and Pinocchio passes interleaved, in one Python process ({po['cores']} cores). "
+             f"flexdyn {po['flexdyn']}; Pinocchio {po.get('pinocchio') or 'not installed'} (its Python bindings). "
+             f"Bare C++: the same C++ loop over the rows without Python (`flexdyn._core._time_rows`). "
+             f"Targets: flexdyn / Pinocchio ≤ {target} per call, batched (threads=1) / bare C++ ≤ {target} per state; "
+             f"threads=0 spreads the states over the cores. (!) marks a ratio above its target.", "",
+             f"| model | nv | algorithm | flexdyn (µs/call) | Pinocchio (µs/call) | flexdyn / Pinocchio (≤ {target}) "
+             f"| batched, threads=1 (µs/state) | bare C++ (µs/state) | batched / bare (≤ {target}) "
+             f"| batched, threads=0 (µs/state) |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for r in po["rigid"]:
+        lines.append(f"| {r['model']} | {r['nv']} | {r['algorithm']} | {us(r['flexdyn_us'])} | {us(r['pinocchio_us'])} "
+                     f"| {ratio(r['ratio_flexdyn_pinocchio'])} | {us(r['batch_us'])} | {us(r['bare_us'])} "
+                     f"| {ratio(r['ratio_batch_bare'])} | {us(r['batch_threads0_us'])} |")
+    lines += ["", "| algorithm | model | state size | Python loop (µs/state) | batched, threads=1 | batched, threads=0 "
+                  "| loop / batched |", "|---|---|---|---|---|---|---|"]
+    for r in po["compliant"]:
+        lines.append(f"| {r['name']} | {r['model']} | {r['nv']} | {r['loop_us']:.2f} | {r['batch_us']:.2f} "
+                     f"| {r['batch_threads0_us']:.2f} | {r['ratio']:.1f} |")
+    lines += ["", f"threads=0 and threads=1 give bit-identical results: {'yes' if po['threads_identical'] else 'NO'}."]
+    return "\n".join(lines)
+
+
 def wp_table(wp):
     lines = [f"The seed arm (Table 8.2), {wp['simulated_time_s']:g} s of the ch. 8 motion; error = {wp['error']} "
              f"against {wp['reference']}; wall time of the C++ integration, median of 3 runs.", "",
@@ -102,8 +136,12 @@ def main():
     scaling = subprocess.run((["taskset", "-c", "1"] if shutil.which("taskset") else []) + [str(sca)] +
                              (["--quick"] if args.quick else []), check=True, capture_output=True,
                              text=True).stdout if sca.exists() else "(flexdyn_bench_scaling not built)"
-    pyo = subprocess.run([sys.executable, str(REPO / "bench" / "python_overhead.py")], check=True,
-                         capture_output=True, text=True).stdout
+    with tempfile.TemporaryDirectory() as tmp:
+        po_json = pathlib.Path(tmp) / "python_overhead.json"
+        subprocess.run([sys.executable, str(REPO / "bench" / "python_overhead.py"), "--json", str(po_json)] +
+                       (["--states", "500", "--repeats", "5"] if args.quick else []),
+                       check=True, capture_output=True, text=True)
+        pyo = python_tables(json.loads(po_json.read_text()))
     figures = REPO / "docs" / "figures"
     wp_out = pathlib.Path(tempfile.mkdtemp())
     subprocess.run([sys.executable, "-m", "flexdyn.experiments.work_precision", "--out", str(wp_out)] +
@@ -151,11 +189,9 @@ the bench chains (axes alternating z and y, 0.3 m links) with every joint compli
 {scaling.rstrip()}
 ```
 
-### Python bindings: loop versus batched calls (`bench/python_overhead.py`)
+### Python bindings: flexdyn versus Pinocchio from Python, batched versus bare C++ (`bench/python_overhead.py`)
 
-```
-{pyo.rstrip()}
-```
+{pyo}
 
 ### Operation counts (`bench/opcount`)
 

@@ -102,6 +102,15 @@ def rigid_torques(sm, trajectory, t):
     return np.array(rows)
 
 
+STATS_FIELDS = ("steps", "rhs_evals", "jacobian_evals", "linear_setups", "error_test_failures",
+                "nonlinear_iterations", "nonlinear_convergence_failures", "wall_time")
+
+
+def stats_dict(stats):
+    """The integrator's counters of a SimulationResult (r.stats) as a dict, for summary.json."""
+    return {k: getattr(stats, k) for k in STATS_FIELDS}
+
+
 def gear_ratios(sm):
     return np.array([sm.compliant.params(j).gear_ratio for j in sm.compliant.compliant_joints])
 

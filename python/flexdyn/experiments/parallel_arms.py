@@ -1,7 +1,7 @@
 """Parallel-driven planar arms (models/parallel_2dof.urdf, models/parallel_3dof.urdf), after the
 figure families of seed ch. 4 (Figs 4.4-4.12): every motor sits on the base and sets the
 absolute angle of one link through parallelograms, so the measures are taken in the motors'
-coordinates (J_a = J G, M_a = G^T M G; analysis/parallel_manipulability.hpp).
+coordinates (J_a = J G, M_a = G^T M G; analysis/closed_chain_manipulability.hpp).
 
 - kinematic and dynamic manipulability ellipsoids of the 2-DOF arm over its workspace
   (Fig 4.4 family), drawn on the arm;
@@ -89,9 +89,9 @@ def main():
         q = arm2.configuration(mot)
         draw_arm(ax, arm2, q, color="0.6" if k else "0.2", lw=1.0)
         p = arm2.tool(q)
-        J = flexdyn.parallel_task_jacobian(arm2.rm, arm2.d, q, task=XZ)
+        J = flexdyn.task_jacobian(arm2.rm, arm2.d, q, task=XZ)
         C.plot_ellipse(ax, p, flexdyn.manipulability_ellipsoid(J), 0.15, "C0")
-        C.plot_ellipse(ax, p, flexdyn.parallel_dynamic_manipulability(arm2.rm, arm2.d, q, task=XZ), 0.02, "C1")
+        C.plot_ellipse(ax, p, flexdyn.dynamic_manipulability(arm2.rm, arm2.d, q, task=XZ), 0.02, "C1")
     ax.plot([], [], "C0", label="kinematic: 0.15 x J_a q_a_dot, |q_a_dot| <= 1")
     ax.plot([], [], "C1", label="dynamic: 0.02 x J_a M_a^-1 u, |u| <= 1 N m")
     ax.set(xlabel="x (m)", ylabel="z (m)", aspect="equal",
@@ -106,8 +106,8 @@ def main():
     rel = np.linspace(0.15, np.pi - 0.15, n_grid)  # elbow angle m2 + pi - m1 (0 and pi: singular)
     W, WD = C.measure_grid(
         m1, rel, lambda t1, r: arm2.configuration((t1, t1 + r - np.pi)),
-        [lambda q: flexdyn.manipulability(flexdyn.parallel_task_jacobian(arm2.rm, arm2.d, q, task=XZ)),
-         lambda q: flexdyn.parallel_dynamic_manipulability(arm2.rm, arm2.d, q, task=XZ)["measure"]])
+        [lambda q: flexdyn.manipulability(flexdyn.task_jacobian(arm2.rm, arm2.d, q, task=XZ)),
+         lambda q: flexdyn.dynamic_manipulability(arm2.rm, arm2.d, q, task=XZ)["measure"]])
     fig = C.contour_pair(m1, rel, [(W, "kinematic w = sqrt(det J_a J_a^T) (m^2)"),
                                    (WD, "dynamic w_d (m^2/s^2 per (N m)^2)")],
                          "motor 1 (rad)", "elbow angle m2 + pi - m1 (rad)",
@@ -133,8 +133,8 @@ def main():
         e = branch * np.arccos(c)
         a1 = np.arctan2(wrist[1], wrist[0]) - np.arctan2(L2 * np.sin(e), L1 + L2 * np.cos(e))
         q = arm3.configuration((a1, a1 + e - np.pi, h))
-        w_self.append(flexdyn.manipulability(flexdyn.parallel_task_jacobian(arm3.rm, arm3.d, q, task=XZ)))
-        wd_self.append(flexdyn.parallel_dynamic_manipulability(arm3.rm, arm3.d, q, task=XZ)["measure"])
+        w_self.append(flexdyn.manipulability(flexdyn.task_jacobian(arm3.rm, arm3.d, q, task=XZ)))
+        wd_self.append(flexdyn.dynamic_manipulability(arm3.rm, arm3.d, q, task=XZ)["measure"])
         valid.append(True)
     w_self, wd_self = np.array(w_self), np.array(wd_self)
     kin = flexdyn.optimize_redundant_configuration(arm3.rm, arm3.d, q0, task=XZ)

@@ -22,7 +22,7 @@ PROFILES = ["second_degree", "bang_bang", "triangular"]
 
 def run(sm, profile, t, rtol=1e-8):
     traj = flexdyn.PointToPointTrajectory(Q0, Q0 + DQ, T_MOVE, profile)
-    x0 = flexdyn.small_static_deflection(sm, Q0)["x"]
+    x0 = flexdyn.static_deflection(sm, Q0).q
     return flexdyn.simulate_prescribed(sm, traj, x0, np.zeros(sm.nx), t, rtol=rtol, atol=rtol * 1e-3)
 
 
@@ -43,7 +43,7 @@ def main():
     fig, ax = plt.subplots(figsize=(7, 4))
     ee = {}
     for prof, r in runs.items():
-        actual, sensed, _ = C.tool_poses(sm, r["x"])
+        actual, sensed, _ = C.tool_poses(sm, r.q)
         e = 1e3 * np.linalg.norm(actual - sensed, axis=1)
         ee[prof] = e
         ax.plot(t, e, label=prof.replace("_", " "))
@@ -54,8 +54,8 @@ def main():
 
     fig, axes = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
     for prof, r in runs.items():
-        axes[0].plot(t, 1e3 * r["x"][:, 6], label=prof.replace("_", " "))
-        axes[1].plot(t, 1e3 * np.hypot(r["x"][:, 4], r["x"][:, 5]), label=prof.replace("_", " "))
+        axes[0].plot(t, 1e3 * r.q[:, 6], label=prof.replace("_", " "))
+        axes[1].plot(t, 1e3 * np.hypot(r.q[:, 4], r.q[:, 5]), label=prof.replace("_", " "))
     axes[0].set(ylabel="joint 1 gear twist δz (mrad)", title="Fig 7.9: rotational deformation of joint 1")
     axes[1].set(xlabel="time (s)", ylabel="joint 1 tilt |δxy| (mrad)")
     for ax in axes:
@@ -66,7 +66,7 @@ def main():
     fig, axes = plt.subplots(3, 1, figsize=(7, 7), sharex=True)
     for prof, r in runs.items():
         for j, ax in enumerate(axes):
-            ax.plot(t, r["u"][:, j] * N[j], label=prof.replace("_", " "))
+            ax.plot(t, r.u[:, j] * N[j], label=prof.replace("_", " "))
     for j, ax in enumerate(axes):
         ax.set(ylabel=f"joint {j + 1} (N m)")
         ax.grid(alpha=0.3)
@@ -80,7 +80,7 @@ def main():
     for b in backlashes:
         _, smb = C.seed_arm("7.2", backlash=b)
         r = run(smb, "second_degree", t)
-        _, _, o = C.tool_poses(smb, r["x"])
+        _, _, o = C.tool_poses(smb, r.q)
         orient[f"{b:g}"] = 1e3 * np.linalg.norm(o, axis=1)
         ax.plot(t, orient[f"{b:g}"], label=f"backlash {b:g} rad")
         prog.step(f"backlash {b:g}")
@@ -96,10 +96,10 @@ def main():
         "motion": {"q0_rad": Q0, "dq_rad": DQ, "duration_s": T_MOVE, "profiles": PROFILES, "t_end_s": float(t[-1])},
         "problem": "prescribed motor-side motion (inverse dynamics), deformations integrated by CVODE, rtol 1e-8",
         "max_end_effector_error_mm": {p: float(e.max()) for p, e in ee.items()},
-        "max_joint1_gear_twist_mrad": {p: float(1e3 * np.abs(r["x"][:, 6]).max()) for p, r in runs.items()},
-        "max_link_torque_Nm": {p: np.abs(r["u"] * N).max(axis=0)[:3] for p, r in runs.items()},
+        "max_joint1_gear_twist_mrad": {p: float(1e3 * np.abs(r.q[:, 6]).max()) for p, r in runs.items()},
+        "max_link_torque_Nm": {p: np.abs(r.u * N).max(axis=0)[:3] for p, r in runs.items()},
         "max_orientation_error_mrad": {b: float(v.max()) for b, v in orient.items()},
-        "cvode_steps": {p: r["stats"]["steps"] for p, r in runs.items()},
+        "cvode_steps": {p: r.stats.steps for p, r in runs.items()},
         "plots": written,
     }
     C.write_summary(out, summary, written)

@@ -7,7 +7,7 @@ small-deformation model integrated by CVODE.
 - Fig 8.7: link-side motor torque of the compliant arm versus the rigid arm's torque.
 - Fig 8.8: joint-2 torque with backlash 0, 5e-5, 2e-4 and 5e-4 rad on every joint.
 - (not in the seed) the same motion integrated on the exact finite-rotation model
-  (simulate_exact): its tool error beside the small-deformation model's, and their difference.
+  (simulate on sm.compliant): its tool error beside the small-deformation model's, and their difference.
 
 PD law u = k_m (k_p N (q_d - q) + k_v N (q_dot_d - q_dot)) on motor-side angles (SPEC §1.4 (r))
 with the rigid arm's gravity torques at q_d as feed-forward. The seed's reconstructed law damps
@@ -30,7 +30,7 @@ def run(sm, q0, t, rtol=1e-8, gravity_compensation=True, velocity_feedforward=Tr
     traj = flexdyn.PointToPointTrajectory(q0, q0 + DQ, T_MOVE, "second_degree")
     pd = flexdyn.PDController(sm, traj, gravity_compensation=gravity_compensation,
                               velocity_feedforward=velocity_feedforward)
-    x0 = flexdyn.small_static_deflection(sm, q0)["x"]
+    x0 = flexdyn.static_deflection(sm, q0).q
     res = flexdyn.simulate(sm, x0, np.zeros(sm.nx), t, pd, rtol=rtol, atol=rtol * 1e-3)
     return traj, res
 
@@ -56,15 +56,15 @@ def main():
     # static error under gravity with the plain PD law (no feed-forward)
     t_static = np.array([0.0, 0.5 if args.quick else 2.0])
     _, plain = run(sm, Q0, t_static, gravity_compensation=False, velocity_feedforward=False)
-    static_error = float(np.abs(plain["x"][-1, 0::7] - Q0).max())
+    static_error = float(np.abs(plain.q[-1, 0::7] - Q0).max())
     traj_s, seed_law = run(sm, Q0, t, velocity_feedforward=False)
-    lag_error = float(1e3 * np.linalg.norm(C.tool_poses(sm, seed_law["x"])[0] - C.desired_tool_positions(sm, traj_s, t),
+    lag_error = float(1e3 * np.linalg.norm(C.tool_poses(sm, seed_law.q)[0] - C.desired_tool_positions(sm, traj_s, t),
                                            axis=1).max())
     prog.step("the seed's law: static sag and lag")
 
     traj, res = run(sm, Q0, t)
     prog.step("PD with gravity feed-forward")
-    actual, sensed, orient = C.tool_poses(sm, res["x"])
+    actual, sensed, orient = C.tool_poses(sm, res.q)
     desired = C.desired_tool_positions(sm, traj, t)
     e_act = 1e3 * np.linalg.norm(actual - desired, axis=1)
     e_sen = 1e3 * np.linalg.norm(sensed - desired, axis=1)
@@ -87,18 +87,20 @@ def main():
     C.save(fig, out, "fig8_6_deformation_error.png", written)
 
     # the exact finite-rotation model under the same controller
-    pd = flexdyn.PDController(sm, traj, gravity_compensation=True, velocity_feedforward=True)
-    x0 = flexdyn.small_static_deflection(sm, Q0)["x"]
+    # (one CompliantModel object for the controller and simulate: sm.compliant is a new copy each time)
+    cm_exact = sm.compliant
+    pd_exact = flexdyn.PDController(cm_exact, traj, gravity_compensation=True, velocity_feedforward=True)
+    x0 = flexdyn.static_deflection(sm, Q0).q
     qe, ve = flexdyn.small_to_exact_state(sm, x0, np.zeros(sm.nx))
-    exact = flexdyn.simulate_exact(sm, qe, ve, t, pd, rtol=1e-8, atol=1e-11)
-    actual_exact = np.array([flexdyn.end_effector_error(sm.compliant, q, "tool")["actual"][:3, 3]
-                             for q in exact["q"]])
+    exact = flexdyn.simulate(cm_exact, qe, ve, t, pd_exact, rtol=1e-8, atol=1e-11)
+    actual_exact = np.array([flexdyn.end_effector_error(cm_exact, q, "tool")["actual"][:3, 3]
+                             for q in exact.q])
     e_exact = 1e3 * np.linalg.norm(actual_exact - desired, axis=1)
     model_gap_um = 1e6 * np.linalg.norm(actual_exact - actual, axis=1)
     prog.step("the exact model")
     fig, axes = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
     axes[0].plot(t, e_act, label="small-deformation model")
-    axes[0].plot(t, e_exact, "--", label="exact model (simulate_exact)")
+    axes[0].plot(t, e_exact, "--", label="exact model (simulate on sm.compliant)")
     axes[0].set(ylabel="tool positioning error (mm)", title="The ch. 8 motion on both formulations")
     axes[0].legend()
     axes[1].plot(t, model_gap_um)
@@ -107,10 +109,10 @@ def main():
         ax.grid(alpha=0.3)
     C.save(fig, out, "exact_vs_small_model.png", written)
 
-    tau_c = res["u"] * N
+    tau_c = res.u * N
     cm_r = flexdyn.CompliantModel(cm.rigid, {j: stiffer(cm.params(j), 1e4) for j in cm.compliant_joints})
     _, rigid = run(flexdyn.SmallDeformationModel(cm_r), Q0, t)
-    tau_r = rigid["u"] * N
+    tau_r = rigid.u * N
     fig, axes = plt.subplots(3, 1, figsize=(7, 7), sharex=True)
     for j, ax in enumerate(axes):
         ax.plot(t, tau_c[:, j], label="compliant (N u)")
@@ -127,11 +129,11 @@ def main():
     for b in backlashes:
         _, smb = C.seed_arm("8.2", backlash=b)
         _, rb = run(smb, Q0, t)
-        tau = rb["u"] * N
+        tau = rb.u * N
         for j, ax in enumerate(axes):
             ax.plot(t, tau[:, j], label=f"backlash {b:g} rad")
         backlash_summary[f"{b:g}"] = {"max_torque_Nm": np.abs(tau).max(axis=0)[:3],
-                                      "cvode_steps": rb["stats"]["steps"],
+                                      "cvode_steps": rb.stats.steps,
                                       "max_torque_ripple_vs_no_backlash_Nm": np.abs(tau - tau_c).max(axis=0)[:3]}
         prog.step(f"backlash {b:g}")
     axes[0].set(ylabel="joint 1 torque (N m)", title="Fig 8.8: torque under backlash (every joint)")
@@ -147,7 +149,7 @@ def main():
         "motion": {"q0_rad": Q0, "dq_rad": DQ, "duration_s": T_MOVE, "profile": "second_degree", "t_end_s": float(t[-1])},
         "controller": "PD on motor-side angles, Table 8.2 gains, rigid gravity and velocity feed-forward",
         "seed_law_max_tracking_error_mm": lag_error,
-        "integrator": {"method": "cvode", "rtol": 1e-8, "stats": res["stats"]},
+        "integrator": {"method": "cvode", "rtol": 1e-8, "stats": C.stats_dict(res.stats)},
         "static_error_without_feedforward_rad": static_error,
         "max_actual_error_mm": float(e_act.max()),
         "max_sensed_error_mm": float(e_sen.max()),
@@ -156,7 +158,7 @@ def main():
         "max_torque_difference_compliant_minus_rigid_Nm": np.abs(tau_c - tau_r).max(axis=0),
         "exact_model": {"max_actual_error_mm": float(e_exact.max()),
                         "max_tool_difference_exact_minus_small_um": float(model_gap_um.max()),
-                        "stats": exact["stats"]},
+                        "stats": C.stats_dict(exact.stats)},
         "backlash": backlash_summary,
         "plots": written,
     }

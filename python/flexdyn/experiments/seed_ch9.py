@@ -54,29 +54,32 @@ class Arm:
             out.append(flexdyn.frame_placement(self.rigid.tree, d, self.ee)[:3, 3])
         return np.array(out)
 
-    def tool(self, Y):
-        """End-effector position of the compliant arm for the packed states in the rows of Y."""
-        return np.array([flexdyn.closed_link_frame_placement(self.model, flexdyn.unpack_closed_link_state(self.model, y),
-                                                             "end_effector")[:3, 3] for y in Y])
+    def tool(self, Q):
+        """End-effector position of the compliant arm for the configurations q in the rows of Q."""
+        v0 = np.zeros(self.model.nv)
+        return np.array([flexdyn.closed_link_frame_placement(self.model, flexdyn.unpack_closed_link_state(self.model, q, v0),
+                                                             "end_effector")[:3, 3] for q in Q])
 
     def settled_state(self, rtol):
-        """The arm released undeformed at Q0 and held there by the PD law for T_SETTLE."""
+        """(q, v) of the arm released undeformed at Q0 and held there by the PD law for T_SETTLE."""
         q = self.rigid_configuration(Q0)
         x0 = flexdyn.undeformed_closed_link_state(self.rigid, self.data, q)
         hold = flexdyn.PointToPointTrajectory(Q0, Q0, 1.0, "second_degree")
-        pd = flexdyn.ClosedLinkPDController(self.model, hold)
+        pd = flexdyn.PDController(self.model, hold)
         r = flexdyn.simulate(self.model, x0, np.array([0.0, T_SETTLE]), pd, rtol=rtol, atol=rtol * 1e-3)
-        return r.y[-1]
+        return r.q[-1], r.v[-1]
 
     def run(self, t, rtol=1e-7):
         traj = flexdyn.PointToPointTrajectory(Q0, Q0 + DQ, T_MOVE, "second_degree")
-        pd = flexdyn.ClosedLinkPDController(self.model, traj)
-        res = flexdyn.simulate(self.model, self.settled_state(rtol), t, pd, rtol=rtol, atol=rtol * 1e-3)
+        pd = flexdyn.PDController(self.model, traj)
+        q0, v0 = self.settled_state(rtol)
+        res = flexdyn.simulate(self.model, q0, v0, t, pd, rtol=rtol, atol=rtol * 1e-3)
         return traj, res
 
-    def rotor_angles(self, Y):
+    def rotor_angles(self, Q):
+        """Motor-side angles theta / N from the configurations q in the rows of Q."""
         nl, nr = self.model.nlinks, self.model.nrotors
-        return Y[:, 7 * nl:7 * nl + nr] / self.N
+        return Q[:, 7 * nl:7 * nl + nr] / self.N
 
 
 def main():
@@ -91,9 +94,9 @@ def main():
     traj, res = arm.run(t)
     prog.step("Table 9.4 arm")
     desired = np.array([traj(tk)[0] for tk in t])
-    h = arm.tool(res.y)
+    h = arm.tool(res.q)
     h_d = arm.rigid_tool(desired)
-    h_s = arm.rigid_tool(arm.rotor_angles(res.y))
+    h_s = arm.rigid_tool(arm.rotor_angles(res.q))
     e_act = 1e3 * np.linalg.norm(h - h_d, axis=1)
     e_sen = 1e3 * np.linalg.norm(h_s - h_d, axis=1)
     prog.step("kinematics")
@@ -136,11 +139,11 @@ def main():
         ax.set(ylabel="torque (x 100 N m)", title=title)
         ax.grid(alpha=0.3)
         ax.legend()
-        hv = v.tool(rv.y)
+        hv = v.tool(rv.q)
         variants[key] = {"model": f"models/{file}", "max_torque_Nm": np.abs(tau).max(axis=0),
                          "max_torque_rate_ripple_Nm": np.abs(np.diff(tau, 2, axis=0)).max(axis=0),
                          "max_positioning_error_mm": float(1e3 * np.linalg.norm(hv - v.rigid_tool(desired), axis=1).max()),
-                         "cvode_steps": rv.stats["steps"]}
+                         "cvode_steps": rv.stats.steps}
         prog.step(key)
     for j in range(3):
         axes[2].plot(t, torques["soft"][:, j] - torques["stiff"][:, j], label=f"joint {j + 1}")
@@ -157,7 +160,7 @@ def main():
         "motion": {"q0_rad": Q0, "dq_rad": DQ, "duration_s": T_MOVE, "profile": "second_degree",
                    "settle_s": T_SETTLE, "t_end_s": float(t[-1])},
         "controller": "PD on rotor angles u = k_p (N q_d - theta) - k_v theta_dot, torque k_m u",
-        "integrator": {"method": "cvode", "rtol": 1e-7, "stats": res.stats},
+        "integrator": {"method": "cvode", "rtol": 1e-7, "stats": C.stats_dict(res.stats)},
         "max_actual_error_mm": float(e_act.max()),
         "max_sensor_estimated_error_mm": float(e_sen.max()),
         "max_unseen_error_mm": float(1e3 * np.linalg.norm(h - h_s, axis=1).max()),

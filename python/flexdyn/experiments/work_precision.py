@@ -26,7 +26,7 @@ def main():
     t = np.linspace(0.0, T, int(round(T / 1e-3)) + 1)
     traj = flexdyn.PointToPointTrajectory(Q0, Q0 + DQ, T_MOVE, "second_degree")
     pd = flexdyn.PDController(sm, traj, gravity_compensation=True, velocity_feedforward=True)
-    x0 = flexdyn.small_static_deflection(sm, Q0)["x"]
+    x0 = flexdyn.static_deflection(sm, Q0).q
     xd0 = np.zeros(sm.nx)
     runs = [("cvode", dict(rtol=r, atol=r * 1e-4), f"CVODE rtol {r:g}") for r in
             ([1e-4, 1e-6, 1e-8] if args.quick else
@@ -37,7 +37,7 @@ def main():
              ([1e-3, 5e-5] if args.quick else [1e-3, 5e-4, 2e-4, 5e-5])]
     prog = C.Progress(len(runs) + 1, "work-precision")
     ref = flexdyn.simulate(sm, x0, xd0, t, pd, rtol=1e-12, atol=1e-15)
-    ref_tool = C.tool_poses(sm, ref["x"])[0]
+    ref_tool = C.tool_poses(sm, ref.q)[0]
     prog.step("reference")
     rows = []
     for method, kw, label in runs:
@@ -49,17 +49,17 @@ def main():
                 res = None
                 err_msg = str(e)
                 break
-            times.append(res["stats"]["wall_time"])
+            times.append(res.stats.wall_time)
         if res is None:
             rows.append({"label": label, "method": method, **kw, "failed": err_msg})
         else:
-            tool = C.tool_poses(sm, res["x"])[0]
+            tool = C.tool_poses(sm, res.q)[0]
             err = float(np.linalg.norm(tool - ref_tool, axis=1).max())
             if not np.isfinite(err) or err > 1.0:
                 err = float("inf")
             rows.append({"label": label, "method": method, **kw, "error_m": err,
-                         "wall_time_s": float(np.median(times)), "steps": res["stats"]["steps"],
-                         "rhs_evals": res["stats"]["rhs_evals"], "jacobian_evals": res["stats"]["jacobian_evals"]})
+                         "wall_time_s": float(np.median(times)), "steps": res.stats.steps,
+                         "rhs_evals": res.stats.rhs_evals, "jacobian_evals": res.stats.jacobian_evals})
         prog.step(label)
     prog.done()
 

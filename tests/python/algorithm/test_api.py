@@ -110,13 +110,13 @@ def test_batched_calls_equal_loops():
     for k in range(7):
         np.testing.assert_allclose(T[k], flexdyn.rnea(m, d, Q[k], V[k], A[k]), atol=1e-13)
     np.testing.assert_allclose(flexdyn.aba_batch(m, d, Q, V, T), A, atol=1e-10)
-    with pytest.raises(flexdyn.ArgumentError, match="same number of rows"):
+    with pytest.raises(flexdyn.ArgumentError, match=r"rnea_batch: v must have shape \(7, 2\), got \(3, 2\)"):
         flexdyn.rnea_batch(m, d, Q, V[:3], A)
     with pytest.raises(flexdyn.ArgumentError, match=r"must have shape \(N, 2\)"):
         flexdyn.rnea_batch(m, d, Q[:, :1], V, A)
     bad = Q.copy()
     bad[4, 1] = np.nan
-    with pytest.raises(flexdyn.ArgumentError, match="not finite"):
+    with pytest.raises(flexdyn.ArgumentError, match="non-finite"):
         flexdyn.rnea_batch(m, d, bad, V, A)
     np.testing.assert_allclose(flexdyn.rnea_batch(m, d, np.asfortranarray(Q), V, A.tolist()), T, atol=1e-14)
     cm = flexdyn.load_compliant_urdf(MODELS / "seed_elbow_6dof.urdf")
@@ -135,3 +135,35 @@ def test_batched_calls_equal_loops():
     for k in range(3):
         np.testing.assert_allclose(out[k], flexdyn.small_deformation_forward_dynamics(sm, sd, X[k], XD[k], Uc[k]),
                                    rtol=1e-12)
+
+
+def test_batched_calls_give_identical_results_on_every_thread_count():
+    m = flexdyn.load_urdf(MODELS / "planar_2r.urdf")
+    d = m.create_data()
+    rng = np.random.default_rng(11)
+    Q, V, A = rng.normal(size=(3, 101, 2))
+    T1 = flexdyn.rnea_batch(m, d, Q, V, A)
+    np.testing.assert_array_equal(T1, flexdyn.rnea_batch(m, d, Q, V, A, threads=1))
+    A1 = flexdyn.aba_batch(m, d, Q, V, T1)
+    for threads in (0, 2, 3, 200):  # 0: one per core; more threads than rows is fine
+        assert np.array_equal(flexdyn.rnea_batch(m, d, Q, V, A, threads=threads), T1), threads
+        assert np.array_equal(flexdyn.aba_batch(m, d, Q, V, T1, threads=threads), A1), threads
+    with pytest.raises(flexdyn.ArgumentError, match="threads must be >= 0"):
+        flexdyn.rnea_batch(m, d, Q, V, A, threads=-1)
+    cm = flexdyn.load_compliant_urdf(MODELS / "seed_elbow_6dof.urdf")
+    cd = cm.create_data()
+    q0 = cm.undeformed_configuration(np.zeros(6))
+    Qc = np.array([flexdyn.integrate(cm.augmented, q0, 1e-4 * rng.normal(size=cm.nv)) for _ in range(9)])
+    Vc, Uc = 1e-3 * rng.normal(size=(9, cm.nv)), rng.normal(size=(9, cm.nu))
+    out1 = flexdyn.compliant_forward_dynamics_batch(cm, cd, Qc, Vc, Uc)
+    sm = flexdyn.SmallDeformationModel(cm)
+    sd = sm.create_data()
+    X = np.array([sm.undeformed_state(rng.normal(size=6)) for _ in range(9)]) + 1e-4 * rng.normal(size=(9, sm.nx))
+    XD = 1e-2 * rng.normal(size=(9, sm.nx))
+    small1 = flexdyn.small_deformation_forward_dynamics_batch(sm, sd, X, XD, Uc)
+    for threads in (0, 2, 4):
+        assert np.array_equal(flexdyn.compliant_forward_dynamics_batch(cm, cd, Qc, Vc, Uc, threads=threads), out1)
+        assert np.array_equal(flexdyn.small_deformation_forward_dynamics_batch(sm, sd, X, XD, Uc, threads=threads),
+                              small1)
+    # the data passed in serves the first thread: after a threaded call the single calls still agree
+    np.testing.assert_allclose(flexdyn.rnea(m, d, Q[0], V[0], A[0]), T1[0], atol=1e-13)

@@ -66,6 +66,17 @@ def build_four_bar(a=A, b=B, c=C, d=D, k_t=1e7, c_t=100.0, k_r=1e5, c_r=1.0, cra
     return m
 
 
+def loop_error(rm, data, r):
+    """max |phi| over the output configurations of a rigid-loop SimulationResult."""
+    return max(np.abs(fd.loop_residual(rm, data, q)).max() for q in r.q)
+
+
+def joint_angles(m, r):
+    """Per output time (rows) the joint angles of a closed-link SimulationResult (one column per joint)."""
+    data = fd.ClosedLinkData(m)
+    return np.array([fd.closed_link_joint_angles(m, data, q) for q in r.q])
+
+
 def assembled(rm, data, th2, branch=+1):
     th3, th4 = four_bar_closed_form(th2, branch)
     q = np.zeros(rm.nq)
@@ -143,11 +154,12 @@ def test_builder_reproduces_the_urdf_four_bar(four_bar):
     Qs = [np.linalg.qr(rng.normal(size=(3, 3)))[0] for _ in range(3)]
     x.R = [np.eye(3)] + [Q if np.linalg.det(Q) > 0 else -Q for Q in Qs]
     x.theta, x.theta_dot = [0.3], [2.0]
-    da = fd.closed_link_dynamics(m, x, [0.7])
-    db = fd.closed_link_dynamics(four_bar, x, np.array([0.7]))
+    da = fd.closed_link_dynamics(m, fd.ClosedLinkData(m), x, [0.7])
+    db = fd.closed_link_dynamics(four_bar, fd.ClosedLinkData(four_bar), x, np.array([0.7]))
     for key, val in da.as_dict().items():
         np.testing.assert_allclose(val, getattr(db, key), rtol=1e-12, atol=1e-9 * (1 + np.abs(val).max()), err_msg=key)
-    assert fd.closed_link_energy(m, x) == pytest.approx(fd.closed_link_energy(four_bar, x), rel=1e-12)
+    assert fd.closed_link_energy(m, fd.ClosedLinkData(m), x) == pytest.approx(
+        fd.closed_link_energy(four_bar, fd.ClosedLinkData(four_bar), x), rel=1e-12)
     # Newton's third law: the joint forces cancel over the whole mechanism (base included)
     np.testing.assert_allclose(da.force.sum(axis=0), 0, atol=1e-9 * np.abs(da.force).max())
 
@@ -162,11 +174,12 @@ def test_state_views_pack_and_unpack(four_bar):
     Ry = np.array([[math.cos(c), 0, -math.sin(c)], [0, 1, 0], [math.sin(c), 0, math.cos(c)]])
     x.R = [np.eye(3), Ry, np.eye(3), Ry.T]
     x.w = [np.zeros(3), [0, 1, 0], [0, 0, 2], [1, 0, 0]]
-    y = fd.pack_closed_link_state(four_bar, x)
-    assert y.shape == (fd.closed_link_state_size(four_bar),) == (13 * 3 + 2,)
-    np.testing.assert_allclose(y[7:10], [0, 0.25, 0])
-    np.testing.assert_allclose(y[3:7], [math.cos(c / 2), 0, -math.sin(c / 2), 0], atol=1e-15)  # about -y
-    x2 = fd.unpack_closed_link_state(four_bar, y)
+    q, v = fd.pack_closed_link_state(four_bar, x)
+    assert (q.shape, v.shape) == ((four_bar.nq,), (four_bar.nv,)) == ((7 * 3 + 1,), (6 * 3 + 1,))
+    np.testing.assert_allclose(q[7:10], [0, 0.25, 0])
+    np.testing.assert_allclose(q[3:7], [math.cos(c / 2), 0, -math.sin(c / 2), 0], atol=1e-15)  # about -y
+    np.testing.assert_allclose(v[6:12], [0, 0, 0, 0, 0, 2])  # link 2: v, w
+    x2 = fd.unpack_closed_link_state(four_bar, q, v)
     for a, b in zip(x2.R + x2.r + x2.w, x.R + x.r + x.w):
         np.testing.assert_allclose(a, b, atol=1e-15)
     assert x2.theta[0] == 1.5
@@ -222,21 +235,24 @@ def test_velocity_acceleration_and_constrained_dynamics(rigid):
         bias = fd.loop_bias_acceleration(rm, d, q, v)
         assert a[crank] == -2.0 and np.abs(J @ a + bias).max() < 1e-10
         tau = rng.uniform(-1, 1, 3)
-        cd = fd.constrained_forward_dynamics(rm, d, q, v, tau)
-        assert cd.rank == 2 and cd.lambda_.shape == (5,) and np.array_equal(getattr(cd, "lambda"), cd.lambda_)
-        assert np.abs(J @ cd.a + bias).max() < 1e-9
+        a = fd.constrained_forward_dynamics(rm, d, q, v, tau)
+        lam = d.lambda_
+        assert d.rank == 2 and lam.shape == (5,) and np.array_equal(d.ddq, a)
+        assert np.abs(J @ a + bias).max() < 1e-9
         # d'Alembert: no virtual work along the admissible direction G; M a + h - tau = J^T lambda
         G = fd.assemble_velocity(rm, d, q, [1.0])
-        residual = flexdyn.rnea(tree, td, q, v, cd.a) - tau
+        residual = flexdyn.rnea(tree, td, q, v, a) - tau
         assert abs(G @ residual) < 1e-9 * (1 + np.linalg.norm(tau))
-        np.testing.assert_allclose(residual, J.T @ cd.lambda_, atol=1e-9)
+        np.testing.assert_allclose(residual, J.T @ lam, atol=1e-9)
         # parallel inverse dynamics: the crank torque for a crank acceleration of 2 rad/s^2 gives it back
-        pid = fd.loop_inverse_dynamics(rm, d, q, [q[crank]], [v[crank]], [2.0])
+        u = fd.loop_inverse_dynamics(rm, d, q, [q[crank]], [v[crank]], [2.0])
+        pid_q, pid_v = d.q, d.v
+        assert np.array_equal(d.u, u) and d.ddq[crank] == pytest.approx(2.0, rel=1e-12)
         tau_a = np.zeros(3)
-        tau_a[crank] = pid.u[0]
-        back = fd.constrained_forward_dynamics(rm, d, pid.q, pid.v, tau_a)
-        assert back.a[crank] == pytest.approx(2.0, rel=1e-8)
-        np.testing.assert_allclose(pid.q, q, atol=1e-9)
+        tau_a[crank] = u[0]
+        back = fd.constrained_forward_dynamics(rm, d, pid_q, pid_v, tau_a)
+        assert back[crank] == pytest.approx(2.0, rel=1e-8)
+        np.testing.assert_allclose(pid_q, q, atol=1e-9)
     # projection onto the constraints in the kinetic-energy metric
     q = assembled(rm, d, 0.7) + np.array([0.0, 0.01, -0.02])
     qp, vp, iterations = fd.project_to_constraints(rm, d, q, np.ones(3))
@@ -263,7 +279,7 @@ def test_frame_placement_on_the_undeformed_state(rigid, four_bar):
     flexdyn.forward_kinematics(tree, td, q)
     np.testing.assert_allclose(flexdyn.frame_placement(tree, td, rm.frame[0]), T, atol=1e-12)
     # undeformed: no spring energy, the rotor angle is N times the crank angle
-    data = fd.closed_link_dynamics(four_bar, x)
+    data = fd.closed_link_dynamics(four_bar, fd.ClosedLinkData(four_bar), x, np.zeros(four_bar.nu))
     assert data.potential.sum() < 1e-12 and x.theta[0] == pytest.approx(10 * th2)
     expected = [th2, th3 - th2, th4]
     assert max(abs(wrap(data.joint_angle[k] - expected[k])) for k in range(3)) < 1e-9
@@ -280,22 +296,23 @@ def test_undamped_compliant_four_bar_conserves_energy():
     kinetic0 = 0.5 * 1e-4 * 20.0 ** 2
     gravity0 = sum(m.links[i].mass * 9.81 * x0.r[i][2] for i in range(1, 4))
     work = fd.ClosedLinkData(m)
-    E0 = fd.closed_link_energy(m, x0, work)
+    E0 = fd.closed_link_energy(m, work, x0)
     assert E0 == pytest.approx(kinetic0 + gravity0, rel=1e-12)
     t = np.linspace(0, 0.05, 6)
     r = fd.simulate(m, x0, t, rtol=1e-10, atol=1e-12)
-    assert r.y.shape == (6, 41) and r.u.shape == (6, 1) and r.joint_angle.shape == (6, 4)
-    assert r.stats["steps"] > 0 and r["stats"]["jacobian_evals"] > 0 and np.array_equal(r["t"], t)
+    ja = joint_angles(m, r)
+    assert r.q.shape == (6, 22) and r.v.shape == (6, 19) and r.u.shape == (6, 1) and ja.shape == (6, 4)
+    assert r.stats.steps > 0 and r.stats.jacobian_evals > 0 and np.array_equal(r.t, t)
     drift = deformed = unit = 0.0
     for k in range(len(t)):
-        x = fd.unpack_closed_link_state(m, r.y[k])
-        drift = max(drift, abs(fd.closed_link_energy(m, x, work) - E0))
+        x = fd.unpack_closed_link_state(m, r.q[k], r.v[k])
+        drift = max(drift, abs(fd.closed_link_energy(m, work, x) - E0))
         deformed = max(deformed, work.potential.sum())
-        unit = max(unit, max(abs(np.linalg.norm(r.y[k, 7 * i + 3:7 * i + 7]) - 1) for i in range(3)))
+        unit = max(unit, max(abs(np.linalg.norm(r.q[k, 7 * i + 3:7 * i + 7]) - 1) for i in range(3)))
     assert deformed > 1e-3 * kinetic0  # the springs take up energy: the check is not trivial
     assert drift < 1e-6 * kinetic0
     assert unit < 1e-12
-    assert abs(r.joint_angle[-1, 0] - 0.4) > 1e-3  # the crank moved
+    assert abs(ja[-1, 0] - 0.4) > 1e-3  # the crank moved
 
 
 def test_python_controller_is_called_and_matches_the_cpp_pd_law(four_bar):
@@ -304,26 +321,29 @@ def test_python_controller_is_called_and_matches_the_cpp_pd_law(four_bar):
     x0 = fd.undeformed_closed_link_state(rm, d, assembled(rm, d, 0.4))
     tr = flexdyn.PointToPointTrajectory([0.4], [0.6], 0.1)
     t = np.linspace(0, 0.1, 5)
-    pd = fd.ClosedLinkPDController(four_bar, tr, velocity_feedforward=True)
+    pd = fd.PDController(four_bar, tr, velocity_feedforward=True)
     np.testing.assert_array_equal(pd.kp, [0.0])  # the URDF's gains
     pd.kp, pd.kv = [0.5], [0.02]
     ref = fd.simulate(four_bar, x0, t, pd, rtol=1e-9, atol=1e-11)
     calls = []
 
-    def law(time, x):
+    def law(time, q, v):
         calls.append(time)
+        assert isinstance(q, np.ndarray) and q.shape == (four_bar.nq,) and v.shape == (four_bar.nv,)
+        x = fd.unpack_closed_link_state(four_bar, q, v)
         assert isinstance(x, fd.ClosedLinkState)
         qd, qd_dot, _ = tr(time)
         return 0.5 * (10 * qd - x.theta) + 0.02 * (10 * qd_dot - x.theta_dot)
 
     py = fd.simulate(four_bar, x0, t, controller=law, rtol=1e-9, atol=1e-11)
     assert len(calls) > 20
-    np.testing.assert_allclose(py.joint_angle, ref.joint_angle, atol=1e-8)
+    np.testing.assert_allclose(joint_angles(four_bar, py), joint_angles(four_bar, ref), atol=1e-8)
     np.testing.assert_allclose(py.u, ref.u, atol=1e-5 * np.abs(ref.u).max())
     # the input changes the motion: without it the crank falls under gravity, with it it follows the target
-    free = fd.simulate(four_bar, fd.pack_closed_link_state(four_bar, x0), t)
+    q0, v0 = fd.pack_closed_link_state(four_bar, x0)
+    free = fd.simulate(four_bar, q0, v0, t)
     assert np.abs(free.u).max() == 0.0
-    err_ctrl, err_free = abs(py.joint_angle[-1, 0] - 0.6), abs(free.joint_angle[-1, 0] - 0.6)
+    err_ctrl, err_free = abs(joint_angles(four_bar, py)[-1, 0] - 0.6), abs(joint_angles(four_bar, free)[-1, 0] - 0.6)
     assert err_ctrl < 0.05 < err_free
 
 
@@ -335,16 +355,16 @@ def test_rigid_loop_simulation_energy_projection_and_torques():
     v0 = np.zeros(3)
     E0 = fd.loop_energy(rm, d, q0, v0)
     t = np.linspace(0, 1.0, 11)
-    r = fd.simulate_rigid_loop(rm, q0, v0, t, method="rk4", step=1e-3)
+    r = fd.simulate(rm, q0, v0, t, method="rk4", step=1e-3)
     drift = max(abs(fd.loop_energy(rm, d, r.q[k], r.v[k]) - E0) for k in range(len(t)))
     assert drift < 1e-6 * (2.3 * 9.81 * 0.3)
-    assert r.constraint_error.max() < 1e-11 and np.linalg.norm(r.q[-1] - r.q[0]) > 0.1
+    assert loop_error(rm, d, r) < 1e-11 and np.linalg.norm(r.q[-1] - r.q[0]) > 0.1
     # without projection and Baumgarte terms the constraints drift; Baumgarte terms hold them back
-    free = fd.simulate_rigid_loop(rm, q0, v0, t, method="rk4", step=1e-2, project=False)
-    assert free.constraint_error.max() > 100 * r.constraint_error.max()
-    stab = fd.simulate_rigid_loop(rm, q0, v0, t, method="rk4", step=1e-2, project=False,
-                                  baumgarte_alpha=20.0, baumgarte_beta=20.0)
-    assert stab.constraint_error.max() < free.constraint_error.max()
+    free = fd.simulate(rm, q0, v0, t, method="rk4", step=1e-2, project=False)
+    assert loop_error(rm, d, free) > 100 * loop_error(rm, d, r)
+    stab = fd.simulate(rm, q0, v0, t, method="rk4", step=1e-2, project=False,
+                       baumgarte_alpha=20.0, baumgarte_beta=20.0)
+    assert loop_error(rm, d, stab) < loop_error(rm, d, free)
     # a Python torque function is called and drives the crank; a constant array gives the same motion
     crank = rm.dof("crank")
     seen = []
@@ -356,13 +376,13 @@ def test_rigid_loop_simulation_energy_projection_and_torques():
         return out
 
     t2 = np.linspace(0, 0.2, 3)
-    driven = fd.simulate_rigid_loop(rm, q0, v0, t2, tau, method="rk4", step=1e-3)
+    driven = fd.simulate(rm, q0, v0, t2, tau, method="rk4", step=1e-3)
     const = np.zeros(3)
     const[crank] = 2.0
-    same = fd.simulate_rigid_loop(rm, q0, v0, t2, const, method="rk4", step=1e-3)
-    passive = fd.simulate_rigid_loop(rm, q0, v0, t2, method="rk4", step=1e-3)
+    same = fd.simulate(rm, q0, v0, t2, const, method="rk4", step=1e-3)
+    passive = fd.simulate(rm, q0, v0, t2, method="rk4", step=1e-3)
     assert len(seen) >= 4 * 200
-    np.testing.assert_allclose(driven["q"], same.q, atol=1e-14)
+    np.testing.assert_allclose(driven.q, same.q, atol=1e-14)
     assert driven.q[-1, crank] - passive.q[-1, crank] > 0.05
     # the work done by the torque is the energy gained
     gain = fd.loop_energy(rm, d, driven.q[-1], driven.v[-1]) - E0
@@ -372,7 +392,7 @@ def test_rigid_loop_simulation_energy_projection_and_torques():
 def test_controller_and_loop_data_keep_the_model_alive():
     m = fd.load_closed_link_urdf(MODELS / "four_bar.urdf")
     alive = weakref.ref(m)
-    pd = fd.ClosedLinkPDController(m, flexdyn.PointToPointTrajectory([0.0], [0.1], 1.0))
+    pd = fd.PDController(m, flexdyn.PointToPointTrajectory([0.0], [0.1], 1.0))
     rm = fd.RigidLoopModel(m)
     del m
     gc.collect()
@@ -447,12 +467,12 @@ def test_wrong_sizes_raise_argument_errors(four_bar, rigid):
     rm, d = rigid
     x = fd.ClosedLinkState(four_bar)
     with pytest.raises(flexdyn.ArgumentError, match="closed_link_dynamics: u has size 2, expected 1"):
-        fd.closed_link_dynamics(four_bar, x, np.zeros(2))
+        fd.closed_link_dynamics(four_bar, fd.ClosedLinkData(four_bar), x, np.zeros(2))
     seed = fd.load_closed_link_urdf(MODELS / "seed_closed_link_3dof.urdf")
     with pytest.raises(flexdyn.ArgumentError, match="does not match the model"):
-        fd.closed_link_dynamics(seed, x, np.zeros(3))
+        fd.closed_link_dynamics(seed, fd.ClosedLinkData(seed), x, np.zeros(3))
     with pytest.raises(flexdyn.ArgumentError, match="data was not created for this model"):
-        fd.closed_link_dynamics(four_bar, x, [0.0], fd.ClosedLinkData(seed))
+        fd.closed_link_dynamics(four_bar, fd.ClosedLinkData(seed), x, [0.0])
     with pytest.raises(flexdyn.ArgumentError, match=r"ClosedLinkState.r must have 4 entries"):
         x.r = [np.zeros(3)] * 3
     with pytest.raises(flexdyn.ArgumentError, match="entry 1 has size 2, expected 3"):
@@ -461,8 +481,8 @@ def test_wrong_sizes_raise_argument_errors(four_bar, rigid):
         x.R = [np.eye(3), np.eye(3), 2 * np.eye(3), np.eye(3)]
     with pytest.raises(flexdyn.ArgumentError, match="theta has size 3, expected 1"):
         x.theta = np.zeros(3)
-    with pytest.raises(flexdyn.ArgumentError, match="y has size 5, expected 41"):
-        fd.unpack_closed_link_state(four_bar, np.zeros(5))
+    with pytest.raises(flexdyn.ArgumentError, match="q and v have sizes 5 and 19, expected 22 and 19"):
+        fd.unpack_closed_link_state(four_bar, np.zeros(5), np.zeros(19))
     with pytest.raises(flexdyn.ArgumentError, match="assemble: q_guess has size 2, expected 3"):
         fd.assemble(rm, d, np.zeros(2))
     with pytest.raises(flexdyn.ArgumentError, match="v_actuated has size 2, expected 1"):
@@ -479,13 +499,13 @@ def test_wrong_sizes_raise_argument_errors(four_bar, rigid):
         fd.closed_link_frame_placement(four_bar, x, 3)
     with pytest.raises(flexdyn.ArgumentError, match="joint index 9 out of range"):
         rm.dof(9)
-    with pytest.raises(flexdyn.ArgumentError, match="trajectory has 2 joints, the model 1 inputs"):
-        fd.ClosedLinkPDController(four_bar, flexdyn.PointToPointTrajectory([0, 0], [1, 1], 1.0))
-    pd = fd.ClosedLinkPDController(four_bar, flexdyn.PointToPointTrajectory([0.0], [1.0], 1.0))
+    with pytest.raises(flexdyn.ArgumentError, match="trajectory has 2 joints, the ClosedLinkModel 1 motors"):
+        fd.PDController(four_bar, flexdyn.PointToPointTrajectory([0, 0], [1, 1], 1.0))
+    pd = fd.PDController(four_bar, flexdyn.PointToPointTrajectory([0.0], [1.0], 1.0))
     with pytest.raises(flexdyn.ArgumentError, match="kp has size 2, expected 1"):
         pd.kp = [1.0, 2.0]
     seed_x0 = fd.ClosedLinkState(seed)
-    with pytest.raises(flexdyn.ArgumentError, match="made for a model with 1 inputs, this model has 3"):
+    with pytest.raises(flexdyn.ArgumentError, match="controller was made for another model"):
         fd.simulate(seed, seed_x0, [0.0, 1e-3], pd)
 
 
@@ -493,24 +513,24 @@ def test_simulation_errors(four_bar, rigid):
     rm, d = rigid
     x0 = fd.undeformed_closed_link_state(rm, d, assembled(rm, d, 0.4))
     t = [0.0, 1e-3]
-    with pytest.raises(flexdyn.ArgumentError, match="returned 2 inputs, expected 1"):
-        fd.simulate(four_bar, x0, t, lambda time, x: np.zeros(2))
+    with pytest.raises(flexdyn.ArgumentError, match="u returned by the controller has size 2, expected 1"):
+        fd.simulate(four_bar, x0, t, lambda time, q, v: np.zeros(2))
     with pytest.raises(ZeroDivisionError):
-        fd.simulate(four_bar, x0, t, lambda time, x: 1 / 0)
-    with pytest.raises(flexdyn.ArgumentError, match="controller must be"):
+        fd.simulate(four_bar, x0, t, lambda time, q, v: 1 / 0)
+    with pytest.raises(flexdyn.ArgumentError, match="controller"):
         fd.simulate(four_bar, x0, t, 42)
-    with pytest.raises(flexdyn.ArgumentError, match="x0 has size 3, expected 41"):
-        fd.simulate(four_bar, np.zeros(3), t)
+    with pytest.raises(flexdyn.ArgumentError, match="q and v have sizes 3 and 19, expected 22 and 19"):
+        fd.simulate(four_bar, np.zeros(3), np.zeros(19), t)
     with pytest.raises(flexdyn.ArgumentError, match="unknown integration method"):
         fd.simulate(four_bar, x0, t, method="euler")
-    with pytest.raises(flexdyn.ArgumentError, match="backlash_events"):
+    with pytest.raises(flexdyn.ArgumentError, match="backlash.events"):
         fd.simulate(four_bar, x0, t, backlash_events=True)
     with pytest.raises(flexdyn.SimulationError, match="CV_TOO_MUCH_WORK"):
         fd.simulate(four_bar, x0, [0.0, 1.0], max_steps=3)
-    with pytest.raises(flexdyn.ArgumentError, match="simulate_rigid_loop: q0 has size 2, expected 3"):
-        fd.simulate_rigid_loop(rm, np.zeros(2), np.zeros(3), t)
-    with pytest.raises(flexdyn.ArgumentError, match="torque function returned 1 values, expected 3"):
-        fd.simulate_rigid_loop(rm, assembled(rm, d, 0.4), np.zeros(3), t, lambda time, q, v: [1.0])
+    with pytest.raises(flexdyn.ArgumentError, match="simulate: q0 has size 2, expected 3"):
+        fd.simulate(rm, np.zeros(2), np.zeros(3), t)
+    with pytest.raises(flexdyn.ArgumentError, match="u returned by the controller has size 1, expected 3"):
+        fd.simulate(rm, assembled(rm, d, 0.4), np.zeros(3), t, lambda time, q, v: [1.0])
 
 
 def test_parallel_arm_measures_and_optimum():

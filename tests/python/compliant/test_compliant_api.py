@@ -26,15 +26,15 @@ def test_static_deflection_and_holding_torques(seed_arm):
     cm = seed_arm
     q = np.array([0.3, -0.5, 0.8, 0.2, -0.4, 0.1])
     res = flexdyn.static_deflection(cm, q)
-    assert res["iterations"] <= 6
+    assert res.iterations <= 6
     rigid = cm.rigid
     g = flexdyn.generalized_gravity(rigid, rigid.create_data(), q)
-    np.testing.assert_allclose(60 * res["u"], g, rtol=2e-2, atol=1e-2)  # stiff joints: near rigid (deflection moves the arm)
+    np.testing.assert_allclose(60 * res.u, g, rtol=2e-2, atol=1e-2)  # stiff joints: near rigid (deflection moves the arm)
     cd = cm.create_data()
-    a = flexdyn.compliant_forward_dynamics(cm, cd, res["q"], np.zeros(cm.nv), res["u"])
+    a = flexdyn.compliant_forward_dynamics(cm, cd, res.q, np.zeros(cm.nv), res.u)
     assert np.abs(a).max() < 1e-6  # an equilibrium
     fp = flexdyn.static_deflection(cm, q, method="fixed_point", max_iterations=200)
-    np.testing.assert_allclose(fp["q"], res["q"], atol=1e-9)
+    np.testing.assert_allclose(fp.q, res.q, atol=1e-9)
 
 
 def test_inverse_then_forward_dynamics_reproduces_the_motion(seed_arm):

@@ -43,10 +43,7 @@ def test_malformed_xml_names_file_and_line(tmp_path):
 
 @pytest.mark.parametrize("xml,pattern", [
     (robot(joint("weird", "helical", "l1") + link("l1", 1)), r"t\.urdf.*weird"),
-    (robot(joint("j1", "revolute", "l1") + '<link name="l1"/>'), r"t\.urdf:5: link 'l1'.*no <inertial>.*joint 'j1'"),
     (robot(joint("j1", "revolute", "l1") + link("l1", -1)), r"link 'l1'.*negative mass"),
-    (robot(joint("j1", "revolute", "l1") + link("l1", 1, GOOD_INERTIA.replace('ixy="0"', 'ixy="0.5"'))),
-     r"link 'l1'.*positive definite"),
     (robot(joint("p", "planar", "l1") + link("l1", 1)), r"joint 'p'.*planar"),
     (robot(joint("z", "revolute", "l1", axis="0 0 0") + link("l1", 1)), r"joint 'z'.*axis"),
 ])
@@ -54,6 +51,21 @@ def test_bad_urdf_raises_named_error(xml, pattern):
     with pytest.raises(flexdyn.UrdfError, match=pattern):
         flexdyn.load_urdf_string(xml, source_name="t.urdf")
     assert issubclass(flexdyn.UrdfError, flexdyn.Error)
+
+
+@pytest.mark.parametrize("xml,pattern", [
+    # a moving link without <inertial>: the mass matrix is singular about its joint
+    (robot(joint("j1", "revolute", "l1") + '<link name="l1"/>'), r"t\.urdf:5: link 'l1'.*no <inertial>.*joint 'j1'"),
+    # a rotational inertia that is not positive semi-definite
+    (robot(joint("j1", "revolute", "l1") + link("l1", 1, GOOD_INERTIA.replace('ixy="0"', 'ixy="0.5"'))),
+     r"link 'l1'.*positive (semi-)?definite"),
+])
+def test_unphysical_links_are_warnings_naming_them_and_strict_refuses_them(xml, pattern):
+    with pytest.warns(UserWarning, match=pattern):
+        m = flexdyn.load_urdf_string(xml, source_name="t.urdf")
+    assert any("link 'l1'" in w for w in m.warnings)
+    with pytest.raises(flexdyn.UrdfError, match=pattern):
+        flexdyn.load_urdf_string(xml, source_name="t.urdf", strict=True)
 
 
 def test_inconsistent_inertia_is_a_warning_and_strict_refuses_it():
@@ -76,7 +88,7 @@ def test_wrong_sizes_and_nan_are_value_errors(arm):
         flexdyn.aba(m, d, z, z, np.zeros(1))
     with pytest.raises(ValueError, match=r"v\[1\].*not finite"):
         flexdyn.rnea(m, d, z, np.array([0.0, math.nan]), z)
-    with pytest.raises(ValueError, match=r"fext must have shape \(njoints, 6\) = \(3, 6\)"):
+    with pytest.raises(ValueError, match=r"rnea: fext must have shape \(3, 6\), got \(2, 6\)"):
         flexdyn.rnea(m, d, z, z, z, np.zeros((2, 6)))
     with pytest.raises(ValueError, match="reference must be"):
         flexdyn.frame_jacobian(m, d, z, "tool", "globe")
@@ -137,7 +149,7 @@ def test_array_arguments_are_checked(arm):
 
 def test_model_attributes_are_checked(arm):
     m, d = arm
-    with pytest.raises(flexdyn.ArgumentError, match="must have size nq = 2"):
+    with pytest.raises(flexdyn.ArgumentError, match="lower_position_limit has size 0, expected 2"):
         m.lower_position_limit = np.zeros(0)
     with pytest.raises(flexdyn.ArgumentError, match="finite"):
         m.gravity = [np.nan, 0, 0]

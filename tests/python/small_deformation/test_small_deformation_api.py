@@ -18,14 +18,14 @@ Q = np.array([0.3, -0.5, 0.8, 0.2, -0.4, 0.1])
 def test_static_deflection_matches_the_exact_mode(seed_small):
     sm = seed_small
     assert (sm.n, sm.nx) == (6, 42)
-    small = flexdyn.small_static_deflection(sm, Q)
-    exact = flexdyn.static_deflection(sm.compliant, Q, tol=1e-11)
-    x_exact, _ = flexdyn.exact_to_small_state(sm, exact["q"], np.zeros(sm.compliant.nv))
+    small = flexdyn.static_deflection(sm, Q)
+    exact = flexdyn.static_deflection(sm.compliant, Q, tolerance=1e-11)
+    x_exact, _ = flexdyn.exact_to_small_state(sm, exact.q, np.zeros(sm.compliant.nv))
     deformation = np.abs(x_exact - sm.undeformed_state(Q)).max()
     assert 1e-4 < deformation < 1e-2
     # second order: the modes differ by ~deformation^2, far below the deformation itself
-    assert np.abs(small["x"] - x_exact).max() < 10 * deformation**2
-    np.testing.assert_allclose(small["u"], exact["u"], rtol=1e-3, atol=1e-3 * np.abs(exact["u"]).max())
+    assert np.abs(small.q - x_exact).max() < 10 * deformation**2
+    np.testing.assert_allclose(small.u, exact.u, rtol=1e-3, atol=1e-3 * np.abs(exact.u).max())
 
 
 def test_inverse_then_forward_dynamics(seed_small):
