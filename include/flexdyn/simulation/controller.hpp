@@ -86,8 +86,11 @@ class Controller {
   virtual void compute(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& v, Eigen::VectorXd& u) = 0;
   virtual bool differentiable() const { return false; }
   virtual void compute(double t, const VectorX<Dual>& q, const VectorX<Dual>& v, VectorX<Dual>& u);
-  /// The model this controller was made for, or nullptr (any model).
+  /// The model this controller was made for (its address and kind, "CompliantModel", ...), or
+  /// nullptr (any model). Both are compared: a SmallDeformationModel and the CompliantModel it holds
+  /// as its first member share an address.
   virtual const void* model() const { return nullptr; }
+  virtual const char* model_kind() const { return ""; }
 };
 
 class PDController : public Controller {
@@ -105,6 +108,7 @@ class PDController : public Controller {
   bool differentiable() const override { return true; }
   void compute(double t, const VectorX<Dual>& q, const VectorX<Dual>& v, VectorX<Dual>& u) override;
   const void* model() const override { return map_.model; }
+  const char* model_kind() const override { return map_.model_kind.c_str(); }
   const MotorMap& motors() const { return map_; }
 
  private:
@@ -129,6 +133,7 @@ class ComputedTorqueController : public Controller {
                            double kv);
   void compute(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& v, Eigen::VectorXd& u) override;
   const void* model() const override { return map_.model; }
+  const char* model_kind() const override { return map_.model_kind.c_str(); }
 
  private:
   ComputedTorqueController(MotorMap map, std::shared_ptr<const Trajectory> desired, double kp, double kv);

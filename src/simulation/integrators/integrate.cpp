@@ -66,7 +66,7 @@ SimulationResult run_simulation(ModelOde& ode, const Eigen::VectorXd& y0, const 
 }
 
 void check_controller(const Controller* c, const void* model, const char* model_kind, const char* fn) {
-  if (c && c->model() && c->model() != model)
+  if (c && c->model() && (c->model() != model || std::string(c->model_kind()) != model_kind))
     throw ArgumentError(std::string(fn) + ": the controller was made for another model; make it for this " +
                         model_kind + " (e.g. PDController(model, trajectory))");
 }
