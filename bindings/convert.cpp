@@ -186,4 +186,15 @@ DriveType drive_from(const std::string& s) {
 
 void check_data(const Model& model, const Data& data, const char* fn) { flexdyn::detail::check_data(model, data, fn); }
 
+void check_loop_data(const RigidLoopModel& mo, const RigidLoopData& d, const std::string& fn) {
+  if (!d.fits(mo) || !d.tree_dual.fits(mo.tree_dual))
+    throw ArgumentError(fn + ": data was not created for this model (use RigidLoopData(model) / model.create_data())");
+}
+
+VectorArg configuration(const Model& model, const py::handle& q, const char* fn) {
+  VectorArg a(q, "q", fn);
+  check_configuration(model, a.map(), fn);
+  return a;
+}
+
 }  // namespace flexdyn_py

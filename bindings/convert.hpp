@@ -131,5 +131,9 @@ void check_closed_state(const flexdyn::ClosedLinkModel& mo, const flexdyn::Close
 
 /// ArgumentError unless data was made for model.
 void check_data(const flexdyn::Model& model, const flexdyn::Data& data, const char* fn);
+void check_loop_data(const flexdyn::RigidLoopModel& model, const flexdyn::RigidLoopData& data, const std::string& fn);
+
+/// q read in place and checked: its size, finite entries, unit quaternions and (cos, sin) pairs.
+VectorArg configuration(const flexdyn::Model& model, const py::handle& q, const char* fn);
 
 }  // namespace flexdyn_py

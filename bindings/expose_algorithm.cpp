@@ -27,13 +27,6 @@ AlignedVector<Vector6<double>> external_forces(const Model& model, const py::obj
   return out;
 }
 
-/// q read in place and checked (size, finite, unit quaternions and (cos, sin) pairs).
-VectorArg configuration(const Model& model, const Array& q, const char* fn) {
-  VectorArg a(q, "q", fn);
-  check_configuration(model, a.map(), fn);
-  return a;
-}
-
 }  // namespace
 
 void expose_algorithm(py::module_& m) {
@@ -41,7 +34,7 @@ void expose_algorithm(py::module_& m) {
       [](const Model& mo, Data& d, const Array& q, const Array& v, const Array& a, const py::object& fext) {
         const char* fn = "rnea";
         check_data(mo, d, fn);
-        const VectorArg qa = configuration(mo, q, fn), va(v, "v", fn), aa(a, "a", fn);
+        const VectorArg qa = configuration(mo, q.obj, fn), va(v, "v", fn), aa(a, "a", fn);
         if (fext.is_none()) return to_array(rnea(mo, d, qa.map(), va.map(), aa.map()));
         return to_array(rnea(mo, d, qa.map(), va.map(), aa.map(), external_forces(mo, fext, fn)));
       },
@@ -52,7 +45,7 @@ void expose_algorithm(py::module_& m) {
       [](const Model& mo, Data& d, const Array& q, const Array& v, const Array& tau, const py::object& fext) {
         const char* fn = "aba";
         check_data(mo, d, fn);
-        const VectorArg qa = configuration(mo, q, fn), va(v, "v", fn), ta(tau, "tau", fn);
+        const VectorArg qa = configuration(mo, q.obj, fn), va(v, "v", fn), ta(tau, "tau", fn);
         if (fext.is_none()) return to_array(aba(mo, d, qa.map(), va.map(), ta.map()));
         return to_array(aba(mo, d, qa.map(), va.map(), ta.map(), external_forces(mo, fext, fn)));
       },
@@ -61,7 +54,7 @@ void expose_algorithm(py::module_& m) {
   m.def("crba",
       [](const Model& mo, Data& d, const Array& q) {
         check_data(mo, d, "crba");
-        return to_array(crba(mo, d, configuration(mo, q, "crba").map()));
+        return to_array(crba(mo, d, configuration(mo, q.obj, "crba").map()));
       },
       py::arg("model"), py::arg("data"), py::arg("q"),
       "Joint-space mass matrix M(q) by the composite-rigid-body algorithm, both triangles (data.M).");
@@ -69,19 +62,19 @@ void expose_algorithm(py::module_& m) {
       [](const Model& mo, Data& d, const Array& q, const Array& v) {
         const char* fn = "nonlinear_effects";
         check_data(mo, d, fn);
-        return to_array(nonlinear_effects(mo, d, configuration(mo, q, fn).map(), VectorArg(v, "v", fn).map()));
+        return to_array(nonlinear_effects(mo, d, configuration(mo, q.obj, fn).map(), VectorArg(v, "v", fn).map()));
       },
       py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v"), "C(q, v) v + g(q) (data.nle).");
   m.def("generalized_gravity",
       [](const Model& mo, Data& d, const Array& q) {
         check_data(mo, d, "generalized_gravity");
-        return to_array(generalized_gravity(mo, d, configuration(mo, q, "generalized_gravity").map()));
+        return to_array(generalized_gravity(mo, d, configuration(mo, q.obj, "generalized_gravity").map()));
       },
       py::arg("model"), py::arg("data"), py::arg("q"), "g(q), the torques that hold the robot still (data.g).");
   m.def("rnea_derivatives",
       [](const Model& mo, const Array& q, const Array& v, const Array& a) {
         const char* fn = "rnea_derivatives";
-        const VectorArg qa = configuration(mo, q, fn), va(v, "v", fn), aa(a, "a", fn);
+        const VectorArg qa = configuration(mo, q.obj, fn), va(v, "v", fn), aa(a, "a", fn);
         AutodiffWorkspace ws(mo);
         const RneaDerivatives r = rnea_derivatives(ws, qa.map(), va.map(), aa.map());
         return py::make_tuple(to_array(r.dtau_dq), to_array(r.dtau_dv), to_array(r.dtau_da));
@@ -92,7 +85,7 @@ void expose_algorithm(py::module_& m) {
   m.def("aba_derivatives",
       [](const Model& mo, const Array& q, const Array& v, const Array& tau) {
         const char* fn = "aba_derivatives";
-        const VectorArg qa = configuration(mo, q, fn), va(v, "v", fn), ta(tau, "tau", fn);
+        const VectorArg qa = configuration(mo, q.obj, fn), va(v, "v", fn), ta(tau, "tau", fn);
         AutodiffWorkspace ws(mo);
         const AbaDerivatives r = aba_derivatives(ws, qa.map(), va.map(), ta.map());
         return py::make_tuple(to_array(r.dddq_dq), to_array(r.dddq_dv), to_array(r.dddq_dtau));

@@ -8,20 +8,6 @@ namespace flexdyn_py {
 
 using namespace flexdyn;
 
-namespace {
-
-VectorXd as_configuration(const Model& model, const py::handle& x, const char* fn) {
-  const VectorArg q(x, "q", fn);
-  check_configuration(model, q.map(), fn);
-  return q.map();
-}
-
-void check_loop_data(const RigidLoopModel& mo, const RigidLoopData& d, const std::string& fn) {
-  if (!d.fits(mo)) throw ArgumentError(fn + ": data was not created for this model (model.create_data())");
-}
-
-}  // namespace
-
 void expose_analysis(py::module_& m) {
   auto to_task = [](const py::object& task, double L) {
     if (py::isinstance<py::str>(task)) return Task(task_space_from_string(task.cast<std::string>()), L);
@@ -58,7 +44,7 @@ void expose_analysis(py::module_& m) {
         [to_task](const Model& mo, Data& d, const py::object& q, const py::object& frame, const py::object& task,
                   double L) -> MatrixXd {
           check_data(mo, d, "task_jacobian");
-          return task_jacobian(mo, d, as_configuration(mo, q, "task_jacobian"), frame_index(mo, frame), to_task(task, L));
+          return task_jacobian(mo, d, VectorXd(configuration(mo, q, "task_jacobian").map()), frame_index(mo, frame), to_task(task, L));
         },
         py::arg("model"), py::arg("data"), py::arg("q"), py::arg("frame"), py::arg("task") = "translational",
         py::arg("length_scale") = 1.0,
@@ -68,7 +54,7 @@ void expose_analysis(py::module_& m) {
         [to_task, dynamic_dict](const Model& mo, Data& d, const py::object& q_, const py::object& v_,
                                   const py::object& frame, const py::object& task, double L) {
           check_data(mo, d, "dynamic_manipulability");
-          const VectorXd q = as_configuration(mo, q_, "dynamic_manipulability");
+          const VectorXd q = VectorXd(configuration(mo, q_, "dynamic_manipulability").map());
           const VectorXd v = v_.is_none() ? VectorXd::Zero(mo.nv) : as_vector(v_, "v", "dynamic_manipulability");
           const DynamicManipulability r = dynamic_manipulability(mo, d, q, v, frame_index(mo, frame), to_task(task, L));
           return dynamic_dict(r);
@@ -136,7 +122,7 @@ void expose_analysis(py::module_& m) {
                               const py::object& frame, const py::object& task, double L, const py::object& density,
                               double tol) {
           check_data(mo, d, "stochastic_dynamic_manipulability");
-          const VectorXd q = as_configuration(mo, q_, "stochastic_dynamic_manipulability");
+          const VectorXd q = VectorXd(configuration(mo, q_, "stochastic_dynamic_manipulability").map());
           const VectorXd v = v_.is_none() ? VectorXd::Zero(mo.nv) : as_vector(v_, "v", "stochastic_dynamic_manipulability");
           const DynamicManipulability r = dynamic_manipulability(mo, d, q, v, frame_index(mo, frame), to_task(task, L));
           return stochastic_dynamic_manipulability(r, density_fn(density), tol);

@@ -10,17 +10,6 @@ namespace flexdyn_py {
 
 using namespace flexdyn;
 
-namespace {
-
-/// q checked for its size, finite entries and unit quaternions / (cos, sin) pairs.
-VectorXd as_configuration(const Model& model, const py::handle& x, const char* fn) {
-  const VectorArg q(x, "q", fn);
-  check_configuration(model, q.map(), fn);
-  return q.map();
-}
-
-}  // namespace
-
 void expose_model(py::module_& m) {
   // both classes first, so that each one's signatures name the other (and so do the stubs)
   py::class_<Model> model(m, "Model", "What the robot is: joints, bodies, frames, gravity (immutable during algorithm calls).");
@@ -187,7 +176,7 @@ void expose_model(py::module_& m) {
       [](const Model& mo, Data& d, const Array& q_, const py::object& v, const py::object& a) {
         const char* fn = "forward_kinematics";
         check_data(mo, d, fn);
-        const VectorXd q = as_configuration(mo, q_.obj, fn);
+        const VectorXd q = configuration(mo, q_.obj, fn).map();
         if (v.is_none() && !a.is_none()) throw ArgumentError("forward_kinematics: an acceleration a needs a velocity v");
         if (v.is_none()) forward_kinematics(mo, d, q);
         else if (a.is_none()) forward_kinematics(mo, d, q, VectorArg(v, "v", fn).map());
@@ -206,7 +195,7 @@ void expose_model(py::module_& m) {
   m.def("compute_joint_jacobians",
         [](const Model& mo, Data& d, const Array& q) {
           check_data(mo, d, "compute_joint_jacobians");
-          return to_array(compute_joint_jacobians(mo, d, as_configuration(mo, q.obj, "compute_joint_jacobians")));
+          return to_array(compute_joint_jacobians(mo, d, configuration(mo, q.obj, "compute_joint_jacobians").map()));
         },
         py::arg("model"), py::arg("data"), py::arg("q"),
         "World-frame Jacobians of every joint (6 x nv, data.J), after forward kinematics at q.");
@@ -215,7 +204,7 @@ void expose_model(py::module_& m) {
         check_data(mo, d, "frame_jacobian");
         const int id = frame_index(mo, frame);
         const ReferenceFrame ref = reference_from(reference);
-        compute_joint_jacobians(mo, d, as_configuration(mo, q.obj, "frame_jacobian"));
+        compute_joint_jacobians(mo, d, configuration(mo, q.obj, "frame_jacobian").map());
         MatrixXd J(6, mo.nv);
         frame_jacobian(mo, d, id, ref, J);
         return to_array(J);
@@ -243,7 +232,7 @@ void expose_model(py::module_& m) {
         [](const Model& mo, const Array& q, const Array& v) {
           const VectorArg vv(v, "v", "integrate");
           vv.sized(mo.nv);
-          return to_array(integrate(mo, as_configuration(mo, q.obj, "integrate"), vv.map()));
+          return to_array(integrate(mo, configuration(mo, q.obj, "integrate").map(), vv.map()));
         },
         py::arg("model"), py::arg("q"), py::arg("v"), "q (+) v: the configuration after moving with velocity v for unit time.");
   m.def("normalize",

@@ -9,11 +9,6 @@ using namespace flexdyn;
 
 namespace {
 
-void check_loop_data(const RigidLoopModel& mo, const RigidLoopData& d, const std::string& fn) {
-  if (!d.fits(mo) || !d.tree_dual.fits(mo.tree_dual))
-    throw ArgumentError(fn + ": data was not created for this model (use RigidLoopData(model) / model.create_data())");
-}
-
 LoopOptions loop_options(double tolerance, int max_iterations, double rank_tolerance, const std::string& fn) {
   if (!(tolerance > 0) || !std::isfinite(tolerance))
     throw ArgumentError(fn + ": tolerance must be positive and finite, got " + std::to_string(tolerance));

@@ -228,28 +228,24 @@ void expose_simulation(py::module_& m) {
       "its configuration q0 and velocity v0 at t[0], outputs at every t. controller: None (u = 0), a flexdyn "
       "controller made for this model, a callable f(t, q, v) -> u or a constant array. options: a "
       "SimulationOptions; keyword options override it. Returns a SimulationResult.";
-  m.def("simulate",
-        [](const CompliantModel& cm, const Array& q0, const Array& v0, const Array& t, const py::object& controller,
-           const py::object& options, const py::kwargs& kw) {
-          const SimulationOptions o = options_from(options, kw, "simulate");
-          const ControllerArg c(controller, cm.nu(), "simulate");
-          const VectorXd q = VectorArg(q0, "q0", "simulate").map(), v = VectorArg(v0, "v0", "simulate").map();
-          const VectorXd tt = VectorArg(t, "t", "simulate").map();
-          return run(c, [&] { return simulate(cm, q, v, tt, c.ptr, o); });
-        },
-        py::arg("model"), py::arg("q0"), py::arg("v0"), py::arg("t"), py::arg("controller") = py::none(),
-        py::arg("options") = py::none(), sim_doc);
-  m.def("simulate",
-        [](const SmallDeformationModel& sm, const Array& x0, const Array& xd0, const Array& t,
-           const py::object& controller, const py::object& options, const py::kwargs& kw) {
-          const SimulationOptions o = options_from(options, kw, "simulate");
-          const ControllerArg c(controller, sm.n(), "simulate");
-          const VectorXd x = VectorArg(x0, "x0", "simulate").map(), xd = VectorArg(xd0, "xd0", "simulate").map();
-          const VectorXd tt = VectorArg(t, "t", "simulate").map();
-          return run(c, [&] { return simulate(sm, x, xd, tt, c.ptr, o); });
-        },
-        py::arg("model"), py::arg("q0"), py::arg("v0"), py::arg("t"), py::arg("controller") = py::none(),
-        py::arg("options") = py::none(), sim_doc);
+  // (q0, v0): CompliantModel, SmallDeformationModel (x0, xd0), ClosedLinkModel, RigidLoopModel
+  auto def_simulate = [&m, sim_doc](auto tag) {
+    using M = typename decltype(tag)::type;
+    m.def("simulate",
+          [](const M& model, const Array& q0, const Array& v0, const Array& t, const py::object& controller,
+             const py::object& options, const py::kwargs& kw) {
+            const SimulationOptions o = options_from(options, kw, "simulate");
+            const ControllerArg c(controller, model.nu(), "simulate");
+            const VectorXd q = VectorArg(q0, "q0", "simulate").map(), v = VectorArg(v0, "v0", "simulate").map();
+            const VectorXd tt = VectorArg(t, "t", "simulate").map();
+            return run(c, [&] { return simulate(model, q, v, tt, c.ptr, o); });
+          },
+          py::arg("model"), py::arg("q0"), py::arg("v0"), py::arg("t"), py::arg("controller") = py::none(),
+          py::arg("options") = py::none(), sim_doc);
+  };
+  def_simulate(Tag<CompliantModel>{});
+  def_simulate(Tag<SmallDeformationModel>{});
+  // a ClosedLinkModel from a ClosedLinkState (before the vector form: tried first)
   m.def("simulate",
         [](const ClosedLinkModel& cl, const ClosedLinkState& x0, const Array& t, const py::object& controller,
            const py::object& options, const py::kwargs& kw) {
@@ -261,28 +257,8 @@ void expose_simulation(py::module_& m) {
         },
         py::arg("model"), py::arg("state"), py::arg("t"), py::arg("controller") = py::none(),
         py::arg("options") = py::none(), "simulate(model, state, t, ...): a ClosedLinkModel from a ClosedLinkState.");
-  m.def("simulate",
-        [](const ClosedLinkModel& cl, const Array& q0, const Array& v0, const Array& t, const py::object& controller,
-           const py::object& options, const py::kwargs& kw) {
-          const SimulationOptions o = options_from(options, kw, "simulate");
-          const ControllerArg c(controller, cl.nu(), "simulate");
-          const VectorXd q = VectorArg(q0, "q0", "simulate").map(), v = VectorArg(v0, "v0", "simulate").map();
-          const VectorXd tt = VectorArg(t, "t", "simulate").map();
-          return run(c, [&] { return simulate(cl, q, v, tt, c.ptr, o); });
-        },
-        py::arg("model"), py::arg("q0"), py::arg("v0"), py::arg("t"), py::arg("controller") = py::none(),
-        py::arg("options") = py::none(), sim_doc);
-  m.def("simulate",
-        [](const RigidLoopModel& rl, const Array& q0, const Array& v0, const Array& t, const py::object& controller,
-           const py::object& options, const py::kwargs& kw) {
-          const SimulationOptions o = options_from(options, kw, "simulate");
-          const ControllerArg c(controller, rl.nu(), "simulate");
-          const VectorXd q = VectorArg(q0, "q0", "simulate").map(), v = VectorArg(v0, "v0", "simulate").map();
-          const VectorXd tt = VectorArg(t, "t", "simulate").map();
-          return run(c, [&] { return simulate(rl, q, v, tt, c.ptr, o); });
-        },
-        py::arg("model"), py::arg("q0"), py::arg("v0"), py::arg("t"), py::arg("controller") = py::none(),
-        py::arg("options") = py::none(), sim_doc);
+  def_simulate(Tag<ClosedLinkModel>{});
+  def_simulate(Tag<RigidLoopModel>{});
   m.def("simulate_prescribed",
         [](const SmallDeformationModel& sm, const Trajectory& motion, const Array& x0, const Array& xd0, const Array& t,
            const py::object& options, const py::kwargs& kw) {

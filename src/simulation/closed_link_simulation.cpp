@@ -49,7 +49,7 @@ class ClosedLinkOde : public ModelOde {
     for (int i = 0; i < m_.nlinks(); ++i) y.segment<4>(7 * i + 3).normalize();
   }
 
-  void inputs(double t, const Eigen::VectorXd& y) {
+  void inputs(double t, const Eigen::VectorXd& y) override {
     q_ = y.head(nq_);
     v_ = y.tail(nv_);
     x_ = unpack_closed_link_state<double>(m_, q_, v_);
@@ -90,14 +90,6 @@ class ClosedLinkOde : public ModelOde {
   }
   long jacobian_nonzeros() const override { return nonzeros_; }
 
-  SimulationEvent event(double, int, bool) const override { return SimulationEvent(); }  // no events
-  void output(double t, const Eigen::VectorXd& y, Eigen::Ref<Eigen::VectorXd> q, Eigen::Ref<Eigen::VectorXd> v,
-              Eigen::Ref<Eigen::VectorXd> u) override {
-    inputs(t, y);
-    q = q_;
-    v = v_;
-    u = u_;
-  }
 
  private:
   /// One Dual sweep: the seeded columns and, per row, the column its derivative belongs to (-1: none).
@@ -177,7 +169,6 @@ class ClosedLinkOde : public ModelOde {
   ClosedLinkDataTpl<Dual> dd_;
   int nq_, nv_;
   ClosedLinkState x_;
-  Eigen::VectorXd q_, v_, u_;
   std::vector<Sweep> sweeps_;
   long nonzeros_ = 0;
 };

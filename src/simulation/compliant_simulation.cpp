@@ -39,7 +39,7 @@ class CompliantOde : public ModelOde {
   void project(double, Eigen::VectorXd& y) override { normalize(cm_.augmented, y.head(nq_)); }
 
   /// The controller's inputs at (t, y).
-  void inputs(double t, const Eigen::VectorXd& y) {
+  void inputs(double t, const Eigen::VectorXd& y) override {
     q_ = y.head(nq_);
     v_ = y.tail(nv_);
     controller_inputs(ctrl_, t, q_, v_, cm_.nu(), u_);
@@ -78,14 +78,6 @@ class CompliantOde : public ModelOde {
   }
   SimulationEvent event(double t, int k, bool rising) const override { return gaps_.event(t, k, rising); }
 
-  void output(double t, const Eigen::VectorXd& y, Eigen::Ref<Eigen::VectorXd> q, Eigen::Ref<Eigen::VectorXd> v,
-              Eigen::Ref<Eigen::VectorXd> u) override {
-    inputs(t, y);
-    q = q_;
-    v = v_;
-    u = u_;
-  }
-
  private:
   /// a . log(R_X R_a(theta / N)^T) of gear joint i.
   double axial_deformation(const Eigen::VectorXd& y, int i) const {
@@ -104,7 +96,6 @@ class CompliantOde : public ModelOde {
   ModelTpl<Dual> aug_;
   DataTpl<Dual> ad_;
   int nq_, nv_;
-  Eigen::VectorXd q_, v_, u_;
   BacklashGaps gaps_;
 };
 

@@ -37,11 +37,10 @@ class RigidLoopOde : public ModelOde {
     y << q, v;
   }
   void rhs(double t, const Eigen::VectorXd& y, Eigen::VectorXd& f) override {
-    const Eigen::VectorXd q = y.head(n_), v = y.tail(n_);
-    controller_inputs(ctrl_, t, q, v, n_, tau_);
-    const Eigen::VectorXd& a = constrained_forward_dynamics(m_, d_, q, v, tau_, o_.loop);
+    inputs(t, y);
+    const Eigen::VectorXd& a = constrained_forward_dynamics(m_, d_, q_, v_, u_, o_.loop);
     f.resize(2 * n_);
-    f << v, a;
+    f << v_, a;
     if (!f.allFinite()) throw SimulationError("the rigid-loop dynamics are not finite at " + state_summary(t, y));
   }
   void band_jacobian(double t, const Eigen::VectorXd& y, const std::function<void(int, int, double)>& put) override {
@@ -60,13 +59,10 @@ class RigidLoopOde : public ModelOde {
       }
     }
   }
-  SimulationEvent event(double, int, bool) const override { return SimulationEvent(); }  // no events
-  void output(double t, const Eigen::VectorXd& y, Eigen::Ref<Eigen::VectorXd> q, Eigen::Ref<Eigen::VectorXd> v,
-              Eigen::Ref<Eigen::VectorXd> u) override {
-    q = y.head(n_);
-    v = y.tail(n_);
-    controller_inputs(ctrl_, t, q, v, n_, tau_);
-    u = tau_;
+  void inputs(double t, const Eigen::VectorXd& y) override {
+    q_ = y.head(n_);
+    v_ = y.tail(n_);
+    controller_inputs(ctrl_, t, q_, v_, n_, u_);
   }
 
  private:
@@ -75,7 +71,6 @@ class RigidLoopOde : public ModelOde {
   Controller* ctrl_;
   SimulationOptions o_;
   int n_;
-  Eigen::VectorXd tau_;
 };
 
 /// The rigid loop as an index-2 stabilized DAE (Gear-Gupta-Leimkuhler) on the independent

@@ -22,8 +22,8 @@ class SmallDeformationOde : public ModelOde {
       if (sm.joints[i].drive == DriveType::Gear && sm.joints[i].params.backlash > 0)
         gaps_.add(i, sm.compliant.rigid.names[i], sm.joints[i].params.backlash);
     const int nx = sm.nx();
-    x_.resize(nx);
-    xd_.resize(nx);
+    q_.resize(nx);
+    v_.resize(nx);
     u_ = Eigen::VectorXd::Zero(n_);
     in_ = Eigen::VectorXd::Zero(n_);
     for (int i = 0; i < n_; ++i)
@@ -58,8 +58,8 @@ class SmallDeformationOde : public ModelOde {
 
   void split(const Eigen::VectorXd& y) {
     for (int i = 0; i < n_; ++i) {
-      x_.segment<7>(7 * i) = y.segment<7>(14 * i);
-      xd_.segment<7>(7 * i) = y.segment<7>(14 * i + 7);
+      q_.segment<7>(7 * i) = y.segment<7>(14 * i);
+      v_.segment<7>(7 * i) = y.segment<7>(14 * i + 7);
     }
   }
 
@@ -69,30 +69,30 @@ class SmallDeformationOde : public ModelOde {
     if (motion_) {
       Eigen::VectorXd q, qd;
       motion_->evaluate(t, q, qd, in_);
-      u_ = small_deformation_inverse_dynamics<double>(sm_, d_, x_, xd_, in_);
+      u_ = small_deformation_inverse_dynamics<double>(sm_, d_, q_, v_, in_);
     } else {
-      controller_inputs(ctrl_, t, x_, xd_, n_, u_);
-      small_deformation_forward_dynamics<double>(sm_, d_, x_, xd_, u_);
+      controller_inputs(ctrl_, t, q_, v_, n_, u_);
+      small_deformation_forward_dynamics<double>(sm_, d_, q_, v_, u_);
     }
     return d_.xdd;
   }
 
   /// The motor inputs at (t, y) (and the state split), without the forward dynamics when a
   /// controller gives them.
-  void inputs(double t, const Eigen::VectorXd& y) {
+  void inputs(double t, const Eigen::VectorXd& y) override {
     if (motion_) {
       evaluate(t, y);
       return;
     }
     split(y);
-    controller_inputs(ctrl_, t, x_, xd_, n_, u_);
+    controller_inputs(ctrl_, t, q_, v_, n_, u_);
   }
 
   void rhs(double t, const Eigen::VectorXd& y, Eigen::VectorXd& f) override {
     const Eigen::VectorXd& xdd = evaluate(t, y);
     f.resize(size());
     for (int i = 0; i < n_; ++i) {
-      f.segment<7>(14 * i) = xd_.segment<7>(7 * i);
+      f.segment<7>(14 * i) = v_.segment<7>(7 * i);
       f.segment<7>(14 * i + 7) = xdd.segment<7>(7 * i);
     }
     if (!f.allFinite()) {
@@ -140,13 +140,7 @@ class SmallDeformationOde : public ModelOde {
     gaps_.evaluate([&](int k) { return y[14 * (gaps_.gap(k).joint - 1) + 6]; }, g);
   }
   SimulationEvent event(double t, int k, bool rising) const override { return gaps_.event(t, k, rising); }
-  void output(double t, const Eigen::VectorXd& y, Eigen::Ref<Eigen::VectorXd> q, Eigen::Ref<Eigen::VectorXd> v,
-              Eigen::Ref<Eigen::VectorXd> u) override {
-    inputs(t, y);
-    q = x_;
-    v = xd_;
-    u = u_;
-  }
+
 
  private:
   const SmallDeformationModel& sm_;
@@ -155,7 +149,7 @@ class SmallDeformationOde : public ModelOde {
   SmallDeformationData d_;
   SmallDeformationDataTpl<Dual> dd_;
   int n_, ml_ = 0, mu_ = 0;
-  Eigen::VectorXd x_, xd_, u_, in_;
+  Eigen::VectorXd in_;
   BacklashGaps gaps_;
 };
 

@@ -119,16 +119,26 @@ void integrate_fixed_step(Ode& ode, const Eigen::VectorXd& y0, const Eigen::Vect
 /// Throws ArgumentError (naming fn) for bad output times or options.
 void check_request(const Eigen::VectorXd& t_out, const SimulationOptions& opt, const char* fn);
 /// An ODE as simulate() runs it for one model: the model's (q, v, u) at an output, and its events.
+/// inputs(t, y) splits y into the model's q_, v_ and sets the motor inputs u_.
 class ModelOde : public Ode {
  public:
   virtual int nq() const = 0;
   virtual int nv() const = 0;
   virtual int nu() const = 0;
+  virtual void inputs(double t, const Eigen::VectorXd& y) = 0;
   /// The model's configuration, velocity and motor inputs at (t, y).
   virtual void output(double t, const Eigen::VectorXd& y, Eigen::Ref<Eigen::VectorXd> q, Eigen::Ref<Eigen::VectorXd> v,
-                      Eigen::Ref<Eigen::VectorXd> u) = 0;
-  /// The event of root k crossing zero at t (rising: from below).
-  virtual SimulationEvent event(double t, int k, bool rising) const = 0;
+                      Eigen::Ref<Eigen::VectorXd> u) {
+    inputs(t, y);
+    q = q_;
+    v = v_;
+    u = u_;
+  }
+  /// The event of root k crossing zero at t (rising: from below); models without events have none.
+  virtual SimulationEvent event(double, int, bool) const { return SimulationEvent(); }
+
+ protected:
+  Eigen::VectorXd q_, v_, u_;  ///< the last state split and inputs
 };
 
 /// Runs `ode` from y0 (check_request first) and collects every output and event.
