@@ -52,6 +52,26 @@ inline flexdyn::Model random_tree(int n, unsigned seed, bool floating) {
   return model;
 }
 
+/// A serial chain of n revolute joints with random axes, placements and inertias.
+inline flexdyn::Model random_revolute_chain(int n, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::srand(seed);
+  flexdyn::Model rigid;
+  for (int i = 1; i <= n; ++i) {
+    const Eigen::Vector3d axis = Eigen::Vector3d::Random().normalized();
+    const int id = rigid.add_joint(i - 1, flexdyn::JointModelTpl<double>::make(flexdyn::JointType::Revolute, axis),
+                                   random_placement(rng), "j" + std::to_string(i));
+    rigid.append_body(id, random_inertia(rng));
+  }
+  return rigid;
+}
+
+/// Every joint of `rigid` compliant with the same parameters.
+inline flexdyn::CompliantModel all_compliant(const flexdyn::Model& rigid, const flexdyn::CompliantJointParams& p) {
+  const auto n = static_cast<std::size_t>(rigid.njoints);
+  return flexdyn::CompliantModel(rigid, std::vector<bool>(n, true), std::vector<flexdyn::CompliantJointParams>(n, p));
+}
+
 /// Serial chain of n revolute joints, axes alternating z and y, links 0.3 m along x.
 inline flexdyn::Model serial_chain(int n) {
   flexdyn::Model model;

@@ -12,16 +12,7 @@ namespace {
 
 /// A chain of n revolute joints (random axes and placements), every joint compliant with gear drive.
 CompliantModel compliant_chain(int n, unsigned seed, const CompliantJointParams& p) {
-  std::mt19937 rng(seed);
-  std::srand(seed);
-  Model rigid;
-  for (int i = 1; i <= n; ++i) {
-    const Eigen::Vector3d axis = Eigen::Vector3d::Random().normalized();
-    const int id = rigid.add_joint(i - 1, JointModelTpl<double>::make(JointType::Revolute, axis),
-                                   flexdyn_test::random_placement(rng), "j" + std::to_string(i));
-    rigid.append_body(id, flexdyn_test::random_inertia(rng));
-  }
-  return CompliantModel(rigid, std::vector<bool>(n + 1, true), std::vector<CompliantJointParams>(n + 1, p));
+  return flexdyn_test::all_compliant(flexdyn_test::random_revolute_chain(n, seed), p);
 }
 
 CompliantJointParams anisotropic(double scale) {

@@ -11,15 +11,6 @@ namespace {
 
 /// Random chain: random placements and axes (general geometry), isotropic rotors.
 CompliantModel random_compliant_chain(int n, unsigned seed, DriveType drive) {
-  std::mt19937 rng(seed);
-  std::srand(seed);
-  Model rigid;
-  for (int i = 1; i <= n; ++i) {
-    const Eigen::Vector3d axis = Eigen::Vector3d::Random().normalized();
-    const int id = rigid.add_joint(i - 1, JointModelTpl<double>::make(JointType::Revolute, axis),
-                                   flexdyn_test::random_placement(rng), "j" + std::to_string(i));
-    rigid.append_body(id, flexdyn_test::random_inertia(rng));
-  }
   CompliantJointParams p;
   p.K_t = Eigen::Vector3d(4e5, 5e5, 6e5).asDiagonal();
   p.K_r = (Eigen::Matrix3d() << 5e3, 5e2, 2e2, 5e2, 4e3, 3e2, 2e2, 3e2, 6e3).finished();
@@ -33,7 +24,7 @@ CompliantModel random_compliant_chain(int n, unsigned seed, DriveType drive) {
     p.K_r = 5e3 * Eigen::Matrix3d::Identity();
     p.B_r = 2 * Eigen::Matrix3d::Identity();
   }
-  return CompliantModel(rigid, std::vector<bool>(n + 1, true), std::vector<CompliantJointParams>(n + 1, p));
+  return flexdyn_test::all_compliant(flexdyn_test::random_revolute_chain(n, seed), p);
 }
 
 /// A small-deformation state: random motor angles and rates, deformations of size ~s.
