@@ -30,7 +30,8 @@ target_compile_definitions(flexdyn_tests PRIVATE
   FLEXDYN_MODELS_DIR="${PROJECT_SOURCE_DIR}/models"
   FLEXDYN_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 target_compile_options(flexdyn_tests PRIVATE -Wall -Wextra)
-catch_discover_tests(flexdyn_tests)
+# -w NoTests: a name ctest cannot pass back to Catch (a ";" splits it) fails instead of running nothing
+catch_discover_tests(flexdyn_tests EXTRA_ARGS -w NoTests)
 
 # Heap allocations inside algorithm calls, counted by an interposed malloc
 # (AddressSanitizer owns malloc, so not in the sanitizer build).
@@ -39,7 +40,7 @@ if(NOT FLEXDYN_SANITIZE)
   target_include_directories(flexdyn_test_noalloc PRIVATE cpp)
   target_link_libraries(flexdyn_test_noalloc PRIVATE flexdyn::flexdyn Catch2::Catch2)
   target_compile_definitions(flexdyn_test_noalloc PRIVATE FLEXDYN_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
-  catch_discover_tests(flexdyn_test_noalloc)
+  catch_discover_tests(flexdyn_test_noalloc EXTRA_ARGS -w NoTests)
 endif()
 
 # A consumer project built against the installed tree: find_package(flexdyn CONFIG REQUIRED).

@@ -50,7 +50,7 @@ TEST_CASE("planar 2R arm: w = l1 l2 |sin q2|, zero and finite at the singularity
             .allFinite());
 }
 
-TEST_CASE("E_s = (m - r) / m for random Jacobians of every rank; measures are invariant", "[manipulability]") {
+TEST_CASE("E_s = (m - r) / m for random Jacobians of every rank, measures are invariant", "[manipulability]") {
   std::mt19937 rng(3);
   for (int m = 2; m <= 6; ++m)
     for (int r = 0; r <= m; ++r) {
@@ -74,7 +74,7 @@ TEST_CASE("E_s = (m - r) / m for random Jacobians of every rank; measures are in
   CHECK_THROWS_AS(manipulability(Eigen::MatrixXd::Constant(2, 3, std::nan(""))), ArgumentError);
 }
 
-TEST_CASE("direction quadrature agrees with Monte Carlo; the deviation family's limits", "[manipulability][stochastic]") {
+TEST_CASE("direction quadrature agrees with Monte Carlo, the deviation family's limits", "[manipulability][stochastic]") {
   const Eigen::Vector3d e = Eigen::Vector3d(1, 2, 2).normalized();
   auto density = [&](const Eigen::VectorXd& x) { return std::exp(3.0 * e.dot(x)); };
   double err = 0;

@@ -596,7 +596,7 @@ TEST_CASE("compliant prismatic joints: exact power balance, undamped and with da
   check_power_balance(mixed_chain(8, BacklashLaw::ContinuousTorque, 0.004, 1.0), rng, 4, "continuous");
 }
 
-TEST_CASE("compliant prismatic joints: a lifted mass sags m g / k; inverse and forward dynamics agree",
+TEST_CASE("compliant prismatic joints: a lifted mass sags m g / k, inverse and forward dynamics agree",
           "[compliant][prismatic][static]") {
   Model rigid;
   const int id = rigid.add_joint(0, JointModelTpl<double>::make(JointType::Prismatic, Eigen::Vector3d::UnitZ()),

@@ -334,7 +334,7 @@ TEST_CASE("massless links are fine wherever the articulated inertia stays positi
   }
 }
 
-TEST_CASE("a singular mass matrix is a warning naming the link and the joint (strict: an error; clamp regularizes)",
+TEST_CASE("a singular mass matrix is a warning naming the link and the joint (strict: an error, clamp regularizes)",
           "[urdf][inertia][errors]") {
   // Every algorithm but aba works on such a model; aba raises ModelError naming the joint.
   auto check_repaired = [](const Model& m, const std::vector<std::string>& joints) {

@@ -6,6 +6,7 @@
 
 #include <fstream>
 
+#include "energy_drift.hpp"
 #include "test_models.hpp"
 
 using namespace flexdyn;
@@ -55,7 +56,7 @@ Vector6<double> spatial_momentum(const Model& aug, Data& d, const Eigen::VectorX
 
 }  // namespace
 
-TEST_CASE("Panda, arm compliant and fingers rigid: simulate keeps the undamped robot's energy; PD drives it",
+TEST_CASE("Panda, arm compliant and fingers rigid: simulate keeps the undamped robot's energy, PD drives it",
           "[simulation][exact][robots]") {
   if (!have_robots()) return;
   const Model panda = load_urdf(robots_dir() + "/panda_description/urdf/panda.urdf");
@@ -74,18 +75,10 @@ TEST_CASE("Panda, arm compliant and fingers rigid: simulate keeps the undamped r
   // released from the undeformed pose under gravity with the motors off: the springs ring
   const SimulationResult r = simulate(cm, q0, v0, t, nullptr, opt);
   REQUIRE(r.q.rows() == t.size());
-  CompliantData cd(cm);
-  const Eigen::VectorXd u0 = Eigen::VectorXd::Zero(cm.nu());
-  const double E0 = compliant_energy(cm, cd, q0, v0, u0).total;
-  double drift = 0, kinetic = 0;
-  for (int k = 0; k < t.size(); ++k) {
-    const CompliantEnergy e = compliant_energy(cm, cd, r.q.row(k).transpose(), r.v.row(k).transpose(), u0);
-    drift = std::max(drift, std::abs(e.total - E0));
-    kinetic = std::max(kinetic, e.kinetic);
-  }
-  INFO("Panda: " << r.stats.steps << " steps, max kinetic energy " << kinetic << " J, energy drift " << drift << " J");
-  CHECK(kinetic > 1e-3);
-  CHECK(drift < 1e-6 * kinetic);
+  const flexdyn_test::EnergyDrift e = flexdyn_test::energy_drift(cm, r);
+  INFO("Panda: " << r.stats.steps << " steps, max kinetic energy " << e.kinetic << " J, energy drift " << e.drift << " J");
+  CHECK(e.kinetic > 1e-3);
+  CHECK(e.drift < 1e-6 * e.kinetic);
   // a PD controller made for the compliant model, with gravity feed-forward, holds the arm near q_d
   auto hold = std::make_shared<PointToPointTrajectory>(q_rigid.head(9), q_rigid.head(9), 1.0, AccelerationProfile::SecondDegree);
   CompliantModel damped = compliant_revolute_joints(panda, 2e4, 2.0);

@@ -2,6 +2,7 @@
 // Newmark-beta, backlash events, agreement between integrators, errors.
 #include <catch2/catch.hpp>
 
+#include "energy_drift.hpp"
 #include "test_models.hpp"
 
 using namespace flexdyn;
@@ -292,7 +293,7 @@ TEST_CASE("configuration_rate is the derivative of integrate", "[simulation][exa
   CHECK((configuration_rate<double>(cm.augmented, q, v) - fd).cwiseAbs().maxCoeff() < 1e-8);
 }
 
-TEST_CASE("the exact model simulated undamped keeps its energy; RK4 and CVODE agree", "[simulation][exact]") {
+TEST_CASE("the exact model simulated undamped keeps its energy, RK4 and CVODE agree", "[simulation][exact]") {
   const SmallDeformationModel sm(flexdyn_test::undamped_seed_arm());
   const CompliantModel& cm = sm.compliant;
   Eigen::VectorXd q0(6);
@@ -308,18 +309,10 @@ TEST_CASE("the exact model simulated undamped keeps its energy; RK4 and CVODE ag
   cv.rtol = 1e-10;
   cv.atol = 1e-12;
   const SimulationResult r = simulate(sm.compliant, q, v, t, &off, cv);
-  CompliantData cd(cm);
-  const Eigen::VectorXd u0 = Eigen::VectorXd::Zero(cm.nu());
-  const double E0 = compliant_energy(cm, cd, q, v, u0).total;
-  double drift = 0, kinetic = 0;
-  for (int k = 0; k < t.size(); ++k) {
-    const CompliantEnergy e = compliant_energy(cm, cd, r.q.row(k).transpose(), r.v.row(k).transpose(), u0);
-    drift = std::max(drift, std::abs(e.total - E0));
-    kinetic = std::max(kinetic, e.kinetic);
-  }
-  INFO("CVODE " << r.stats.steps << " steps; max kinetic energy " << kinetic << " J, energy drift " << drift << " J");
-  CHECK(kinetic > 1e-4);
-  CHECK(drift < 1e-6 * kinetic);
+  const flexdyn_test::EnergyDrift e = flexdyn_test::energy_drift(cm, r);
+  INFO("CVODE " << r.stats.steps << " steps; max kinetic energy " << e.kinetic << " J, energy drift " << e.drift << " J");
+  CHECK(e.kinetic > 1e-4);
+  CHECK(e.drift < 1e-6 * e.kinetic);
   // quaternions stay unit (projection)
   CHECK_NOTHROW(check_configuration(cm.augmented, r.q.row(t.size() - 1).transpose(), "test"));
   SimulationOptions rk;

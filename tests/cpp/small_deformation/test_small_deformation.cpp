@@ -127,7 +127,7 @@ TEST_CASE("small-deformation dynamics agree with the exact formulation to O(delt
   }
 }
 
-TEST_CASE("small-deformation inverse and forward dynamics agree; inverse matches the exact mode", "[small]") {
+TEST_CASE("small-deformation inverse and forward dynamics agree, inverse matches the exact mode", "[small]") {
   // gear drive; direct drive (the motor torques couple the links); a mix with passive joints
   CompliantModel mixed = random_compliant_chain(6, 10, DriveType::Direct);
   std::vector<CompliantJointParams> par = mixed.params;
