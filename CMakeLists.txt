@@ -85,6 +85,9 @@ target_link_libraries(flexdyn PUBLIC Eigen3::Eigen PRIVATE ${urdfdom_LIBRARIES} 
   SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared
   SUNDIALS::sunmatrixsparse_shared SUNDIALS::sunlinsolklu_shared)
 target_compile_options(flexdyn PRIVATE -Wall -Wextra)
+# Eigen parsed once per build, not once per source file (not flexdyn's own headers: the files that
+# instantiate the templates define FLEXDYN_INSTANTIATING before including them)
+target_precompile_headers(flexdyn PRIVATE <Eigen/Dense> <Eigen/Geometry> <vector> <string> <sstream> <algorithm>)
 
 # --- install and package config: find_package(flexdyn CONFIG REQUIRED) -> flexdyn::flexdyn ---
 include(CMakePackageConfigHelpers)

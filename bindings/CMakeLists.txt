@@ -16,13 +16,20 @@ pybind11_add_module(_core
   expose_analysis.cpp
   expose_io.cpp)
 target_link_libraries(_core PRIVATE flexdyn::flexdyn)
+# pybind11 and the public API parsed once, not once per expose_<folder>.cpp
+target_precompile_headers(_core PRIVATE <pybind11/pybind11.h> <pybind11/eigen.h> <pybind11/numpy.h> <pybind11/stl.h>
+                          <flexdyn/flexdyn.hpp>)
 
 # Type stubs (_core.pyi) generated from the built module by pybind11-stubgen, shipped beside it with
 # py.typed, so that type checkers and editors see every function's signature and docstring.
 execute_process(COMMAND "${Python_EXECUTABLE}" -c "import pybind11_stubgen" RESULT_VARIABLE _fd_no_stubgen
                 OUTPUT_QUIET ERROR_QUIET)
-if(_fd_no_stubgen EQUAL 0)
+if(SKBUILD)
   set(_fd_stub_dir ${CMAKE_CURRENT_BINARY_DIR}/stubs)
+else()
+  set(_fd_stub_dir ${PROJECT_BINARY_DIR}/python/flexdyn)
+endif()
+if(_fd_no_stubgen EQUAL 0)
   add_custom_command(TARGET _core POST_BUILD
     COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=$<TARGET_FILE_DIR:_core>
             "${Python_EXECUTABLE}" -m pybind11_stubgen _core -o ${_fd_stub_dir} --numpy-array-remove-parameters
@@ -40,6 +47,17 @@ if(SKBUILD)
   # the shipped robot models, for the experiments (flexdyn.models_dir())
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/models/ DESTINATION flexdyn/models COMPONENT python FILES_MATCHING PATTERN "*.urdf")
 else()
-  # Developer build: place the module next to the pure-Python package in the build tree.
-  set_target_properties(_core PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python/flexdyn)
+  # Developer build: a complete package in <build>/python/flexdyn, importable with
+  # PYTHONPATH=<build>/python (what `make test-python` does): the module and its stubs, and links to
+  # the pure-Python files and subpackages of python/flexdyn (edits to them need no rebuild).
+  set(_fd_pkg ${PROJECT_BINARY_DIR}/python/flexdyn)
+  set_target_properties(_core PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${_fd_pkg})
+  file(MAKE_DIRECTORY ${_fd_pkg})
+  file(GLOB _fd_items CONFIGURE_DEPENDS RELATIVE ${PROJECT_SOURCE_DIR}/python/flexdyn
+       ${PROJECT_SOURCE_DIR}/python/flexdyn/*)
+  foreach(_fd_item IN LISTS _fd_items)
+    if(NOT _fd_item MATCHES "^(_core.*|__pycache__)$")
+      file(CREATE_LINK ${PROJECT_SOURCE_DIR}/python/flexdyn/${_fd_item} ${_fd_pkg}/${_fd_item} SYMBOLIC)
+    endif()
+  endforeach()
 endif()

@@ -1,8 +1,12 @@
 find_package(Catch2 2 REQUIRED)
 include(Catch)
 
+# Catch's main, compiled once for both test executables (not with the precompiled header: it must
+# define CATCH_CONFIG_MAIN before including Catch).
+add_library(flexdyn_catch_main OBJECT cpp/main.cpp)
+target_link_libraries(flexdyn_catch_main PRIVATE Catch2::Catch2)
+
 add_executable(flexdyn_tests
-  cpp/main.cpp
   cpp/spatial/test_spatial.cpp
   cpp/scalar/test_scalars.cpp
   cpp/algorithm/test_algorithms.cpp
@@ -15,7 +19,9 @@ add_executable(flexdyn_tests
   cpp/closed_chain/test_closed_chain.cpp
   cpp/analysis/test_closed_chain_manipulability.cpp)
 target_include_directories(flexdyn_tests PRIVATE cpp)
-target_link_libraries(flexdyn_tests PRIVATE flexdyn::flexdyn Catch2::Catch2)
+target_link_libraries(flexdyn_tests PRIVATE flexdyn_catch_main flexdyn::flexdyn Catch2::Catch2)
+# Catch and the whole public API are parsed once per build, not once per test file
+target_precompile_headers(flexdyn_tests PRIVATE <catch2/catch.hpp> <flexdyn/flexdyn.hpp> <random>)
 # example-robot-data's robots (a test-only reference, from PyPI); the robot tests warn and pass without it
 find_program(FLEXDYN_TEST_PYTHON NAMES python3 python)
 set(FLEXDYN_ROBOTS_DIR "" CACHE PATH "example-robot-data robots directory (empty: ask the Python interpreter)")
@@ -36,9 +42,9 @@ catch_discover_tests(flexdyn_tests EXTRA_ARGS -w NoTests)
 # Heap allocations inside algorithm calls, counted by an interposed malloc
 # (AddressSanitizer owns malloc, so not in the sanitizer build).
 if(NOT FLEXDYN_SANITIZE)
-  add_executable(flexdyn_test_noalloc cpp/main.cpp cpp/algorithm/test_no_allocation.cpp)
+  add_executable(flexdyn_test_noalloc cpp/algorithm/test_no_allocation.cpp)
   target_include_directories(flexdyn_test_noalloc PRIVATE cpp)
-  target_link_libraries(flexdyn_test_noalloc PRIVATE flexdyn::flexdyn Catch2::Catch2)
+  target_link_libraries(flexdyn_test_noalloc PRIVATE flexdyn_catch_main flexdyn::flexdyn Catch2::Catch2)
   target_compile_definitions(flexdyn_test_noalloc PRIVATE FLEXDYN_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
   catch_discover_tests(flexdyn_test_noalloc EXTRA_ARGS -w NoTests)
 endif()

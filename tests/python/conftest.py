@@ -72,3 +72,10 @@ def random_tree_urdf(rng, n_links=12, name="random_tree"):
         links.append(child)
     parts.append("</robot>")
     return "\n".join(parts)
+
+
+def pytest_report_header(config):
+    """Which flexdyn the tests import: `make test-python` puts the Release build's package first."""
+    import flexdyn
+
+    return f"flexdyn: {pathlib.Path(flexdyn._core.__file__).absolute()}"

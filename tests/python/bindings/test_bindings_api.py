@@ -3,6 +3,7 @@ type stubs shipped with the package and accepted by a type checker, array argume
 converted correctly or refused with ArgumentError."""
 import importlib.util
 import inspect
+import os
 import pathlib
 import subprocess
 import sys
@@ -57,14 +58,16 @@ def test_type_stubs_ship_with_the_package_and_list_every_public_name():
 
 @pytest.mark.skipif(importlib.util.find_spec("mypy") is None, reason="mypy not installed")
 def test_a_type_checker_accepts_the_quickstart_and_rejects_a_wrong_call(tmp_path):
+    # mypy finds packages in site-packages and MYPYPATH only: point it at the flexdyn imported here
+    env = dict(os.environ, MYPYPATH=str(pathlib.Path(flexdyn.__file__).absolute().parents[1]))
     ok = subprocess.run([sys.executable, "-m", "mypy", "--no-error-summary", "--ignore-missing-imports",
                          "--cache-dir", str(tmp_path / "cache"), str(REPO / "examples" / "python" / "quickstart.py")],
-                        capture_output=True, text=True)
+                        capture_output=True, text=True, env=env)
     assert ok.returncode == 0, ok.stdout + ok.stderr
     bad = tmp_path / "bad.py"
     bad.write_text("import flexdyn\nm = flexdyn.load_urdf('x.urdf')\nflexdyn.crba(m)\n")
     wrong = subprocess.run([sys.executable, "-m", "mypy", "--no-error-summary", "--cache-dir", str(tmp_path / "cache"),
-                            str(bad)], capture_output=True, text=True)
+                            str(bad)], capture_output=True, text=True, env=env)
     assert wrong.returncode != 0 and "crba" in wrong.stdout, wrong.stdout
 
 

@@ -174,7 +174,7 @@ def environment():
     import flexdyn
 
     env = dict(os.environ)
-    package_root = str(pathlib.Path(flexdyn.__file__).resolve().parents[1])
+    package_root = str(pathlib.Path(flexdyn.__file__).absolute().parents[1])  # not resolved: a build tree links its files
     env["PYTHONPATH"] = os.pathsep.join([package_root] + [p for p in [env.get("PYTHONPATH")] if p])
     env.setdefault("MPLBACKEND", "Agg")
     return env
