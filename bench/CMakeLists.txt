@@ -148,7 +148,7 @@ target_link_libraries(flexdyn_bench_opcount PRIVATE flexdyn::flexdyn)
 target_compile_options(flexdyn_bench_opcount PRIVATE -Wall -Wextra)
 target_compile_definitions(flexdyn_bench_opcount PRIVATE "FLEXDYN_BENCH_MODELS_DIR=\"${PROJECT_SOURCE_DIR}/models\"")
 
-# Scaling of compliant forward dynamics with n (timing: only with the bench target).
-add_executable(flexdyn_bench_scaling EXCLUDE_FROM_ALL scaling.cpp)
+# Scaling of compliant forward dynamics with n: built by default (so every build checks it compiles), run by `make bench`.
+add_executable(flexdyn_bench_scaling scaling.cpp)
 target_link_libraries(flexdyn_bench_scaling PRIVATE flexdyn::flexdyn)
 add_dependencies(bench flexdyn_bench_scaling)

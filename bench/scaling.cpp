@@ -174,7 +174,7 @@ int main(int argc, char** argv) {
       dense = simulate(cl, x0, t, &pd, od).stats.wall_time / Tc;
     }
     t_dense.push_back(dense);
-    std::printf("%6d %10d %14.3f %14.3f %8ld %8ld\n", L, closed_link_state_size(cl), t_klu.back(), dense, rk.stats.steps,
+    std::printf("%6d %10d %14.3f %14.3f %8ld %8ld\n", L, cl.nq() + cl.nv(), t_klu.back(), dense, rk.stats.steps,
                 rk.stats.jacobian_evals);
     std::fflush(stdout);
   }

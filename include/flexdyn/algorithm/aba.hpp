@@ -21,8 +21,11 @@ namespace flexdyn {
 /// when a Cholesky pivot of I^A is at most this fraction of the trace of the block (linear or
 /// angular) of its diagonal entry.
 /// Round-off leaves about 1e-16; physical bodies stay far above (a rod about its own axis:
-/// (radius / length)^2).
-constexpr double kAbaSingularRatio = 1e-12;
+/// (radius / length)^2). Nearly massless links are not refused: the Pinocchio users' model of a
+/// compliant joint (six joints with 1e-12 kg m^2 links between them, bench/timing.cpp) has
+/// D / size ~ 1e-12 where two of its axes coincide, and ABA on it is well defined; the URDF loader
+/// warns from 1e-10 on (io/inertia_checks.hpp).
+constexpr double kAbaSingularRatio = 1e-14;
 
 namespace detail {
 

@@ -284,6 +284,22 @@ TEST_CASE("aba names the joint where the mass matrix is singular, never a NaN", 
     for (double angle : {0.0, 0.3, 1.1, -2.0})
       CHECK_THROWS_WITH(aba_at(m, angle), Catch::Contains("singular about joint 'a'"));
   }
+  SECTION("a nearly massless link (1e-12 kg m^2, the six-joint model of a compliant joint) between coaxial joints") {
+    Model m;
+    const int a = m.add_joint(0, rz, SE3(), "a");
+    m.append_body(a, Inertia(1e-9, Eigen::Vector3d::Zero(), 1e-12 * Eigen::Matrix3d::Identity()));
+    m.add_joint(a, rz, SE3(), "b");
+    m.append_body(2, arm);
+    Data d(m);
+    const Eigen::VectorXd q = Eigen::VectorXd::Constant(2, 0.3), v = Eigen::VectorXd::Constant(2, 0.5);
+    const Eigen::VectorXd tau(Eigen::Vector2d(0.0, 1.0));
+    // ill-conditioned (D ~ 1e-12 of I^A about 'a': the light link spins up ~1e12 rad/s^2) but
+    // defined: a finite answer that rnea reproduces
+    const Eigen::VectorXd ddq = aba(m, d, q, v, tau);
+    REQUIRE(ddq.allFinite());
+    CHECK(std::abs(ddq[0]) > 1e9);
+    CHECK((rnea(m, d, q, v, ddq) - tau).norm() < 1e-3);
+  }
   SECTION("an indefinite body about its own axis: D < 0") {
     Model m;
     const int j = m.add_joint(0, rz, SE3(), "j");
