@@ -131,6 +131,8 @@ def main():
         subprocess.run(cmd, check=True)
         res = json.loads(js.read_text())
     table, worst = timing_table(res)
+    crba = sorted((r["ratio"], r["model"]) for r in res["results"] if r["name"] == "crba" and r.get("ratio"))
+    crba_range = f"{crba[0][0]:.2f}–{crba[-1][0]:.2f}× Pinocchio's, worst on {crba[-1][1]}" if crba else "not measured"
     sca = REPO / args.build / "bench" / "flexdyn_bench_scaling"
     scaling = subprocess.run((["taskset", "-c", "1"] if shutil.which("taskset") else []) + [str(sca)] +
                              (["--quick"] if args.quick else []), check=True, capture_output=True,
@@ -163,6 +165,10 @@ flexdyn: {res['flexdyn']}. Pinocchio: {res.get('pinocchio') or 'not built'}.
 {table}
 
 Worst ratio: {worst:.2f}. Regenerate with `make bench`.
+
+Where flexdyn loses: CRBA ({crba_range}). flexdyn's `crba` returns
+the whole symmetric mass matrix, Pinocchio's only its upper triangle (the lower one is left
+unwritten, and the bench does not symmetrize it), so part of the gap is the lower triangle.
 
 ### Compliant arms: the O(n) compliant algorithms versus the six-extra-joint model (`bench/timing`)
 
