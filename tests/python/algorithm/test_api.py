@@ -22,6 +22,15 @@ def planar_by_hand():
     return m
 
 
+def seed_arm_states(rng, n):
+    """The seed arm (exact model), its data, and n random states near the undeformed pose: Q, V, U."""
+    cm = flexdyn.load_compliant_urdf(MODELS / "seed_elbow_6dof.urdf")
+    q0 = cm.undeformed_configuration(np.zeros(6))
+    Q = np.array([flexdyn.integrate(cm.augmented, q0, 1e-4 * rng.normal(size=cm.nv)) for _ in range(n)])
+    V, U = 1e-3 * rng.normal(size=(n, cm.nv)), rng.normal(size=(n, cm.nu))
+    return cm, cm.create_data(), Q, V, U
+
+
 def test_fixed_names_exist():
     for name in ["load_urdf", "rnea", "aba", "crba", "forward_kinematics", "frame_jacobian",
                  "Model", "Data", "nonlinear_effects", "generalized_gravity", "neutral",
@@ -119,11 +128,7 @@ def test_batched_calls_equal_loops():
     with pytest.raises(flexdyn.ArgumentError, match="non-finite"):
         flexdyn.rnea_batch(m, d, bad, V, A)
     np.testing.assert_allclose(flexdyn.rnea_batch(m, d, np.asfortranarray(Q), V, A.tolist()), T, atol=1e-14)
-    cm = flexdyn.load_compliant_urdf(MODELS / "seed_elbow_6dof.urdf")
-    cd = cm.create_data()
-    q0 = cm.undeformed_configuration(np.zeros(6))
-    Qc = np.array([flexdyn.integrate(cm.augmented, q0, 1e-4 * rng.normal(size=cm.nv)) for _ in range(3)])
-    Vc, Uc = 1e-3 * rng.normal(size=(3, cm.nv)), rng.normal(size=(3, cm.nu))
+    cm, cd, Qc, Vc, Uc = seed_arm_states(rng, 3)
     out = flexdyn.compliant_forward_dynamics_batch(cm, cd, Qc, Vc, Uc)
     for k in range(3):
         np.testing.assert_allclose(out[k], flexdyn.compliant_forward_dynamics(cm, cd, Qc[k], Vc[k], Uc[k]), rtol=1e-12)
@@ -150,11 +155,7 @@ def test_batched_calls_give_identical_results_on_every_thread_count():
         assert np.array_equal(flexdyn.aba_batch(m, d, Q, V, T1, threads=threads), A1), threads
     with pytest.raises(flexdyn.ArgumentError, match="threads must be >= 0"):
         flexdyn.rnea_batch(m, d, Q, V, A, threads=-1)
-    cm = flexdyn.load_compliant_urdf(MODELS / "seed_elbow_6dof.urdf")
-    cd = cm.create_data()
-    q0 = cm.undeformed_configuration(np.zeros(6))
-    Qc = np.array([flexdyn.integrate(cm.augmented, q0, 1e-4 * rng.normal(size=cm.nv)) for _ in range(9)])
-    Vc, Uc = 1e-3 * rng.normal(size=(9, cm.nv)), rng.normal(size=(9, cm.nu))
+    cm, cd, Qc, Vc, Uc = seed_arm_states(rng, 9)
     out1 = flexdyn.compliant_forward_dynamics_batch(cm, cd, Qc, Vc, Uc)
     sm = flexdyn.SmallDeformationModel(cm)
     sd = sm.create_data()

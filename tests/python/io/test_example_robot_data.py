@@ -94,6 +94,20 @@ def rotational_inertia(model, j):
     return model.body_inertia(j)[3:, 3:] + m * cx @ cx
 
 
+def assert_repaired_inertias_consistent_and_pinocchio_agrees(pin, m, path, floating, seed, rel):
+    """Every inertia of the repaired model m is positive definite and meets the triangle inequality,
+    and only the inertias changed: Pinocchio given m's inertias has the same dynamics."""
+    for j in range(1, m.njoints):
+        lam = np.linalg.eigvalsh(rotational_inertia(m, j))
+        assert lam[0] > 0, f"{m.joint_names[j - 1]}: not positive definite {lam}"
+        assert lam[0] + lam[1] >= lam[2] * (1 - 1e-9), f"{m.joint_names[j - 1]}: triangle inequality {lam}"
+    pm = pin_load(pin, path, floating)
+    for j in range(1, m.njoints):
+        pm.inertias[j] = pin.Inertia(m.body_mass(j), np.asarray(m.body_com(j)), rotational_inertia(m, j))
+    for what, err in max_errors(pin, m, pm, seed=seed).items():
+        assert err <= RTOL, f"{rel} repaired: {what} relative error {err:.2e}"
+
+
 @pytest.mark.parametrize("rel", FILES)
 def test_flexdyn_loads_what_pinocchio_loads_and_agrees(pin, robots, rel):
     path = robots / rel
@@ -182,21 +196,12 @@ def test_repair_regularizes_singular_joints(pin, robots, rel, floating):
     for _, joint in singular:
         j = m.joint_names.index(joint) + 1
         assert m.body_mass(j) == pytest.approx(as_written.body_mass(j) + 1e-3, abs=1e-15)
-    for j in range(1, m.njoints):
-        lam = np.linalg.eigvalsh(rotational_inertia(m, j))
-        assert lam[0] > 0, f"{m.joint_names[j - 1]}: not positive definite {lam}"
-        assert lam[0] + lam[1] >= lam[2] * (1 - 1e-9), f"{m.joint_names[j - 1]}: triangle inequality {lam}"
-    # only the inertias changed: Pinocchio with flexdyn's repaired inertias gives the same dynamics
-    pm = pin_load(pin, path, floating)
-    for j in range(1, m.njoints):
-        pm.inertias[j] = pin.Inertia(m.body_mass(j), np.asarray(m.body_com(j)), rotational_inertia(m, j))
     d = m.create_data()
     for k in range(N_STATES):
         q = flexdyn.random_configuration(m, 11 + k)
         v, tau = np.random.default_rng(k).uniform(-1, 1, (2, m.nv))
         assert np.isfinite(flexdyn.aba(m, d, q, v, tau)).all()
-    for what, err in max_errors(pin, m, pm, seed=5 + floating).items():
-        assert err <= RTOL, f"{rel} repaired: {what} relative error {err:.2e}"
+    assert_repaired_inertias_consistent_and_pinocchio_agrees(pin, m, path, floating, 5 + floating, rel)
 
 
 def test_strict_refuses_a_placeholder_inertia(robots):
@@ -239,16 +244,7 @@ def test_repair_makes_every_inertia_consistent(pin, robots, rel):
     m = load(path, True, repair="clamp")
     assert [w.split(";")[0] for w in m.warnings] == [w.split(";")[0] for w in as_written.warnings]
     assert all("; repaired (clamp) to (principal moments" in w for w in m.warnings)
-    for j in range(1, m.njoints):
-        lam = np.linalg.eigvalsh(rotational_inertia(m, j))
-        assert lam[0] > 0, f"{m.joint_names[j - 1]}: not positive definite {lam}"
-        assert lam[0] + lam[1] >= lam[2] * (1 - 1e-9), f"{m.joint_names[j - 1]}: triangle inequality {lam}"
-    # only the inertias changed: Pinocchio with flexdyn's repaired inertias gives the same dynamics
-    pm = pin_load(pin, path, True)
-    for j in range(1, m.njoints):
-        pm.inertias[j] = pin.Inertia(m.body_mass(j), np.asarray(m.body_com(j)), rotational_inertia(m, j))
-    for what, err in max_errors(pin, m, pm, seed=3).items():
-        assert err <= RTOL, f"{rel} repaired: {what} relative error {err:.2e}"
+    assert_repaired_inertias_consistent_and_pinocchio_agrees(pin, m, path, True, 3, rel)
 
 
 def test_repair_names_are_checked(robots):
