@@ -208,12 +208,12 @@ void expose_closed_chain(py::module_& m) {
           }, py::arg("name"))
       .def("joint_index", [](const ClosedLinkModel& mo, const std::string& n) {
             const int j = mo.joint_index(n);
-            if (j < 0) throw ModelError("no joint named '" + n + "'");
+            if (j < 0) throw ArgumentError("no joint named '" + n + "'");
             return j;
           }, py::arg("name"))
       .def("frame_index", [](const ClosedLinkModel& mo, const std::string& n) {
             const int f = mo.frame_index(n);
-            if (f < 0) throw ModelError("no frame named '" + n + "'");
+            if (f < 0) throw ArgumentError("no frame named '" + n + "'");
             return f;
           }, py::arg("name"))
       .def("com", [](const ClosedLinkModel& mo, const py::object& link) -> Eigen::Vector3d {

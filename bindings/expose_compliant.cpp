@@ -17,6 +17,7 @@ struct CompliantArgs {
                 const char* u_name, const char* fn)
       : q(q_, "q", fn), v(v_, "v", fn), u(u_, u_name, fn) {
     if (!d.data.fits(c.augmented)) throw ArgumentError(std::string(fn) + ": data was not created for this model (model.create_data())");
+    check_configuration(c.augmented, q.map(), fn);  // unit link quaternions, as rnea and aba check them
   }
 };
 

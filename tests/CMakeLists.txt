@@ -11,6 +11,7 @@ add_executable(flexdyn_tests
   cpp/scalar/test_scalars.cpp
   cpp/algorithm/test_algorithms.cpp
   cpp/io/test_urdf.cpp
+  cpp/io/test_urdf_hardening.cpp
   cpp/compliant/test_compliant.cpp
   cpp/small_deformation/test_small_deformation.cpp
   cpp/simulation/test_simulation.cpp

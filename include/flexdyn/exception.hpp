@@ -25,7 +25,8 @@ class ArgumentError : public Error {
   using Error::Error;
 };
 
-/// A model is inconsistent (bad inertia, bad joint, unknown name, ...).
+/// A model is inconsistent (bad inertia, bad joint, bad parameter); a name the model does not
+/// have, asked for by a caller, is an ArgumentError.
 class ModelError : public Error {
  public:
   using Error::Error;

@@ -2,10 +2,28 @@
 #include "flexdyn/compliant/model.hpp"
 
 #include <Eigen/Geometry>
+#include <sstream>
 
 #include "flexdyn/algorithm/check.hpp"
+#include "../io/inertia_checks.hpp"
 
 namespace flexdyn {
+
+void CompliantModel::check_free_bodies() const {
+  for (const urdf_inertia::Singular& s : urdf_inertia::singular_everywhere(augmented)) {
+    int i = 1;
+    while (i < rigid.njoints && !(compliant[i] && link_joint[i] == s.joint)) ++i;
+    if (i == rigid.njoints) continue;  // a rigid joint's singularity: aba names it when called
+    const Inertia& Y = rigid.inertias[i];
+    std::ostringstream os;
+    os << "joint '" << rigid.names[i] << "' is compliant, so the body it moves is a free body held by its springs, "
+       << "and that body (mass " << Y.mass << " kg, largest rotational inertia " << Y.I_c.cwiseAbs().maxCoeff()
+       << " kg m^2, with the rigid joints below it) has "
+       << (s.negative ? "an indefinite" : "a singular") << " inertia: its accelerations are undefined; give the link "
+       << "mass and rotational inertia, or make the joint rigid";
+    throw ModelError(os.str());
+  }
+}
 
 Eigen::VectorXd CompliantModel::undeformed_configuration(const Eigen::VectorXd& q_rigid) const {
   detail::check_size<double>(q_rigid, rigid.nq, "q_rigid", "undeformed_configuration");

@@ -50,10 +50,14 @@ struct Builder {
   std::pair<int, SE3> link(const TiXmlElement* e, const std::string& who) const {
     const char* n = e ? e->Attribute("link") : nullptr;
     if (!n) fail(source, e, who + ": missing link=\"...\"");
-    for (const auto& f : tree.frames)
-      if (f.name == n && f.type == FrameType::Body) return {link_of_joint[f.parent_joint], f.placement};
-    fail(source, e, who + " references link '" + std::string(n) + "', which the robot does not have");
+    const auto it = body_frame.find(n);
+    if (it == body_frame.end())
+      fail(source, e, who + " references link '" + std::string(n) + "', which the robot does not have");
+    const FrameTpl<double>& f = tree.frames[it->second];
+    return {link_of_joint[f.parent_joint], f.placement};
   }
+
+  std::map<std::string, int> body_frame;  // URDF link name -> its body frame in the tree
 };
 
 }  // namespace
@@ -63,7 +67,14 @@ ClosedLinkModel load_closed_link_urdf_string(const std::string& xml, const std::
   TiXmlDocument doc;
   doc.Parse(xml.c_str());
   const TiXmlElement* robot = doc.FirstChildElement("robot");
-  Builder b{source, tree, ClosedLinkModel(), std::vector<int>(static_cast<std::size_t>(tree.njoints), 0)};
+  Builder b{source, tree, ClosedLinkModel(), std::vector<int>(static_cast<std::size_t>(tree.njoints), 0), {}};
+  std::vector<std::string> link_name(tree.names);  // a joint's graph link is named after its URDF link
+  for (int k = tree.nframes() - 1; k >= 0; --k) {  // backwards: the first body frame of each joint wins
+    const FrameTpl<double>& f = tree.frames[k];
+    if (f.type != FrameType::Body) continue;
+    b.body_frame[f.name] = k;
+    link_name[f.parent_joint] = f.name;
+  }
   b.g.name = tree.name;
   b.g.gravity = tree.gravity.head<3>();
   std::map<std::string, const TiXmlElement*> joint_xml;
@@ -75,10 +86,7 @@ ClosedLinkModel load_closed_link_urdf_string(const std::string& xml, const std::
       if (!(I.mass > 0))
         throw UrdfError(source + ":" + std::to_string(joint_xml[tree.names[i]]->Row()) + ": the body moved by joint '" +
                         tree.names[i] + "' has no mass (every link of a closed-chain model needs a positive mass)");
-      std::string name = tree.names[i];
-      for (const auto& f : tree.frames)
-        if (f.type == FrameType::Body && f.parent_joint == i) { name = f.name; break; }
-      b.link_of_joint[i] = b.g.add_link(name, I.mass, I.com, I.I_c);
+      b.link_of_joint[i] = b.g.add_link(link_name[i], I.mass, I.com, I.I_c);
     }
     for (int i = 1; i < tree.njoints; ++i) {
       const TiXmlElement* jx = joint_xml[tree.names[i]];

@@ -85,10 +85,11 @@ std::vector<Singular> singular_everywhere(const Model& model) {
   const std::vector<Singular> first = singular_joints(model, random_configuration(model, rng));
   if (first.empty()) return {};
   const std::vector<Singular> second = singular_joints(model, random_configuration(model, rng));
+  std::vector<int> negative_at_second(static_cast<std::size_t>(model.njoints), -1);  // -1: regular there
+  for (const Singular& t : second) negative_at_second[t.joint] = t.negative;
   std::vector<Singular> both;
   for (const Singular& s : first)
-    for (const Singular& t : second)
-      if (s.joint == t.joint) both.push_back({s.joint, s.negative || t.negative});
+    if (negative_at_second[s.joint] >= 0) both.push_back({s.joint, s.negative || negative_at_second[s.joint] > 0});
   return both;
 }
 

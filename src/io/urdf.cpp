@@ -19,9 +19,11 @@
 #include <urdf_parser/urdf_parser.h>
 
 #include "inertia_checks.hpp"
+#include "xml_nesting.hpp"
 
 #include "flexdyn/model/configuration.hpp"
 #include "flexdyn/model/joint_motion.hpp"
+#include "flexdyn/spatial/direction.hpp"
 
 namespace flexdyn {
 namespace {
@@ -75,7 +77,7 @@ class UrdfBuilder {
     }
     append_link_inertia(model, *root, root_joint, SE3());
     const int root_frame = add_frame(model, root->name, root_joint, 0, SE3(), FrameType::Body);
-    for (const auto& child : root->child_links) visit(model, *child, root_joint, root_frame, SE3());
+    add_subtree(model, *root, root_joint, root_frame);
     check_articulated_inertias(model);
     model.warnings = warnings_;
     return model;
@@ -169,13 +171,41 @@ class UrdfBuilder {
     model.append_body(joint, Y, placement);
   }
 
-  void visit(Model& model, const urdf::Link& link, int parent_joint, int parent_frame,
-             const SE3& parent_link_placement) {
+  /// Where a link hangs in the model: the joint whose body it joins, the frame of its parent link,
+  /// and the placement of its parent link's frame in that joint's frame.
+  struct Parent {
+    const urdf::Link* link;
+    int joint, frame;
+    SE3 link_placement;
+  };
+
+  /// Adds the links below `root` depth first (children in file order), with an explicit stack:
+  /// a chain of any length loads without deep recursion.
+  void add_subtree(Model& model, const urdf::Link& root, int root_joint, int root_frame) {
+    std::vector<Parent> stack;
+    auto push_children = [&stack](const urdf::Link& l, int joint, int frame, const SE3& placement) {
+      for (auto c = l.child_links.rbegin(); c != l.child_links.rend(); ++c)
+        stack.push_back(Parent{c->get(), joint, frame, placement});
+    };
+    push_children(root, root_joint, root_frame, SE3());
+    while (!stack.empty()) {
+      const Parent p = stack.back();
+      stack.pop_back();
+      SE3 placement;
+      const auto [joint, frame] = add_link(model, *p.link, p.joint, p.frame, p.link_placement, placement);
+      push_children(*p.link, joint, frame, placement);
+    }
+  }
+
+  /// Adds one link and the joint above it; returns its joint and body frame, and sets the
+  /// placement of its frame in that joint's frame.
+  std::pair<int, int> add_link(Model& model, const urdf::Link& link, int parent_joint, int parent_frame,
+                               const SE3& parent_link_placement, SE3& link_placement) {
     const urdf::Joint& uj = *link.parent_joint;
     const SE3 placement = parent_link_placement * to_se3(uj.parent_to_joint_origin_transform);
     const Vector3<double> axis(uj.axis.x, uj.axis.y, uj.axis.z);
     int joint = parent_joint;
-    SE3 link_placement = placement;
+    link_placement = placement;
     int frame = 0;
     switch (uj.type) {
       case urdf::Joint::FIXED:
@@ -190,9 +220,10 @@ class UrdfBuilder {
                                : uj.type == urdf::Joint::CONTINUOUS ? JointType::RevoluteUnbounded
                                : uj.type == urdf::Joint::PRISMATIC  ? JointType::Prismatic
                                                                     : JointType::FreeFlyer;
-        if (type != JointType::FreeFlyer && !(axis.norm() > 1e-12))
+        Vector3<double> unit = Vector3<double>::UnitZ();  // a free flyer has no axis
+        if (type != JointType::FreeFlyer && !unit_direction(axis, unit))
           fail_joint(uj.name, "joint axis is zero");
-        joint = model.add_joint(parent_joint, JointModelTpl<double>::make(type, axis.normalized()),
+        joint = model.add_joint(parent_joint, JointModelTpl<double>::make(type, unit),
                                 placement, uj.name);
         moving_link_[joint] = link.name;
         const auto& jm = model.joints[joint];
@@ -224,11 +255,20 @@ class UrdfBuilder {
         fail_joint(uj.name, "unknown joint type");
     }
     const int body_frame = add_frame(model, link.name, joint, frame, link_placement, FrameType::Body);
-    for (const auto& child : link.child_links) visit(model, *child, joint, body_frame, link_placement);
+    return {joint, body_frame};
+  }
+
+  /// Whether any joint below each joint (not the joint itself) carries mass or inertia: one pass
+  /// from the leaves, since every parent precedes its children.
+  static std::vector<bool> subtree_has_mass(const Model& model) {
+    std::vector<bool> below(static_cast<std::size_t>(model.njoints), false);
+    for (int k = model.njoints - 1; k > 0; --k)
+      if (below[k] || !is_zero(model.inertias[k])) below[model.parents[k]] = true;
+    return below;
   }
 
   /// What is wrong about singular joint s, starting with its link's inertia (without the location).
-  std::string describe_singular(const Model& model, const Singular& s) const {
+  std::string describe_singular(const Model& model, const Singular& s, const std::vector<bool>& carries_mass) const {
     const int i = s.joint;
     const std::string& link = moving_link_.at(i);
     const std::string& joint = model.names[i];
@@ -237,11 +277,7 @@ class UrdfBuilder {
              "' is negative (the inertias of the bodies it moves make the kinetic energy of its motion negative), "
              "so the mass matrix is not positive definite about joint '" + joint +
              "'; forward dynamics (aba) is undefined there";
-    bool carries = false;
-    for (int k = i + 1; k < model.njoints && !carries; ++k) {
-      const auto& path = model.supports[k];
-      carries = std::find(path.begin(), path.end(), i) != path.end() && !is_zero(model.inertias[k]);
-    }
+    bool carries = carries_mass[i];
     for (const auto& l : body_links_.at(i))
       if (l != link && inertial_links_.count(l)) carries = true;
     const bool own = inertial_links_.count(link) > 0;
@@ -262,8 +298,22 @@ class UrdfBuilder {
   /// positive definite about the joint.
   void check_articulated_inertias(Model& model) {
     std::vector<Singular> bad = singular_everywhere(model);
+    const std::vector<bool> carries_mass = subtree_has_mass(model);
+    const auto free_flyer = std::find_if(bad.begin(), bad.end(), [&model](const Singular& s) {
+      return model.joints[s.joint].type == JointType::FreeFlyer;
+    });
+    if (free_flyer != bad.end() && options_.repair != InertiaRepair::Clamp) {
+      const int i = free_flyer->joint;
+      fail_link(moving_link_.at(i),
+                link_text_.at(moving_link_.at(i)) + ": the articulated-body inertia of the free-flying joint '" +
+                    model.names[i] + "' is " + (free_flyer->negative ? "not positive definite" : "singular") +
+                    " (the link, the links fixed to it and what its joints carry cannot resist every motion of a " +
+                    "free body), so the robot cannot be simulated with a floating base: give the root link an " +
+                    "<inertial>, load it with a fixed base, or repair (InertiaRepair::Clamp, Python " +
+                    "repair=\"clamp\") to give it a small inertia");
+    }
     if (options_.strict && !bad.empty()) {
-      std::string what = describe_singular(model, bad.front());
+      std::string what = describe_singular(model, bad.front(), carries_mass);
       if (bad.size() > 1) {
         what += " (singular about " + std::to_string(bad.size()) + " joints in all:";
         for (std::size_t k = 1; k < bad.size() && k <= 6; ++k) what += " '" + model.names[bad[k].joint] + "'";
@@ -273,7 +323,7 @@ class UrdfBuilder {
                 what + "; strict loading refuses a mass matrix that is not positive definite");
     }
     std::vector<std::string> texts;  // as written, for the warnings
-    for (const Singular& s : bad) texts.push_back(describe_singular(model, s));
+    for (const Singular& s : bad) texts.push_back(describe_singular(model, s, carries_mass));
     std::set<int> repaired;
     if (options_.repair == InertiaRepair::Clamp) {
       // adding mass never lowers an articulated inertia, so no other joint becomes singular
@@ -348,6 +398,11 @@ class UrdfBuilder {
 };
 
 XmlLines check_xml(const std::string& xml, const std::string& source) {
+  const detail::XmlNesting deep = detail::first_too_deep(xml);
+  if (deep.depth > 0)
+    throw UrdfError(source + ":" + std::to_string(deep.line) + ": XML elements nested deeper than " +
+                    std::to_string(detail::kMaxXmlNesting) +
+                    " levels (a URDF needs about six); refused before parsing");
   TiXmlDocument doc;
   doc.Parse(xml.c_str());
   if (doc.Error()) {
@@ -364,6 +419,20 @@ XmlLines check_xml(const std::string& xml, const std::string& source) {
     if (const char* n = e->Attribute("name")) lines.joint[n] = e->Row();
   return lines;
 }
+
+/// urdfdom's links own their children (shared pointers) and their parents only weakly: freeing a
+/// long chain from its root would recurse once per link and overflow the stack. Cutting the child
+/// lists first leaves each link owned by the model's map alone, freed one at a time.
+struct UnlinkTree {
+  const urdf::ModelInterfaceSharedPtr& model;
+  ~UnlinkTree() {
+    if (!model) return;
+    for (auto& entry : model->links_) {
+      entry.second->child_links.clear();
+      entry.second->child_joints.clear();
+    }
+  }
+};
 
 /// The first element urdfdom names ("Joint [x]", "link [y]") locates the error in the file.
 std::string describe_urdfdom_failure(const std::string& source, const XmlLines& lines,
@@ -410,6 +479,7 @@ Model load_urdf_string(const std::string& xml, bool floating_base, const std::st
     console_bridge::restorePreviousOutputHandler();
     log = capture.lines;
   }
+  const UnlinkTree unlink{parsed};
   // urdfdom may log an error (e.g. an unparsable <inertial>) and still return a model
   if (!parsed || !log.empty()) throw UrdfError(describe_urdfdom_failure(source, lines, log));
   UrdfBuilder builder(source, lines, options);

@@ -203,7 +203,8 @@ SimulationResult simulate(const RigidLoopModel& m, const Eigen::VectorXd& q0, co
   opt.linear_solver = SimulationOptions::LinearSolver::Dense;
   std::vector<std::pair<double, int>> ev;
   const auto t0 = std::chrono::steady_clock::now();
-  detail::integrate_ida_dae(dae, dae.initial_state(t_out[0], q, v), t_out, opt, out, ev, res.stats);
+  detail::with_controller_errors(
+      [&] { detail::integrate_ida_dae(dae, dae.initial_state(t_out[0], q, v), t_out, opt, out, ev, res.stats); });
   res.stats.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return res;
 }

@@ -32,7 +32,7 @@ inline flexdyn::Model random_tree(int n, unsigned seed, bool floating) {
                              JointType::Prismatic};
   for (int i = 1; i <= n; ++i) {
     // any joint on the path to the last added one keeps the depth-first order
-    const std::vector<int>& path = model.supports[i - 1];
+    const std::vector<int> path = model.support(i - 1);
     const int first = (floating && i > 1) ? 1 : 0;
     const int parent = path[std::uniform_int_distribution<int>(first, static_cast<int>(path.size()) - 1)(rng)];
     JointType t = kinds[std::uniform_int_distribution<int>(0, 3)(rng)];

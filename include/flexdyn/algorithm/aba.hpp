@@ -91,7 +91,7 @@ inline void aba_backward_step(const ModelTpl<S>& model, DataTpl<S>& data, int i,
     // singular (or indefinite) articulated inertia: a named error instead of a division by ~0.
     // One comparison of doubles per joint (no operation of S, nothing allocated unless it throws).
     const double size = articulated_size(jm, Ia);
-    if (!(value_of(D) > kAbaSingularRatio * size))
+    if (!(value_of(D) > kAbaSingularRatio * size) || !(value_of(D) > std::numeric_limits<double>::min()))
       throw_singular_articulated_inertia(model.names[i], false, value_of(D), size);
     Dinv(0, 0) = S(1) / D;
     u[0] = tau[iv] - joint_project(jm, pa);     // u = tau - S^T p^A
@@ -202,6 +202,7 @@ const VectorX<S>& aba_impl(const ModelTpl<S>& model, DataTpl<S>& data,
     if (model.joints[i].type == JointType::FreeFlyer) aba_forward_step<6>(model, data, i, given);
     else aba_forward_step<1>(model, data, i, given);
   }
+  detail::check_result(data.ddq, "ddq", "aba");
   return data.ddq;
 }
 

@@ -33,6 +33,18 @@ inline void check_forces(const AlignedVector<Vector6<S>>& fext, const char* fn) 
                             "] is not finite");
 }
 
+/// Finite inputs can still overflow (v = 1e200 squares to inf): a result with a non-finite entry
+/// is an ArgumentError naming the function, never a value. Costs one comparison per entry.
+template <typename V>
+inline void check_result(const Eigen::MatrixBase<V>& x, const char* what, const char* fn) {
+  for (Eigen::Index c = 0; c < x.cols(); ++c)
+    for (Eigen::Index r = 0; r < x.rows(); ++r)
+      if (!std::isfinite(value_of(x(r, c))))
+        throw ArgumentError(std::string(fn) + ": the result " + what +
+                            " has non-finite entries although the inputs are finite: they are too large for double "
+                            "precision (a velocity of 1e200 squares to infinity)");
+}
+
 template <typename S>
 inline void check_data(const ModelTpl<S>& model, const DataTpl<S>& data, const char* fn) {
   if (!data.fits(model))

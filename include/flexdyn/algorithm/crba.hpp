@@ -16,13 +16,14 @@ const MatrixX<S>& crba(const ModelTpl<S>& model, DataTpl<S>& data,
                        const typename ModelTpl<S>::ConstVectorRef& q) {
   detail::check_data(model, data, "crba");
   detail::check_size<S>(q, model.nq, "q", "crba");
+  if (data.M.rows() != model.nv) data.M.setZero(model.nv, model.nv);  // large models (model/data.hpp)
   for (int i = 1; i < model.njoints; ++i) {
     data.liMi[i] = joint_transform(model.joints[i], model.placements[i], q);
     data.Ycrb[i] = model.inertias[i];
   }
   for (int i = model.njoints - 1; i > 0; --i) {
     const auto& jm = model.joints[i];
-    const int iv = jm.idx_v, nsub = model.nv_subtree[i];
+    const int iv = jm.idx_v, nsub = model.nv_subtree(i);
     auto F = data.Fcrb.middleCols(iv, nsub);  // frame i: own columns, then the descendants'
     if (jm.type == JointType::FreeFlyer) {
       data.Fcrb.template middleCols<6>(iv) = data.Ycrb[i].matrix();
@@ -46,6 +47,7 @@ const MatrixX<S>& crba(const ModelTpl<S>& model, DataTpl<S>& data,
   // Mirror the upper triangle (rows of ancestors over their subtrees' columns).
   for (int c = 0; c < model.nv; ++c)
     for (int r = c + 1; r < model.nv; ++r) data.M(r, c) = data.M(c, r);
+  detail::check_result(data.M, "M", "crba");
   return data.M;
 }
 

@@ -43,8 +43,7 @@ void frame_jacobian(const ModelTpl<S>& model, DataTpl<S>& data, int frame, Refer
   const SE3Tpl<S>& oMf = update_frame_placement(model, data, frame);
   J_out.setZero();
   const int joint = model.frames[frame].parent_joint;
-  for (int j : model.supports[joint]) {
-    if (j == 0) continue;
+  for (int j = joint; j > 0; j = model.parents[j]) {  // the joints that move the frame
     const auto& jm = model.joints[j];
     for (int k = 0; k < jm.nv(); ++k) {
       const int col = jm.idx_v + k;

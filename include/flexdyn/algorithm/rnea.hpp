@@ -47,6 +47,7 @@ const VectorX<S>& rnea_impl(const ModelTpl<S>& model, DataTpl<S>& data,
     const int p = model.parents[i];
     if (p > 0) data.f[p] += data.liMi[i].act_force(data.f[i]);
   }
+  check_result(data.tau, "tau", "rnea");
   return data.tau;
 }
 }  // namespace detail

@@ -20,11 +20,15 @@
 #pragma once
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <sstream>
 #include <string>
+#include <unordered_set>
 #include <vector>
 
 #include "flexdyn/compliance/joint_compliance.hpp"
 #include "flexdyn/exception.hpp"
+#include "flexdyn/spatial/direction.hpp"
+#include "flexdyn/spatial/inertia.hpp"
 #include "flexdyn/spatial/se3.hpp"
 #include "flexdyn/spatial/sparse_constant.hpp"
 
@@ -86,9 +90,14 @@ class ClosedLinkModel {
   /// in the frame the joints will be placed in (`frame`); returns its index. Joint placements
   /// given later in that frame are shifted to the centre-of-mass frame.
   int add_link(const std::string& link_name, double mass, const Eigen::Vector3d& com, const Eigen::Matrix3d& I_c) {
-    if (link_index(link_name) >= 0) throw ModelError("closed-link model: duplicate link name '" + link_name + "'");
-    if (!(mass > 0) || !std::isfinite(mass))
-      throw ModelError("link '" + link_name + "': mass must be positive and finite, got " + std::to_string(mass));
+    if (!link_names_.insert(link_name).second)
+      throw ModelError("closed-link model: duplicate link name '" + link_name + "'");
+    if (!(mass >= kMinPositiveInertia) || !std::isfinite(mass)) {
+      std::ostringstream os;
+      os << "link '" << link_name << "': mass must be positive (at least " << kMinPositiveInertia
+         << " kg) and finite, got " << mass;
+      throw ModelError(os.str());
+    }
     if (!com.allFinite()) throw ModelError("link '" + link_name + "': centre of mass has non-finite entries");
     check_spd_inertia(I_c, link_name);
     links.push_back({link_name, mass, I_c, I_c.inverse()});
@@ -104,14 +113,15 @@ class ClosedLinkModel {
                 const SE3Tpl<double>& placement_it, const CompliantJointParams& params,
                 const Eigen::Vector3d& axis = Eigen::Vector3d::UnitZ()) {
     const int L = nlinks();
-    for (const auto& j : joints)
-      if (j.name == joint_name) throw ModelError("closed-link model: duplicate joint name '" + joint_name + "'");
+    if (joint_names_.count(joint_name))
+      throw ModelError("closed-link model: duplicate joint name '" + joint_name + "'");
     if (ir < 0 || ir > L || it < 0 || it > L)
       throw ModelError("joint '" + joint_name + "': link index out of range (ir = " + std::to_string(ir) +
                        ", it = " + std::to_string(it) + ", the model has links 0.." + std::to_string(L) + ")");
     if (ir == it) throw ModelError("joint '" + joint_name + "': joins link " + std::to_string(ir) + " to itself");
     if (it == 0) throw ModelError("joint '" + joint_name + "': the base (link 0) can only be the ir side");
-    if (!(axis.norm() > 0) || !axis.allFinite())
+    Eigen::Vector3d unit;
+    if (!unit_direction(axis, unit))
       throw ModelError("joint '" + joint_name + "': the axis must be a non-zero finite vector");
     params.validate(joint_name);
     if (params.backlash > 0 && params.drive != DriveType::Gear)
@@ -122,12 +132,13 @@ class ClosedLinkModel {
     j.it = it;
     j.frame_ir = shift(ir, placement_ir);
     j.frame_it = shift(it, placement_it);
-    j.axis = axis.normalized();
+    j.axis = unit;
     j.params = params;
     j.update_constants();
     if (params.drive != DriveType::Gear) params.check_isotropic_tilt(j.axis, joint_name);
     const int index = njoints();
     joints.push_back(j);
+    joint_names_.insert(joint_name);
     plus[ir].push_back(index);
     minus[it].push_back(index);
     rotor.push_back(params.drive == DriveType::Gear ? nrotors++ : -1);
@@ -166,11 +177,18 @@ class ClosedLinkModel {
   void validate() const {
     const int L = nlinks();
     std::vector<bool> reached(static_cast<std::size_t>(L + 1), false);
+    std::vector<int> todo{0};  // links reached from the base, through joints either way: O(links + joints)
     reached[0] = true;
-    for (bool grew = true; grew;) {
-      grew = false;
-      for (const auto& j : joints)
-        if (reached[j.ir] != reached[j.it]) reached[j.ir] = reached[j.it] = grew = true;
+    while (!todo.empty()) {
+      const int l = todo.back();
+      todo.pop_back();
+      for (const auto* side : {&plus[l], &minus[l]})
+        for (const int k : *side)
+          for (const int other : {joints[k].ir, joints[k].it})
+            if (!reached[other]) {
+              reached[other] = true;
+              todo.push_back(other);
+            }
     }
     for (int i = 1; i <= L; ++i)
       if (!reached[i])
@@ -179,6 +197,7 @@ class ClosedLinkModel {
 
  private:
   std::vector<Eigen::Vector3d> com_{Eigen::Vector3d::Zero()};
+  std::unordered_set<std::string> link_names_{"base"}, joint_names_;  ///< for the duplicate checks
 
   SE3Tpl<double> shift(int link, const SE3Tpl<double>& placement) const {
     SE3Tpl<double> s = placement;
@@ -191,9 +210,12 @@ class ClosedLinkModel {
     if ((I - I.transpose()).cwiseAbs().maxCoeff() > 1e-9 * (1 + I.cwiseAbs().maxCoeff()))
       throw ModelError("link '" + link + "': inertia is not symmetric");
     const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(I).eigenvalues();
-    if (!(ev[0] > 0))
-      throw ModelError("link '" + link + "': inertia must be positive definite (smallest eigenvalue " +
-                       std::to_string(ev[0]) + ")");
+    if (!(ev[0] >= kMinPositiveInertia) || !I.inverse().allFinite()) {
+      std::ostringstream os;
+      os << "link '" << link << "': inertia must be positive definite and invertible (smallest eigenvalue " << ev[0]
+         << ", at least " << kMinPositiveInertia << " kg m^2 needed)";
+      throw ModelError(os.str());
+    }
     if (ev[2] > ev[0] + ev[1] + 1e-9 * ev[2])
       throw ModelError("link '" + link + "': inertia violates the triangle inequality (eigenvalues " +
                        std::to_string(ev[0]) + ", " + std::to_string(ev[1]) + ", " + std::to_string(ev[2]) + ")");

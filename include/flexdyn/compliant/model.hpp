@@ -97,6 +97,7 @@ struct CompliantModel {
       fr.parent_joint = link_joint[fr.parent_joint];
       augmented.add_frame(fr);
     }
+    check_free_bodies();
   }
 
   /// Augmented configuration with zero deformation at rigid configuration q_rigid
@@ -106,6 +107,11 @@ struct CompliantModel {
   Eigen::VectorXd undeformed_velocity(const Eigen::VectorXd& q_rigid, const Eigen::VectorXd& v_rigid) const;
 
  private:
+  /// The link of a compliant joint is a free body held by the joint's springs: its articulated
+  /// inertia (its own body and the rigid joints below it) must be positive definite, or every
+  /// forward-dynamics call fails. ModelError naming the first joint whose link is not.
+  void check_free_bodies() const;
+
   void copy_limits(int rigid_joint, int aug_joint) {
     const auto& jr = rigid.joints[rigid_joint];
     const auto& ja = augmented.joints[aug_joint];

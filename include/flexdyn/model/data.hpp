@@ -1,10 +1,15 @@
 // Data: every intermediate and result of the algorithms for one Model.
-// Sized once at construction; algorithm calls do not allocate.
+// Sized once at construction; algorithm calls do not allocate (but crba's first call on a model
+// above kPreallocatedMassMatrix dofs, which allocates the mass matrix).
 #pragma once
 #include "flexdyn/model/model.hpp"
 #include "flexdyn/spatial/motion.hpp"
 
 namespace flexdyn {
+
+/// Models up to this many dofs get their dense mass matrix (nv x nv) with their Data (128 MB of
+/// doubles at the limit); crba allocates it for larger ones.
+constexpr int kPreallocatedMassMatrix = 4096;
 
 template <typename S>
 struct DataTpl {
@@ -36,7 +41,10 @@ struct DataTpl {
   VectorX<S> nle;   ///< nonlinear effects C(q, v) v + g(q)
   VectorX<S> g;     ///< generalized gravity
   VectorX<S> ddq;   ///< joint accelerations (ABA)
-  MatrixX<S> M;     ///< joint-space inertia matrix (CRBA), both triangles filled
+  /// Joint-space inertia matrix (CRBA), both triangles filled. Allocated with the Data up to
+  /// kPreallocatedMassMatrix dofs; above, by the first crba call (so the O(n) algorithms run on a
+  /// 100,000-dof chain without the 80 GB of its dense M).
+  MatrixX<S> M;
   VectorX<S> zero_nv;  ///< a zero nv-vector (argument for v = 0 or a = 0; never written)
   Matrix6X<S> J;    ///< joint Jacobians in the world frame (compute_joint_jacobians)
 
@@ -62,7 +70,7 @@ struct DataTpl {
     nle = VectorX<S>::Zero(model.nv);
     g = VectorX<S>::Zero(model.nv);
     ddq = VectorX<S>::Zero(model.nv);
-    M = MatrixX<S>::Zero(model.nv, model.nv);
+    if (model.nv <= kPreallocatedMassMatrix) M = MatrixX<S>::Zero(model.nv, model.nv);
     zero_nv = VectorX<S>::Zero(model.nv);
     J = Matrix6X<S>::Zero(6, model.nv);
   }

@@ -6,12 +6,15 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <sstream>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "flexdyn/exception.hpp"
 #include "flexdyn/model/frame.hpp"
 #include "flexdyn/model/joint.hpp"
+#include "flexdyn/spatial/direction.hpp"
 #include "flexdyn/spatial/inertia.hpp"
 
 namespace flexdyn {
@@ -33,8 +36,6 @@ struct ModelTpl {
   AlignedVector<SE3Tpl<S>> placements{SE3Tpl<S>()};  ///< joint frame in parent joint frame at q = 0
   AlignedVector<InertiaTpl<S>> inertias{InertiaTpl<S>()};  ///< body carried by each joint, joint frame
   std::vector<std::vector<int>> children{{}};
-  std::vector<std::vector<int>> supports{{0}};      ///< path universe..i of each joint
-  std::vector<int> nv_subtree{0};                   ///< dofs of joint i and all its descendants
   AlignedVector<FrameTpl<S>> frames;
 
   /// Gravity as a spatial acceleration [linear; angular] in the world frame.
@@ -64,8 +65,7 @@ struct ModelTpl {
     if (existJointName(joint_name))
       throw ModelError("add_joint: a joint named '" + joint_name + "' already exists");
     // Depth-first order keeps every subtree's velocity coordinates contiguous (CRBA relies on it).
-    const std::vector<int>& path = supports[njoints - 1];
-    if (std::find(path.begin(), path.end(), parent) == path.end())
+    if (!is_ancestor_of_last(parent))
       throw ModelError("add_joint('" + joint_name + "'): joints must be added in depth-first order: parent '" +
                        names[parent] + "' is not the last added joint '" + names[njoints - 1] +
                        "' or one of its ancestors");
@@ -75,10 +75,10 @@ struct ModelTpl {
           throw ModelError("add_joint('" + joint_name + "'): placement has non-finite entries");
     JointModelTpl<S> j = joint_in;
     if (j.type != JointType::FreeFlyer) {
-      const double n = value_of(j.axis.norm());
-      if (!(n > 1e-12) || !std::isfinite(n))
+      Vector3<S> unit;
+      if (!unit_direction(j.axis, unit))
         throw ModelError("add_joint('" + joint_name + "'): joint axis must be a non-zero finite vector");
-      j = JointModelTpl<S>::make(j.type, Vector3<S>(j.axis / j.axis.norm()));
+      j = JointModelTpl<S>::make(j.type, unit);
     }
     j.idx_q = nq;
     j.idx_v = nv;
@@ -90,10 +90,9 @@ struct ModelTpl {
     inertias.push_back(InertiaTpl<S>());
     children.push_back({});
     children[parent].push_back(id);
-    supports.push_back(supports[parent]);
-    supports.back().push_back(id);
-    nv_subtree.push_back(j.nv());
-    for (int a = parent; a > 0; a = parents[a]) nv_subtree[a] += j.nv();
+    close_subtrees_below(parent);
+    closed_nv_subtree_.push_back(kOpen);
+    joint_index_[joint_name] = id;
     nq += j.nq();
     nv += j.nv();
     append_limits(j);
@@ -120,6 +119,19 @@ struct ModelTpl {
     if (value_of(body.mass) < 0)
       throw ModelError("append_body: negative mass " + std::to_string(value_of(body.mass)) +
                        " on joint '" + names[joint] + "'");
+    double inertia_scale = 0;
+    for (int k = 0; k < 3; ++k)
+      for (int l = 0; l < 3; ++l) inertia_scale = std::max(inertia_scale, std::abs(value_of(body.I_c(k, l))));
+    const auto tiny = [](double x) { return x > 0 && x < kMinPositiveInertia; };
+    if (tiny(value_of(body.mass)) || tiny(inertia_scale)) {
+      std::ostringstream os;
+      os << "append_body: the body on joint '" << names[joint] << "' has "
+         << (tiny(value_of(body.mass)) ? "mass " : "rotational inertia of size ")
+         << (tiny(value_of(body.mass)) ? value_of(body.mass) : inertia_scale)
+         << (tiny(value_of(body.mass)) ? " kg" : " kg m^2") << ", positive but below " << kMinPositiveInertia
+         << ": no physical body is that light, and the algorithms' reciprocals of it overflow (use 0 for none)";
+      throw ModelError(os.str());
+    }
     inertias[joint] += body.transformed(placement);
   }
 
@@ -136,20 +148,32 @@ struct ModelTpl {
 
   int nframes() const { return static_cast<int>(frames.size()); }
 
-  bool existJointName(const std::string& n) const {
-    for (const auto& s : names)
-      if (s == n) return true;
-    return false;
-  }
+  bool existJointName(const std::string& n) const { return joint_index_.count(n) > 0; }
   int joint_id(const std::string& n) const {
-    for (int i = 0; i < njoints; ++i)
-      if (names[i] == n) return i;
-    throw ModelError("no joint named '" + n + "'");
+    const auto it = joint_index_.find(n);
+    if (it == joint_index_.end()) throw ArgumentError("no joint named '" + n + "'");
+    return it->second;
+  }
+
+  /// Number of velocity coordinates of joint i and all its descendants: in depth-first order they
+  /// are the contiguous columns [idx_v, idx_v + nv_subtree(i)) (nv for the universe).
+  int nv_subtree(int i) const {
+    const int closed = closed_nv_subtree_[static_cast<std::size_t>(i)];
+    return closed != kOpen ? closed : nv - (i == 0 ? 0 : joints[i].idx_v);
+  }
+
+  /// The joints from the universe (0) to joint i, in that order.
+  std::vector<int> support(int i) const {
+    std::vector<int> path;
+    for (int a = i; a > 0; a = parents[a]) path.push_back(a);
+    path.push_back(0);
+    std::reverse(path.begin(), path.end());
+    return path;
   }
   int frame_id(const std::string& n) const {
     for (int i = 0; i < nframes(); ++i)
       if (frames[i].name == n) return i;
-    throw ModelError("no frame named '" + n + "'");
+    throw ArgumentError("no frame named '" + n + "'");
   }
   /// Frame id by name, preferring a body frame when a joint and a link share a name.
   int frame_id(const std::string& n, FrameType t) const {
@@ -168,8 +192,8 @@ struct ModelTpl {
   ModelTpl<T> cast() const {
     ModelTpl<T> m;
     m.nq = nq; m.nv = nv; m.njoints = njoints; m.name = name;
-    m.parents = parents; m.names = names; m.children = children; m.supports = supports;
-    m.nv_subtree = nv_subtree;
+    m.parents = parents; m.names = names; m.children = children;
+    m.closed_nv_subtree_ = closed_nv_subtree_; m.joint_index_ = joint_index_;
     m.joints.clear(); m.placements.clear(); m.inertias.clear(); m.frames.clear();
     for (const auto& j : joints) m.joints.push_back(j.template cast<T>());
     for (const auto& p : placements) m.placements.push_back(p.template cast<T>());
@@ -187,6 +211,29 @@ struct ModelTpl {
   }
 
  private:
+  template <typename T>
+  friend struct ModelTpl;
+
+  static constexpr int kOpen = -1;
+  /// nv_subtree of each joint whose subtree is complete (no joint can be added below it in
+  /// depth-first order); kOpen for the universe, the last joint and its ancestors, whose
+  /// subtrees still end at the last coordinate. Kept so adding a joint costs O(1) amortised.
+  std::vector<int> closed_nv_subtree_{kOpen};
+  std::unordered_map<std::string, int> joint_index_{{"universe", 0}};  ///< joint by name
+
+  /// Whether `a` is the last added joint or one of its ancestors (walks up from the last joint).
+  bool is_ancestor_of_last(int a) const {
+    int k = njoints - 1;
+    while (k != a && k > 0) k = parents[k];
+    return k == a;
+  }
+  /// A joint added below `parent` completes the subtrees of the joints from the last one up to
+  /// (not including) `parent`: each is walked once over the model's construction.
+  void close_subtrees_below(int parent) {
+    for (int k = njoints - 2; k != parent && k > 0; k = parents[k])  // njoints already counts the new joint
+      closed_nv_subtree_[k] = nv - joints[k].idx_v;
+  }
+
   void append_limits(const JointModelTpl<S>& j) {
     const double inf = std::numeric_limits<double>::infinity();
     auto grow = [](VectorX<S>& v, int n, double value) {

@@ -9,6 +9,12 @@
 
 namespace flexdyn {
 
+/// The smallest positive mass (kg) and rotational-inertia scale (kg m^2) a model accepts: the
+/// algorithms divide by masses and by articulated inertias built from them, and values far below
+/// any physical body (subnormal ones above all) make those reciprocals overflow. Zero stays
+/// allowed (a massless link).
+constexpr double kMinPositiveInertia = 1e-30;
+
 template <typename S>
 struct InertiaTpl {
   S mass = S(0);
@@ -45,10 +51,10 @@ struct InertiaTpl {
     r.mass = mass + b.mass;
     r.I_c = I_c + b.I_c;
     if (value_of(r.mass) == 0.0) return r;
-    const S inv = S(1) / r.mass;
+    const S share = mass / r.mass;  // m1/m in [0, 1]: no reciprocal of a tiny mass to overflow
     const Vector3<S> d = com - b.com;
-    r.com = b.com + (mass * inv) * d;
-    const S k = mass * b.mass * inv;
+    r.com = b.com + share * d;
+    const S k = share * b.mass;
     const Vector3<S> kd = k * d;
     const S kdd = kd.dot(d);
     r.I_c.noalias() -= kd * d.transpose();

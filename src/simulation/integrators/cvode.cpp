@@ -146,7 +146,7 @@ int rhs_cb(sunrealtype t, N_Vector y, N_Vector ydot, void* data) {
     view(ydot) = r.fbuf;
     return 0;
   } catch (...) {
-    r.failure = std::current_exception();
+    r.failure = failure_at(t, "CVODE");
     return -1;
   }
 }
@@ -202,7 +202,7 @@ int jac_cb(sunrealtype t, N_Vector y, N_Vector, SUNMatrix J, void* data, N_Vecto
       r.ode->band_jacobian(t, r.ybuf, [&](int i, int j, double v) { SM_ELEMENT_D(J, i, j) = v; });
     return 0;
   } catch (...) {
-    r.failure = std::current_exception();
+    r.failure = failure_at(t, "CVODE");
     return -1;
   }
 }
@@ -217,7 +217,7 @@ int proj_cb(sunrealtype t, N_Vector y, N_Vector corr, sunrealtype, N_Vector, voi
     view(corr) = r.fbuf - r.ybuf;
     return 0;
   } catch (...) {
-    r.failure = std::current_exception();
+    r.failure = failure_at(t, "CVODE");
     return -1;
   }
 }
@@ -246,7 +246,7 @@ int block_linsys_cb(sunrealtype t, N_Vector y, N_Vector, SUNMatrix, sunbooleanty
     bn.form(gamma);
     return 0;
   } catch (...) {
-    r.failure = std::current_exception();
+    r.failure = failure_at(t, "CVODE");
     return -1;
   }
 }

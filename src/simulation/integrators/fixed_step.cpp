@@ -100,29 +100,22 @@ class Newmark {
   Eigen::PartialPivLU<Eigen::MatrixXd> lu_;
 };
 
-}  // namespace
-
-void integrate_fixed_step(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd& t_out,
-                          const SimulationOptions& opt, const OutputFn& out,
-                          std::vector<std::pair<double, int>>& events, SimulationStats& stats) {
+/// The steps themselves; `t` is the time reached (for the error of a step that fails).
+void run_fixed_steps(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd& t_out, const SimulationOptions& opt,
+                     long nsteps, const OutputFn& out, std::vector<std::pair<double, int>>& events,
+                     SimulationStats& stats, double& t) {
   const bool rk4 = opt.method == SimulationOptions::Method::RK4;
-  if (!rk4 && (ode.positions.empty() || ode.has_projection()))
-    throw ArgumentError("Newmark-beta needs a second-order system without projection; use rk4 or cvode");
   const double t_end = t_out[t_out.size() - 1];
-  const long nsteps = static_cast<long>(std::ceil((t_end - t_out[0]) / opt.step - 1e-9));
-  if (nsteps > opt.max_steps)
-    throw SimulationError("fixed-step integration needs " + std::to_string(nsteps) + " steps, more than max_steps = " +
-                          std::to_string(opt.max_steps));
   const int nev = opt.backlash_events ? ode.num_events() : 0;
   Eigen::VectorXd y = y0, f, y_prev, f_prev;
-  ode.rhs(t_out[0], y, f);
+  t = t_out[0];
+  ode.rhs(t, y, f);
   ++stats.rhs_evals;
   Eigen::VectorXd g(nev), g_prev(nev);
-  if (nev) ode.events(t_out[0], y, g.data());
+  if (nev) ode.events(t, y, g.data());
   Newmark newmark(ode, opt, stats);
-  out(0, t_out[0], y);
+  out(0, t, y);
   Eigen::Index k = 1;
-  double t = t_out[0];
   Eigen::VectorXd k2, k3, k4;
   for (long s = 0; s < nsteps; ++s) {
     const double h = std::min(opt.step, t_end - t);
@@ -156,6 +149,32 @@ void integrate_fixed_step(Ode& ode, const Eigen::VectorXd& y0, const Eigen::Vect
       ++k;
     }
     t = t1;
+  }
+  if (k != t_out.size())  // every output row is written, or the integration fails
+    throw SimulationError("fixed-step integration ended at t = " + std::to_string(t) + " s before output time t_out[" +
+                          std::to_string(k) + "] = " + std::to_string(t_out[k]) + " s");
+}
+
+}  // namespace
+
+void integrate_fixed_step(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd& t_out,
+                          const SimulationOptions& opt, const OutputFn& out,
+                          std::vector<std::pair<double, int>>& events, SimulationStats& stats) {
+  const bool rk4 = opt.method == SimulationOptions::Method::RK4;
+  if (!rk4 && (ode.positions.empty() || ode.has_projection()))
+    throw ArgumentError("Newmark-beta needs a second-order system without projection; use rk4 or cvode");
+  // check_request bounded the count by max_steps (and the step below the times' resolution);
+  // at least one step, whatever the rounding
+  const double count = std::ceil((t_out[t_out.size() - 1] - t_out[0]) / opt.step - 1e-9);
+  if (!(count <= static_cast<double>(opt.max_steps)))
+    throw SimulationError("fixed-step integration needs " + std::to_string(count) + " steps, more than max_steps = " +
+                          std::to_string(opt.max_steps));
+  const long nsteps = std::max(1L, static_cast<long>(count));
+  double t = t_out[0];
+  try {
+    run_fixed_steps(ode, y0, t_out, opt, nsteps, out, events, stats, t);
+  } catch (...) {
+    std::rethrow_exception(failure_at(t, rk4 ? "RK4" : "Newmark-beta"));
   }
 }
 

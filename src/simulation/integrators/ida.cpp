@@ -64,7 +64,7 @@ int residual_cb(sunrealtype t, N_Vector y, N_Vector yp, N_Vector res, void* data
     view(res) = r.fbuf;
     return 0;
   } catch (...) {
-    r.failure = std::current_exception();
+    r.failure = failure_at(t, "IDA");
     return -1;
   }
 }
@@ -82,7 +82,7 @@ int jac_cb(sunrealtype t, sunrealtype cj, N_Vector y, N_Vector yp, N_Vector, SUN
       r.dae->jacobian(t, cj, r.ybuf, r.ypbuf, [&](int i, int j, double v) { SM_ELEMENT_D(J, i, j) += v; });
     return 0;
   } catch (...) {
-    r.failure = std::current_exception();
+    r.failure = failure_at(t, "IDA");
     return -1;
   }
 }

@@ -1,5 +1,6 @@
 // The integrator dispatch, the request checks, and the loop every model's simulate() shares
 // (integrators/ode.hpp).
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <sstream>
@@ -16,19 +17,77 @@ std::string state_summary(double t, const Eigen::VectorXd& y) {
   return os.str();
 }
 
+std::exception_ptr failure_at(double t, const char* integrator) {
+  try {
+    throw;
+  } catch (const ControllerFailure& c) {
+    return c.original;
+  } catch (const SimulationError&) {
+    return std::current_exception();
+  } catch (const Error& e) {
+    std::ostringstream os;
+    os << integrator << " failed at t = " << t << " s: the model could not be evaluated at the state the integration "
+       << "reached (" << e.what() << ")";
+    return std::make_exception_ptr(SimulationError(os.str()));
+  } catch (...) {
+    return std::current_exception();
+  }
+}
+
+namespace {
+std::string number(double x) {
+  std::ostringstream os;
+  os << x;
+  return os.str();
+}
+}  // namespace
+
 void check_request(const Eigen::VectorXd& t_out, const SimulationOptions& opt, const char* fn) {
   const std::string f(fn);
   if (t_out.size() < 2) throw ArgumentError(f + ": t_out needs the start time and at least one output time");
-  for (Eigen::Index k = 1; k < t_out.size(); ++k)
-    if (!(t_out[k] > t_out[k - 1]))
+  for (Eigen::Index k = 0; k < t_out.size(); ++k)
+    if (!std::isfinite(t_out[k]))
+      throw ArgumentError(f + ": output times must be finite (t_out[" + std::to_string(k) + "] = " + number(t_out[k]) +
+                          ")");
+  for (Eigen::Index k = 1; k < t_out.size(); ++k) {
+    const double a = t_out[k - 1], b = t_out[k];
+    if (!(b > a))
       throw ArgumentError(f + ": output times must increase strictly (t_out[" + std::to_string(k) + "] = " +
-                          std::to_string(t_out[k]) + ")");
-  if (!t_out.allFinite()) throw ArgumentError(f + ": output times must be finite");
-  const bool adaptive = opt.method == SimulationOptions::Method::CvodeBdf || opt.method == SimulationOptions::Method::IdaBdf;
-  if (!adaptive && !(opt.step > 0))
-    throw ArgumentError(f + ": the fixed step must be > 0, got " + std::to_string(opt.step));
-  if (!(opt.rtol > 0) || !(opt.atol > 0)) throw ArgumentError(f + ": rtol and atol must be > 0");
+                          number(b) + " after " + number(a) + ")");
+    if (!(b - a > kTimeResolution * std::max(std::abs(a), std::abs(b))))
+      throw ArgumentError(f + ": output times t_out[" + std::to_string(k - 1) + "] = " + number(a) + " and t_out[" +
+                          std::to_string(k) + "] = " + number(b) + " are closer than " + number(kTimeResolution) +
+                          " of their magnitude: no integrator can step between them in double precision");
+  }
+  auto positive = [&f](double x, const char* name) {
+    if (!(x > 0) || !std::isfinite(x))
+      throw ArgumentError(f + ": " + name + " must be a positive finite number, got " + number(x));
+  };
+  positive(opt.rtol, "rtol");
+  positive(opt.atol, "atol");
+  if (!std::isfinite(opt.rate_atol))
+    throw ArgumentError(f + ": rate_atol must be finite (a negative value means: the same as atol), got " +
+                        number(opt.rate_atol));
+  if (!(opt.max_step >= 0) || !std::isfinite(opt.max_step))
+    throw ArgumentError(f + ": max_step must be >= 0 and finite (0: no limit), got " + number(opt.max_step));
   if (opt.max_steps <= 0) throw ArgumentError(f + ": max_steps must be > 0, got " + std::to_string(opt.max_steps));
+  const bool adaptive = opt.method == SimulationOptions::Method::CvodeBdf || opt.method == SimulationOptions::Method::IdaBdf;
+  if (adaptive) return;
+  positive(opt.step, "the fixed step (step)");
+  const double span = t_out[t_out.size() - 1] - t_out[0];
+  const double scale = std::max(std::abs(t_out[0]), std::abs(t_out[t_out.size() - 1]));
+  if (!(opt.step > kTimeResolution * scale))
+    throw ArgumentError(f + ": the fixed step " + number(opt.step) + " s is below the resolution of the times (" +
+                        number(kTimeResolution) + " of " + number(scale) + " s)");
+  if (!(span / opt.step <= static_cast<double>(opt.max_steps)))
+    throw ArgumentError(f + ": t_out[0] = " + number(t_out[0]) + " to " + number(t_out[t_out.size() - 1]) +
+                        " s in steps of " + number(opt.step) + " s needs " + number(std::ceil(span / opt.step)) +
+                        " steps, more than max_steps = " + std::to_string(opt.max_steps));
+  if (opt.method == SimulationOptions::Method::NewmarkBeta &&
+      (!std::isfinite(opt.newmark_beta) || !std::isfinite(opt.newmark_gamma) || opt.newmark_beta < 0 ||
+       opt.newmark_gamma < 0))
+    throw ArgumentError(f + ": newmark_beta and newmark_gamma must be finite and >= 0, got " +
+                        number(opt.newmark_beta) + " and " + number(opt.newmark_gamma));
 }
 
 void integrate(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd& t_out, const SimulationOptions& opt,
@@ -37,9 +96,11 @@ void integrate(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd& t_out
     throw ArgumentError("IDA cannot project this system back onto its invariants (unit quaternions, closed loops); "
                         "use cvode or rk4");
   const auto t0 = std::chrono::steady_clock::now();
-  if (opt.method == SimulationOptions::Method::CvodeBdf) integrate_cvode(ode, y0, t_out, opt, out, events, stats);
-  else if (opt.method == SimulationOptions::Method::IdaBdf) integrate_ida(ode, y0, t_out, opt, out, events, stats);
-  else integrate_fixed_step(ode, y0, t_out, opt, out, events, stats);
+  with_controller_errors([&] {
+    if (opt.method == SimulationOptions::Method::CvodeBdf) integrate_cvode(ode, y0, t_out, opt, out, events, stats);
+    else if (opt.method == SimulationOptions::Method::IdaBdf) integrate_ida(ode, y0, t_out, opt, out, events, stats);
+    else integrate_fixed_step(ode, y0, t_out, opt, out, events, stats);
+  });
   stats.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
@@ -53,14 +114,20 @@ SimulationResult run_simulation(ModelOde& ode, const Eigen::VectorXd& y0, const 
   res.v.resize(K, ode.nv());
   res.u.resize(K, ode.nu());
   Eigen::VectorXd q(ode.nq()), v(ode.nv()), u(ode.nu());
+  std::vector<bool> written(static_cast<std::size_t>(K), false);
   auto out = [&](int k, double t, const Eigen::VectorXd& y) {
     ode.output(t, y, q, v, u);
     res.q.row(k) = q.transpose();
     res.v.row(k) = v.transpose();
     res.u.row(k) = u.transpose();
+    written[static_cast<std::size_t>(k)] = true;
   };
   std::vector<std::pair<double, int>> events;
   integrate(ode, y0, t_out, opt, out, events, res.stats);
+  const auto missing = std::find(written.begin(), written.end(), false);
+  if (missing != written.end())  // an integrator that returns without writing a row is a bug, not a result
+    throw SimulationError(std::string(fn) + ": the integrator returned without the output at t_out[" +
+                          std::to_string(missing - written.begin()) + "]");
   for (const auto& e : events) res.events.push_back(ode.event(e.first, std::abs(e.second) - 1, e.second > 0));
   return res;
 }
@@ -77,7 +144,11 @@ void controller_inputs(Controller* c, double t, const Eigen::VectorXd& q, const 
     u.setZero(nu);
     return;
   }
-  c->compute(t, q, v, u);
+  try {
+    c->compute(t, q, v, u);
+  } catch (...) {
+    throw ControllerFailure{std::current_exception()};
+  }
   if (u.size() != nu || !u.allFinite())
     throw SimulationError("the controller returned " + std::to_string(u.size()) + " inputs" +
                           (u.allFinite() ? "" : " with non-finite entries") + " at t = " + std::to_string(t) +
@@ -86,8 +157,15 @@ void controller_inputs(Controller* c, double t, const Eigen::VectorXd& q, const 
 
 void controller_inputs(Controller* c, double t, const VectorX<Dual>& q, const VectorX<Dual>& v,
                        const Eigen::VectorXd& u_fixed, VectorX<Dual>& u) {
-  if (c && c->differentiable()) c->compute(t, q, v, u);
-  else u = u_fixed.cast<Dual>();
+  if (!c || !c->differentiable()) {
+    u = u_fixed.cast<Dual>();
+    return;
+  }
+  try {
+    c->compute(t, q, v, u);
+  } catch (...) {
+    throw ControllerFailure{std::current_exception()};
+  }
 }
 
 }  // namespace detail

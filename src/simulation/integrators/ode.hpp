@@ -2,6 +2,7 @@
 // block-banded Jacobian, event functions and its second-order split (positions
 // and rates) for Newmark-beta. Not installed.
 #pragma once
+#include <exception>
 #include <functional>
 #include <vector>
 
@@ -79,6 +80,34 @@ class BacklashGaps {
  private:
   std::vector<Gap> gaps_;
 };
+
+/// The exception a model callback (right-hand side, residual, Jacobian, projection) is
+/// throwing at time t, for the integrator to rethrow: flexdyn's argument and model errors there
+/// mean the integration reached a state the model cannot evaluate, so they become a
+/// SimulationError naming the integrator and the time; other exceptions (a SimulationError, a
+/// controller's own error, see ControllerFailure) pass unchanged. Call inside a catch block.
+/// Output times (and fixed steps) closer than this fraction of the times' magnitude are refused:
+/// double precision cannot step between them.
+constexpr double kTimeResolution = 1e-12;
+
+std::exception_ptr failure_at(double t, const char* integrator);
+
+/// What a controller threw inside a callback (controller_inputs wraps it): failure_at passes it
+/// on unchanged, since it is the user's code that failed, not the model.
+struct ControllerFailure {
+  std::exception_ptr original;
+};
+
+/// Runs f, rethrowing what a controller threw as the controller threw it (outside the callbacks,
+/// e.g. when the outputs are written, a ControllerFailure reaches here directly).
+template <typename F>
+void with_controller_errors(F&& f) {
+  try {
+    f();
+  } catch (const ControllerFailure& c) {
+    std::rethrow_exception(c.original);
+  }
+}
 
 using OutputFn = std::function<void(int k, double t, const Eigen::VectorXd& y)>;
 

@@ -219,7 +219,7 @@ TEST_CASE("bad arguments raise ArgumentError naming the argument", "[errors]") {
   Eigen::VectorXd q_bad_quat = q;
   q_bad_quat.segment<4>(3) << 1, 1, 0, 0;
   CHECK_THROWS_WITH(check_configuration(model, q_bad_quat, "test"), Catch::Contains("quaternion"));
-  CHECK_THROWS_AS(model.frame_id("no_such_frame"), ModelError);
+  CHECK_THROWS_AS(model.frame_id("no_such_frame"), ArgumentError);
   // a massless leaf makes the articulated inertia singular: a named error, not a NaN
   Model massless;
   massless.add_joint(0, JointModelTpl<double>::make(JointType::Revolute, Eigen::Vector3d::UnitZ()), SE3(), "j");

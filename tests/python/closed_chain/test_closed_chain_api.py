@@ -457,7 +457,7 @@ def test_graph_and_builder_errors():
         m.validate()
     with pytest.raises(flexdyn.ModelError, match="'floating'.*not connected"):
         fd.RigidLoopModel(m)
-    with pytest.raises(flexdyn.ModelError, match="no joint named 'x'"):
+    with pytest.raises(flexdyn.ArgumentError, match="no joint named 'x'"):
         m.joint_index("x")
     with pytest.raises(flexdyn.ArgumentError, match="not a rotation"):
         m.add_frame("f", link, np.diag([2.0, 1.0, 1.0, 1.0]))

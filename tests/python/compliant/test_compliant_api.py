@@ -73,7 +73,7 @@ def test_compliance_errors():
         flexdyn.CompliantModel(rigid, {"shoulder": p})
     with pytest.raises(ValueError, match="backlash_law must be"):
         p.backlash_law = "sticky"
-    with pytest.raises(flexdyn.ModelError, match="no joint named 'knee'"):
+    with pytest.raises(flexdyn.ArgumentError, match="no joint named 'knee'"):
         flexdyn.CompliantModel(rigid, {"knee": p})
     p.backlash = 0
     cm = flexdyn.CompliantModel(rigid, {"shoulder": p})

@@ -99,9 +99,9 @@ def test_wrong_sizes_and_nan_are_value_errors(arm):
 
 def test_unknown_names_are_model_errors(arm):
     m, d = arm
-    with pytest.raises(flexdyn.ModelError, match="no frame named 'nose'"):
+    with pytest.raises(flexdyn.ArgumentError, match="no frame named 'nose'"):
         flexdyn.frame_jacobian(m, d, np.zeros(2), "nose")
-    with pytest.raises(flexdyn.ModelError, match="no joint named 'knee'"):
+    with pytest.raises(flexdyn.ArgumentError, match="no joint named 'knee'"):
         m.joint_id("knee")
     with pytest.raises(ValueError, match="frame index 99 out of range"):
         flexdyn.frame_placement(m, d, 99)

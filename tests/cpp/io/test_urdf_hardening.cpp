@@ -1,0 +1,206 @@
+// Inputs found by fuzzing the loaders (issue 14): long chains, deep XML, tiny masses, huge axes,
+// floating bases without mass, massless compliant links. Each reproduces what once crashed or
+// gave a NaN, and asserts the error or the finite result instead.
+#include <catch2/catch.hpp>
+
+#include <fstream>
+#include <sstream>
+
+#include "test_models.hpp"
+
+using namespace flexdyn;
+using Catch::Contains;
+
+namespace {
+
+const char* kInertial =
+    "<inertial><origin xyz=\"0.05 0 0\"/><mass value=\"1\"/><inertia ixx=\"0.01\" ixy=\"0\" ixz=\"0\" "
+    "iyy=\"0.01\" iyz=\"0\" izz=\"0.01\"/></inertial>";
+
+/// A serial chain of n revolute links ("l0" the base), alternating axes, as one URDF string.
+std::string chain_urdf(int n, const std::string& compliance = "") {
+  std::ostringstream os;
+  os << "<robot name=\"chain\">\n<link name=\"l0\"/>\n";
+  for (int i = 1; i <= n; ++i) {
+    os << "<link name=\"l" << i << "\">" << kInertial << "</link>\n"
+       << "<joint name=\"j" << i << "\" type=\"revolute\"><parent link=\"l" << i - 1 << "\"/><child link=\"l" << i
+       << "\"/><origin xyz=\"0.1 0 0\"/><axis xyz=\"" << (i % 2 ? "0 0 1" : "0 1 0")
+       << "\"/><limit lower=\"-3\" upper=\"3\" effort=\"1\" velocity=\"1\"/>" << compliance << "</joint>\n";
+  }
+  os << "</robot>\n";
+  return os.str();
+}
+
+std::string one_link(const std::string& link_body, const std::string& axis = "0 0 1") {
+  return "<robot name=\"r\">\n<link name=\"base\"/>\n<link name=\"l1\">" + link_body +
+         "</link>\n<joint name=\"j1\" type=\"revolute\"><parent link=\"base\"/><child link=\"l1\"/><axis xyz=\"" + axis +
+         "\"/><limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/></joint>\n</robot>\n";
+}
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+}  // namespace
+
+TEST_CASE("a 100000-link serial chain loads (no recursion) and its dynamics run", "[urdf][hardening]") {
+  const int n = 100000;  // 14000 links overflowed the stack of the recursive tree walk
+  const Model m = load_urdf_string(chain_urdf(n), false, "chain.urdf");
+  REQUIRE(m.nv == n);
+  CHECK(m.nv_subtree(1) == n);
+  CHECK(m.nv_subtree(n) == 1);
+  CHECK(m.parents[n] == n - 1);
+  Data d(m);
+  const Eigen::VectorXd q = Eigen::VectorXd::Zero(n), v = Eigen::VectorXd::Zero(n);  // straight along x
+  const Eigen::VectorXd tau = rnea(m, d, q, v, Eigen::VectorXd::Zero(n));
+  CHECK(tau.allFinite());
+  // the last joint holds one link against gravity about a y or z axis; the first holds them all
+  CHECK(std::abs(tau[0]) < 1e-6 * std::abs(tau[1]) + 1e-9);  // joint 1 turns about z: gravity does no work
+  CHECK(std::abs(tau[1]) > 1e3);
+}
+
+TEST_CASE("long chains load with the compliant and closed-link loaders too", "[urdf][hardening]") {
+  const std::string comp =
+      "<flexdyn:compliance><translational stiffness=\"1e7\"/><rotational stiffness=\"1e5\"/>"
+      "<actuator drive=\"gear\" gear_ratio=\"10\" rotor_inertia=\"1e-4\"/></flexdyn:compliance>";
+  const CompliantModel cm = load_compliant_urdf_string(chain_urdf(20000, comp), false, "chain.urdf");
+  CHECK(cm.rigid.nv == 20000);
+  CHECK(cm.augmented.njoints == 1 + 2 * 20000);
+  const ClosedLinkModel g = load_closed_link_urdf_string(chain_urdf(20000, comp), "chain.urdf");
+  CHECK(g.nlinks() == 20000);
+}
+
+TEST_CASE("a failing 100000-link chain is refused without overflowing the stack", "[urdf][hardening]") {
+  // urdfdom builds the whole tree before it finds the second root: its links own their children,
+  // so freeing the tree from the root used to recurse once per link
+  std::string xml = chain_urdf(100000);
+  xml.insert(xml.rfind("</robot>"), "<link name=\"stray\"/>\n");
+  CHECK_THROWS_AS(load_urdf_string(xml, false, "chain.urdf"), UrdfError);
+}
+
+TEST_CASE("XML nested deeper than the limit is refused before parsing, with its line", "[urdf][hardening]") {
+  for (const int depth : {40000, 400000}) {  // 40000 levels crashed TinyXML's recursive parser
+    std::string xml = "<robot name=\"r\">\n<link name=\"base\"/>\n";
+    for (int k = 0; k < depth; ++k) xml += "<x>";
+    for (int k = 0; k < depth; ++k) xml += "</x>";
+    xml += "\n</robot>\n";
+    CHECK_THROWS_WITH(load_urdf_string(xml, false, "deep.urdf"),
+                      Contains("deep.urdf:3: XML elements nested deeper than 100 levels"));
+    CHECK_THROWS_AS(load_compliant_urdf_string(xml, false, "deep.urdf"), UrdfError);
+    CHECK_THROWS_AS(load_closed_link_urdf_string(xml, "deep.urdf"), UrdfError);
+  }
+  // comments, CDATA, processing instructions, quoted '>' and empty elements do not count as depth
+  std::string xml = one_link(kInertial);
+  std::string padding = "<!-- <a><b><c> -->";
+  for (int k = 0; k < 200; ++k) padding += "<y a=\">\"/><![CDATA[<z>]]><?pi <w>?>";
+  xml.insert(xml.find("<link name=\"base\"/>"), padding);
+  CHECK_NOTHROW(load_urdf_string(xml, false, "padded.urdf"));
+  std::string ok = one_link(kInertial);
+  std::string nest;
+  for (int k = 0; k < 90; ++k) nest += "<x>";
+  for (int k = 0; k < 90; ++k) nest += "</x>";
+  ok.insert(ok.find("</robot>"), nest);
+  CHECK_NOTHROW(load_urdf_string(ok, false, "ninety.urdf"));  // 91 levels: within the limit
+}
+
+TEST_CASE("masses and inertias too small to invert are refused, never a NaN", "[urdf][hardening]") {
+  for (const char* mass : {"1e-310", "4e-320", "1e-40"}) {
+    const std::string xml = one_link(std::string("<inertial><mass value=\"") + mass +
+                                     "\"/><inertia ixx=\"0\" ixy=\"0\" ixz=\"0\" iyy=\"0\" iyz=\"0\" izz=\"0\"/>"
+                                     "</inertial>");
+    CHECK_THROWS_WITH(load_urdf_string(xml, false, "tiny.urdf"), Contains("tiny.urdf") && Contains("below 1e-30"));
+  }
+  const std::string tiny_I = one_link(
+      "<inertial><origin xyz=\"0.1 0 0\"/><mass value=\"1\"/><inertia ixx=\"1e-310\" ixy=\"0\" ixz=\"0\" "
+      "iyy=\"1e-310\" iyz=\"0\" izz=\"1e-310\"/></inertial>");
+  CHECK_THROWS_WITH(load_urdf_string(tiny_I, false, "tiny.urdf"), Contains("rotational inertia of size 1e-310"));
+  // the sum of two bodies divides by the total mass: with subnormal masses 1/m overflowed to inf
+  const Inertia a(1e-310, Eigen::Vector3d(1, 0, 0), Eigen::Matrix3d::Zero());
+  const Inertia b(1e-310, Eigen::Vector3d(0, 1, 0), Eigen::Matrix3d::Zero());
+  const Inertia s = a + b;
+  CHECK(s.com.isApprox(Eigen::Vector3d(0.5, 0.5, 0)));
+  CHECK(s.I_c.allFinite());
+  CHECK(s.I_c(2, 2) == Approx(1e-310));  // (m1 m2 / m) |d|^2 = 0.5e-310 * 2
+  // closed-link models invert I_c
+  ClosedLinkModel g;
+  CHECK_THROWS_WITH(g.add_link("l", 1.0, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity() * 1e-310),
+                    Contains("link 'l'") && Contains("invertible"));
+  CHECK_THROWS_WITH(g.add_link("m", 1e-310, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity()),
+                    Contains("link 'm'") && Contains("mass must be positive"));
+}
+
+TEST_CASE("a joint axis of any finite magnitude keeps its direction", "[urdf][hardening]") {
+  for (const char* axis : {"0 -1e200 0", "0 -1e-300 0", "0 -1.7e308 0"}) {
+    const Model m = load_urdf_string(one_link(kInertial, axis), false, "axis.urdf");
+    CHECK(m.joints[1].axis.isApprox(Eigen::Vector3d(0, -1, 0)));
+  }
+  CHECK_THROWS_WITH(load_urdf_string(one_link(kInertial, "0 0 0"), false, "axis.urdf"), Contains("joint axis is zero"));
+  Eigen::Vector3d u;
+  CHECK_FALSE(unit_direction(Eigen::Vector3d(0, std::numeric_limits<double>::infinity(), 0), u));
+  // the loop joints of closed-link models
+  std::string four_bar = read_file(FLEXDYN_MODELS_DIR "/four_bar.urdf");
+  const std::string loop_axis = "<axis xyz=\"0 -1 0\"/>\n    <flexdyn:compliance>\n      <translational";
+  const auto at = four_bar.find(loop_axis);
+  REQUIRE(at != std::string::npos);
+  four_bar.replace(at, std::string("<axis xyz=\"0 -1 0\"/>").size(), "<axis xyz=\"0 -1e200 0\"/>");
+  const ClosedLinkModel g = load_closed_link_urdf_string(four_bar, "four_bar.urdf");
+  CHECK(g.joints.back().axis.isApprox(Eigen::Vector3d(0, -1, 0)));
+}
+
+TEST_CASE("a floating base whose root link cannot move as a free body is refused at load", "[urdf][hardening]") {
+  for (const char* model : {"planar_2r", "seed_elbow_6dof", "parallel_3dof", "seed_closed_link_3dof"}) {
+    const std::string path = std::string(FLEXDYN_MODELS_DIR "/") + model + ".urdf";
+    CHECK_THROWS_WITH(load_urdf(path, true), Contains(path) && Contains("free-flying joint 'root_joint'") &&
+                                                 Contains("give the root link an <inertial>"));
+    CHECK_NOTHROW(load_urdf(path, false));
+  }
+  UrdfOptions clamp;
+  clamp.repair = InertiaRepair::Clamp;
+  const Model m = load_urdf(FLEXDYN_MODELS_DIR "/planar_2r.urdf", true, clamp);
+  Data d(m);
+  const Eigen::VectorXd q = neutral(m), v = Eigen::VectorXd::Zero(m.nv);
+  CHECK(aba(m, d, q, v, Eigen::VectorXd::Zero(m.nv)).allFinite());
+  // a root link with mass makes the free flyer regular: accepted
+  std::string heavy_root = one_link(kInertial);
+  const std::string base = "<link name=\"base\"/>";
+  heavy_root.replace(heavy_root.find(base), base.size(), std::string("<link name=\"base\">") + kInertial + "</link>");
+  CHECK_NOTHROW(load_urdf_string(heavy_root, true, "r.urdf"));
+}
+
+TEST_CASE("a compliant joint whose link has no mass is refused at load", "[urdf][compliant][hardening]") {
+  const std::string comp =
+      "<flexdyn:compliance><translational stiffness=\"1e7\"/><rotational stiffness=\"1e5\"/>"
+      "<actuator drive=\"gear\" gear_ratio=\"10\" rotor_inertia=\"1e-4\"/></flexdyn:compliance>";
+  // l1 has no mass, l2 below it has: the rigid loader accepts it (the mass matrix is regular) ...
+  std::string xml = chain_urdf(2, comp);
+  const std::string l1 = std::string("<link name=\"l1\">") + kInertial + "</link>";
+  xml.replace(xml.find(l1), l1.size(), "<link name=\"l1\"/>");
+  const Model rigid = load_urdf_string(xml, false, "r.urdf");
+  CHECK(rigid.warnings.empty());
+  // ... but with compliance l1 is a free body held by springs: singular
+  CHECK_THROWS_WITH(load_compliant_urdf_string(xml, false, "r.urdf"),
+                    Contains("r.urdf") && Contains("joint 'j1' is compliant") && Contains("free body"));
+  CHECK_NOTHROW(load_compliant_urdf_string(chain_urdf(2, comp), false, "r.urdf"));
+}
+
+TEST_CASE("building a model joint by joint costs O(1) per joint", "[model][hardening]") {
+  // supports (O(n^2) memory), the ancestors' nv_subtree and the name search were O(n) per joint
+  Model m;
+  const int n = 200000;
+  for (int i = 1; i <= n; ++i)
+    m.add_joint(i - 1, JointModelTpl<double>::make(JointType::Revolute, Eigen::Vector3d::UnitZ()), SE3(),
+                "j" + std::to_string(i));
+  CHECK(m.nv_subtree(1) == n);
+  CHECK(m.nv_subtree(0) == n);
+  CHECK(m.support(3) == std::vector<int>{0, 1, 2, 3});
+  CHECK(m.joint_id("j150000") == 150000);
+  const auto revolute = JointModelTpl<double>::make(JointType::Revolute, Eigen::Vector3d::UnitZ());
+  CHECK_NOTHROW(m.add_joint(5, revolute, SE3(), "branch"));  // 5 is an ancestor of the last joint
+  CHECK(m.nv_subtree(6) == n - 5);                            // the chain below 5 is complete
+  CHECK(m.nv_subtree(5) == n - 3);
+  CHECK_THROWS_WITH(m.add_joint(7, revolute, SE3(), "late"), Contains("depth-first order"));
+  CHECK_THROWS_AS(m.joint_id("nope"), ArgumentError);
+}
