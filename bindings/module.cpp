@@ -2,6 +2,8 @@
 // Arrays in (read in place when they can be, convert.hpp), numpy arrays out; C++ exceptions become
 // Python exceptions (flexdyn.Error and subclasses; ArgumentError is a ValueError). Each folder of
 // the house is bound in its own expose_<folder>.cpp.
+#include <cstring>
+
 #include "convert.hpp"
 #include "expose.hpp"
 
@@ -31,23 +33,31 @@ PYBIND11_MODULE(_core, m) {
   exc_conv.doc() = "An iteration that did not converge (static deflection, quadrature).";
   exc_sim.doc() = "An integration that failed; the message names the time and the cause.";
   exc_loop.doc() = "A loop that cannot close, or a singular loop configuration.";
+  // what() is bytes, not necessarily UTF-8 (a URDF's names are copied into messages as they are):
+  // decoded with backslashreplace, so a byte such as 0xff reads "\xff" and the error keeps its type
+  static auto raise = [](const py::handle& type, const char* what) {
+    py::object text = py::reinterpret_steal<py::object>(
+        PyUnicode_DecodeUTF8(what, static_cast<Py_ssize_t>(std::strlen(what)), "backslashreplace"));
+    if (!text) return;  // only a failed allocation: its MemoryError is the error set
+    PyErr_SetObject(type.ptr(), text.ptr());
+  };
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);
     } catch (const UrdfError& e) {
-      py::set_error(exc_urdf, e.what());
+      raise(exc_urdf, e.what());
     } catch (const ModelError& e) {
-      py::set_error(exc_model, e.what());
+      raise(exc_model, e.what());
     } catch (const ArgumentError& e) {
-      PyErr_SetString(exc_arg.ptr(), e.what());
+      raise(exc_arg, e.what());
     } catch (const ConvergenceError& e) {
-      py::set_error(exc_conv, e.what());
+      raise(exc_conv, e.what());
     } catch (const SimulationError& e) {
-      py::set_error(exc_sim, e.what());
+      raise(exc_sim, e.what());
     } catch (const LoopClosureError& e) {
-      py::set_error(exc_loop, e.what());
+      raise(exc_loop, e.what());
     } catch (const Error& e) {
-      py::set_error(exc_error, e.what());
+      raise(exc_error, e.what());
     }
   });
 

@@ -176,3 +176,36 @@ def test_loader_accepts_paths_and_rejects_directories(tmp_path):
     assert flexdyn.load_urdf(MODELS / "planar_2r.urdf").nv == 2
     with pytest.raises(flexdyn.UrdfError, match="is a directory"):
         flexdyn.load_urdf(tmp_path)
+
+
+# a link name with a byte that is not UTF-8 (0xff): the error message that names it is still a UrdfError
+BAD_BYTE_LINK = b"l\xff1"
+
+
+def _bad_byte_urdf(kind):
+    """URDF bytes whose error names the link BAD_BYTE_LINK: a negative mass or a joint to a missing link."""
+    xml = robot(joint("j1", "revolute", "LINK") + (link("LINK", -1) if kind == "negative_mass" else link("other", 1)))
+    return xml.encode().replace(b"LINK", BAD_BYTE_LINK)
+
+
+@pytest.mark.parametrize("kind", ["negative_mass", "missing_child"])
+@pytest.mark.parametrize("loader", ["load_urdf", "load_urdf_string", "load_compliant_urdf", "load_compliant_urdf_string",
+                                    "load_closed_link_urdf", "load_closed_link_urdf_string"])
+def test_a_non_utf8_byte_in_an_error_message_is_still_a_urdf_error(tmp_path, loader, kind):
+    xml = _bad_byte_urdf(kind)
+    if loader.endswith("_string"):
+        call = lambda: getattr(flexdyn, loader)(xml, source_name="t.urdf")  # noqa: E731  (bytes are accepted)
+        source = "t.urdf"
+    else:
+        p = tmp_path / "bad_byte.urdf"
+        p.write_bytes(xml)
+        call = lambda: getattr(flexdyn, loader)(p)  # noqa: E731
+        source = "bad_byte.urdf"
+    with pytest.raises(flexdyn.UrdfError) as err:
+        call()
+    message = str(err.value)
+    assert source in message, message
+    # the byte is replaced (a backslash escape), the text around it is kept
+    assert "l\\xff1" in message, message
+    if kind == "negative_mass":
+        assert "negative mass" in message, message
