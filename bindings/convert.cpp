@@ -1,6 +1,7 @@
 // Conversions between Python and flexdyn (convert.hpp).
 #include "convert.hpp"
 
+#include <climits>
 #include <cstring>
 
 namespace flexdyn_py {
@@ -25,33 +26,45 @@ std::string shape_text(const py::detail::PyArray_Proxy* a) {
   return s + (a->nd == 1 ? ",)" : ")");
 }
 
-/// x as a numpy array of real numbers (a view of x when it is one); ArgumentError otherwise.
-py::array real_array(const py::handle& x, const char* name, const char* fn, const char* expected) {
+std::string dtype_text(const py::array& arr) { return py::str(arr.dtype()).cast<std::string>(); }
+
+/// x as a numpy array (a view of x when it is one); ArgumentError when numpy cannot make one.
+py::array any_array(const py::handle& x, const char* name, const char* fn, const char* expected) {
   if (x.is_none()) throw ArgumentError(std::string(fn) + ": " + name + " is None, expected " + expected);
   const auto& api = py::detail::npy_api::get();
-  py::array arr;
-  if (api.PyArray_Check_(x.ptr())) {
-    arr = py::reinterpret_borrow<py::array>(x);
-  } else {
-    arr = py::reinterpret_steal<py::array>(
-        api.PyArray_FromAny_(x.ptr(), nullptr, 0, 0, py::detail::npy_api::NPY_ARRAY_ENSUREARRAY_, nullptr));
-    if (!arr) {
-      PyErr_Clear();
-      throw ArgumentError(std::string(fn) + ": " + name + " is not an array of numbers (expected " + expected + ")");
-    }
+  if (api.PyArray_Check_(x.ptr())) return py::reinterpret_borrow<py::array>(x);
+  auto arr = py::reinterpret_steal<py::array>(
+      api.PyArray_FromAny_(x.ptr(), nullptr, 0, 0, py::detail::npy_api::NPY_ARRAY_ENSUREARRAY_, nullptr));
+  if (!arr) {
+    const py::error_already_set why;  // numpy's reason (e.g. an inhomogeneous shape); clears the error
+    throw ArgumentError(std::string(fn) + ": " + name + " is not an array of numbers (expected " + expected +
+                        "): " + why.what());
   }
-  const char kind = py::detail::array_descriptor_proxy(py::detail::array_proxy(arr.ptr())->descr)->kind;
-  if (kind != 'f' && kind != 'i' && kind != 'u' && kind != 'b')
-    throw ArgumentError(std::string(fn) + ": " + name + " must be an array of real numbers, got dtype " +
-                        py::str(arr.dtype()).cast<std::string>() + " (expected " + expected + ")");
   return arr;
 }
 
-/// A native-endian, aligned, C-contiguous float64 copy or view of a real array.
+/// x as a numpy array whose dtype numpy casts to float64 safely: bool, integers, float16/32/64 in
+/// either byte order; ArgumentError otherwise (complex, long double, object, strings, ...).
+py::array real_array(const py::handle& x, const char* name, const char* fn, const char* expected) {
+  py::array arr = any_array(x, name, fn, expected);
+  const auto* d = py::detail::array_descriptor_proxy(py::detail::array_proxy(arr.ptr())->descr);
+  const bool real = d->kind == 'b' || d->kind == 'i' || d->kind == 'u' || (d->kind == 'f' && arr.itemsize() <= 8);
+  if (!real)
+    throw ArgumentError(std::string(fn) + ": " + name + " must be an array of real numbers (a dtype that converts "
+                        "to float64 without loss), got dtype " + dtype_text(arr) + " (expected " + expected + ")");
+  return arr;
+}
+
+/// A native-endian, aligned, C-contiguous float64 copy or view of a real array (numpy reads the
+/// byte order, strides and dtype from the array's descriptor).
 py::array as_native_doubles(const py::array& arr) {
   auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(arr);
   if (!a) throw py::error_already_set();
   return std::move(a);
+}
+
+const char* dims_text(int ndim) {
+  return ndim == 1 ? "a 1-D array of numbers" : ndim == 2 ? "a 2-D array of numbers" : "an array of numbers";
 }
 
 }  // namespace
@@ -117,6 +130,54 @@ const MatrixArg& MatrixArg::shaped(Eigen::Index rows, Eigen::Index cols) const {
                         "), got (" + std::to_string(rows_) + ", " + std::to_string(cols_) + ")");
   return *this;
 }
+
+py::array float64_array(const py::handle& x, const char* name, const char* fn, int ndim) {
+  py::array arr = real_array(x, name, fn, dims_text(ndim));
+  const auto* a = py::detail::array_proxy(arr.ptr());
+  if (a->nd != ndim)
+    throw ArgumentError(std::string(fn) + ": " + name + " must be a " + std::to_string(ndim) + "-D array, got shape " +
+                        shape_text(a));
+  return as_native_doubles(arr);
+}
+
+std::vector<int> index_list(const py::handle& x, const char* name, const char* fn) {
+  py::array arr = any_array(x, name, fn, "a 1-D array of integers");
+  const auto* a = py::detail::array_proxy(arr.ptr());
+  const char kind = py::detail::array_descriptor_proxy(a->descr)->kind;
+  if (kind != 'i' && kind != 'u')
+    throw ArgumentError(std::string(fn) + ": " + name + " must be integers, got dtype " + dtype_text(arr));
+  if (a->nd != 1)
+    throw ArgumentError(std::string(fn) + ": " + name + " must be a 1-D array of integers, got shape " + shape_text(a));
+  const auto ints = py::array_t<long long, py::array::c_style | py::array::forcecast>::ensure(arr);
+  if (!ints) throw py::error_already_set();
+  std::vector<int> out;
+  for (py::ssize_t k = 0; k < ints.size(); ++k) {
+    const long long v = ints.data()[k];
+    if (v < INT_MIN || v > INT_MAX) throw ArgumentError(std::string(fn) + ": " + name + " has an entry out of range");
+    out.push_back(static_cast<int>(v));
+  }
+  return out;
+}
+
+Eigen::Vector3d vector3(const py::handle& x, const char* name, const std::string& fn, bool finite) {
+  if (finite) return sized_vector(x, name, 3, fn);
+  const VectorArg v(x, name, fn.c_str());
+  if (v.size() != 3)
+    throw ArgumentError(fn + ": " + name + " has size " + std::to_string(v.size()) + ", expected 3");
+  return v.map();
+}
+
+namespace {
+template <int N>
+Eigen::Matrix<double, N, N> square(const py::handle& x, const char* name, const std::string& fn) {
+  const MatrixArg M(x, name, fn.c_str());
+  M.shaped(N, N);
+  return M.map();
+}
+}  // namespace
+
+Eigen::Matrix3d matrix3(const py::handle& x, const char* name, const std::string& fn) { return square<3>(x, name, fn); }
+Eigen::Matrix4d matrix4(const py::handle& x, const char* name, const std::string& fn) { return square<4>(x, name, fn); }
 
 VectorXd as_vector(const py::handle& x, const char* name, const std::string& fn) {
   return VectorArg(x, name, fn.c_str()).map();

@@ -1,13 +1,20 @@
 // Conversions between Python and flexdyn shared by every expose_<folder>.cpp.
 //
-// Array arguments arrive as `Array` (any object, named numpy.typing.ArrayLike in the signatures
-// and stubs) and are read by VectorArg / MatrixArg, which name the argument in every error:
-//   - a 1-D float64 numpy array in native byte order, aligned and contiguous is read in place
-//     (no copy, no Python call: the checks read numpy's C structs);
-//   - anything else array-like (lists, other real dtypes, the other byte order, strides, read-only
-//     or non-contiguous views) is converted once by numpy to native float64;
-//   - complex, object, string and non-numeric inputs raise ArgumentError naming the argument.
-// Results go back as fresh numpy arrays (one allocation and a copy of the result).
+// Every array argument of every binding arrives as `Array` (any object, named
+// numpy.typing.ArrayLike in the signatures and stubs; `OptionalArray` when None is allowed) and is
+// read by VectorArg / MatrixArg / float64_array, which name the argument in every error. The policy
+// (docs/python.md#array-arguments):
+//   - a float64 numpy array in native byte order, aligned and C-contiguous is read in place (no
+//     copy, no Python call: the checks read numpy's C structs);
+//   - anything else whose dtype numpy casts to float64 safely (bool, any integer, float16, float32,
+//     float64 in either byte order; lists, tuples, the buffer protocol, __array__) and any layout
+//     (strided, Fortran order, read-only, misaligned) is converted once by numpy to native float64,
+//     which reads the byte order and strides from the array's descriptor (never a byte copy);
+//   - anything else (complex, long double, object, string, bytes, structured, datetime dtypes; None;
+//     ragged lists) raises ArgumentError naming the argument, as does a wrong number of dimensions
+//     (0-d included); sizes are checked where the argument is used.
+// No binding writes into an array it was given: results go back as fresh numpy arrays (one
+// allocation and a copy of the result).
 #pragma once
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
@@ -29,6 +36,10 @@ using flexdyn::ArgumentError;
 struct Array {
   py::object obj;
 };
+/// An array-like argument that may be None (the default of optional arguments).
+struct OptionalArray : Array {
+  bool is_none() const { return obj.is_none(); }
+};
 
 }  // namespace flexdyn_py
 
@@ -42,6 +53,15 @@ struct type_caster<flexdyn_py::Array> {
     return true;
   }
   static handle cast(const flexdyn_py::Array& a, return_value_policy, handle) { return a.obj.inc_ref(); }
+};
+template <>
+struct type_caster<flexdyn_py::OptionalArray> {
+  PYBIND11_TYPE_CASTER(flexdyn_py::OptionalArray, const_name("numpy.typing.ArrayLike | None"));
+  bool load(handle src, bool) {
+    value.obj = reinterpret_borrow<object>(src);
+    return true;
+  }
+  static handle cast(const flexdyn_py::OptionalArray& a, return_value_policy, handle) { return a.obj.inc_ref(); }
 };
 }  // namespace detail
 }  // namespace pybind11
@@ -102,6 +122,17 @@ py::array_t<double> to_array(const Eigen::MatrixBase<Derived>& x) {
     return out;
   }
 }
+
+/// x as a native-endian, C-contiguous float64 numpy array with `ndim` dimensions (a view of x when
+/// it is one already), under the policy at the top of this file.
+py::array float64_array(const py::handle& x, const char* name, const char* fn, int ndim);
+/// A 1-D array of integers (any integer dtype, either byte order, or a list of ints) as ints.
+std::vector<int> index_list(const py::handle& x, const char* name, const char* fn);
+/// A fixed-size vector or matrix argument (owned copy; the shape checked; the vector's entries
+/// finite unless `finite` is false: the matrices' callers check what they need).
+Eigen::Vector3d vector3(const py::handle& x, const char* name, const std::string& fn, bool finite = true);
+Eigen::Matrix3d matrix3(const py::handle& x, const char* name, const std::string& fn);
+Eigen::Matrix4d matrix4(const py::handle& x, const char* name, const std::string& fn);
 
 /// A vector of exactly n finite entries (owned copy).
 VectorXd sized_vector(const py::handle& x, const char* name, Eigen::Index n, const std::string& fn);

@@ -19,7 +19,7 @@ int thread_count(int threads, Eigen::Index rows, const char* fn) {
 
 namespace {
 
-AlignedVector<Vector6<double>> external_forces(const Model& model, const py::object& fext, const char* fn) {
+AlignedVector<Vector6<double>> external_forces(const Model& model, const OptionalArray& fext, const char* fn) {
   const MatrixArg f(fext, "fext", fn);
   f.shaped(model.njoints, 6);
   AlignedVector<Vector6<double>> out(static_cast<std::size_t>(model.njoints));
@@ -31,7 +31,7 @@ AlignedVector<Vector6<double>> external_forces(const Model& model, const py::obj
 
 void expose_algorithm(py::module_& m) {
   m.def("rnea",
-      [](const Model& mo, Data& d, const Array& q, const Array& v, const Array& a, const py::object& fext) {
+      [](const Model& mo, Data& d, const Array& q, const Array& v, const Array& a, const OptionalArray& fext) {
         const char* fn = "rnea";
         check_data(mo, d, fn);
         const VectorArg qa = configuration(mo, q.obj, fn), va(v, "v", fn), aa(a, "a", fn);
@@ -42,7 +42,7 @@ void expose_algorithm(py::module_& m) {
       "Inverse dynamics tau = M(q) a + C(q, v) v + g(q) - J^T fext (recursive Newton-Euler; data.tau). fext: "
       "(njoints, 6) array of [force; moment] on each body in its joint frame.");
   m.def("aba",
-      [](const Model& mo, Data& d, const Array& q, const Array& v, const Array& tau, const py::object& fext) {
+      [](const Model& mo, Data& d, const Array& q, const Array& v, const Array& tau, const OptionalArray& fext) {
         const char* fn = "aba";
         check_data(mo, d, fn);
         const VectorArg qa = configuration(mo, q.obj, fn), va(v, "v", fn), ta(tau, "tau", fn);

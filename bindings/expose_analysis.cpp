@@ -11,11 +11,9 @@ using namespace flexdyn;
 void expose_analysis(py::module_& m) {
   auto to_task = [](const py::object& task, double L) {
     if (py::isinstance<py::str>(task)) return Task(task_space_from_string(task.cast<std::string>()), L);
-    try {
-      return Task(task.cast<std::vector<int>>(), L);
-    } catch (const py::cast_error&) {
+    if (task.is_none())
       throw ArgumentError("task must be 'translational', 'rotational', 'full' or a list of rows of [vx vy vz wx wy wz]");
-    }
+    return Task(index_list(task, "task", "task (rows of [vx vy vz wx wy wz])"), L);
   };
   auto ellipsoid_dict = [](const Ellipsoid& e) {
     return py::dict(py::arg("axes") = e.axes, py::arg("directions") = e.directions, py::arg("center") = e.center,
@@ -28,34 +26,34 @@ void expose_analysis(py::module_& m) {
     return out;
   };
   m.def("manipulability",
-        [](const py::object& J, const std::string& kind, double tol) {
-          return manipulability(as_matrix(J, "J", "manipulability"), manipulability_kind_from_string(kind), tol);
+        [](const Array& J, const std::string& kind, double tol) {
+          return manipulability(as_matrix(J.obj, "J", "manipulability"), manipulability_kind_from_string(kind), tol);
         },
         py::arg("J"), py::arg("kind") = "yoshikawa", py::arg("rank_tol") = 1e-10,
         "Kinematic measure of a task Jacobian J (m x n): 'yoshikawa' sqrt(det(J J^T)), 'inverse_condition' "
         "s_min/s_max, 'condition' s_max/s_min (inf at singularities), 'min_singular', 'harmonic_mean' "
         "sqrt(m / sum s_i^-2). Finite (0) at singular configurations.");
   m.def("manipulability_ellipsoid",
-        [ellipsoid_dict](const py::object& J, double tol) {
-          return ellipsoid_dict(manipulability_ellipsoid(as_matrix(J, "J", "manipulability_ellipsoid"), tol));
+        [ellipsoid_dict](const Array& J, double tol) {
+          return ellipsoid_dict(manipulability_ellipsoid(as_matrix(J.obj, "J", "manipulability_ellipsoid"), tol));
         },
         py::arg("J"), py::arg("rank_tol") = 1e-10, "Semi-axes (singular values), directions (U), rank.");
   m.def("task_jacobian",
-        [to_task](const Model& mo, Data& d, const py::object& q, const py::object& frame, const py::object& task,
+        [to_task](const Model& mo, Data& d, const Array& q, const py::object& frame, const py::object& task,
                   double L) -> MatrixXd {
           check_data(mo, d, "task_jacobian");
-          return task_jacobian(mo, d, VectorXd(configuration(mo, q, "task_jacobian").map()), frame_index(mo, frame), to_task(task, L));
+          return task_jacobian(mo, d, VectorXd(configuration(mo, q.obj, "task_jacobian").map()), frame_index(mo, frame), to_task(task, L));
         },
         py::arg("model"), py::arg("data"), py::arg("q"), py::arg("frame"), py::arg("task") = "translational",
         py::arg("length_scale") = 1.0,
         "Frame Jacobian in world-aligned axes, rows of the task: 'translational', 'rotational', 'full' (angular rows "
         "x length_scale) or a list of rows of [vx vy vz wx wy wz].");
   m.def("dynamic_manipulability",
-        [to_task, dynamic_dict](const Model& mo, Data& d, const py::object& q_, const py::object& v_,
+        [to_task, dynamic_dict](const Model& mo, Data& d, const Array& q_, const OptionalArray& v_,
                                   const py::object& frame, const py::object& task, double L) {
           check_data(mo, d, "dynamic_manipulability");
-          const VectorXd q = VectorXd(configuration(mo, q_, "dynamic_manipulability").map());
-          const VectorXd v = v_.is_none() ? VectorXd::Zero(mo.nv) : as_vector(v_, "v", "dynamic_manipulability");
+          const VectorXd q = VectorXd(configuration(mo, q_.obj, "dynamic_manipulability").map());
+          const VectorXd v = v_.is_none() ? VectorXd::Zero(mo.nv) : as_vector(v_.obj, "v", "dynamic_manipulability");
           const DynamicManipulability r = dynamic_manipulability(mo, d, q, v, frame_index(mo, frame), to_task(task, L));
           return dynamic_dict(r);
         },
@@ -64,17 +62,17 @@ void expose_analysis(py::module_& m) {
         "Yoshikawa's dynamic manipulability: measure sqrt(det(J M^-1 M^-T J^T)), the ellipsoid of task accelerations "
         "for |tau| <= 1 (axes, directions) and its centre b = J_dot v - J M^-1 h (velocity and gravity terms).");
   m.def("manipulability_gradient",
-        [to_task](const Model& mo, const py::object& q, const py::object& frame, const std::string& kind,
+        [to_task](const Model& mo, const Array& q, const py::object& frame, const std::string& kind,
                   const py::object& task, double L) -> VectorXd {
-          return manipulability_gradient(mo, as_vector(q, "q", "manipulability_gradient"), frame_index(mo, frame),
+          return manipulability_gradient(mo, as_vector(q.obj, "q", "manipulability_gradient"), frame_index(mo, frame),
                                          manipulability_kind_from_string(kind), to_task(task, L));
         },
         py::arg("model"), py::arg("q"), py::arg("frame"), py::arg("kind") = "yoshikawa",
         py::arg("task") = "translational", py::arg("length_scale") = 1.0,
         "d measure / dq by autodiff of the Jacobian and first-order singular-value perturbation.");
   m.def("stochastic_singularity_measure",
-        [](const py::object& J_, const py::object& density, double tol, double rank_tol, double damping) {
-          const MatrixXd J = as_matrix(J_, "J", "stochastic_singularity_measure");
+        [](const Array& J_, const py::object& density, double tol, double rank_tol, double damping) {
+          const MatrixXd J = as_matrix(J_.obj, "J", "stochastic_singularity_measure");
           const int mrows = static_cast<int>(J.rows());
           MatrixXd Sigma;
           double err = 0;
@@ -110,20 +108,20 @@ void expose_analysis(py::module_& m) {
     return [density](const Eigen::VectorXd& x) { return density(x).cast<double>(); };
   };
   m.def("stochastic_manipulability",
-        [density_fn](const py::object& J, const py::object& density, double tol, double rank_tol) {
-          return stochastic_manipulability(as_matrix(J, "J", "stochastic_manipulability"), density_fn(density), tol,
+        [density_fn](const Array& J, const py::object& density, double tol, double rank_tol) {
+          return stochastic_manipulability(as_matrix(J.obj, "J", "stochastic_manipulability"), density_fn(density), tol,
                                            rank_tol);
         },
         py::arg("J"), py::arg("density") = py::none(), py::arg("tol") = 1e-6, py::arg("rank_tol") = 1e-10,
         "E[r(x)]: the expected radius of the manipulability ellipsoid along a random unit task direction x "
         "(uniform, or the callable density p(x)); m = 2 or 3.");
   m.def("stochastic_dynamic_manipulability",
-        [to_task, density_fn](const Model& mo, Data& d, const py::object& q_, const py::object& v_,
+        [to_task, density_fn](const Model& mo, Data& d, const Array& q_, const OptionalArray& v_,
                               const py::object& frame, const py::object& task, double L, const py::object& density,
                               double tol) {
           check_data(mo, d, "stochastic_dynamic_manipulability");
-          const VectorXd q = VectorXd(configuration(mo, q_, "stochastic_dynamic_manipulability").map());
-          const VectorXd v = v_.is_none() ? VectorXd::Zero(mo.nv) : as_vector(v_, "v", "stochastic_dynamic_manipulability");
+          const VectorXd q = VectorXd(configuration(mo, q_.obj, "stochastic_dynamic_manipulability").map());
+          const VectorXd v = v_.is_none() ? VectorXd::Zero(mo.nv) : as_vector(v_.obj, "v", "stochastic_dynamic_manipulability");
           const DynamicManipulability r = dynamic_manipulability(mo, d, q, v, frame_index(mo, frame), to_task(task, L));
           return stochastic_dynamic_manipulability(r, density_fn(density), tol);
         },
@@ -133,12 +131,12 @@ void expose_analysis(py::module_& m) {
         "E[t(x)]: the expected largest task acceleration along a random unit direction that unit torques reach "
         "from the dynamic ellipsoid shifted by the velocity and gravity terms.");
   m.def("measure_gradient",
-        [to_task, density_fn](const Model& mo, const py::object& q_, const py::object& frame, const std::string& measure,
-                              const py::object& task, double L, const py::object& v_, const py::object& density,
+        [to_task, density_fn](const Model& mo, const Array& q_, const py::object& frame, const std::string& measure,
+                              const py::object& task, double L, const OptionalArray& v_, const py::object& density,
                               double damping, double tol) -> VectorXd {
           const char* fn = "measure_gradient";
-          const VectorXd q = as_vector(q_, "q", fn);
-          const VectorXd v = v_.is_none() ? VectorXd::Zero(mo.nv) : as_vector(v_, "v", fn);
+          const VectorXd q = as_vector(q_.obj, "q", fn);
+          const VectorXd v = v_.is_none() ? VectorXd::Zero(mo.nv) : as_vector(v_.obj, "v", fn);
           const int f = frame_index(mo, frame);
           const Task t = to_task(task, L);
           if (measure == "dynamic") return dynamic_manipulability_gradient(mo, q, v, f, t);
@@ -174,23 +172,23 @@ void expose_analysis(py::module_& m) {
     return frame_index(mo.tree, frame);
   };
   m.def("task_jacobian",
-        [to_task, loop_frame](const RigidLoopModel& mo, RigidLoopData& d, const py::object& q_, const py::object& frame,
+        [to_task, loop_frame](const RigidLoopModel& mo, RigidLoopData& d, const Array& q_, const py::object& frame,
                               const py::object& task, double L) -> MatrixXd {
           check_loop_data(mo, d, "task_jacobian");
-          return task_jacobian(mo, d, sized_vector(q_, "q", mo.tree.nq, "task_jacobian"),
+          return task_jacobian(mo, d, sized_vector(q_.obj, "q", mo.tree.nq, "task_jacobian"),
                                         loop_frame(mo, frame), to_task(task, L));
         },
         py::arg("model"), py::arg("data"), py::arg("q"), py::arg("frame") = "end_effector",
         py::arg("task") = "translational", py::arg("length_scale") = 1.0,
         "Task Jacobian in the motors' coordinates, J_a = J G, of a closed mechanism at an assembled q.");
   m.def("dynamic_manipulability",
-        [to_task, loop_frame, dynamic_dict](const RigidLoopModel& mo, RigidLoopData& d, const py::object& q_,
-                                              const py::object& v_, const py::object& frame, const py::object& task,
+        [to_task, loop_frame, dynamic_dict](const RigidLoopModel& mo, RigidLoopData& d, const Array& q_,
+                                              const OptionalArray& v_, const py::object& frame, const py::object& task,
                                               double L) {
           const std::string fn = "dynamic_manipulability";
           check_loop_data(mo, d, fn);
-          const VectorXd q = sized_vector(q_, "q", mo.tree.nq, fn);
-          const VectorXd v = v_.is_none() ? VectorXd::Zero(mo.nv()) : sized_vector(v_, "v", mo.nv(), fn);
+          const VectorXd q = sized_vector(q_.obj, "q", mo.tree.nq, fn);
+          const VectorXd v = v_.is_none() ? VectorXd::Zero(mo.nv()) : sized_vector(v_.obj, "v", mo.nv(), fn);
           const DynamicManipulability r = dynamic_manipulability(mo, d, q, v, loop_frame(mo, frame), to_task(task, L));
           return dynamic_dict(r);
         },
@@ -199,10 +197,10 @@ void expose_analysis(py::module_& m) {
         "Dynamic manipulability with the actuator dynamics of the closed mechanism (M_a = G^T M G): measure, "
         "ellipsoid of task accelerations for |u| <= 1 and its centre (velocity and gravity terms).");
   m.def("manipulability_gradient",
-        [to_task, loop_frame](const RigidLoopModel& mo, RigidLoopData& d, const py::object& q_, const py::object& frame,
+        [to_task, loop_frame](const RigidLoopModel& mo, RigidLoopData& d, const Array& q_, const py::object& frame,
                               const std::string& kind, const py::object& task, double L) -> VectorXd {
           check_loop_data(mo, d, "manipulability_gradient");
-          return manipulability_gradient(mo, d, sized_vector(q_, "q", mo.tree.nq, "manipulability_gradient"),
+          return manipulability_gradient(mo, d, sized_vector(q_.obj, "q", mo.tree.nq, "manipulability_gradient"),
                                                   loop_frame(mo, frame), manipulability_kind_from_string(kind),
                                                   to_task(task, L));
         },
@@ -210,7 +208,7 @@ void expose_analysis(py::module_& m) {
         py::arg("task") = "translational", py::arg("length_scale") = 1.0,
         "d measure / dq_a of a kinematic measure of J_a, by autodiff along the loop-consistent motion G e_k.");
   m.def("optimize_redundant_configuration",
-        [to_task, loop_frame](const RigidLoopModel& mo, RigidLoopData& d, const py::object& q_, const py::object& frame,
+        [to_task, loop_frame](const RigidLoopModel& mo, RigidLoopData& d, const Array& q_, const py::object& frame,
                               const py::object& task, double L, const std::string& kind, bool dynamic, int iters,
                               double tol, double step) {
           const std::string fn = "optimize_redundant_configuration";
@@ -221,7 +219,7 @@ void expose_analysis(py::module_& m) {
           o.max_iterations = iters;
           o.tolerance = tol;
           o.initial_step = step;
-          const RedundancyOptimum r = optimize_redundant_configuration(mo, d, sized_vector(q_, "q0", mo.tree.nq, fn),
+          const RedundancyOptimum r = optimize_redundant_configuration(mo, d, sized_vector(q_.obj, "q0", mo.tree.nq, fn),
                                                                        loop_frame(mo, frame), to_task(task, L), o);
           return py::dict(py::arg("q") = r.q, py::arg("measure") = r.measure,
                           py::arg("initial_measure") = r.initial_measure, py::arg("iterations") = r.iterations,

@@ -74,37 +74,30 @@ py::list link_views(AlignedVector<T>& items, const py::handle& base) {
 }
 
 /// Assigns a sequence of L + 1 three-vectors to the per-link vectors in place (the views stay valid).
-void set_link_vectors(AlignedVector<Eigen::Vector3d>& items, const py::object& val, const char* name) {
+/// (A sequence of L + 1 three-vectors, or any (L + 1, 3) array argument.)
+void set_link_vectors(AlignedVector<Eigen::Vector3d>& items, const Array& val, const char* name) {
   const std::string fn = std::string("ClosedLinkState.") + name;
-  if (!py::isinstance<py::sequence>(val) || py::isinstance<py::str>(val))
-    throw ArgumentError(fn + " must be a sequence of " + std::to_string(items.size()) +
-                        " 3-vectors (index 0: the base)");
-  const py::sequence seq = val.cast<py::sequence>();
-  if (static_cast<std::size_t>(py::len(seq)) != items.size())
-    throw ArgumentError(fn + " must have " + std::to_string(items.size()) + " entries (the base and every link), got " +
-                        std::to_string(py::len(seq)));
-  AlignedVector<Eigen::Vector3d> tmp(items.size());
-  for (std::size_t i = 0; i < items.size(); ++i)
-    tmp[i] = sized_vector(seq[i], ("entry " + std::to_string(i)).c_str(), 3, fn);
-  for (std::size_t i = 0; i < items.size(); ++i) items[i] = tmp[i];
+  const MatrixArg rows(val, name, fn.c_str());
+  rows.shaped(static_cast<Eigen::Index>(items.size()), 3);
+  if (!rows.map().allFinite()) throw ArgumentError(fn + ": " + name + " has non-finite entries");
+  for (std::size_t i = 0; i < items.size(); ++i) items[i] = rows.map().row(static_cast<Eigen::Index>(i)).transpose();
 }
 
-void set_link_rotations(AlignedVector<Eigen::Matrix3d>& items, const py::object& val) {
+/// (A sequence of L + 1 rotation matrices, or any (L + 1, 3, 3) array argument.)
+void set_link_rotations(AlignedVector<Eigen::Matrix3d>& items, const Array& val) {
   const std::string fn = "ClosedLinkState.R";
-  if (!py::isinstance<py::sequence>(val) || py::isinstance<py::str>(val))
-    throw ArgumentError(fn + " must be a sequence of " + std::to_string(items.size()) +
-                        " 3x3 rotation matrices (index 0: the base)");
-  const py::sequence seq = val.cast<py::sequence>();
-  if (static_cast<std::size_t>(py::len(seq)) != items.size())
-    throw ArgumentError(fn + " must have " + std::to_string(items.size()) + " entries (the base and every link), got " +
-                        std::to_string(py::len(seq)));
+  const py::array R = float64_array(val.obj, "R", fn.c_str(), 3);
+  const auto L = static_cast<py::ssize_t>(items.size());
+  if (R.shape(0) != L || R.shape(1) != 3 || R.shape(2) != 3)
+    throw ArgumentError(fn + ": R must have shape (" + std::to_string(L) + ", 3, 3) (the base and every link), got (" +
+                        std::to_string(R.shape(0)) + ", " + std::to_string(R.shape(1)) + ", " +
+                        std::to_string(R.shape(2)) + ")");
+  const auto* data = static_cast<const double*>(R.data());
   AlignedVector<Eigen::Matrix3d> tmp(items.size());
   for (std::size_t i = 0; i < items.size(); ++i) {
-    const MatrixXd M = as_matrix(seq[i], ("entry " + std::to_string(i)).c_str(), fn);
-    if (M.rows() != 3 || M.cols() != 3)
-      throw ArgumentError(fn + ": entry " + std::to_string(i) + " must be 3x3, got " + shape_of(M));
+    const Eigen::Matrix3d M = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(data + 9 * i);
     if (!M.allFinite() || (M.transpose() * M - Eigen::Matrix3d::Identity()).norm() > 1e-6 || M.determinant() < 0)
-      throw ArgumentError(fn + ": entry " + std::to_string(i) + " is not a rotation matrix");
+      throw ArgumentError(fn + ": R entry " + std::to_string(i) + " is not a rotation matrix");
     tmp[i] = M;
   }
   for (std::size_t i = 0; i < items.size(); ++i) items[i] = tmp[i];
@@ -163,8 +156,8 @@ void expose_closed_chain(py::module_& m) {
       .def(py::init<>())
       .def_readwrite("name", &ClosedLinkModel::name)
       .def_property("gravity", [](const ClosedLinkModel& mo) -> Eigen::Vector3d { return mo.gravity; },
-          [](ClosedLinkModel& mo, const py::object& x) {
-            mo.gravity = sized_vector(x, "gravity", 3, "ClosedLinkModel.gravity");
+          [](ClosedLinkModel& mo, const Array& x) {
+            mo.gravity = vector3(x.obj, "gravity", "ClosedLinkModel.gravity");
           }, "gravity acceleration in the world frame (m/s^2), default (0, 0, -9.81)")
       .def_property_readonly("nlinks", &ClosedLinkModel::nlinks, "number of links without the base")
       .def_property_readonly("njoints", &ClosedLinkModel::njoints)
@@ -220,40 +213,42 @@ void expose_closed_chain(py::module_& m) {
             return mo.com(closed_link_arg(mo, link, "ClosedLinkModel.com"));
           }, py::arg("link"), "centre of mass of a link (name or index) in the frame it was given in (add_link)")
       .def("add_link",
-          [](ClosedLinkModel& mo, const std::string& name, double mass, const py::object& com, const py::object& I) {
+          [](ClosedLinkModel& mo, const std::string& name, double mass, const Array& com, const Array& I) {
             const std::string fn = "ClosedLinkModel.add_link";
-            const Eigen::Vector3d c = sized_vector(com, "com", 3, fn);
-            const MatrixXd In = as_matrix(I, "inertia", fn);
-            if (In.rows() != 3 || In.cols() != 3) throw ArgumentError(fn + ": inertia must be 3x3, got " + shape_of(In));
-            return mo.add_link(name, mass, c, In);
+            return mo.add_link(name, mass, vector3(com.obj, "com", fn), matrix3(I.obj, "inertia", fn));
           },
           py::arg("name"), py::arg("mass"), py::arg("com"), py::arg("inertia"),
           "Adds a link of `mass` with its centre of mass at `com` and 3x3 inertia about it, both in the frame the "
           "joints will be placed in; returns its index (1, 2, ...).")
       .def("add_joint",
           [](ClosedLinkModel& mo, const std::string& name, const py::object& ir, const py::object& it,
-             const Eigen::Matrix4d& placement_ir, const Eigen::Matrix4d& placement_it,
-             const CompliantJointParams& params, const py::object& axis) {
+             const OptionalArray& placement_ir_, const OptionalArray& placement_it_,
+             const CompliantJointParams& params, const OptionalArray& axis_) {
             const std::string fn = "ClosedLinkModel.add_joint";
+            const Eigen::Matrix4d placement_ir =
+                placement_ir_.is_none() ? Eigen::Matrix4d::Identity() : matrix4(placement_ir_.obj, "placement_ir", fn);
+            const Eigen::Matrix4d placement_it =
+                placement_it_.is_none() ? Eigen::Matrix4d::Identity() : matrix4(placement_it_.obj, "placement_it", fn);
+            const Eigen::Vector3d axis = axis_.is_none() ? Eigen::Vector3d::UnitZ() : vector3(axis_.obj, "axis", fn);
             const int a = py::isinstance<py::int_>(ir) ? ir.cast<int>() : closed_link_arg(mo, ir, fn);
             const int b = py::isinstance<py::int_>(it) ? it.cast<int>() : closed_link_arg(mo, it, fn);
             return mo.add_joint(name, a, b, se3_from_matrix(placement_ir, "add_joint (placement_ir)"),
-                                se3_from_matrix(placement_it, "add_joint (placement_it)"), params,
-                                sized_vector(axis, "axis", 3, fn));
+                                se3_from_matrix(placement_it, "add_joint (placement_it)"), params, axis);
           },
-          py::arg("name"), py::arg("ir"), py::arg("it"), py::arg("placement_ir") = Eigen::Matrix4d::Identity(),
-          py::arg("placement_it") = Eigen::Matrix4d::Identity(), py::kw_only(), py::arg("params"),
-          py::arg("axis") = Eigen::Vector3d::UnitZ(),
+          py::arg("name"), py::arg("ir"), py::arg("it"), py::arg("placement_ir") = py::none(),
+          py::arg("placement_it") = py::none(), py::kw_only(), py::arg("params"), py::arg("axis") = py::none(),
           "Adds a joint between links ir (nearer the base) and it (index or name); the placements (4x4) are in the "
           "frames the links were given in. params: CompliantJointParams (springs, dampers, drive, rotor). Returns "
           "its index.")
       .def("add_frame",
-          [](ClosedLinkModel& mo, const std::string& name, const py::object& link, const Eigen::Matrix4d& placement) {
+          [](ClosedLinkModel& mo, const std::string& name, const py::object& link, const OptionalArray& placement_) {
+            const Eigen::Matrix4d placement = placement_.is_none() ? Eigen::Matrix4d::Identity()
+                                                                   : matrix4(placement_.obj, "placement", "ClosedLinkModel.add_frame");
             const int l = py::isinstance<py::int_>(link) ? link.cast<int>()
                                                         : closed_link_arg(mo, link, "ClosedLinkModel.add_frame");
             return mo.add_frame(name, l, se3_from_matrix(placement, "add_frame"));
           },
-          py::arg("name"), py::arg("link"), py::arg("placement") = Eigen::Matrix4d::Identity(),
+          py::arg("name"), py::arg("link"), py::arg("placement") = py::none(),
           "Adds a named frame on a link (index or name), placed in the frame the link was given in.")
       .def("validate", &ClosedLinkModel::validate,
            "Raises ModelError naming the first link not connected to the base through the joints.")
@@ -269,28 +264,28 @@ void expose_closed_chain(py::module_& m) {
       "assigning a whole list copies it in.")
       .def(py::init<const ClosedLinkModel&>(), py::arg("model"), "the model at rest: every link at the origin, R = I")
       .def_property("r", [](py::object self) { return link_views(self.cast<ClosedLinkState&>().r, self); },
-                    [](ClosedLinkState& x, const py::object& val) { set_link_vectors(x.r, val, "r"); })
+                    [](ClosedLinkState& x, const Array& val) { set_link_vectors(x.r, val, "r"); })
       .def_property("v", [](py::object self) { return link_views(self.cast<ClosedLinkState&>().v, self); },
-                    [](ClosedLinkState& x, const py::object& val) { set_link_vectors(x.v, val, "v"); })
+                    [](ClosedLinkState& x, const Array& val) { set_link_vectors(x.v, val, "v"); })
       .def_property("w", [](py::object self) { return link_views(self.cast<ClosedLinkState&>().w, self); },
-                    [](ClosedLinkState& x, const py::object& val) { set_link_vectors(x.w, val, "w"); })
+                    [](ClosedLinkState& x, const Array& val) { set_link_vectors(x.w, val, "w"); })
       .def_property("R", [](py::object self) { return link_views(self.cast<ClosedLinkState&>().R, self); },
-                    [](ClosedLinkState& x, const py::object& val) { set_link_rotations(x.R, val); })
+                    [](ClosedLinkState& x, const Array& val) { set_link_rotations(x.R, val); })
       .def_property("theta",
           [](py::object self) {
             VectorXd& t = self.cast<ClosedLinkState&>().theta;
             return py::array_t<double>({py::ssize_t(t.size())}, {py::ssize_t(sizeof(double))}, t.data(), self);
           },
-          [](ClosedLinkState& x, const py::object& val) {
-            x.theta = sized_vector(val, "theta", x.theta.size(), "ClosedLinkState.theta");
+          [](ClosedLinkState& x, const Array& val) {
+            x.theta = sized_vector(val.obj, "theta", x.theta.size(), "ClosedLinkState.theta");
           }, "rotor angles (one per gear-driven joint)")
       .def_property("theta_dot",
           [](py::object self) {
             VectorXd& t = self.cast<ClosedLinkState&>().theta_dot;
             return py::array_t<double>({py::ssize_t(t.size())}, {py::ssize_t(sizeof(double))}, t.data(), self);
           },
-          [](ClosedLinkState& x, const py::object& val) {
-            x.theta_dot = sized_vector(val, "theta_dot", x.theta_dot.size(), "ClosedLinkState.theta_dot");
+          [](ClosedLinkState& x, const Array& val) {
+            x.theta_dot = sized_vector(val.obj, "theta_dot", x.theta_dot.size(), "ClosedLinkState.theta_dot");
           }, "rotor rates")
       .def_property_readonly("nlinks", [](const ClosedLinkState& x) { return static_cast<int>(x.r.size()) - 1; })
       .def("copy", [](const ClosedLinkState& x) { return ClosedLinkState(x); })

@@ -22,16 +22,26 @@ struct CompliantArgs {
 
 }  // namespace
 
+/// A 3x3 field of CompliantJointParams as a property: read as a copy, set from any 3x3 array argument.
+auto matrix_field(Eigen::Matrix3d CompliantJointParams::*member) {
+  return [member](const CompliantJointParams& p) { return to_array(p.*member); };
+}
+auto set_matrix_field(Eigen::Matrix3d CompliantJointParams::*member, const char* name) {
+  return [member, name](CompliantJointParams& p, const Array& x) {
+    p.*member = matrix3(x.obj, name, std::string("CompliantJointParams.") + name);
+  };
+}
+
 void expose_compliant(py::module_& m) {
   py::class_<CompliantJointParams>(m, "CompliantJointParams",
       "Spring-dashpot, backlash and actuator parameters of one compliant joint (joint frame).")
       .def(py::init<>(), "Zero springs and dampers, gear drive with ratio 1 (set the fields).")
       .def_static("isotropic", &CompliantJointParams::isotropic, py::arg("k_t"), py::arg("c_t"),
                   py::arg("k_r"), py::arg("c_r"), "K_t = k_t I, B_t = c_t I, K_r = k_r I, B_r = c_r I.")
-      .def_readwrite("K_t", &CompliantJointParams::K_t, "translational stiffness 3x3 (N/m)")
-      .def_readwrite("B_t", &CompliantJointParams::B_t, "translational damping 3x3 (N s/m)")
-      .def_readwrite("K_r", &CompliantJointParams::K_r, "rotational stiffness 3x3 (N m/rad)")
-      .def_readwrite("B_r", &CompliantJointParams::B_r, "rotational damping 3x3 (N m s/rad)")
+      .def_property("K_t", matrix_field(&CompliantJointParams::K_t), set_matrix_field(&CompliantJointParams::K_t, "K_t"), "translational stiffness 3x3 (N/m)")
+      .def_property("B_t", matrix_field(&CompliantJointParams::B_t), set_matrix_field(&CompliantJointParams::B_t, "B_t"), "translational damping 3x3 (N s/m)")
+      .def_property("K_r", matrix_field(&CompliantJointParams::K_r), set_matrix_field(&CompliantJointParams::K_r, "K_r"), "rotational stiffness 3x3 (N m/rad)")
+      .def_property("B_r", matrix_field(&CompliantJointParams::B_r), set_matrix_field(&CompliantJointParams::B_r, "B_r"), "rotational damping 3x3 (N m s/rad)")
       .def_readwrite("backlash", &CompliantJointParams::backlash, "clearance about the joint axis (rad)")
       .def_property("backlash_law",
           [](const CompliantJointParams& p) {
@@ -52,7 +62,7 @@ void expose_compliant(py::module_& m) {
           [](const CompliantJointParams& p) { return drive_name(p.drive); },
           [](CompliantJointParams& p, const std::string& s) { p.drive = drive_from(s); },
           "'gear' (a rotor through the gear spring), 'direct' (motor torque about the axis) or 'passive'")
-      .def_readwrite("rotor_inertia", &CompliantJointParams::rotor_inertia, "3x3 about the rotor centre, joint frame (kg m^2)")
+      .def_property("rotor_inertia", matrix_field(&CompliantJointParams::rotor_inertia), set_matrix_field(&CompliantJointParams::rotor_inertia, "rotor_inertia"), "3x3 about the rotor centre, joint frame (kg m^2)")
       .def_readwrite("rotor_damping", &CompliantJointParams::rotor_damping, "viscous rotor damping (N m s/rad)")
       .def_readwrite("gear_ratio", &CompliantJointParams::gear_ratio, "N: rotor angle = N x motor-side joint angle")
       .def_readwrite("motor_constant", &CompliantJointParams::motor_constant, "k_m: motor torque per unit command")
@@ -209,13 +219,14 @@ void expose_compliant(py::module_& m) {
   const StaticDeflectionOptions defaults;
   m.def("static_deflection",
       [](const CompliantModel& c, const Array& q, const std::string& method, double tol, int max_iter,
-         const py::object& frame, const py::object& wrench) {
+         const py::object& frame, const OptionalArray& wrench) {
         StaticDeflectionOptions o;
         o.method = static_deflection_method_from_string(method);
         o.tolerance = tol;
         o.max_iterations = max_iter;
         if (!frame.is_none()) {
           o.frame = frame_index(c.augmented, frame);
+          if (wrench.is_none()) throw ArgumentError("static_deflection: a frame needs a wrench (6 numbers, [force; moment])");
           o.wrench = VectorArg(wrench, "wrench", "static_deflection").sized(6).map();
         }
         return static_deflection(c, VectorArg(q, "q_rigid", "static_deflection").map(), o);

@@ -101,17 +101,24 @@ void expose_model(py::module_& m) {
         return mo.inertias[j].matrix();
       }, py::arg("joint"), "6x6 spatial inertia of the body carried by joint j, in its joint frame")
       .def("add_joint",
-          [](Model& mo, int parent, const std::string& type, const Eigen::Vector3d& axis,
-             const Eigen::Matrix4d& placement, const std::string& name) {
+          [](Model& mo, int parent, const std::string& type, const OptionalArray& axis, const OptionalArray& placement,
+             const std::string& name) {
+            const char* fn = "Model.add_joint";
             const JointType t = joint_type_from(type);
-            return mo.add_joint(parent, JointModelTpl<double>::make(t, axis), se3_from_matrix(placement, "add_joint"), name);
+            const Eigen::Vector3d a = axis.is_none() ? Eigen::Vector3d::UnitZ() : vector3(axis.obj, "axis", fn);
+            const Eigen::Matrix4d T = placement.is_none() ? Eigen::Matrix4d::Identity() : matrix4(placement.obj, "placement", fn);
+            return mo.add_joint(parent, JointModelTpl<double>::make(t, a), se3_from_matrix(T, "add_joint"), name);
           },
-          py::arg("parent"), py::arg("type"), py::arg("axis") = Eigen::Vector3d::UnitZ(),
-          py::arg("placement") = Eigen::Matrix4d::Identity(), py::kw_only(), py::arg("name"),
+          py::arg("parent"), py::arg("type"), py::arg("axis") = py::none(), py::arg("placement") = py::none(),
+          py::kw_only(), py::arg("name"),
           "Adds a joint under joint `parent` placed at `placement` (4x4) in the parent joint frame; returns its index.")
       .def("append_body",
-          [](Model& mo, int joint, double mass, const Eigen::Vector3d& com, const Eigen::Matrix3d& I,
-             const Eigen::Matrix4d& placement) {
+          [](Model& mo, int joint, double mass, const Array& com_, const Array& I_, const OptionalArray& placement_) {
+            const char* fn = "Model.append_body";
+            const Eigen::Vector3d com = vector3(com_.obj, "com", fn, false);  // NaN: the ModelError of Inertia
+            const Eigen::Matrix3d I = matrix3(I_.obj, "inertia", fn);
+            const Eigen::Matrix4d placement =
+                placement_.is_none() ? Eigen::Matrix4d::Identity() : matrix4(placement_.obj, "placement", fn);
             if (!(mass >= 0) || !std::isfinite(mass))
               throw ModelError("append_body: mass must be finite and >= 0, got " + std::to_string(mass));
             if ((I - I.transpose()).norm() > 1e-9 * (1 + I.norm()))
@@ -123,11 +130,12 @@ void expose_model(py::module_& m) {
               throw ModelError("append_body: rotational inertia violates the triangle inequality");
             mo.append_body(joint, Inertia(mass, com, I), se3_from_matrix(placement, "append_body"));
           },
-          py::arg("joint"), py::arg("mass"), py::arg("com"), py::arg("inertia"),
-          py::arg("placement") = Eigen::Matrix4d::Identity(),
+          py::arg("joint"), py::arg("mass"), py::arg("com"), py::arg("inertia"), py::arg("placement") = py::none(),
           "Rigidly attaches a body (mass, centre of mass, 3x3 inertia about the CoM) to a joint.")
       .def("add_frame",
-          [](Model& mo, const std::string& name, int joint, const Eigen::Matrix4d& placement) {
+          [](Model& mo, const std::string& name, int joint, const OptionalArray& placement_) {
+            const Eigen::Matrix4d placement = placement_.is_none() ? Eigen::Matrix4d::Identity()
+                                                                   : matrix4(placement_.obj, "placement", "Model.add_frame");
             FrameTpl<double> f;
             f.name = name;
             f.parent_joint = joint;
@@ -135,7 +143,7 @@ void expose_model(py::module_& m) {
             f.type = FrameType::Operational;
             return mo.add_frame(f);
           },
-          py::arg("name"), py::arg("joint"), py::arg("placement") = Eigen::Matrix4d::Identity(),
+          py::arg("name"), py::arg("joint"), py::arg("placement") = py::none(),
           "Adds an operational frame on joint `joint`, placed at `placement` (4x4) in its joint frame; returns its index.")
       .def("__repr__", [](const Model& mo) {
         return "<flexdyn.Model '" + mo.name + "' nq=" + std::to_string(mo.nq) + " nv=" +
@@ -173,7 +181,7 @@ void expose_model(py::module_& m) {
          "from forward_kinematics(model, data, q, v, a)");
 
   m.def("forward_kinematics",
-      [](const Model& mo, Data& d, const Array& q_, const py::object& v, const py::object& a) {
+      [](const Model& mo, Data& d, const Array& q_, const OptionalArray& v, const OptionalArray& a) {
         const char* fn = "forward_kinematics";
         check_data(mo, d, fn);
         const VectorXd q = configuration(mo, q_.obj, fn).map();

@@ -93,55 +93,55 @@ void expose_rigid_loop(py::module_& m) {
 #define FLEXDYN_LOOP_OPTION_ARGS \
   py::arg("tolerance") = 1e-12, py::arg("max_iterations") = 100, py::arg("rank_tolerance") = 1e-9
   m.def("loop_residual",
-        [](const RigidLoopModel& mo, RigidLoopData& d, const py::object& q_) {
+        [](const RigidLoopModel& mo, RigidLoopData& d, const Array& q_) {
           const std::string fn = "loop_residual";
           check_loop_data(mo, d, fn);
-          return loop_residual(mo, d, sized_vector(q_, "q", mo.tree.nq, fn));
+          return loop_residual(mo, d, sized_vector(q_.obj, "q", mo.tree.nq, fn));
         },
         py::arg("model"), py::arg("data"), py::arg("q"),
         "phi(q): 5 rows per loop, [p_b - p_a; (R_a u1).(R_b a); (R_a u2).(R_b a)].");
   m.def("loop_jacobian",
-        [](const RigidLoopModel& mo, RigidLoopData& d, const py::object& q_) -> MatrixXd {
+        [](const RigidLoopModel& mo, RigidLoopData& d, const Array& q_) -> MatrixXd {
           const std::string fn = "loop_jacobian";
           check_loop_data(mo, d, fn);
-          return loop_jacobian(mo, d, sized_vector(q_, "q", mo.tree.nq, fn));
+          return loop_jacobian(mo, d, sized_vector(q_.obj, "q", mo.tree.nq, fn));
         },
         py::arg("model"), py::arg("data"), py::arg("q"), "The constraint Jacobian dphi/dq (nc x nv).");
   m.def("loop_bias_acceleration",
-        [](const RigidLoopModel& mo, RigidLoopData& d, const py::object& q_, const py::object& v_) {
+        [](const RigidLoopModel& mo, RigidLoopData& d, const Array& q_, const Array& v_) {
           const std::string fn = "loop_bias_acceleration";
           check_loop_data(mo, d, fn);
-          return loop_bias_acceleration(mo, d, sized_vector(q_, "q", mo.tree.nq, fn), sized_vector(v_, "v", mo.nv(), fn));
+          return loop_bias_acceleration(mo, d, sized_vector(q_.obj, "q", mo.tree.nq, fn), sized_vector(v_.obj, "v", mo.nv(), fn));
         },
         py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v"),
         "J_dot(q, v) v: on the constraint manifold J a = -J_dot v.");
   m.def("assemble",
-        [](const RigidLoopModel& mo, RigidLoopData& d, const py::object& q_, double tol, int it, double rtol) {
+        [](const RigidLoopModel& mo, RigidLoopData& d, const Array& q_, double tol, int it, double rtol) {
           const std::string fn = "assemble";
           check_loop_data(mo, d, fn);
-          return assemble(mo, d, sized_vector(q_, "q_guess", mo.tree.nq, fn), loop_options(tol, it, rtol, fn));
+          return assemble(mo, d, sized_vector(q_.obj, "q_guess", mo.tree.nq, fn), loop_options(tol, it, rtol, fn));
         },
         py::arg("model"), py::arg("data"), py::arg("q_guess"), FLEXDYN_LOOP_OPTION_ARGS,
         "Solves phi(q) = 0 for the passive coordinates with the actuated ones held at q_guess's values (the guess "
         "selects the branch). Raises LoopClosureError naming the loop when it cannot close.");
   m.def("assemble_velocity",
-        [](const RigidLoopModel& mo, RigidLoopData& d, const py::object& q_, const py::object& va_, double tol, int it,
+        [](const RigidLoopModel& mo, RigidLoopData& d, const Array& q_, const Array& va_, double tol, int it,
            double rtol) {
           const std::string fn = "assemble_velocity";
           check_loop_data(mo, d, fn);
-          return assemble_velocity(mo, d, sized_vector(q_, "q", mo.tree.nq, fn),
-                                   sized_vector(va_, "v_actuated", static_cast<Eigen::Index>(mo.actuated.size()), fn),
+          return assemble_velocity(mo, d, sized_vector(q_.obj, "q", mo.tree.nq, fn),
+                                   sized_vector(va_.obj, "v_actuated", static_cast<Eigen::Index>(mo.actuated.size()), fn),
                                    loop_options(tol, it, rtol, fn));
         },
         py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v_actuated"), FLEXDYN_LOOP_OPTION_ARGS,
         "v with v[actuated] = v_actuated and J v = 0.");
   m.def("assemble_acceleration",
-        [](const RigidLoopModel& mo, RigidLoopData& d, const py::object& q_, const py::object& v_, const py::object& aa_,
+        [](const RigidLoopModel& mo, RigidLoopData& d, const Array& q_, const Array& v_, const Array& aa_,
            double tol, int it, double rtol) {
           const std::string fn = "assemble_acceleration";
           check_loop_data(mo, d, fn);
-          return assemble_acceleration(mo, d, sized_vector(q_, "q", mo.tree.nq, fn), sized_vector(v_, "v", mo.nv(), fn),
-                                       sized_vector(aa_, "a_actuated", static_cast<Eigen::Index>(mo.actuated.size()), fn),
+          return assemble_acceleration(mo, d, sized_vector(q_.obj, "q", mo.tree.nq, fn), sized_vector(v_.obj, "v", mo.nv(), fn),
+                                       sized_vector(aa_.obj, "a_actuated", static_cast<Eigen::Index>(mo.actuated.size()), fn),
                                        loop_options(tol, it, rtol, fn));
         },
         py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v"), py::arg("a_actuated"), FLEXDYN_LOOP_OPTION_ARGS,
@@ -180,11 +180,11 @@ void expose_rigid_loop(py::module_& m) {
         "assembled from q_guess's branch. Returns the actuator torques u (data.u, one per actuated joint); the "
         "assembled motion is in data.q, data.v, data.ddq and the constraint forces in data.lambda_.");
   m.def("project_to_constraints",
-        [](const RigidLoopModel& mo, RigidLoopData& d, const py::object& q_, const py::object& v_, double tol, int it,
+        [](const RigidLoopModel& mo, RigidLoopData& d, const Array& q_, const Array& v_, double tol, int it,
            double rtol) {
           const std::string fn = "project_to_constraints";
           check_loop_data(mo, d, fn);
-          VectorXd q = sized_vector(q_, "q", mo.tree.nq, fn), v = sized_vector(v_, "v", mo.nv(), fn);
+          VectorXd q = sized_vector(q_.obj, "q", mo.tree.nq, fn), v = sized_vector(v_.obj, "v", mo.nv(), fn);
           const int iterations = project_to_constraints(mo, d, q, v, loop_options(tol, it, rtol, fn));
           return py::make_tuple(q, v, iterations);
         },
@@ -192,28 +192,28 @@ void expose_rigid_loop(py::module_& m) {
         "(q, v, iterations): q projected onto phi = 0 and v onto J v = 0 in the kinetic-energy metric.");
 #undef FLEXDYN_LOOP_OPTION_ARGS
   m.def("loop_energy",
-        [](const RigidLoopModel& mo, RigidLoopData& d, const py::object& q_, const py::object& v_) {
+        [](const RigidLoopModel& mo, RigidLoopData& d, const Array& q_, const Array& v_) {
           const std::string fn = "loop_energy";
           check_loop_data(mo, d, fn);
-          return loop_energy(mo, d, sized_vector(q_, "q", mo.tree.nq, fn), sized_vector(v_, "v", mo.nv(), fn));
+          return loop_energy(mo, d, sized_vector(q_.obj, "q", mo.tree.nq, fn), sized_vector(v_.obj, "v", mo.nv(), fn));
         },
         py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v"),
         "Kinetic plus gravitational potential energy of the rigid mechanism (J).");
   m.def("undeformed_closed_link_state",
-        [](const RigidLoopModel& mo, RigidLoopData& d, const py::object& q_, const py::object& v_) {
+        [](const RigidLoopModel& mo, RigidLoopData& d, const Array& q_, const OptionalArray& v_) {
           const std::string fn = "undeformed_closed_link_state";
           check_loop_data(mo, d, fn);
-          const VectorXd v = v_.is_none() ? VectorXd::Zero(mo.nv()) : sized_vector(v_, "v", mo.nv(), fn);
-          return undeformed_closed_link_state(mo, d, sized_vector(q_, "q", mo.tree.nq, fn), v);
+          const VectorXd v = v_.is_none() ? VectorXd::Zero(mo.nv()) : sized_vector(v_.obj, "v", mo.nv(), fn);
+          return undeformed_closed_link_state(mo, d, sized_vector(q_.obj, "q", mo.tree.nq, fn), v);
         },
         py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v") = py::none(),
         "State of the compliant model (model.graph) with every joint undeformed at tree configuration q, link "
         "velocities from v (None: at rest), rotor angles N q.");
 
   m.def("loop_velocity_map",
-        [](const RigidLoopModel& mo, RigidLoopData& d, const py::object& q_) -> MatrixXd {
+        [](const RigidLoopModel& mo, RigidLoopData& d, const Array& q_) -> MatrixXd {
           check_loop_data(mo, d, "loop_velocity_map");
-          return loop_velocity_map(mo, d, sized_vector(q_, "q", mo.tree.nq, "loop_velocity_map"));
+          return loop_velocity_map(mo, d, sized_vector(q_.obj, "q", mo.tree.nq, "loop_velocity_map"));
         },
         py::arg("model"), py::arg("data"), py::arg("q"),
         "G = dq/dq_a (nv x na) at an assembled q: tree rates per unit rate of each actuated joint.");

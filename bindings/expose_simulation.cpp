@@ -164,18 +164,18 @@ void expose_simulation(py::module_& m) {
   py::class_<PointToPointTrajectory, Trajectory, std::shared_ptr<PointToPointTrajectory>>(m, "PointToPointTrajectory",
       "From q0 to q1 in `duration` seconds starting at t0, with the acceleration profile 'second_degree' (the "
       "seed's), 'bang_bang' or 'triangular'.")
-      .def(py::init([](const py::object& q0, const py::object& q1, double T, const std::string& profile, double t0) {
-             return std::make_shared<PointToPointTrajectory>(as_vector(q0, "q0", "PointToPointTrajectory"),
-                                                             as_vector(q1, "q1", "PointToPointTrajectory"), T,
+      .def(py::init([](const Array& q0, const Array& q1, double T, const std::string& profile, double t0) {
+             return std::make_shared<PointToPointTrajectory>(as_vector(q0.obj, "q0", "PointToPointTrajectory"),
+                                                             as_vector(q1.obj, "q1", "PointToPointTrajectory"), T,
                                                              acceleration_profile_from_string(profile), t0);
            }),
            py::arg("q0"), py::arg("q1"), py::arg("duration"), py::arg("profile") = "second_degree", py::arg("t0") = 0.0,
            "Rests at q0 before t0 and at q1 after t0 + duration.");
   py::class_<SplineTrajectory, Trajectory, std::shared_ptr<SplineTrajectory>>(m, "SplineTrajectory",
       "Natural cubic spline through points (K x n) at strictly increasing times (K).")
-      .def(py::init([](const py::object& t, const py::object& pts) {
-             return std::make_shared<SplineTrajectory>(as_vector(t, "times", "SplineTrajectory"),
-                                                       as_matrix(pts, "points", "SplineTrajectory"));
+      .def(py::init([](const Array& t, const Array& pts) {
+             return std::make_shared<SplineTrajectory>(as_vector(t.obj, "times", "SplineTrajectory"),
+                                                       as_matrix(pts.obj, "points", "SplineTrajectory"));
            }),
            py::arg("times"), py::arg("points"), "Constant outside [times[0], times[-1]].");
 
@@ -236,7 +236,8 @@ void expose_simulation(py::module_& m) {
              const py::object& options, const py::kwargs& kw) {
             const SimulationOptions o = options_from(options, kw, "simulate");
             const ControllerArg c(controller, model.nu(), "simulate");
-            const VectorXd q = VectorArg(q0, "q0", "simulate").map(), v = VectorArg(v0, "v0", "simulate").map();
+            const VectorXd q = VectorArg(q0, "q0", "simulate").sized(model.nq()).map();
+            const VectorXd v = VectorArg(v0, "v0", "simulate").sized(model.nv()).map();
             const VectorXd tt = VectorArg(t, "t", "simulate").map();
             return run(c, [&] { return simulate(model, q, v, tt, c.ptr, o); });
           },
@@ -264,7 +265,7 @@ void expose_simulation(py::module_& m) {
            const py::object& options, const py::kwargs& kw) {
           const char* fn = "simulate_prescribed";
           const SimulationOptions o = options_from(options, kw, fn);
-          const VectorXd x = VectorArg(x0, "x0", fn).map(), xd = VectorArg(xd0, "xd0", fn).map();
+          const VectorXd x = VectorArg(x0, "q0", fn).sized(sm.nx()).map(), xd = VectorArg(xd0, "v0", fn).sized(sm.nx()).map();
           const VectorXd tt = VectorArg(t, "t", fn).map();
           py::gil_scoped_release release;
           return simulate_prescribed(sm, motion, x, xd, tt, o);

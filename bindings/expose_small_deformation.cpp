@@ -93,7 +93,10 @@ void expose_small_deformation(py::module_& m) {
   const StaticDeflectionOptions defaults;
   m.def("static_deflection",
         [](const SmallDeformationModel& s, const Array& q, const std::string& method, double tol, int max_iter,
-           const py::object& frame, const py::object&) {
+           const py::object& frame, const OptionalArray& wrench) {
+          if (!wrench.is_none())
+            throw ArgumentError("static_deflection: the small-deformation model takes no external wrench (wrench "
+                                "must be None; the exact CompliantModel takes one)");
           StaticDeflectionOptions o;
           o.method = static_deflection_method_from_string(method);
           o.tolerance = tol;

@@ -443,7 +443,7 @@ def test_graph_and_builder_errors():
         m.add_link("l", -1.0, [0, 0, 0], np.eye(3))
     with pytest.raises(flexdyn.ModelError, match="triangle"):
         m.add_link("l", 1.0, [0, 0, 0], np.diag([1.0, 1.0, 5.0]))
-    with pytest.raises(flexdyn.ArgumentError, match="inertia must be 3x3"):
+    with pytest.raises(flexdyn.ArgumentError, match=r"inertia must have shape \(3, 3\), got \(2, 2\)"):
         m.add_link("l", 1.0, [0, 0, 0], np.eye(2))
     link = m.add_link("l", 1.0, [0, 0, 0], np.eye(3))
     p = params(1.0, 0.0, 1.0, 0.0, "passive")
@@ -473,9 +473,9 @@ def test_wrong_sizes_raise_argument_errors(four_bar, rigid):
         fd.closed_link_dynamics(seed, fd.ClosedLinkData(seed), x, np.zeros(3))
     with pytest.raises(flexdyn.ArgumentError, match="data was not created for this model"):
         fd.closed_link_dynamics(four_bar, fd.ClosedLinkData(seed), x, [0.0])
-    with pytest.raises(flexdyn.ArgumentError, match=r"ClosedLinkState.r must have 4 entries"):
+    with pytest.raises(flexdyn.ArgumentError, match=r"ClosedLinkState.r: r must have shape \(4, 3\), got \(3, 3\)"):
         x.r = [np.zeros(3)] * 3
-    with pytest.raises(flexdyn.ArgumentError, match="entry 1 has size 2, expected 3"):
+    with pytest.raises(flexdyn.ArgumentError, match="ClosedLinkState.v: v is not an array of numbers.*inhomogeneous"):
         x.v = [np.zeros(3), np.zeros(2), np.zeros(3), np.zeros(3)]
     with pytest.raises(flexdyn.ArgumentError, match="entry 2 is not a rotation"):
         x.R = [np.eye(3), np.eye(3), 2 * np.eye(3), np.eye(3)]
@@ -519,7 +519,7 @@ def test_simulation_errors(four_bar, rigid):
         fd.simulate(four_bar, x0, t, lambda time, q, v: 1 / 0)
     with pytest.raises(flexdyn.ArgumentError, match="controller"):
         fd.simulate(four_bar, x0, t, 42)
-    with pytest.raises(flexdyn.ArgumentError, match="q and v have sizes 3 and 19, expected 22 and 19"):
+    with pytest.raises(flexdyn.ArgumentError, match="simulate: q0 has size 3, expected 22"):
         fd.simulate(four_bar, np.zeros(3), np.zeros(19), t)
     with pytest.raises(flexdyn.ArgumentError, match="unknown integration method"):
         fd.simulate(four_bar, x0, t, method="euler")
