@@ -188,9 +188,12 @@ class UrdfBuilder {
         stack.push_back(Parent{c->get(), joint, frame, placement});
     };
     push_children(root, root_joint, root_frame, SE3());
+    std::set<const urdf::Link*> seen{&root};
     while (!stack.empty()) {
       const Parent p = stack.back();
       stack.pop_back();
+      if (!seen.insert(p.link).second)  // the XML check refuses two parents; this guards the walk itself
+        fail_link(p.link->name, "is reached twice from the root link: the joints form a cycle");
       SE3 placement;
       const auto [joint, frame] = add_link(model, *p.link, p.joint, p.frame, p.link_placement, placement);
       push_children(*p.link, joint, frame, placement);
@@ -415,8 +418,19 @@ XmlLines check_xml(const std::string& xml, const std::string& source) {
   XmlLines lines;
   for (const TiXmlElement* e = robot->FirstChildElement("link"); e; e = e->NextSiblingElement("link"))
     if (const char* n = e->Attribute("name")) lines.link[n] = e->Row();
-  for (const TiXmlElement* e = robot->FirstChildElement("joint"); e; e = e->NextSiblingElement("joint"))
-    if (const char* n = e->Attribute("name")) lines.joint[n] = e->Row();
+  std::map<std::string, std::pair<std::string, int>> parent_joint;  // child link -> its joint and line
+  for (const TiXmlElement* e = robot->FirstChildElement("joint"); e; e = e->NextSiblingElement("joint")) {
+    const char* n = e->Attribute("name");
+    if (n) lines.joint[n] = e->Row();
+    const TiXmlElement* child = e->FirstChildElement("child");
+    const char* c = child ? child->Attribute("link") : nullptr;
+    if (!n || !c) continue;  // urdfdom names what is missing
+    const auto [it, first] = parent_joint.emplace(c, std::make_pair(std::string(n), e->Row()));
+    if (!first)  // urdfdom would link the child twice: a cycle its tree walk never leaves
+      throw UrdfError(source + ":" + std::to_string(e->Row()) + ": joint '" + n + "': link '" + c +
+                      "' is already the child of joint '" + it->second.first + "' (line " +
+                      std::to_string(it->second.second) + "); a URDF is a tree, each link has one parent joint");
+  }
   return lines;
 }
 

@@ -149,6 +149,15 @@ const ClosedLinkDataTpl<S>& closed_link_dynamics(const ClosedLinkModel& m, Close
     out.w_dot[i] = body.inertia_inverse.template cast<S>() *
                    Vector3<S>(out.moment[i] - w.cross(body.inertia.template cast<S>() * w));
   }
+  // finite inputs can still overflow (see algorithm/check.hpp): an error, never an inf or NaN
+  bool finite = true;
+  for (std::size_t i = 1; i < out.v_dot.size(); ++i)
+    for (int k = 0; k < 3; ++k)
+      finite = finite && std::isfinite(value_of(out.v_dot[i][k])) && std::isfinite(value_of(out.w_dot[i][k]));
+  for (Eigen::Index k = 0; k < out.theta_ddot.size(); ++k) finite = finite && std::isfinite(value_of(out.theta_ddot[k]));
+  if (!finite)
+    throw ArgumentError("closed_link_dynamics: the accelerations have non-finite entries although the state is "
+                        "finite: it is too large for double precision");
   return out;
 }
 

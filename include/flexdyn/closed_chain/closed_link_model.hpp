@@ -27,8 +27,8 @@
 
 #include "flexdyn/compliance/joint_compliance.hpp"
 #include "flexdyn/exception.hpp"
+#include "flexdyn/model/magnitudes.hpp"
 #include "flexdyn/spatial/direction.hpp"
-#include "flexdyn/spatial/inertia.hpp"
 #include "flexdyn/spatial/se3.hpp"
 #include "flexdyn/spatial/sparse_constant.hpp"
 
@@ -99,6 +99,13 @@ class ClosedLinkModel {
       throw ModelError(os.str());
     }
     if (!com.allFinite()) throw ModelError("link '" + link_name + "': centre of mass has non-finite entries");
+    detail::check_at_most(mass, kMaxMass, "link '" + link_name + "'", "mass", "kg");
+    for (int k = 0; k < 3; ++k) {
+      detail::check_at_most(com[k], kMaxLength, "link '" + link_name + "'", "centre-of-mass coordinate", "m");
+      for (int l = 0; l < 3; ++l)
+        detail::check_at_most(I_c(k, l), kMaxInertia, "link '" + link_name + "'", "rotational inertia entry",
+                              "kg m^2");
+    }
     check_spd_inertia(I_c, link_name);
     links.push_back({link_name, mass, I_c, I_c.inverse()});
     com_.push_back(com);
@@ -119,6 +126,10 @@ class ClosedLinkModel {
       throw ModelError("joint '" + joint_name + "': link index out of range (ir = " + std::to_string(ir) +
                        ", it = " + std::to_string(it) + ", the model has links 0.." + std::to_string(L) + ")");
     if (ir == it) throw ModelError("joint '" + joint_name + "': joins link " + std::to_string(ir) + " to itself");
+    for (int k = 0; k < 3; ++k) {
+      detail::check_at_most(placement_ir.p[k], kMaxLength, "joint '" + joint_name + "'", "placement coordinate", "m");
+      detail::check_at_most(placement_it.p[k], kMaxLength, "joint '" + joint_name + "'", "placement coordinate", "m");
+    }
     if (it == 0) throw ModelError("joint '" + joint_name + "': the base (link 0) can only be the ir side");
     Eigen::Vector3d unit;
     if (!unit_direction(axis, unit))

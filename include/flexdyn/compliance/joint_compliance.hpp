@@ -8,6 +8,7 @@
 #include <string>
 
 #include "flexdyn/exception.hpp"
+#include "flexdyn/model/magnitudes.hpp"
 #include "flexdyn/spatial/types.hpp"
 
 namespace flexdyn {
@@ -85,6 +86,19 @@ struct CompliantJointParams {
     }
     if (!(rotor_damping >= 0))
       throw ModelError("joint '" + joint + "': rotor damping must be >= 0, got " + std::to_string(rotor_damping));
+    // magnitudes double precision carries through the dynamics (model/magnitudes.hpp)
+    const std::string where = "joint '" + joint + "'";
+    for (int k = 0; k < 3; ++k)
+      for (int l = 0; l < 3; ++l) {
+        detail::check_at_most(K_t(k, l), kMaxStiffness, where, "translational stiffness entry", "N/m");
+        detail::check_at_most(K_r(k, l), kMaxStiffness, where, "rotational stiffness entry", "N m/rad");
+        detail::check_at_most(B_t(k, l), kMaxStiffness, where, "translational damping entry", "N s/m");
+        detail::check_at_most(B_r(k, l), kMaxStiffness, where, "rotational damping entry", "N m s/rad");
+        detail::check_at_most(rotor_inertia(k, l), kMaxInertia, where, "rotor inertia entry", "kg m^2");
+      }
+    detail::check_at_most(rotor_damping, kMaxStiffness, where, "rotor damping", "N m s/rad");
+    detail::check_at_most(gear_ratio, kMaxGearRatio, where, "gear ratio", "");
+    detail::check_at_most(hertz_stiffness, kMaxStiffness, where, "Hertz stiffness", "(SI)");
   }
 
   /// Direct-drive and passive joints turn freely about `axis`: the rotational stiffness and damping

@@ -14,6 +14,7 @@
 #include "flexdyn/exception.hpp"
 #include "flexdyn/model/frame.hpp"
 #include "flexdyn/model/joint.hpp"
+#include "flexdyn/model/magnitudes.hpp"
 #include "flexdyn/spatial/direction.hpp"
 #include "flexdyn/spatial/inertia.hpp"
 
@@ -73,6 +74,9 @@ struct ModelTpl {
       for (int l = 0; l < 3; ++l)
         if (!std::isfinite(value_of(placement.R(k, l))) || !std::isfinite(value_of(placement.p[k])))
           throw ModelError("add_joint('" + joint_name + "'): placement has non-finite entries");
+    for (int k = 0; k < 3; ++k)
+      detail::check_at_most(value_of(placement.p[k]), kMaxLength, "add_joint('" + joint_name + "')",
+                            "placement coordinate", "m");
     JointModelTpl<S> j = joint_in;
     if (j.type != JointType::FreeFlyer) {
       Vector3<S> unit;
@@ -119,6 +123,15 @@ struct ModelTpl {
     if (value_of(body.mass) < 0)
       throw ModelError("append_body: negative mass " + std::to_string(value_of(body.mass)) +
                        " on joint '" + names[joint] + "'");
+    const std::string where = "append_body: the body on joint '" + names[joint] + "'";
+    detail::check_at_most(value_of(body.mass), kMaxMass, where, "has mass", "kg");
+    for (int k = 0; k < 3; ++k) {
+      detail::check_at_most(value_of(body.com[k]), kMaxLength, where, "has a centre-of-mass coordinate", "m");
+      detail::check_at_most(value_of(placement.p[k]), kMaxLength, where, "is placed at a coordinate", "m");
+      for (int l = 0; l < 3; ++l)
+        detail::check_at_most(value_of(body.I_c(k, l)), kMaxInertia, where, "has a rotational inertia entry",
+                              "kg m^2");
+    }
     double inertia_scale = 0;
     for (int k = 0; k < 3; ++k)
       for (int l = 0; l < 3; ++l) inertia_scale = std::max(inertia_scale, std::abs(value_of(body.I_c(k, l))));
@@ -138,6 +151,9 @@ struct ModelTpl {
   /// Adds a frame; returns its index.
   int add_frame(const FrameTpl<S>& f) {
     check_joint_index(f.parent_joint, "add_frame('" + f.name + "')");
+    for (int k = 0; k < 3; ++k)
+      detail::check_at_most(value_of(f.placement.p[k]), kMaxLength, "add_frame('" + f.name + "')",
+                            "placement coordinate", "m");
     for (int k = 0; k < 3; ++k)
       for (int l = 0; l < 3; ++l)
         if (!std::isfinite(value_of(f.placement.R(k, l))) || !std::isfinite(value_of(f.placement.p[k])))

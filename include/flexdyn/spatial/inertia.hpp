@@ -9,12 +9,6 @@
 
 namespace flexdyn {
 
-/// The smallest positive mass (kg) and rotational-inertia scale (kg m^2) a model accepts: the
-/// algorithms divide by masses and by articulated inertias built from them, and values far below
-/// any physical body (subnormal ones above all) make those reciprocals overflow. Zero stays
-/// allowed (a massless link).
-constexpr double kMinPositiveInertia = 1e-30;
-
 template <typename S>
 struct InertiaTpl {
   S mass = S(0);
