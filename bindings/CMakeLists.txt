@@ -29,14 +29,15 @@ if(SKBUILD)
 else()
   set(_fd_stub_dir ${PROJECT_BINARY_DIR}/python/flexdyn)
 endif()
-if(_fd_no_stubgen EQUAL 0)
+# (not in a sanitized build: its module imports only with the sanitizer runtime preloaded)
+if(_fd_no_stubgen EQUAL 0 AND NOT FLEXDYN_SANITIZE)
   add_custom_command(TARGET _core POST_BUILD
     COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=$<TARGET_FILE_DIR:_core>
             "${Python_EXECUTABLE}" -m pybind11_stubgen _core -o ${_fd_stub_dir} --numpy-array-remove-parameters
             --ignore-invalid-expressions ".*" --exit-code
     COMMENT "flexdyn: type stubs _core.pyi (pybind11-stubgen)" VERBATIM)
   set(FLEXDYN_STUBS ${_fd_stub_dir}/_core.pyi)
-else()
+elseif(NOT FLEXDYN_SANITIZE)
   message(WARNING "flexdyn: pybind11-stubgen not found (pip install pybind11-stubgen): no type stubs")
 endif()
 if(SKBUILD)
