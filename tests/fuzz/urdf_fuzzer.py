@@ -480,8 +480,14 @@ def _fresh(name, root):
     return ET.fromstring(_SEED_BYTES[name])
 
 
-def generate(seed, index, max_depth=100_000, max_links=100_000):
-    """Input `index` of the run `seed`: (bytes, description). Deterministic."""
+HEAVY = 0.01  # weight of the deep-nesting and long-chain mutations (23 for the other text mutations)
+
+
+def generate(seed, index, max_depth=100_000, max_links=100_000, heavy=None):
+    """Input `index` of the run `seed`: (bytes, description). Deterministic given the arguments.
+    heavy: the weight of deep nesting and long chains (default HEAVY: about 2 in 10,000 inputs
+    each; the short run uses 0.15, about 1 in 200)."""
+    heavy = HEAVY if heavy is None else heavy
     rng = random.Random(f"flexdyn-urdf-fuzz:{seed}:{index}")
     name, root = rng.choice(seeds())
     root = _fresh(name, root)
@@ -503,7 +509,7 @@ def generate(seed, index, max_depth=100_000, max_links=100_000):
     if rng.random() < 0.7:
         data = b'<?xml version="1.0"?>\n' + data
     text_ops = ((t_bitflip, 6), (t_byteset, 4), (t_truncate, 4), (t_bad_utf8, 5), (t_oddity, 4),
-                (lambda r, d: t_deep_nest(r, d, max_depth), 0.15), (lambda r, d: t_long_chain(r, d, max_links), 0.15))
+                (lambda r, d: t_deep_nest(r, d, max_depth), heavy), (lambda r, d: t_long_chain(r, d, max_links), heavy))
     ttotal = sum(w for _, w in text_ops)
     for _ in range(n_ops - n_tree):
         x = rng.uniform(0, ttotal)
@@ -555,12 +561,12 @@ def _finite(x):
 
 
 class Worker:
-    def __init__(self, fd, progress_path, max_depth, max_links, states):
+    def __init__(self, fd, progress_path, max_depth, max_links, states, heavy=None):
         import numpy as np
         import flexdyn
         self.np, self.fd = np, flexdyn
         self.out = os.fdopen(fd, "w", buffering=1)
-        self.max_depth, self.max_links, self.states = max_depth, max_links, states
+        self.max_depth, self.max_links, self.states, self.heavy = max_depth, max_links, states, heavy
         f = open(progress_path, "r+b")
         self.progress = mmap.mmap(f.fileno(), PROGRESS.size)
         self.seq = 0
@@ -694,7 +700,7 @@ class Worker:
         for line in sys.stdin:
             a, b, first = map(int, line.split())
             for i in range(a, b):
-                data, desc = generate(seed, i, self.max_depth, self.max_links)
+                data, desc = generate(seed, i, self.max_depth, self.max_links, self.heavy)
                 f = first if i == a else 0  # the loaders after one that crashed or hung on input a
                 res = self.run_one(i, data, desc["options"], f)
                 self.out.write(json.dumps([i, f, res]) + "\n")
@@ -705,7 +711,7 @@ def worker_main(args):
     # the protocol keeps the original stdout; whatever the engine prints goes to stderr
     fd = os.dup(1)
     os.dup2(2, 1)
-    Worker(fd, args.progress, args.max_depth, args.max_links, args.states).serve(args.seed)
+    Worker(fd, args.progress, args.max_depth, args.max_links, args.states, args.heavy).serve(args.seed)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -751,12 +757,16 @@ class Run:
         self.inputs_done = 0
         if args.resume and self.state_path.exists():
             st = json.loads(self.state_path.read_text())
-            self.args.seed, self.args.inputs = st["seed"], max(args.inputs or 0, st["inputs"])
+            # --inputs on a resumed run: the new total (counted from the run's first input)
+            self.args.seed, self.args.inputs = st["seed"], args.inputs or st["inputs"]
+            for k in ("max_depth", "max_links", "heavy", "states"):
+                setattr(self.args, k, st["generation"][k])
             self.start, self.counts, self.sigs = st["done_upto"], st["counts"], st["signatures"]
             self.elapsed0, self.inputs_done = st["elapsed"], st["done_upto"] - st["first"]
             self.first = st["first"]
         else:
             self.first = self.start = args.start
+        self.inputs_before = self.inputs_done  # done by the sessions this one resumes
         self.tmp = tempfile.TemporaryDirectory(prefix="flexdyn-fuzz-")
 
     # --- findings -------------------------------------------------------------------------
@@ -764,7 +774,8 @@ class Run:
         self.counts[LOADERS[loader]][cls] += 1
         if cls not in FINDINGS:
             return
-        gen = lambda: generate(self.args.seed, index, self.args.max_depth, self.args.max_links)  # noqa: E731
+        gen = lambda: generate(self.args.seed, index, self.args.max_depth, self.args.max_links,  # noqa: E731
+                               self.args.heavy)
         data = desc = None
         if cls in ("crash", "hang"):
             data, desc = gen()
@@ -779,7 +790,8 @@ class Run:
             d.mkdir(exist_ok=True)
             p = d / f"{index}.urdf"
             p.write_bytes(data)
-            info = {"seed": self.args.seed, "index": index, "loader": LOADERS[loader], "class": cls,
+            info = {"seed": self.args.seed, "index": index, "heavy": self.args.heavy,
+                    "max_depth": self.args.max_depth, "max_links": self.args.max_links, "loader": LOADERS[loader], "class": cls,
                     "stage": stage, "detail": detail, "signature": sig, "bytes": len(data), **desc,
                     "replay": f"python tests/fuzz/urdf_fuzzer.py --replay {p}"}
             if extra:
@@ -794,7 +806,8 @@ class Run:
         err = open(pathlib.Path(self.tmp.name) / f"stderr{k}", "w+b")
         cmd = [sys.executable, os.path.abspath(__file__), "--worker", "--seed", str(self.args.seed),
                "--progress", str(prog), "--max-depth", str(self.args.max_depth),
-               "--max-links", str(self.args.max_links), "--states", str(self.args.states)]
+               "--max-links", str(self.args.max_links), "--states", str(self.args.states),
+               "--heavy", str(self.args.heavy)]
 
         def limit():
             os.setsid()
@@ -938,7 +951,9 @@ class Run:
 
     # --- reporting ------------------------------------------------------------------------
     def save(self, contiguous, elapsed):
-        st = {"seed": self.args.seed, "first": self.first, "inputs": self.args.inputs, "done_upto": contiguous,
+        st = {"seed": self.args.seed, "generation": {k: getattr(self.args, k) for k in
+                                                     ("max_depth", "max_links", "heavy", "states")},
+              "first": self.first, "inputs": self.args.inputs, "done_upto": contiguous,
               "elapsed": self.elapsed0 + elapsed, "counts": self.counts, "signatures": self.sigs}
         tmp = self.state_path.with_suffix(".tmp")
         tmp.write_text(json.dumps(st, indent=1) + "\n")
@@ -946,10 +961,11 @@ class Run:
 
     def report(self, elapsed, end, contiguous, final=False):
         n = self.inputs_done
-        rate = n / elapsed if elapsed > 0 else 0.0
+        rate = (n - self.inputs_before) / elapsed if elapsed > 0 else 0.0
         left = end - contiguous
-        parts = [f"{'done' if final else 'progress'}: {n} inputs in {elapsed:.1f} s ({rate:.0f} inputs/s, "
-                 f"{3 * rate:.0f} loader calls/s), {left} left"]
+        before = f" ({self.inputs_before} before --resume)" if self.inputs_before else ""
+        parts = [f"{'done' if final else 'progress'}: {n} inputs{before}, {elapsed:.1f} s in this session "
+                 f"({rate:.0f} inputs/s, {3 * rate:.0f} loader calls/s), {left} left"]
         for l in LOADERS:
             c = self.counts[l]
             parts.append(f"  {l:9s} " + " ".join(f"{k}={c[k]}" for k in CLASSES if c[k]))
@@ -965,11 +981,11 @@ class Run:
 
 
 def run(inputs, seed=14, jobs=1, timeout=10.0, findings="fuzz-findings", start=0, chunk=100, keep=3,
-        max_depth=100_000, max_links=100_000, states=2, report_every=10.0, memory_limit_mb=None):
+        max_depth=100_000, max_links=100_000, states=2, report_every=10.0, memory_limit_mb=None, heavy=HEAVY):
     """Runs the fuzzer from Python (the pytest entry uses this); returns the summary dict."""
     args = argparse.Namespace(inputs=inputs, seed=seed, jobs=jobs, timeout=timeout, findings=findings, start=start,
                               chunk=chunk, keep=keep, max_depth=max_depth, max_links=max_links, states=states,
-                              report_every=report_every, resume=False,
+                              report_every=report_every, resume=False, heavy=heavy,
                               memory_limit_mb=default_memory_limit() if memory_limit_mb is None else memory_limit_mb)
     return Run(args).run()
 
@@ -1000,7 +1016,8 @@ def replay(path, loaders=LOADERS):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], formatter_class=argparse.RawTextHelpFormatter)
-    ap.add_argument("--inputs", type=int, default=20_000, help="number of inputs (default 20000)")
+    ap.add_argument("--inputs", type=int, default=None,
+                    help="number of inputs (default 20000; with --resume: the run's own number)")
     ap.add_argument("--seed", type=int, default=14)
     ap.add_argument("--start", type=int, default=0, help="index of the first input")
     ap.add_argument("--jobs", type=int, default=1, help="worker processes")
@@ -1011,6 +1028,8 @@ def main(argv=None):
     ap.add_argument("--max-depth", type=int, default=100_000, help="largest nesting depth generated")
     ap.add_argument("--max-links", type=int, default=100_000, help="longest chain generated")
     ap.add_argument("--states", type=int, default=2, help="random states per accepted model")
+    ap.add_argument("--heavy", type=float, default=HEAVY,
+                    help=f"weight of deep nesting and long chains (default {HEAVY}; the short run: 0.15)")
     ap.add_argument("--report-every", type=float, default=10.0, help="seconds between progress lines")
     ap.add_argument("--memory-limit-mb", type=int, default=None, help="address-space limit per worker (0: none)")
     ap.add_argument("--resume", action="store_true", help="continue the run recorded in FINDINGS/state.json")
@@ -1026,13 +1045,26 @@ def main(argv=None):
         replay(args.replay)
         return 0
     if args.show is not None:
-        data, desc = generate(args.seed, args.show, args.max_depth, args.max_links)
+        data, desc = generate(args.seed, args.show, args.max_depth, args.max_links, args.heavy)
         print(json.dumps(desc), file=sys.stderr)
         sys.stdout.buffer.write(data)
         return 0
     if args.memory_limit_mb is None:
         args.memory_limit_mb = default_memory_limit()
-    summary = Run(args).run()
+    if args.inputs is None and not args.resume:
+        args.inputs = 20_000
+
+    def stop(signum, frame):
+        raise KeyboardInterrupt
+
+    # Ctrl-C or a kill: save state.json and stop the workers (also when started in the background,
+    # where SIGINT is ignored)
+    signal.signal(signal.SIGINT, stop)
+    signal.signal(signal.SIGTERM, stop)
+    try:
+        summary = Run(args).run()
+    except KeyboardInterrupt:
+        return 130
     return 1 if args.fail_on_findings and summary["findings"] else 0
 
 

@@ -29,10 +29,11 @@ def test_short_fuzz_run_finds_nothing():
     fuzz = _fuzzer()
     out = os.environ.get("FLEXDYN_FUZZ_FINDINGS", str(REPO / "fuzz-findings" / "short"))
     shutil.rmtree(out, ignore_errors=True)  # the findings of this run only
-    # chains up to 30,000 links and nesting up to 60,000 levels: past the sizes that crashed the
-    # loaders (issue 14: 14,000 links, 40,000 levels), short of the 100,000 of the long run
+    # deep nesting and long chains 15x as often as in the long run (about 25 of the 3,000), chains up
+    # to 30,000 links and nesting up to 60,000 levels: past the sizes that crashed the loaders
+    # (issue 14: 14,000 links, 40,000 levels), short of the 100,000 of the long run
     summary = fuzz.run(INPUTS, seed=SEED, jobs=1, timeout=10.0, findings=out, report_every=1e9,
-                       max_links=30_000, max_depth=60_000)
+                       max_links=30_000, max_depth=60_000, heavy=0.15)
     assert summary["inputs"] == INPUTS
     # the seeds load: most inputs stay loadable, so the evaluations are exercised
     assert summary["counts"]["rigid"]["accepted"] > INPUTS // 4
