@@ -39,8 +39,9 @@ test-cpp: build
 	cd $(BUILD) && ctest -j$(JOBS) --output-on-failure
 
 # The sanitized build also builds the Python extension, for the short fuzz run (the interpreter is
-# not instrumented: the ASan runtime the library links is preloaded, and leaks are not checked
-# there, since CPython's own allocations at exit would be reported).
+# not instrumented: the ASan runtime the library links is preloaded, with libstdc++, without which
+# ASan's __cxa_throw interceptor finds no real __cxa_throw and aborts at the first exception; leaks
+# are not checked there, since CPython's own allocations at exit would be reported).
 test-asan: deps
 	cmake -S . -B $(ASAN_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-Og -g1" -DFLEXDYN_SANITIZE=ON \
 	  -DFLEXDYN_BUILD_BENCH=OFF -DFLEXDYN_BUILD_EXAMPLES=OFF -DFLEXDYN_BUILD_PYTHON=ON \
@@ -48,7 +49,7 @@ test-asan: deps
 	cmake --build $(ASAN_BUILD) -j$(JOBS)
 	cd $(ASAN_BUILD) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
 	  ctest -j$(JOBS) --output-on-failure
-	LD_PRELOAD="$$(ldd $(ASAN_BUILD)/libflexdyn.so | awk '/libasan/ {print $$3}')" \
+	LD_PRELOAD="$$(ldd $(ASAN_BUILD)/libflexdyn.so | awk '/libasan|libstdc\+\+/ {printf "%s ", $$3}')" \
 	  ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
 	  PYTHONPATH="$(abspath $(ASAN_BUILD))/python" $(PYTHON) tests/fuzz/urdf_fuzzer.py --inputs $(FUZZ_SHORT_INPUTS) \
 	  --seed 14 --jobs 1 --timeout 60 --findings fuzz-findings/asan --fail-on-findings
