@@ -13,7 +13,7 @@ FUZZ_INPUTS ?= 1000000
 FUZZ_JOBS ?= $(JOBS)
 FUZZ_FINDINGS ?= fuzz-findings/long
 FUZZ_ARGS ?=
-FUZZ_SHORT_INPUTS ?= 3000
+FUZZ_SHORT_INPUTS ?= 1000  # under the sanitizers (the Release run in pytest takes 3000)
 
 .PHONY: all deps build python run test test-cpp test-asan test-python bench fuzz clean
 

@@ -539,9 +539,16 @@ SINGULAR_WARNING = re.compile(r"forward dynamics \(aba\) is undefined there")
 JOINT_IN_ERROR = re.compile(r"about joint '([^']*)'")
 
 
+# the loader's warning that an inertia is physically inconsistent (docs/io.md): the mass matrix is
+# then checked at two configurations only, and may be indefinite at others, where aba refuses
+INCONSISTENT_WARNING = re.compile(r"not positive semi-definite|triangle inequality|zero mass but a rotational")
+
+
 def warned_about(warnings, error=None):
     """Whether the loader warned that forward dynamics is undefined, about the joint that `error`
-    (an exception from aba) names when it names one."""
+    (an exception from aba) names when it names one, or that an inertia is inconsistent."""
+    if any(INCONSISTENT_WARNING.search(w) for w in warnings):
+        return True
     hits = [w for w in warnings if SINGULAR_WARNING.search(w)]
     m = JOINT_IN_ERROR.search(str(error)) if error is not None else None
     if m:
