@@ -30,6 +30,18 @@ void expose_model(py::module_& m) {
   limits("effort_limit", &Model::effort_limit, false, "per coordinate of v (inf: none)");
   limits("damping", &Model::damping, false, "URDF <dynamics damping>, per coordinate of v");
   limits("friction", &Model::friction, false, "URDF <dynamics friction>, per coordinate of v");
+  model.def_property("armature", [](const Model& mo) { return to_array(mo.armature); },
+      [](Model& mo, const Array& x) {
+        const VectorArg val(x, "armature", "Model.armature");
+        val.sized(mo.nv);
+        for (Eigen::Index k = 0; k < val.size(); ++k)
+          if (val.map()[k] < 0)
+            throw ArgumentError("Model.armature: entry " + std::to_string(k) + " is " + std::to_string(val.map()[k]) +
+                                "; a reflected rotor inertia must be >= 0");
+        mo.armature = val.map();
+      },
+      "per coordinate of v (default 0): a geared rotor's reflected inertia N^2 I_a, added to the diagonal of M "
+      "by crba, rnea (armature * a) and aba, as Pinocchio's model.armature");
   model
       .def(py::init<>())
       .def_readonly("nq", &Model::nq)

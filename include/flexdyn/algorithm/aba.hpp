@@ -1,6 +1,7 @@
 // Articulated-body forward dynamics (RBDA §7.3, Featherstone's FDab.m):
 // ddq = M(q)^{-1} (tau - C(q, v) v - g(q) + sum_i J_i^T fext_i), in O(n).
-// All quantities are expressed in the joint frames.
+// All quantities are expressed in the joint frames. The armature (model/model.hpp) enters
+// as D = S^T I^A S + diag(armature), as in Pinocchio.
 #pragma once
 #include "flexdyn/config.hpp"
 #include <Eigen/Cholesky>
@@ -87,26 +88,35 @@ inline void aba_backward_step(const ModelTpl<S>& model, DataTpl<S>& data, int i,
   }
   if constexpr (NV == 1) {
     U = matrix_times_subspace(jm, Ia);          // U = I^A S
-    const S D = joint_project(jm, Vector6<S>(U));  // D = S^T U
+    S D = joint_project(jm, Vector6<S>(U));     // D = S^T U (+ armature: the rotor's N^2 I_a)
+    double size = articulated_size(jm, Ia);
+    if (value_of(model.armature[iv]) != 0) {
+      D += model.armature[iv];
+      size += value_of(model.armature[iv]);
+    }
     // singular (or indefinite) articulated inertia: a named error instead of a division by ~0.
     // One comparison of doubles per joint (no operation of S, nothing allocated unless it throws).
-    const double size = articulated_size(jm, Ia);
     if (!(value_of(D) > kAbaSingularRatio * size))
       throw_singular_articulated_inertia(model.names[i], false, value_of(D), size);
     Dinv(0, 0) = S(1) / D;
     u[0] = tau[iv] - joint_project(jm, pa);     // u = tau - S^T p^A
   } else {
-    // A free flyer (S = 1): its body's absolute acceleration is (I^A)^-1 (tau - p^A), whatever the
-    // parent does. Keep the Cholesky factor of I^A (in the Dinv block) for the forward pass.
-    Eigen::LLT<Matrix6<S>> llt(Ia);
+    // A free flyer (S = 1): without armature its body's absolute acceleration is
+    // (I^A)^-1 (tau - p^A), whatever the parent does. Keep the Cholesky factor of
+    // D = I^A + diag(armature) (in the Dinv block) for the forward pass.
+    bool armature = false;
+    for (int k = 0; k < 6; ++k) armature = armature || value_of(model.armature[iv + k]) != 0;
+    Matrix6<S> Dfull = Ia;
+    if (armature) Dfull.diagonal() += model.armature.template segment<6>(iv);
+    Eigen::LLT<Matrix6<S>> llt(Dfull);
     if (llt.info() != Eigen::Success) {
       constexpr double nan = std::numeric_limits<double>::quiet_NaN();
       throw_singular_articulated_inertia(model.names[i], true, nan, nan);
     }
     // pivots L_kk^2 (Schur complements) against the trace of their block (linear or angular): doubles only
     const Matrix6<S>& L = llt.matrixLLT();
-    const double size[2] = {value_of(Ia(0, 0)) + value_of(Ia(1, 1)) + value_of(Ia(2, 2)),
-                            value_of(Ia(3, 3)) + value_of(Ia(4, 4)) + value_of(Ia(5, 5))};
+    const double size[2] = {value_of(Dfull(0, 0)) + value_of(Dfull(1, 1)) + value_of(Dfull(2, 2)),
+                            value_of(Dfull(3, 3)) + value_of(Dfull(4, 4)) + value_of(Dfull(5, 5))};
     for (int k = 0; k < 6; ++k) {
       const double l = value_of(L(k, k));
       if (!(l * l > kAbaSingularRatio * size[k / 3]))
@@ -114,10 +124,21 @@ inline void aba_backward_step(const ModelTpl<S>& model, DataTpl<S>& data, int i,
     }
     data.Dinv.template block<6, 6>(iv, 0) = llt.matrixL();
     data.u.template segment<6>(iv) = tau.template segment<6>(iv) - pa;
-    // It transmits no inertia: I^a = I^A - I^A (I^A)^-1 I^A = 0 and p^a = p^A + u = tau,
-    // so the parent only receives the joint's wrench (a free body, as in the seed's Fig 8.2).
     const int p = model.parents[i];
-    if (p > 0) data.pA[p] += data.liMi[i].act_force(Vector6<S>(tau.template segment<6>(iv)));
+    if (!armature) {
+      // It transmits no inertia: I^a = I^A - I^A (I^A)^-1 I^A = 0 and p^a = p^A + u = tau,
+      // so the parent only receives the joint's wrench (a free body, as in the seed's Fig 8.2).
+      if (p > 0) data.pA[p] += data.liMi[i].act_force(Vector6<S>(tau.template segment<6>(iv)));
+      return;
+    }
+    if (p == 0) return;
+    // with armature the general step with U = I^A: I^a = I^A - I^A D^-1 I^A, p^a = p^A + I^a c + I^A D^-1 u
+    const Matrix6<S> DinvIa = llt.solve(Ia);
+    const Matrix6<S> Ia_child = Ia - Ia * DinvIa;
+    const Vector6<S> pa_child =
+        pa + Ia_child * data.c[i] + DinvIa.transpose() * Vector6<S>(data.u.template segment<6>(iv));
+    data.Yaba[p] += transform_inertia_matrix(data.liMi[i], Ia_child);
+    data.pA[p] += data.liMi[i].act_force(pa_child);
     return;
   }
   data.U.template middleCols<NV>(iv) = U;
@@ -140,14 +161,27 @@ inline void aba_forward_step(const ModelTpl<S>& model, DataTpl<S>& data, int i,
   const int iv = jm.idx_v;
   const Vector6<S> a_prime =
       data.liMi[i].act_inv_motion(data.a_gf[model.parents[i]]) + data.c[i];
-  if (prescribed_qdd) {  // hybrid dynamics: a_i from the given qdd, tau_i = S^T (I^A a_i + p^A)
+  if (prescribed_qdd) {  // hybrid dynamics: a_i from the given qdd, tau_i = S^T (I^A a_i + p^A) + armature qdd
     data.ddq.template segment<NV>(iv) = prescribed_qdd->template segment<NV>(iv);
     data.a_gf[i] = a_prime + joint_motion(jm, data.ddq);
     joint_project(jm, Vector6<S>(data.Yaba[i] * data.a_gf[i] + data.pA[i]), data.tau);
+    for (int k = iv; k < iv + NV; ++k)
+      if (value_of(model.armature[k]) != 0) data.tau[k] += model.armature[k] * data.ddq[k];
     return;
   }
-  if constexpr (NV == 6) {  // a_i = (I^A)^-1 u by two triangular solves, qdd = a_i - a'
-    const Matrix6<S> L = data.Dinv.template block<6, 6>(iv, 0);
+  if constexpr (NV == 6) {
+    const Matrix6<S> L = data.Dinv.template block<6, 6>(iv, 0);  // Cholesky factor of D = I^A + diag(armature)
+    bool armature = false;
+    for (int k = 0; k < 6; ++k) armature = armature || value_of(model.armature[iv + k]) != 0;
+    if (armature) {  // qdd = D^-1 (u - I^A a'), a_i = a' + qdd
+      Vector6<S> qdd = L.template triangularView<Eigen::Lower>().solve(
+          Vector6<S>(data.u.template segment<6>(iv) - data.Yaba[i] * a_prime));
+      L.transpose().template triangularView<Eigen::Upper>().solveInPlace(qdd);
+      data.ddq.template segment<6>(iv) = qdd;
+      data.a_gf[i] = a_prime + qdd;
+      return;
+    }
+    // a_i = (I^A)^-1 u by two triangular solves, qdd = a_i - a'
     Vector6<S> a_i = L.template triangularView<Eigen::Lower>().solve(Vector6<S>(data.u.template segment<6>(iv)));
     L.transpose().template triangularView<Eigen::Upper>().solveInPlace(a_i);
     data.ddq.template segment<6>(iv) = a_i - a_prime;

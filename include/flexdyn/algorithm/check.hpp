@@ -33,11 +33,27 @@ inline void check_forces(const AlignedVector<Vector6<S>>& fext, const char* fn) 
                             "] is not finite");
 }
 
+/// The model's armature (model/model.hpp): one entry per coordinate of v, finite and >= 0. A
+/// plain-double comparison per dof (no operation of S).
+template <typename S>
+inline void check_armature(const ModelTpl<S>& model, const char* fn) {
+  if (model.armature.size() != model.nv)
+    throw ArgumentError(std::string(fn) + ": model.armature has size " + std::to_string(model.armature.size()) +
+                        ", expected nv = " + std::to_string(model.nv));
+  for (Eigen::Index k = 0; k < model.armature.size(); ++k) {
+    const double a = value_of(model.armature[k]);
+    if (!(a >= 0) || !std::isfinite(a))
+      throw ArgumentError(std::string(fn) + ": model.armature[" + std::to_string(k) + "] = " + std::to_string(a) +
+                          " must be finite and >= 0");
+  }
+}
+
 template <typename S>
 inline void check_data(const ModelTpl<S>& model, const DataTpl<S>& data, const char* fn) {
   if (!data.fits(model))
     throw ArgumentError(std::string(fn) +
                         ": data was not created for this model (use model.create_data() / Data(model))");
+  check_armature(model, fn);
 }
 
 }  // namespace detail

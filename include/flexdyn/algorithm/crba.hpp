@@ -1,5 +1,6 @@
 // Composite-rigid-body algorithm (RBDA §6.2, Featherstone's HandC.m):
-// the joint-space inertia matrix M(q), both triangles filled (data.M).
+// the joint-space inertia matrix M(q), both triangles filled (data.M), with the armature
+// (model/model.hpp) on its diagonal.
 #pragma once
 #include "flexdyn/config.hpp"
 #include "flexdyn/algorithm/check.hpp"
@@ -43,6 +44,9 @@ const MatrixX<S>& crba(const ModelTpl<S>& model, DataTpl<S>& data,
     data.Ycrb[p] += data.Ycrb[i].transformed(data.liMi[i]);
     data.liMi[i].act_force_columns(F);
   }
+  // the rotors' reflected inertia on the diagonal (only where it is non-zero)
+  for (int k = 0; k < model.nv; ++k)
+    if (value_of(model.armature[k]) != 0) data.M(k, k) += model.armature[k];
   // Mirror the upper triangle (rows of ancestors over their subtrees' columns).
   for (int c = 0; c < model.nv; ++c)
     for (int r = c + 1; r < model.nv; ++r) data.M(r, c) = data.M(c, r);

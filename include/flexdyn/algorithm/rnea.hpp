@@ -1,5 +1,6 @@
 // Recursive Newton-Euler inverse dynamics (RBDA §5.3, Featherstone's ID.m):
-// tau = M(q) a + C(q, v) v + g(q) - sum_i J_i^T fext_i.
+// tau = M(q) a + C(q, v) v + g(q) - sum_i J_i^T fext_i, with M including the armature
+// (model/model.hpp: tau_k += armature_k a_k).
 // Gravity enters as a base acceleration a_0 = -g.
 #pragma once
 #include "flexdyn/config.hpp"
@@ -40,10 +41,13 @@ const VectorX<S>& rnea_impl(const ModelTpl<S>& model, DataTpl<S>& data,
     data.f[i] = I * data.a_gf[i] + force_cross<S>(data.v[i], I * data.v[i]);
     if (fext) data.f[i] -= (*fext)[i];
   }
-  // Backward pass: project on the joints, accumulate into parents.
+  // Backward pass: project on the joints, accumulate into parents; the rotors' reflected
+  // inertia (armature) adds armature * a per dof (only where it is non-zero).
   for (int i = model.njoints - 1; i > 0; --i) {
     const auto& jm = model.joints[i];
     joint_project(jm, data.f[i], data.tau);
+    for (int k = jm.idx_v; k < jm.idx_v + jm.nv(); ++k)
+      if (value_of(model.armature[k]) != 0) data.tau[k] += model.armature[k] * a[k];
     const int p = model.parents[i];
     if (p > 0) data.f[p] += data.liMi[i].act_force(data.f[i]);
   }

@@ -43,6 +43,12 @@ struct ModelTpl {
   // Per-coordinate properties (URDF <limit> and <dynamics>), sizes nq or nv.
   VectorX<S> lower_position_limit, upper_position_limit;  // nq
   VectorX<S> velocity_limit, effort_limit, damping, friction;  // nv
+  /// Per coordinate of v (default 0): the reflected inertia of a geared rotor, N^2 I_a (kg m^2 for
+  /// a revolute dof, kg for a prismatic one), Pinocchio's `model.armature`. The algorithms add it
+  /// to the diagonal of M: crba M += diag(armature), rnea tau += armature .* a, aba
+  /// D = S^T I^A S + armature. A rotor that only spins about its own axis (no gyroscopic coupling
+  /// to the link carrying it) is exactly this term. Non-negative and finite (algorithm/check.hpp).
+  VectorX<S> armature;  // nv
 
   /// What the loader accepted but the user should read (e.g. physically inconsistent inertias
   /// in a URDF), one message per item, naming the file, line, link and values.
@@ -182,6 +188,7 @@ struct ModelTpl {
     m.effort_limit = effort_limit.template cast<T>();
     m.damping = damping.template cast<T>();
     m.friction = friction.template cast<T>();
+    m.armature = armature.template cast<T>();
     m.warnings = warnings;
     return m;
   }
@@ -207,6 +214,7 @@ struct ModelTpl {
     grow(effort_limit, j.nv(), inf);
     grow(damping, j.nv(), 0.0);
     grow(friction, j.nv(), 0.0);
+    grow(armature, j.nv(), 0.0);
   }
 };
 

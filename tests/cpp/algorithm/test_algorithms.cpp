@@ -326,3 +326,95 @@ TEST_CASE("aba names the joint where the mass matrix is singular, never a NaN", 
     CHECK(ddq[0] == Approx(1 / (mass * r * r / 2)));  // tau = 1, no velocity-product torque about the axis
   }
 }
+
+TEST_CASE("armature: a geared pendulum matches its closed form in crba, rnea and aba", "[armature][closed-form]") {
+  // a point-like link of mass m at distance l on a revolute joint about y, driven through a gear of
+  // ratio N by a rotor of inertia I_a: M = m l^2 + I_c + N^2 I_a, tau = M a - m g l cos q
+  const double m = 1.5, l = 0.4, Ic = 0.002, N = 30, Ia = 2e-5, g = 9.81;
+  Model model;
+  const int j = model.add_joint(0, JointModelTpl<double>::make(JointType::Revolute, Eigen::Vector3d::UnitY()), SE3(),
+                                "pendulum");
+  model.append_body(j, Inertia(m, Eigen::Vector3d(l, 0, 0), Ic * Eigen::Matrix3d::Identity()));
+  REQUIRE(model.armature.size() == 1);
+  CHECK(model.armature[0] == 0.0);
+  model.armature[0] = N * N * Ia;
+  Data data(model);
+  std::mt19937 rng(4);
+  for (int k = 0; k < 10; ++k) {
+    const Eigen::VectorXd q = random_vector(1, rng, 3.0), v = random_vector(1, rng, 2.0), a = random_vector(1, rng, 2.0);
+    const double M = m * l * l + Ic + N * N * Ia;
+    const double G = -g * m * l * std::cos(q[0]);  // rotation about +y turns +x towards -z
+    CHECK(crba(model, data, q)(0, 0) == Approx(M).epsilon(1e-13));
+    CHECK(rnea(model, data, q, v, a)[0] == Approx(M * a[0] + G).epsilon(1e-12));
+    CHECK(aba(model, data, q, v, Eigen::VectorXd::Constant(1, 0.7))[0] == Approx((0.7 - G) / M).epsilon(1e-12));
+    CHECK(nonlinear_effects(model, data, q, v)[0] == Approx(G).epsilon(1e-12));  // no armature term without a
+  }
+  // a rotor alone (a massless link) makes the joint regular for aba
+  Model rotor_only;
+  rotor_only.add_joint(0, JointModelTpl<double>::make(JointType::Revolute, Eigen::Vector3d::UnitZ()), SE3(), "r");
+  rotor_only.armature[0] = 0.5;
+  Data dr(rotor_only);
+  CHECK(aba(rotor_only, dr, Eigen::VectorXd::Zero(1), Eigen::VectorXd::Zero(1), Eigen::VectorXd::Ones(1))[0] ==
+        Approx(2.0));
+  // a negative, non-finite or wrongly sized armature is refused by every algorithm
+  Model bad = model;
+  bad.armature[0] = -1;
+  Data db(bad);
+  const Eigen::VectorXd z = Eigen::VectorXd::Zero(1);
+  CHECK_THROWS_WITH(rnea(bad, db, z, z, z), Catch::Contains("rnea: model.armature[0]") && Catch::Contains(">= 0"));
+  bad.armature[0] = std::numeric_limits<double>::quiet_NaN();
+  CHECK_THROWS_AS(crba(bad, db, z), ArgumentError);
+  bad.armature.resize(2);
+  bad.armature.setZero();
+  CHECK_THROWS_WITH(aba(bad, db, z, z, z), Catch::Contains("model.armature has size 2, expected nv = 1"));
+}
+
+TEST_CASE("armature: RNEA, ABA, CRBA and hybrid dynamics stay consistent, free flyers included", "[armature][rnea][aba][crba]") {
+  // random trees (fixed and floating) and a free flyer in the middle of a chain, all dofs with armature
+  std::vector<Model> models;
+  for (bool floating : {false, true})
+    for (unsigned seed = 1; seed <= 3; ++seed) models.push_back(random_tree(10, seed, floating));
+  {
+    Model m;
+    const Inertia body(1.2, Eigen::Vector3d(0.1, 0.05, -0.02), Eigen::Vector3d(0.02, 0.03, 0.04).asDiagonal());
+    const int a = m.add_joint(0, JointModelTpl<double>::make(JointType::Revolute, Eigen::Vector3d::UnitZ()), SE3(), "a");
+    m.append_body(a, body);
+    const SE3 off(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.3, 0, 0));
+    const int f = m.add_joint(a, JointModelTpl<double>::make(JointType::FreeFlyer, Eigen::Vector3d::UnitZ()), off, "f");
+    m.append_body(f, body);
+    const int b = m.add_joint(f, JointModelTpl<double>::make(JointType::Revolute, Eigen::Vector3d::UnitX()), off, "b");
+    m.append_body(b, body);
+    models.push_back(m);
+  }
+  for (Model& model : models) {
+    std::mt19937 rng(17);
+    Data plain(model);
+    for (int k = 0; k < model.nv; ++k) model.armature[k] = std::uniform_real_distribution<double>(0.01, 2.0)(rng);
+    Data data(model);
+    for (int trial = 0; trial < 5; ++trial) {
+      const Eigen::VectorXd q = random_configuration(model, rng);
+      const Eigen::VectorXd v = random_vector(model.nv, rng), a = random_vector(model.nv, rng);
+      const Eigen::VectorXd tau = rnea(model, data, q, v, a);
+      const Eigen::MatrixXd M = crba(model, data, q);
+      CHECK(max_abs(M - M.transpose()) == 0.0);
+      CHECK(max_abs(tau - (M * a + nonlinear_effects(model, data, q, v))) < 1e-9);
+      CHECK(max_abs(aba(model, data, q, v, tau) - a) < 1e-9);
+      // the armature is the whole difference from the same tree without it
+      Model without = model;
+      without.armature.setZero();
+      CHECK(max_abs(M - crba(without, plain, q) - Eigen::MatrixXd(model.armature.asDiagonal())) < 1e-12);
+      CHECK(max_abs(tau - rnea(without, plain, q, v, a) - model.armature.cwiseProduct(a)) < 1e-10);
+      // hybrid dynamics: every other joint prescribed
+      std::vector<bool> prescribed(static_cast<std::size_t>(model.njoints), false);
+      for (int i = 1; i < model.njoints; i += 2) prescribed[static_cast<std::size_t>(i)] = true;
+      Eigen::VectorXd tau_free = tau;
+      for (int i = 1; i < model.njoints; i += 2)
+        tau_free.segment(model.joints[i].idx_v, model.joints[i].nv()).setConstant(1e3);  // ignored
+      const Eigen::VectorXd ddq = hybrid_dynamics(model, data, q, v, tau_free, a, prescribed);
+      CHECK(max_abs(ddq - a) < 1e-9);
+      for (int i = 1; i < model.njoints; i += 2)
+        for (int c = model.joints[i].idx_v; c < model.joints[i].idx_v + model.joints[i].nv(); ++c)
+          CHECK(data.tau[c] == Approx(tau[c]).margin(1e-9));
+    }
+  }
+}

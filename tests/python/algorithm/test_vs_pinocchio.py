@@ -103,3 +103,49 @@ def test_external_forces_match_pinocchio(pin, robots):
         fext = [pin.Force(F[i]) for i in range(fm.njoints)]
         close(flexdyn.rnea(fm, fd, q, v, a, F), pin.rnea(pm, pd, q, v, a, fext), "rnea fext")
         close(flexdyn.aba(fm, fd, q, v, a, F), pin.aba(pm, pd, q, v, a, fext), "aba fext")
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_armature_matches_pinocchio(pin, seed):
+    """A geared rotor's reflected inertia (Model.armature, Pinocchio's model.armature) in rnea, aba,
+    crba and the batched calls, on random trees with and without a free flyer (armature on its six
+    dofs too)."""
+    rng = np.random.default_rng(100 + seed)
+    floating = bool(seed % 2)
+    xml = random_tree_urdf(rng, n_links=int(rng.integers(3, 12)))
+    fm = flexdyn.load_urdf_string(xml, floating_base=floating)
+    fd = fm.create_data()
+    pm = pin_model(pin, xml, floating)
+    pd = pm.createData()
+    np.testing.assert_array_equal(fm.armature, np.zeros(fm.nv))  # none unless set
+    armature = rng.uniform(0.05, 3.0, fm.nv)
+    fm.armature = armature
+    pm.armature = armature
+    qs, vs, as_ = [], [], []
+    for k in range(20):
+        q = flexdyn.random_configuration(fm, seed * 1000 + k)
+        v, a, tau = rng.uniform(-2, 2, fm.nv), rng.uniform(-2, 2, fm.nv), rng.uniform(-5, 5, fm.nv)
+        close(flexdyn.rnea(fm, fd, q, v, a), pin.rnea(pm, pd, q, v, a), f"rnea with armature, state {k}")
+        close(flexdyn.aba(fm, fd, q, v, tau), pin.aba(pm, pd, q, v, tau), f"aba with armature, state {k}")
+        Mp = pin.crba(pm, pd, q)
+        close(flexdyn.crba(fm, fd, q), np.triu(Mp) + np.triu(Mp, 1).T, f"crba with armature, state {k}")
+        qs.append(q), vs.append(v), as_.append(a)
+    Q, V, A = np.array(qs), np.array(vs), np.array(as_)
+    close(flexdyn.rnea_batch(fm, fd, Q, V, A, threads=2), [pin.rnea(pm, pd, *x) for x in zip(Q, V, A)],
+          "rnea_batch with armature")
+    # the armature is exactly the difference on the diagonal of M
+    fm0 = flexdyn.load_urdf_string(xml, floating_base=floating)
+    M0 = flexdyn.crba(fm0, fm0.create_data(), Q[0])
+    close(flexdyn.crba(fm, fd, Q[0]) - M0, np.diag(armature), "crba armature difference")
+
+
+def test_armature_setter_checks_its_argument():
+    fm = flexdyn.load_urdf(flexdyn.models_dir() / "planar_2r.urdf")
+    with pytest.raises(flexdyn.ArgumentError, match="armature"):
+        fm.armature = np.ones(3)
+    with pytest.raises(flexdyn.ArgumentError, match=">= 0"):
+        fm.armature = np.array([0.1, -0.1])
+    with pytest.raises(flexdyn.ArgumentError, match="armature"):
+        fm.armature = np.array([0.1, np.nan])
+    fm.armature = [0.5, 0.25]
+    np.testing.assert_array_equal(fm.armature, [0.5, 0.25])
