@@ -54,6 +54,9 @@ void expose_rigid_loop(py::module_& m) {
                              "per graph link: the tree frame at its centre of mass")
       .def_property_readonly("frame", [](const RigidLoopModel& r) { return r.frame; },
                              "per graph frame (graph.frames): its tree frame")
+      .def_property_readonly("rotor_damping", [](const RigidLoopModel& r) { return to_array(r.rotor_damping); },
+          "per tree dof: N^2 c of a gear joint's rotor (viscous torque -N^2 c q_dot), else 0; the rotors' reflected "
+          "inertia N^2 I_a is tree.armature")
       .def_property_readonly("nq", &RigidLoopModel::nq, "size of q (the tree's)")
       .def_property_readonly("nv", &RigidLoopModel::nv, "size of v")
       .def_property_readonly("nu", &RigidLoopModel::nu, "size of u: generalized forces on the tree coordinates (nv)")

@@ -70,7 +70,8 @@ DynamicManipulability dynamic_manipulability(const RigidLoopModel& m, RigidLoopD
   const Eigen::MatrixXd J = task_jacobian(m.tree, d.tree, q, frame, task);
   const Eigen::MatrixXd Ja = J * G;
   const Eigen::MatrixXd M = crba(m.tree, d.tree, q);
-  const Eigen::VectorXd h = nonlinear_effects(m.tree, d.tree, q, v);
+  // bias forces with the rotors' damping (their reflected inertia is in M: the tree's armature)
+  const Eigen::VectorXd h = nonlinear_effects(m.tree, d.tree, q, v) + m.rotor_damping.cwiseProduct(v);
   const Eigen::VectorXd gv =
       assemble_acceleration(m, d, q, v, Eigen::VectorXd::Zero(static_cast<Eigen::Index>(m.actuated.size())));
   Matrix6X<double> a6(6, 1);

@@ -22,7 +22,7 @@ const Eigen::VectorXd& constrained_forward_dynamics(const RigidLoopModel& m, Rig
   const Eigen::MatrixXd M = crba(m.tree, d.tree, q);
   const Eigen::VectorXd h = nonlinear_effects(m.tree, d.tree, q, v);
   const Eigen::LLT<Eigen::MatrixXd> llt(M);
-  const Eigen::VectorXd a0 = llt.solve(tau - h);
+  const Eigen::VectorXd a0 = llt.solve(tau - h - m.rotor_damping.cwiseProduct(v));
   d.rank = 0;
   d.lambda.setZero(m.nc());
   if (m.nc() == 0) {
@@ -53,7 +53,7 @@ const Eigen::VectorXd& loop_inverse_dynamics(const RigidLoopModel& m, RigidLoopD
   d.q = assemble(m, d, q0, opt).q;
   d.v = assemble_velocity(m, d, d.q, v_a, opt);
   d.ddq = assemble_acceleration(m, d, d.q, d.v, a_a, opt);
-  const Eigen::VectorXd tau = rnea(m.tree, d.tree, d.q, d.v, d.ddq);
+  const Eigen::VectorXd tau = rnea(m.tree, d.tree, d.q, d.v, d.ddq) + m.rotor_damping.cwiseProduct(d.v);
   const Eigen::MatrixXd& J = loop_jacobian(m, d, d.q);
   // passive rows: 0 = tau_p - J_p^T lambda; actuated rows: u = tau_a - J_a^T lambda
   const Eigen::MatrixXd Jp = columns(J, m.passive);

@@ -69,6 +69,7 @@ RigidLoopModel::RigidLoopModel(const ClosedLinkModel& g) : graph(g) {
       grew = true;
     }
   }
+  rotor_damping = Eigen::VectorXd::Zero(tree.nv);
   com_frame.assign(static_cast<std::size_t>(L + 1), 0);
   for (int i = 1; i <= L; ++i) {
     FrameTpl<double> f;
@@ -91,7 +92,16 @@ RigidLoopModel::RigidLoopModel(const ClosedLinkModel& g) : graph(g) {
   for (int j = 0; j < NJ; ++j) {
     const ClosedLinkJoint& jt = g.joints[j];
     if (tree_joint[j] >= 0) {
-      (jt.params.drive != DriveType::Passive ? actuated : passive).push_back(tree.joints[tree_joint[j]].idx_v);
+      const int iv = tree.joints[tree_joint[j]].idx_v;
+      (jt.params.drive != DriveType::Passive ? actuated : passive).push_back(iv);
+      // the rotor of a gear joint: in the compliant model its kinetic energy is 1/2 I_a theta_dot^2
+      // (no coupling to the link carrying it, closed_chain/closed_link_dynamics.hpp); with
+      // theta = N q that is the tree's armature N^2 I_a
+      if (jt.params.drive == DriveType::Gear) {
+        const double N = jt.params.gear_ratio;
+        tree.armature[iv] = N * N * jt.axis.dot(jt.params.rotor_inertia * jt.axis);
+        rotor_damping[iv] = N * N * jt.params.rotor_damping;
+      }
       continue;
     }
     if (jt.params.drive != DriveType::Passive)

@@ -75,7 +75,8 @@ class RigidLoopOde : public ModelOde {
 
 /// The rigid loop as an index-2 stabilized DAE (Gear-Gupta-Leimkuhler) on the independent
 /// constraint rows s (chosen once, at the initial configuration, by a rank-revealing QR):
-///   q' = v + J_s^T mu,   rnea(q, v, v') = tau + J_s^T lambda,   J_s v = 0,   phi_s(q) = 0,
+///   q' = v + J_s^T mu,   rnea(q, v, v') + D v = tau + J_s^T lambda,   J_s v = 0,   phi_s(q) = 0,
+/// (rnea with the rotors' armature, D = diag(m.rotor_damping)),
 /// y = [q, v, lambda, mu]; lambda and mu are algebraic (left out of IDA's error test).
 class RigidLoopDae : public Dae {
  public:
@@ -99,7 +100,8 @@ class RigidLoopDae : public Dae {
     controller_inputs(ctrl_, t, q, v, n_, tau_);
     r.resize(size());
     r.head(n_) = yp.head(n_) - v - Js.transpose() * mu;
-    r.segment(n_, n_) = rnea(m_.tree, td_, q, v, Eigen::VectorXd(yp.segment(n_, n_))) - tau_ - Js.transpose() * lambda;
+    r.segment(n_, n_) = rnea(m_.tree, td_, q, v, Eigen::VectorXd(yp.segment(n_, n_))) +
+                        m_.rotor_damping.cwiseProduct(v) - tau_ - Js.transpose() * lambda;
     r.segment(2 * n_, m_rows_) = Js * v;
     for (int k = 0; k < m_rows_; ++k) r[2 * n_ + m_rows_ + k] = phi[rows_[static_cast<std::size_t>(k)]];
   }

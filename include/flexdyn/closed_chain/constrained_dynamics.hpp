@@ -8,16 +8,18 @@
 
 namespace flexdyn {
 
-/// Forward dynamics of the closed mechanism: M a + h = tau + J^T lambda, J a = -J_dot v
-/// - 2 alpha J v - beta^2 phi (Baumgarte terms of opt, zero by default). Results in d.ddq (returned),
-/// d.lambda and d.rank.
+/// Forward dynamics of the closed mechanism: M a + h + D v = tau + J^T lambda, J a = -J_dot v
+/// - 2 alpha J v - beta^2 phi (Baumgarte terms of opt, zero by default), with the rotors' reflected
+/// inertia in M (m.tree.armature) and their damping D = diag(m.rotor_damping). Results in d.ddq
+/// (returned), d.lambda and d.rank.
 const Eigen::VectorXd& constrained_forward_dynamics(const RigidLoopModel& m, RigidLoopData& d, const Eigen::VectorXd& q,
                                                     const Eigen::VectorXd& v, const Eigen::VectorXd& tau,
                                                     const LoopOptions& opt = LoopOptions());
 
 /// Inverse dynamics of a parallel mechanism: the actuated joints follow (q_a, v_a, a_a); the
 /// passive ones are assembled (from q_guess's branch) and the actuator torques balance the tree's
-/// inverse dynamics with the constraint forces: tau_tree = S^T u + J^T lambda. Results in d.u
+/// inverse dynamics (rotors included: armature and rotor_damping) with the constraint forces:
+/// tau_tree = S^T u + J^T lambda. Results in d.u
 /// (returned, one per actuated joint), d.q, d.v, d.ddq (the assembled motion) and d.lambda.
 const Eigen::VectorXd& loop_inverse_dynamics(const RigidLoopModel& m, RigidLoopData& d, const Eigen::VectorXd& q_guess,
                                              const Eigen::VectorXd& q_a, const Eigen::VectorXd& v_a,

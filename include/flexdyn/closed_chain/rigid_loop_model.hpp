@@ -13,6 +13,12 @@
 // on its two joint frames (positions coincide, axes aligned; u1, u2 complete the
 // axis a to an orthonormal basis). Planar mechanisms make some rows redundant: the
 // solvers (closed_chain/loop_closure.hpp) work with rank-deficient constraint Jacobians.
+//
+// The rotors of gear joints are those of the compliant model in its rigid limit (theta = N q):
+// a rotor's kinetic energy there is 1/2 I_a theta_dot^2 (no gyroscopic coupling to the link
+// carrying it) and its damping torque -c theta_dot, so the tree has armature N^2 I_a on the joint's
+// dof (every tree algorithm, hence the constrained dynamics, the energy and the simulations, include
+// it) and the loop dynamics a viscous torque -N^2 c q_dot (rotor_damping).
 #pragma once
 #include <string>
 #include <vector>
@@ -42,6 +48,9 @@ class RigidLoopModel {
   std::vector<int> frame;       ///< per graph frame (ClosedLinkModel::frames): the tree frame
   std::vector<int> actuated;    ///< tree dofs of the gear and direct-drive joints, in graph order
   std::vector<int> passive;     ///< the other tree dofs
+  /// Per tree dof: N^2 c of a gear joint's rotor (its viscous torque -N^2 c q_dot), else 0. The
+  /// rotor's reflected inertia N^2 I_a is tree.armature.
+  Eigen::VectorXd rotor_damping;
 
   explicit RigidLoopModel(const ClosedLinkModel& g);
 

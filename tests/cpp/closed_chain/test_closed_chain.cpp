@@ -13,6 +13,8 @@ using namespace flexdyn;
 namespace {
 
 const std::string kModels = FLEXDYN_MODELS_DIR;
+// the URDF four-bar's convergence run: its horizon and CVODE's tolerances
+constexpr double T_END = 0.1, RTOL = 1e-9, ATOL = 1e-12;
 
 struct FourBar {
   double a = 0.1, b = 0.35, c = 0.3, d = 0.4;  // crank, coupler, rocker, ground
@@ -323,8 +325,10 @@ TEST_CASE("compliant closed-link dynamics: the undamped four-bar conserves energ
 TEST_CASE("compliant closed-link four-bar converges to the rigid loop as stiffness grows", "[closed][compliant][limit]") {
   const FourBar g;
   const Eigen::VectorXd t = Eigen::VectorXd::LinSpaced(3, 0, 0.2);
-  // rigid reference: the passive four-bar swinging under gravity
-  const RigidLoopModel rigid(four_bar(g, 1, 0, 1, 0, DriveType::Passive));
+  // rigid reference: the four-bar swinging under gravity, its crank geared to a free rotor (the
+  // rigid loop carries the rotor as the tree's armature N^2 I_a)
+  const RigidLoopModel rigid(four_bar(g, 1, 0, 1, 0, DriveType::Gear));
+  REQUIRE(rigid.tree.armature[rigid.dof(0)] == Approx(10 * 10 * 1e-4));
   RigidLoopData rd(rigid);
   const Eigen::VectorXd q0 = assembled_four_bar(g, rigid, rd, 0.4);
   SimulationOptions ro;
@@ -336,7 +340,7 @@ TEST_CASE("compliant closed-link four-bar converges to the rigid loop as stiffne
   std::vector<double> err;
   for (double s : {1.0, 10.0, 100.0}) {
     // stiffness-proportional damping (critical for the stiff modes) keeps the runs smooth
-    const ClosedLinkModel m = four_bar(g, 1e5 * s, 30 * std::sqrt(s), 1e3 * s, 0.3 * std::sqrt(s), DriveType::Passive);
+    const ClosedLinkModel m = four_bar(g, 1e5 * s, 30 * std::sqrt(s), 1e3 * s, 0.3 * std::sqrt(s), DriveType::Gear);
     const RigidLoopModel rm(m);
     RigidLoopData d(rm);
     const ClosedLinkState x0 = undeformed_closed_link_state(rm, d, q0, Eigen::VectorXd::Zero(3));
@@ -351,6 +355,86 @@ TEST_CASE("compliant closed-link four-bar converges to the rigid loop as stiffne
   CHECK(err[1] < err[0] / 4);
   CHECK(err[2] < err[1] / 4);
   CHECK(err[2] < 1e-3);
+}
+
+TEST_CASE("the URDF four-bar with its geared crank converges to the rigid loop with the rotor at first order",
+          "[closed][compliant][limit][rotor]") {
+  // models/four_bar.urdf: crank geared (N = 10, I_a = 1e-4), released at rest from 0.4 rad under
+  // gravity; its joint stiffnesses scaled by s. The compliant model starts undeformed, so the error
+  // is the O(1/k) static sag and its oscillation: first order in 1/s.
+  const ClosedLinkModel g = load_closed_link_urdf(kModels + "/four_bar.urdf");
+  const RigidLoopModel rigid(g);
+  RigidLoopData rd(rigid);
+  const int crank = g.joint_index("crank"), rocker = g.joint_index("rocker");
+  REQUIRE(rigid.tree.armature[rigid.dof(crank)] == Approx(10 * 10 * 1e-4));
+  const Eigen::VectorXd q0 = assemble(rigid, rd, Eigen::Vector3d(0.4, -0.5, 1.6)).q;
+  const Eigen::VectorXd t = Eigen::VectorXd::LinSpaced(3, 0, T_END);
+  SimulationOptions ro;
+  ro.method = SimulationOptions::Method::RK4;
+  ro.step = 1e-4;
+  const SimulationResult ref = simulate(rigid, q0, Eigen::VectorXd::Zero(3), t, nullptr, ro);
+  const double rocker_ref = ref.q(2, rigid.dof(rocker));
+  REQUIRE(std::abs(rocker_ref - q0[rigid.dof(rocker)]) > 0.05);  // it moves
+  std::vector<double> err;
+  for (double s : {1.0, 1e2, 1e4}) {
+    ClosedLinkModel m = g;
+    for (ClosedLinkJoint& j : m.joints) {
+      j.params.K_t *= s;
+      j.params.K_r *= s;
+    }
+    const RigidLoopModel rm(m);
+    RigidLoopData d(rm);
+    const ClosedLinkState x0 = undeformed_closed_link_state(rm, d, q0, Eigen::VectorXd::Zero(3));
+    SimulationOptions opt;
+    opt.rtol = RTOL;
+    opt.atol = ATOL;
+    const SimulationResult r = simulate(m, x0, t, nullptr, opt);
+    ClosedLinkData work(m);
+    err.push_back(std::abs(wrap(closed_link_joint_angles(m, work, r.q.row(2).transpose())[rocker] - rocker_ref)));
+  }
+  INFO("rocker angle error at t = " << T_END << " s for stiffness x1, x1e2, x1e4: " << err[0] << ", " << err[1] << ", "
+                                     << err[2]);
+  // first order: each factor 100 in stiffness divides the error by about 100 (measured: 3.40e-6,
+  // 3.52e-8, 3.59e-10 rad; without the rotor in the rigid loop the two are 0.1 rad apart)
+  CHECK(err[0] < 1e-5);
+  for (int k = 0; k < 2; ++k) {
+    CHECK(err[k] / err[k + 1] > 50);
+    CHECK(err[k] / err[k + 1] < 200);
+  }
+}
+
+TEST_CASE("an undeformed compliant closed-link state has the rigid loop's energy, rotors included",
+          "[closed][energy][rotor]") {
+  struct Case {
+    const char* file;
+    Eigen::VectorXd guess;
+  };
+  const std::vector<Case> cases = {{"four_bar.urdf", Eigen::Vector3d(0.4, -0.5, 1.6)},
+                                   {"seed_closed_link_3dof.urdf", Eigen::VectorXd()}};
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<double> U(-1, 1);
+  for (const Case& c : cases) {
+    INFO(c.file);
+    const ClosedLinkModel g = load_closed_link_urdf(kModels + "/" + c.file);
+    const RigidLoopModel rm(g);
+    RigidLoopData d(rm);
+    REQUIRE(g.nrotors > 0);
+    const Eigen::VectorXd q = assemble(rm, d, c.guess.size() ? c.guess : Eigen::VectorXd(Eigen::VectorXd::Zero(rm.nq()))).q;
+    Eigen::VectorXd va(static_cast<Eigen::Index>(rm.actuated.size()));
+    for (Eigen::Index k = 0; k < va.size(); ++k) va[k] = U(rng);
+    const Eigen::VectorXd v = assemble_velocity(rm, d, q, va);
+    const ClosedLinkState x = undeformed_closed_link_state(rm, d, q, v);
+    ClosedLinkData work(g);
+    const double E_compliant = closed_link_energy(g, work, x);
+    CHECK(work.potential.sum() < 1e-20);  // undeformed
+    const double E_rigid = loop_energy(rm, d, q, v);
+    double rotors = 0;  // the rotors' kinetic energy, 1/2 N^2 I_a q_dot^2
+    for (int j = 0; j < g.njoints(); ++j)
+      if (g.rotor[j] >= 0) rotors += 0.5 * x.theta_dot[g.rotor[j]] * x.theta_dot[g.rotor[j]] *
+                                     g.joints[j].axis.dot(g.joints[j].params.rotor_inertia * g.joints[j].axis);
+    REQUIRE(rotors > 1e-3);
+    CHECK(std::abs(E_compliant - E_rigid) < 1e-10 * (1 + std::abs(E_rigid)));
+  }
 }
 
 TEST_CASE("rigid four-bar as an index-2 DAE under IDA: constraints held, energy kept, same motion as RK4",

@@ -12,6 +12,7 @@ import pytest
 import flexdyn
 from flexdyn import _core as fd  # the closed-chain names (not all re-exported by flexdyn yet)
 from conftest import MODELS
+from flexdyn.experiments.parallel_arms import ParallelArm
 
 A, B, C, D = 0.1, 0.35, 0.3, 0.4  # four-bar: crank, coupler, rocker, ground (m)
 AXIS = np.array([0.0, -1.0, 0.0])  # x-z plane; positive angles turn x towards +z
@@ -573,3 +574,62 @@ def test_parallel_arm_measures_and_optimum():
     flexdyn.forward_kinematics(tree, td, opt["q"])
     p1 = flexdyn.frame_placement(tree, td, rm.frame[g.frame_index("end_effector")])[:3, 3]
     assert np.allclose(p0[[0, 2]], p1[[0, 2]], atol=1e-9)
+
+
+# ---- the rotors of the rigid loops ------------------------------------------------------------
+
+def rotor_terms(g, rm):
+    """Per tree dof, from the graph's joint parameters: N^2 I_a (reflected inertia) and N^2 c (damping)."""
+    inertia, damping = np.zeros(rm.nv), np.zeros(rm.nv)
+    for j in g.joints:
+        if j.active:
+            p, a = j.params, np.asarray(j.axis)
+            inertia[rm.dof(j.name)] = p.gear_ratio ** 2 * a @ np.asarray(p.rotor_inertia) @ a
+            damping[rm.dof(j.name)] = p.gear_ratio ** 2 * p.rotor_damping
+    return inertia, damping
+
+
+@pytest.mark.parametrize("file", ["four_bar.urdf", "seed_closed_link_3dof.urdf", "parallel_3dof.urdf"])
+def test_undeformed_closed_link_energy_equals_loop_energy_with_rotors(file):
+    g = fd.load_closed_link_urdf(MODELS / file)
+    rm = fd.RigidLoopModel(g)
+    d = rm.create_data()
+    inertia, damping = rotor_terms(g, rm)
+    np.testing.assert_allclose(rm.tree.armature, inertia, rtol=1e-15)
+    np.testing.assert_allclose(rm.rotor_damping, damping, rtol=1e-15)
+    if file == "parallel_3dof.urdf":
+        q = ParallelArm(file).configuration([0.3, 0.5, 0.1])
+    else:
+        q = fd.assemble(rm, d, np.array([0.4, -0.5, 1.6]) if file == "four_bar.urdf" else np.zeros(rm.nq)).q
+    rng = np.random.default_rng(2)
+    v = fd.assemble_velocity(rm, d, q, rng.uniform(-1, 1, len(rm.actuated)))
+    x = fd.undeformed_closed_link_state(rm, d, q, v)
+    E_rigid = fd.loop_energy(rm, d, q, v)
+    E_compliant = fd.closed_link_energy(g, fd.ClosedLinkData(g), x)
+    assert 0.5 * v @ (inertia * v) > 1e-3  # the rotors carry energy
+    assert abs(E_compliant - E_rigid) < 1e-10 * (1 + abs(E_rigid))
+
+
+def test_parallel_inverse_dynamics_includes_the_rotors():
+    """u = G^T (rnea of the bare tree + N^2 I_a a + N^2 c v) on the seed's closed-link arm, with the rotor
+    terms computed here from the graph's joint parameters (G: the loop velocity map)."""
+    g = fd.load_closed_link_urdf(MODELS / "seed_closed_link_3dof.urdf")
+    rm = fd.RigidLoopModel(g)
+    d = rm.create_data()
+    inertia, damping = rotor_terms(g, rm)
+    assert inertia.max() > 10  # N^2 I_a of the seed's arm: 14-25 kg m^2
+    bare = rm.tree
+    bare.armature = np.zeros(rm.nv)
+    rng = np.random.default_rng(5)
+    for _ in range(3):
+        qa, va, aa = rng.uniform(-0.3, 0.3, 3), rng.uniform(-1, 1, 3), rng.uniform(-2, 2, 3)
+        u = fd.loop_inverse_dynamics(rm, d, np.zeros(rm.nq), qa, va, aa)
+        q, v, a = d.q, d.v, d.ddq
+        G = fd.loop_velocity_map(rm, d, q)
+        tau = fd.rnea(bare, bare.create_data(), q, v, a) + inertia * a + damping * v
+        np.testing.assert_allclose(u, G.T @ tau, rtol=1e-9, atol=1e-9 * np.abs(tau).max())
+        # and the constrained forward dynamics under those torques gives the actuated accelerations back
+        tau_tree = np.zeros(rm.nv)
+        tau_tree[rm.actuated] = u
+        back = fd.constrained_forward_dynamics(rm, d, q, v, tau_tree)
+        np.testing.assert_allclose(back[rm.actuated], aa, rtol=1e-8, atol=1e-8)
