@@ -5,7 +5,11 @@
 #include <Eigen/QR>
 #include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <limits>
+#include <sstream>
 
+#include "flexdyn/algorithm/kinematics.hpp"
 #include "flexdyn/algorithm/rnea.hpp"
 #include "flexdyn/closed_chain/constrained_dynamics.hpp"
 #include "flexdyn/simulation/simulate.hpp"
@@ -15,6 +19,27 @@ namespace flexdyn {
 namespace detail {
 namespace {
 
+/// How closely CVODE's projection holds the constraints: LoopOptions::tolerance, or a tenth of the
+/// integration tolerances when they are tighter. A projection that leaves |phi| at the size of the
+/// local error tolerance feeds the error test noise of that size (the projected and unprojected
+/// steps alternate as |phi| crosses the threshold), the test keeps failing and the step size
+/// collapses to zero (CVODE then reports CV_ILL_INPUT, "tout too far back").
+double projection_tolerance(const SimulationOptions& o) {
+  if (o.method != SimulationOptions::Method::CvodeBdf) return o.loop.tolerance;
+  return std::min(o.loop.tolerance, 0.1 * std::min(o.rtol, o.atol));
+}
+
+/// The round-off floor of |phi| at q: 10 eps (1 + the largest distance of a loop-joint frame from
+/// the world origin), the closest the projection can hold the constraints in double precision.
+double constraint_floor(const RigidLoopModel& m, const Eigen::VectorXd& q) {
+  Data td(m.tree);
+  forward_kinematics(m.tree, td, q);
+  double size = 0;
+  for (const LoopClosure& lc : m.loops)
+    for (int f : {lc.frame_a, lc.frame_b}) size = std::max(size, update_frame_placement(m.tree, td, f).p.norm());
+  return 10 * std::numeric_limits<double>::epsilon() * (1 + size);
+}
+
 class RigidLoopOde : public ModelOde {
  public:
   RigidLoopOde(const RigidLoopModel& m, Controller* c, const SimulationOptions& o)
@@ -23,6 +48,7 @@ class RigidLoopOde : public ModelOde {
       positions.push_back(k);
       rates.push_back(n_ + k);
     }
+    o_.loop.tolerance = projection_tolerance(o);
   }
   int size() const override { return 2 * n_; }
   int nq() const override { return n_; }
@@ -131,6 +157,23 @@ class RigidLoopDae : public Dae {
     return y0;
   }
 
+  /// The first step: BDF1's local error in q, h^2/2 |q''| = h^2/2 |a0| (WRMS), half the tolerance.
+  /// IDA's own first step, 0.5 / |y'(t0)|_WRMS, is first order in h, so about atol / |a0| (5e-13 s
+  /// for the four-bar at atol = 1e-11): there the GGL multiplier mu, (q' - v) / J_s^T, picks up
+  /// the round-off of q over h (1e-16 / 5e-13), beyond its tolerance, every Newton iteration fails
+  /// and IDA gives up at t0 with IDA_CONV_FAIL.
+  double initial_step(double, const Eigen::VectorXd& y0, const Eigen::VectorXd& yp0,
+                      const SimulationOptions& opt) const override {
+    const Eigen::VectorXd atol = absolute_tolerances(opt);
+    double s = 0;
+    for (int k = 0; k < n_; ++k) {
+      const double w = yp0[n_ + k] / (opt.rtol * std::abs(y0[k]) + atol[k]);
+      s += w * w;
+    }
+    const double a_wrms = std::sqrt(s / n_);
+    return a_wrms > 0 && std::isfinite(a_wrms) ? 1 / std::sqrt(a_wrms) : 0.0;
+  }
+
   /// The multipliers are algebraic: their tolerance only bounds the Newton iterations.
   Eigen::VectorXd absolute_tolerances(const SimulationOptions& opt) const override {
     Eigen::VectorXd a = Eigen::VectorXd::Constant(size(), opt.atol);
@@ -176,6 +219,20 @@ SimulationResult simulate(const RigidLoopModel& m, const Eigen::VectorXd& q0, co
   opt.jacobian = SimulationOptions::Jacobian::FiniteDifference;  // the solvers' own difference quotients
   if (opt.linear_solver == SimulationOptions::LinearSolver::ReducedBand) opt.linear_solver = SimulationOptions::LinearSolver::Dense;
   if (options.method != SimulationOptions::Method::IdaBdf) {
+    if (opt.project && m.nc() > 0 && opt.method == SimulationOptions::Method::CvodeBdf) {
+      const double need = detail::projection_tolerance(opt), floor = detail::constraint_floor(m, q0);
+      if (need < floor) {
+        std::ostringstream os;
+        os.precision(3);
+        os << fn << ": rtol = " << opt.rtol << " and atol = " << opt.atol
+           << " are too tight for CVODE with projection on this rigid loop: the projection after every step must "
+              "hold the loop constraints to a tenth of them, |phi| <= "
+           << need << ", but double precision resolves them only to about " << floor
+           << " here (10 eps times the size of the mechanism); use rtol and atol >= " << 10 * floor
+           << ", or method='rk4' or 'ida'";
+        throw ArgumentError(os.str());
+      }
+    }
     detail::RigidLoopOde ode(m, controller, opt);
     Eigen::VectorXd y0(2 * m.nv());
     y0 << q0, v0;

@@ -11,6 +11,8 @@
 #include <sunmatrix/sunmatrix_band.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
+#include <algorithm>
+#include <cmath>
 #include <exception>
 #include <sstream>
 
@@ -164,6 +166,14 @@ void integrate_ida_dae(Dae& dae, const Eigen::VectorXd& y0, const Eigen::VectorX
   check(tol_flag, "IDASVtolerances", r);
   check(IDASetMaxNumSteps(r.mem, opt.max_steps), "IDASetMaxNumSteps", r);
   if (opt.max_step > 0) check(IDASetMaxStep(r.mem, opt.max_step), "IDASetMaxStep", r);
+  if (t_out.size() > 1) {
+    double h0 = dae.initial_step(t_out[0], y0, view(r.yp), opt);
+    if (h0 > 0) {
+      h0 = std::min(h0, 0.5 * std::abs(t_out[1] - t_out[0]));
+      if (opt.max_step > 0) h0 = std::min(h0, opt.max_step);
+      check(IDASetInitStep(r.mem, h0), "IDASetInitStep", r);
+    }
+  }
   const Eigen::VectorXd ids = dae.differential();
   if (ids.size() == N) {
     N_Vector id = N_VNew_Serial(N, r.ctx);

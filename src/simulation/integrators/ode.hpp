@@ -104,6 +104,12 @@ class Dae {
   virtual Eigen::VectorXd absolute_tolerances(const SimulationOptions& opt) const {
     return Eigen::VectorXd::Constant(size(), opt.atol);
   }
+  /// The first step IDA tries (0: IDA's own estimate, h = 0.5 / |y'(t0)|_WRMS, first order in h, so
+  /// tiny when the rates' tolerances are tight).
+  virtual double initial_step(double /*t0*/, const Eigen::VectorXd& /*y0*/, const Eigen::VectorXd& /*yp0*/,
+                              const SimulationOptions& /*opt*/) const {
+    return 0;
+  }
 };
 
 void integrate_cvode(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd& t_out, const SimulationOptions& opt,

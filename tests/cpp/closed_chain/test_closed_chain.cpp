@@ -464,6 +464,57 @@ TEST_CASE("rigid four-bar as an index-2 DAE under IDA: constraints held, energy 
   CHECK(r.stats.steps > 0);
 }
 
+TEST_CASE("rigid four-bar at tight tolerances: CVODE with projection and IDA succeed or refuse up front",
+          "[closed][dae][tolerances]") {
+  // models/four_bar.urdf swinging for 1 s from 0.4 rad. Before: CVODE's step size collapsed to 0
+  // (reported as CV_ILL_INPUT, "tout too far back") at rtol <= 1e-11 because the projection held
+  // |phi| only to LoopOptions::tolerance = 1e-12, at the size of the error tolerance; IDA failed at
+  // t = 0 with IDA_CONV_FAIL at atol <= 1e-11 because its first step (~atol / |a0|) was so small that
+  // the Newton iteration of the index-2 system broke down.
+  const ClosedLinkModel g = load_closed_link_urdf(kModels + "/four_bar.urdf");
+  const RigidLoopModel rm(g);
+  RigidLoopData d(rm);
+  const Eigen::VectorXd q0 = assemble(rm, d, Eigen::Vector3d(0.4, -0.5, 1.6)).q;
+  const Eigen::VectorXd v0 = Eigen::VectorXd::Zero(3);
+  const Eigen::VectorXd t = Eigen::VectorXd::LinSpaced(21, 0, 1.0);
+  SimulationOptions rk;
+  rk.method = SimulationOptions::Method::RK4;
+  rk.step = 1e-4;
+  const SimulationResult ref = simulate(rm, q0, v0, t, nullptr, rk);
+  auto final_error = [&](const SimulationResult& r) { return (r.q.bottomRows(1) - ref.q.bottomRows(1)).cwiseAbs().maxCoeff(); };
+  for (const auto& [rtol, atol] : {std::pair<double, double>{1e-11, 1e-12}, {1e-12, 1e-12}, {1e-12, 1e-13}}) {
+    INFO("CVODE rtol = " << rtol << ", atol = " << atol);
+    SimulationOptions o;
+    o.rtol = rtol;
+    o.atol = atol;
+    const SimulationResult r = simulate(rm, q0, v0, t, nullptr, o);
+    CHECK(final_error(r) < 1e-7);
+    CHECK(constraint_error(rm, d, r) < 1e-12);  // outputs are interpolated between projected steps
+  }
+  for (double atol : {1e-11, 1e-12, 1e-13}) {
+    INFO("IDA atol = " << atol);
+    SimulationOptions o;
+    o.method = SimulationOptions::Method::IdaBdf;
+    o.rtol = 1e-9;
+    o.atol = atol;
+    const SimulationResult r = simulate(rm, q0, v0, t, nullptr, o);
+    CHECK(final_error(r) < 1e-5);
+    CHECK(constraint_error(rm, d, r) < 1e-9);
+  }
+  // below what double precision can hold the constraints to: refused before integrating, saying why
+  SimulationOptions o;
+  o.rtol = 1e-15;
+  o.atol = 1e-15;
+  CHECK_THROWS_AS(simulate(rm, q0, v0, t, nullptr, o), ArgumentError);
+  CHECK_THROWS_WITH(simulate(rm, q0, v0, t, nullptr, o),
+                    Catch::Contains("too tight for CVODE with projection") && Catch::Contains("double precision") &&
+                        Catch::Contains("use rtol and atol >="));
+  o.project = false;  // Baumgarte or nothing: no projection, no floor
+  o.rtol = o.atol = 1e-13;
+  o.loop.baumgarte_alpha = o.loop.baumgarte_beta = 20;
+  CHECK_NOTHROW(simulate(rm, q0, v0, Eigen::VectorXd::LinSpaced(3, 0, 0.01), nullptr, o));
+}
+
 TEST_CASE("closed-link simulation: KLU with the coloured autodiff Jacobian equals dense difference quotients",
           "[closed][klu]") {
   const ClosedLinkModel m = load_closed_link_urdf(kModels + "/seed_closed_link_3dof.urdf");
