@@ -90,7 +90,7 @@ class ClosedLinkModel {
   /// in the frame the joints will be placed in (`frame`); returns its index. Joint placements
   /// given later in that frame are shifted to the centre-of-mass frame.
   int add_link(const std::string& link_name, double mass, const Eigen::Vector3d& com, const Eigen::Matrix3d& I_c) {
-    if (!link_names_.insert(link_name).second)
+    if (link_names_.count(link_name))
       throw ModelError("closed-link model: duplicate link name '" + link_name + "'");
     if (!(mass >= kMinPositiveInertia) || !std::isfinite(mass)) {
       std::ostringstream os;
@@ -108,6 +108,7 @@ class ClosedLinkModel {
     }
     check_spd_inertia(I_c, link_name);
     links.push_back({link_name, mass, I_c, I_c.inverse()});
+    link_names_.insert(link_name);
     com_.push_back(com);
     plus.emplace_back();
     minus.emplace_back();

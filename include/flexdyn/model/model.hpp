@@ -138,17 +138,12 @@ struct ModelTpl {
         detail::check_at_most(value_of(body.I_c(k, l)), kMaxInertia, where, "has a rotational inertia entry",
                               "kg m^2");
     }
-    double inertia_scale = 0;
-    for (int k = 0; k < 3; ++k)
-      for (int l = 0; l < 3; ++l) inertia_scale = std::max(inertia_scale, std::abs(value_of(body.I_c(k, l))));
-    const auto tiny = [](double x) { return x > 0 && x < kMinPositiveInertia; };
-    if (tiny(value_of(body.mass)) || tiny(inertia_scale)) {
+    if (value_of(body.mass) > 0 && value_of(body.mass) < kMinPositiveInertia) {
+      // (a tiny rotational inertia is harmless next to a mass, and real robots have them: iCub's
+      // 2.4e-35 kg m^2; aba refuses an articulated inertia whose reciprocal would overflow)
       std::ostringstream os;
-      os << "append_body: the body on joint '" << names[joint] << "' has "
-         << (tiny(value_of(body.mass)) ? "mass " : "rotational inertia of size ")
-         << (tiny(value_of(body.mass)) ? value_of(body.mass) : inertia_scale)
-         << (tiny(value_of(body.mass)) ? " kg" : " kg m^2") << ", positive but below " << kMinPositiveInertia
-         << ": no physical body is that light, and the algorithms' reciprocals of it overflow (use 0 for none)";
+      os << where << " has mass " << value_of(body.mass) << " kg, positive but below " << kMinPositiveInertia
+         << " kg: no physical body is that light, and the algorithms' reciprocals of it overflow (use 0 for none)";
       throw ModelError(os.str());
     }
     inertias[joint] += body.transformed(placement);

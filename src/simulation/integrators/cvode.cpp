@@ -371,6 +371,7 @@ void integrate_cvode(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd&
       }
       break;
     }
+    check_reached("CVODE", t, t_out[k], view(r.y));
     out(static_cast<int>(k), t, view(r.y));
   }
   long v = 0;

@@ -213,6 +213,7 @@ void integrate_ida_dae(Dae& dae, const Eigen::VectorXd& y0, const Eigen::VectorX
       }
       break;
     }
+    check_reached("IDA", t, t_out[k], view(r.y));
     out(static_cast<int>(k), t, view(r.y));
   }
   long v = 0;

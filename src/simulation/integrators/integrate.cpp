@@ -42,6 +42,14 @@ std::string number(double x) {
 }
 }  // namespace
 
+void check_reached(const char* integrator, double t, double tout, const Eigen::Ref<const Eigen::VectorXd>& y) {
+  if (std::abs(t - tout) <= 1e-9 * (1 + std::abs(tout)) && y.allFinite()) return;
+  std::ostringstream os;
+  os << integrator << " returned at " << state_summary(t, y) << " for the output time " << tout
+     << " s without reaching it with a finite state (the state overflowed)";
+  throw SimulationError(os.str());
+}
+
 void check_request(const Eigen::VectorXd& t_out, const SimulationOptions& opt, const char* fn) {
   const std::string f(fn);
   if (t_out.size() < 2) throw ArgumentError(f + ": t_out needs the start time and at least one output time");

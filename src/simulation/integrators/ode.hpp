@@ -92,6 +92,11 @@ constexpr double kTimeResolution = 1e-12;
 
 std::exception_ptr failure_at(double t, const char* integrator);
 
+/// After the integrator returned for output time `tout`: SimulationError unless it got there with a
+/// finite state (a return code >= 0 is not enough: with a state that overflows, SUNDIALS can return
+/// success at the start time).
+void check_reached(const char* integrator, double t, double tout, const Eigen::Ref<const Eigen::VectorXd>& y);
+
 /// What a controller threw inside a callback (controller_inputs wraps it): failure_at passes it
 /// on unchanged, since it is the user's code that failed, not the model.
 struct ControllerFailure {

@@ -70,13 +70,11 @@ TEST_CASE("continuous joints are unbounded revolute, floating base adds a free f
   CHECK(fixed.nv == 1);
   CHECK(fixed.joints[1].type == JointType::RevoluteUnbounded);
   // A floating base needs a base with inertia: with the massless <link name="base"/> of `xml`, turning
-  // the base about the joint axis while l1 stands still costs no energy (singular mass matrix): a
-  // warning, an error when strict.
-  const Model massless_base = load_urdf_string(xml, true, "t.urdf");
-  REQUIRE(massless_base.warnings.size() == 1);
-  CHECK_THAT(massless_base.warnings[0], Contains("t.urdf:3: link 'base'") && Contains("joint 'root_joint'") &&
-                                            Contains("the mass matrix is singular about joint 'root_joint'; "
-                                                     "forward dynamics (aba) is undefined there"));
+  // the base about the joint axis while l1 stands still costs no energy (singular mass matrix). The
+  // robot cannot move as a free body, which is what a floating base is for: an error (issue 14).
+  CHECK_THROWS_WITH(load_urdf_string(xml, true, "t.urdf"),
+                    Contains("t.urdf:3: link 'base'") && Contains("free-flying joint 'root_joint' is singular") &&
+                        Contains("cannot be simulated with a floating base"));
   CHECK_THROWS_WITH(load_urdf_string(xml, true, "t.urdf", strict),
                     Contains("link 'base'") && Contains("joint 'root_joint'") && Contains("singular"));
   std::string massive_base = xml;
@@ -414,13 +412,8 @@ TEST_CASE("a singular mass matrix is a warning naming the link and the joint (st
     const std::string xml = robot(joint("j1", "revolute", "l1") + "<link name=\"l1\"/>");
     CHECK_THROWS_WITH(load_urdf_string(xml, true, "t.urdf", strict),
                       Contains("link 'base'") && Contains("joint 'root_joint'") && Contains("singular"));
-    const Model m = load_urdf_string(xml, true, "t.urdf");
-    REQUIRE(m.warnings.size() == 2);
-    CHECK_THAT(m.warnings[0], Contains("link 'base'") && Contains("joint 'root_joint'") && Contains("singular"));
-    CHECK_THAT(m.warnings[1], Contains("link 'l1'") && Contains("joint 'j1'") && Contains("singular"));
-    Data d(m);
-    const Eigen::VectorXd q = neutral(m), v = Eigen::VectorXd::Zero(m.nv);
-    CHECK_THROWS_WITH(aba(m, d, q, v, v), Contains("about joint 'j1'"));
+    CHECK_THROWS_WITH(load_urdf_string(xml, true, "t.urdf"),
+                      Contains("link 'base'") && Contains("free-flying joint 'root_joint' is singular"));
     check_repaired(load_urdf_string(xml, true, "t.urdf", clamp), {"root_joint", "j1"});
   }
   SECTION("a point mass on its own axis") {

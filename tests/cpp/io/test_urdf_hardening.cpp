@@ -116,7 +116,13 @@ TEST_CASE("masses and inertias too small to invert are refused, never a NaN", "[
   const std::string tiny_I = one_link(
       "<inertial><origin xyz=\"0.1 0 0\"/><mass value=\"1\"/><inertia ixx=\"1e-310\" ixy=\"0\" ixz=\"0\" "
       "iyy=\"1e-310\" iyz=\"0\" izz=\"1e-310\"/></inertial>");
-  CHECK_THROWS_WITH(load_urdf_string(tiny_I, false, "tiny.urdf"), Contains("rotational inertia of size 1e-310"));
+  {  // a tiny rotational inertia next to a mass is harmless (iCub has 2.4e-35 kg m^2): finite results
+    const Model m = load_urdf_string(tiny_I, false, "tiny.urdf");
+    Data d(m);
+    const Eigen::VectorXd q = Eigen::VectorXd::Constant(1, 0.3), v = Eigen::VectorXd::Constant(1, 2.0);
+    CHECK(rnea(m, d, q, v, v).allFinite());
+    CHECK(aba(m, d, q, v, v).allFinite());
+  }
   // the sum of two bodies divides by the total mass: with subnormal masses 1/m overflowed to inf
   const Inertia a(1e-310, Eigen::Vector3d(1, 0, 0), Eigen::Matrix3d::Zero());
   const Inertia b(1e-310, Eigen::Vector3d(0, 1, 0), Eigen::Matrix3d::Zero());

@@ -260,7 +260,7 @@ def entries():
         E("Model.add_frame", dict(placement=placement()), model_add_frame, optional=("placement",)),
         *[E(f"Model.{a}", {a: vec(nq if "position" in a else nv, 1.5, 2.5)}, setter(setter_model, a))
           for a in ("lower_position_limit", "upper_position_limit", "velocity_limit", "effort_limit", "damping",
-                    "friction")],
+                    "friction", "armature")],
         E("Model.gravity", dict(gravity=np.array([0.1, -0.2, -9.7])), setter(setter_model, "gravity")),
         E("forward_kinematics", dict(q=vec(nq), v=vec(nv, 0.5, 2.0), a=vec(nv, 1.0, -3.0)),
           lambda q, v, a: (flexdyn.forward_kinematics(m, d, q, v, a), d.oMf, d.v, d.a)[1:], optional=("v", "a")),
