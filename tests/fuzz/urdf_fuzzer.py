@@ -115,14 +115,12 @@ ODDITIES = (b"<!-- comment -->", b"<![CDATA[<robot/>]]>", b"<?pi data?>", b"&#0;
 # ---------------------------------------------------------------------------------------------
 
 def example_robot_data_dir():
-    """As tests/python/conftest.py finds it (flexdyn.reference_data), without importing flexdyn."""
-    import sysconfig
-    paths = sysconfig.get_paths()
-    for base in {paths["purelib"], paths["platlib"]}:
-        p = pathlib.Path(base) / "cmeel.prefix" / "share" / "example-robot-data" / "robots"
-        if p.is_dir():
-            return p
-    return None
+    """flexdyn.reference_data's answer, from its source file (the parent does not import flexdyn)."""
+    import importlib.util
+    spec = importlib.util.spec_from_file_location("reference_data", REPO / "python" / "flexdyn" / "reference_data.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module.example_robot_data_dir()
 
 
 def _with_compliance(root):
