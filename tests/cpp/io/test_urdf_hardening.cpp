@@ -13,6 +13,14 @@ using Catch::Contains;
 
 namespace {
 
+// Under the sanitizers (about 50 times slower on these loaders) the long chains are shorter, still
+// past the 14,000 links at which the recursive walk overflowed the (there larger-framed) stack.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr int kLongChain = 20000, kLongCompliantChain = 3000;
+#else
+constexpr int kLongChain = 100000, kLongCompliantChain = 20000;
+#endif
+
 const char* kInertial =
     "<inertial><origin xyz=\"0.05 0 0\"/><mass value=\"1\"/><inertia ixx=\"0.01\" ixy=\"0\" ixz=\"0\" "
     "iyy=\"0.01\" iyz=\"0\" izz=\"0.01\"/></inertial>";
@@ -46,8 +54,8 @@ std::string read_file(const std::string& path) {
 
 }  // namespace
 
-TEST_CASE("a 100000-link serial chain loads (no recursion) and its dynamics run", "[urdf][hardening]") {
-  const int n = 100000;  // 14000 links overflowed the stack of the recursive tree walk
+TEST_CASE("a 100000-link serial chain (20000 under the sanitizers) loads without recursion and its dynamics run", "[urdf][hardening]") {
+  const int n = kLongChain;  // 14000 links overflowed the stack of the recursive tree walk
   const Model m = load_urdf_string(chain_urdf(n), false, "chain.urdf");
   REQUIRE(m.nv == n);
   CHECK(m.nv_subtree(1) == n);
@@ -66,17 +74,18 @@ TEST_CASE("long chains load with the compliant and closed-link loaders too", "[u
   const std::string comp =
       "<flexdyn:compliance><translational stiffness=\"1e7\"/><rotational stiffness=\"1e5\"/>"
       "<actuator drive=\"gear\" gear_ratio=\"10\" rotor_inertia=\"1e-4\"/></flexdyn:compliance>";
-  const CompliantModel cm = load_compliant_urdf_string(chain_urdf(20000, comp), false, "chain.urdf");
-  CHECK(cm.rigid.nv == 20000);
-  CHECK(cm.augmented.njoints == 1 + 2 * 20000);
-  const ClosedLinkModel g = load_closed_link_urdf_string(chain_urdf(20000, comp), "chain.urdf");
-  CHECK(g.nlinks() == 20000);
+  const int n = kLongCompliantChain;
+  const CompliantModel cm = load_compliant_urdf_string(chain_urdf(n, comp), false, "chain.urdf");
+  CHECK(cm.rigid.nv == n);
+  CHECK(cm.augmented.njoints == 1 + 2 * n);
+  const ClosedLinkModel g = load_closed_link_urdf_string(chain_urdf(n, comp), "chain.urdf");
+  CHECK(g.nlinks() == n);
 }
 
-TEST_CASE("a failing 100000-link chain is refused without overflowing the stack", "[urdf][hardening]") {
+TEST_CASE("a failing 100000-link chain (20000 under the sanitizers) is refused without overflowing the stack", "[urdf][hardening]") {
   // urdfdom builds the whole tree before it finds the second root: its links own their children,
   // so freeing the tree from the root used to recurse once per link
-  std::string xml = chain_urdf(100000);
+  std::string xml = chain_urdf(kLongChain);
   xml.insert(xml.rfind("</robot>"), "<link name=\"stray\"/>\n");
   CHECK_THROWS_AS(load_urdf_string(xml, false, "chain.urdf"), UrdfError);
 }
@@ -195,7 +204,7 @@ TEST_CASE("a compliant joint whose link has no mass is refused at load", "[urdf]
 TEST_CASE("building a model joint by joint costs O(1) per joint", "[model][hardening]") {
   // supports (O(n^2) memory), the ancestors' nv_subtree and the name search were O(n) per joint
   Model m;
-  const int n = 200000;
+  const int n = 10 * kLongChain;
   for (int i = 1; i <= n; ++i)
     m.add_joint(i - 1, JointModelTpl<double>::make(JointType::Revolute, Eigen::Vector3d::UnitZ()), SE3(),
                 "j" + std::to_string(i));
