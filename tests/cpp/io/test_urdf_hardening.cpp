@@ -15,10 +15,12 @@ namespace {
 
 // Under the sanitizers (about 50 times slower on these loaders) the long chains are shorter, still
 // past the 14,000 links at which the recursive walk overflowed the (there larger-framed) stack.
+// (The sanitizers' allocator copies on every realloc, so growing the model's per-coordinate vectors,
+// in place for large blocks with glibc's, costs O(n^2) there.)
 #if defined(__SANITIZE_ADDRESS__)
-constexpr int kLongChain = 20000, kLongCompliantChain = 3000;
+constexpr int kLongChain = 20000, kLongCompliantChain = 3000, kManyJoints = 20000;
 #else
-constexpr int kLongChain = 100000, kLongCompliantChain = 20000;
+constexpr int kLongChain = 100000, kLongCompliantChain = 20000, kManyJoints = 200000;
 #endif
 
 const char* kInertial =
@@ -204,14 +206,14 @@ TEST_CASE("a compliant joint whose link has no mass is refused at load", "[urdf]
 TEST_CASE("building a model joint by joint costs O(1) per joint", "[model][hardening]") {
   // supports (O(n^2) memory), the ancestors' nv_subtree and the name search were O(n) per joint
   Model m;
-  const int n = 10 * kLongChain;
+  const int n = kManyJoints;
   for (int i = 1; i <= n; ++i)
     m.add_joint(i - 1, JointModelTpl<double>::make(JointType::Revolute, Eigen::Vector3d::UnitZ()), SE3(),
                 "j" + std::to_string(i));
   CHECK(m.nv_subtree(1) == n);
   CHECK(m.nv_subtree(0) == n);
   CHECK(m.support(3) == std::vector<int>{0, 1, 2, 3});
-  CHECK(m.joint_id("j150000") == 150000);
+  CHECK(m.joint_id("j" + std::to_string(n - 7)) == n - 7);
   const auto revolute = JointModelTpl<double>::make(JointType::Revolute, Eigen::Vector3d::UnitZ());
   CHECK_NOTHROW(m.add_joint(5, revolute, SE3(), "branch"));  // 5 is an ancestor of the last joint
   CHECK(m.nv_subtree(6) == n - 5);                            // the chain below 5 is complete
