@@ -69,6 +69,7 @@ add_library(flexdyn
   src/analysis/closed_chain_manipulability.cpp
   src/analysis/measure_gradients.cpp
   src/io/urdf.cpp
+  src/io/urdf_xml.cpp
   src/io/xml_nesting.cpp
   src/io/inertia_checks.cpp
   src/io/compliant_urdf.cpp

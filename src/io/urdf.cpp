@@ -1,25 +1,20 @@
-// URDF loading: XML checked with TinyXML (for line numbers), robot parsed
-// with urdfdom (whose console_bridge messages are captured into our errors),
-// then converted to a Model with Pinocchio's joint order and conventions.
+// URDF loading: the XML checked and parsed (urdf_xml.hpp), then the robot
+// converted to a Model with Pinocchio's joint order and conventions.
 #include "flexdyn/io/urdf.hpp"
 
-#include <console_bridge/console.h>
 #include <sys/stat.h>
-#include <tinyxml.h>
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <fstream>
 #include <map>
-#include <mutex>
 #include <random>
-#include <regex>
 #include <set>
 #include <sstream>
-#include <urdf_parser/urdf_parser.h>
+#include <urdf_model/model.h>
 
 #include "inertia_checks.hpp"
-#include "xml_nesting.hpp"
+#include "urdf_xml.hpp"
 
 #include "flexdyn/model/configuration.hpp"
 #include "flexdyn/model/joint_motion.hpp"
@@ -29,25 +24,9 @@ namespace flexdyn {
 namespace {
 
 using namespace urdf_inertia;
-
-/// Collects what urdfdom logs while it parses (it reports errors by logging and returning null).
-class CapturedLog : public console_bridge::OutputHandler {
- public:
-  void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
-    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR) lines.push_back(text);
-  }
-  std::vector<std::string> lines;  ///< error-level messages
-};
-
-std::mutex& console_mutex() {
-  static std::mutex m;
-  return m;
-}
-
-/// Line numbers of the <link> and <joint> elements, by name.
-struct XmlLines {
-  std::map<std::string, int> link, joint;
-};
+using detail::check_xml;
+using detail::ParsedUrdf;
+using detail::XmlLines;
 
 class UrdfBuilder {
  public:
@@ -400,74 +379,6 @@ class UrdfBuilder {
   std::set<std::string> inertial_links_;                 ///< links with a mass or a rotational inertia
 };
 
-XmlLines check_xml(const std::string& xml, const std::string& source) {
-  const detail::XmlNesting deep = detail::first_too_deep(xml);
-  if (deep.depth > 0)
-    throw UrdfError(source + ":" + std::to_string(deep.line) + ": XML elements nested deeper than " +
-                    std::to_string(detail::kMaxXmlNesting) +
-                    " levels (a URDF needs about six); refused before parsing");
-  TiXmlDocument doc;
-  doc.Parse(xml.c_str());
-  if (doc.Error()) {
-    std::ostringstream os;
-    os << source << ":" << doc.ErrorRow() << ":" << doc.ErrorCol() << ": malformed XML: " << doc.ErrorDesc();
-    throw UrdfError(os.str());
-  }
-  const TiXmlElement* robot = doc.FirstChildElement("robot");
-  if (!robot) throw UrdfError(source + ": not a URDF file (no <robot> element)");
-  XmlLines lines;
-  for (const TiXmlElement* e = robot->FirstChildElement("link"); e; e = e->NextSiblingElement("link"))
-    if (const char* n = e->Attribute("name")) lines.link[n] = e->Row();
-  std::map<std::string, std::pair<std::string, int>> parent_joint;  // child link -> its joint and line
-  for (const TiXmlElement* e = robot->FirstChildElement("joint"); e; e = e->NextSiblingElement("joint")) {
-    const char* n = e->Attribute("name");
-    if (n) lines.joint[n] = e->Row();
-    const TiXmlElement* child = e->FirstChildElement("child");
-    const char* c = child ? child->Attribute("link") : nullptr;
-    if (!n || !c) continue;  // urdfdom names what is missing
-    const auto [it, first] = parent_joint.emplace(c, std::make_pair(std::string(n), e->Row()));
-    if (!first)  // urdfdom would link the child twice: a cycle its tree walk never leaves
-      throw UrdfError(source + ":" + std::to_string(e->Row()) + ": joint '" + n + "': link '" + c +
-                      "' is already the child of joint '" + it->second.first + "' (line " +
-                      std::to_string(it->second.second) + "); a URDF is a tree, each link has one parent joint");
-  }
-  return lines;
-}
-
-/// urdfdom's links own their children (shared pointers) and their parents only weakly: freeing a
-/// long chain from its root would recurse once per link and overflow the stack. Cutting the child
-/// lists first leaves each link owned by the model's map alone, freed one at a time.
-struct UnlinkTree {
-  const urdf::ModelInterfaceSharedPtr& model;
-  ~UnlinkTree() {
-    if (!model) return;
-    for (auto& entry : model->links_) {
-      entry.second->child_links.clear();
-      entry.second->child_joints.clear();
-    }
-  }
-};
-
-/// The first element urdfdom names ("Joint [x]", "link [y]") locates the error in the file.
-std::string describe_urdfdom_failure(const std::string& source, const XmlLines& lines,
-                                     const std::vector<std::string>& log) {
-  static const std::regex named(R"((joint|link)s? \[([^\]]+)\])", std::regex::icase);
-  std::string where = source;
-  for (const auto& l : log) {
-    std::smatch m;
-    if (!std::regex_search(l, m, named)) continue;
-    const bool is_joint = std::tolower(static_cast<unsigned char>(m[1].str()[0])) == 'j';
-    const auto& map = is_joint ? lines.joint : lines.link;
-    const auto it = map.find(m[2].str());
-    where += (it != map.end() ? ":" + std::to_string(it->second) : std::string()) + ": " +
-             (is_joint ? "joint '" : "link '") + m[2].str() + "'";
-    break;
-  }
-  std::string details;
-  for (const auto& l : log) details += (details.empty() ? ": " : "; ") + l;
-  return where + ": invalid URDF" + details;
-}
-
 }  // namespace
 
 InertiaRepair inertia_repair_from_name(const std::string& name) {
@@ -479,26 +390,10 @@ InertiaRepair inertia_repair_from_name(const std::string& name) {
 Model load_urdf_string(const std::string& xml, bool floating_base, const std::string& source,
                        const UrdfOptions& options) {
   const XmlLines lines = check_xml(xml, source);
-  urdf::ModelInterfaceSharedPtr parsed;
-  std::vector<std::string> log;
-  {
-    std::lock_guard<std::mutex> lock(console_mutex());
-    CapturedLog capture;
-    console_bridge::useOutputHandler(&capture);
-    try {
-      parsed = urdf::parseURDF(xml);
-    } catch (const std::exception& e) {
-      capture.lines.push_back(e.what());
-    }
-    console_bridge::restorePreviousOutputHandler();
-    log = capture.lines;
-  }
-  const UnlinkTree unlink{parsed};
-  // urdfdom may log an error (e.g. an unparsable <inertial>) and still return a model
-  if (!parsed || !log.empty()) throw UrdfError(describe_urdfdom_failure(source, lines, log));
+  const ParsedUrdf parsed(xml, source, lines);
   UrdfBuilder builder(source, lines, options);
   try {
-    return builder.build(*parsed, floating_base);
+    return builder.build(parsed.model(), floating_base);
   } catch (const UrdfError&) {
     throw;
   } catch (const ModelError& e) {

@@ -150,9 +150,6 @@ void run_fixed_steps(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd&
     }
     t = t1;
   }
-  if (k != t_out.size())  // every output row is written, or the integration fails
-    throw SimulationError("fixed-step integration ended at t = " + std::to_string(t) + " s before output time t_out[" +
-                          std::to_string(k) + "] = " + std::to_string(t_out[k]) + " s");
 }
 
 }  // namespace
