@@ -4,23 +4,54 @@
 #include <Eigen/Geometry>
 #include <sstream>
 
+#include "flexdyn/algorithm/aba.hpp"
 #include "flexdyn/algorithm/check.hpp"
 #include "../io/inertia_checks.hpp"
 
 namespace flexdyn {
 
+/// " (a pivot of x against a size of y)" for a singularity found by aba's own test, else "".
+static std::string pivot_text(const urdf_inertia::Singular& s) {
+  if (!s.round_off) return "";
+  std::ostringstream os;
+  os.precision(3);
+  os << " (a pivot of " << s.pivot << " against a size of " << s.size << "; aba needs at least "
+     << kAbaSingularRatio << " of the size, and " << kMinPositiveInertia << ")";
+  return os.str();
+}
+
 void CompliantModel::check_free_bodies() const {
-  for (const urdf_inertia::Singular& s : urdf_inertia::singular_everywhere(augmented)) {
-    int i = 1;
-    while (i < rigid.njoints && !(compliant[i] && link_joint[i] == s.joint)) ++i;
-    if (i == rigid.njoints) continue;  // a rigid joint's singularity: aba names it when called
+  const std::vector<urdf_inertia::Singular> augmented_singular = urdf_inertia::singular_everywhere(augmented);
+  if (augmented_singular.empty()) return;
+  std::vector<int> rigid_of(static_cast<std::size_t>(augmented.njoints), 0);  // augmented joint -> rigid joint
+  for (int i = 1; i < rigid.njoints; ++i) rigid_of[link_joint[i]] = i;
+  std::vector<bool> rigid_singular(static_cast<std::size_t>(rigid.njoints), false);
+  for (const urdf_inertia::Singular& s : urdf_inertia::singular_everywhere(rigid)) rigid_singular[s.joint] = true;
+  for (const urdf_inertia::Singular& s : augmented_singular) {
+    const int i = rigid_of[s.joint];
+    if (i == 0) continue;  // a rotor's joint: its rotor has an inertia of its own
     const Inertia& Y = rigid.inertias[i];
     std::ostringstream os;
-    os << "joint '" << rigid.names[i] << "' is compliant, so the body it moves is a free body held by its springs, "
-       << "and that body (mass " << Y.mass << " kg, largest rotational inertia " << Y.I_c.cwiseAbs().maxCoeff()
-       << " kg m^2, with the rigid joints below it) has "
-       << (s.negative ? "an indefinite" : "a singular") << " inertia: its accelerations are undefined; give the link "
-       << "mass and rotational inertia, or make the joint rigid";
+    if (compliant[i]) {
+      os << "joint '" << rigid.names[i] << "' is compliant, so the body it moves is a free body held by its springs, "
+         << "and that body (mass " << Y.mass << " kg, largest rotational inertia " << Y.I_c.cwiseAbs().maxCoeff()
+         << " kg m^2, with the rigid joints below it) has "
+         << (s.negative ? "an indefinite" : s.round_off ? "a tiny or nearly singular" : "a singular")
+         << " inertia" << pivot_text(s) << ": its accelerations are undefined; give the link "
+         << "mass and rotational inertia, or make the joint rigid";
+      throw ModelError(os.str());
+    }
+    // A rigid joint singular in the rigid model too: the loader has warned, and aba names it when called.
+    if (rigid_singular[i]) continue;
+    // Singular only here: the compliant joints below it hold free bodies, which pass it no inertia.
+    os << (rigid.joints[i].type == JointType::FreeFlyer ? "the floating base (joint '" : "rigid joint '")
+       << rigid.names[i] << (rigid.joints[i].type == JointType::FreeFlyer ? "')" : "'")
+       << " moves a body (mass " << Y.mass << " kg, largest rotational inertia " << Y.I_c.cwiseAbs().maxCoeff()
+       << " kg m^2, with the rigid joints below it) whose inertia is "
+       << (s.negative ? "indefinite" : s.round_off ? "tiny or nearly singular" : "singular") << pivot_text(s)
+       << " about it once the compliant joints below it make free bodies of their links (a free body held by "
+          "springs passes no inertia to its parent): compliant forward dynamics is undefined there; give that link "
+          "mass and rotational inertia, or make a joint below it rigid";
     throw ModelError(os.str());
   }
 }

@@ -38,10 +38,24 @@ Matrix3<double> clamp_second_moments(const Principal& p) {
 bool is_zero(const Inertia& Y) { return Y.mass == 0 && Y.I_c.isZero(0); }
 
 
-/// Joints about which the articulated-body inertia I^A (RBDA section 7.3, the backward pass of
-/// ABA) is singular at q: D = S^T I^A S, compared with the same projection of the composite
-/// inertia I^C of the joint's subtree (I^A <= I^C), is below kSingular. A singular joint is then
-/// treated as locked, so its ancestors are judged on their own.
+/// A free flyer's I^A (+ armature) must be positive definite: judged after scaling I^C to a unit
+/// diagonal (lowest eigenvalue against kSingular), and by aba's Cholesky pivots (round_off).
+static bool check_free_flyer(const Matrix6<double>& IA, const Matrix6<double>& IC, Singular& s) {
+  const Vector6<double> d = IC.diagonal();
+  double lowest = 0;
+  if ((d.array() > 0).all()) {
+    const Vector6<double> w = d.cwiseSqrt().cwiseInverse();
+    const Matrix6<double> A = w.asDiagonal() * IA * w.asDiagonal();
+    lowest = Eigen::SelfAdjointEigenSolver<Matrix6<double>>(A, Eigen::EigenvaluesOnly).eigenvalues()[0];
+  }
+  s.negative = lowest < -kSingular;
+  if (!(lowest > kSingular)) return false;
+  const Eigen::LLT<Matrix6<double>> llt(IA);
+  if (llt.info() != Eigen::Success) return s.negative = true, false;
+  s.round_off = aba_refused_free_flyer_pivot(llt, IA, s.pivot, s.size, kAbaMargin) >= 0;
+  return !s.round_off;
+}
+
 std::vector<Singular> singular_joints(const Model& model, const VectorX<double>& q) {
   const int n = model.njoints;
   AlignedVector<Matrix6<double>> IA(static_cast<std::size_t>(n)), IC(static_cast<std::size_t>(n));
@@ -50,23 +64,24 @@ std::vector<Singular> singular_joints(const Model& model, const VectorX<double>&
   for (int i = n - 1; i > 0; --i) {
     const auto& jm = model.joints[i];
     const int parent = model.parents[i];
+    Singular s{i, false};
     if (jm.type == JointType::FreeFlyer) {
-      // I^A must be positive definite; compared with I^C after scaling I^C to a unit diagonal.
-      const Vector6<double> d = IC[i].diagonal();
-      double lowest = 0;
-      if ((d.array() > 0).all()) {
-        const Vector6<double> w = d.cwiseSqrt().cwiseInverse();
-        const Matrix6<double> A = w.asDiagonal() * IA[i] * w.asDiagonal();
-        lowest = Eigen::SelfAdjointEigenSolver<Matrix6<double>>(A, Eigen::EigenvaluesOnly).eigenvalues()[0];
-      }
-      if (!(lowest > kSingular)) singular.push_back({i, lowest < -kSingular});
-      continue;  // a free flyer passes no inertia to its parent (see aba.hpp)
+      const Vector6<double> armature = model.armature.segment<6>(jm.idx_v);
+      if (!check_free_flyer(IA[i] + Matrix6<double>(armature.asDiagonal()), IC[i] + Matrix6<double>(armature.asDiagonal()), s))
+        singular.push_back(s);
+      continue;  // a free flyer passes no inertia to its parent (see aba.hpp); armature or not, for the check
     }
     const Vector6<double> U = matrix_times_subspace(jm, IA[i]);
-    const double D = joint_project(jm, U);
-    const double scale = joint_project(jm, Vector6<double>(matrix_times_subspace(jm, IC[i])));
-    const bool ok = scale > 0 && D > kSingular * scale;
-    if (!ok) singular.push_back({i, D < -kSingular * scale});
+    const double armature = model.armature[jm.idx_v];
+    const double D = joint_project(jm, U) + armature;
+    const double scale = joint_project(jm, Vector6<double>(matrix_times_subspace(jm, IC[i]))) + armature;
+    s.pivot = D;
+    s.size = detail::articulated_size(jm, IA[i]) + armature;
+    const bool regular = scale > 0 && D > kSingular * scale;
+    s.negative = D < -kSingular * scale;
+    s.round_off = regular && !aba_accepts_pivot(D, s.size, kAbaMargin);
+    const bool ok = regular && !s.round_off;
+    if (!ok) singular.push_back(s);
     if (parent == 0) continue;
     const SE3 X = joint_transform(jm, model.placements[i], q);
     const Matrix6<double> Ia = ok ? Matrix6<double>(IA[i] - U * U.transpose() / D) : IA[i];
@@ -77,20 +92,32 @@ std::vector<Singular> singular_joints(const Model& model, const VectorX<double>&
   return singular;
 }
 
-/// The joints singular at two random configurations (a joint singular at only one of them meets
-/// a kinematic singularity there, which is not a modelling error), in joint order.
 std::vector<Singular> singular_everywhere(const Model& model) {
   if (model.nv == 0) return {};
   std::mt19937 rng(kCheckSeed);
   const std::vector<Singular> first = singular_joints(model, random_configuration(model, rng));
-  if (first.empty()) return {};
   const std::vector<Singular> second = singular_joints(model, random_configuration(model, rng));
-  std::vector<int> negative_at_second(static_cast<std::size_t>(model.njoints), -1);  // -1: regular there
-  for (const Singular& t : second) negative_at_second[t.joint] = t.negative;
-  std::vector<Singular> both;
-  for (const Singular& s : first)
-    if (negative_at_second[s.joint] >= 0) both.push_back({s.joint, s.negative || negative_at_second[s.joint] > 0});
-  return both;
+  std::vector<const Singular*> at_second(static_cast<std::size_t>(model.njoints), nullptr);
+  for (const Singular& t : second) at_second[t.joint] = &t;
+  std::vector<Singular> found;
+  std::size_t k = 0;  // merge in joint order: singular at both, or refused by aba's test at either
+  auto take_second_until = [&](int joint) {
+    for (; k < second.size() && second[k].joint < joint; ++k)
+      if (second[k].round_off) found.push_back(second[k]);
+  };
+  for (const Singular& s : first) {
+    take_second_until(s.joint);
+    const Singular* t = at_second[s.joint];
+    if (t) ++k;
+    if (t && !s.round_off && !t->round_off) {
+      found.push_back({s.joint, s.negative || t->negative});
+    } else if (s.round_off || (t && t->round_off)) {
+      found.push_back(s.round_off ? s : *t);
+      if (t && t->negative) found.back().negative = true;
+    }
+  }
+  take_second_until(model.njoints);
+  return found;
 }
 
 

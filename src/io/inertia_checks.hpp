@@ -42,19 +42,31 @@ std::string moments_text(const Vector3<double>& m);
 Matrix3<double> clamp_second_moments(const Principal& p);
 bool is_zero(const Inertia& Y);
 
+/// Room the check leaves above aba's own limit (kAbaSingularRatio, algorithm/aba.hpp): a joint
+/// whose pivot is within this factor of it at a configuration checked is reported, since aba runs
+/// at configurations the check does not see.
+inline constexpr double kAbaMargin = 100;
+
 /// A joint about which the articulated-body inertia is not positive definite.
 struct Singular {
   int joint;
   bool negative;  ///< D < 0 (an indefinite mass matrix) rather than D ~ 0 (a singular one)
+  /// Refused by aba's own test (a pivot within kAbaMargin of kAbaSingularRatio times the size of
+  /// I^A) although its subtree moves inertia about the joint: round-off level, not zero. `pivot`
+  /// and `size` are what aba compares (D or a Cholesky pivot, and the size of I^A).
+  bool round_off = false;
+  double pivot = 0, size = 0;
 };
 
 /// Joints about which the articulated-body inertia I^A (RBDA section 7.3, the backward pass of
-/// ABA) is singular at q: D = S^T I^A S, compared with the same projection of the composite
-/// inertia I^C of the joint's subtree (I^A <= I^C), is below kSingular. A singular joint is then
-/// treated as locked, so its ancestors are judged on their own.
+/// ABA) is singular at q: D = S^T I^A S (+ armature), compared with the same projection of the
+/// composite inertia I^C of the joint's subtree (I^A <= I^C), is below kSingular, or aba's own test
+/// refuses it with kAbaMargin to spare (round_off). A singular joint is then treated as locked, so
+/// its ancestors are judged on their own.
 std::vector<Singular> singular_joints(const Model& model, const VectorX<double>& q);
 /// The joints singular at two random configurations (a joint singular at only one of them meets
-/// a kinematic singularity there, which is not a modelling error), in joint order.
+/// a kinematic singularity there, which is not a modelling error), and those aba's own test refuses
+/// at either (round_off: aba would raise ModelError there), in joint order.
 std::vector<Singular> singular_everywhere(const Model& model);
 
 }  // namespace urdf_inertia

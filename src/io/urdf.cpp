@@ -254,6 +254,22 @@ class UrdfBuilder {
     const int i = s.joint;
     const std::string& link = moving_link_.at(i);
     const std::string& joint = model.names[i];
+    if (s.round_off && !s.negative) {
+      std::ostringstream os;
+      os.precision(3);
+      const bool ff = model.joints[i].type == JointType::FreeFlyer;
+      os << link_text_.at(link) << ": the articulated-body inertia about joint '" << joint << "' is ";
+      if (s.pivot < kMinPositiveInertia)
+        os << "tiny (" << (ff ? "a Cholesky pivot of " : "D = ") << s.pivot << ", below " << kMinPositiveInertia
+           << " kg m^2 or kg: its reciprocal overflows double precision)";
+      else
+        os << (ff ? "nearly singular (a Cholesky pivot of " : "nearly zero (D = ") << s.pivot << " against a size of "
+           << s.size << " of the inertia it moves, below what double precision resolves: the inertias of its bodies "
+           << "span too many orders of magnitude)";
+      os << ", so the mass matrix is singular about joint '" << joint
+         << "' to round-off; forward dynamics (aba) is undefined there";
+      return os.str();
+    }
     if (s.negative)
       return link_text_.at(link) + ": the articulated-body inertia about joint '" + joint +
              "' is negative (the inertias of the bodies it moves make the kinetic energy of its motion negative), "
@@ -308,7 +324,8 @@ class UrdfBuilder {
     for (const Singular& s : bad) texts.push_back(describe_singular(model, s, carries_mass));
     std::set<int> repaired;
     if (options_.repair == InertiaRepair::Clamp) {
-      // adding mass never lowers an articulated inertia, so no other joint becomes singular
+      // adding mass never lowers an articulated inertia, so no other joint becomes singular (it may
+      // make a tiny one round-off against a larger size: reported below with the others)
       for (const Singular& s : bad) {
         model.append_body(s.joint, Inertia(kSphereMass, Vector3<double>::Zero(),
                                            Matrix3<double>::Identity() * kSphereInertia));
@@ -317,7 +334,13 @@ class UrdfBuilder {
       const std::vector<Singular> todo = singular_everywhere(model);
       std::set<int> still;
       for (const Singular& s : todo) still.insert(s.joint);
-      for (std::size_t k = 0; k < bad.size(); ++k) {
+      const std::size_t n_repaired = bad.size();
+      for (const Singular& s : todo)
+        if (!repaired.count(s.joint)) {
+          bad.push_back(s);
+          texts.push_back(describe_singular(model, s, carries_mass));
+        }
+      for (std::size_t k = 0; k < n_repaired; ++k) {
         const int i = bad[k].joint;
         std::ostringstream os;
         if (still.count(i))

@@ -60,6 +60,63 @@ void unlink(const urdf::ModelInterfaceSharedPtr& model) {
   }
 }
 
+/// Offset of the first byte of `s` that does not continue a valid UTF-8 sequence, or -1 (RFC 3629:
+/// no overlong forms, surrogates or code points above U+10FFFF).
+long first_invalid_utf8(const char* s) {
+  const auto* b = reinterpret_cast<const unsigned char*>(s);
+  for (long i = 0; b[i];) {
+    const unsigned c = b[i];
+    int more = 0;
+    unsigned lo = 0x80, hi = 0xBF;  // the range of the first continuation byte
+    if (c < 0x80) { ++i; continue; }
+    if (c >= 0xC2 && c <= 0xDF) more = 1;
+    else if (c == 0xE0) more = 2, lo = 0xA0;
+    else if (c == 0xED) more = 2, hi = 0x9F;
+    else if (c >= 0xE1 && c <= 0xEF) more = 2;
+    else if (c == 0xF0) more = 3, lo = 0x90;
+    else if (c == 0xF4) more = 3, hi = 0x8F;
+    else if (c >= 0xF1 && c <= 0xF3) more = 3;
+    else return i;
+    for (int k = 1; k <= more; ++k) {
+      const unsigned d = b[i + k];
+      if (d < (k == 1 ? lo : 0x80) || d > (k == 1 ? hi : 0xBF)) return i;
+    }
+    i += 1 + more;
+  }
+  return -1;
+}
+
+/// UrdfError at the first element whose tag, attribute name or attribute value is not UTF-8:
+/// names and values end up in the model's names, errors and warnings, which are UTF-8 text.
+/// Text and comments are not checked (the loader does not use them). Iterative: nesting is bounded.
+void check_utf8(const TiXmlElement* root, const std::string& source) {
+  auto refuse = [&](const TiXmlElement* e, const std::string& what, const char* text, long at) {
+    std::ostringstream os;
+    os << source << ":" << e->Row() << ": " << what << " is not valid UTF-8 (byte 0x" << std::hex
+       << static_cast<unsigned>(static_cast<unsigned char>(text[at])) << std::dec << " at offset " << at << " of it"
+       << "); URDF is XML, whose names and values are UTF-8 text (re-save the file as UTF-8)";
+    throw UrdfError(os.str());
+  };
+  const TiXmlNode* node = root;
+  while (node) {
+    if (const TiXmlElement* e = node->ToElement()) {
+      if (const long at = first_invalid_utf8(e->Value()); at >= 0) refuse(e, "an element's tag", e->Value(), at);
+      for (const TiXmlAttribute* a = e->FirstAttribute(); a; a = a->Next()) {
+        if (const long at = first_invalid_utf8(a->Name()); at >= 0)
+          refuse(e, std::string("an attribute name of <") + e->Value() + ">", a->Name(), at);
+        if (const long at = first_invalid_utf8(a->Value()); at >= 0)
+          refuse(e, std::string("attribute '") + a->Name() + "' of <" + e->Value() + ">", a->Value(), at);
+      }
+      if (const TiXmlNode* child = e->FirstChildElement()) {
+        node = child;
+        continue;
+      }
+    }
+    while (node && node != root && !node->NextSiblingElement()) node = node->Parent();
+    node = node && node != root ? node->NextSiblingElement() : nullptr;
+  }
+}
+
 }  // namespace
 
 XmlLines check_xml(const std::string& xml, const std::string& source) {
@@ -77,6 +134,7 @@ XmlLines check_xml(const std::string& xml, const std::string& source) {
   }
   const TiXmlElement* robot = doc.FirstChildElement("robot");
   if (!robot) throw UrdfError(source + ": not a URDF file (no <robot> element)");
+  check_utf8(robot, source);
   XmlLines lines;
   for (const TiXmlElement* e = robot->FirstChildElement("link"); e; e = e->NextSiblingElement("link"))
     if (const char* n = e->Attribute("name")) lines.link[n] = e->Row();

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "flexdyn/algorithm/check.hpp"
+#include "flexdyn/model/magnitudes.hpp"
 #include "flexdyn/model/joint_motion.hpp"
 
 namespace flexdyn {
@@ -28,6 +29,35 @@ namespace flexdyn {
 /// warns from 1e-10 on (io/inertia_checks.hpp).
 constexpr double kAbaSingularRatio = 1e-14;
 
+/// Whether aba accepts the pivot D = S^T I^A S (+ armature) of a 1-dof joint whose I^A has
+/// `size` (articulated_size): D above kAbaSingularRatio * size, and at least kMinPositiveInertia
+/// (kg m^2 or kg, model/magnitudes.hpp: below it 1 / D overflows for ordinary forces). `margin` > 1
+/// asks for that much room above aba's limit (the URDF loader's check, which sees only two
+/// configurations of the aba calls to come).
+inline bool aba_accepts_pivot(double D, double size, double margin = 1) {
+  return D > margin * kAbaSingularRatio * size && D >= kMinPositiveInertia;
+}
+
+/// The first Cholesky pivot L_kk^2 of a free flyer's D = I^A + diag(armature) that aba refuses, or
+/// -1 when it accepts them all (`llt` is D's factorization); `pivot` and `size` receive the refused
+/// pivot and the trace of its block (linear for k < 3, angular otherwise). Plain doubles.
+template <typename S>
+inline int aba_refused_free_flyer_pivot(const Eigen::LLT<Matrix6<S>>& llt, const Matrix6<S>& D, double& pivot,
+                                        double& size, double margin = 1) {
+  const Matrix6<S>& L = llt.matrixLLT();
+  const double trace[2] = {value_of(D(0, 0)) + value_of(D(1, 1)) + value_of(D(2, 2)),
+                           value_of(D(3, 3)) + value_of(D(4, 4)) + value_of(D(5, 5))};
+  for (int k = 0; k < 6; ++k) {
+    const double l = value_of(L(k, k));
+    if (!aba_accepts_pivot(l * l, trace[k / 3], margin)) {
+      pivot = l * l;
+      size = trace[k / 3];
+      return k;
+    }
+  }
+  return -1;
+}
+
 namespace detail {
 
 /// The error of aba about joint `joint` (the message is built only when it is thrown). `pivot` is
@@ -41,10 +71,16 @@ namespace detail {
   std::ostringstream os;
   os.precision(3);
   const bool negative = std::isnan(pivot) || pivot < -kAbaSingularRatio * size;
+  const bool tiny = pivot > kAbaSingularRatio * size && pivot < kMinPositiveInertia;
   os << "aba: the mass matrix is " << (negative ? "not positive definite" : "singular") << " about joint '" << joint
      << "', so forward dynamics is undefined there: ";
   if (free_flyer && std::isnan(pivot))
     os << "the articulated-body inertia of the free flyer is not positive definite (its Cholesky factorization fails)";
+  else if (tiny)
+    os << (free_flyer ? "a Cholesky pivot of the free flyer's articulated-body inertia is "
+                      : "the articulated-body inertia about its axis, D = S^T I^A S = ")
+       << pivot << ", is below " << kMinPositiveInertia
+       << " (kg m^2 or kg), the smallest inertia whose reciprocal double precision carries through the algorithm";
   else if (free_flyer)
     os << "the articulated-body inertia of the free flyer is singular (a Cholesky pivot is " << pivot
        << ", against a trace of " << size << " of its block)";
@@ -96,7 +132,7 @@ inline void aba_backward_step(const ModelTpl<S>& model, DataTpl<S>& data, int i,
     }
     // singular (or indefinite) articulated inertia: a named error instead of a division by ~0.
     // One comparison of doubles per joint (no operation of S, nothing allocated unless it throws).
-    if (!(value_of(D) > kAbaSingularRatio * size) || !(value_of(D) > std::numeric_limits<double>::min()))
+    if (!aba_accepts_pivot(value_of(D), size))
       throw_singular_articulated_inertia(model.names[i], false, value_of(D), size);
     Dinv(0, 0) = S(1) / D;
     u[0] = tau[iv] - joint_project(jm, pa);     // u = tau - S^T p^A
@@ -114,14 +150,9 @@ inline void aba_backward_step(const ModelTpl<S>& model, DataTpl<S>& data, int i,
       throw_singular_articulated_inertia(model.names[i], true, nan, nan);
     }
     // pivots L_kk^2 (Schur complements) against the trace of their block (linear or angular): doubles only
-    const Matrix6<S>& L = llt.matrixLLT();
-    const double size[2] = {value_of(Dfull(0, 0)) + value_of(Dfull(1, 1)) + value_of(Dfull(2, 2)),
-                            value_of(Dfull(3, 3)) + value_of(Dfull(4, 4)) + value_of(Dfull(5, 5))};
-    for (int k = 0; k < 6; ++k) {
-      const double l = value_of(L(k, k));
-      if (!(l * l > kAbaSingularRatio * size[k / 3]))
-        throw_singular_articulated_inertia(model.names[i], true, l * l, size[k / 3]);
-    }
+    double pivot = 0, size = 0;
+    if (aba_refused_free_flyer_pivot(llt, Dfull, pivot, size) >= 0)
+      throw_singular_articulated_inertia(model.names[i], true, pivot, size);
     data.Dinv.template block<6, 6>(iv, 0) = llt.matrixL();
     data.u.template segment<6>(iv) = tau.template segment<6>(iv) - pa;
     const int p = model.parents[i];

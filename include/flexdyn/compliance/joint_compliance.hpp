@@ -80,9 +80,14 @@ struct CompliantJointParams {
     if (backlash_law == BacklashLaw::Hertz && !(hertz_stiffness > 0))
       throw ModelError("joint '" + joint + "': the Hertz backlash law needs hertz_stiffness > 0");
     if (drive == DriveType::Gear) {
-      check_spd(rotor_inertia, "rotor inertia", joint, true);
+      if (rotor_inertia.isZero(0))
+        throw ModelError("joint '" + joint + "': a geared drive (the default) needs the rotor's inertia, and none is "
+                         "given: set rotor_inertia (URDF: <actuator drive=\"gear\" rotor_inertia=...>), or make the "
+                         "joint drive=\"direct\" or drive=\"passive\" if it has no geared rotor");
+      check_spd(rotor_inertia, "rotor inertia", joint, true, kMinPositiveInertia);
       if (!(gear_ratio > 0) || !std::isfinite(gear_ratio))
         throw ModelError("joint '" + joint + "': gear ratio must be > 0, got " + std::to_string(gear_ratio));
+      detail::check_at_least(gear_ratio, kMinGearRatio, "joint '" + joint + "'", "gear ratio", "");
     }
     if (!(rotor_damping >= 0))
       throw ModelError("joint '" + joint + "': rotor damping must be >= 0, got " + std::to_string(rotor_damping));
@@ -118,7 +123,9 @@ struct CompliantJointParams {
   }
 
  private:
-  static void check_spd(const Eigen::Matrix3d& M, const char* what, const std::string& joint, bool definite) {
+  /// `floor` > 0: the smallest eigenvalue must also be at least this (a reciprocal is taken).
+  static void check_spd(const Eigen::Matrix3d& M, const char* what, const std::string& joint, bool definite,
+                        double floor = 0) {
     if (!M.allFinite()) throw ModelError("joint '" + joint + "': " + what + " has non-finite entries");
     if ((M - M.transpose()).cwiseAbs().maxCoeff() > 1e-9 * (1 + M.cwiseAbs().maxCoeff()))
       throw ModelError("joint '" + joint + "': " + what + " is not symmetric");
@@ -128,6 +135,7 @@ struct CompliantJointParams {
       throw ModelError("joint '" + joint + "': " + what + " must be " +
                        (definite ? "positive definite" : "positive semi-definite") +
                        " (smallest eigenvalue " + std::to_string(lo) + ")");
+    if (floor > 0) detail::check_at_least(lo, floor, "joint '" + joint + "'", (std::string(what) + "'s smallest principal moment").c_str(), "kg m^2");
   }
 };
 

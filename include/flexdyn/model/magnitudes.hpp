@@ -19,6 +19,7 @@ constexpr double kMaxInertia = 1e21;   ///< kg m^2, any entry
 constexpr double kMaxLength = 1e6;     ///< m, any coordinate of a placement or centre of mass
 constexpr double kMaxStiffness = 1e20; ///< any stiffness or damping entry (SI units)
 constexpr double kMaxGearRatio = 1e9;
+constexpr double kMinGearRatio = 1e-9;  ///< the reciprocal of kMaxGearRatio
 
 namespace detail {
 
@@ -26,8 +27,18 @@ namespace detail {
 inline void check_at_most(double x, double bound, const std::string& where, const char* what, const char* unit) {
   if (!(std::abs(x) <= bound)) {
     std::ostringstream os;
-    os << where << ": " << what << " " << x << " " << unit << " exceeds " << bound << " " << unit
-       << " in magnitude (the algorithms' products of it overflow double precision)";
+    const std::string u = *unit ? std::string(" ") + unit : std::string();
+    os << where << ": " << what << " " << x << u << " exceeds " << bound << u << " in magnitude (the algorithms' products of it overflow double precision)";
+    throw ModelError(os.str());
+  }
+}
+
+/// ModelError "<where>: <what> <value> <unit> is below <bound>" when x < bound (x > 0 checked before).
+inline void check_at_least(double x, double bound, const std::string& where, const char* what, const char* unit) {
+  if (!(x >= bound)) {
+    std::ostringstream os;
+    const std::string u = *unit ? std::string(" ") + unit : std::string();
+    os << where << ": " << what << " " << x << u << " is below " << bound << u << " (the algorithms' reciprocals of it overflow double precision)";
     throw ModelError(os.str());
   }
 }

@@ -181,6 +181,8 @@ TEST_CASE("bad compliance parameters raise named errors", "[compliant][errors]")
   CHECK_THROWS_WITH(build(p), Catch::Contains("backlash must be finite and >= 0"));
   p = good;
   p.rotor_inertia.setZero();
+  CHECK_THROWS_WITH(build(p), Catch::Contains("needs the rotor's inertia, and none is given"));
+  p.rotor_inertia = Eigen::Vector3d(1e-4, 1e-4, -1e-4).asDiagonal();
   CHECK_THROWS_WITH(build(p), Catch::Contains("rotor inertia must be positive definite"));
   p = good;
   p.gear_ratio = 0;
@@ -234,7 +236,7 @@ TEST_CASE("bad compliance elements raise UrdfError with file, line and joint", "
   CHECK_THROWS_WITH(load_compliant_urdf_string(robot("<translational stiffness=\"1e5\"/><rotational stiffness=\"100\"/>"
                                                      "<actuator gear_ratio=\"10\"/>"),
                                                false, "t.urdf"),
-                    Catch::Contains("rotor inertia must be positive definite"));
+                    Catch::Contains("needs the rotor's inertia, and none is given"));
   CHECK_THROWS_WITH(load_compliant_urdf_string(robot("<backlash law=\"soft\"/>" + ok_rest), false, "t.urdf"),
                     Catch::Contains("unknown backlash law 'soft'"));
   CHECK_THROWS_WITH(load_compliant_urdf_string(robot("<translational stiffness=\"1e5\"/>" + ok_rest, "fixed"), false,

@@ -221,3 +221,122 @@ TEST_CASE("building a model joint by joint costs O(1) per joint", "[model][harde
   CHECK_THROWS_WITH(m.add_joint(7, revolute, SE3(), "late"), Contains("depth-first order"));
   CHECK_THROWS_AS(m.joint_id("nope"), ArgumentError);
 }
+
+// Found by the long fuzz runs (issue 14): bytes that are not UTF-8, gear ratios and rotor inertias
+// too small to invert, inertias aba refuses as round-off although the loader said nothing, and
+// bodies the compliant model frees that the rigid model does not.
+
+namespace {
+
+const char* kCompliance =
+    "<flexdyn:compliance><translational stiffness=\"1e7\"/><rotational stiffness=\"1e5\"/>"
+    "<actuator drive=\"gear\" gear_ratio=\"10\" rotor_inertia=\"1e-4\"/></flexdyn:compliance>";
+
+std::string replaced(std::string s, const std::string& what, const std::string& by) {
+  const auto at = s.find(what);
+  REQUIRE(at != std::string::npos);
+  return s.replace(at, what.size(), by);
+}
+
+}  // namespace
+
+TEST_CASE("names and values that are not UTF-8 are refused with their line, UTF-8 names load", "[urdf][hardening]") {
+  // a non-ASCII byte that is not UTF-8 reached Python as a UnicodeDecodeError from the names or warnings
+  const std::string xml = one_link(kInertial);
+  for (const char* bad : {"l\xa0\xa1", "l\xc0\xaf", "l\xed\xa0\x80", "l\xe2\x82", "l\xf4\x90\x80\x80"})
+    CHECK_THROWS_WITH(load_urdf_string(replaced(xml, "<link name=\"l1\">", std::string("<link name=\"") + bad + "\">"),
+                                       false, "bad.urdf"),
+                      Contains("bad.urdf:3: attribute 'name' of <link> is not valid UTF-8") && Contains("at offset 1"));
+  CHECK_THROWS_WITH(load_urdf_string(replaced(xml, "<axis xyz", "<axis \xff=\"1\" xyz"), false, "bad.urdf"),
+                    Contains("bad.urdf:4: an attribute name of <axis> is not valid UTF-8") && Contains("0xff"));
+  for (const char* good : {"Gelenk_\xc3\xbc", "\xe9\x96\xa2\xe7\xaf\x80", "\xf0\x9f\xa4\x96"}) {
+    const Model m = load_urdf_string(replaced(xml, "joint name=\"j1\"", std::string("joint name=\"") + good + "\""),
+                                     false, "good.urdf");
+    CHECK(m.names[1] == good);
+  }
+}
+
+TEST_CASE("gear ratios and rotor inertias too small to invert are refused", "[urdf][compliant][hardening]") {
+  const std::string xml = chain_urdf(2, kCompliance);
+  CHECK_THROWS_WITH(load_compliant_urdf_string(replaced(xml, "gear_ratio=\"10\"", "gear_ratio=\"1e-310\""), false, "g.urdf"),
+                    Contains("g.urdf") && Contains("joint 'j1': gear ratio 1e-310 is below 1e-09 ("));
+  CHECK_THROWS_WITH(
+      load_compliant_urdf_string(replaced(xml, "rotor_inertia=\"1e-4\"", "rotor_inertia=\"5e-324\""), false, "g.urdf"),
+      Contains("joint 'j1': rotor inertia's smallest principal moment") && Contains("below 1e-30 kg m^2"));
+  CompliantJointParams p = CompliantJointParams::isotropic(1e7, 0, 1e5, 0);
+  p.rotor_inertia = Eigen::Matrix3d::Identity() * 1e-4;
+  p.gear_ratio = 1e-9;
+  CHECK_NOTHROW(p.validate("j"));
+  p.gear_ratio = 0.9e-9;
+  CHECK_THROWS_WITH(p.validate("j"), Contains("gear ratio"));
+}
+
+TEST_CASE("an inertia aba cannot resolve is warned about by the loader, and aba refuses it as it said", "[urdf][hardening]") {
+  // a thin rod about its own axis: 1e-30 against 5e-3 kg m^2 about the others. The loader compared D
+  // with the composite inertia about the axis (equal) and said nothing; aba compares it with the
+  // size of I^A (1e-28 of it) and refused.
+  const auto rod = [](const char* izz) {
+    return one_link(std::string("<inertial><mass value=\"1\"/><inertia ixx=\"5e-3\" ixy=\"0\" ixz=\"0\" iyy=\"5e-3\" "
+                                "iyz=\"0\" izz=\"") + izz + "\"/></inertial>");
+  };
+  const Model m = load_urdf_string(rod("1e-30"), false, "rod.urdf");
+  REQUIRE(m.warnings.size() == 1);
+  CHECK_THAT(m.warnings[0], Contains("rod.urdf:3: link 'l1'") && Contains("nearly zero (D = 1e-30 against a size of 0.01") &&
+                                Contains("singular about joint 'j1' to round-off") &&
+                                Contains("forward dynamics (aba) is undefined there"));
+  Data d(m);
+  const Eigen::VectorXd q = Eigen::VectorXd::Constant(1, 0.3), v = Eigen::VectorXd::Constant(1, 2.0);
+  CHECK_THROWS_WITH(aba(m, d, q, v, v), Contains("singular about joint 'j1'"));
+  UrdfOptions strict;
+  strict.strict = true;
+  CHECK_THROWS_WITH(load_urdf_string(rod("1e-30"), false, "rod.urdf", strict), Contains("to round-off"));
+  UrdfOptions clamp;
+  clamp.repair = InertiaRepair::Clamp;
+  const Model repaired = load_urdf_string(rod("1e-30"), false, "rod.urdf", clamp);
+  Data dr(repaired);
+  CHECK(aba(repaired, dr, q, v, v).allFinite());
+  // a thin rod that double precision resolves (1e-7 of the size): no warning, finite accelerations
+  const Model thin = load_urdf_string(rod("1e-9"), false, "rod.urdf");
+  CHECK(thin.warnings.empty());
+  Data dt(thin);
+  CHECK(aba(thin, dt, q, v, v)[0] == Approx(2.0 / 1e-9));
+  // an inertia too small for its reciprocal (at the joint, so D is the link's own 2e-308)
+  const Model tiny = load_urdf_string(
+      one_link("<inertial><mass value=\"0.015\"/><inertia ixx=\"2e-308\" ixy=\"0\" ixz=\"0\" iyy=\"2e-308\" iyz=\"0\" "
+               "izz=\"2e-308\"/></inertial>"),
+      false, "tiny.urdf");
+  REQUIRE(tiny.warnings.size() == 1);
+  CHECK_THAT(tiny.warnings[0], Contains("tiny (D = 2e-308, below 1e-30"));
+  Data dn(tiny);
+  CHECK_THROWS_WITH(aba(tiny, dn, q, v, v), Contains("is below 1e-30"));
+}
+
+TEST_CASE("bodies that compliance frees must be able to move as free bodies", "[urdf][compliant][hardening]") {
+  // a link of 2e-308 kg m^2 held by springs: its accelerations overflowed to inf
+  const std::string light = replaced(
+      chain_urdf(2, kCompliance), std::string("<link name=\"l2\">") + kInertial,
+      "<link name=\"l2\"><inertial><mass value=\"0.015\"/><inertia ixx=\"2e-308\" ixy=\"0\" ixz=\"0\" iyy=\"2e-308\" "
+      "iyz=\"0\" izz=\"2e-308\"/></inertial>");
+  CHECK_THROWS_WITH(load_compliant_urdf_string(light, false, "c.urdf"),
+                    Contains("joint 'j2' is compliant") && Contains("tiny or nearly singular inertia (a pivot of 2e-308"));
+  // j1 rigid over a massless l1, j2 compliant and passive (no rotor on l1): the rigid model is
+  // regular (l2 moves with j1), the compliant one is not (l2 is a free body, which passes j1 no inertia)
+  const std::string passive =
+      "<flexdyn:compliance><translational stiffness=\"1e7\"/><rotational stiffness=\"1e5\"/>"
+      "<actuator drive=\"passive\"/></flexdyn:compliance>";
+  std::string xml = chain_urdf(2, passive);
+  xml = replaced(xml, std::string("<link name=\"l1\">") + kInertial + "</link>", "<link name=\"l1\"/>");
+  xml = replaced(xml, passive, "");  // the first joint's compliance
+  CHECK(load_urdf_string(xml, false, "c.urdf").warnings.empty());
+  CHECK_THROWS_WITH(load_compliant_urdf_string(xml, false, "c.urdf"),
+                    Contains("rigid joint 'j1' moves a body (mass 0 kg") && Contains("free bodies of their links"));
+  // a floating base whose root link is a point mass: regular with the arm attached (the rigid
+  // model), a free body without rotational inertia once the joints are compliant
+  const std::string point_root =
+      replaced(chain_urdf(2, kCompliance), "<link name=\"l0\"/>",
+               "<link name=\"l0\"><inertial><mass value=\"1\"/><inertia ixx=\"0\" ixy=\"0\" ixz=\"0\" iyy=\"0\" "
+               "iyz=\"0\" izz=\"0\"/></inertial></link>");
+  CHECK_NOTHROW(load_urdf_string(point_root, true, "c.urdf"));
+  CHECK_THROWS_WITH(load_compliant_urdf_string(point_root, true, "c.urdf"),
+                    Contains("the floating base (joint 'root_joint')") && Contains("singular"));
+}

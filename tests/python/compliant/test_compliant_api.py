@@ -65,7 +65,7 @@ def test_energy_balance_reports(seed_arm):
 def test_compliance_errors():
     rigid = flexdyn.load_urdf(MODELS / "planar_2r.urdf")
     p = flexdyn.CompliantJointParams.isotropic(1e5, 0, 1e3, 0)
-    with pytest.raises(flexdyn.ModelError, match="rotor inertia must be positive definite"):
+    with pytest.raises(flexdyn.ModelError, match="needs the rotor.s inertia, and none is given"):
         flexdyn.CompliantModel(rigid, {"shoulder": p})
     p.rotor_inertia = 0.01 * np.eye(3)
     p.backlash = -1
