@@ -4,6 +4,8 @@
 #include <console_bridge/console.h>
 #include <tinyxml.h>
 
+#include <algorithm>
+#include <cstring>
 #include <mutex>
 #include <regex>
 #include <sstream>
@@ -92,7 +94,9 @@ long first_invalid_utf8(const char* s) {
 void check_utf8(const TiXmlElement* root, const std::string& source) {
   auto refuse = [&](const TiXmlElement* e, const std::string& what, const char* text, long at) {
     std::ostringstream os;
-    os << source << ":" << e->Row() << ": " << what << " is not valid UTF-8 (byte 0x" << std::hex
+    const std::string shown(text, std::min<std::size_t>(std::strlen(text), 60));  // as written (the error
+    os << source << ":" << e->Row() << ": " << what << " \"" << shown  // translator escapes the byte)
+       << (shown.size() < std::strlen(text) ? "...\"" : "\"") << " is not valid UTF-8 (byte 0x" << std::hex
        << static_cast<unsigned>(static_cast<unsigned char>(text[at])) << std::dec << " at offset " << at << " of it"
        << "); URDF is XML, whose names and values are UTF-8 text (re-save the file as UTF-8)";
     throw UrdfError(os.str());

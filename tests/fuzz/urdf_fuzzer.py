@@ -66,13 +66,6 @@ FX = "{%s}" % NS
 
 LOADERS = ("rigid", "compliant", "closed")
 FINDINGS = ("foreign", "nan", "unwarned", "crash", "hang")
-# A known gap (issue 14, still open): aba's singularity test (a pivot against the trace of its
-# block) and the loader's (D against the composite inertia; a unit-diagonal scaling for free
-# flyers) disagree on extreme inertias (1e-30 against 5e-3 kg m^2, pivots of 1e-200), so aba can
-# refuse a model the loader gave no warning about. Such findings are saved and reported, and do
-# not fail a run (--fail-on-findings, the short run's test); every other finding does.
-KNOWN_GAP = re.compile(r"^unwarned\|(rigid\|aba|compliant\|compliant_forward_dynamics)\|ModelError: aba: the mass "
-                       r"matrix is (singular|not positive definite) about joint")
 CLASSES = ("accepted", "refused") + FINDINGS
 
 # example-robot-data seeds: small and mid-size arms, legged robots, a hand; with placeholder
@@ -1077,8 +1070,7 @@ def main(argv=None):
         summary = Run(args).run()
     except KeyboardInterrupt:
         return 130
-    failing = [sig for sig in summary["findings"] if not KNOWN_GAP.search(sig)]
-    return 1 if args.fail_on_findings and failing else 0
+    return 1 if args.fail_on_findings and summary["findings"] else 0
 
 
 if __name__ == "__main__":

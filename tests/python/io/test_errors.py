@@ -178,7 +178,8 @@ def test_loader_accepts_paths_and_rejects_directories(tmp_path):
         flexdyn.load_urdf(tmp_path)
 
 
-# a link name with a byte that is not UTF-8 (0xff): the error message that names it is still a UrdfError
+# a link name with a byte that is not UTF-8 (0xff): refused by the loader, which quotes the value in
+# its error message, and that message (not UTF-8 either) is still a UrdfError
 BAD_BYTE_LINK = b"l\xff1"
 
 
@@ -204,8 +205,7 @@ def test_a_non_utf8_byte_in_an_error_message_is_still_a_urdf_error(tmp_path, loa
     with pytest.raises(flexdyn.UrdfError) as err:
         call()
     message = str(err.value)
-    assert source in message, message
+    # the first attribute in document order that is not UTF-8: the joint's <child link=...> (line 4)
+    assert f"{source}:4: attribute 'link' of <child> " in message, message
     # the byte is replaced (a backslash escape), the text around it is kept
-    assert "l\\xff1" in message, message
-    if kind == "negative_mass":
-        assert "negative mass" in message, message
+    assert '"l\\xff1" is not valid UTF-8 (byte 0xff at offset 1 of it)' in message, message

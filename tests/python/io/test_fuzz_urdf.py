@@ -36,14 +36,9 @@ def test_short_fuzz_run_finds_nothing():
                        max_links=30_000, max_depth=60_000, heavy=0.15)
     assert summary["inputs"] == INPUTS
     # the seeds load: most inputs stay loadable, so the evaluations are exercised
-    assert summary["counts"]["rigid"]["accepted"] > INPUTS // 4
+    assert summary["counts"]["rigid"]["accepted"] > INPUTS // 5  # 24% (bytes that are not UTF-8 are refused)
     assert summary["counts"]["closed"]["accepted"] > INPUTS // 20
     lines = [f"{s['count']}x {sig}\n    input: {s['inputs'][0] if s['inputs'] else '(not saved)'}\n"
-             f"    {s['detail'][:300]}" for sig, s in sorted(summary["findings"].items())
-             if not fuzz.KNOWN_GAP.search(sig)]
-    # the known gap (urdf_fuzzer.KNOWN_GAP) is reported, and bounded: it may not spread
-    known = sum(s["count"] for sig, s in summary["findings"].items() if fuzz.KNOWN_GAP.search(sig))
-    print(f"known gap (aba and the loader's singularity checks disagree): {known} of {INPUTS} inputs")
-    assert known <= 20, f"{known} inputs hit the known aba/loader disagreement (11 when it was recorded)"
+             f"    {s['detail'][:300]}" for sig, s in sorted(summary["findings"].items())]
     assert not lines, (f"the fuzzer found {len(lines)} distinct problems in {INPUTS} inputs (seed {SEED}); "
                        f"replay one with `python tests/fuzz/urdf_fuzzer.py --replay <input>`:\n" + "\n".join(lines))
