@@ -104,6 +104,9 @@ struct CompliantJointParams {
     detail::check_at_most(rotor_damping, kMaxStiffness, where, "rotor damping", "N m s/rad");
     detail::check_at_most(gear_ratio, kMaxGearRatio, where, "gear ratio", "");
     detail::check_at_most(hertz_stiffness, kMaxStiffness, where, "Hertz stiffness", "(SI)");
+    detail::check_at_most(motor_constant, kMaxMotorConstant, where, "motor constant", "N m");
+    detail::check_at_most(kp, kMaxStiffness, where, "PD gain kp", "1/rad");
+    detail::check_at_most(kv, kMaxStiffness, where, "PD gain kv", "s/rad");
   }
 
   /// Direct-drive and passive joints turn freely about `axis`: the rotational stiffness and damping

@@ -20,6 +20,7 @@ constexpr double kMaxLength = 1e6;     ///< m, any coordinate of a placement or 
 constexpr double kMaxStiffness = 1e20; ///< any stiffness or damping entry (SI units)
 constexpr double kMaxGearRatio = 1e9;
 constexpr double kMinGearRatio = 1e-9;  ///< the reciprocal of kMaxGearRatio
+constexpr double kMaxMotorConstant = 1e15;  ///< N m per unit of command (the largest motors give ~1e5)
 
 namespace detail {
 

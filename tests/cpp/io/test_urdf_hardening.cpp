@@ -246,9 +246,10 @@ TEST_CASE("names and values that are not UTF-8 are refused with their line, UTF-
   for (const char* bad : {"l\xa0\xa1", "l\xc0\xaf", "l\xed\xa0\x80", "l\xe2\x82", "l\xf4\x90\x80\x80"})
     CHECK_THROWS_WITH(load_urdf_string(replaced(xml, "<link name=\"l1\">", std::string("<link name=\"") + bad + "\">"),
                                        false, "bad.urdf"),
-                      Contains("bad.urdf:3: attribute 'name' of <link> is not valid UTF-8") && Contains("at offset 1"));
+                      Contains(std::string("bad.urdf:3: attribute 'name' of <link> \"") + bad + "\" is not valid UTF-8 (byte 0x") &&
+                          Contains("at offset 1 of it)"));
   CHECK_THROWS_WITH(load_urdf_string(replaced(xml, "<axis xyz", "<axis \xff=\"1\" xyz"), false, "bad.urdf"),
-                    Contains("bad.urdf:4: an attribute name of <axis> is not valid UTF-8") && Contains("0xff"));
+                    Contains("bad.urdf:4: an attribute name of <axis> \"\xff\" is not valid UTF-8 (byte 0xff at offset 0"));
   for (const char* good : {"Gelenk_\xc3\xbc", "\xe9\x96\xa2\xe7\xaf\x80", "\xf0\x9f\xa4\x96"}) {
     const Model m = load_urdf_string(replaced(xml, "joint name=\"j1\"", std::string("joint name=\"") + good + "\""),
                                      false, "good.urdf");
@@ -256,7 +257,7 @@ TEST_CASE("names and values that are not UTF-8 are refused with their line, UTF-
   }
 }
 
-TEST_CASE("gear ratios and rotor inertias too small to invert are refused", "[urdf][compliant][hardening]") {
+TEST_CASE("gear ratios and rotor inertias too small to invert, and motor constants too large, are refused", "[urdf][compliant][hardening]") {
   const std::string xml = chain_urdf(2, kCompliance);
   CHECK_THROWS_WITH(load_compliant_urdf_string(replaced(xml, "gear_ratio=\"10\"", "gear_ratio=\"1e-310\""), false, "g.urdf"),
                     Contains("g.urdf") && Contains("joint 'j1': gear ratio 1e-310 is below 1e-09 ("));
@@ -269,6 +270,12 @@ TEST_CASE("gear ratios and rotor inertias too small to invert are refused", "[ur
   CHECK_NOTHROW(p.validate("j"));
   p.gear_ratio = 0.9e-9;
   CHECK_THROWS_WITH(p.validate("j"), Contains("gear ratio"));
+  // a motor constant of 1e308 made the motor torque, and the accelerations, overflow
+  CHECK_THROWS_WITH(load_compliant_urdf_string(replaced(xml, "rotor_inertia=\"1e-4\"", "rotor_inertia=\"1e-4\" motor_constant=\"-1e308\""),
+                                               false, "g.urdf"),
+                    Contains("joint 'j1': motor constant -1e+308 N m exceeds 1e+15 N m in magnitude"));
+  CHECK_NOTHROW(load_compliant_urdf_string(replaced(xml, "rotor_inertia=\"1e-4\"", "rotor_inertia=\"1e-4\" motor_constant=\"-3\""),
+                                           false, "g.urdf"));
 }
 
 TEST_CASE("an inertia aba cannot resolve is warned about by the loader, and aba refuses it as it said", "[urdf][hardening]") {
