@@ -265,6 +265,8 @@ def m_cycle(rng, root):
         return None
     j = rng.choice(joints)
     p = j.find("parent").get("link")
+    if p is None:  # an earlier mutation dropped it
+        return None
     chain, seen = [p], {p}
     while chain[-1] in up and up[chain[-1]][0] not in seen:
         seen.add(up[chain[-1]][0])
@@ -783,7 +785,10 @@ class Run:
                                self.args.heavy)
         data = desc = None
         if cls in ("crash", "hang"):
-            data, desc = gen()
+            try:
+                data, desc = gen()
+            except Exception as e:  # noqa: BLE001 - a bug of the generator: the worker died of it too
+                data, desc = b"", {"mutations": [], "generator_error": f"{type(e).__name__}: {e}"}
         sig = signature(cls, loader, stage, detail, desc)
         s = self.sigs.setdefault(sig, {"count": 0, "inputs": [], "first": index, "class": cls,
                                        "loader": LOADERS[loader], "stage": stage, "detail": detail[:500]})

@@ -305,7 +305,9 @@ void integrate_cvode(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd&
   check(CVodeSetUserData(r.mem, &r), "CVodeSetUserData", r);
   N_Vector abstol = N_VNew_Serial(N, r.ctx);
   if (!abstol) throw SimulationError("CVODE: N_VNew_Serial failed");
-  view(abstol) = absolute_tolerances(ode, opt);
+  const Eigen::VectorXd atol = absolute_tolerances(ode, opt);
+  check_rate_scale("CVODE", ode, t_out, y0, atol, opt.rtol);
+  view(abstol) = atol;
   const int tol_flag = CVodeSVtolerances(r.mem, opt.rtol, abstol);  // CVODE keeps its own copy
   N_VDestroy(abstol);
   check(tol_flag, "CVodeSVtolerances", r);

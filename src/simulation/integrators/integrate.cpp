@@ -50,6 +50,30 @@ void check_reached(const char* integrator, double t, double tout, const Eigen::R
   throw SimulationError(os.str());
 }
 
+void check_rate_scale(const char* integrator, Ode& ode, const Eigen::VectorXd& t_out, const Eigen::VectorXd& y0,
+                      const Eigen::VectorXd& atol, double rtol) {
+  Eigen::VectorXd f(y0.size());
+  try {
+    ode.rhs(t_out[0], y0, f);
+  } catch (...) {
+    std::rethrow_exception(failure_at(t_out[0], integrator));
+  }
+  const double span = std::abs(t_out[t_out.size() - 1] - t_out[0]);
+  double worst = 0;
+  Eigen::Index at = 0;
+  for (Eigen::Index i = 0; i < f.size(); ++i) {
+    const double w = std::abs(f[i]) * span / (rtol * std::abs(y0[i]) + atol[i]);
+    if (!(w <= worst)) worst = w, at = i;  // NaN is the worst
+  }
+  if (worst <= kMaxWeightedRate) return;
+  std::ostringstream os;
+  os << integrator << " cannot start at " << state_summary(t_out[0], y0) << ": the state rate is too large for its "
+     << "error control (rate " << f[at] << " of state " << at << ", times the interval of " << span
+     << " s over its tolerance: " << worst << ", beyond the " << kMaxWeightedRate
+     << " its weighted norms carry without overflowing); the inputs or the model's magnitudes are too large";
+  throw SimulationError(os.str());
+}
+
 void check_request(const Eigen::VectorXd& t_out, const SimulationOptions& opt, const char* fn) {
   const std::string f(fn);
   if (t_out.size() < 2) throw ArgumentError(f + ": t_out needs the start time and at least one output time");

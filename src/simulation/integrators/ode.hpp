@@ -97,6 +97,17 @@ std::exception_ptr failure_at(double t, const char* integrator);
 /// success at the start time).
 void check_reached(const char* integrator, double t, double tout, const Eigen::Ref<const Eigen::VectorXd>& y);
 
+/// Largest state rate, weighted by the error weights 1 / (rtol |y| + atol) and times the length of
+/// the interval, that an error-controlled integrator's norms carry: they square their entries, so
+/// beyond ~1e154 they overflow to inf, and CVODE's first-step estimate then computes with inf and
+/// NaN (a rate of 1e301 "succeeded" in one step, returning the initial state as the final one).
+inline constexpr double kMaxWeightedRate = 1e150;
+
+/// Before an error-controlled integration: SimulationError at the start time when the state rate
+/// f(t0, y0), so weighted, exceeds kMaxWeightedRate (one evaluation of f).
+void check_rate_scale(const char* integrator, Ode& ode, const Eigen::VectorXd& t_out, const Eigen::VectorXd& y0,
+                      const Eigen::VectorXd& atol, double rtol);
+
 /// What a controller threw inside a callback (controller_inputs wraps it): failure_at passes it
 /// on unchanged, since it is the user's code that failed, not the model.
 struct ControllerFailure {

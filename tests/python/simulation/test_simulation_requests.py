@@ -72,7 +72,7 @@ def test_options_out_of_range_are_refused(arm, option, value, match):
         flexdyn.simulate(arm, x0, xd0, [0.0, 0.01], **{option: value})
 
 
-@pytest.mark.parametrize("method", ["ida", "rk4"])  # cvode: see docs/simulation.md, "Known gaps"
+@pytest.mark.parametrize("method", ["cvode", "ida", "rk4"])
 def test_a_state_that_overflows_is_a_simulation_error_with_its_time(arm, method):
     x0, xd0 = start(arm)
     huge = np.full(arm.nu, 1e300)  # finite inputs that drive the state to infinity
