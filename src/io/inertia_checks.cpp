@@ -97,26 +97,24 @@ std::vector<Singular> singular_everywhere(const Model& model) {
   std::mt19937 rng(kCheckSeed);
   const std::vector<Singular> first = singular_joints(model, random_configuration(model, rng));
   const std::vector<Singular> second = singular_joints(model, random_configuration(model, rng));
-  std::vector<const Singular*> at_second(static_cast<std::size_t>(model.njoints), nullptr);
+  // per joint: what each configuration found (null: regular there)
+  std::vector<const Singular*> at_first(static_cast<std::size_t>(model.njoints), nullptr), at_second(at_first);
+  for (const Singular& s : first) at_first[s.joint] = &s;
   for (const Singular& t : second) at_second[t.joint] = &t;
-  std::vector<Singular> found;
-  std::size_t k = 0;  // merge in joint order: singular at both, or refused by aba's test at either
-  auto take_second_until = [&](int joint) {
-    for (; k < second.size() && second[k].joint < joint; ++k)
-      if (second[k].round_off) found.push_back(second[k]);
-  };
-  for (const Singular& s : first) {
-    take_second_until(s.joint);
-    const Singular* t = at_second[s.joint];
-    if (t) ++k;
-    if (t && !s.round_off && !t->round_off) {
-      found.push_back({s.joint, s.negative || t->negative});
-    } else if (s.round_off || (t && t->round_off)) {
-      found.push_back(s.round_off ? s : *t);
-      if (t && t->negative) found.back().negative = true;
+  std::vector<Singular> found;  // in joint order: singular at both, or refused by aba's test at either
+  for (int i = 1; i < model.njoints; ++i) {
+    const Singular* s = at_first[i];
+    const Singular* t = at_second[i];
+    if (!s && !t) continue;
+    if ((s && s->round_off) || (t && t->round_off)) {
+      found.push_back(s && s->round_off ? *s : *t);
+    } else if (s && t) {
+      found.push_back({i, false});
+    } else {
+      continue;  // singular at one configuration only: a kinematic singularity there
     }
+    found.back().negative = (s && s->negative) || (t && t->negative);
   }
-  take_second_until(model.njoints);
   return found;
 }
 
