@@ -61,6 +61,9 @@ add_library(flexdyn
   src/simulation/rigid_loop_simulation.cpp
   src/simulation/integrators/integrate.cpp
   src/simulation/integrators/cvode.cpp
+  src/simulation/integrators/arkode.cpp
+  src/simulation/integrators/choose_method.cpp
+  src/simulation/integrators/newton_system.cpp
   src/simulation/integrators/schur_band_solver.cpp
   src/simulation/integrators/block_band_lu.cpp
   src/simulation/integrators/ida.cpp
@@ -83,7 +86,7 @@ target_include_directories(flexdyn PUBLIC
 target_include_directories(flexdyn SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS} ${TINYXML_INCLUDE_DIR})
 target_compile_definitions(flexdyn PRIVATE TIXML_USE_STL)
 target_link_libraries(flexdyn PUBLIC Eigen3::Eigen PRIVATE ${urdfdom_LIBRARIES} ${TINYXML_LIBRARY}
-  SUNDIALS::cvode_shared SUNDIALS::ida_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixband_shared SUNDIALS::sunlinsolband_shared
+  SUNDIALS::cvode_shared SUNDIALS::arkode_shared SUNDIALS::ida_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixband_shared SUNDIALS::sunlinsolband_shared
   SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared
   SUNDIALS::sunmatrixsparse_shared SUNDIALS::sunlinsolklu_shared)
 target_compile_options(flexdyn PRIVATE -Wall -Wextra)

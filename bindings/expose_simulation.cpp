@@ -75,22 +75,29 @@ void expose_simulation(py::module_& m) {
       "Options of simulate() for every model; SimulationOptions(**kw) sets any of them, and simulate(..., **kw) "
       "overrides them for one call. Defaults: flexdyn/simulation/options.hpp.");
   opts.def(py::init([](const py::kwargs& kw) { return options_from(py::none(), kw, "SimulationOptions"); }),
-           "SimulationOptions(method='cvode', rtol=1e-8, ...): any option by keyword.");
+           "SimulationOptions(method='auto', rtol=1e-8, ...): any option by keyword.");
   enum_property(opts, "method", &SimulationOptions::method, &simulation_method_from_string,
                 static_cast<const char* (*)(SimulationOptions::Method)>(&to_string),
-                "'cvode' (BDF, adaptive), 'ida' (BDF on the residual form), 'rk4' or 'newmark' (fixed `step`)");
+                "'auto' (chosen from the model's spectrum: stats.method says which), 'cvode' (BDF, adaptive), "
+                "'erk' (ARKODE explicit RK, adaptive), 'dirk' (ARKODE diagonally implicit RK, adaptive), 'ida' "
+                "(BDF on the residual form), 'rk4' or 'newmark' (fixed `step`)");
   enum_property(opts, "jacobian", &SimulationOptions::jacobian, &simulation_jacobian_from_string,
                 static_cast<const char* (*)(SimulationOptions::Jacobian)>(&to_string),
                 "'autodiff' (exact, compressed sweeps) or 'finite_difference' (the solver's)");
   enum_property(opts, "linear_solver", &SimulationOptions::linear_solver, &simulation_linear_solver_from_string,
                 static_cast<const char* (*)(SimulationOptions::LinearSolver)>(&to_string),
                 "'reduced_band' (block LU of the rates' system), 'band', 'dense' or 'sparse' (KLU)");
-  opts.def_readwrite("rtol", &SimulationOptions::rtol, "relative tolerance (CVODE, IDA)")
+  opts.def_readwrite("rtol", &SimulationOptions::rtol, "relative tolerance (adaptive methods)")
       .def_readwrite("atol", &SimulationOptions::atol, "absolute tolerance of the positions (m, rad)")
       .def_readwrite("rate_atol", &SimulationOptions::rate_atol, "absolute tolerance of the rates (< 0: atol)")
       .def_readwrite("step", &SimulationOptions::step, "fixed step of rk4 and newmark (s)")
       .def_readwrite("max_step", &SimulationOptions::max_step, "largest adaptive step (0: unlimited)")
       .def_readwrite("max_steps", &SimulationOptions::max_steps, "per output interval (adaptive) or in total (fixed)")
+      .def_readwrite("max_order", &SimulationOptions::max_order, "cvode: largest BDF order 1..5 (0: 5)")
+      .def_readwrite("stability_limit_detection", &SimulationOptions::stability_limit_detection,
+                     "cvode: BDF stability-limit detection")
+      .def_readwrite("table", &SimulationOptions::table,
+                     "erk/dirk: ARKODE Butcher table by name, e.g. 'VERNER_8_5_6' ('': the default)")
       .def_readwrite("backlash_events", &SimulationOptions::backlash_events,
                      "record backlash contact and separation (compliant models)")
       .def_readwrite("newmark_beta", &SimulationOptions::newmark_beta)
@@ -108,7 +115,8 @@ void expose_simulation(py::module_& m) {
         std::string s = "SimulationOptions(";
         bool first = true;
         for (const char* k : {"method", "rtol", "atol", "rate_atol", "step", "max_step", "max_steps", "jacobian",
-                              "linear_solver", "backlash_events", "project", "baumgarte_alpha", "baumgarte_beta"}) {
+                              "linear_solver", "max_order", "table", "backlash_events", "project", "baumgarte_alpha",
+                              "baumgarte_beta"}) {
           s += (first ? "" : ", ") + std::string(k) + "=" + py::repr(self.attr(k)).cast<std::string>();
           first = false;
         }
@@ -125,8 +133,10 @@ void expose_simulation(py::module_& m) {
       .def_readonly("nonlinear_iterations", &SimulationStats::nonlinear_iterations)
       .def_readonly("nonlinear_convergence_failures", &SimulationStats::nonlinear_convergence_failures)
       .def_readonly("wall_time", &SimulationStats::wall_time)
+      .def_readonly("method", &SimulationStats::method, "the integrator that ran ('auto': the one it chose)")
+      .def_readonly("method_reason", &SimulationStats::method_reason, "why 'auto' chose it ('' otherwise)")
       .def("__repr__", [](const SimulationStats& s) {
-        return "<flexdyn.SimulationStats steps=" + std::to_string(s.steps) + " rhs_evals=" + std::to_string(s.rhs_evals) +
+        return "<flexdyn.SimulationStats method='" + s.method + "' steps=" + std::to_string(s.steps) + " rhs_evals=" + std::to_string(s.rhs_evals) +
                " jacobian_evals=" + std::to_string(s.jacobian_evals) + " wall_time=" + std::to_string(s.wall_time) + ">";
       });
   py::class_<SimulationEvent>(m, "SimulationEvent", "An event the integrator located: t, kind, joint, joint_name.")

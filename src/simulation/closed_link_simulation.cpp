@@ -45,6 +45,7 @@ class ClosedLinkOde : public ModelOde {
   int lower_bandwidth() const override { return size() - 1; }
   int upper_bandwidth() const override { return size() - 1; }
   bool has_projection() const override { return true; }
+  bool projection_optional() const override { return true; }
   void project(double, Eigen::VectorXd& y) override {
     for (int i = 0; i < m_.nlinks(); ++i) y.segment<4>(7 * i + 3).normalize();
   }
@@ -185,8 +186,10 @@ SimulationResult simulate(const ClosedLinkModel& m, const Eigen::VectorXd& q0, c
     throw ArgumentError("simulate: backlash events are not available for closed-link models");
   detail::ClosedLinkOde ode(m, controller);
   SimulationOptions opt = options;
+  if (opt.method == SimulationOptions::Method::Auto) opt.method = SimulationOptions::Method::CvodeBdf;  // docs/simulation.md
+  const bool newton = opt.method == SimulationOptions::Method::CvodeBdf || opt.method == SimulationOptions::Method::Dirk;
   if (opt.linear_solver == SimulationOptions::LinearSolver::ReducedBand)  // the default: no 2nd-order split here
-    opt.linear_solver = opt.jacobian == SimulationOptions::Jacobian::Autodiff && opt.method == SimulationOptions::Method::CvodeBdf
+    opt.linear_solver = opt.jacobian == SimulationOptions::Jacobian::Autodiff && newton
                             ? SimulationOptions::LinearSolver::Sparse
                             : SimulationOptions::LinearSolver::Dense;
   Eigen::VectorXd y0(ode.size());

@@ -36,6 +36,7 @@ class CompliantOde : public ModelOde {
   int lower_bandwidth() const override { return size() - 1; }
   int upper_bandwidth() const override { return size() - 1; }
   bool has_projection() const override { return true; }
+  bool projection_optional() const override { return true; }
   void project(double, Eigen::VectorXd& y) override { normalize(cm_.augmented, y.head(nq_)); }
 
   /// The controller's inputs at (t, y).

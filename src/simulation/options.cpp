@@ -7,11 +7,14 @@
 namespace flexdyn {
 
 SimulationOptions::Method simulation_method_from_string(const std::string& s) {
+  if (s == "auto") return SimulationOptions::Method::Auto;
+  if (s == "erk") return SimulationOptions::Method::Erk;
+  if (s == "dirk") return SimulationOptions::Method::Dirk;
   if (s == "cvode" || s == "cvode_bdf" || s == "bdf") return SimulationOptions::Method::CvodeBdf;
   if (s == "ida") return SimulationOptions::Method::IdaBdf;
   if (s == "rk4") return SimulationOptions::Method::RK4;
   if (s == "newmark" || s == "newmark_beta") return SimulationOptions::Method::NewmarkBeta;
-  throw ArgumentError("unknown integration method '" + s + "' (cvode, ida, rk4, newmark)");
+  throw ArgumentError("unknown integration method '" + s + "' (auto, cvode, ida, rk4, newmark, erk, dirk)");
 }
 
 SimulationOptions::Jacobian simulation_jacobian_from_string(const std::string& s) {
@@ -30,6 +33,9 @@ SimulationOptions::LinearSolver simulation_linear_solver_from_string(const std::
 
 const char* to_string(SimulationOptions::Method m) {
   switch (m) {
+    case SimulationOptions::Method::Auto: return "auto";
+    case SimulationOptions::Method::Erk: return "erk";
+    case SimulationOptions::Method::Dirk: return "dirk";
     case SimulationOptions::Method::CvodeBdf: return "cvode";
     case SimulationOptions::Method::IdaBdf: return "ida";
     case SimulationOptions::Method::RK4: return "rk4";

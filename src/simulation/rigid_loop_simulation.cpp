@@ -216,9 +216,10 @@ SimulationResult simulate(const RigidLoopModel& m, const Eigen::VectorXd& q0, co
   if (!q0.allFinite() || !v0.allFinite()) throw ArgumentError(std::string(fn) + ": q0 or v0 has non-finite entries");
   if (options.backlash_events) throw ArgumentError(std::string(fn) + ": rigid loops have no backlash events");
   SimulationOptions opt = options;
+  if (opt.method == SimulationOptions::Method::Auto) opt.method = SimulationOptions::Method::CvodeBdf;  // docs/simulation.md
   opt.jacobian = SimulationOptions::Jacobian::FiniteDifference;  // the solvers' own difference quotients
   if (opt.linear_solver == SimulationOptions::LinearSolver::ReducedBand) opt.linear_solver = SimulationOptions::LinearSolver::Dense;
-  if (options.method != SimulationOptions::Method::IdaBdf) {
+  if (opt.method != SimulationOptions::Method::IdaBdf) {
     if (opt.project && m.nc() > 0 && opt.method == SimulationOptions::Method::CvodeBdf) {
       const double need = detail::projection_tolerance(opt), floor = detail::constraint_floor(m, q0);
       if (need < floor) {

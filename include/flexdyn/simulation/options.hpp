@@ -10,8 +10,14 @@ namespace flexdyn {
 struct SimulationOptions {
   /// CVODE BDF (adaptive, variable order, Newton iteration), IDA BDF (the same system in residual
   /// form; the DAE path of rigid loops), RK4 (classical fixed step, cubic Hermite dense output),
-  /// Newmark-beta (implicit fixed step on the second-order form; systems without quaternions).
-  enum class Method { CvodeBdf, IdaBdf, RK4, NewmarkBeta };
+  /// Newmark-beta (implicit fixed step on the second-order form; systems without quaternions),
+  /// Erk (ARKODE's ERKStep: adaptive explicit embedded Runge-Kutta pairs, Dormand-Prince 5(4)
+  /// unless `table` names another), Dirk (ARKODE's ARKStep, fully implicit: adaptive diagonally
+  /// implicit Runge-Kutta, L-stable ESDIRK 4(3) unless `table` names another, on the same Newton
+  /// systems as CVODE), Auto (the default: one of these chosen from the model's spectrum at the
+  /// start and the tolerances, by the rule of docs/simulation.md; SimulationStats::method says
+  /// which).
+  enum class Method { Auto, CvodeBdf, IdaBdf, RK4, NewmarkBeta, Erk, Dirk };
   /// The Newton matrix's Jacobian: forward-mode autodiff (Dual, compressed to the system's
   /// structure) or the solver's difference quotients.
   enum class Jacobian { Autodiff, FiniteDifference };
@@ -24,13 +30,18 @@ struct SimulationOptions {
   /// banded (closed chains).
   enum class LinearSolver { ReducedBand, Band, Dense, Sparse };
 
-  Method method = Method::CvodeBdf;
-  double rtol = 1e-8;       ///< relative tolerance (CVODE, IDA)
+  Method method = Method::Auto;
+  double rtol = 1e-8;       ///< relative tolerance (CVODE, IDA, ARKODE)
   double atol = 1e-10;      ///< absolute tolerance of the positions (m, rad)
   double rate_atol = -1;    ///< absolute tolerance of the rates (m/s, rad/s); < 0: atol
   double step = 5e-5;       ///< fixed step of RK4 and Newmark-beta (s)
   double max_step = 0;      ///< largest adaptive step (0: unlimited)
-  long max_steps = 500000;  ///< per output interval (CVODE, IDA) or in total (fixed step)
+  long max_steps = 500000;  ///< per output interval (CVODE, IDA, ARKODE) or in total (fixed step)
+  int max_order = 0;        ///< CVODE: largest BDF order, 1..5 (0: 5); BDF is A-stable up to order 2
+  bool stability_limit_detection = false;  ///< CVODE: BDF stability-limit detection (orders >= 3)
+  /// ARKODE's Butcher table by name, e.g. "VERNER_8_5_6" (erk) or "SDIRK_5_3_4" (dirk), with or
+  /// without the "ARKODE_" prefix; empty: DORMAND_PRINCE_7_4_5 (erk), ARK436L2SA_DIRK_6_3_4 (dirk).
+  std::string table;
   Jacobian jacobian = Jacobian::Autodiff;
   LinearSolver linear_solver = LinearSolver::ReducedBand;
   bool backlash_events = false;  ///< record backlash contact and separation (compliant models)
@@ -40,7 +51,8 @@ struct SimulationOptions {
   LoopOptions loop;         ///< assembly tolerances, and the Baumgarte terms of the constrained dynamics
 };
 
-/// "cvode" ("cvode_bdf", "bdf"), "ida", "rk4", "newmark" ("newmark_beta"); ArgumentError otherwise.
+/// "auto", "cvode" ("cvode_bdf", "bdf"), "ida", "rk4", "newmark" ("newmark_beta"), "erk", "dirk";
+/// ArgumentError otherwise.
 SimulationOptions::Method simulation_method_from_string(const std::string& s);
 /// "autodiff", "finite_difference".
 SimulationOptions::Jacobian simulation_jacobian_from_string(const std::string& s);

@@ -14,6 +14,11 @@ struct SimulationStats {
   long steps = 0, rhs_evals = 0, jacobian_evals = 0, linear_setups = 0;
   long error_test_failures = 0, nonlinear_iterations = 0, nonlinear_convergence_failures = 0;
   double wall_time = 0;  ///< seconds, the integrator's own
+  /// The integrator that ran, as options.method names it ("cvode", "erk", ...; what "auto" chose),
+  /// with ARKODE's table, e.g. "dirk ARK436L2SA_DIRK_6_3_4".
+  std::string method;
+  /// Why "auto" chose it ("" for an explicit choice): the spectrum and the rule it applied.
+  std::string method_reason;
 };
 
 /// A change the integrator located by root finding.

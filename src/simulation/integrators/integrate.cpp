@@ -103,7 +103,12 @@ void check_request(const Eigen::VectorXd& t_out, const SimulationOptions& opt, c
   if (!(opt.max_step >= 0) || !std::isfinite(opt.max_step))
     throw ArgumentError(f + ": max_step must be >= 0 and finite (0: no limit), got " + number(opt.max_step));
   if (opt.max_steps <= 0) throw ArgumentError(f + ": max_steps must be > 0, got " + std::to_string(opt.max_steps));
-  const bool adaptive = opt.method == SimulationOptions::Method::CvodeBdf || opt.method == SimulationOptions::Method::IdaBdf;
+  if (opt.max_order < 0 || opt.max_order > 5)
+    throw ArgumentError(f + ": max_order must be 1..5 (CVODE's BDF orders; 0: up to 5), got " +
+                        std::to_string(opt.max_order));
+  using M = SimulationOptions::Method;
+  const bool adaptive = opt.method == M::CvodeBdf || opt.method == M::IdaBdf || opt.method == M::Erk ||
+                        opt.method == M::Dirk || opt.method == M::Auto;
   if (adaptive) return;
   positive(opt.step, "the fixed step (step)");
   const double span = t_out[t_out.size() - 1] - t_out[0];
@@ -127,11 +132,26 @@ void integrate(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd& t_out
   if (opt.method == SimulationOptions::Method::IdaBdf && ode.has_projection())
     throw ArgumentError("IDA cannot project this system back onto its invariants (unit quaternions, closed loops); "
                         "use cvode or rk4");
+  using M = SimulationOptions::Method;
   const auto t0 = std::chrono::steady_clock::now();
+  SimulationOptions run = opt;
+  if (opt.method == M::Auto) {
+    const MethodChoice choice = choose_method(ode, y0, t_out, opt);
+    run = choice.options;
+    stats.method_reason = choice.reason;
+  }
+  stats.method = to_string(run.method);
+  if (run.method == M::Erk || run.method == M::Dirk) stats.method += " " + arkode_table_name(run);
   with_controller_errors([&] {
-    if (opt.method == SimulationOptions::Method::CvodeBdf) integrate_cvode(ode, y0, t_out, opt, out, events, stats);
-    else if (opt.method == SimulationOptions::Method::IdaBdf) integrate_ida(ode, y0, t_out, opt, out, events, stats);
-    else integrate_fixed_step(ode, y0, t_out, opt, out, events, stats);
+    switch (run.method) {
+      case M::CvodeBdf: integrate_cvode(ode, y0, t_out, run, out, events, stats); break;
+      case M::IdaBdf: integrate_ida(ode, y0, t_out, run, out, events, stats); break;
+      case M::Erk:
+      case M::Dirk: integrate_arkode(ode, y0, t_out, run, out, events, stats); break;
+      case M::RK4:
+      case M::NewmarkBeta: integrate_fixed_step(ode, y0, t_out, run, out, events, stats); break;
+      case M::Auto: throw SimulationError("simulate: method auto did not resolve to an integrator");
+    }
   });
   stats.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }

@@ -36,6 +36,11 @@ class Ode {
   /// after each step (RK4) or each accepted step (CVODE's projection); the default does nothing.
   virtual bool has_projection() const { return false; }
   virtual void project(double /*t*/, Eigen::VectorXd& /*y*/) {}
+  /// True when the projection only restores invariants the model's functions tolerate off their
+  /// manifold (unit quaternions: the rotations normalise them), so an integrator without
+  /// projection (ARKODE) may run unprojected and project its outputs; false for constraints
+  /// that drift (rigid loops).
+  virtual bool projection_optional() const { return false; }
   /// Indices of the positions and of their rates in y (same length); systems whose position
   /// derivatives are not their rates (quaternions) leave them empty: no Newmark-beta, no
   /// reduced Newton systems.
@@ -159,6 +164,10 @@ class Dae {
 
 void integrate_cvode(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd& t_out, const SimulationOptions& opt,
                      const OutputFn& out, std::vector<std::pair<double, int>>& events, SimulationStats& stats);
+void integrate_arkode(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd& t_out, const SimulationOptions& opt,
+                      const OutputFn& out, std::vector<std::pair<double, int>>& events, SimulationStats& stats);
+/// The table ARKODE runs for opt (its default when opt.table is empty), without the "ARKODE_" prefix.
+std::string arkode_table_name(const SimulationOptions& opt);
 void integrate_ida_dae(Dae& dae, const Eigen::VectorXd& y0, const Eigen::VectorXd& t_out, const SimulationOptions& opt,
                        const OutputFn& out, std::vector<std::pair<double, int>>& events, SimulationStats& stats);
 void integrate_ida(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd& t_out, const SimulationOptions& opt,
@@ -205,7 +214,17 @@ void controller_inputs(Controller* c, double t, const Eigen::VectorXd& q, const 
 void controller_inputs(Controller* c, double t, const VectorX<Dual>& q, const VectorX<Dual>& v,
                        const Eigen::VectorXd& u_fixed, VectorX<Dual>& u);
 
-/// Runs the integrator opt.method asks for; stats.wall_time is set.
+/// What method "auto" runs: the options with the method (and the settings it implies) set, and why.
+struct MethodChoice {
+  SimulationOptions options;
+  std::string reason;
+};
+/// The rule of docs/simulation.md: from the spectrum of df/dy at (t_out[0], y0) and the tolerances.
+MethodChoice choose_method(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd& t_out,
+                           const SimulationOptions& opt);
+
+/// Runs the integrator opt.method asks for ("auto": choose_method's); stats.wall_time and
+/// stats.method are set.
 void integrate(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd& t_out, const SimulationOptions& opt,
                const OutputFn& out, std::vector<std::pair<double, int>>& events, SimulationStats& stats);
 

@@ -80,7 +80,7 @@ TEST_CASE("splines pass through their knots with continuous derivatives", "[simu
   CHECK_THROWS_AS(SplineTrajectory(Eigen::Vector2d(1, 1), Eigen::MatrixXd::Zero(2, 1)), ArgumentError);
 }
 
-TEST_CASE("a torsion pendulum oscillates at sqrt(k / I) under CVODE, RK4 and Newmark-beta", "[simulation]") {
+TEST_CASE("a torsion pendulum oscillates at sqrt(k / I) under every integrator", "[simulation]") {
   const double k = 2e4, I = 0.5, w = std::sqrt(k / I), d0 = 1e-3;
   const SmallDeformationModel sm = torsion_pendulum(k);
   Eigen::VectorXd x = Eigen::VectorXd::Zero(7), xd = Eigen::VectorXd::Zero(7);
@@ -93,7 +93,8 @@ TEST_CASE("a torsion pendulum oscillates at sqrt(k / I) under CVODE, RK4 and New
   };
   for (const M& m : {M{SimulationOptions::Method::CvodeBdf, 0, 1e-7}, M{SimulationOptions::Method::IdaBdf, 0, 1e-7},
                      M{SimulationOptions::Method::RK4, 2e-5, 1e-7},
-                     M{SimulationOptions::Method::NewmarkBeta, 2e-5, 2e-4}}) {
+                     M{SimulationOptions::Method::NewmarkBeta, 2e-5, 2e-4}, M{SimulationOptions::Method::Erk, 0, 1e-7},
+                     M{SimulationOptions::Method::Dirk, 0, 1e-7}, M{SimulationOptions::Method::Auto, 0, 1e-7}}) {
     SimulationOptions opt;
     opt.method = m.method;
     opt.step = m.step;
@@ -118,12 +119,13 @@ TEST_CASE("backlash events: the teeth separate at t = pi / (2 omega)", "[simulat
   x[6] = d0;
   const PointToPointTrajectory hold(Eigen::VectorXd::Zero(1), Eigen::VectorXd::Zero(1), 1.0, AccelerationProfile::BangBang);
   for (auto method : {SimulationOptions::Method::CvodeBdf, SimulationOptions::Method::IdaBdf,
-                      SimulationOptions::Method::RK4}) {
+                      SimulationOptions::Method::RK4, SimulationOptions::Method::Erk, SimulationOptions::Method::Dirk}) {
     SimulationOptions opt;
     opt.method = method;
     opt.step = 1e-6;
     opt.backlash_events = true;
     const SimulationResult r = simulate_prescribed(sm, hold, x, xd, linspace(0, 0.02, 5), opt);
+    INFO("method " << to_string(method));
     REQUIRE(r.events.size() >= 2);
     CHECK(r.events[0].joint == 1);
     CHECK_FALSE(r.events[0].contact());
@@ -184,6 +186,84 @@ TEST_CASE("the seed arm under PD control: CVODE, RK4 and Newmark agree", "[simul
   CHECK((rs.q - ref.q).cwiseAbs().maxCoeff() < 1e-6 * scale);
   klu.jacobian = SimulationOptions::Jacobian::FiniteDifference;
   CHECK_THROWS_WITH(simulate(sm, x0, xd0, t, &pd, klu), Catch::Contains("autodiff"));
+  // ARKODE: explicit (two tables) and diagonally implicit (block-banded and dense Newton systems,
+  // and difference quotients), and CVODE with its order capped at 2, follow the reference
+  struct A {
+    SimulationOptions::Method method;
+    const char* table;
+    SimulationOptions::LinearSolver solver;
+    SimulationOptions::Jacobian jacobian;
+    int max_order;
+  };
+  using LSo = SimulationOptions::LinearSolver;
+  using Jo = SimulationOptions::Jacobian;
+  for (const A& a : {A{SimulationOptions::Method::Erk, "", LSo::ReducedBand, Jo::Autodiff, 0},
+                     A{SimulationOptions::Method::Erk, "VERNER_8_5_6", LSo::ReducedBand, Jo::Autodiff, 0},
+                     A{SimulationOptions::Method::Dirk, "", LSo::ReducedBand, Jo::Autodiff, 0},
+                     A{SimulationOptions::Method::Dirk, "ARKODE_SDIRK_5_3_4", LSo::Dense, Jo::Autodiff, 0},
+                     A{SimulationOptions::Method::Dirk, "", LSo::Dense, Jo::FiniteDifference, 0},
+                     A{SimulationOptions::Method::CvodeBdf, "", LSo::ReducedBand, Jo::Autodiff, 2},
+                     A{SimulationOptions::Method::Auto, "", LSo::ReducedBand, Jo::Autodiff, 0}}) {
+    SimulationOptions o = cv;
+    o.method = a.method;
+    o.table = a.table;
+    o.linear_solver = a.solver;
+    o.jacobian = a.jacobian;
+    o.max_order = a.max_order;
+    const SimulationResult ra = simulate(sm, x0, xd0, t, &pd, o);
+    INFO(ra.stats.method << " (" << to_string(a.solver) << ", " << to_string(a.jacobian) << ", max order " << a.max_order
+                         << "): " << ra.stats.steps << " steps, max |q - CVODE| " << (ra.q - ref.q).cwiseAbs().maxCoeff());
+    CHECK((ra.q - ref.q).cwiseAbs().maxCoeff() < 1e-6 * scale);
+    CHECK(ra.stats.steps > 0);
+    CHECK(ra.stats.rhs_evals > ra.stats.steps);
+    if (a.method == SimulationOptions::Method::Dirk) {
+      CHECK(ra.stats.nonlinear_iterations > 0);
+      CHECK(ra.stats.linear_setups > 0);
+    }
+    if (a.method == SimulationOptions::Method::Erk) CHECK(ra.stats.jacobian_evals == 0);
+    if (a.method != SimulationOptions::Method::Auto)
+      CHECK(ra.stats.method.rfind(to_string(a.method), 0) == 0);
+    else
+      CHECK_FALSE(ra.stats.method_reason.empty());
+  }
+  CHECK(simulate(sm, x0, xd0, t, &pd, [] {
+          SimulationOptions o;
+          o.method = SimulationOptions::Method::Erk;
+          return o;
+        }()).stats.method == "erk DORMAND_PRINCE_7_4_5");
+}
+
+TEST_CASE("ARKODE and the new options reject what they cannot do, by name", "[simulation][errors]") {
+  const SmallDeformationModel sm = torsion_pendulum(2e4);
+  const Eigen::VectorXd x = Eigen::VectorXd::Zero(7), xd = Eigen::VectorXd::Zero(7);
+  const PointToPointTrajectory hold(Eigen::VectorXd::Zero(1), Eigen::VectorXd::Zero(1), 1.0, AccelerationProfile::BangBang);
+  SimulationOptions o;
+  o.method = SimulationOptions::Method::Erk;
+  o.table = "NO_SUCH_TABLE";
+  CHECK_THROWS_WITH(simulate_prescribed(sm, hold, x, xd, linspace(0, 0.01, 3), o),
+                    Catch::Contains("unknown ARKODE explicit (erk) table 'NO_SUCH_TABLE'") && Catch::Contains("VERNER"));
+  o.table = "SDIRK_5_3_4";  // an implicit table for the explicit method
+  CHECK_THROWS_AS(simulate_prescribed(sm, hold, x, xd, linspace(0, 0.01, 3), o), ArgumentError);
+  o.method = SimulationOptions::Method::Dirk;
+  CHECK_NOTHROW(simulate_prescribed(sm, hold, x, xd, linspace(0, 0.01, 3), o));
+  o.table = "DORMAND_PRINCE_7_4_5";
+  CHECK_THROWS_WITH(simulate_prescribed(sm, hold, x, xd, linspace(0, 0.01, 3), o),
+                    Catch::Contains("implicit (dirk) table"));
+  SimulationOptions c;
+  c.method = SimulationOptions::Method::CvodeBdf;
+  c.max_order = 6;
+  CHECK_THROWS_WITH(simulate_prescribed(sm, hold, x, xd, linspace(0, 0.01, 3), c), Catch::Contains("max_order"));
+  CHECK_THROWS_WITH(simulation_method_from_string("arkode"), Catch::Contains("erk, dirk"));
+  CHECK(simulation_method_from_string("auto") == SimulationOptions::Method::Auto);
+  CHECK(SimulationOptions().method == SimulationOptions::Method::Auto);
+  // explicit ARKODE beyond its step budget: a SimulationError naming ARKODE and the table
+  SimulationOptions e;
+  e.method = SimulationOptions::Method::Erk;
+  e.max_steps = 5;
+  Eigen::VectorXd x1 = x;
+  x1[6] = 1e-3;
+  CHECK_THROWS_WITH(simulate_prescribed(sm, hold, x1, xd, linspace(0, 0.1, 2), e),
+                    Catch::Contains("ARKODE (erk DORMAND_PRINCE_7_4_5) failed at t ="));
 }
 
 TEST_CASE("the block-banded Newton solver follows the dense one on a branched tree", "[simulation][solver]") {
@@ -321,6 +401,19 @@ TEST_CASE("the exact model simulated undamped keeps its energy, RK4 and CVODE ag
   const SimulationResult r4 = simulate(sm.compliant, q, v, t, &off, rk);
   INFO("max |q_rk4 - q_cvode| " << (r4.q - r.q).cwiseAbs().maxCoeff());
   CHECK((r4.q - r.q).cwiseAbs().maxCoeff() < 1e-8);
+  // ARKODE (no projection inside: the quaternions are normalised at the outputs) keeps the
+  // energy and follows CVODE
+  for (auto method : {SimulationOptions::Method::Erk, SimulationOptions::Method::Dirk}) {
+    SimulationOptions ao = cv;
+    ao.method = method;
+    const SimulationResult ra = simulate(sm.compliant, q, v, t, &off, ao);
+    const flexdyn_test::EnergyDrift ea = flexdyn_test::energy_drift(cm, ra);
+    INFO(ra.stats.method << ": " << ra.stats.steps << " steps, energy drift " << ea.drift << " J, max |q - q_cvode| "
+                         << (ra.q - r.q).cwiseAbs().maxCoeff());
+    CHECK(ea.drift < 1e-6 * e.kinetic);
+    CHECK((ra.q - r.q).cwiseAbs().maxCoeff() < 1e-8);
+    CHECK_NOTHROW(check_configuration(cm.augmented, ra.q.row(t.size() - 1).transpose(), "test"));
+  }
 }
 
 TEST_CASE("exact and small-deformation simulations of the seed arm agree to the deformations' order", "[simulation][exact]") {
