@@ -96,6 +96,15 @@ void expose_simulation(py::module_& m) {
       .def_readwrite("max_order", &SimulationOptions::max_order, "cvode: largest BDF order 1..5 (0: 5)")
       .def_readwrite("stability_limit_detection", &SimulationOptions::stability_limit_detection,
                      "cvode: BDF stability-limit detection")
+      .def_readwrite("atol_q", &SimulationOptions::atol_q,
+                     "per-entry absolute tolerances of q (size nq; empty: atol)")
+      .def_readwrite("atol_v", &SimulationOptions::atol_v,
+                     "per-entry absolute tolerances of v (size nv; empty: rate_atol or atol)")
+      .def_readwrite("tool_tolerance", &SimulationOptions::tool_tolerance,
+                     "accuracy as a tool-position tolerance (m; 0: off): sets every tolerance from the tool's lever arms")
+      .def_readwrite("tool_frame", &SimulationOptions::tool_frame, "the tool's body frame ('': 'tool' or the last link)")
+      .def_readwrite("tool_rate_scale", &SimulationOptions::tool_rate_scale,
+                     "1/s: rate tolerances = position tolerances x this (with tool_tolerance; 0: 1 / the simulated span)")
       .def_readwrite("table", &SimulationOptions::table,
                      "erk/dirk: ARKODE Butcher table by name, e.g. 'VERNER_8_5_6' ('': the default)")
       .def_readwrite("backlash_events", &SimulationOptions::backlash_events,
@@ -115,7 +124,7 @@ void expose_simulation(py::module_& m) {
         std::string s = "SimulationOptions(";
         bool first = true;
         for (const char* k : {"method", "rtol", "atol", "rate_atol", "step", "max_step", "max_steps", "jacobian",
-                              "linear_solver", "max_order", "table", "backlash_events", "project", "baumgarte_alpha",
+                              "linear_solver", "max_order", "table", "tool_tolerance", "backlash_events", "project", "baumgarte_alpha",
                               "baumgarte_beta"}) {
           s += (first ? "" : ", ") + std::string(k) + "=" + py::repr(self.attr(k)).cast<std::string>();
           first = false;

@@ -14,6 +14,7 @@
 #include "flexdyn/spatial/so3.hpp"
 #include "flexdyn/simulation/simulate.hpp"
 #include "integrators/ode.hpp"
+#include "tool_levers.hpp"
 
 namespace flexdyn {
 namespace detail {
@@ -71,6 +72,19 @@ class CompliantOde : public ModelOde {
       for (int row = 0; row < nv_; ++row)
         if (a[row].deriv() != 0.0) put(nq_ + row, col, a[row].deriv());
     }
+  }
+
+  /// The tool's lever arms: per configuration entry, and per velocity entry through
+  /// q (+) v (the configuration's own integration, quaternions included).
+  bool tool_levers(const Eigen::VectorXd& y0, const std::string& frame, Eigen::VectorXd& lq,
+                   Eigen::VectorXd& lv) override {
+    const std::string f = tool_frame_of(cm_, frame);
+    const Eigen::VectorXd q0 = y0.head(nq_);
+    lq = position_levers([&](const Eigen::VectorXd& q) { return tool_position(cm_, q, f); }, q0);
+    lv = position_levers(
+        [&](const Eigen::VectorXd& dv) { return tool_position(cm_, flexdyn::integrate(cm_.augmented, q0, dv), f); },
+        Eigen::VectorXd::Zero(nv_));
+    return true;
   }
 
   int num_events() const override { return gaps_.size(); }

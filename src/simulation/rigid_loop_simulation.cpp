@@ -178,6 +178,8 @@ class RigidLoopDae : public Dae {
   Eigen::VectorXd absolute_tolerances(const SimulationOptions& opt) const override {
     Eigen::VectorXd a = Eigen::VectorXd::Constant(size(), opt.atol);
     if (opt.rate_atol > 0) a.segment(n_, n_).setConstant(opt.rate_atol);
+    if (opt.atol_q.size() == n_) a.head(n_) = opt.atol_q;
+    if (opt.atol_v.size() == n_) a.segment(n_, n_) = opt.atol_v;
     a.tail(2 * m_rows_).setConstant(1e-3);
     return a;
   }
@@ -243,6 +245,13 @@ SimulationResult simulate(const RigidLoopModel& m, const Eigen::VectorXd& q0, co
   // the DAE: the integrator enforces the constraints itself (no projection, no Baumgarte)
   detail::check_request(t_out, opt, fn);
   const int n = m.nv();
+  if (opt.tool_tolerance > 0)
+    throw ArgumentError(std::string(fn) + ": tool_tolerance needs a robot with a tool frame (CompliantModel, "
+                        "SmallDeformationModel); give atol_q and atol_v instead");
+  if ((opt.atol_q.size() || opt.atol_v.size()) && (opt.atol_q.size() != n || opt.atol_v.size() != n))
+    throw ArgumentError(std::string(fn) + ": atol_q and atol_v need the model's " + std::to_string(n) + " and " +
+                        std::to_string(n) + " entries (got " + std::to_string(opt.atol_q.size()) + " and " +
+                        std::to_string(opt.atol_v.size()) + ")");
   RigidLoopData ld(m);
   Eigen::VectorXd q = q0, v = v0;
   project_to_constraints(m, ld, q, v, opt.loop);
@@ -263,6 +272,7 @@ SimulationResult simulate(const RigidLoopModel& m, const Eigen::VectorXd& q0, co
   opt.linear_solver = SimulationOptions::LinearSolver::Dense;
   std::vector<std::pair<double, int>> ev;
   const auto t0 = std::chrono::steady_clock::now();
+  res.stats.method = "ida";
   detail::with_controller_errors(
       [&] { detail::integrate_ida_dae(dae, dae.initial_state(t_out[0], q, v), t_out, opt, out, ev, res.stats); });
   res.stats.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

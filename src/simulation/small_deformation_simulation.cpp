@@ -7,7 +7,9 @@
 
 #include "flexdyn/simulation/simulate.hpp"
 #include "flexdyn/small_deformation/dynamics.hpp"
+#include "flexdyn/small_deformation/state_conversion.hpp"
 #include "integrators/ode.hpp"
+#include "tool_levers.hpp"
 
 namespace flexdyn {
 namespace detail {
@@ -133,6 +135,33 @@ class SmallDeformationOde : public ModelOde {
           if (v != 0.0) put(row, col, v);
         }
     }
+  }
+
+  Eigen::VectorXd map_tolerances(const Eigen::VectorXd& tq, const Eigen::VectorXd& tv) const override {
+    Eigen::VectorXd a(size());
+    for (int i = 0; i < n_; ++i) {
+      a.segment<7>(14 * i) = tq.segment<7>(7 * i);
+      a.segment<7>(14 * i + 7) = tv.segment<7>(7 * i);
+    }
+    return a;
+  }
+
+  /// The tool's lever arms on the exact kinematics of the deformed arm (the rate of an entry
+  /// moves the tool through its entry).
+  bool tool_levers(const Eigen::VectorXd& y0, const std::string& frame, Eigen::VectorXd& lq,
+                   Eigen::VectorXd& lv) override {
+    split(y0);
+    const std::string f = tool_frame_of(sm_.compliant, frame);
+    const Eigen::VectorXd zero = Eigen::VectorXd::Zero(sm_.nx());
+    Eigen::VectorXd q, v;
+    lq = position_levers(
+        [&](const Eigen::VectorXd& x) {
+          small_to_exact_state(sm_, x, zero, q, v);
+          return tool_position(sm_.compliant, q, f);
+        },
+        q_);
+    lv = lq;
+    return true;
   }
 
   int num_events() const override { return gaps_.size(); }

@@ -3,6 +3,8 @@
 #pragma once
 #include <string>
 
+#include <Eigen/Core>
+
 #include "flexdyn/closed_chain/rigid_loop_data.hpp"
 
 namespace flexdyn {
@@ -34,6 +36,20 @@ struct SimulationOptions {
   double rtol = 1e-8;       ///< relative tolerance (CVODE, IDA, ARKODE)
   double atol = 1e-10;      ///< absolute tolerance of the positions (m, rad)
   double rate_atol = -1;    ///< absolute tolerance of the rates (m/s, rad/s); < 0: atol
+  /// Per-component absolute tolerances on the model's configuration q and velocity v (sizes nq
+  /// and nv; empty: atol and rate_atol for every entry). Deformations of 1e-6 m next to motor
+  /// angles of 1 rad want their own: docs/simulation.md#tolerances.
+  Eigen::VectorXd atol_q, atol_v;
+  /// The accuracy as a tool-position tolerance (m; 0: off), CompliantModel and
+  /// SmallDeformationModel: every position entry gets the absolute tolerance that moves
+  /// `tool_frame` by this much (its lever arm at the start), every rate that tolerance times
+  /// tool_rate_scale, and rtol becomes tool_tolerance / (the largest lever arm); atol,
+  /// rate_atol, rtol, atol_q and atol_v are then ignored. docs/simulation.md#tolerances.
+  double tool_tolerance = 0;
+  std::string tool_frame;        ///< a body frame of the robot; empty: "tool" if it has one, else the last link's
+  /// 1/s, rate tolerance = position tolerance x this (a rate error held this long moves the tool
+  /// by the tolerance); 0: 1 / (the simulated span)
+  double tool_rate_scale = 0;
   double step = 5e-5;       ///< fixed step of RK4 and Newmark-beta (s)
   double max_step = 0;      ///< largest adaptive step (0: unlimited)
   long max_steps = 500000;  ///< per output interval (CVODE, IDA, ARKODE) or in total (fixed step)

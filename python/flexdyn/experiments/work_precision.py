@@ -46,8 +46,12 @@ RTOLS_QUICK = [1e-3, 1e-5]
 
 
 def problem(name):
-    """The small-deformation model of problem `name`."""
+    """The small-deformation model of problem `name` and its start state x0: the static deflection
+    at Q0 (for the backlash problem, that of the arm without backlash: the Hertz law's contact
+    stiffness vanishes at the gap's edge, where Newton's static solve cannot start)."""
     if name == "hertz_backlash":
+        _, base = C.seed_arm("8.2")
+        x0 = flexdyn.static_deflection(base, Q0).q
         cm, _ = C.seed_arm("8.2")
         params = {}
         for j in cm.compliant_joints:
@@ -60,7 +64,7 @@ def problem(name):
             p.hunt_crossley = p.hertz_stiffness * float(p.B_r[2, 2]) / k_r
             params[j] = p
         cm = flexdyn.CompliantModel(cm.rigid, params)
-        return flexdyn.SmallDeformationModel(cm)
+        return flexdyn.SmallDeformationModel(cm), x0
     cm, sm = C.seed_arm("8.2")
     if name == "stiff_x100":
         params = {}
@@ -70,18 +74,18 @@ def problem(name):
             p.K_r = 100 * p.K_r
             params[j] = p
         sm = flexdyn.SmallDeformationModel(flexdyn.CompliantModel(cm.rigid, params))
-    return sm
+    return sm, flexdyn.static_deflection(sm, Q0).q
 
 
 class Runner:
     """Runs one problem's simulations and measures their tool error against the reference."""
 
-    def __init__(self, sm, T):
+    def __init__(self, sm, x0, T):
         self.sm = sm
         self.t = np.linspace(0.0, T, int(round(T / 1e-3)) + 1)
         traj = flexdyn.PointToPointTrajectory(Q0, Q0 + DQ, T_MOVE, "second_degree")
         self.pd = flexdyn.PDController(sm, traj, gravity_compensation=True, velocity_feedforward=True)
-        self.x0 = flexdyn.static_deflection(sm, Q0).q
+        self.x0 = x0
         self.xd0 = np.zeros(sm.nx)
         ref = flexdyn.simulate(sm, self.x0, self.xd0, self.t, self.pd, method="cvode", rtol=1e-11, atol=1e-15)
         self.ref_tool = C.tool_poses(sm, ref.q)[0]
@@ -145,8 +149,7 @@ def fastest(rows, family=None):
 
 
 def study(name, T, quick, prog):
-    sm = problem(name)
-    runner = Runner(sm, T)
+    runner = Runner(*problem(name), T)
     prog.step(f"{name}: reference")
     rows = []
     for family, kw in FAMILIES:

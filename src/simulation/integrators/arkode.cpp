@@ -148,6 +148,10 @@ void integrate_arkode(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd
   if (!erk) {
     r.create_newton_solver(opt);
     check(ARKStepSetLinearSolver(r.mem, r.LS, r.A), "ARKStepSetLinearSolver", r);
+    // the maximum-order predictor: the stage guesses from the last step's interpolant (the
+    // default trivial predictor needs ~2x the Newton iterations on the compliant arms, and its
+    // convergence failures force new Jacobians: docs/benchmarks.md)
+    check(ARKStepSetPredictorMethod(r.mem, 1), "ARKStepSetPredictorMethod", r);
     if (r.uses_linsys()) check(ARKStepSetLinSysFn(r.mem, linsys_cb), "ARKStepSetLinSysFn", r);
     else if (opt.jacobian == SimulationOptions::Jacobian::Autodiff)
       check(ARKStepSetJacFn(r.mem, sundials_jacobian), "ARKStepSetJacFn", r);

@@ -103,6 +103,16 @@ void check_request(const Eigen::VectorXd& t_out, const SimulationOptions& opt, c
   if (!(opt.max_step >= 0) || !std::isfinite(opt.max_step))
     throw ArgumentError(f + ": max_step must be >= 0 and finite (0: no limit), got " + number(opt.max_step));
   if (opt.max_steps <= 0) throw ArgumentError(f + ": max_steps must be > 0, got " + std::to_string(opt.max_steps));
+  if (!(opt.tool_tolerance >= 0) || !std::isfinite(opt.tool_tolerance))
+    throw ArgumentError(f + ": tool_tolerance must be >= 0 and finite (m; 0: off), got " + number(opt.tool_tolerance));
+  if (!(opt.tool_rate_scale >= 0) || !std::isfinite(opt.tool_rate_scale))
+    throw ArgumentError(f + ": tool_rate_scale must be >= 0 and finite (1/s; 0: automatic), got " +
+                        number(opt.tool_rate_scale));
+  for (const Eigen::VectorXd* a : {&opt.atol_q, &opt.atol_v})
+    for (Eigen::Index i = 0; i < a->size(); ++i)
+      if (!((*a)[i] > 0) || !std::isfinite((*a)[i]))
+        throw ArgumentError(f + ": " + (a == &opt.atol_q ? "atol_q[" : "atol_v[") + std::to_string(i) +
+                            "] must be a positive finite number, got " + number((*a)[i]));
   if (opt.max_order < 0 || opt.max_order > 5)
     throw ArgumentError(f + ": max_order must be 1..5 (CVODE's BDF orders; 0: up to 5), got " +
                         std::to_string(opt.max_order));
@@ -156,9 +166,48 @@ void integrate(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd& t_out
   stats.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+namespace {
+
+/// The per-entry absolute tolerances (ode.abs_tol) and the rtol a request implies: tool_tolerance
+/// (lever arms of the tool at y0), or atol_q / atol_v.
+void apply_tolerances(ModelOde& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd& t_out, SimulationOptions& opt,
+                      const char* fn) {
+  const double span = t_out[t_out.size() - 1] - t_out[0];
+  const std::string f(fn);
+  if (opt.tool_tolerance > 0) {
+    Eigen::VectorXd lq, lv;
+    if (!ode.tool_levers(y0, opt.tool_frame, lq, lv))
+      throw ArgumentError(f + ": tool_tolerance needs a robot with a tool frame (CompliantModel, "
+                          "SmallDeformationModel); give atol_q and atol_v instead");
+    const double reach = std::max(lq.size() ? lq.maxCoeff() : 0.0, lv.size() ? lv.maxCoeff() : 0.0);
+    if (!(reach > 0))
+      throw ArgumentError(f + ": tool_tolerance: the tool frame '" + opt.tool_frame + "' does not move with the state");
+    // an entry that hardly moves the tool (a rotation about the tool's own axis) still moves the
+    // dynamics: its lever is counted as at least 1e-3 of the reach
+    const double floor = 1e-3 * reach;
+    const Eigen::VectorXd tq = opt.tool_tolerance / lq.array().max(floor);
+    // a rate error held over the simulated span moves the tool by that much
+    const double rate_scale = opt.tool_rate_scale > 0 ? opt.tool_rate_scale : 1 / span;
+    const Eigen::VectorXd tv = rate_scale * opt.tool_tolerance / lv.array().max(floor);
+    ode.abs_tol = ode.map_tolerances(tq, tv);
+    opt.rtol = opt.tool_tolerance / reach;
+    return;
+  }
+  if (opt.atol_q.size() == 0 && opt.atol_v.size() == 0) return;
+  if (opt.atol_q.size() != ode.nq() || opt.atol_v.size() != ode.nv())
+    throw ArgumentError(f + ": atol_q and atol_v need the model's " + std::to_string(ode.nq()) + " and " +
+                        std::to_string(ode.nv()) + " entries (got " + std::to_string(opt.atol_q.size()) + " and " +
+                        std::to_string(opt.atol_v.size()) + ")");
+  ode.abs_tol = ode.map_tolerances(opt.atol_q, opt.atol_v);
+}
+
+}  // namespace
+
 SimulationResult run_simulation(ModelOde& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd& t_out,
-                                const SimulationOptions& opt, const char* fn) {
-  check_request(t_out, opt, fn);
+                                const SimulationOptions& request, const char* fn) {
+  check_request(t_out, request, fn);
+  SimulationOptions opt = request;
+  apply_tolerances(ode, y0, t_out, opt, fn);
   SimulationResult res;
   const Eigen::Index K = t_out.size();
   res.t = t_out;

@@ -150,6 +150,10 @@ void SundialsRun::create_state(const Eigen::VectorXd& y0) {
   if (!ctx) throw SimulationError(std::string(integrator) + ": SUNContext_Create failed");
   y = N_VNew_Serial(static_cast<sunindextype>(y0.size()), ctx);
   if (!y) throw SimulationError(std::string(integrator) + ": N_VNew_Serial failed");
+  // fused vector kernels (one pass over memory for the history updates and the interpolation);
+  // the integrators' own vectors are cloned from y and inherit them
+  if (N_VEnableFusedOps_Serial(y, SUNTRUE) != 0)
+    throw SimulationError(std::string(integrator) + ": N_VEnableFusedOps_Serial failed");
   view(y) = y0;
 }
 

@@ -51,6 +51,9 @@ class Ode {
   /// block; its parent and child are its neighbours). Declared, CVODE's default solver factors
   /// that system by block LU in compact storage.
   int newton_block_size = 0, newton_block_lower = 0, newton_block_upper = 0;
+  /// Per-entry absolute tolerances of y, when the request set them (atol_q/atol_v, tool_tolerance);
+  /// empty: absolute_tolerances() uses atol and rate_atol.
+  Eigen::VectorXd abs_tol;
 };
 
 /// The backlash event functions of a compliant robot: g_k = delta_z^2 - b^2 for every gear joint
@@ -196,6 +199,20 @@ class ModelOde : public Ode {
   }
   /// The event of root k crossing zero at t (rising: from below); models without events have none.
   virtual SimulationEvent event(double, int, bool) const { return SimulationEvent(); }
+  /// Per-entry tolerances of y from tolerances on the model's q (nq) and v (nv); the default is
+  /// y = (q, v).
+  virtual Eigen::VectorXd map_tolerances(const Eigen::VectorXd& tq, const Eigen::VectorXd& tv) const {
+    Eigen::VectorXd a(tq.size() + tv.size());
+    a << tq, tv;
+    return a;
+  }
+  /// How far `frame` moves per unit of each entry of the model's q and v at y0 (m per unit; the
+  /// rates' entries: per unit of the position they integrate into). False: the model has no tool
+  /// (tool_tolerance is refused).
+  virtual bool tool_levers(const Eigen::VectorXd& /*y0*/, const std::string& /*frame*/, Eigen::VectorXd& /*lq*/,
+                           Eigen::VectorXd& /*lv*/) {
+    return false;
+  }
 
  protected:
   Eigen::VectorXd q_, v_, u_;  ///< the last state split and inputs
@@ -228,8 +245,10 @@ MethodChoice choose_method(Ode& ode, const Eigen::VectorXd& y0, const Eigen::Vec
 void integrate(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd& t_out, const SimulationOptions& opt,
                const OutputFn& out, std::vector<std::pair<double, int>>& events, SimulationStats& stats);
 
-/// Absolute tolerances per state entry: atol on positions, rate_atol (or atol) on rates.
+/// Absolute tolerances per state entry: the ODE's own (abs_tol), else atol on positions and
+/// rate_atol (or atol) on rates.
 inline Eigen::VectorXd absolute_tolerances(const Ode& ode, const SimulationOptions& opt) {
+  if (ode.abs_tol.size() == ode.size()) return ode.abs_tol;
   Eigen::VectorXd a = Eigen::VectorXd::Constant(ode.size(), opt.atol);
   if (opt.rate_atol > 0)
     for (int i : ode.rates) a[i] = opt.rate_atol;
