@@ -65,6 +65,7 @@ add_library(flexdyn
   src/simulation/integrators/arkode.cpp
   src/simulation/integrators/choose_method.cpp
   src/simulation/integrators/newton_system.cpp
+  src/simulation/integrators/serial_vector_ops.cpp
   src/simulation/integrators/schur_band_solver.cpp
   src/simulation/integrators/block_band_lu.cpp
   src/simulation/integrators/ida.cpp

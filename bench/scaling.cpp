@@ -97,10 +97,15 @@ int main(int argc, char** argv) {
     std::vector<double> per_sim_s, per_step;
     std::vector<long> steps;
   };
-  auto integrate_chains = [&](bool gravity, const char* title) {
+  auto integrate_chains = [&](bool gravity, SimulationOptions::Method method, const char* title) {
     Scaling sc;
-    std::printf("\nCVODE (BDF, autodiff Jacobian, reduced block-banded Newton solver, rtol 1e-6, atol 1e-10), %g s,\n"
-                "%s: wall time per simulated second and per step (fastest of repeated runs)\n", T, title);
+    std::string chosen;
+    if (method == SimulationOptions::Method::Auto)
+      std::printf("\nmethod auto (its choice below; autodiff Jacobian, reduced block-banded Newton solver), rtol 1e-6, "
+                  "atol 1e-10, %g s,\n", T);
+    else
+      std::printf("\nCVODE (BDF, autodiff Jacobian, reduced block-banded Newton solver, rtol 1e-6, atol 1e-10), %g s,\n", T);
+    std::printf("%s: wall time per simulated second and per step (fastest of repeated runs)\n", title);
     std::printf("%6s %10s %16s %14s %8s %6s\n", "n", "state", "s per sim. s", "us per step", "steps", "runs");
     for (int n : ns) {
       SmallDeformationModel sm(flexdyn_bench::compliant_serial_chain(n));
@@ -112,6 +117,7 @@ int main(int argc, char** argv) {
       pd.kv.setConstant(2.0);
       pd.km.setConstant(1.0);
       SimulationOptions opt;
+      opt.method = method;
       opt.rtol = 1e-6;
       opt.atol = 1e-10;
       const Eigen::VectorXd t = Eigen::VectorXd::LinSpaced(11, 0.0, T);
@@ -132,18 +138,24 @@ int main(int argc, char** argv) {
       sc.per_sim_s.push_back(wall / T);
       sc.per_step.push_back(1e6 * wall / std::max(1L, r.stats.steps));
       sc.steps.push_back(r.stats.steps);
-      std::printf("%6d %10d %16.3f %14.1f %8ld %6d\n", n, 2 * sm.nx(), sc.per_sim_s.back(), sc.per_step.back(),
-                  r.stats.steps, run);
+      std::printf("%6d %10d %16.3f %14.1f %8ld %6d%s%s\n", n, 2 * sm.nx(), sc.per_sim_s.back(), sc.per_step.back(),
+                  r.stats.steps, run, method == SimulationOptions::Method::Auto ? "  " : "",
+                  method == SimulationOptions::Method::Auto ? r.stats.method.c_str() : "");
       std::fflush(stdout);
     }
     std::printf("fitted exponent: wall time per simulated second %.3f, per step %.3f; t(1000)/t(100) = %.2f per "
                 "simulated second%s, %.2f per step; steps %ld -> %ld\n",
                 exponent(sc.per_sim_s), exponent(sc.per_step), sc.per_sim_s.back() / sc.per_sim_s[3],
-                gravity ? "" : " (target <= 12)", sc.per_step.back() / sc.per_step[3], sc.steps[3], sc.steps.back());
+                gravity ? "" : method == SimulationOptions::Method::Auto ? " (target <= 11)" : " (target <= 12)",
+                sc.per_step.back() / sc.per_step[3], sc.steps[3], sc.steps.back());
     return sc;
   };
-  const Scaling struck = integrate_chains(false, "no gravity, the held chain struck (deformation rates +-1 mm/s)");
-  const Scaling held = integrate_chains(true, "the undeformed chain held under gravity (its load grows with n)");
+  const Scaling struck = integrate_chains(false, SimulationOptions::Method::CvodeBdf,
+                                          "no gravity, the held chain struck (deformation rates +-1 mm/s)");
+  const Scaling held = integrate_chains(true, SimulationOptions::Method::CvodeBdf,
+                                        "the undeformed chain held under gravity (its load grows with n)");
+  const Scaling struck_auto = integrate_chains(false, SimulationOptions::Method::Auto,
+                                               "no gravity, the held chain struck (deformation rates +-1 mm/s)");
   // --- the compliant closed-link model (seed ch. 9) of the same chains: KLU with the coloured
   // autodiff Jacobian against the dense solver
   const std::vector<int> ls = quick ? std::vector<int>{5, 10, 20} : std::vector<int>{5, 10, 20, 50, 100, 200};
@@ -162,6 +174,7 @@ int main(int argc, char** argv) {
     auto hold = std::make_shared<PointToPointTrajectory>(q0, q0, 1.0, AccelerationProfile::BangBang);
     PDController pd(cl, hold);
     SimulationOptions opt;
+    opt.method = SimulationOptions::Method::CvodeBdf;
     opt.rtol = 1e-6;
     opt.atol = 1e-10;
     const Eigen::VectorXd t = Eigen::VectorXd::LinSpaced(3, 0.0, Tc);
@@ -191,7 +204,8 @@ int main(int argc, char** argv) {
     js << "], \"rigid_aba_ns\": [";
     for (std::size_t i = 0; i < ns.size(); ++i) js << (i ? ", " : "") << t_aba[i];
     for (const auto& [key, sc] : {std::pair<const char*, const Scaling&>{"simulation", struck},
-                                  std::pair<const char*, const Scaling&>{"simulation_gravity", held}}) {
+                                  std::pair<const char*, const Scaling&>{"simulation_gravity", held},
+                                  std::pair<const char*, const Scaling&>{"simulation_auto", struck_auto}}) {
       js << "], \"" << key << "_s_per_simulated_s\": [";
       for (std::size_t i = 0; i < ns.size(); ++i) js << (i ? ", " : "") << sc.per_sim_s[i];
       js << "], \"" << key << "_us_per_step\": [";

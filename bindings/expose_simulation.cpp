@@ -144,6 +144,10 @@ void expose_simulation(py::module_& m) {
       .def_readonly("wall_time", &SimulationStats::wall_time)
       .def_readonly("method", &SimulationStats::method, "the integrator that ran ('auto': the one it chose)")
       .def_readonly("method_reason", &SimulationStats::method_reason, "why 'auto' chose it ('' otherwise)")
+      .def_readonly("spectral_radius", &SimulationStats::spectral_radius,
+                    "'auto': the estimated spectral radius of df/dy at the start (1/s)")
+      .def_readonly("damping_ratio", &SimulationStats::damping_ratio,
+                    "'auto': the damping ratio of the dominant mode at the start (0 undamped, 1 real)")
       .def("__repr__", [](const SimulationStats& s) {
         return "<flexdyn.SimulationStats method='" + s.method + "' steps=" + std::to_string(s.steps) + " rhs_evals=" + std::to_string(s.rhs_evals) +
                " jacobian_evals=" + std::to_string(s.jacobian_evals) + " wall_time=" + std::to_string(s.wall_time) + ">";

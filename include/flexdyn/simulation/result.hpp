@@ -19,6 +19,9 @@ struct SimulationStats {
   std::string method;
   /// Why "auto" chose it ("" for an explicit choice): the spectrum and the rule it applied.
   std::string method_reason;
+  /// "auto" only: the spectral radius (1/s) of df/dy at the start and the damping ratio of its
+  /// dominant mode (0: undamped oscillation, 1: real, decaying), as estimated.
+  double spectral_radius = 0, damping_ratio = 0;
 };
 
 /// A change the integrator located by root finding.

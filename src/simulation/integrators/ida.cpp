@@ -17,6 +17,7 @@
 #include <sstream>
 
 #include "ode.hpp"
+#include "serial_vector_ops.hpp"
 #include "sundials_support.hpp"
 
 namespace flexdyn {
@@ -151,6 +152,8 @@ void integrate_ida_dae(Dae& dae, const Eigen::VectorXd& y0, const Eigen::VectorX
   r.y = N_VNew_Serial(N, r.ctx);
   r.yp = N_VNew_Serial(N, r.ctx);
   if (!r.y || !r.yp) throw SimulationError("IDA: N_VNew_Serial failed");
+  use_optimised_serial_ops(r.y);  // IDA's own vectors are cloned from these
+  use_optimised_serial_ops(r.yp);
   view(r.y) = y0;
   view(r.yp) = dae.initial_rates(t_out[0], y0);
   r.mem = IDACreate(r.ctx);

@@ -149,6 +149,8 @@ void integrate(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd& t_out
     const MethodChoice choice = choose_method(ode, y0, t_out, opt);
     run = choice.options;
     stats.method_reason = choice.reason;
+    stats.spectral_radius = choice.spectral_radius;
+    stats.damping_ratio = choice.damping_ratio;
   }
   stats.method = to_string(run.method);
   if (run.method == M::Erk || run.method == M::Dirk) stats.method += " " + arkode_table_name(run);
@@ -168,6 +170,8 @@ void integrate(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd& t_out
 
 namespace {
 
+constexpr double kToolToleranceSafety = 0.1;
+
 /// The per-entry absolute tolerances (ode.abs_tol) and the rtol a request implies: tool_tolerance
 /// (lever arms of the tool at y0), or atol_q / atol_v.
 void apply_tolerances(ModelOde& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd& t_out, SimulationOptions& opt,
@@ -185,12 +189,15 @@ void apply_tolerances(ModelOde& ode, const Eigen::VectorXd& y0, const Eigen::Vec
     // an entry that hardly moves the tool (a rotation about the tool's own axis) still moves the
     // dynamics: its lever is counted as at least 1e-3 of the reach
     const double floor = 1e-3 * reach;
-    const Eigen::VectorXd tq = opt.tool_tolerance / lq.array().max(floor);
+    // the integrators' tolerances are local: a tenth of the request keeps the global tool error
+    // below it (docs/simulation.md#tolerances)
+    const double tol = kToolToleranceSafety * opt.tool_tolerance;
+    const Eigen::VectorXd tq = tol / lq.array().max(floor);
     // a rate error held over the simulated span moves the tool by that much
     const double rate_scale = opt.tool_rate_scale > 0 ? opt.tool_rate_scale : 1 / span;
-    const Eigen::VectorXd tv = rate_scale * opt.tool_tolerance / lv.array().max(floor);
+    const Eigen::VectorXd tv = rate_scale * tol / lv.array().max(floor);
     ode.abs_tol = ode.map_tolerances(tq, tv);
-    opt.rtol = opt.tool_tolerance / reach;
+    opt.rtol = tol / reach;
     return;
   }
   if (opt.atol_q.size() == 0 && opt.atol_v.size() == 0) return;

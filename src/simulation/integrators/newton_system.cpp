@@ -13,6 +13,7 @@
 
 #include "block_band_lu.hpp"
 #include "schur_band_solver.hpp"
+#include "serial_vector_ops.hpp"
 #include "sundials_support.hpp"
 
 namespace flexdyn {
@@ -150,10 +151,9 @@ void SundialsRun::create_state(const Eigen::VectorXd& y0) {
   if (!ctx) throw SimulationError(std::string(integrator) + ": SUNContext_Create failed");
   y = N_VNew_Serial(static_cast<sunindextype>(y0.size()), ctx);
   if (!y) throw SimulationError(std::string(integrator) + ": N_VNew_Serial failed");
-  // fused vector kernels (one pass over memory for the history updates and the interpolation);
-  // the integrators' own vectors are cloned from y and inherit them
-  if (N_VEnableFusedOps_Serial(y, SUNTRUE) != 0)
-    throw SimulationError(std::string(integrator) + ": N_VEnableFusedOps_Serial failed");
+  // optimised vector kernels, fused ones included (the integrators' own vectors are cloned from
+  // y and inherit them)
+  use_optimised_serial_ops(y);
   view(y) = y0;
 }
 

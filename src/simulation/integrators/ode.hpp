@@ -235,6 +235,7 @@ void controller_inputs(Controller* c, double t, const VectorX<Dual>& q, const Ve
 struct MethodChoice {
   SimulationOptions options;
   std::string reason;
+  double spectral_radius = 0, damping_ratio = 0;
 };
 /// The rule of docs/simulation.md: from the spectrum of df/dy at (t_out[0], y0) and the tolerances.
 MethodChoice choose_method(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd& t_out,

@@ -143,6 +143,7 @@ TEST_CASE("the seed arm under PD control: CVODE, RK4 and Newmark agree", "[simul
   const Eigen::VectorXd x0 = static_deflection(sm, q0).q, xd0 = Eigen::VectorXd::Zero(sm.nx());
   const Eigen::VectorXd t = linspace(0, 0.2, 11);
   SimulationOptions cv;
+  cv.method = SimulationOptions::Method::CvodeBdf;
   cv.rtol = 1e-9;
   cv.atol = 1e-12;
   PDController pd(sm, traj, true);
@@ -315,9 +316,11 @@ TEST_CASE("simulation errors are named: NaN controller, too many steps, bad time
     u = Eigen::VectorXd::Constant(1, t > 0.01 ? std::nan("") : 0.0);
   });
   for (auto method : {SimulationOptions::Method::CvodeBdf, SimulationOptions::Method::IdaBdf,
-                      SimulationOptions::Method::RK4}) {
+                      SimulationOptions::Method::RK4, SimulationOptions::Method::Erk, SimulationOptions::Method::Dirk,
+                      SimulationOptions::Method::Auto}) {
     SimulationOptions opt;
     opt.method = method;
+    INFO("method " << to_string(method));
     CHECK_THROWS_WITH(simulate(sm, x, xd, linspace(0, 0.05, 3), &nan_ctrl, opt),
                       Catch::Contains("controller") && Catch::Contains("non-finite") && Catch::Contains("t = 0.01"));
   }
@@ -325,9 +328,13 @@ TEST_CASE("simulation errors are named: NaN controller, too many steps, bad time
     u = Eigen::VectorXd::Zero(1);
   });
   SimulationOptions few;
+  few.method = SimulationOptions::Method::CvodeBdf;
   few.max_steps = 5;
   CHECK_THROWS_WITH(simulate(sm, x, xd, linspace(0, 1.0, 3), &zero, few),
                     Catch::Contains("CV_TOO_MUCH_WORK") && Catch::Contains("t = "));
+  few.method = SimulationOptions::Method::Dirk;
+  CHECK_THROWS_WITH(simulate(sm, x, xd, linspace(0, 1.0, 3), &zero, few),
+                    Catch::Contains("ARKODE (dirk ARK436L2SA_DIRK_6_3_4) failed") && Catch::Contains("ARK_TOO_MUCH_WORK"));
   few.method = SimulationOptions::Method::IdaBdf;
   CHECK_THROWS_WITH(simulate(sm, x, xd, linspace(0, 1.0, 3), &zero, few),
                     Catch::Contains("IDA_TOO_MUCH_WORK") && Catch::Contains("t = "));
@@ -505,4 +512,116 @@ TEST_CASE("simulate on the exact model rejects what it cannot integrate", "[simu
   bad[sm.compliant.augmented.joints[sm.compliant.link_joint[2]].idx_q + 6] = 2.0;  // a quaternion of norm > 1
   CHECK_THROWS_AS(simulate(sm.compliant, bad, v, linspace(0, 0.01, 3), &off), ArgumentError);
   CHECK_THROWS_WITH(simulate(sm.compliant, q, v.head(3), linspace(0, 0.01, 3), &off), Catch::Contains("v0"));
+}
+
+TEST_CASE("method auto reads the start spectrum: the closed-form radius, explicit when not stiff", "[simulation][auto]") {
+  // the pendulum's fastest modes are its link's translations on the 1e8 N/m spring: omega = sqrt(1e8 / 2)
+  const SmallDeformationModel sm = torsion_pendulum(2e4);
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(7), xd = Eigen::VectorXd::Zero(7);
+  x[6] = 1e-3;
+  const PointToPointTrajectory hold(Eigen::VectorXd::Zero(1), Eigen::VectorXd::Zero(1), 1.0, AccelerationProfile::BangBang);
+  SimulationOptions o;
+  o.rtol = 1e-10;
+  o.atol = 1e-14;
+  const SimulationResult r = simulate_prescribed(sm, hold, x, xd, linspace(0, 0.1, 11), o);
+  INFO(r.stats.method_reason);
+  CHECK(r.stats.spectral_radius == Approx(std::sqrt(1e8 / 2)).epsilon(0.02));
+  CHECK(std::abs(r.stats.damping_ratio) < 0.02);  // undamped
+  CHECK(r.stats.method == "erk DORMAND_PRINCE_7_4_5");  // 0.1 s of a 7 krad/s mode at rtol 1e-10: ~1300 evaluations
+  CHECK(r.stats.method_reason.find("spectral radius") != std::string::npos);
+  // an explicit choice is not explained
+  o.method = SimulationOptions::Method::CvodeBdf;
+  CHECK(simulate_prescribed(sm, hold, x, xd, linspace(0, 0.1, 3), o).stats.method_reason.empty());
+}
+
+TEST_CASE("method auto: lightly damped and stiff gives dirk, well damped and stiff gives cvode", "[simulation][auto]") {
+  const PointToPointTrajectory hold(Eigen::VectorXd::Zero(1), Eigen::VectorXd::Zero(1), 1.0, AccelerationProfile::BangBang);
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(7), xd = Eigen::VectorXd::Zero(7);
+  x[6] = 1e-3;
+  SimulationOptions o;
+  o.rtol = 1e-3;
+  o.atol = 1e-9;
+  const double w = std::sqrt(1e8 / 2);
+  for (double zeta : {0.02, 0.8}) {
+    // damping of every component, so that the translational modes (the fastest) get damping ratio zeta
+    Model m;
+    m.gravity.setZero();
+    const int id = m.add_joint(0, JointModelTpl<double>::make(JointType::Revolute, Eigen::Vector3d::UnitZ()), SE3(), "j1");
+    m.append_body(id, Inertia(2.0, Eigen::Vector3d::Zero(), Eigen::Vector3d(0.3, 0.4, 0.5).asDiagonal()));
+    CompliantJointParams p = CompliantJointParams::isotropic(1e8, 2 * zeta * w * 2.0, 1e6, 2 * zeta * std::sqrt(1e6 * 0.5));
+    p.K_r(2, 2) = 2e4;
+    p.rotor_inertia = 0.01 * Eigen::Matrix3d::Identity();
+    p.gear_ratio = 10;
+    const SmallDeformationModel sm(CompliantModel(m, {false, true}, {CompliantJointParams(), p}));
+    const SimulationResult r = simulate_prescribed(sm, hold, x, xd, linspace(0, 2.0, 11), o);
+    INFO("zeta " << zeta << ": " << r.stats.method_reason);
+    CHECK(r.stats.spectral_radius == Approx(w).epsilon(0.05));
+    CHECK(r.stats.damping_ratio == Approx(zeta).margin(0.05));
+    CHECK(r.stats.method.rfind(zeta < 0.3 ? "dirk" : "cvode", 0) == 0);
+  }
+}
+
+TEST_CASE("tool_tolerance bounds the tool's error, and per-entry tolerances are checked", "[simulation][tolerances]") {
+  const SmallDeformationModel sm(load_compliant_urdf(FLEXDYN_MODELS_DIR "/seed_elbow_6dof.urdf"));
+  const Eigen::VectorXd q0 = Eigen::VectorXd::Zero(6), q1 = Eigen::VectorXd::Constant(6, 0.5);
+  auto traj = std::make_shared<PointToPointTrajectory>(q0, q1, 0.3, AccelerationProfile::SecondDegree);
+  const Eigen::VectorXd x0 = static_deflection(sm, q0).q, xd0 = Eigen::VectorXd::Zero(sm.nx());
+  const Eigen::VectorXd t = linspace(0, 0.3, 61);
+  PDController pd(sm, traj, true);
+  SimulationOptions ref_opt;
+  ref_opt.method = SimulationOptions::Method::CvodeBdf;
+  ref_opt.rtol = 1e-11;
+  ref_opt.atol = 1e-15;
+  const SimulationResult ref = simulate(sm, x0, xd0, t, &pd, ref_opt);
+  auto tool_error = [&](const SimulationResult& r) {
+    double e = 0;
+    Eigen::VectorXd qa, va, qb, vb;
+    const Eigen::VectorXd zero = Eigen::VectorXd::Zero(sm.nx());
+    for (int k = 0; k < t.size(); ++k) {
+      small_to_exact_state(sm, r.q.row(k).transpose(), zero, qa, va);
+      small_to_exact_state(sm, ref.q.row(k).transpose(), zero, qb, vb);
+      e = std::max(e, (end_effector_error(sm.compliant, qa, "tool").actual.p -
+                       end_effector_error(sm.compliant, qb, "tool").actual.p).norm());
+    }
+    return e;
+  };
+  long steps_loose = 0;
+  for (double tau : {1e-4, 1e-6}) {
+    SimulationOptions o;
+    o.method = SimulationOptions::Method::Dirk;
+    o.tool_tolerance = tau;
+    o.rtol = 1;   // ignored with a tool tolerance
+    o.atol = 1;
+    const SimulationResult r = simulate(sm, x0, xd0, t, &pd, o);
+    const double e = tool_error(r);
+    INFO("tool_tolerance " << tau << " m: tool error " << e << " m, " << r.stats.steps << " steps");
+    CHECK(e < tau);
+    if (tau == 1e-4) steps_loose = r.stats.steps;
+    else CHECK(r.stats.steps > steps_loose);
+  }
+  SimulationOptions bad;
+  bad.tool_tolerance = 1e-6;
+  bad.tool_frame = "no_such_frame";
+  CHECK_THROWS_WITH(simulate(sm, x0, xd0, t, &pd, bad), Catch::Contains("no frame named 'no_such_frame'"));
+  bad.tool_frame = "";
+  bad.tool_tolerance = -1;
+  CHECK_THROWS_WITH(simulate(sm, x0, xd0, t, &pd, bad), Catch::Contains("tool_tolerance must be >= 0"));
+  // per-entry tolerances: the model's sizes, positive
+  SimulationOptions pe;
+  pe.atol_q = Eigen::VectorXd::Constant(sm.nx(), 1e-8);
+  pe.atol_v = Eigen::VectorXd::Constant(3, 1e-8);
+  CHECK_THROWS_WITH(simulate(sm, x0, xd0, t, &pd, pe), Catch::Contains("atol_q and atol_v need the model's 42 and 42"));
+  pe.atol_v = Eigen::VectorXd::Constant(sm.nx(), 1e-8);
+  pe.atol_v[5] = 0;
+  CHECK_THROWS_WITH(simulate(sm, x0, xd0, t, &pd, pe), Catch::Contains("atol_v[5] must be a positive"));
+  // loosening the deformations' tolerances (entries 1..6 of every joint) takes fewer steps
+  pe.method = SimulationOptions::Method::CvodeBdf;
+  pe.rtol = 1e-8;
+  pe.atol_v[5] = 1e-8;
+  const long tight = simulate(sm, x0, xd0, t, &pd, pe).stats.steps;
+  for (int i = 0; i < 6; ++i)
+    for (int c = 1; c < 7; ++c) pe.atol_q[7 * i + c] = pe.atol_v[7 * i + c] = 1e-5;
+  const long loose = simulate(sm, x0, xd0, t, &pd, pe).stats.steps;
+  INFO("steps with every tolerance 1e-8: " << tight << ", with the deformations' 1e-5: " << loose);
+  CHECK(loose < tight);
 }

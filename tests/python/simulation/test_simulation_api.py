@@ -34,7 +34,7 @@ def test_pd_control_cvode_matches_rk4_and_a_python_controller(arm):
     xd0 = np.zeros(arm.nx)
     t = np.linspace(0, 0.1, 6)
     pd = flexdyn.PDController(arm, tr, gravity_compensation=True)
-    ref = flexdyn.simulate(arm, x0, xd0, t, pd, rtol=1e-9, atol=1e-12)
+    ref = flexdyn.simulate(arm, x0, xd0, t, pd, method="cvode", rtol=1e-9, atol=1e-12)
     assert ref.q.shape == (6, 42) and ref.u.shape == (6, 6)
     assert ref.stats.steps > 0 and ref.stats.jacobian_evals > 0
     rk = flexdyn.simulate(arm, x0, xd0, t, pd, method="rk4", step=5e-5)
@@ -75,7 +75,9 @@ def test_errors(arm):
     with pytest.raises(ZeroDivisionError):
         flexdyn.simulate(arm, x0, x0, [0, 0.01], lambda t, x, xd: 1 / 0)
     with pytest.raises(flexdyn.SimulationError, match="CV_TOO_MUCH_WORK"):
-        flexdyn.simulate(arm, x0, x0, [0, 1.0], flexdyn.PDController(arm, tr), max_steps=3)
+        flexdyn.simulate(arm, x0, x0, [0, 1.0], flexdyn.PDController(arm, tr), method="cvode", max_steps=3)
+    with pytest.raises(flexdyn.SimulationError, match=r"ARKODE \(erk DORMAND_PRINCE_7_4_5\) failed .*ARK_TOO_MUCH_WORK"):
+        flexdyn.simulate(arm, x0, x0, [0, 1.0], flexdyn.PDController(arm, tr), method="erk", max_steps=3)
     with pytest.raises(flexdyn.ArgumentError, match="unknown integration method"):
         flexdyn.simulate(arm, x0, x0, [0, 1.0], flexdyn.PDController(arm, tr), method="euler")
 
@@ -91,7 +93,7 @@ def test_simulate_on_the_compliant_model_follows_the_small_model_and_takes_pytho
     q, v = flexdyn.small_to_exact_state(arm, x0, xd0)
     cm = arm.compliant  # one object for the controller and simulate (arm.compliant is a new copy each time)
     pd_exact = flexdyn.PDController(cm, tr, gravity_compensation=True, velocity_feedforward=True)
-    ex = flexdyn.simulate(cm, q, v, t, pd_exact, rtol=1e-9, atol=1e-12)
+    ex = flexdyn.simulate(cm, q, v, t, pd_exact, method="cvode", rtol=1e-9, atol=1e-12)
     assert ex.q.shape == (5, cm.nq) and ex.v.shape == (5, cm.nv)
     assert ex.u.shape == (5, 6) and ex.stats.jacobian_evals > 0 and ex.events == []
     x_end, _ = flexdyn.exact_to_small_state(arm, ex.q[-1], ex.v[-1])
@@ -138,10 +140,11 @@ def four_bar():
 
 
 OPTION_DEFAULTS = {  # flexdyn/simulation/options.hpp
-    "method": "cvode", "rtol": 1e-8, "atol": 1e-10, "rate_atol": -1.0, "step": 5e-5, "max_step": 0.0,
+    "method": "auto", "rtol": 1e-8, "atol": 1e-10, "rate_atol": -1.0, "step": 5e-5, "max_step": 0.0,
     "max_steps": 500000, "jacobian": "autodiff", "linear_solver": "reduced_band", "backlash_events": False,
     "newmark_beta": 0.25, "newmark_gamma": 0.5, "project": True, "baumgarte_alpha": 0.0, "baumgarte_beta": 0.0,
-    "loop_tolerance": 1e-12,
+    "loop_tolerance": 1e-12, "max_order": 0, "stability_limit_detection": False, "table": "",
+    "tool_tolerance": 0.0, "tool_frame": "", "tool_rate_scale": 0.0,
 }
 
 
