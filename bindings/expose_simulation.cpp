@@ -96,10 +96,14 @@ void expose_simulation(py::module_& m) {
       .def_readwrite("max_order", &SimulationOptions::max_order, "cvode: largest BDF order 1..5 (0: 5)")
       .def_readwrite("stability_limit_detection", &SimulationOptions::stability_limit_detection,
                      "cvode: BDF stability-limit detection")
-      .def_readwrite("atol_q", &SimulationOptions::atol_q,
-                     "per-entry absolute tolerances of q (size nq; empty: atol)")
-      .def_readwrite("atol_v", &SimulationOptions::atol_v,
-                     "per-entry absolute tolerances of v (size nv; empty: rate_atol or atol)")
+      .def_property("atol_q", [](const SimulationOptions& o) { return to_array(o.atol_q); },
+                    [](SimulationOptions& o, const Array& x) {
+                      o.atol_q = as_vector(x.obj, "atol_q", "SimulationOptions.atol_q");
+                    }, "per-entry absolute tolerances of q (size nq; empty: atol)")
+      .def_property("atol_v", [](const SimulationOptions& o) { return to_array(o.atol_v); },
+                    [](SimulationOptions& o, const Array& x) {
+                      o.atol_v = as_vector(x.obj, "atol_v", "SimulationOptions.atol_v");
+                    }, "per-entry absolute tolerances of v (size nv; empty: rate_atol or atol)")
       .def_readwrite("tool_tolerance", &SimulationOptions::tool_tolerance,
                      "accuracy as a tool-position tolerance (m; 0: off): sets every tolerance from the tool's lever arms")
       .def_readwrite("tool_frame", &SimulationOptions::tool_frame, "the tool's body frame ('': 'tool' or the last link)")

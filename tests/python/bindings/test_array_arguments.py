@@ -355,6 +355,8 @@ def entries():
         E("SplineTrajectory", dict(times=np.array([0.0, 0.2, 0.5, 1.0]), points=np.linspace(0, 1, 8).reshape(4, 2) ** 2),
           lambda times, points: flexdyn.SplineTrajectory(times, points), free=("points",)),
         *[E(f"PDController.{a}", {a: vec(2, 3.0, 4.0)}, setter(pd, a)) for a in ("kp", "kv", "km", "scale")],
+        *[E(f"SimulationOptions.{a}", {a: vec(3, 1e-6, 2e-6)}, setter(flexdyn.SimulationOptions(), a), free=(a,))
+          for a in ("atol_q", "atol_v")],
         E("simulate", dict(q0=cq, v0=cv, t=t, controller=vec(2, 0.1, 0.2)), overload="CompliantModel", extra=("controller",), optional=("controller",), free=("t",),
           call=lambda q0, v0, t, controller: flexdyn.simulate(c, q0, v0, t, controller, **_options())),
         E("simulate", dict(q0=sx, v0=sxd, t=t, controller=vec(2, 0.1, 0.2)), overload="SmallDeformationModel",
@@ -422,7 +424,7 @@ EXCLUDED = {
     "RigidLoopModel": "RigidLoopModel(graph), dof(joint), create_data()",
     "RigidLoopData": "RigidLoopData(model); read-only results",
     "AssemblyResult": "a result (read-only)",
-    "SimulationOptions": "numbers, strings and booleans",
+    "SimulationOptions": "numbers, strings and booleans; arrays only in the entries SimulationOptions.<name>",
     "SimulationStats": "a result (read-only)", "SimulationEvent": "a result (read-only)",
     "SimulationResult": "a result (read-only)",
     "Trajectory": "__call__(t) takes a number",

@@ -44,5 +44,11 @@ def test_experiment_writes_plots_and_summary(name, tmp_path):
         assert abs(k["measure"] - k["sampled_max_on_branch"]) < 1e-3 * k["measure"]
         assert k["projected_gradient"] < 1e-6
     if name == "work_precision":
-        errors = [r["error_m"] for r in summary["runs"] if r["method"] == "rk4"]
-        assert min(errors) < 1e-9  # RK4 at 0.05 ms is essentially exact on this problem
+        (seed,) = summary["problems"]  # --quick: the seed arm only
+        rk4 = [r for r in seed["runs"] if r["family"] == "rk4"]
+        # the bisection ends at a step that runs and one that does not (1.5 ms is unstable on the arm)
+        assert any("failed" in r for r in rk4) and any("error_m" in r for r in rk4)
+        assert 5e-4 < seed["rk4_largest_step_reaching_target_s"] < 1.6e-3
+        assert min(r["error_m"] for r in rk4 if "error_m" in r) < 1e-9  # RK4 at a stable step is essentially exact
+        auto = [r for r in seed["runs"] if r["family"] == "auto" and "error_m" in r]
+        assert auto and all(r["ran"] for r in auto)

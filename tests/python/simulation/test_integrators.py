@@ -52,7 +52,11 @@ def test_every_adaptive_method_follows_the_reference(arm, motion, kw):
 
 def test_auto_reports_what_it_chose_and_why(arm, motion):
     pd, x0, t, _ = motion
-    loose = flexdyn.simulate(arm, x0, np.zeros(arm.nx), t, pd, rtol=1e-3, atol=1e-7)
+    # 0.2 s: few enough structural periods that an explicit method is cheaper
+    short = flexdyn.simulate(arm, x0, np.zeros(arm.nx), t, pd, rtol=1e-3, atol=1e-7)
+    assert short.stats.method.startswith("erk") and "not stiff" in short.stats.method_reason
+    # 2 s of the same: stiff
+    loose = flexdyn.simulate(arm, x0, np.zeros(arm.nx), np.linspace(0, 2, 11), pd, rtol=1e-3, atol=1e-7)
     # the seed arm: its fastest structural mode near 2000 1/s, lightly damped
     assert 1.5e3 < loose.stats.spectral_radius < 3e3 and 0 < loose.stats.damping_ratio < 0.3
     assert loose.stats.method.startswith("dirk") and "lightly damped" in loose.stats.method_reason

@@ -184,7 +184,7 @@ def test_keyword_overrides_equal_an_options_object(arm):
     pd = flexdyn.PDController(arm, tr, gravity_compensation=True)
     x0, xd0 = arm.undeformed_state(q0), np.zeros(arm.nx)
     t = np.linspace(0, 0.02, 5)
-    for kw in (dict(rtol=1e-7, atol=1e-10, linear_solver="band"), dict(method="rk4", step=1e-4)):
+    for kw in (dict(method="auto", rtol=1e-7, atol=1e-10, linear_solver="band"), dict(method="rk4", step=1e-4)):
         by_keyword = flexdyn.simulate(arm, x0, xd0, t, pd, **kw)
         opts = flexdyn.SimulationOptions(**kw)
         by_object = flexdyn.simulate(arm, x0, xd0, t, pd, options=opts)
