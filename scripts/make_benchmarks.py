@@ -99,18 +99,40 @@ def python_tables(po):
 
 
 def wp_table(wp):
-    lines = [f"The seed arm (Table 8.2), {wp['simulated_time_s']:g} s of the ch. 8 motion; error = {wp['error']} "
-             f"against {wp['reference']}; wall time of the C++ integration, median of 3 runs.", "",
-             "| integrator | max tool error (m) | wall time (ms) | steps |", "|---|---|---|---|"]
-    for r in wp["runs"]:
-        if "error_m" in r:
-            lines.append(f"| {r['label']} | {r['error_m']:.1e} | {1e3 * r['wall_time_s']:.1f} | {r['steps']} |")
-        else:
-            lines.append(f"| {r['label']} | failed | – | – |")
-    if wp.get("speedup_vs_rk4_0.05ms"):
-        lines += ["", f"CVODE reaches ≤ 1e-6 m ({wp['cvode_fastest_at_1e-6']}) "
-                      f"{wp['speedup_vs_rk4_0.05ms']:.1f}× faster than RK4 at 0.05 ms (target ≥ 10×)."]
-    return "\n".join(lines)
+    """Per problem: the fastest run of each family that reaches the target error, then the verdicts."""
+    target = wp["target_error_m"]
+    lines = [f"The seed arm (Table 8.2) and two variants, {wp['simulated_time_s']:g} s of the ch. 8 motion, "
+             f"{wp['model'].split(', ')[-1]}; error = {wp['error']} against {wp['reference']}; wall time "
+             f"{wp['wall_time']}. Each row is the fastest run of that family reaching {target:g} m (the whole "
+             "sweep is in the plot); RK4's step is the largest that reaches it, found by bisection.", ""]
+    verdicts = []
+    for p in wp["problems"]:
+        lines += [f"**{p['problem']}** (RK4 unstable at {1e3 * p['rk4_smallest_step_failing_s']:.3g} ms)"
+                  if p.get("rk4_smallest_step_failing_s") else f"**{p['problem']}**", "",
+                  "| family | fastest run reaching the target | tool error (m) | wall time (ms) | steps | ran |",
+                  "|---|---|---|---|---|---|"]
+        families = []
+        for r in p["runs"]:
+            if r["family"] not in families:
+                families.append(r["family"])
+        for fam in families:
+            good = [r for r in p["runs"] if r["family"] == fam and r.get("error_m", float("inf")) <= target]
+            if not good:
+                lines.append(f"| {fam} | none of the sweep | – | – | – | – |")
+                continue
+            r = min(good, key=lambda r: r["wall_time_s"])
+            lines.append(f"| {fam} | {r['label']} | {r['error_m']:.1e} | {1e3 * r['wall_time_s']:.1f} | {r['steps']} "
+                         f"| {r.get('ran', '')} |")
+        sp, ao = p.get("speedup_vs_rk4"), p.get("auto_over_best")
+        asp = p.get("auto_speedup_vs_rk4")
+        lines.append("")
+        verdicts.append(
+            f"- {p['problem']}: the fastest adaptive run ({p['fastest_adaptive']}) is "
+            + (f"{sp:.2f}× as fast as the fastest RK4 ({p['fastest_rk4']}) (target ≥ 2: {'met' if sp >= 2 else 'missed'})"
+               if sp else "not comparable")
+            + (f"; auto ({p['fastest_auto']}) takes {ao:.2f}× the best method's time (target ≤ 1.3: "
+               f"{'met' if ao <= 1.3 else 'missed'}) and is {asp:.2f}× as fast as RK4" if ao else "") + ".")
+    return "\n".join(lines + verdicts)
 
 
 def main():
