@@ -132,7 +132,11 @@ def wp_table(wp):
                if sp else "not comparable")
             + (f"; auto ({p['fastest_auto']}) takes {ao:.2f}× the best method's time (target ≤ 1.3: "
                f"{'met' if ao <= 1.3 else 'missed'}) and is {asp:.2f}× as fast as RK4" if ao else "") + ".")
-    return "\n".join(lines + verdicts)
+    notes = ["", "`auto` runs one of the other families' integrators (the column *ran*), so where it and that "
+             "method ran the same tolerance the two rows are one computation and their difference in wall time "
+             "is this shared machine's noise (up to ~1.7× between runs of the same integration here; "
+             "docs/simulation.md#targets lists a quieter run)."]
+    return "\n".join(lines + verdicts + notes)
 
 
 def main():

@@ -16,11 +16,15 @@ add_executable(flexdyn_tests
   cpp/small_deformation/test_small_deformation.cpp
   cpp/simulation/test_simulation.cpp
   cpp/simulation/test_robot_simulation.cpp
+  cpp/simulation/test_serial_vector_ops.cpp
   cpp/analysis/test_manipulability.cpp
   cpp/closed_chain/test_closed_chain.cpp
   cpp/analysis/test_closed_chain_manipulability.cpp)
 target_include_directories(flexdyn_tests PRIVATE cpp)
-target_link_libraries(flexdyn_tests PRIVATE flexdyn_catch_main flexdyn::flexdyn Catch2::Catch2)
+# the integrators' internal kernels are tested against SUNDIALS' own (test_serial_vector_ops.cpp)
+target_include_directories(flexdyn_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(flexdyn_tests PRIVATE flexdyn_catch_main flexdyn::flexdyn Catch2::Catch2
+  SUNDIALS::nvecserial_shared)
 # Catch and the whole public API are parsed once per build, not once per test file
 target_precompile_headers(flexdyn_tests PRIVATE <catch2/catch.hpp> <flexdyn/flexdyn.hpp> <random>)
 # example-robot-data's robots (a test-only reference, from PyPI); the robot tests warn and pass without it

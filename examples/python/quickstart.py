@@ -28,8 +28,8 @@ sm = flexdyn.SmallDeformationModel(cm)
 q0 = np.zeros(6)
 motion = flexdyn.PointToPointTrajectory(q0, q0 + 0.5, 1.0, "second_degree")
 x0 = flexdyn.static_deflection(sm, q0).q
-options = flexdyn.SimulationOptions(method="cvode", rtol=1e-8)
+options = flexdyn.SimulationOptions(method="auto", tool_tolerance=1e-6)  # metres at the tool
 result = flexdyn.simulate(sm, x0, np.zeros(sm.nx), np.linspace(0.0, 1.0, 11),
                           flexdyn.PDController(sm, motion, gravity_compensation=True), options)
-print(f"simulated 1 s in {result.stats.steps} CVODE steps ({1e3 * result.stats.wall_time:.1f} ms); "
-      f"final motor angles {result.q[-1, 0::7]}")
+print(f"simulated 1 s in {result.stats.steps} steps of {result.stats.method} "
+      f"({1e3 * result.stats.wall_time:.1f} ms); final motor angles {result.q[-1, 0::7]}")

@@ -14,7 +14,7 @@ at rtol 1e-11 (atol 1e-15). Every method is swept: CVODE (BDF up to order 5, and
 with the accuracy stated as a tool-position tolerance of 10 rtol m), method "auto" over the same
 tolerances, and fixed-step RK4 at the largest steps that run (found
 by bisection on the step: the best a user tuning RK4 by hand can do). Wall times are the
-integrator's own (no Python in the loop), best of 3 runs. Targets: on every problem the fastest
+integrator's own (no Python in the loop), best of 5 runs (3 above 50 ms, 1 above 0.5 s). Targets: on every problem the fastest
 adaptive or auto run reaching 1e-6 m is >= 2x faster than the fastest RK4 reaching it, and auto
 is within 1.3x of the best method. NumPy's BLAS is held to one thread.
 """
@@ -93,11 +93,13 @@ class Runner:
         self.ref_tool = C.tool_poses(sm, ref.q)[0]
         self.ref_stats = ref.stats
 
-    def run(self, label, family, kw, repeats=3):
+    def run(self, label, family, kw, repeats=5):
         row = {"label": label, "family": family, **{k: v for k, v in kw.items()}}
         times, res = [], None
         for k in range(repeats):
             if k > 0 and times[0] > 0.5:  # a slow run is not a contender: once is enough
+                break
+            if k > 2 and times[0] > 0.05:  # three of the others
                 break
             try:
                 res = flexdyn.simulate(self.sm, self.x0, self.xd0, self.t, self.pd, **kw)
@@ -219,7 +221,7 @@ def main():
                "simulated_time_s": T, "reference": "CVODE rtol 1e-11, atol 1e-15",
                "error": "max over 1 ms outputs of |tool position - reference| (m)",
                "target_error_m": TARGET_ERROR, "target_speedup_vs_rk4": 2.0, "target_auto_over_best": 1.3,
-               "wall_time": "the integrator's own, best of 3", "problems": results, "plots": written}
+               "wall_time": "the integrator's own, best of 5 runs (3 above 50 ms, 1 above 0.5 s)", "problems": results, "plots": written}
     for res in results:
         print(f"{res['problem']}: fastest reaching {TARGET_ERROR:g} m: {res['fastest_adaptive']}; "
               f"RK4 {res['fastest_rk4']}; auto {res['fastest_auto']}; speed-up vs RK4 "
