@@ -152,3 +152,35 @@ target_compile_definitions(flexdyn_bench_opcount PRIVATE "FLEXDYN_BENCH_MODELS_D
 add_executable(flexdyn_bench_scaling scaling.cpp)
 target_link_libraries(flexdyn_bench_scaling PRIVATE flexdyn::flexdyn)
 add_dependencies(bench flexdyn_bench_scaling)
+
+# MuJoCo as a peer in the work-precision study (pip wheel `mujoco`, benchmark only): the wheel ships
+# its C headers and libmujoco.so; MuJoCo's C API takes plain arrays, so flexdyn links it directly.
+option(FLEXDYN_BENCH_MUJOCO "Time MuJoCo (pip wheel 'mujoco') on the seed arm in the work-precision study" ON)
+set(FLEXDYN_MUJOCO_DIR "" CACHE PATH "the mujoco wheel's package directory (empty: ask the Python interpreter)")
+set(_fd_mj_dir "${FLEXDYN_MUJOCO_DIR}")
+if(FLEXDYN_BENCH_MUJOCO AND NOT _fd_mj_dir)
+  find_program(FLEXDYN_BENCH_PYTHON NAMES python3 python)
+  if(FLEXDYN_BENCH_PYTHON)
+    execute_process(
+      COMMAND "${FLEXDYN_BENCH_PYTHON}" -c "import mujoco, os; print(os.path.dirname(os.path.realpath(mujoco.__file__)))"
+      OUTPUT_VARIABLE _fd_mj_dir OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+  endif()
+endif()
+set(_fd_mj_lib "")
+if(FLEXDYN_BENCH_MUJOCO AND _fd_mj_dir AND EXISTS "${_fd_mj_dir}/include/mujoco/mujoco.h")
+  file(GLOB _fd_mj_libs "${_fd_mj_dir}/libmujoco.so*")
+  if(_fd_mj_libs)
+    list(GET _fd_mj_libs 0 _fd_mj_lib)
+  endif()
+endif()
+if(_fd_mj_lib)
+  add_executable(flexdyn_bench_mujoco mujoco_peer.cpp)  # built by default: its test runs it
+  target_include_directories(flexdyn_bench_mujoco SYSTEM PRIVATE "${_fd_mj_dir}/include")
+  target_link_libraries(flexdyn_bench_mujoco PRIVATE flexdyn::flexdyn "${_fd_mj_lib}")
+  target_compile_options(flexdyn_bench_mujoco PRIVATE -Wall -Wextra)
+  set_target_properties(flexdyn_bench_mujoco PROPERTIES BUILD_RPATH "${_fd_mj_dir}")
+  add_dependencies(bench flexdyn_bench_mujoco)
+  message(STATUS "flexdyn bench: MuJoCo from ${_fd_mj_lib}")
+else()
+  message(STATUS "flexdyn bench: MuJoCo wheel (pip install mujoco) not found; the work-precision study runs without it")
+endif()

@@ -29,6 +29,15 @@ def pin():
 
 
 @pytest.fixture(scope="session")
+def mujoco():
+    try:
+        import mujoco
+    except ImportError:  # pragma: no cover - CI installs it
+        _missing("MuJoCo (pip install mujoco)")
+    return mujoco
+
+
+@pytest.fixture(scope="session")
 def robots():
     d = robots_dir()
     if d is None:

@@ -11,10 +11,13 @@ import numpy as np
 import flexdyn
 
 
-def parse_args(description, default_out):
-    ap = argparse.ArgumentParser(description=description)
+def parse_args(description, default_out, extra=None):
+    """The experiment's arguments (--out, --quick, and what extra(parser) adds) and its output directory."""
+    ap = argparse.ArgumentParser(description=description, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", default=default_out, help="directory for the plots and summary.json")
     ap.add_argument("--quick", action="store_true", help="shorter runs (for tests)")
+    if extra is not None:
+        extra(ap)
     args = ap.parse_args()
     out = pathlib.Path(args.out)
     out.mkdir(parents=True, exist_ok=True)

@@ -18,7 +18,9 @@ integrator's own (no Python in the loop), best of 5 runs (3 above 50 ms, 1 above
 adaptive or auto run reaching 1e-6 m is >= 2x faster than the fastest RK4 reaching it, and auto
 is within 1.3x of the best method. NumPy's BLAS is held to one thread.
 """
+import json
 import os
+import subprocess
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # before NumPy loads its BLAS
 os.environ.setdefault("OMP_NUM_THREADS", "1")
@@ -80,7 +82,8 @@ def problem(name):
 
 
 class Runner:
-    """Runs one problem's simulations and measures their tool error against the reference."""
+    """Runs one problem's simulations and measures their tool error against the reference. The
+    model is a SmallDeformationModel (x0: its state) or a CompliantModel (x0: its configuration)."""
 
     def __init__(self, sm, x0, T):
         self.sm = sm
@@ -88,10 +91,15 @@ class Runner:
         traj = flexdyn.PointToPointTrajectory(Q0, Q0 + DQ, T_MOVE, "second_degree")
         self.pd = flexdyn.PDController(sm, traj, gravity_compensation=True, velocity_feedforward=True)
         self.x0 = x0
-        self.xd0 = np.zeros(sm.nx)
+        self.xd0 = np.zeros(sm.nv)
         ref = flexdyn.simulate(sm, self.x0, self.xd0, self.t, self.pd, method="cvode", rtol=1e-11, atol=1e-15)
-        self.ref_tool = C.tool_poses(sm, ref.q)[0]
+        self.ref_tool = self.tool(ref.q)
         self.ref_stats = ref.stats
+
+    def tool(self, X):
+        if isinstance(self.sm, flexdyn.SmallDeformationModel):
+            return C.tool_poses(self.sm, X)[0]
+        return np.array([flexdyn.end_effector_error(self.sm, q, "tool")["actual"][:3, 3] for q in X])
 
     def run(self, label, family, kw, repeats=5):
         row = {"label": label, "family": family, **{k: v for k, v in kw.items()}}
@@ -107,7 +115,7 @@ class Runner:
                 row["failed"] = str(e)
                 return row
             times.append(res.stats.wall_time)
-        tool = C.tool_poses(self.sm, res.q)[0]
+        tool = self.tool(res.q)
         err = float(np.linalg.norm(tool - self.ref_tool, axis=1).max())
         if not np.isfinite(err) or err > 1.0:
             row["failed"] = f"unstable (tool error {err:.3g} m)"
@@ -187,7 +195,79 @@ def study(name, T, quick, prog):
     return out
 
 
-def plot(results, out, written, T):
+def mujoco_peer(bench, out, T, quick, prog):
+    """MuJoCo's integrators on the seed arm as MJCF (compliant_arm_mjcf), timed by the C++ runner
+    bench/mujoco_peer.cpp (flexdyn_bench_mujoco, built by `make bench` when the mujoco wheel is
+    installed), each against its own converged reference (RK4 at 0.01 ms); and how far MuJoCo's motion
+    is from flexdyn's exact and small-deformation models' (the same start state: the exact model's
+    static deflection, which MuJoCo's model holds to second order in the deformation)."""
+    from flexdyn.experiments._mujoco_model import compliant_arm_mjcf, mujoco_qpos
+
+    cm, sm = C.seed_arm("8.2")
+    q_exact = flexdyn.static_deflection(cm, Q0).q
+    mjcf = out / "seed_arm_mujoco.xml"
+    mjcf.write_text(compliant_arm_mjcf(cm, qpos0=mujoco_qpos(cm, q_exact)))
+    runs_json = out / "mujoco_runs.json"
+    cmd = [str(bench), "--mjcf", str(mjcf), "--urdf", str(flexdyn.models_dir() / "seed_elbow_6dof.urdf"),
+           "--q0", ",".join(f"{x:.17g}" for x in Q0), "--dq", f"{DQ:.17g}", "--tmove", f"{T_MOVE:.17g}",
+           "--T", f"{T:g}", "--json", str(runs_json)] + (["--quick"] if quick else [])
+    proc = subprocess.run(cmd, capture_output=True, text=True)
+    if proc.returncode != 0:
+        raise RuntimeError(f"{bench} failed ({proc.returncode}):\n{proc.stderr}")
+    res = json.loads(runs_json.read_text())
+    prog.step("mujoco peer")
+    # the motion against flexdyn's: the models' converged references at the same 1 ms outputs
+    mj_tool = np.asarray(res["reference_tool"])
+    exact = Runner(cm, q_exact, T)
+    small = Runner(sm, flexdyn.static_deflection(sm, Q0).q, T)
+    ex_tool, sd_tool = exact.ref_tool, small.ref_tool
+    assert len(exact.t) == len(mj_tool) and np.allclose(exact.t, res["reference_times"], atol=1e-9)
+    prog.step("mujoco peer: model difference")
+    # flexdyn on the same physics as MuJoCo's model: the exact compliant model
+    exact_rows = []
+    for family, kw, values in (("exact auto", dict(method="auto"), (1e-3, 1e-4, 1e-5)),
+                               ("exact dirk", dict(method="dirk"), (3e-3, 1e-3, 1e-4)),
+                               ("exact cvode", dict(method="cvode"), (1e-3, 1e-4, 1e-5))):
+        for rtol in values[:1] if quick else values:
+            exact_rows.append(exact.run(f"flexdyn {family} rtol {rtol:g}", f"flexdyn {family}",
+                                        dict(kw, rtol=rtol, atol=1e-4 * rtol)))
+    for h in ((1.4e-3,) if quick else (1.45e-3, 1.4e-3, 1e-3)):
+        exact_rows.append(exact.run(f"flexdyn exact RK4 {1e3 * h:.3g} ms", "flexdyn exact rk4", dict(method="rk4", step=h)))
+    prog.step("mujoco peer: flexdyn's exact model")
+    rows = []
+    for r in res["runs"]:
+        row = {"label": f"MuJoCo {r['integrator']} {1e3 * r['step_s']:.3g} ms", "family": f"mujoco {r['integrator']}",
+               "step_s": r["step_s"], "steps": r["steps"], "control_evals": r["control_evals"]}
+        if r["finite"] and r["error_m"] < 1.0:
+            row.update(error_m=r["error_m"], wall_time_s=r["wall_time_s"])
+        else:
+            row["failed"] = "unstable"
+        rows.append(row)
+    best = fastest(rows)
+    # the families that do not reach the target at the steps run: their observed order from the two
+    # smallest steps, and the step and wall time (steps x time per step) that order predicts for it
+    extrapolated = {}
+    for family in sorted({r["family"] for r in rows}):
+        ok = sorted((r for r in rows if r["family"] == family and "error_m" in r), key=lambda r: r["step_s"])
+        if len(ok) >= 2 and not fastest(ok):
+            a, b = ok[0], ok[1]
+            order = np.log(b["error_m"] / a["error_m"]) / np.log(b["step_s"] / a["step_s"])
+            h = a["step_s"] * (TARGET_ERROR / a["error_m"]) ** (1.0 / order)
+            extrapolated[family] = {"observed_order": float(order), "step_s": float(h),
+                                    "wall_time_s": float(a["wall_time_s"] * a["step_s"] / h)}
+    return {"mujoco_version": res["mujoco_version"], "nq": res["nq"], "nv": res["nv"], "mjcf": mjcf.name,
+            "reference": f"MuJoCo RK4 at {1e3 * res['reference_step_s']:g} ms (against RK4 at twice that step: "
+                         f"{res['reference_check_m']:.2g} m)",
+            "runs": rows, "fastest_mujoco": best and best["label"], "extrapolated_to_target": extrapolated,
+            "flexdyn_exact_runs": exact_rows, "fastest_flexdyn_exact": fastest(exact_rows) and fastest(exact_rows)["label"],
+            "fastest_flexdyn_exact_wall_time_s": fastest(exact_rows) and fastest(exact_rows)["wall_time_s"],
+            "fastest_mujoco_wall_time_s": best and best["wall_time_s"],
+            "motion_difference_to_exact_m": float(np.linalg.norm(mj_tool - ex_tool, axis=1).max()),
+            "motion_difference_to_small_deformation_m": float(np.linalg.norm(mj_tool - sd_tool, axis=1).max()),
+            "exact_to_small_deformation_m": float(np.linalg.norm(ex_tool - sd_tool, axis=1).max())}
+
+
+def plot(results, out, written, T, mujoco=None):
     plt = C.pyplot()
     fig, axes = plt.subplots(1, len(results), figsize=(6 * len(results), 5), squeeze=False)
     styles = {"auto": "k*-", "auto tool_tolerance": "k*:", "cvode": "o-", "cvode order<=2": "v-", "erk DP5(4)": "s-",
@@ -198,34 +278,63 @@ def plot(results, out, written, T):
                           if r["family"] == family and "error_m" in r), key=lambda p: -p[0])
             if pts:
                 ax.loglog([p[0] for p in pts], [1e3 * p[1] for p in pts], style, label=family, ms=5)
+        if mujoco and res["problem"] == "seed_arm":
+            for family, style in (("mujoco rk4", "rP--"), ("mujoco implicitfast", "mh--"), ("mujoco implicit", "c<--"),
+                                  ("mujoco euler", "y>--"), ("flexdyn exact auto", "b*-."), ("flexdyn exact dirk", "g^-."),
+                                  ("flexdyn exact cvode", "ko-."), ("flexdyn exact rk4", "bx")):
+                pts = sorted(((r["error_m"], r["wall_time_s"]) for r in mujoco["runs"] + mujoco["flexdyn_exact_runs"]
+                              if r["family"] == family and "error_m" in r), key=lambda p: -p[0])
+                if pts:
+                    ax.loglog([p[0] for p in pts], [1e3 * p[1] for p in pts], style, label=family, ms=5)
         ax.axvline(TARGET_ERROR, color="grey", ls=":", lw=1)
         ax.set(xlabel="max tool position error (m)", ylabel="wall time (ms)", title=res["problem"])
         ax.grid(alpha=0.3, which="both")
-    axes[0][0].legend(fontsize=8)
-    fig.suptitle(f"Work-precision, seed arm (small-deformation model), {T:g} s of the ch. 8 motion")
+    axes[0][0].legend(fontsize=7)
+    fig.suptitle(f"Work-precision, seed arm, {T:g} s of the ch. 8 motion: the small-deformation model"
+                 + (";\nMuJoCo and flexdyn's exact model on the same arm (seed_arm panel)" if mujoco else ""), fontsize=10)
     fig.tight_layout()
     C.save(fig, out, "work_precision.png", written)
 
 
 def main():
-    args, out = C.parse_args(__doc__, "out/work_precision")
+    def extra(ap):
+        ap.add_argument("--mujoco-bench", metavar="PATH", default=os.environ.get("FLEXDYN_MUJOCO_BENCH"),
+                        help="flexdyn_bench_mujoco (built by `make bench` with the mujoco wheel installed): adds "
+                             "MuJoCo's integrators on the seed arm as a peer (default: $FLEXDYN_MUJOCO_BENCH)")
+
+    args, out = C.parse_args(__doc__, "out/work_precision", extra)
     T = 0.3 if args.quick else 1.0
     problems = PROBLEMS[:1] if args.quick else PROBLEMS
     n_runs = len(FAMILIES) * len(RTOLS_QUICK if args.quick else RTOLS) + 12
-    prog = C.Progress(len(problems) * (n_runs + 1), "work-precision")
+    prog = C.Progress(len(problems) * (n_runs + 1) + (3 if args.mujoco_bench else 0), "work-precision")
     results = [study(name, T, args.quick, prog) for name in problems]
+    mujoco = mujoco_peer(args.mujoco_bench, out, T, args.quick, prog) if args.mujoco_bench else None
+    if mujoco and mujoco["fastest_mujoco"] and results[0].get("fastest_adaptive"):
+        best = fastest(results[0]["runs"])  # any flexdyn run, its RK4 included
+        mujoco["fastest_flexdyn"] = best["label"]
+        mujoco["speedup_vs_fastest_mujoco"] = mujoco["fastest_mujoco_wall_time_s"] / best["wall_time_s"]
+        if mujoco["fastest_flexdyn_exact"]:  # the same physics in both engines
+            mujoco["exact_speedup_vs_fastest_mujoco"] = (mujoco["fastest_mujoco_wall_time_s"] /
+                                                         mujoco["fastest_flexdyn_exact_wall_time_s"])
     prog.done()
     written = []
-    plot(results, out, written, T)
+    plot(results, out, written, T, mujoco)
     summary = {"model": "models/seed_elbow_6dof.urdf (Table 8.2), small-deformation mode",
                "simulated_time_s": T, "reference": "CVODE rtol 1e-11, atol 1e-15",
                "error": "max over 1 ms outputs of |tool position - reference| (m)",
                "target_error_m": TARGET_ERROR, "target_speedup_vs_rk4": 2.0, "target_auto_over_best": 1.3,
-               "wall_time": "the integrator's own, best of 5 runs (3 above 50 ms, 1 above 0.5 s)", "problems": results, "plots": written}
+               "wall_time": "the integrator's own, best of 5 runs (3 above 50 ms, 1 above 0.5 s)", "problems": results, "plots": written,
+               "mujoco": mujoco or "not run (give --mujoco-bench PATH to flexdyn_bench_mujoco)"}
     for res in results:
         print(f"{res['problem']}: fastest reaching {TARGET_ERROR:g} m: {res['fastest_adaptive']}; "
               f"RK4 {res['fastest_rk4']}; auto {res['fastest_auto']}; speed-up vs RK4 "
               f"{res.get('speedup_vs_rk4', float('nan')):.2f}x, auto / best {res.get('auto_over_best', float('nan')):.2f}")
+    if mujoco:
+        print(f"MuJoCo {mujoco['mujoco_version']} on the seed arm: fastest reaching {TARGET_ERROR:g} m: "
+              f"{mujoco['fastest_mujoco']}; flexdyn's fastest is {mujoco.get('speedup_vs_fastest_mujoco', float('nan')):.2f}x "
+              f"faster; on the same (exact) model {mujoco.get('exact_speedup_vs_fastest_mujoco', float('nan')):.2f}x "
+              f"({mujoco['fastest_flexdyn_exact']}); motion difference to flexdyn's exact model "
+              f"{mujoco['motion_difference_to_exact_m']:.2g} m")
     C.write_summary(out, summary, written)
 
 

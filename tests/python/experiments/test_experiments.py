@@ -1,5 +1,7 @@
 """The experiment scripts run end to end (short --quick runs) and write their plots and summary."""
 import json
+import os
+import pathlib
 import subprocess
 import sys
 
@@ -8,9 +10,29 @@ import pytest
 EXPERIMENTS = ["seed_ch7", "seed_ch8", "seed_ch9", "work_precision", "manipulability", "parallel_arms"]
 
 
+def mujoco_bench():
+    """The MuJoCo runner of the work-precision study beside the extension module (the Release build
+    makes it when the mujoco wheel is installed, which CI does), or None."""
+    import flexdyn
+
+    path = pathlib.Path(flexdyn._core.__file__).parents[2] / "bench" / "flexdyn_bench_mujoco"
+    if path.exists():
+        return path
+    try:
+        import mujoco  # noqa: F401
+    except ImportError:
+        return None
+    if os.environ.get("CI", "").lower() == "true":
+        pytest.fail(f"the mujoco wheel is installed but {path} was not built")
+    return None
+
+
 @pytest.mark.parametrize("name", EXPERIMENTS)
 def test_experiment_writes_plots_and_summary(name, tmp_path):
-    res = subprocess.run([sys.executable, "-m", f"flexdyn.experiments.{name}", "--out", str(tmp_path), "--quick"],
+    extra = []
+    if name == "work_precision" and mujoco_bench():
+        extra = ["--mujoco-bench", str(mujoco_bench())]
+    res = subprocess.run([sys.executable, "-m", f"flexdyn.experiments.{name}", "--out", str(tmp_path), "--quick"] + extra,
                          capture_output=True, text=True, timeout=600)
     assert res.returncode == 0, res.stderr
     summary = json.loads((tmp_path / "summary.json").read_text())
@@ -52,3 +74,12 @@ def test_experiment_writes_plots_and_summary(name, tmp_path):
         assert min(r["error_m"] for r in rk4 if "error_m" in r) < 1e-9  # RK4 at a stable step is essentially exact
         auto = [r for r in seed["runs"] if r["family"] == "auto" and "error_m" in r]
         assert auto and all(r["ran"] for r in auto)
+        if extra:  # the MuJoCo peer: the same arm, converging, and slower than flexdyn to 1e-6 m
+            mj = summary["mujoco"]
+            assert mj["motion_difference_to_exact_m"] < 1e-6  # 1e-7 m measured over 0.3 s
+            assert mj["motion_difference_to_small_deformation_m"] > 10 * mj["motion_difference_to_exact_m"]
+            rk4 = {r["step_s"]: r["error_m"] for r in mj["runs"] if r["family"] == "mujoco rk4"}
+            assert rk4[5e-4] < rk4[1e-3] / 8  # fourth order (16x per halving; the reference's floor aside)
+            first = {r["step_s"]: r["error_m"] for r in mj["runs"] if r["family"] == "mujoco implicitfast"}
+            assert 5 < first[1e-3] / first[1e-4] < 20  # first order
+            assert mj["speedup_vs_fastest_mujoco"] > 1
