@@ -139,6 +139,52 @@ def wp_table(wp):
     return "\n".join(lines + verdicts + notes)
 
 
+def mujoco_table(wp):
+    """MuJoCo's integrators and flexdyn's exact model on the seed arm, each against its own reference."""
+    mj = wp.get("mujoco")
+    if not isinstance(mj, dict):
+        return "MuJoCo was not measured (the mujoco wheel is not installed, so `flexdyn_bench_mujoco` was not built)."
+    target = wp["target_error_m"]
+    lines = [f"MuJoCo {mj['mujoco_version']} (pip `mujoco`, benchmark only) on the seed arm as MJCF "
+             "(`flexdyn.experiments._mujoco_model.compliant_arm_mjcf`: per joint three slides and three hinges with "
+             "the springs and dampers, the rotor a body on the parent with its own hinge, the gear spring a fixed "
+             f"tendon; nq = nv = {mj['nv']}), timed in C++ by `bench/mujoco_peer.cpp` with the same PD law "
+             "evaluated at every integrator stage (mjcb_control); error against MuJoCo's own reference "
+             f"({mj['reference']}). flexdyn's exact compliant model is the same physics: the two converged "
+             f"motions differ by {mj['motion_difference_to_exact_m']:.1g} m at the tool (MuJoCo's sequential "
+             "hinges against flexdyn's rotation vector), while the small-deformation model of the study above "
+             f"differs from both by {mj['exact_to_small_deformation_m']:.1g} m (its first-order rotations). "
+             f"Each row: the fastest run of the family reaching {target:g} m.", "",
+             "| engine, family | fastest run reaching the target | tool error (m) | wall time (ms) | steps |",
+             "|---|---|---|---|---|"]
+    rows = mj["runs"] + mj["flexdyn_exact_runs"]
+    families = []
+    for r in rows:
+        if r["family"] not in families:
+            families.append(r["family"])
+    for fam in families:
+        good = [r for r in rows if r["family"] == fam and r.get("error_m", float("inf")) <= target]
+        if good:
+            r = min(good, key=lambda r: r["wall_time_s"])
+            lines.append(f"| {fam} | {r['label']} | {r['error_m']:.1e} | {1e3 * r['wall_time_s']:.1f} | {r['steps']} |")
+            continue
+        ex = mj["extrapolated_to_target"].get(fam)
+        ran = [r for r in rows if r["family"] == fam and "error_m" in r]
+        best = min(ran, key=lambda r: r["error_m"]) if ran else None
+        lines.append(f"| {fam} | none of the sweep (best {best['label']}: {best['error_m']:.1e} m" if best else
+                     f"| {fam} | none of the sweep (")
+        lines[-1] += (f"; order {ex['observed_order']:.2f}: {1e6 * ex['step_s']:.2g} µs steps would take "
+                      f"~{ex['wall_time_s']:.1f} s) | – | – | – |" if ex else ") | – | – | – |")
+    sp, ex_sp = mj.get("speedup_vs_fastest_mujoco"), mj.get("exact_speedup_vs_fastest_mujoco")
+    lines += ["", f"Target: flexdyn reaches {target:g} m faster than every MuJoCo setting. Fastest MuJoCo: "
+              f"{mj['fastest_mujoco']} ({1e3 * mj['fastest_mujoco_wall_time_s']:.1f} ms). flexdyn's fastest "
+              f"({mj.get('fastest_flexdyn')}, small-deformation model) is {sp:.2f}× as fast"
+              + (f"; on the same physics (exact model, {mj['fastest_flexdyn_exact']}) {ex_sp:.2f}×" if ex_sp else "")
+              + f": {'met' if sp and sp > 1 and (ex_sp or 2) > 1 else 'missed'}. MuJoCo's Euler and implicit "
+              "integrators are first order (observed above), so they reach micrometres only at microsecond steps."]
+    return "\n".join(lines)
+
+
 def headline(wp):
     """The comparison a reader wants first: simulation time against the best fixed-step RK4."""
     parts = []
@@ -154,7 +200,21 @@ def headline(wp):
     return ("**Headline.** Simulating {:g} s of the seed's ch. 8 motion to {:g} m of tool error, against "
             "fixed-step RK4 at the largest step that reaches it (the best a user tuning RK4 by hand can do): "
             .format(wp["simulated_time_s"], wp["target_error_m"]) + "; ".join(parts) +
-            ". Details, and where flexdyn loses, in the work-precision section below.\n\n")
+            "." + mujoco_headline(wp) + " Details, and where flexdyn loses, in the work-precision section below.\n\n")
+
+
+def mujoco_headline(wp):
+    mj = wp.get("mujoco")
+    if not isinstance(mj, dict) or not mj.get("speedup_vs_fastest_mujoco"):
+        return ""
+    best = next(r for r in wp["problems"][0]["runs"] if r["label"] == mj["fastest_flexdyn"])
+    out = (f" Against MuJoCo {mj['mujoco_version']} on the seed arm (its best setting, {mj['fastest_mujoco']}: "
+           f"{1e3 * mj['fastest_mujoco_wall_time_s']:.1f} ms): flexdyn {mj['speedup_vs_fastest_mujoco']:.2f}× faster "
+           f"({1e3 * best['wall_time_s']:.1f} ms, {mj['fastest_flexdyn']})")
+    if mj.get("exact_speedup_vs_fastest_mujoco"):
+        out += (f", and {mj['exact_speedup_vs_fastest_mujoco']:.2f}× on the same physics (the exact model, "
+                f"{mj['fastest_flexdyn_exact']}: {1e3 * mj['fastest_flexdyn_exact_wall_time_s']:.1f} ms)")
+    return out + "."
 
 
 def main():
@@ -189,8 +249,11 @@ def main():
         pyo = python_tables(json.loads(po_json.read_text()))
     figures = REPO / "docs" / "figures"
     wp_out = pathlib.Path(tempfile.mkdtemp())
-    subprocess.run([sys.executable, "-m", "flexdyn.experiments.work_precision", "--out", str(wp_out)] +
-                   (["--quick"] if args.quick else []), check=True, capture_output=True, text=True)
+    mjb = REPO / args.build / "bench" / "flexdyn_bench_mujoco"
+    subprocess.run((["taskset", "-c", "1"] if shutil.which("taskset") else []) +
+                   [sys.executable, "-m", "flexdyn.experiments.work_precision", "--out", str(wp_out)] +
+                   (["--quick"] if args.quick else []) + (["--mujoco-bench", str(mjb)] if mjb.exists() else []),
+                   check=True, capture_output=True, text=True)
     wp = json.loads((wp_out / "summary.json").read_text())
     figures.mkdir(parents=True, exist_ok=True)
     shutil.copy(wp_out / "work_precision.png", figures / "work_precision.png")
@@ -231,6 +294,10 @@ the bench chains (axes alternating z and y, 0.3 m links) with every joint compli
 {wp_table(wp)}
 
 ![work-precision](FIGDIR/work_precision.png)
+
+#### MuJoCo as a peer (`bench/mujoco_peer.cpp`)
+
+{mujoco_table(wp)}
 
 ### Scaling of compliant forward dynamics and of time integration (`bench/scaling`)
 

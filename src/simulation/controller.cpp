@@ -2,6 +2,7 @@
 #include "flexdyn/simulation/controller.hpp"
 
 #include <cmath>
+#include <type_traits>
 
 #include "flexdyn/algorithm/rnea.hpp"
 #include "flexdyn/compliant/joint_twist.hpp"
@@ -232,6 +233,15 @@ PDController::PDController(MotorMap map, std::shared_ptr<const Trajectory> desir
   }
 }
 
+namespace {
+/// `member` for double (no allocation per call), `local` for other scalars.
+template <typename S>
+VectorX<S>& scratch(VectorX<S>& local, Eigen::VectorXd& member) {
+  if constexpr (std::is_same_v<S, double>) return member;
+  else return local;
+}
+}  // namespace
+
 template <typename S>
 void PDController::law(double t, const VectorX<S>& q, const VectorX<S>& v, VectorX<S>& u) {
   const int n = map_.size();
@@ -247,9 +257,11 @@ void PDController::law(double t, const VectorX<S>& q, const VectorX<S>& v, Vecto
     cached_t_ = t;
   }
   const TrajectoryPoint& d = cached_;
-  VectorX<S> qm, qm_dot;
+  VectorX<S> qm_local, qm_dot_local;  // the double law (every right-hand side) reuses the members
+  VectorX<S>& qm = scratch(qm_local, qm_);
+  VectorX<S>& qm_dot = scratch(qm_dot_local, qm_dot_);
   motor_angles<S>(map_, q, v, qm, qm_dot);
-  u = VectorX<S>::Zero(map_.nu);
+  u.setZero(map_.nu);
   for (int k = 0; k < n; ++k)
     u[map_.motors[static_cast<std::size_t>(k)].input] =
         S(km[k]) * (S(kp[k] * scale[k]) * (S(d.q[k]) - qm[k]) +

@@ -54,6 +54,28 @@ const VectorX<S>& rnea_impl(const ModelTpl<S>& model, DataTpl<S>& data,
   check_result(data.tau, "tau", "rnea");
   return data.tau;
 }
+
+/// rnea_impl with v = a = 0 and no external forces, without the velocity terms (they vanish): the
+/// forward pass carries the gravity acceleration only, f_i = I_i a_g,i (result in data.g).
+template <typename S>
+const VectorX<S>& gravity_impl(const ModelTpl<S>& model, DataTpl<S>& data,
+                               const typename ModelTpl<S>::ConstVectorRef& q) {
+  check_data(model, data, "generalized_gravity");
+  check_size<S>(q, model.nq, "q", "generalized_gravity");
+  data.a_gf[0] = -model.gravity;
+  for (int i = 1; i < model.njoints; ++i) {
+    data.liMi[i] = joint_transform(model.joints[i], model.placements[i], q);
+    data.a_gf[i] = data.liMi[i].act_inv_motion(data.a_gf[model.parents[i]]);
+    data.f[i] = model.inertias[i] * data.a_gf[i];
+  }
+  for (int i = model.njoints - 1; i > 0; --i) {
+    joint_project(model.joints[i], data.f[i], data.g);
+    const int p = model.parents[i];
+    if (p > 0) data.f[p] += data.liMi[i].act_force(data.f[i]);
+  }
+  check_result(data.g, "g", "generalized_gravity");
+  return data.g;
+}
 }  // namespace detail
 
 /// Joint torques for configuration q, velocity v and acceleration a (result in data.tau).
@@ -90,10 +112,7 @@ const VectorX<S>& nonlinear_effects(const ModelTpl<S>& model, DataTpl<S>& data,
 template <typename S>
 const VectorX<S>& generalized_gravity(const ModelTpl<S>& model, DataTpl<S>& data,
                                       const typename ModelTpl<S>::ConstVectorRef& q) {
-  detail::check_data(model, data, "generalized_gravity");
-  detail::rnea_impl<S>(model, data, q, data.zero_nv, data.zero_nv, nullptr);
-  data.g = data.tau;
-  return data.g;
+  return detail::gravity_impl<S>(model, data, q);
 }
 
 // double versions are compiled in src/ (see config.hpp)

@@ -124,6 +124,7 @@ class PDController : public Controller {
   double cached_t_ = std::numeric_limits<double>::quiet_NaN();
   TrajectoryPoint cached_;
   Eigen::VectorXd cached_gravity_;
+  Eigen::VectorXd qm_, qm_dot_;  // scratch of the double law
 };
 
 class ComputedTorqueController : public Controller {

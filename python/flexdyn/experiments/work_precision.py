@@ -256,8 +256,8 @@ def mujoco_peer(bench, out, T, quick, prog):
             extrapolated[family] = {"observed_order": float(order), "step_s": float(h),
                                     "wall_time_s": float(a["wall_time_s"] * a["step_s"] / h)}
     return {"mujoco_version": res["mujoco_version"], "nq": res["nq"], "nv": res["nv"], "mjcf": mjcf.name,
-            "reference": f"MuJoCo RK4 at {1e3 * res['reference_step_s']:g} ms (against RK4 at twice that step: "
-                         f"{res['reference_check_m']:.2g} m)",
+            "reference": f"MuJoCo RK4 at {1e3 * res['reference_step_s']:g} ms, {res['reference_check_m']:.2g} m from RK4 "
+                         "at twice that step",
             "runs": rows, "fastest_mujoco": best and best["label"], "extrapolated_to_target": extrapolated,
             "flexdyn_exact_runs": exact_rows, "fastest_flexdyn_exact": fastest(exact_rows) and fastest(exact_rows)["label"],
             "fastest_flexdyn_exact_wall_time_s": fastest(exact_rows) and fastest(exact_rows)["wall_time_s"],

@@ -218,20 +218,23 @@ SimulationResult run_simulation(ModelOde& ode, const Eigen::VectorXd& y0, const 
   SimulationResult res;
   const Eigen::Index K = t_out.size();
   res.t = t_out;
-  res.q.resize(K, ode.nq());
-  res.v.resize(K, ode.nv());
-  res.u.resize(K, ode.nu());
+  // rows written contiguously (the results are column-major: one transposing copy at the end)
+  using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  RowMajor q_rows(K, ode.nq()), v_rows(K, ode.nv()), u_rows(K, ode.nu());
   Eigen::VectorXd q(ode.nq()), v(ode.nv()), u(ode.nu());
   std::vector<bool> written(static_cast<std::size_t>(K), false);
   auto out = [&](int k, double t, const Eigen::VectorXd& y) {
     ode.output(t, y, q, v, u);
-    res.q.row(k) = q.transpose();
-    res.v.row(k) = v.transpose();
-    res.u.row(k) = u.transpose();
+    q_rows.row(k) = q.transpose();
+    v_rows.row(k) = v.transpose();
+    u_rows.row(k) = u.transpose();
     written[static_cast<std::size_t>(k)] = true;
   };
   std::vector<std::pair<double, int>> events;
   integrate(ode, y0, t_out, opt, out, events, res.stats);
+  res.q = q_rows;
+  res.v = v_rows;
+  res.u = u_rows;
   const auto missing = std::find(written.begin(), written.end(), false);
   if (missing != written.end())  // an integrator that returns without writing a row is a bug, not a result
     throw SimulationError(std::string(fn) + ": the integrator returned without the output at t_out[" +
