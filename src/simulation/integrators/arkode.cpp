@@ -162,64 +162,21 @@ void integrate_arkode(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd
     check(erk ? ERKStepRootInit(r.mem, nev, sundials_roots) : ARKStepRootInit(r.mem, nev, sundials_roots),
           "RootInit", r);
   out(0, t_out[0], y0);
-  std::vector<int> found(static_cast<std::size_t>(std::max(nev, 1)));
-  // One step per call, every output time the step passed interpolated at once (ARKODE's own dense
-  // output, as ARK_NORMAL would, without its per-output call overhead: 2-3 us per output, most of
-  // the cost at 1 ms outputs); the stop time keeps the last step at the last output.
-  const sunrealtype t_end = t_out[t_out.size() - 1];
-  check(erk ? ERKStepSetStopTime(r.mem, t_end) : ARKStepSetStopTime(r.mem, t_end), "SetStopTime", r);
-  N_Vector y_dense = N_VClone(r.y);
-  use_optimised_serial_ops(y_dense);
-  Eigen::VectorXd y_out(N);
-  Eigen::Index k = 1;
-  sunrealtype t = t_out[0];
-  auto fail = [&](int flag) {
-    std::ostringstream os;
-    os << "ARKODE (" << (erk ? "erk " : "dirk ") << arkode_table_name(opt) << ") failed at "
-       << state_summary(t, view(r.y)) << " with " << flag_name(r, flag) << " (" << flag << ")";
-    if (!r.message.empty()) os << ": " << r.message;
-    throw SimulationError(os.str());
+  check(erk ? ERKStepSetStopTime(r.mem, t_out[t_out.size() - 1]) : ARKStepSetStopTime(r.mem, t_out[t_out.size() - 1]),
+        "SetStopTime", r);
+  StepperCalls s;
+  s.describe = std::string("ARKODE (") + (erk ? "erk " : "dirk ") + arkode_table_name(opt) + ")";
+  s.one_step = [&](double t_end, double* t) {
+    return erk ? ERKStepEvolve(r.mem, t_end, r.y, t, ARK_ONE_STEP) : ARKStepEvolve(r.mem, t_end, r.y, t, ARK_ONE_STEP);
   };
-  long steps_since_output = 0;  // max_steps counts per output interval, as in ARK_NORMAL
-  try {
-    while (k < t_out.size()) {
-      const int flag = erk ? ERKStepEvolve(r.mem, t_end, r.y, &t, ARK_ONE_STEP)
-                           : ARKStepEvolve(r.mem, t_end, r.y, &t, ARK_ONE_STEP);
-      if (r.failure) std::rethrow_exception(r.failure);
-      if (flag < 0) fail(flag);
-      if (flag != ARK_ROOT_RETURN && ++steps_since_output > opt.max_steps) {
-        r.message = "more than max_steps = " + std::to_string(opt.max_steps) + " steps before the output at t = " +
-                    std::to_string(t_out[k]);
-        fail(ARK_TOO_MUCH_WORK);
-      }
-      if (flag == ARK_ROOT_RETURN) {
-        check(erk ? ERKStepGetRootInfo(r.mem, found.data()) : ARKStepGetRootInfo(r.mem, found.data()),
-              "GetRootInfo", r);
-        record_roots(found, nev, t, events);
-      }
-      // the step reached t_n (beyond t after a root): every output up to it lies in the last step
-      sunrealtype t_n = t;
-      check(erk ? ERKStepGetCurrentTime(r.mem, &t_n) : ARKStepGetCurrentTime(r.mem, &t_n), "GetCurrentTime", r);
-      const bool last = flag == ARK_TSTOP_RETURN;
-      for (; k < t_out.size() && (t_out[k] <= t_n || (last && k + 1 == t_out.size())); ++k) {
-        if (last && k + 1 == t_out.size()) {
-          check_reached("ARKODE", t, t_out[k], view(r.y));
-          y_out = view(r.y);
-        } else {
-          check(erk ? ERKStepGetDky(r.mem, t_out[k], 0, y_dense) : ARKStepGetDky(r.mem, t_out[k], 0, y_dense),
-                "GetDky", r);
-          y_out = view(y_dense);
-        }
-        if (ode.has_projection()) ode.project(t_out[k], y_out);
-        out(static_cast<int>(k), t_out[k], y_out);
-        steps_since_output = 0;
-      }
-    }
-  } catch (...) {
-    N_VDestroy(y_dense);
-    throw;
-  }
-  N_VDestroy(y_dense);
+  s.dky = [&](double t, N_Vector y) { return erk ? ERKStepGetDky(r.mem, t, 0, y) : ARKStepGetDky(r.mem, t, 0, y); };
+  s.current_time = [&](double* t) { return erk ? ERKStepGetCurrentTime(r.mem, t) : ARKStepGetCurrentTime(r.mem, t); };
+  s.root_info = [&](int* found) { return erk ? ERKStepGetRootInfo(r.mem, found) : ARKStepGetRootInfo(r.mem, found); };
+  s.flag_name = [&](int flag) { return flag_name(r, flag); };
+  s.root_return = ARK_ROOT_RETURN;
+  s.tstop_return = ARK_TSTOP_RETURN;
+  s.too_much_work = ARK_TOO_MUCH_WORK;
+  step_to_outputs(r, s, t_out, opt.max_steps, ode.has_projection(), nev, out, events);
   long v = 0;
   if (erk) {
     ERKStepGetNumSteps(r.mem, &v); stats.steps = v;

@@ -69,29 +69,19 @@ void integrate_cvode(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd&
   const int nev = ode.num_events();
   if (nev > 0 && opt.backlash_events) check(CVodeRootInit(r.mem, nev, sundials_roots), "CVodeRootInit", r);
   out(0, t_out[0], y0);
-  std::vector<int> found(static_cast<std::size_t>(std::max(nev, 1)));
-  for (Eigen::Index k = 1; k < t_out.size(); ++k) {
-    sunrealtype t = t_out[k - 1];
-    while (true) {
-      const int flag = CVode(r.mem, t_out[k], r.y, &t, CV_NORMAL);
-      if (r.failure) std::rethrow_exception(r.failure);
-      if (flag < 0) {
-        std::ostringstream os;
-        os << "CVODE failed at " << state_summary(t, view(r.y)) << " with " << flag_name(flag) << " ("
-           << flag << ")";
-        if (!r.message.empty()) os << ": " << r.message;
-        throw SimulationError(os.str());
-      }
-      if (flag == CV_ROOT_RETURN) {
-        check(CVodeGetRootInfo(r.mem, found.data()), "CVodeGetRootInfo", r);
-        record_roots(found, nev, t, events);
-        continue;
-      }
-      break;
-    }
-    check_reached("CVODE", t, t_out[k], view(r.y));
-    out(static_cast<int>(k), t, view(r.y));
-  }
+  check(CVodeSetStopTime(r.mem, t_out[t_out.size() - 1]), "CVodeSetStopTime", r);
+  StepperCalls s;
+  s.describe = "CVODE";
+  s.one_step = [&](double t_end, double* t) { return CVode(r.mem, t_end, r.y, t, CV_ONE_STEP); };
+  s.dky = [&](double t, N_Vector y) { return CVodeGetDky(r.mem, t, 0, y); };
+  s.current_time = [&](double* t) { return CVodeGetCurrentTime(r.mem, t); };
+  s.root_info = [&](int* found) { return CVodeGetRootInfo(r.mem, found); };
+  s.flag_name = [](int flag) { return flag_name(flag); };
+  s.root_return = CV_ROOT_RETURN;
+  s.tstop_return = CV_TSTOP_RETURN;
+  s.too_much_work = CV_TOO_MUCH_WORK;
+  // CVODE projects every step itself; its interpolated outputs are not projected (as CV_NORMAL's)
+  step_to_outputs(r, s, t_out, opt.max_steps, false, nev, out, events);
   long v = 0;
   CVodeGetNumSteps(r.mem, &v); stats.steps = v;
   CVodeGetNumRhsEvals(r.mem, &v); stats.rhs_evals = v;

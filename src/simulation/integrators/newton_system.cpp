@@ -305,5 +305,57 @@ int sundials_project(double t, N_Vector y, N_Vector corr, double, N_Vector, void
   return run_of(run).project(t, y, corr);
 }
 
+void step_to_outputs(SundialsRun& r, const StepperCalls& s, const Eigen::VectorXd& t_out, long max_steps,
+                     bool project_outputs, int nev, const OutputFn& out, std::vector<std::pair<double, int>>& events) {
+  const Eigen::Index K = t_out.size();
+  std::vector<int> found(static_cast<std::size_t>(std::max(nev, 1)));
+  N_Vector y_dense = N_VClone(r.y);
+  if (!y_dense) throw SimulationError(s.describe + ": N_VClone failed");
+  use_optimised_serial_ops(y_dense);
+  const std::unique_ptr<_generic_N_Vector, void (*)(N_Vector)> guard(y_dense, N_VDestroy);
+  Eigen::VectorXd y_out(view(r.y).size());
+  double t = t_out[0];
+  auto fail = [&](int flag) {
+    std::ostringstream os;
+    os << s.describe << " failed at " << state_summary(t, view(r.y)) << " with " << s.flag_name(flag) << " (" << flag
+       << ")";
+    if (!r.message.empty()) os << ": " << r.message;
+    throw SimulationError(os.str());
+  };
+  auto call = [&](int flag, const char* what) { r.check(flag, what, s.flag_name(flag)); };
+  long steps = 0;
+  for (Eigen::Index k = 1; k < K;) {
+    const int flag = s.one_step(t_out[K - 1], &t);
+    if (r.failure) std::rethrow_exception(r.failure);
+    if (flag < 0) fail(flag);
+    if (flag != s.root_return && ++steps > max_steps) {
+      r.message = "more than max_steps = " + std::to_string(max_steps) + " steps before the output at t = " +
+                  std::to_string(t_out[k]);
+      fail(s.too_much_work);
+    }
+    if (flag == s.root_return) {
+      call(s.root_info(found.data()), "GetRootInfo");
+      record_roots(found, nev, t, events);
+    }
+    // the step reached t_n (beyond t after a root): every output up to it lies in the last step
+    double t_n = t;
+    call(s.current_time(&t_n), "GetCurrentTime");
+    const bool at_stop = flag == s.tstop_return;
+    for (; k < K && (t_out[k] <= t_n || (at_stop && k + 1 == K)); ++k) {
+      if (at_stop && k + 1 == K) {
+        check_reached(s.describe.c_str(), t, t_out[k], view(r.y));
+        y_out = view(r.y);
+      } else {
+        call(s.dky(t_out[k], y_dense), "GetDky");
+        y_out = view(y_dense);
+        check_reached(s.describe.c_str(), t_out[k], t_out[k], y_out);
+      }
+      if (project_outputs) r.ode->project(t_out[k], y_out);
+      out(static_cast<int>(k), t_out[k], y_out);
+      steps = 0;
+    }
+  }
+}
+
 }  // namespace detail
 }  // namespace flexdyn

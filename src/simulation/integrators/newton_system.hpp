@@ -10,6 +10,7 @@
 #include <sundials/sundials_matrix.h>
 
 #include <exception>
+#include <functional>
 #include <memory>
 #include <string>
 #include <tuple>
@@ -76,6 +77,26 @@ int sundials_roots(double t, N_Vector y, double* g, void* run);
 
 /// Projection of the state onto the ODE's invariants: "corr = P(y) - y".
 int sundials_project(double t, N_Vector y, N_Vector corr, double, N_Vector, void* run);
+
+/// What the shared output loop needs of one solver (CVODE, ARKODE's ERKStep or ARKStep); each
+/// returns the solver's flag.
+struct StepperCalls {
+  std::string describe;                                  ///< "CVODE", "ARKODE (erk ...)": in messages
+  std::function<int(double t_end, double* t)> one_step;  ///< one step towards t_end (the stop time)
+  std::function<int(double t, N_Vector y)> dky;          ///< the solver's interpolant in the last step
+  std::function<int(double* t)> current_time;            ///< the time the last step reached
+  std::function<int(int* found)> root_info;
+  std::function<std::string(int flag)> flag_name;
+  int root_return = 0, tstop_return = 0, too_much_work = 0;
+};
+
+/// The output loop of the one-step solvers (the stop time at t_out's end already set): steps one
+/// at a time and interpolates every output time the step passed (the dense output ARK_NORMAL /
+/// CV_NORMAL would give, without their per-output call overhead of 2-4 us, most of a run's cost at
+/// 1 ms outputs); records roots; the last output is the state at the stop time. max_steps counts
+/// per output interval, as the NORMAL modes do; `project_outputs` projects what is output.
+void step_to_outputs(SundialsRun& r, const StepperCalls& s, const Eigen::VectorXd& t_out, long max_steps,
+                     bool project_outputs, int nev, const OutputFn& out, std::vector<std::pair<double, int>>& events);
 
 }  // namespace detail
 }  // namespace flexdyn
