@@ -80,7 +80,7 @@ void expose_simulation(py::module_& m) {
                 static_cast<const char* (*)(SimulationOptions::Method)>(&to_string),
                 "'auto' (chosen from the model's spectrum: stats.method says which), 'cvode' (BDF, adaptive), "
                 "'erk' (ARKODE explicit RK, adaptive), 'dirk' (ARKODE diagonally implicit RK, adaptive), 'ida' "
-                "(BDF on the residual form), 'rk4' or 'newmark' (fixed `step`)");
+                "(BDF on the residual form), 'rk4', 'newmark' or 'generalized_alpha' (fixed `step`)");
   enum_property(opts, "jacobian", &SimulationOptions::jacobian, &simulation_jacobian_from_string,
                 static_cast<const char* (*)(SimulationOptions::Jacobian)>(&to_string),
                 "'autodiff' (exact, compressed sweeps) or 'finite_difference' (the solver's)");
@@ -115,6 +115,8 @@ void expose_simulation(py::module_& m) {
                      "record backlash contact and separation (compliant models)")
       .def_readwrite("newmark_beta", &SimulationOptions::newmark_beta)
       .def_readwrite("newmark_gamma", &SimulationOptions::newmark_gamma)
+      .def_readwrite("rho_infinity", &SimulationOptions::rho_infinity,
+                     "generalized_alpha: spectral radius at infinite frequency, in [0, 1] (1: no dissipation)")
       .def_readwrite("project", &SimulationOptions::project,
                      "rigid loops: project q and v onto the constraints after every step")
       .def_property("baumgarte_alpha", [](const SimulationOptions& o) { return o.loop.baumgarte_alpha; },

@@ -14,7 +14,9 @@ SimulationOptions::Method simulation_method_from_string(const std::string& s) {
   if (s == "ida") return SimulationOptions::Method::IdaBdf;
   if (s == "rk4") return SimulationOptions::Method::RK4;
   if (s == "newmark" || s == "newmark_beta") return SimulationOptions::Method::NewmarkBeta;
-  throw ArgumentError("unknown integration method '" + s + "' (auto, cvode, ida, rk4, newmark, erk, dirk)");
+  if (s == "generalized_alpha" || s == "galpha") return SimulationOptions::Method::GeneralizedAlpha;
+  throw ArgumentError("unknown integration method '" + s +
+                      "' (auto, cvode, ida, rk4, newmark, generalized_alpha, erk, dirk)");
 }
 
 SimulationOptions::Jacobian simulation_jacobian_from_string(const std::string& s) {
@@ -40,6 +42,7 @@ const char* to_string(SimulationOptions::Method m) {
     case SimulationOptions::Method::IdaBdf: return "ida";
     case SimulationOptions::Method::RK4: return "rk4";
     case SimulationOptions::Method::NewmarkBeta: return "newmark";
+    case SimulationOptions::Method::GeneralizedAlpha: return "generalized_alpha";
   }
   return "?";
 }

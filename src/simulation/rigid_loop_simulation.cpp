@@ -245,13 +245,8 @@ SimulationResult simulate(const RigidLoopModel& m, const Eigen::VectorXd& q0, co
   // the DAE: the integrator enforces the constraints itself (no projection, no Baumgarte)
   detail::check_request(t_out, opt, fn);
   const int n = m.nv();
-  if (opt.tool_tolerance > 0)
-    throw ArgumentError(std::string(fn) + ": tool_tolerance needs a robot with a tool frame (CompliantModel, "
-                        "SmallDeformationModel); give atol_q and atol_v instead");
-  if ((opt.atol_q.size() || opt.atol_v.size()) && (opt.atol_q.size() != n || opt.atol_v.size() != n))
-    throw ArgumentError(std::string(fn) + ": atol_q and atol_v need the model's " + std::to_string(n) + " and " +
-                        std::to_string(n) + " entries (got " + std::to_string(opt.atol_q.size()) + " and " +
-                        std::to_string(opt.atol_v.size()) + ")");
+  if (opt.tool_tolerance > 0) detail::refuse_tool_tolerance(fn);
+  detail::check_state_tolerances(opt, n, n, fn);
   RigidLoopData ld(m);
   Eigen::VectorXd q = q0, v = v0;
   project_to_constraints(m, ld, q, v, opt.loop);

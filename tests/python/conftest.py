@@ -1,4 +1,5 @@
 """Shared fixtures: the reference libraries (test-only), robot paths, random URDF trees."""
+import importlib
 import os
 import pathlib
 
@@ -19,22 +20,22 @@ def _missing(what):
     pytest.skip(f"{what} is not installed: cross-checks skipped")
 
 
+def _reference(module, what):
+    """The test-only reference library `module`, or a skip (a failure in CI) naming `what`."""
+    try:
+        return importlib.import_module(module)
+    except ImportError:  # pragma: no cover - CI installs them
+        _missing(what)
+
+
 @pytest.fixture(scope="session")
 def pin():
-    try:
-        import pinocchio
-    except ImportError:  # pragma: no cover - CI installs it
-        _missing("Pinocchio (pip install pin)")
-    return pinocchio
+    return _reference("pinocchio", "Pinocchio (pip install pin)")
 
 
 @pytest.fixture(scope="session")
 def mujoco():
-    try:
-        import mujoco
-    except ImportError:  # pragma: no cover - CI installs it
-        _missing("MuJoCo (pip install mujoco)")
-    return mujoco
+    return _reference("mujoco", "MuJoCo (pip install mujoco)")
 
 
 @pytest.fixture(scope="session")

@@ -19,7 +19,7 @@ struct SimulationOptions {
   /// systems as CVODE), Auto (the default: one of these chosen from the model's spectrum at the
   /// start and the tolerances, by the rule of docs/simulation.md; SimulationStats::method says
   /// which).
-  enum class Method { Auto, CvodeBdf, IdaBdf, RK4, NewmarkBeta, Erk, Dirk };
+  enum class Method { Auto, CvodeBdf, IdaBdf, RK4, NewmarkBeta, Erk, Dirk, GeneralizedAlpha };
   /// The Newton matrix's Jacobian: forward-mode autodiff (Dual, compressed to the system's
   /// structure) or the solver's difference quotients.
   enum class Jacobian { Autodiff, FiniteDifference };
@@ -62,12 +62,17 @@ struct SimulationOptions {
   LinearSolver linear_solver = LinearSolver::ReducedBand;
   bool backlash_events = false;  ///< record backlash contact and separation (compliant models)
   double newmark_beta = 0.25, newmark_gamma = 0.5;  ///< average acceleration
+  /// generalized-alpha (Chung-Hulbert, in Arnold and Bruls' form for ODEs): the spectral radius of
+  /// the step at infinite frequency, in [0, 1] (1: no dissipation, as the average acceleration;
+  /// 0: the highest modes annihilated in one step); second order for every value
+  double rho_infinity = 0.8;
   // rigid loops (RigidLoopModel)
   bool project = true;      ///< project q and v onto the constraints after every step (not with IDA)
   LoopOptions loop;         ///< assembly tolerances, and the Baumgarte terms of the constrained dynamics
 };
 
-/// "auto", "cvode" ("cvode_bdf", "bdf"), "ida", "rk4", "newmark" ("newmark_beta"), "erk", "dirk";
+/// "auto", "cvode" ("cvode_bdf", "bdf"), "ida", "rk4", "newmark" ("newmark_beta"),
+/// "generalized_alpha" ("galpha"), "erk", "dirk";
 /// ArgumentError otherwise.
 SimulationOptions::Method simulation_method_from_string(const std::string& s);
 /// "autodiff", "finite_difference".

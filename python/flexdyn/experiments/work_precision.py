@@ -12,8 +12,9 @@ Error = max over 1 ms outputs of |tool position - reference| (m), the reference 
 at rtol 1e-11 (atol 1e-15). Every method is swept: CVODE (BDF up to order 5, and capped at order
 2), ARKODE's explicit Dormand-Prince 5(4) (erk), its L-stable ESDIRK 4(3) (dirk; with rtol, and
 with the accuracy stated as a tool-position tolerance of 10 rtol m), method "auto" over the same
-tolerances, and fixed-step RK4 at the largest steps that run (found
-by bisection on the step: the best a user tuning RK4 by hand can do). Wall times are the
+tolerances, fixed-step generalized-alpha (rho_infinity 0.8) at the largest step reaching the target,
+and fixed-step RK4 at the largest steps that run (found by bisection on the step: the best a user
+tuning RK4 by hand can do). Wall times are the
 integrator's own (no Python in the loop), best of 5 runs (3 above 50 ms, 1 above 0.5 s). Targets: on every problem the fastest
 adaptive or auto run reaching 1e-6 m is >= 2x faster than the fastest RK4 reaching it, and auto
 is within 1.3x of the best method. NumPy's BLAS is held to one thread.
@@ -34,6 +35,7 @@ from flexdyn.experiments.seed_ch8 import Q0, DQ, T_MOVE  # noqa: E402
 TARGET_ERROR = 1e-6  # m
 PROBLEMS = ("seed_arm", "stiff_x100", "hertz_backlash")
 HERTZ_GAP = 5e-5  # rad
+GALPHA_RHO = 0.8  # generalized-alpha's spectral radius at infinite frequency
 
 # the adaptive families: (label, options) -> swept over RTOLS, atol = 1e-4 rtol (positions)
 FAMILIES = [
@@ -126,12 +128,13 @@ class Runner:
         return row
 
 
-def rk4_search(runner, prog, h_hi, quick):
-    """Fixed-step RK4 from h_hi down by factors of 1.5 until a run reaches TARGET_ERROR, then
-    bisection (in log h) between the last failing and the first passing step."""
+def rk4_search(runner, prog, h_hi, quick, family="rk4", label="RK4", kw=None):
+    """Fixed-step RK4 (or the fixed-step method kw) from h_hi down by factors of 1.5 until a run
+    reaches TARGET_ERROR, then bisection (in log h) between the last failing and the first passing step."""
+    kw = kw or dict(method="rk4")
     rows, h, passed, failed = [], h_hi, None, None
     while h > h_hi / 200:
-        row = runner.run(f"RK4 {1e3 * h:.3g} ms", "rk4", dict(method="rk4", step=h))
+        row = runner.run(f"{label} {1e3 * h:.3g} ms", family, dict(kw, step=h))
         rows.append(row)
         prog.step(row["label"])
         if row.get("error_m", np.inf) <= TARGET_ERROR:
@@ -141,7 +144,7 @@ def rk4_search(runner, prog, h_hi, quick):
         h /= 1.5
     for _ in range(0 if (quick or passed is None or failed is None) else 3):
         mid = float(np.sqrt(passed * failed))
-        row = runner.run(f"RK4 {1e3 * mid:.3g} ms", "rk4", dict(method="rk4", step=mid))
+        row = runner.run(f"{label} {1e3 * mid:.3g} ms", family, dict(kw, step=mid))
         rows.append(row)
         prog.step(row["label"])
         if row.get("error_m", np.inf) <= TARGET_ERROR:
@@ -151,7 +154,7 @@ def rk4_search(runner, prog, h_hi, quick):
     # and two smaller steps, for the curve
     for f in ((2, 4) if not quick else ()):
         if passed:
-            row = runner.run(f"RK4 {1e3 * passed / f:.3g} ms", "rk4", dict(method="rk4", step=passed / f))
+            row = runner.run(f"{label} {1e3 * passed / f:.3g} ms", family, dict(kw, step=passed / f))
             rows.append(row)
             prog.step(row["label"])
     return rows, passed, failed
@@ -177,6 +180,11 @@ def study(name, T, quick, prog):
     h_hi = 3e-3 if name != "stiff_x100" else 4e-4
     rk_rows, h_pass, h_fail = rk4_search(runner, prog, h_hi, quick)
     rows += rk_rows
+    # generalized-alpha (fixed step, second order, rho_infinity 0.8): implicit, so its step is set
+    # by accuracy alone; the same search from 4 ms
+    ga_rows, _, _ = rk4_search(runner, prog, 4e-3, quick, "generalized-alpha", "generalized-alpha",
+                               dict(method="generalized_alpha", rho_infinity=GALPHA_RHO))
+    rows += ga_rows
     best_rk4 = fastest(rows, "rk4")
     adaptive = [r for r in rows if r["family"] != "rk4"]
     best = fastest(adaptive)
@@ -270,7 +278,7 @@ def mujoco_peer(bench, out, T, quick, prog):
 def plot(results, out, written, T, mujoco=None):
     plt = C.pyplot()
     fig, axes = plt.subplots(1, len(results), figsize=(6 * len(results), 5), squeeze=False)
-    styles = {"auto": "k*-", "auto tool_tolerance": "k*:", "cvode": "o-", "cvode order<=2": "v-", "erk DP5(4)": "s-",
+    styles = {"generalized-alpha": "+--", "auto": "k*-", "auto tool_tolerance": "k*:", "cvode": "o-", "cvode order<=2": "v-", "erk DP5(4)": "s-",
               "dirk ESDIRK4(3)": "^-", "dirk tool_tolerance": "D-", "rk4": "x--"}
     for ax, res in zip(axes[0], results):
         for family, style in styles.items():
@@ -305,7 +313,7 @@ def main():
     args, out = C.parse_args(__doc__, "out/work_precision", extra)
     T = 0.3 if args.quick else 1.0
     problems = PROBLEMS[:1] if args.quick else PROBLEMS
-    n_runs = len(FAMILIES) * len(RTOLS_QUICK if args.quick else RTOLS) + 12
+    n_runs = len(FAMILIES) * len(RTOLS_QUICK if args.quick else RTOLS) + 24
     prog = C.Progress(len(problems) * (n_runs + 1) + (3 if args.mujoco_bench else 0), "work-precision")
     results = [study(name, T, args.quick, prog) for name in problems]
     mujoco = mujoco_peer(args.mujoco_bench, out, T, args.quick, prog) if args.mujoco_bench else None

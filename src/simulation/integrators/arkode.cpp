@@ -133,15 +133,9 @@ void integrate_arkode(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd
   void* user = static_cast<SundialsRun*>(&r);
   check(erk ? ERKStepSetUserData(r.mem, user) : ARKStepSetUserData(r.mem, user), "SetUserData", r);
   set_table(r, opt);
-  const sunindextype N = ode.size();
-  N_Vector abstol = N_VNew_Serial(N, r.ctx);
-  if (!abstol) throw SimulationError("ARKODE: N_VNew_Serial failed");
-  const Eigen::VectorXd atol = absolute_tolerances(ode, opt);
-  check_rate_scale("ARKODE", ode, t_out, y0, atol, opt.rtol);
-  view(abstol) = atol;
-  const int tol_flag = erk ? ERKStepSVtolerances(r.mem, opt.rtol, abstol) : ARKStepSVtolerances(r.mem, opt.rtol, abstol);
-  N_VDestroy(abstol);
-  check(tol_flag, "SVtolerances", r);
+  check(r.set_tolerances(t_out, y0, opt, [&](N_Vector atol) {
+          return erk ? ERKStepSVtolerances(r.mem, opt.rtol, atol) : ARKStepSVtolerances(r.mem, opt.rtol, atol);
+        }), "SVtolerances", r);
   check(erk ? ERKStepSetMaxNumSteps(r.mem, opt.max_steps) : ARKStepSetMaxNumSteps(r.mem, opt.max_steps),
         "SetMaxNumSteps", r);
   if (opt.max_step > 0)

@@ -44,15 +44,8 @@ void integrate_cvode(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd&
   check(sundials_capture_errors(r.ctx, r.mem, CVodeSetErrHandlerFn, &r.message), "installing the error handler", r);
   check(CVodeInit(r.mem, sundials_rhs, t_out[0], r.y), "CVodeInit", r);
   check(CVodeSetUserData(r.mem, static_cast<SundialsRun*>(&r)), "CVodeSetUserData", r);
-  const sunindextype N = ode.size();
-  N_Vector abstol = N_VNew_Serial(N, r.ctx);
-  if (!abstol) throw SimulationError("CVODE: N_VNew_Serial failed");
-  const Eigen::VectorXd atol = absolute_tolerances(ode, opt);
-  check_rate_scale("CVODE", ode, t_out, y0, atol, opt.rtol);
-  view(abstol) = atol;
-  const int tol_flag = CVodeSVtolerances(r.mem, opt.rtol, abstol);  // CVODE keeps its own copy
-  N_VDestroy(abstol);
-  check(tol_flag, "CVodeSVtolerances", r);
+  check(r.set_tolerances(t_out, y0, opt, [&](N_Vector atol) { return CVodeSVtolerances(r.mem, opt.rtol, atol); }),
+        "CVodeSVtolerances", r);
   check(CVodeSetMaxNumSteps(r.mem, opt.max_steps), "CVodeSetMaxNumSteps", r);
   if (opt.max_step > 0) check(CVodeSetMaxStep(r.mem, opt.max_step), "CVodeSetMaxStep", r);
   if (opt.max_order > 0) check(CVodeSetMaxOrd(r.mem, opt.max_order), "CVodeSetMaxOrd", r);

@@ -1,4 +1,5 @@
-// Fixed-step baselines the seed used: classical RK4 and implicit Newmark-beta.
+// Fixed-step integrators: classical RK4 and implicit Newmark-beta (the seed's baselines), and
+// generalized-alpha (Newmark with controllable high-frequency dissipation).
 // Output at any time by cubic Hermite interpolation over the step that contains
 // it; events located by linear interpolation of the event function over a step.
 #include <Eigen/LU>
@@ -20,28 +21,47 @@ Eigen::VectorXd hermite(double t, double t0, double t1, const Eigen::VectorXd& y
   return h00 * y0 + h10 * h * f0 + h01 * y1 + h11 * h * f1;
 }
 
+/// Newmark-beta (alpha_m = alpha_f = 0) and generalized-alpha (Chung and Hulbert's method in Arnold
+/// and Bruls' form for ODEs, x'' = a(t, x, x')): with the auxiliary accelerations b,
+///   (1 - alpha_m) b_{n+1} + alpha_m b_n = (1 - alpha_f) a_{n+1} + alpha_f a_n
+///   x_{n+1} = x_n + h v_n + h^2 ((1/2 - beta) b_n + beta b_{n+1})
+///   v_{n+1} = v_n + h ((1 - gamma) b_n + gamma b_{n+1}),   a_{n+1} = a(t_{n+1}, x_{n+1}, v_{n+1}),
+/// solved for b_{n+1} by Newton with a frozen Jacobian (refreshed when the iteration stalls).
 class Newmark {
  public:
-  Newmark(Ode& ode, const SimulationOptions& opt, SimulationStats& stats) : ode_(ode), opt_(opt), stats_(stats) {
+  Newmark(Ode& ode, const SimulationOptions& opt, SimulationStats& stats) : ode_(ode), stats_(stats) {
     m_ = static_cast<int>(ode.positions.size());
+    if (opt.method == SimulationOptions::Method::GeneralizedAlpha) {
+      const double r = opt.rho_infinity;
+      alpha_m_ = (2 * r - 1) / (r + 1);
+      alpha_f_ = r / (r + 1);
+      gamma_ = 0.5 + alpha_f_ - alpha_m_;
+      beta_ = 0.25 * (gamma_ + 0.5) * (gamma_ + 0.5);
+    } else {
+      beta_ = opt.newmark_beta;
+      gamma_ = opt.newmark_gamma;
+    }
   }
   /// One step from (t, y, f) to t + h; y and f are updated.
   void step(double t, double h, Eigen::VectorXd& y, Eigen::VectorXd& f) {
-    const double beta = opt_.newmark_beta, gamma = opt_.newmark_gamma;
     Eigen::VectorXd x0(m_), v0(m_), a0(m_);
     for (int i = 0; i < m_; ++i) {
       x0[i] = y[ode_.positions[i]];
       v0[i] = y[ode_.rates[i]];
       a0[i] = f[ode_.rates[i]];
     }
-    Eigen::VectorXd a = a0, yn = y, fn;
+    if (b_.size() != m_) b_ = a0;  // the auxiliary accelerations start at the true ones
+    // the residual, divided by 1 - alpha_f: c b - a(b) + (alpha_m b_n - alpha_f a_n) / (1 - alpha_f)
+    const double c = (1 - alpha_m_) / (1 - alpha_f_);
+    const Eigen::VectorXd r0 = (alpha_m_ * b_ - alpha_f_ * a0) / (1 - alpha_f_);
+    Eigen::VectorXd b = b_, yn = y, fn;
     for (int attempt = 0; attempt < 2; ++attempt) {
-      if (!have_matrix_ || attempt == 1) factor(t + h, y, h);
+      if (!have_matrix_ || attempt == 1) factor(t + h, y, h, c);
       bool converged = false;
-      // Newmark's update of positions and rates for the end-of-step accelerations a
+      // the update of positions and rates for the end-of-step auxiliary accelerations
       auto state_at = [&](const Eigen::VectorXd& acc) {
-        const Eigen::VectorXd x = x0 + h * v0 + h * h * ((0.5 - beta) * a0 + beta * acc);
-        const Eigen::VectorXd v = v0 + h * ((1 - gamma) * a0 + gamma * acc);
+        const Eigen::VectorXd x = x0 + h * v0 + h * h * ((0.5 - beta_) * b_ + beta_ * acc);
+        const Eigen::VectorXd v = v0 + h * ((1 - gamma_) * b_ + gamma_ * acc);
         for (int i = 0; i < m_; ++i) {
           yn[ode_.positions[i]] = x[i];
           yn[ode_.rates[i]] = v[i];
@@ -49,55 +69,57 @@ class Newmark {
         ode_.rhs(t + h, yn, fn);
       };
       for (int it = 0; it < 20; ++it) {
-        state_at(a);
+        state_at(b);
         ++stats_.rhs_evals;
         ++stats_.nonlinear_iterations;
         Eigen::VectorXd r(m_);
-        for (int i = 0; i < m_; ++i) r[i] = a[i] - fn[ode_.rates[i]];
-        const Eigen::VectorXd da = -lu_.solve(r);
-        a += da;
-        if (da.cwiseAbs().maxCoeff() <= 1e-10 * (1 + a.cwiseAbs().maxCoeff())) {
+        for (int i = 0; i < m_; ++i) r[i] = c * b[i] - fn[ode_.rates[i]] + r0[i];
+        const Eigen::VectorXd db = -lu_.solve(r);
+        b += db;
+        if (db.cwiseAbs().maxCoeff() <= 1e-10 * (1 + b.cwiseAbs().maxCoeff())) {
           converged = true;
           break;
         }
       }
       if (converged) {
-        state_at(a);
+        state_at(b);
         ++stats_.rhs_evals;
         y = yn;
         f = fn;
+        b_ = b;
         return;
       }
       ++stats_.nonlinear_convergence_failures;
-      a = a0;
+      b = b_;
     }
-    throw SimulationError("Newmark-beta: the Newton iteration did not converge at " + state_summary(t + h, y) +
-                          " (step " + std::to_string(h) + " s; try a smaller step)");
+    throw SimulationError(std::string(name()) + ": the Newton iteration did not converge at " +
+                          state_summary(t + h, y) + " (step " + std::to_string(h) + " s; try a smaller step)");
   }
+  const char* name() const { return alpha_f_ > 0 || alpha_m_ != 0 ? "generalized-alpha" : "Newmark-beta"; }
 
  private:
-  /// Newton matrix I - beta h^2 A_x - gamma h A_v of the accelerations.
-  void factor(double t, const Eigen::VectorXd& y, double h) {
+  /// Newton matrix c I - beta h^2 A_x - gamma h A_v of the auxiliary accelerations.
+  void factor(double t, const Eigen::VectorXd& y, double h, double c) {
     const int N = ode_.size();
     Eigen::MatrixXd J = Eigen::MatrixXd::Zero(N, N);
     ode_.band_jacobian(t, y, [&](int i, int j, double v) { J(i, j) = v; });
     ++stats_.jacobian_evals;
     ++stats_.linear_setups;
-    Eigen::MatrixXd M = Eigen::MatrixXd::Identity(m_, m_);
+    Eigen::MatrixXd M = c * Eigen::MatrixXd::Identity(m_, m_);
     for (int i = 0; i < m_; ++i)
       for (int j = 0; j < m_; ++j)
-        M(i, j) -= opt_.newmark_beta * h * h * J(ode_.rates[i], ode_.positions[j]) +
-                   opt_.newmark_gamma * h * J(ode_.rates[i], ode_.rates[j]);
+        M(i, j) -= beta_ * h * h * J(ode_.rates[i], ode_.positions[j]) + gamma_ * h * J(ode_.rates[i], ode_.rates[j]);
     lu_.compute(M);
     have_matrix_ = true;
   }
 
   Ode& ode_;
-  const SimulationOptions& opt_;
   SimulationStats& stats_;
   int m_ = 0;
+  double beta_ = 0.25, gamma_ = 0.5, alpha_m_ = 0, alpha_f_ = 0;
   bool have_matrix_ = false;
   Eigen::PartialPivLU<Eigen::MatrixXd> lu_;
+  Eigen::VectorXd b_;  ///< the auxiliary accelerations of the last step
 };
 
 /// The steps themselves; `t` is the time reached (for the error of a step that fails).
@@ -159,7 +181,9 @@ void integrate_fixed_step(Ode& ode, const Eigen::VectorXd& y0, const Eigen::Vect
                           std::vector<std::pair<double, int>>& events, SimulationStats& stats) {
   const bool rk4 = opt.method == SimulationOptions::Method::RK4;
   if (!rk4 && (ode.positions.empty() || ode.has_projection()))
-    throw ArgumentError("Newmark-beta needs a second-order system without projection; use rk4 or cvode");
+    throw ArgumentError(std::string(opt.method == SimulationOptions::Method::GeneralizedAlpha ? "generalized-alpha"
+                                                                                            : "Newmark-beta") +
+                        " needs a second-order system without projection; use rk4 or cvode");
   // check_request bounded the count by max_steps (and the step below the times' resolution);
   // at least one step, whatever the rounding
   const double count = std::ceil((t_out[t_out.size() - 1] - t_out[0]) / opt.step - 1e-9);
@@ -171,7 +195,9 @@ void integrate_fixed_step(Ode& ode, const Eigen::VectorXd& y0, const Eigen::Vect
   try {
     run_fixed_steps(ode, y0, t_out, opt, nsteps, out, events, stats, t);
   } catch (...) {
-    std::rethrow_exception(failure_at(t, rk4 ? "RK4" : "Newmark-beta"));
+    std::rethrow_exception(failure_at(t, rk4                                                             ? "RK4"
+                                         : opt.method == SimulationOptions::Method::GeneralizedAlpha ? "generalized-alpha"
+                                                                                                     : "Newmark-beta"));
   }
 }
 

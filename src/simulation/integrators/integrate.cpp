@@ -135,6 +135,8 @@ void check_request(const Eigen::VectorXd& t_out, const SimulationOptions& opt, c
        opt.newmark_gamma < 0))
     throw ArgumentError(f + ": newmark_beta and newmark_gamma must be finite and >= 0, got " +
                         number(opt.newmark_beta) + " and " + number(opt.newmark_gamma));
+  if (opt.method == SimulationOptions::Method::GeneralizedAlpha && !(opt.rho_infinity >= 0 && opt.rho_infinity <= 1))
+    throw ArgumentError(f + ": rho_infinity (generalized-alpha) must be in [0, 1], got " + number(opt.rho_infinity));
 }
 
 void integrate(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd& t_out, const SimulationOptions& opt,
@@ -161,11 +163,26 @@ void integrate(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd& t_out
       case M::Erk:
       case M::Dirk: integrate_arkode(ode, y0, t_out, run, out, events, stats); break;
       case M::RK4:
-      case M::NewmarkBeta: integrate_fixed_step(ode, y0, t_out, run, out, events, stats); break;
+      case M::NewmarkBeta:
+      case M::GeneralizedAlpha: integrate_fixed_step(ode, y0, t_out, run, out, events, stats); break;
       case M::Auto: throw SimulationError("simulate: method auto did not resolve to an integrator");
     }
   });
   stats.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+void refuse_tool_tolerance(const char* fn) {
+  throw ArgumentError(std::string(fn) + ": tool_tolerance needs a robot with a tool frame (CompliantModel, "
+                      "SmallDeformationModel); give atol_q and atol_v instead");
+}
+
+bool check_state_tolerances(const SimulationOptions& opt, int nq, int nv, const char* fn) {
+  if (opt.atol_q.size() == 0 && opt.atol_v.size() == 0) return false;
+  if (opt.atol_q.size() != nq || opt.atol_v.size() != nv)
+    throw ArgumentError(std::string(fn) + ": atol_q and atol_v need the model's " + std::to_string(nq) + " and " +
+                        std::to_string(nv) + " entries (got " + std::to_string(opt.atol_q.size()) + " and " +
+                        std::to_string(opt.atol_v.size()) + ")");
+  return true;
 }
 
 namespace {
@@ -180,9 +197,7 @@ void apply_tolerances(ModelOde& ode, const Eigen::VectorXd& y0, const Eigen::Vec
   const std::string f(fn);
   if (opt.tool_tolerance > 0) {
     Eigen::VectorXd lq, lv;
-    if (!ode.tool_levers(y0, opt.tool_frame, lq, lv))
-      throw ArgumentError(f + ": tool_tolerance needs a robot with a tool frame (CompliantModel, "
-                          "SmallDeformationModel); give atol_q and atol_v instead");
+    if (!ode.tool_levers(y0, opt.tool_frame, lq, lv)) refuse_tool_tolerance(fn);
     const double reach = std::max(lq.size() ? lq.maxCoeff() : 0.0, lv.size() ? lv.maxCoeff() : 0.0);
     if (!(reach > 0))
       throw ArgumentError(f + ": tool_tolerance: the tool frame '" + opt.tool_frame + "' does not move with the state");
@@ -200,11 +215,7 @@ void apply_tolerances(ModelOde& ode, const Eigen::VectorXd& y0, const Eigen::Vec
     opt.rtol = tol / reach;
     return;
   }
-  if (opt.atol_q.size() == 0 && opt.atol_v.size() == 0) return;
-  if (opt.atol_q.size() != ode.nq() || opt.atol_v.size() != ode.nv())
-    throw ArgumentError(f + ": atol_q and atol_v need the model's " + std::to_string(ode.nq()) + " and " +
-                        std::to_string(ode.nv()) + " entries (got " + std::to_string(opt.atol_q.size()) + " and " +
-                        std::to_string(opt.atol_v.size()) + ")");
+  if (!check_state_tolerances(opt, ode.nq(), ode.nv(), fn)) return;
   ode.abs_tol = ode.map_tolerances(opt.atol_q, opt.atol_v);
 }
 

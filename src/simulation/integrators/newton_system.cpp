@@ -305,6 +305,18 @@ int sundials_project(double t, N_Vector y, N_Vector corr, double, N_Vector, void
   return run_of(run).project(t, y, corr);
 }
 
+int SundialsRun::set_tolerances(const Eigen::VectorXd& t_out, const Eigen::VectorXd& y0,
+                                const SimulationOptions& opt, const std::function<int(N_Vector)>& set) {
+  const Eigen::VectorXd atol = absolute_tolerances(*ode, opt);
+  check_rate_scale(integrator, *ode, t_out, y0, atol, opt.rtol);
+  N_Vector abstol = N_VNew_Serial(static_cast<sunindextype>(atol.size()), ctx);
+  if (!abstol) throw SimulationError(std::string(integrator) + ": N_VNew_Serial failed");
+  view(abstol) = atol;
+  const int flag = set(abstol);
+  N_VDestroy(abstol);
+  return flag;
+}
+
 void step_to_outputs(SundialsRun& r, const StepperCalls& s, const Eigen::VectorXd& t_out, long max_steps,
                      bool project_outputs, int nev, const OutputFn& out, std::vector<std::pair<double, int>>& events) {
   const Eigen::Index K = t_out.size();

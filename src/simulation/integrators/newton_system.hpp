@@ -52,6 +52,12 @@ struct SundialsRun {
   void create_newton_solver(const SimulationOptions& opt);
   bool uses_linsys() const { return static_cast<bool>(block); }
 
+  /// Hands the integrator its absolute tolerances (absolute_tolerances(ode, opt), checked against
+  /// the rates at the start by check_rate_scale) through `set` (CVodeSVtolerances, ...), which
+  /// keeps its own copy; returns set's flag.
+  int set_tolerances(const Eigen::VectorXd& t_out, const Eigen::VectorXd& y0, const SimulationOptions& opt,
+                     const std::function<int(N_Vector abstol)>& set);
+
   /// The callbacks' bodies (SUNDIALS' conventions: 0 success, -1 unrecoverable, the exception
   /// kept in `failure`).
   int rhs(double t, N_Vector y, N_Vector ydot);

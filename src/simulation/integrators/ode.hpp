@@ -181,6 +181,10 @@ void integrate_fixed_step(Ode& ode, const Eigen::VectorXd& y0, const Eigen::Vect
 
 /// Throws ArgumentError (naming fn) for bad output times or options.
 void check_request(const Eigen::VectorXd& t_out, const SimulationOptions& opt, const char* fn);
+/// ArgumentError: tool_tolerance on a model without a tool frame.
+[[noreturn]] void refuse_tool_tolerance(const char* fn);
+/// Whether atol_q / atol_v are given; ArgumentError naming fn unless both have the model's sizes.
+bool check_state_tolerances(const SimulationOptions& opt, int nq, int nv, const char* fn);
 /// An ODE as simulate() runs it for one model: the model's (q, v, u) at an output, and its events.
 /// inputs(t, y) splits y into the model's q_, v_ and sets the motor inputs u_.
 class ModelOde : public Ode {

@@ -112,6 +112,55 @@ TEST_CASE("a torsion pendulum oscillates at sqrt(k / I) under every integrator",
   }
 }
 
+TEST_CASE("generalized-alpha: second order, the average acceleration at rho_infinity = 1, high modes damped to rho_infinity per step", "[simulation]") {
+  const double k = 2e4, I = 0.5, w = std::sqrt(k / I), d0 = 1e-3;
+  const SmallDeformationModel sm = torsion_pendulum(k);
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(7), xd = Eigen::VectorXd::Zero(7);
+  x[6] = d0;
+  const PointToPointTrajectory hold(Eigen::VectorXd::Zero(1), Eigen::VectorXd::Zero(1), 1.0, AccelerationProfile::BangBang);
+  auto run = [&](SimulationOptions::Method method, double rho, double h, const Eigen::VectorXd& t) {
+    SimulationOptions opt;
+    opt.method = method;
+    opt.rho_infinity = rho;
+    opt.step = h;
+    return simulate_prescribed(sm, hold, x, xd, t, opt);
+  };
+  const Eigen::VectorXd t = linspace(0, 0.1, 51);
+  auto error = [&](const SimulationResult& r) {
+    double e = 0;
+    for (int j = 0; j < t.size(); ++j) e = std::max(e, std::abs(r.q(j, 6) - d0 * std::cos(w * t[j])));
+    return e;
+  };
+  for (double rho : {0.0, 0.5, 0.8}) {
+    const double e1 = error(run(SimulationOptions::Method::GeneralizedAlpha, rho, 2e-4, t));
+    const double e2 = error(run(SimulationOptions::Method::GeneralizedAlpha, rho, 1e-4, t));
+    INFO("rho_infinity " << rho << ": errors " << e1 << ", " << e2);
+    CHECK(e1 < 0.05 * d0);
+    CHECK(e1 / e2 == Approx(4).epsilon(0.15));  // second order
+  }
+  // rho_infinity = 1 is the average acceleration (Newmark beta = 1/4, gamma = 1/2) step for step
+  const SimulationResult ga = run(SimulationOptions::Method::GeneralizedAlpha, 1.0, 2e-4, t);
+  const SimulationResult nm = run(SimulationOptions::Method::NewmarkBeta, 1.0, 2e-4, t);
+  CHECK((ga.q - nm.q).cwiseAbs().maxCoeff() < 1e-12 * d0 * 1e3);
+  // steps of h w = 1000 (far beyond the mode): from step 20 to step 40 its amplitude falls by the
+  // spectral radius per step, which tends to rho_infinity as h w grows (0.516 and 0.828 at
+  // h w = 1000 for 0.5 and 0.8, from the closed-form 3x3 amplification matrix); not at all at 1
+  const Eigen::VectorXd t40 = linspace(0, 200.0, 3);
+  auto per_step = [&](double rho) {
+    const SimulationResult r = run(SimulationOptions::Method::GeneralizedAlpha, rho, 5.0, t40);
+    return std::pow(std::hypot(r.q(2, 6), r.v(2, 6) / w) / std::hypot(r.q(1, 6), r.v(1, 6) / w), 1.0 / 20);
+  };
+  CHECK(per_step(1.0) == Approx(1.0).epsilon(1e-6));
+  CHECK(per_step(0.5) == Approx(0.516).epsilon(0.01));
+  CHECK(per_step(0.8) == Approx(0.828).epsilon(0.01));
+  CHECK(per_step(0.0) < 0.05);
+  SimulationOptions bad;
+  bad.method = SimulationOptions::Method::GeneralizedAlpha;
+  bad.step = 1e-3;
+  bad.rho_infinity = 1.5;
+  CHECK_THROWS_WITH(simulate_prescribed(sm, hold, x, xd, t, bad), Catch::Contains("rho_infinity (generalized-alpha) must be in [0, 1], got 1.5"));
+}
+
 TEST_CASE("backlash events: the teeth separate at t = pi / (2 omega)", "[simulation][events]") {
   const double k = 2e4, I = 0.5, w = std::sqrt(k / I), b = 2e-4, d0 = 1e-3;
   const SmallDeformationModel sm = torsion_pendulum(k, b);

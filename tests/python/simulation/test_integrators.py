@@ -109,3 +109,21 @@ def test_per_entry_tolerances_and_bad_options(arm, motion):
         flexdyn.simulate(arm, x0, xd0, t, pd, method="cvode", max_order=7)
     with pytest.raises(flexdyn.ArgumentError, match="tool_tolerance must be >= 0"):
         flexdyn.simulate(arm, x0, xd0, t, pd, tool_tolerance=float("nan"))
+
+
+def test_generalized_alpha_is_second_order_on_the_arm(arm, motion):
+    """Fixed-step generalized-alpha from Python: the tool error against the reference falls about
+    4x per halved step (second order) at rho_infinity 0.8 and 0.5; rho_infinity outside [0, 1] is
+    refused by name."""
+    pd, x0, t, ref = motion
+    ref_tool = tool(arm, ref.q)
+    for rho in (0.8, 0.5):
+        errs = []
+        for h in (2e-3, 1e-3):
+            r = flexdyn.simulate(arm, x0, np.zeros(arm.nx), t, pd, method="generalized_alpha", step=h, rho_infinity=rho)
+            assert r.stats.method == "generalized_alpha"
+            errs.append(np.linalg.norm(tool(arm, r.q) - ref_tool, axis=1).max())
+        assert errs[0] < 1e-4
+        assert 3.0 < errs[0] / errs[1] < 5.0, errs
+    with pytest.raises(flexdyn.ArgumentError, match=r"rho_infinity \(generalized-alpha\) must be in \[0, 1\], got -0.1"):
+        flexdyn.simulate(arm, x0, np.zeros(arm.nx), t, pd, method="galpha", step=1e-3, rho_infinity=-0.1)
