@@ -28,6 +28,8 @@ Eigen::VectorXd hermite(double t, double t0, double t1, const Eigen::VectorXd& y
 ///   v_{n+1} = v_n + h ((1 - gamma) b_n + gamma b_{n+1}),   a_{n+1} = a(t_{n+1}, x_{n+1}, v_{n+1}),
 /// solved for b_{n+1} by Newton with a frozen Jacobian (refreshed when the iteration stalls).
 class Newmark {
+  static constexpr int kSlowNewton = 4;  ///< iterations above which the next step gets a new Jacobian
+
  public:
   Newmark(Ode& ode, const SimulationOptions& opt, SimulationStats& stats) : ode_(ode), stats_(stats) {
     m_ = static_cast<int>(ode.positions.size());
@@ -50,11 +52,13 @@ class Newmark {
       v0[i] = y[ode_.rates[i]];
       a0[i] = f[ode_.rates[i]];
     }
-    if (b_.size() != m_) b_ = a0;  // the auxiliary accelerations start at the true ones
+    if (b_.size() != m_) b_ = b_prev_ = a0;  // the auxiliary accelerations start at the true ones
     // the residual, divided by 1 - alpha_f: c b - a(b) + (alpha_m b_n - alpha_f a_n) / (1 - alpha_f)
     const double c = (1 - alpha_m_) / (1 - alpha_f_);
     const Eigen::VectorXd r0 = (alpha_m_ * b_ - alpha_f_ * a0) / (1 - alpha_f_);
-    Eigen::VectorXd b = b_, yn = y, fn;
+    // Newton starts from the linear extrapolation of the last two steps' b
+    const Eigen::VectorXd guess = 2 * b_ - b_prev_;
+    Eigen::VectorXd b = guess, yn = y, fn;
     for (int attempt = 0; attempt < 2; ++attempt) {
       if (!have_matrix_ || attempt == 1) factor(t + h, y, h, c);
       bool converged = false;
@@ -68,29 +72,34 @@ class Newmark {
         }
         ode_.rhs(t + h, yn, fn);
       };
+      int iterations = 0;
       for (int it = 0; it < 20; ++it) {
+        ++iterations;
         state_at(b);
         ++stats_.rhs_evals;
         ++stats_.nonlinear_iterations;
         Eigen::VectorXd r(m_);
         for (int i = 0; i < m_; ++i) r[i] = c * b[i] - fn[ode_.rates[i]] + r0[i];
         const Eigen::VectorXd db = -lu_.solve(r);
-        b += db;
+        // converged: the state just evaluated (at b, before this last correction) is the step's end,
+        // and f is its right-hand side (no extra evaluation at b + db)
         if (db.cwiseAbs().maxCoeff() <= 1e-10 * (1 + b.cwiseAbs().maxCoeff())) {
           converged = true;
           break;
         }
+        b += db;
       }
       if (converged) {
-        state_at(b);
-        ++stats_.rhs_evals;
+        // a slow iteration means the frozen Jacobian has drifted: refresh it for the next step
+        if (iterations > kSlowNewton) have_matrix_ = false;
         y = yn;
         f = fn;
+        b_prev_ = b_;
         b_ = b;
         return;
       }
       ++stats_.nonlinear_convergence_failures;
-      b = b_;
+      b = guess;
     }
     throw SimulationError(std::string(name()) + ": the Newton iteration did not converge at " +
                           state_summary(t + h, y) + " (step " + std::to_string(h) + " s; try a smaller step)");
@@ -119,7 +128,7 @@ class Newmark {
   double beta_ = 0.25, gamma_ = 0.5, alpha_m_ = 0, alpha_f_ = 0;
   bool have_matrix_ = false;
   Eigen::PartialPivLU<Eigen::MatrixXd> lu_;
-  Eigen::VectorXd b_;  ///< the auxiliary accelerations of the last step
+  Eigen::VectorXd b_, b_prev_;  ///< the auxiliary accelerations of the last two steps
 };
 
 /// The steps themselves; `t` is the time reached (for the error of a step that fails).

@@ -153,7 +153,9 @@ TEST_CASE("generalized-alpha: second order, the average acceleration at rho_infi
   CHECK(per_step(1.0) == Approx(1.0).epsilon(1e-6));
   CHECK(per_step(0.5) == Approx(0.516).epsilon(0.01));
   CHECK(per_step(0.8) == Approx(0.828).epsilon(0.01));
-  CHECK(per_step(0.0) < 0.05);
+  // rho_infinity = 0: gone within the 20 steps (down to the Newton tolerance's floor)
+  const SimulationResult r0 = run(SimulationOptions::Method::GeneralizedAlpha, 0.0, 5.0, t40);
+  CHECK(std::hypot(r0.q(1, 6), r0.v(1, 6) / w) < 1e-6 * d0);
   SimulationOptions bad;
   bad.method = SimulationOptions::Method::GeneralizedAlpha;
   bad.step = 1e-3;
