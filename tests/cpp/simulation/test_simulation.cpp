@@ -113,13 +113,13 @@ TEST_CASE("a torsion pendulum oscillates at sqrt(k / I) under every integrator",
 }
 
 TEST_CASE("generalized-alpha: second order, the average acceleration at rho_infinity = 1, high modes damped to rho_infinity per step", "[simulation]") {
-  const double k = 2e4, I = 0.5, w = std::sqrt(k / I), d0 = 1e-3;
+  // the torsion pendulum (I_zz = 0.5) twisted by d0 from rest, its rotor held
+  const double k = 2e4, w = std::sqrt(k / 0.5), d0 = 1e-3;
   const SmallDeformationModel sm = torsion_pendulum(k);
-  Eigen::VectorXd x = Eigen::VectorXd::Zero(7), xd = Eigen::VectorXd::Zero(7);
-  x[6] = d0;
+  const Eigen::VectorXd x = d0 * Eigen::VectorXd::Unit(7, 6), xd = Eigen::VectorXd::Zero(7);
   const PointToPointTrajectory hold(Eigen::VectorXd::Zero(1), Eigen::VectorXd::Zero(1), 1.0, AccelerationProfile::BangBang);
+  SimulationOptions opt;
   auto run = [&](SimulationOptions::Method method, double rho, double h, const Eigen::VectorXd& t) {
-    SimulationOptions opt;
     opt.method = method;
     opt.rho_infinity = rho;
     opt.step = h;
@@ -156,11 +156,8 @@ TEST_CASE("generalized-alpha: second order, the average acceleration at rho_infi
   // rho_infinity = 0: gone within the 20 steps (down to the Newton tolerance's floor)
   const SimulationResult r0 = run(SimulationOptions::Method::GeneralizedAlpha, 0.0, 5.0, t40);
   CHECK(std::hypot(r0.q(1, 6), r0.v(1, 6) / w) < 1e-6 * d0);
-  SimulationOptions bad;
-  bad.method = SimulationOptions::Method::GeneralizedAlpha;
-  bad.step = 1e-3;
-  bad.rho_infinity = 1.5;
-  CHECK_THROWS_WITH(simulate_prescribed(sm, hold, x, xd, t, bad), Catch::Contains("rho_infinity (generalized-alpha) must be in [0, 1], got 1.5"));
+  CHECK_THROWS_WITH(run(SimulationOptions::Method::GeneralizedAlpha, 1.5, 1e-3, t),
+                    Catch::Contains("rho_infinity (generalized-alpha) must be in [0, 1], got 1.5"));
 }
 
 TEST_CASE("backlash events: the teeth separate at t = pi / (2 omega)", "[simulation][events]") {
