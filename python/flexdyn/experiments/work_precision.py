@@ -275,31 +275,46 @@ def mujoco_peer(bench, out, T, quick, prog):
             "exact_to_small_deformation_m": float(np.linalg.norm(ex_tool - sd_tool, axis=1).max())}
 
 
+def _curve(ax, rows, family, style, label=None):
+    pts = sorted(((r["error_m"], r["wall_time_s"]) for r in rows if r["family"] == family and "error_m" in r),
+                 key=lambda p: -p[0])
+    if pts:
+        ax.loglog([p[0] for p in pts], [1e3 * p[1] for p in pts], style, label=label or family, ms=5)
+
+
 def plot(results, out, written, T, mujoco=None):
+    """One panel per problem; with the MuJoCo peer a fourth: MuJoCo's integrators against flexdyn's
+    exact model (the same physics) and the small-deformation model's best families."""
     plt = C.pyplot()
-    fig, axes = plt.subplots(1, len(results), figsize=(6 * len(results), 5), squeeze=False)
-    styles = {"generalized-alpha": "+--", "auto": "k*-", "auto tool_tolerance": "k*:", "cvode": "o-", "cvode order<=2": "v-", "erk DP5(4)": "s-",
-              "dirk ESDIRK4(3)": "^-", "dirk tool_tolerance": "D-", "rk4": "x--"}
+    n = len(results) + (1 if mujoco else 0)
+    fig, axes = plt.subplots(1, n, figsize=(6 * n, 5.5), squeeze=False)
+    styles = {"auto": "k*-", "auto tool_tolerance": "k*:", "cvode": "o-", "cvode order<=2": "v-", "erk DP5(4)": "s-",
+              "dirk ESDIRK4(3)": "^-", "dirk tool_tolerance": "D-", "generalized-alpha": "+--", "rk4": "x--"}
     for ax, res in zip(axes[0], results):
         for family, style in styles.items():
-            pts = sorted(((r["error_m"], r["wall_time_s"]) for r in res["runs"]
-                          if r["family"] == family and "error_m" in r), key=lambda p: -p[0])
+            _curve(ax, res["runs"], family, style)
+        ax.set_title(res["problem"] + " (small-deformation model)")
+    if mujoco:
+        ax = axes[0][-1]
+        peer = mujoco["runs"] + mujoco["flexdyn_exact_runs"]
+        for family, style, color in (("mujoco rk4", "P--", "tab:red"), ("mujoco implicitfast", "h--", "tab:olive"),
+                                     ("mujoco implicit", "<--", "tab:gray"), ("mujoco euler", ">--", "tab:brown"),
+                                     ("flexdyn exact auto", "*-", "black"), ("flexdyn exact dirk", "^-", "tab:purple"),
+                                     ("flexdyn exact cvode", "o-", "tab:orange"), ("flexdyn exact rk4", "x-", "tab:pink")):
+            pts = sorted(((r["error_m"], r["wall_time_s"]) for r in peer if r["family"] == family and "error_m" in r),
+                         key=lambda p: -p[0])
             if pts:
-                ax.loglog([p[0] for p in pts], [1e3 * p[1] for p in pts], style, label=family, ms=5)
-        if mujoco and res["problem"] == "seed_arm":
-            for family, style in (("mujoco rk4", "rP--"), ("mujoco implicitfast", "mh--"), ("mujoco implicit", "c<--"),
-                                  ("mujoco euler", "y>--"), ("flexdyn exact auto", "b*-."), ("flexdyn exact dirk", "g^-."),
-                                  ("flexdyn exact cvode", "ko-."), ("flexdyn exact rk4", "bx")):
-                pts = sorted(((r["error_m"], r["wall_time_s"]) for r in mujoco["runs"] + mujoco["flexdyn_exact_runs"]
-                              if r["family"] == family and "error_m" in r), key=lambda p: -p[0])
-                if pts:
-                    ax.loglog([p[0] for p in pts], [1e3 * p[1] for p in pts], style, label=family, ms=5)
+                ax.loglog([p[0] for p in pts], [1e3 * p[1] for p in pts], style, color=color, label=family, ms=5)
+        for family, style in (("dirk tool_tolerance", "D:"), ("rk4", "x:")):
+            _curve(ax, results[0]["runs"], family, style, f"flexdyn small-deformation {family}")
+        ax.set_title(f"seed arm: MuJoCo {mujoco['mujoco_version']} and flexdyn")
+    for ax in axes[0]:
         ax.axvline(TARGET_ERROR, color="grey", ls=":", lw=1)
-        ax.set(xlabel="max tool position error (m)", ylabel="wall time (ms)", title=res["problem"])
+        ax.set(xlabel="max tool position error (m)", ylabel="wall time (ms)")
         ax.grid(alpha=0.3, which="both")
-    axes[0][0].legend(fontsize=7)
-    fig.suptitle(f"Work-precision, seed arm, {T:g} s of the ch. 8 motion: the small-deformation model"
-                 + (";\nMuJoCo and flexdyn's exact model on the same arm (seed_arm panel)" if mujoco else ""), fontsize=10)
+        ax.legend(fontsize=7, loc="upper right")
+    fig.suptitle(f"Work-precision, {T:g} s of the ch. 8 motion, each run against its own model's converged reference",
+                 fontsize=11)
     fig.tight_layout()
     C.save(fig, out, "work_precision.png", written)
 
