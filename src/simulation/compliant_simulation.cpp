@@ -74,13 +74,20 @@ class CompliantOde : public ModelOde {
     }
   }
 
-  /// The tool's lever arms: per configuration entry, and per velocity entry through
-  /// q (+) v (the configuration's own integration, quaternions included).
+  /// The tool's lever arms: per configuration entry (quaternions kept unit), and per velocity
+  /// entry through q (+) v (the configuration's own integration, quaternions included).
   bool tool_levers(const Eigen::VectorXd& y0, const std::string& frame, Eigen::VectorXd& lq,
                    Eigen::VectorXd& lv) override {
     const std::string f = tool_frame_of(cm_, frame);
     const Eigen::VectorXd q0 = y0.head(nq_);
-    lq = position_levers([&](const Eigen::VectorXd& q) { return tool_position(cm_, q, f); }, q0);
+    // a quaternion entry is perturbed on the unit sphere (normalised): its radial part moves nothing
+    lq = position_levers(
+        [&](const Eigen::VectorXd& q) {
+          Eigen::VectorXd unit = q;
+          normalize(cm_.augmented, unit);
+          return tool_position(cm_, unit, f);
+        },
+        q0);
     lv = position_levers(
         [&](const Eigen::VectorXd& dv) { return tool_position(cm_, flexdyn::integrate(cm_.augmented, q0, dv), f); },
         Eigen::VectorXd::Zero(nv_));
