@@ -21,6 +21,15 @@ Eigen::VectorXd hermite(double t, double t0, double t1, const Eigen::VectorXd& y
   return h00 * y0 + h10 * h * f0 + h01 * y1 + h11 * h * f1;
 }
 
+/// The fixed-step method's name in messages.
+const char* fixed_step_name(SimulationOptions::Method m) {
+  switch (m) {
+    case SimulationOptions::Method::RK4: return "RK4";
+    case SimulationOptions::Method::GeneralizedAlpha: return "generalized-alpha";
+    default: return "Newmark-beta";
+  }
+}
+
 /// Newmark-beta (alpha_m = alpha_f = 0) and generalized-alpha (Chung and Hulbert's method in Arnold
 /// and Bruls' form for ODEs, x'' = a(t, x, x')): with the auxiliary accelerations b,
 ///   (1 - alpha_m) b_{n+1} + alpha_m b_n = (1 - alpha_f) a_{n+1} + alpha_f a_n
@@ -31,7 +40,8 @@ class Newmark {
   static constexpr int kSlowNewton = 4;  ///< iterations above which the next step gets a new Jacobian
 
  public:
-  Newmark(Ode& ode, const SimulationOptions& opt, SimulationStats& stats) : ode_(ode), stats_(stats) {
+  Newmark(Ode& ode, const SimulationOptions& opt, SimulationStats& stats)
+      : ode_(ode), stats_(stats), name_(fixed_step_name(opt.method)) {
     m_ = static_cast<int>(ode.positions.size());
     if (opt.method == SimulationOptions::Method::GeneralizedAlpha) {
       const double r = opt.rho_infinity;
@@ -101,10 +111,9 @@ class Newmark {
       ++stats_.nonlinear_convergence_failures;
       b = guess;
     }
-    throw SimulationError(std::string(name()) + ": the Newton iteration did not converge at " +
+    throw SimulationError(std::string(name_) + ": the Newton iteration did not converge at " +
                           state_summary(t + h, y) + " (step " + std::to_string(h) + " s; try a smaller step)");
   }
-  const char* name() const { return alpha_f_ > 0 || alpha_m_ != 0 ? "generalized-alpha" : "Newmark-beta"; }
 
  private:
   /// Newton matrix c I - beta h^2 A_x - gamma h A_v of the auxiliary accelerations.
@@ -124,6 +133,7 @@ class Newmark {
 
   Ode& ode_;
   SimulationStats& stats_;
+  const char* name_;
   int m_ = 0;
   double beta_ = 0.25, gamma_ = 0.5, alpha_m_ = 0, alpha_f_ = 0;
   bool have_matrix_ = false;
@@ -190,8 +200,7 @@ void integrate_fixed_step(Ode& ode, const Eigen::VectorXd& y0, const Eigen::Vect
                           std::vector<std::pair<double, int>>& events, SimulationStats& stats) {
   const bool rk4 = opt.method == SimulationOptions::Method::RK4;
   if (!rk4 && (ode.positions.empty() || ode.has_projection()))
-    throw ArgumentError(std::string(opt.method == SimulationOptions::Method::GeneralizedAlpha ? "generalized-alpha"
-                                                                                            : "Newmark-beta") +
+    throw ArgumentError(std::string(fixed_step_name(opt.method)) +
                         " needs a second-order system without projection; use rk4 or cvode");
   // check_request bounded the count by max_steps (and the step below the times' resolution);
   // at least one step, whatever the rounding
@@ -204,9 +213,7 @@ void integrate_fixed_step(Ode& ode, const Eigen::VectorXd& y0, const Eigen::Vect
   try {
     run_fixed_steps(ode, y0, t_out, opt, nsteps, out, events, stats, t);
   } catch (...) {
-    std::rethrow_exception(failure_at(t, rk4                                                             ? "RK4"
-                                         : opt.method == SimulationOptions::Method::GeneralizedAlpha ? "generalized-alpha"
-                                                                                                     : "Newmark-beta"));
+    std::rethrow_exception(failure_at(t, fixed_step_name(opt.method)));
   }
 }
 
