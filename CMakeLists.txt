@@ -39,6 +39,7 @@ add_library(flexdyn
   src/algorithm/aba.cpp
   src/algorithm/derivatives.cpp
   src/numerics/newton.cpp
+  src/numerics/psd_solve.cpp
   src/compliant/model.cpp
   src/compliant/dynamics.cpp
   src/compliant/static_deflection.cpp
@@ -52,6 +53,11 @@ add_library(flexdyn
   src/closed_chain/rigid_loop_model.cpp
   src/closed_chain/loop_closure.cpp
   src/closed_chain/constrained_dynamics.cpp
+  src/contact/contact.cpp
+  src/contact/contact_model.cpp
+  src/contact/contact_kinematics.cpp
+  src/contact/contact_dynamics.cpp
+  src/contact/contact_modes.cpp
   src/simulation/options.cpp
   src/simulation/trajectory.cpp
   src/simulation/controller.cpp
@@ -59,6 +65,7 @@ add_library(flexdyn
   src/simulation/small_deformation_simulation.cpp
   src/simulation/closed_link_simulation.cpp
   src/simulation/rigid_loop_simulation.cpp
+  src/simulation/contact_simulation.cpp
   src/simulation/integrators/integrate.cpp
   src/simulation/tool_levers.cpp
   src/simulation/integrators/cvode.cpp

@@ -12,6 +12,7 @@ pybind11_add_module(_core
   expose_small_deformation.cpp
   expose_closed_chain.cpp
   expose_rigid_loop.cpp
+  expose_contact.cpp
   expose_simulation.cpp
   expose_analysis.cpp
   expose_io.cpp)

@@ -67,6 +67,7 @@ PYBIND11_MODULE(_core, m) {
   flexdyn_py::expose_small_deformation(m);
   flexdyn_py::expose_closed_chain(m);
   flexdyn_py::expose_rigid_loop(m);
+  flexdyn_py::expose_contact(m);
   flexdyn_py::expose_simulation(m);
   flexdyn_py::expose_analysis(m);
   flexdyn_py::expose_io(m);

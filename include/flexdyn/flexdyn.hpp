@@ -48,6 +48,12 @@
 #include "flexdyn/closed_chain/rigid_loop_data.hpp"
 #include "flexdyn/closed_chain/loop_closure.hpp"
 #include "flexdyn/closed_chain/constrained_dynamics.hpp"
+#include "flexdyn/contact/contact.hpp"
+#include "flexdyn/contact/contact_model.hpp"
+#include "flexdyn/contact/contact_data.hpp"
+#include "flexdyn/contact/contact_kinematics.hpp"
+#include "flexdyn/contact/contact_dynamics.hpp"
+#include "flexdyn/contact/contact_modes.hpp"
 // simulation
 #include "flexdyn/simulation/options.hpp"
 #include "flexdyn/simulation/result.hpp"

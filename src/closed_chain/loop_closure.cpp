@@ -22,27 +22,6 @@ void check_loop_configuration(const RigidLoopModel& m, const Eigen::VectorXd& q,
   if (!q.allFinite()) throw ArgumentError(std::string(fn) + ": q has non-finite entries");
 }
 
-/// Pseudo-inverse solve of the symmetric positive semi-definite A x = b (eigenvalues below
-
-int psd_pinv_solve(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, double tol, Eigen::VectorXd& x) {
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(A);
-  const Eigen::VectorXd& ev = es.eigenvalues();
-  const double top = ev.size() ? std::max(ev.maxCoeff(), 0.0) : 0.0;
-  Eigen::VectorXd c = es.eigenvectors().transpose() * b;
-  int rank = 0;
-  for (Eigen::Index k = 0; k < ev.size(); ++k) {
-    if (ev[k] > tol * top && ev[k] > 0) {
-      c[k] /= ev[k];
-      ++rank;
-    } else {
-      c[k] = 0;
-    }
-  }
-  x = es.eigenvectors() * c;
-  return rank;
-}
-
-
 Eigen::MatrixXd columns(const Eigen::MatrixXd& J, const std::vector<int>& cols) {
   Eigen::MatrixXd r(J.rows(), static_cast<Eigen::Index>(cols.size()));
   for (std::size_t k = 0; k < cols.size(); ++k) r.col(static_cast<Eigen::Index>(k)) = J.col(cols[k]);

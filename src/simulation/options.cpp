@@ -62,7 +62,15 @@ const char* to_string(SimulationOptions::LinearSolver s) {
 }
 
 const char* to_string(SimulationEvent::Kind k) {
-  return k == SimulationEvent::Kind::BacklashContact ? "backlash_contact" : "backlash_separation";
+  switch (k) {
+    case SimulationEvent::Kind::BacklashContact: return "backlash_contact";
+    case SimulationEvent::Kind::BacklashSeparation: return "backlash_separation";
+    case SimulationEvent::Kind::Touchdown: return "touchdown";
+    case SimulationEvent::Kind::LiftOff: return "lift_off";
+    case SimulationEvent::Kind::Slip: return "slip";
+    case SimulationEvent::Kind::Stick: return "stick";
+  }
+  return "?";
 }
 
 }  // namespace flexdyn

@@ -69,6 +69,9 @@ struct SimulationOptions {
   // rigid loops (RigidLoopModel)
   bool project = true;      ///< project q and v onto the constraints after every step (not with IDA)
   LoopOptions loop;         ///< assembly tolerances, and the Baumgarte terms of the constrained dynamics
+  // contacts (ContactModel): loop.rank_tolerance and loop.baumgarte_alpha/beta apply to their rows too
+  double contact_rest_speed = 1e-5;     ///< m/s: slower landings are plastic (ContactOptions::rest_speed)
+  double contact_gap_tolerance = 1e-9;  ///< m: a point this close to its plane touches it
 };
 
 /// "auto", "cvode" ("cvode_bdf", "bdf"), "ida", "rk4", "newmark" ("newmark_beta"),

@@ -24,23 +24,38 @@ struct SimulationStats {
   double spectral_radius = 0, damping_ratio = 0;
 };
 
-/// A change the integrator located by root finding.
+/// A change the integrator located by root finding: a gear's teeth meeting or separating, or a
+/// contact with the world changing its mode (contact/contact.hpp), with its cause.
 struct SimulationEvent {
-  enum class Kind { BacklashContact, BacklashSeparation };
+  enum class Kind { BacklashContact, BacklashSeparation, Touchdown, LiftOff, Slip, Stick };
   double t = 0;
   Kind kind = Kind::BacklashContact;
-  int joint = 0;             ///< the model's joint index (rigid-robot joint: 1..njoints-1)
+  int joint = 0;             ///< backlash: the model's joint index (rigid-robot joint: 1..njoints-1)
   std::string joint_name;
   bool contact() const { return kind == Kind::BacklashContact; }  ///< the teeth meet (|delta_z| reaches b)
+  // contact events (ContactModel)
+  int contact_index = -1;    ///< the contact whose mode changed
+  std::string contact_name;
+  std::string cause;         ///< why, in words ("gap closed at -1.2 m/s", "normal force reached zero", ...)
+  /// Touchdown: the generalized velocity just before and just after the impact, and the contact's
+  /// normal impulse (N s); empty and 0 otherwise.
+  Eigen::VectorXd v_before, v_after;
+  double normal_impulse = 0;
 };
 
-const char* to_string(SimulationEvent::Kind k);  ///< "backlash_contact", "backlash_separation"
+/// "backlash_contact", "backlash_separation", "touchdown", "lift_off", "slip", "stick"
+const char* to_string(SimulationEvent::Kind k);
 
 struct SimulationResult {
   Eigen::VectorXd t;         ///< output times
   Eigen::MatrixXd q, v, u;   ///< one row per output time
   std::vector<SimulationEvent> events;
   SimulationStats stats;
+  /// ContactModel simulations: per output time (row) and contact (column) the contact's mode
+  /// (0 open, 1 stick, 2 slide), its normal force (N) and its tangential force (columns 2k, 2k+1:
+  /// t1, t2 of contact k); empty for the other models.
+  Eigen::MatrixXi contact_mode;
+  Eigen::MatrixXd normal_force, tangential_force;
 };
 
 }  // namespace flexdyn

@@ -13,6 +13,8 @@
 //   RigidLoopModel         rigid closed chains on the tree coordinates: projection onto the
 //                          constraints after every step (options.project), Baumgarte terms
 //                          (options.loop), or IDA on the index-2 stabilised DAE.
+//   ContactModel           a rigid robot touching world planes: event-driven rigid contact (modes
+//                          fixed between events, impacts at touchdowns); CVODE, ARKODE or RK4.
 // Events (options.backlash_events): backlash contact and separation of every gear joint with a
 // clearance, in the compliant models. Every failure is a SimulationError naming the time and the
 // cause; bad arguments are ArgumentError.
@@ -21,6 +23,7 @@
 #include "flexdyn/closed_chain/closed_link_model.hpp"
 #include "flexdyn/closed_chain/rigid_loop_model.hpp"
 #include "flexdyn/compliant/model.hpp"
+#include "flexdyn/contact/contact_model.hpp"
 #include "flexdyn/simulation/controller.hpp"
 #include "flexdyn/simulation/options.hpp"
 #include "flexdyn/simulation/result.hpp"
@@ -42,6 +45,13 @@ SimulationResult simulate(const ClosedLinkModel& m, const Eigen::VectorXd& q0, c
 SimulationResult simulate(const ClosedLinkModel& m, const ClosedLinkState& x0, const Eigen::VectorXd& t_out,
                           Controller* controller, const SimulationOptions& options = SimulationOptions());
 SimulationResult simulate(const RigidLoopModel& m, const Eigen::VectorXd& q0, const Eigen::VectorXd& v0,
+                          const Eigen::VectorXd& t_out, Controller* controller,
+                          const SimulationOptions& options = SimulationOptions());
+/// A rigid robot in contact with the world, event-driven (contact/contact_modes.hpp): q0, v0 of
+/// the robot; contacts on their plane at the start close (an impact at once where they arrive
+/// faster than options.contact_rest_speed); u are generalized forces (size nv). The result also
+/// holds every contact's mode and forces at each output, and every mode change as an event.
+SimulationResult simulate(const ContactModel& m, const Eigen::VectorXd& q0, const Eigen::VectorXd& v0,
                           const Eigen::VectorXd& t_out, Controller* controller,
                           const SimulationOptions& options = SimulationOptions());
 

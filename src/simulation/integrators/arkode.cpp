@@ -152,9 +152,13 @@ void integrate_arkode(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd
       check(ARKStepSetJacFn(r.mem, sundials_jacobian), "ARKStepSetJacFn", r);
   }
   const int nev = ode.num_events();
-  if (nev > 0 && opt.backlash_events)
+  if (ode.locates_events(opt))
     check(erk ? ERKStepRootInit(r.mem, nev, sundials_roots) : ARKStepRootInit(r.mem, nev, sundials_roots),
           "RootInit", r);
+  std::vector<int> falling(static_cast<std::size_t>(std::max(nev, 1)), -1);  // a hybrid system stops where g falls through 0
+  if (ode.locates_events(opt) && ode.stops_at_events())
+    check(erk ? ERKStepSetRootDirection(r.mem, falling.data()) : ARKStepSetRootDirection(r.mem, falling.data()),
+          "SetRootDirection", r);
   out(0, t_out[0], y0);
   check(erk ? ERKStepSetStopTime(r.mem, t_out[t_out.size() - 1]) : ARKStepSetStopTime(r.mem, t_out[t_out.size() - 1]),
         "SetStopTime", r);

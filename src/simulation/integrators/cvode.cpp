@@ -60,7 +60,10 @@ void integrate_cvode(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd&
     check(CVodeSetProjErrEst(r.mem, SUNFALSE), "CVodeSetProjErrEst", r);
   }
   const int nev = ode.num_events();
-  if (nev > 0 && opt.backlash_events) check(CVodeRootInit(r.mem, nev, sundials_roots), "CVodeRootInit", r);
+  if (ode.locates_events(opt)) check(CVodeRootInit(r.mem, nev, sundials_roots), "CVodeRootInit", r);
+  std::vector<int> falling(static_cast<std::size_t>(std::max(nev, 1)), -1);  // a hybrid system stops where g falls through 0
+  if (ode.locates_events(opt) && ode.stops_at_events())
+    check(CVodeSetRootDirection(r.mem, falling.data()), "CVodeSetRootDirection", r);
   out(0, t_out[0], y0);
   check(CVodeSetStopTime(r.mem, t_out[t_out.size() - 1]), "CVodeSetStopTime", r);
   StepperCalls s;

@@ -141,13 +141,59 @@ class Newmark {
   Eigen::VectorXd b_, b_prev_;  ///< the auxiliary accelerations of the last two steps
 };
 
+/// A hybrid system's first root in the step [t0, t1] (false: none): located on the step's cubic
+/// Hermite interpolant by the Illinois method to the times' resolution; the outputs before it
+/// written, its roots recorded and ode.stop set.
+bool first_root(Ode& ode, double t0, double t1, const Eigen::VectorXd& y0, const Eigen::VectorXd& f0,
+                const Eigen::VectorXd& y1, const Eigen::VectorXd& f1, const Eigen::VectorXd& g0,
+                const Eigen::VectorXd& g1, const OutputFn& out, const Eigen::VectorXd& t_out, Eigen::Index& k,
+                std::vector<std::pair<double, int>>& events) {
+  const int nev = static_cast<int>(g0.size());
+  double t_first = t1;
+  int first = -1;
+  Eigen::VectorXd g(nev);
+  for (int e = 0; e < nev; ++e) {
+    if (!(g0[e] >= 0 && g1[e] < 0)) continue;  // a hybrid system stops where g falls through 0
+    double a = t0, b = t1, ga = g0[e], gb = g1[e];
+    int side = 0;
+    for (int it = 0; it < 100 && b - a > kTimeResolution * (1 + std::abs(b)); ++it) {
+      const double c = std::min(std::max(b - gb * (b - a) / (gb - ga), a), b);
+      ode.events(c, hermite(c, t0, t1, y0, f0, y1, f1), g.data());
+      if ((g[e] < 0) == (gb < 0)) {
+        b = c;
+        gb = g[e];
+        if (side == -1) ga *= 0.5;
+        side = -1;
+      } else {
+        a = c;
+        ga = g[e];
+        if (side == 1) gb *= 0.5;
+        side = 1;
+      }
+    }
+    if (b < t_first) {
+      t_first = b;
+      first = e;
+    }
+  }
+  if (first < 0) return false;
+  const Eigen::VectorXd y_root = hermite(t_first, t0, t1, y0, f0, y1, f1);
+  for (; k < t_out.size() && t_out[k] < t_first; ++k) out(static_cast<int>(k), t_out[k], hermite(t_out[k], t0, t1, y0, f0, y1, f1));
+  events.emplace_back(t_first, g1[first] > g0[first] ? first + 1 : -(first + 1));
+  ode.stop.reached = true;
+  ode.stop.t = t_first;
+  ode.stop.y = y_root;
+  if (ode.has_projection()) ode.project(t_first, ode.stop.y);
+  return true;
+}
+
 /// The steps themselves; `t` is the time reached (for the error of a step that fails).
 void run_fixed_steps(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd& t_out, const SimulationOptions& opt,
                      long nsteps, const OutputFn& out, std::vector<std::pair<double, int>>& events,
                      SimulationStats& stats, double& t) {
   const bool rk4 = opt.method == SimulationOptions::Method::RK4;
   const double t_end = t_out[t_out.size() - 1];
-  const int nev = opt.backlash_events ? ode.num_events() : 0;
+  const int nev = ode.locates_events(opt) ? ode.num_events() : 0;
   Eigen::VectorXd y = y0, f, y_prev, f_prev;
   t = t_out[0];
   ode.rhs(t, y, f);
@@ -178,6 +224,8 @@ void run_fixed_steps(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd&
     if (nev) {
       g_prev = g;
       ode.events(t1, y, g.data());
+      if (ode.stops_at_events() && first_root(ode, t, t1, y_prev, f_prev, y, f, g_prev, g, out, t_out, k, events))
+        return;
       for (int e = 0; e < nev; ++e)
         if ((g_prev[e] < 0) != (g[e] < 0)) {
           const double te = t + h * g_prev[e] / (g_prev[e] - g[e]);

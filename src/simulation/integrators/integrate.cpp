@@ -185,8 +185,6 @@ bool check_state_tolerances(const SimulationOptions& opt, int nq, int nv, const 
   return true;
 }
 
-namespace {
-
 constexpr double kToolToleranceSafety = 0.1;
 
 /// The per-entry absolute tolerances (ode.abs_tol) and the rtol a request implies: tool_tolerance
@@ -218,8 +216,6 @@ void apply_tolerances(ModelOde& ode, const Eigen::VectorXd& y0, const Eigen::Vec
   if (!check_state_tolerances(opt, ode.nq(), ode.nv(), fn)) return;
   ode.abs_tol = ode.map_tolerances(opt.atol_q, opt.atol_v);
 }
-
-}  // namespace
 
 SimulationResult run_simulation(ModelOde& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd& t_out,
                                 const SimulationOptions& request, const char* fn) {

@@ -348,6 +348,21 @@ void step_to_outputs(SundialsRun& r, const StepperCalls& s, const Eigen::VectorX
     if (flag == s.root_return) {
       call(s.root_info(found.data()), "GetRootInfo");
       record_roots(found, nev, t, events);
+      if (r.ode->stops_at_events()) {  // the outputs before the root, then back to the hybrid driver
+        for (; k < K && t_out[k] < t; ++k) {
+          call(s.dky(t_out[k], y_dense), "GetDky");
+          y_out = view(y_dense);
+          check_reached(s.describe.c_str(), t_out[k], t_out[k], y_out);
+          if (project_outputs) r.ode->project(t_out[k], y_out);
+          out(static_cast<int>(k), t_out[k], y_out);
+        }
+        check_reached(s.describe.c_str(), t, t, view(r.y));
+        r.ode->stop.reached = true;
+        r.ode->stop.t = t;
+        r.ode->stop.y = view(r.y);
+        if (project_outputs) r.ode->project(t, r.ode->stop.y);
+        return;
+      }
     }
     // the step reached t_n (beyond t after a root): every output up to it lies in the last step
     double t_n = t;

@@ -32,6 +32,19 @@ class Ode {
   virtual void band_jacobian(double t, const Eigen::VectorXd& y, const std::function<void(int, int, double)>& put) = 0;
   virtual int num_events() const { return 0; }
   virtual void events(double, const Eigen::VectorXd&, double*) {}
+  /// Hybrid systems (contacts) stop at their first event: the integrator writes the outputs before
+  /// it, records its roots, leaves its time and state in `stop` and returns. Their events are
+  /// located whatever options.backlash_events says.
+  virtual bool stops_at_events() const { return false; }
+  struct Stop {
+    bool reached = false;
+    double t = 0;
+    Eigen::VectorXd y;
+  } stop;
+  /// Whether the integrators locate this system's events under opt.
+  bool locates_events(const SimulationOptions& opt) const {
+    return num_events() > 0 && (opt.backlash_events || stops_at_events());
+  }
   /// Systems with invariants (unit quaternions, loop-closure constraints) move y back onto them
   /// after each step (RK4) or each accepted step (CVODE's projection); the default does nothing.
   virtual bool has_projection() const { return false; }
@@ -221,6 +234,11 @@ class ModelOde : public Ode {
  protected:
   Eigen::VectorXd q_, v_, u_;  ///< the last state split and inputs
 };
+
+/// The per-entry absolute tolerances (ode.abs_tol) and the rtol a request implies: tool_tolerance
+/// (lever arms of the tool at y0), or atol_q / atol_v.
+void apply_tolerances(ModelOde& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd& t_out, SimulationOptions& opt,
+                      const char* fn);
 
 /// Runs `ode` from y0 (check_request first) and collects every output and event.
 SimulationResult run_simulation(ModelOde& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd& t_out,

@@ -1,0 +1,208 @@
+// Python bindings of the contact folder (contact/*): contacts against world planes, the rigid
+// contact dynamics for given modes and the impact map.
+#include "convert.hpp"
+#include "expose.hpp"
+
+namespace flexdyn_py {
+
+using namespace flexdyn;
+
+namespace {
+
+ContactMode mode_from(const std::string& s, const std::string& fn) {
+  if (s == "open") return ContactMode::Open;
+  if (s == "stick") return ContactMode::Stick;
+  if (s == "slide") return ContactMode::Slide;
+  throw ArgumentError(fn + ": unknown contact mode '" + s + "' (expected 'open', 'stick' or 'slide')");
+}
+
+/// modes: a list of mode names (one per contact), or a dict {contact name: mode}, the others open.
+std::vector<ContactMode> modes_arg(const ContactModel& m, const py::object& modes, const std::string& fn) {
+  std::vector<ContactMode> out(static_cast<std::size_t>(m.ncontacts()), ContactMode::Open);
+  if (py::isinstance<py::dict>(modes)) {
+    for (auto item : modes.cast<py::dict>()) {
+      if (!py::isinstance<py::str>(item.first)) throw ArgumentError(fn + ": the keys of modes must be contact names");
+      const int k = m.contact_id(item.first.cast<std::string>());
+      if (!py::isinstance<py::str>(item.second))
+        throw ArgumentError(fn + ": the mode of contact '" + item.first.cast<std::string>() + "' must be a str");
+      out[static_cast<std::size_t>(k)] = mode_from(item.second.cast<std::string>(), fn);
+    }
+    return out;
+  }
+  if (py::isinstance<py::str>(modes) || !py::isinstance<py::sequence>(modes))
+    throw ArgumentError(fn + ": modes must be a list of mode names (one per contact) or a dict {contact: mode}");
+  const auto seq = modes.cast<py::sequence>();
+  if (static_cast<int>(seq.size()) != m.ncontacts())
+    throw ArgumentError(fn + ": modes has " + std::to_string(seq.size()) + " entries, the model has " +
+                        std::to_string(m.ncontacts()) + " contacts");
+  for (std::size_t k = 0; k < seq.size(); ++k) {
+    if (!py::isinstance<py::str>(seq[k])) throw ArgumentError(fn + ": modes[" + std::to_string(k) + "] must be a str");
+    out[k] = mode_from(seq[k].cast<std::string>(), fn);
+  }
+  return out;
+}
+
+void check_contact_data(const ContactModel& m, const ContactData& d, const std::string& fn) {
+  if (!d.fits(m)) throw ArgumentError(fn + ": the ContactData was made for another model");
+}
+
+ContactOptions contact_options(double rank_tolerance, double alpha, double beta, const std::string& fn) {
+  if (!(rank_tolerance >= 0) || !std::isfinite(rank_tolerance))
+    throw ArgumentError(fn + ": rank_tolerance must be finite and >= 0, got " + std::to_string(rank_tolerance));
+  if (!std::isfinite(alpha) || !std::isfinite(beta))
+    throw ArgumentError(fn + ": baumgarte_alpha and baumgarte_beta must be finite");
+  ContactOptions o;
+  o.rank_tolerance = rank_tolerance;
+  o.baumgarte_alpha = alpha;
+  o.baumgarte_beta = beta;
+  return o;
+}
+
+}  // namespace
+
+void expose_contact(py::module_& m) {
+  py::class_<ContactModel>(m, "ContactModel",
+      "A rigid robot (a Model, fixed or floating base) and its contacts with world planes. What the robot touches, "
+      "not what it is doing: the contact modes ('open', 'stick', 'slide') are arguments of the algorithms. Copies "
+      "the model.")
+      .def(py::init<const Model&>(), py::arg("robot"))
+      .def("add_contact",
+           [](ContactModel& cm, const std::string& name, const py::object& frame, const std::string& type,
+              const Array& point, const Array& normal, double offset, double friction, double restitution) {
+             const std::string fn = "add_contact('" + name + "')";
+             Contact c;
+             c.name = name;
+             if (py::isinstance<py::int_>(frame)) {
+               const int f = frame_index(cm.robot, frame);
+               c.frame = cm.robot.frames[static_cast<std::size_t>(f)].name;
+             } else if (py::isinstance<py::str>(frame)) {
+               c.frame = frame.cast<std::string>();
+             } else {
+               throw ArgumentError(fn + ": frame must be a frame name (str) or index (int)");
+             }
+             if (type == "point") c.type = ContactType::Point;
+             else if (type == "flat") c.type = ContactType::Flat;
+             else throw ArgumentError(fn + ": unknown contact type '" + type + "' (expected 'point' or 'flat')");
+             c.point = vector3(point.obj, "point", fn);
+             c.normal = vector3(normal.obj, "normal", fn);
+             c.offset = offset;
+             c.friction = friction;
+             c.restitution = restitution;
+             return cm.add_contact(c);
+           },
+           py::arg("name"), py::arg("frame"), py::arg("type") = "point", py::arg("point") = std::vector<double>{0, 0, 0},
+           py::arg("normal") = std::vector<double>{0, 0, 1}, py::arg("offset") = 0.0, py::arg("friction") = 1.0,
+           py::arg("restitution") = 0.0,
+           "Adds a contact of `frame` (a frame name or index; `point` in its axes) against the world plane "
+           "normal . x = offset, with Coulomb friction `friction` (mu >= 0) and normal restitution in [0, 1]; "
+           "type 'point' (3 rows: t1, t2, n) or 'flat' (6 rows: the contact frame welded, its LOCAL twist). "
+           "Returns the contact's index.")
+      .def("contact_id", &ContactModel::contact_id, py::arg("name"), "index of the contact named `name`")
+      .def_property_readonly("robot", [](const ContactModel& cm) { return cm.robot; }, "a copy of the robot model")
+      .def_property_readonly("names", [](const ContactModel& cm) {
+        std::vector<std::string> out;
+        for (const auto& c : cm.contacts) out.push_back(c.name);
+        return out;
+      }, "contact names, in index order")
+      .def_property_readonly("ncontacts", &ContactModel::ncontacts, "number of contacts")
+      .def_property_readonly("nq", &ContactModel::nq, "size of q")
+      .def_property_readonly("nv", &ContactModel::nv, "size of v")
+      .def("contact", [](const ContactModel& cm, const py::object& c) {
+            const int k = py::isinstance<py::str>(c) ? cm.contact_id(c.cast<std::string>()) : c.cast<int>();
+            if (k < 0 || k >= cm.ncontacts()) throw ArgumentError("contact index out of range");
+            const Contact& x = cm.contacts[static_cast<std::size_t>(k)];
+            py::dict d;
+            d["name"] = x.name;
+            d["type"] = to_string(x.type);
+            d["frame"] = x.frame;
+            d["point"] = to_array(x.point);
+            d["normal"] = to_array(x.normal);
+            d["offset"] = x.offset;
+            d["friction"] = x.friction;
+            d["restitution"] = x.restitution;
+            d["basis"] = to_array(cm.basis[static_cast<std::size_t>(k)]);
+            return d;
+          }, py::arg("contact"), "a contact's description (name or index) as a dict, with its plane basis [t1 t2 n]")
+      .def("rows", [](const ContactModel& cm, const py::object& modes) { return cm.rows(modes_arg(cm, modes, "rows")); },
+           py::arg("modes"), "constraint rows of a set of modes")
+      .def("create_data", [](const ContactModel& cm) { return ContactData(cm); }, "A new ContactData.")
+      .def("__repr__", [](const ContactModel& cm) {
+        return "<flexdyn.ContactModel '" + cm.robot.name + "' nv=" + std::to_string(cm.nv()) +
+               " contacts=" + std::to_string(cm.ncontacts()) + ">";
+      });
+  py::class_<ContactData>(m, "ContactData", "Scratch and results of the contact algorithms for one ContactModel.")
+      .def(py::init<const ContactModel&>(), py::arg("model"))
+      .def_property_readonly("gap", [](const ContactData& d) { return to_array(d.gap); }, "per contact: n . p - offset (m)")
+      .def_property_readonly("velocity", [](const ContactData& d) { return to_array(d.velocity); },
+                             "per contact (row): its point's velocity (t1, t2, n), m/s")
+      .def_property_readonly("J", [](const ContactData& d) { return to_array(d.J); }, "constraint rows x nv")
+      .def_property_readonly("Jf", [](const ContactData& d) { return to_array(d.Jf); },
+                             "force rows x nv: the generalized contact force is Jf^T lambda")
+      .def_property_readonly("drift", [](const ContactData& d) { return to_array(d.drift); }, "J_dot v of the rows")
+      .def_property_readonly("ddq", [](const ContactData& d) { return to_array(d.ddq); }, "contact_forward_dynamics' a")
+      .def_property_readonly("lambda_", [](const ContactData& d) { return to_array(d.lambda); },
+                             "per row: the forces (contact_forward_dynamics) or impulses (contact_impulse)")
+      .def_property_readonly("v_after", [](const ContactData& d) { return to_array(d.v_after); }, "contact_impulse's v+")
+      .def_property_readonly("rank", [](const ContactData& d) { return d.rank; }, "rank of the Delassus matrix")
+      .def_property_readonly("normal_force", [](const ContactData& d) { return to_array(d.normal_force); },
+                             "per contact: normal force (N) or impulse (N s) of the last solve")
+      .def_property_readonly("tangential_force", [](const ContactData& d) { return to_array(d.tangential_force); },
+                             "per contact (row): tangential force or impulse (t1, t2)")
+      .def("set_slip_direction", [](ContactData& d, int k, const Array& s) {
+            if (k < 0 || k >= static_cast<int>(d.slip_direction.size())) throw ArgumentError("contact index out of range");
+            const VectorXd x = sized_vector(s.obj, "direction", 2, "set_slip_direction");
+            if (x.norm() == 0) throw ArgumentError("set_slip_direction: the direction must be non-zero");
+            d.slip_direction[static_cast<std::size_t>(k)] = x.normalized();
+          }, py::arg("contact"), py::arg("direction"),
+          "the slip direction (t1, t2) a sliding contact uses while its tangential speed is below 1e-9 m/s");
+  m.def("contact_gaps",
+        [](const ContactModel& cm, ContactData& d, const Array& q_, const OptionalArray& v_) {
+          const std::string fn = "contact_gaps";
+          check_contact_data(cm, d, fn);
+          const VectorXd q = sized_vector(q_.obj, "q", cm.nq(), fn);
+          if (v_.is_none()) return to_array(contact_gaps(cm, d, q));
+          return to_array(contact_gaps(cm, d, q, sized_vector(v_.obj, "v", cm.nv(), fn)));
+        },
+        py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v") = py::none(),
+        "Per contact: the gap n . p - offset (m); with v also data.velocity.");
+  m.def("contact_rows",
+        [](const ContactModel& cm, ContactData& d, const Array& q_, const Array& v_, const py::object& modes) {
+          const std::string fn = "contact_rows";
+          check_contact_data(cm, d, fn);
+          contact_rows(cm, d, sized_vector(q_.obj, "q", cm.nq(), fn), sized_vector(v_.obj, "v", cm.nv(), fn),
+                       modes_arg(cm, modes, fn));
+          return py::make_tuple(to_array(d.J), to_array(d.Jf), to_array(d.drift));
+        },
+        py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v"), py::arg("modes"),
+        "(J, Jf, drift) of the rows of `modes` at (q, v).");
+  m.def("contact_forward_dynamics",
+        [](const ContactModel& cm, ContactData& d, const Array& q_, const Array& v_, const Array& tau_,
+           const py::object& modes, double rtol, double alpha, double beta) {
+          const std::string fn = "contact_forward_dynamics";
+          check_contact_data(cm, d, fn);
+          return to_array(contact_forward_dynamics(cm, d, sized_vector(q_.obj, "q", cm.nq(), fn),
+                                                   sized_vector(v_.obj, "v", cm.nv(), fn),
+                                                   sized_vector(tau_.obj, "tau", cm.nv(), fn), modes_arg(cm, modes, fn),
+                                                   contact_options(rtol, alpha, beta, fn)));
+        },
+        py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v"), py::arg("tau"), py::arg("modes"),
+        py::arg("rank_tolerance") = 1e-10, py::arg("baumgarte_alpha") = 0.0, py::arg("baumgarte_beta") = 0.0,
+        "M a + h = tau + Jf^T lambda with J a = -J_dot v on the rows of `modes` (a list, one per contact, or a "
+        "dict {contact: mode}). Returns a; data.lambda_, data.normal_force, data.tangential_force, data.rank. "
+        "Does not check the friction cone or the forces' sign.");
+  m.def("contact_impulse",
+        [](const ContactModel& cm, ContactData& d, const Array& q_, const Array& v_, const py::object& modes,
+           double rtol) {
+          const std::string fn = "contact_impulse";
+          check_contact_data(cm, d, fn);
+          return to_array(contact_impulse(cm, d, sized_vector(q_.obj, "q", cm.nq(), fn),
+                                          sized_vector(v_.obj, "v_before", cm.nv(), fn), modes_arg(cm, modes, fn),
+                                          contact_options(rtol, 0, 0, fn)));
+        },
+        py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v_before"), py::arg("modes"),
+        py::arg("rank_tolerance") = 1e-10,
+        "The impact map M (v+ - v-) = Jf^T Lambda, J v+ = -E J v- (E: the points' restitution on their normal row). "
+        "Returns v+; the impulses in data.lambda_, data.normal_force, data.tangential_force.");
+}
+
+}  // namespace flexdyn_py

@@ -1,0 +1,40 @@
+// ContactModel: a rigid robot (an ordinary Model, fixed or floating base) and its contacts with the
+// world (contact/contact.hpp). What the robot touches, not what it is doing: the modes (open,
+// stick, slide) are arguments of the algorithms and the state of the hybrid simulation.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "flexdyn/contact/contact.hpp"
+#include "flexdyn/model/model.hpp"
+
+namespace flexdyn {
+
+class ContactModel {
+ public:
+  Model robot;
+  std::vector<Contact> contacts;
+  std::vector<int> frame_ids;  ///< per contact: the model frame it is attached to
+  /// Per contact: placement of the contact frame in its joint's frame (frame placement * point).
+  AlignedVector<SE3> joint_placement;
+  std::vector<int> joint;      ///< per contact: the joint that carries it
+  std::vector<Eigen::Matrix3d> basis;  ///< per contact: [t1 t2 n] (contact_basis)
+
+  explicit ContactModel(const Model& robot);
+
+  /// Adds a contact; returns its index. ArgumentError naming the contact for a missing frame, a
+  /// repeated name, a zero or non-finite normal, mu < 0, e outside [0, 1] or non-finite values.
+  int add_contact(const Contact& c);
+  /// The index of the contact named `name` (ArgumentError listing the contacts when missing).
+  int contact_id(const std::string& name) const;
+
+  int ncontacts() const { return static_cast<int>(contacts.size()); }
+  int nq() const { return robot.nq; }
+  int nv() const { return robot.nv; }
+  /// Constraint rows of a mode vector (one mode per contact).
+  int rows(const std::vector<ContactMode>& modes) const;
+  /// ArgumentError naming fn unless modes has one entry per contact and no Flat contact slides.
+  void check_modes(const std::vector<ContactMode>& modes, const std::string& fn) const;
+};
+
+}  // namespace flexdyn

@@ -1,0 +1,79 @@
+// ContactModel (contact/contact_model.hpp): a rigid robot and its contacts, validated on add.
+#include "flexdyn/contact/contact_model.hpp"
+
+#include <cmath>
+#include <sstream>
+
+namespace flexdyn {
+
+ContactModel::ContactModel(const Model& r) : robot(r) {}
+
+namespace {
+
+std::string number(double x) {
+  std::ostringstream os;
+  os.precision(6);
+  os << x;
+  return os.str();
+}
+
+}  // namespace
+
+int ContactModel::add_contact(const Contact& c_in) {
+  Contact c = c_in;
+  const std::string what = "add_contact('" + c.name + "')";
+  if (c.name.empty()) throw ArgumentError("add_contact: a contact needs a name");
+  for (const Contact& o : contacts)
+    if (o.name == c.name) throw ArgumentError(what + ": a contact named '" + c.name + "' already exists");
+  bool found = false;
+  for (const auto& fr : robot.frames) found = found || fr.name == c.frame;
+  if (!found)
+    throw ArgumentError(what + ": the model '" + robot.name + "' has no frame (link, joint or operational frame) named '" +
+                        c.frame + "'");
+  const int f = robot.frame_id(c.frame, FrameType::Body);  // the link when a joint shares its name
+  if (!c.point.allFinite()) throw ArgumentError(what + ": the contact point has non-finite coordinates");
+  const double nn = c.normal.norm();
+  if (!std::isfinite(nn) || nn < 1e-12)
+    throw ArgumentError(what + ": the plane normal must be a non-zero finite vector, got (" + number(c.normal.x()) +
+                        ", " + number(c.normal.y()) + ", " + number(c.normal.z()) + ")");
+  c.normal /= nn;
+  if (!std::isfinite(c.offset)) throw ArgumentError(what + ": the plane offset is not finite");
+  if (!(c.friction >= 0) || !std::isfinite(c.friction))
+    throw ArgumentError(what + ": the friction coefficient mu must be finite and >= 0, got " + number(c.friction));
+  if (!(c.restitution >= 0 && c.restitution <= 1))
+    throw ArgumentError(what + ": the restitution coefficient must be in [0, 1], got " + number(c.restitution));
+  const FrameTpl<double>& fr = robot.frames[static_cast<std::size_t>(f)];
+  contacts.push_back(c);
+  frame_ids.push_back(f);
+  joint.push_back(fr.parent_joint);
+  joint_placement.push_back(fr.placement * SE3(Eigen::Matrix3d::Identity(), c.point));
+  basis.push_back(contact_basis(c.normal));
+  return ncontacts() - 1;
+}
+
+int ContactModel::contact_id(const std::string& name) const {
+  std::string names;
+  for (int k = 0; k < ncontacts(); ++k) {
+    if (contacts[static_cast<std::size_t>(k)].name == name) return k;
+    names += (k ? ", '" : "'") + contacts[static_cast<std::size_t>(k)].name + "'";
+  }
+  throw ArgumentError("no contact named '" + name + "' (the model's contacts: " + (names.empty() ? "none" : names) + ")");
+}
+
+int ContactModel::rows(const std::vector<ContactMode>& modes) const {
+  int r = 0;
+  for (std::size_t k = 0; k < modes.size() && k < contacts.size(); ++k) r += contacts[k].rows(modes[k]);
+  return r;
+}
+
+void ContactModel::check_modes(const std::vector<ContactMode>& modes, const std::string& fn) const {
+  if (static_cast<int>(modes.size()) != ncontacts())
+    throw ArgumentError(fn + ": expected one mode per contact (" + std::to_string(ncontacts()) + "), got " +
+                        std::to_string(modes.size()));
+  for (std::size_t k = 0; k < modes.size(); ++k)
+    if (modes[k] == ContactMode::Slide && contacts[k].type == ContactType::Flat)
+      throw ArgumentError(fn + ": contact '" + contacts[k].name +
+                          "' is flat: a flat contact sticks or opens (model a sliding sole by its corner points)");
+}
+
+}  // namespace flexdyn

@@ -1,0 +1,174 @@
+// The mode logic of rigid contact (contact/contact_modes.hpp).
+#include "flexdyn/contact/contact_modes.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <sstream>
+
+#include "flexdyn/algorithm/kinematics.hpp"
+
+namespace flexdyn {
+
+namespace {
+
+std::string number(double x) {
+  std::ostringstream os;
+  os.precision(4);
+  os << x;
+  return os.str();
+}
+
+int max_changes(const ContactModel& m, const ContactOptions& opt) {
+  return opt.max_mode_changes > 0 ? opt.max_mode_changes : 4 * m.ncontacts() + 8;
+}
+
+/// The normal acceleration of contact k's point for the joint accelerations a (classical, m/s^2).
+double normal_acceleration(const ContactModel& m, ContactData& cd, const Eigen::VectorXd& q, const Eigen::VectorXd& v,
+                           const Eigen::VectorXd& a, int k) {
+  const auto ks = static_cast<std::size_t>(k);
+  forward_kinematics(m.robot, cd.robot, q, v, a);
+  const int j = m.joint[ks];
+  const SE3& jMc = m.joint_placement[ks];
+  const SE3 oMc = cd.robot.oMi[j] * jMc;
+  const Vector6<double> vc = jMc.act_inv_motion(cd.robot.v[j]), ac = jMc.act_inv_motion(cd.robot.a[j]);
+  return m.contacts[ks].normal.dot(oMc.R * (ac.head<3>() + vc.tail<3>().cross(vc.head<3>())));
+}
+
+/// Names the contacts of a list of changes, for the error of a resolution that does not settle.
+std::string describe(const ContactModel& m, const std::vector<ContactModeChange>& changes) {
+  std::ostringstream os;
+  const std::size_t first = changes.size() > 6 ? changes.size() - 6 : 0;
+  for (std::size_t i = first; i < changes.size(); ++i)
+    os << (i > first ? "; " : "") << "'" << m.contacts[static_cast<std::size_t>(changes[i].contact)].name << "' "
+       << to_string(changes[i].from) << " -> " << to_string(changes[i].to) << " (" << changes[i].cause << ")";
+  return os.str();
+}
+
+[[noreturn]] void unresolved(const ContactModel& m, const std::vector<ContactModeChange>& changes, const char* why) {
+  throw SimulationError(std::string("contact modes: ") + why +
+                        ": the rigid contact problem has no consistent solution here (Painleve-type inconsistency, "
+                        "or friction that cannot decide between stick and slip); the last changes: " +
+                        describe(m, changes));
+}
+
+}  // namespace
+
+std::vector<ContactModeChange> consistent_modes(const ContactModel& m, ContactData& cd, const Eigen::VectorXd& q,
+                                                const Eigen::VectorXd& v, const Eigen::VectorXd& tau,
+                                                std::vector<ContactMode>& modes, const ContactOptions& opt) {
+  m.check_modes(modes, "consistent_modes");
+  std::vector<ContactModeChange> changes;
+  std::set<std::vector<ContactMode>> seen{modes};
+  for (;;) {
+    const Eigen::VectorXd& a = contact_forward_dynamics(m, cd, q, v, tau, modes, opt);
+    const double ftol = 1e-9 * (1 + (cd.lambda.size() ? cd.lambda.cwiseAbs().maxCoeff() : 0.0));
+    const double atol = 1e-9 * (1 + a.cwiseAbs().maxCoeff());
+    ContactModeChange c;
+    c.contact = -1;
+    for (int k = 0; k < m.ncontacts() && c.contact < 0; ++k) {  // lift-off first
+      const auto ks = static_cast<std::size_t>(k);
+      if (modes[ks] != ContactMode::Open && cd.normal_force[k] < -ftol)
+        c = {k, modes[ks], ContactMode::Open, "normal force " + number(cd.normal_force[k]) + " N < 0: lifts off"};
+    }
+    for (int k = 0; k < m.ncontacts() && c.contact < 0; ++k) {  // then slip
+      const auto ks = static_cast<std::size_t>(k);
+      const Contact& ct = m.contacts[ks];
+      if (modes[ks] != ContactMode::Stick || ct.type != ContactType::Point) continue;
+      const Eigen::Vector2d ft = cd.tangential_force.row(k).transpose();
+      if (ft.norm() > ct.friction * cd.normal_force[k] + ftol) {
+        c = {k, ContactMode::Stick, ContactMode::Slide,
+             "tangential force " + number(ft.norm()) + " N > mu lambda_n = " +
+                 number(ct.friction * cd.normal_force[k]) + " N: slips"};
+        cd.slip_direction[ks] = -ft.normalized();
+      }
+    }
+    for (int k = 0; k < m.ncontacts() && c.contact < 0; ++k) {  // then an open point at rest on its plane
+      const auto ks = static_cast<std::size_t>(k);
+      if (modes[ks] != ContactMode::Open || std::abs(cd.gap[k]) > opt.gap_tolerance ||
+          std::abs(cd.velocity(k, 2)) > opt.rest_speed)
+        continue;
+      const double an = normal_acceleration(m, cd, q, v, a, k);
+      if (an < -atol)
+        c = {k, ContactMode::Open, ContactMode::Stick,
+             "at rest on its plane and accelerating into it at " + number(an) + " m/s^2: closes"};
+    }
+    if (c.contact < 0) return changes;
+    modes[static_cast<std::size_t>(c.contact)] = c.to;
+    changes.push_back(c);
+    if (!seen.insert(modes).second) unresolved(m, changes, "the modes came back to an earlier set");
+    if (static_cast<int>(changes.size()) > max_changes(m, opt)) unresolved(m, changes, "too many mode changes");
+  }
+}
+
+std::vector<ContactModeChange> resolve_impact(const ContactModel& m, ContactData& cd, const Eigen::VectorXd& q,
+                                              const Eigen::VectorXd& v_before, std::vector<ContactMode>& modes, int k,
+                                              const ContactOptions& opt_in) {
+  m.check_modes(modes, "resolve_impact");
+  if (k < 0 || k >= m.ncontacts()) throw ArgumentError("resolve_impact: contact index out of range");
+  contact_gaps(m, cd, q, v_before);
+  const Eigen::MatrixXd v_pre = cd.velocity;  // per contact, before the impact
+  const auto ks = static_cast<std::size_t>(k);
+  const Contact& ct = m.contacts[ks];
+  ContactOptions opt = opt_in;
+  const double speed = -v_pre(k, 2);
+  if (speed < opt.rest_speed) opt.plastic = true;
+  std::vector<ContactModeChange> changes;
+  const bool slides = ct.type == ContactType::Point && ct.friction == 0;
+  changes.push_back({k, modes[ks], slides ? ContactMode::Slide : ContactMode::Stick,
+                     "gap closed at " + number(speed) + " m/s"});
+  modes[ks] = changes.back().to;
+  for (int j = 0; j < m.ncontacts(); ++j) {
+    const Eigen::Vector2d vt = v_pre.row(j).head<2>().transpose();
+    if (vt.norm() > kSlipSpeed) cd.slip_direction[static_cast<std::size_t>(j)] = vt.normalized();
+  }
+  std::set<std::vector<ContactMode>> seen{modes};
+  for (;;) {
+    contact_impulse(m, cd, q, v_before, modes, opt);
+    const double tol = 1e-9 * (1 + (cd.lambda.size() ? cd.lambda.cwiseAbs().maxCoeff() : 0.0));
+    ContactModeChange c;
+    c.contact = -1;
+    for (int j = 0; j < m.ncontacts() && c.contact < 0; ++j) {
+      const auto js = static_cast<std::size_t>(j);
+      if (modes[js] != ContactMode::Open && cd.normal_force[j] < -tol)
+        c = {j, modes[js], ContactMode::Open, "normal impulse " + number(cd.normal_force[j]) + " N s < 0: separates"};
+    }
+    for (int j = 0; j < m.ncontacts() && c.contact < 0; ++j) {
+      const auto js = static_cast<std::size_t>(j);
+      const Contact& cj = m.contacts[js];
+      if (modes[js] != ContactMode::Stick || cj.type != ContactType::Point) continue;
+      const Eigen::Vector2d pt = cd.tangential_force.row(j).transpose();
+      if (pt.norm() > cj.friction * cd.normal_force[j] + tol) {
+        c = {j, ContactMode::Stick, ContactMode::Slide,
+             "tangential impulse " + number(pt.norm()) + " N s outside the friction cone: slides"};
+        const Eigen::Vector2d vt = v_pre.row(j).head<2>().transpose();
+        cd.slip_direction[js] = vt.norm() > kSlipSpeed ? Eigen::Vector2d(vt.normalized()) : Eigen::Vector2d(-pt.normalized());
+      }
+    }
+    if (c.contact < 0) break;
+    modes[static_cast<std::size_t>(c.contact)] = c.to;
+    changes.push_back(c);
+    if (!seen.insert(modes).second) unresolved(m, changes, "the impact's modes came back to an earlier set");
+    if (static_cast<int>(changes.size()) > max_changes(m, opt)) unresolved(m, changes, "too many mode changes in an impact");
+  }
+  // contacts that leave their plane after the impact (restitution) open
+  const Eigen::VectorXd v_after = cd.v_after;
+  const Eigen::VectorXd lambda = cd.lambda, fn = cd.normal_force;
+  const Eigen::MatrixXd ft = cd.tangential_force;
+  contact_gaps(m, cd, q, v_after);
+  for (int j = 0; j < m.ncontacts(); ++j) {
+    const auto js = static_cast<std::size_t>(j);
+    if (modes[js] != ContactMode::Open && m.contacts[js].type == ContactType::Point &&
+        cd.velocity(j, 2) > opt.rest_speed) {
+      changes.push_back({j, modes[js], ContactMode::Open, "bounces off at " + number(cd.velocity(j, 2)) + " m/s"});
+      modes[js] = ContactMode::Open;
+    }
+  }
+  cd.v_after = v_after;
+  cd.lambda = lambda;
+  cd.normal_force = fn;
+  cd.tangential_force = ft;
+  return changes;
+}
+
+}  // namespace flexdyn

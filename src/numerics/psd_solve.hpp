@@ -1,0 +1,17 @@
+// Internal: rank-revealing solves of the small dense systems of the constraint solvers (rigid
+// loops, rigid contacts). Not installed.
+#pragma once
+#include <Eigen/Core>
+
+namespace flexdyn {
+namespace detail {
+
+/// Pseudo-inverse solve of the symmetric positive semi-definite A x = b (eigenvalues below
+/// tol * max dropped); returns the rank.
+int psd_pinv_solve(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, double tol, Eigen::VectorXd& x);
+/// Minimum-norm least-squares solve of the square, possibly singular A x = b by a complete
+/// orthogonal decomposition (pivots below tol * the largest dropped); returns the rank.
+int pinv_solve(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, double tol, Eigen::VectorXd& x);
+
+}  // namespace detail
+}  // namespace flexdyn

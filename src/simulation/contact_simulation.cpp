@@ -1,0 +1,394 @@
+// simulate() of a robot in contact with the world (contact/*), event-driven and rigid: between
+// events the contact modes are fixed and the state y = (q, v) follows the constrained dynamics
+// (contact_forward_dynamics); the integrator stops at the first event, where the mode logic
+// (contact/contact_modes.hpp) changes the modes (and, at a touchdown, applies the impact map), and
+// the integration restarts from there. Per contact k two event functions, falling through zero:
+//   2k     open: the gap                      closed: the normal force
+//   2k+1   sticking point: mu lambda_n - |lambda_t|   sliding: the slip speed along the slip
+//          direction it started with          otherwise: 1
+// Outputs: q, v, u, and every contact's mode and forces; every mode change is an event naming the
+// contact and the cause.
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "flexdyn/contact/contact_modes.hpp"
+#include "flexdyn/model/configuration.hpp"
+#include "flexdyn/simulation/simulate.hpp"
+#include "integrators/ode.hpp"
+
+namespace flexdyn {
+namespace detail {
+namespace {
+
+std::string number(double x) {
+  std::ostringstream os;
+  os.precision(6);
+  os << x;
+  return os.str();
+}
+
+class ContactOde : public ModelOde {
+ public:
+  ContactOde(const ContactModel& m, Controller* c, const ContactOptions& o, const std::vector<ContactMode>& modes,
+             const ContactData& state)
+      : m_(m), cd_(m), ctrl_(c), o_(o), modes_(modes), nq_(m.nq()), nv_(m.nv()) {
+    cd_.slip_direction = state.slip_direction;
+    slip_ref_.resize(static_cast<std::size_t>(m.ncontacts()));
+    for (int k = 0; k < m.ncontacts(); ++k) slip_ref_[static_cast<std::size_t>(k)] = state.slip_direction[static_cast<std::size_t>(k)];
+  }
+  int size() const override { return nq_ + nv_; }
+  int nq() const override { return nq_; }
+  int nv() const override { return nv_; }
+  int nu() const override { return nv_; }
+  int lower_bandwidth() const override { return size() - 1; }
+  int upper_bandwidth() const override { return size() - 1; }
+  bool has_projection() const override { return true; }
+  bool projection_optional() const override { return true; }
+  void project(double, Eigen::VectorXd& y) override { normalize(m_.robot, y.head(nq_)); }
+  bool stops_at_events() const override { return true; }
+  int num_events() const override { return 2 * m_.ncontacts(); }
+
+  void inputs(double t, const Eigen::VectorXd& y) override {
+    q_ = y.head(nq_);
+    v_ = y.tail(nv_);
+    controller_inputs(ctrl_, t, q_, v_, nv_, u_);
+  }
+  void rhs(double t, const Eigen::VectorXd& y, Eigen::VectorXd& f) override {
+    dynamics(t, y);
+    f.resize(size());
+    f.head(nq_) = configuration_rate<double>(m_.robot, q_, v_);
+    f.tail(nv_) = cd_.ddq;
+    if (!f.allFinite()) throw SimulationError("the contact dynamics are not finite at " + state_summary(t, y));
+  }
+  void band_jacobian(double t, const Eigen::VectorXd& y, const std::function<void(int, int, double)>& put) override {
+    // central differences (the constrained dynamics go through eigen-decompositions)
+    Eigen::VectorXd yp = y, fp, fm;
+    for (int c = 0; c < size(); ++c) {
+      const double h = 1e-7 * (1.0 + std::abs(y[c]));
+      yp[c] = y[c] + h;
+      rhs(t, yp, fp);
+      yp[c] = y[c] - h;
+      rhs(t, yp, fm);
+      yp[c] = y[c];
+      for (int r = 0; r < size(); ++r) {
+        const double v = (fp[r] - fm[r]) / (2 * h);
+        if (v != 0.0) put(r, c, v);
+      }
+    }
+  }
+  void events(double t, const Eigen::VectorXd& y, double* g) override {
+    dynamics(t, y);
+    for (int k = 0; k < m_.ncontacts(); ++k) {
+      const auto ks = static_cast<std::size_t>(k);
+      const Contact& c = m_.contacts[ks];
+      const ContactMode mode = modes_[ks];
+      g[2 * k] = mode == ContactMode::Open ? cd_.gap[k] : cd_.normal_force[k];
+      if (mode == ContactMode::Stick && c.type == ContactType::Point)
+        g[2 * k + 1] = c.friction * cd_.normal_force[k] - cd_.tangential_force.row(k).norm();
+      else if (mode == ContactMode::Slide)
+        g[2 * k + 1] = slip_ref_[ks].dot(cd_.velocity.row(k).head<2>().transpose());
+      else
+        g[2 * k + 1] = 1;
+    }
+  }
+  /// The dynamics at (t, y) into cd_ (forces, gaps, velocities).
+  void dynamics(double t, const Eigen::VectorXd& y) {
+    inputs(t, y);
+    contact_forward_dynamics(m_, cd_, q_, v_, u_, modes_, o_);
+  }
+  const ContactData& data() const { return cd_; }
+
+ private:
+  const ContactModel& m_;
+  ContactData cd_;
+  Controller* ctrl_;
+  ContactOptions o_;
+  std::vector<ContactMode> modes_;
+  std::vector<Eigen::Vector2d> slip_ref_;
+  int nq_, nv_;
+};
+
+SimulationEvent::Kind event_kind(const ContactModeChange& c, bool impact) {
+  if (c.to == ContactMode::Open) return SimulationEvent::Kind::LiftOff;
+  if (c.from == ContactMode::Open) return SimulationEvent::Kind::Touchdown;
+  if (c.to == ContactMode::Slide) return SimulationEvent::Kind::Slip;
+  (void)impact;
+  return SimulationEvent::Kind::Stick;
+}
+
+SimulationEvent make_event(const ContactModel& m, double t, const ContactModeChange& c, bool impact) {
+  SimulationEvent e;
+  e.t = t;
+  e.kind = event_kind(c, impact);
+  e.contact_index = c.contact;
+  e.contact_name = m.contacts[static_cast<std::size_t>(c.contact)].name;
+  e.cause = c.cause;
+  return e;
+}
+
+/// The hybrid run: segments of fixed modes between events.
+class ContactRun {
+ public:
+  ContactRun(const ContactModel& m, Controller* c, const Eigen::VectorXd& t_out, const SimulationOptions& opt)
+      : m_(m), ctrl_(c), t_out_(t_out), opt_(opt), cd_(m), modes_(static_cast<std::size_t>(m.ncontacts()), ContactMode::Open) {
+    copt_.rank_tolerance = opt.loop.rank_tolerance;
+    copt_.baumgarte_alpha = opt.loop.baumgarte_alpha;
+    copt_.baumgarte_beta = opt.loop.baumgarte_beta;
+    copt_.rest_speed = opt.contact_rest_speed;
+    copt_.gap_tolerance = opt.contact_gap_tolerance;
+    const Eigen::Index K = t_out.size();
+    q_rows_.resize(K, m.nq());
+    v_rows_.resize(K, m.nv());
+    u_rows_.resize(K, m.nv());
+    mode_rows_.resize(K, m.ncontacts());
+    fn_rows_.resize(K, m.ncontacts());
+    ft_rows_.resize(K, 2 * m.ncontacts());
+  }
+
+  SimulationResult run(const Eigen::VectorXd& q0, const Eigen::VectorXd& v0) {
+    Eigen::VectorXd y(m_.nq() + m_.nv());
+    y << q0, v0;
+    double t = t_out_[0];
+    initial_modes(t, y);
+    Eigen::Index next = 0;  // the next output to write
+    SimulationOptions run = opt_;
+    bool chosen = opt_.method != SimulationOptions::Method::Auto;
+    const Eigen::Index K = t_out_.size();
+    while (next < K) {
+      while (next < K && t_out_[next] <= t + kTimeResolution * (1 + std::abs(t))) write(next++, t, y);
+      if (next >= K) break;
+      Eigen::VectorXd ts(K - next + 1);
+      ts[0] = t;
+      ts.tail(K - next) = t_out_.tail(K - next);
+      ContactOde ode(m_, ctrl_, copt_, modes_, cd_);
+      apply_tolerances(ode, y, ts, run, "simulate");
+      if (!chosen) {  // "auto": chosen once, from the first segment
+        const MethodChoice choice = choose_method(ode, y, ts, run);
+        run = choice.options;
+        stats_.method_reason = choice.reason;
+        stats_.spectral_radius = choice.spectral_radius;
+        stats_.damping_ratio = choice.damping_ratio;
+        chosen = true;
+      }
+      const Eigen::Index base = next;
+      Eigen::Index written = next;
+      auto out = [&](int j, double tj, const Eigen::VectorXd& yj) {
+        if (j == 0) return;
+        write(base + j - 1, tj, yj, &ode);
+        written = std::max(written, base + j);
+      };
+      std::vector<std::pair<double, int>> roots;
+      SimulationStats seg;
+      integrate(ode, y, ts, run, out, roots, seg);
+      add(seg);
+      next = written;
+      if (!ode.stop.reached) break;
+      t = ode.stop.t;
+      y = ode.stop.y;
+      handle_events(t, y, roots);
+    }
+    SimulationResult res;
+    res.t = t_out_;
+    res.q = q_rows_;
+    res.v = v_rows_;
+    res.u = u_rows_;
+    res.contact_mode = mode_rows_;
+    res.normal_force = fn_rows_;
+    res.tangential_force = ft_rows_;
+    res.events = events_;
+    res.stats = stats_;
+    return res;
+  }
+
+ private:
+  /// Which contacts touch at the start: closed where the point is on its plane (within
+  /// gap_tolerance), an impact at once where it arrives there faster than rest_speed; then the
+  /// consistent modes.
+  void initial_modes(double t, Eigen::VectorXd& y) {
+    const Eigen::VectorXd q = y.head(m_.nq()), v = y.tail(m_.nv());
+    contact_gaps(m_, cd_, q, v);
+    std::vector<int> landing;
+    for (int k = 0; k < m_.ncontacts(); ++k) {
+      const auto ks = static_cast<std::size_t>(k);
+      const Contact& c = m_.contacts[ks];
+      if (cd_.gap[k] < -copt_.gap_tolerance)
+        throw ArgumentError("simulate: the initial state violates contact '" + c.name + "': its point is " +
+                            number(-cd_.gap[k]) + " m inside its plane (gap_tolerance " + number(copt_.gap_tolerance) +
+                            " m)");
+      if (cd_.gap[k] > copt_.gap_tolerance) continue;
+      if (cd_.velocity(k, 2) < -copt_.rest_speed) {
+        landing.push_back(k);
+        continue;
+      }
+      if (cd_.velocity(k, 2) > copt_.rest_speed) continue;  // leaving its plane
+      const Eigen::Vector2d vt = cd_.velocity.row(k).head<2>().transpose();
+      const bool slides = c.type == ContactType::Point && (vt.norm() > kSlipSpeed || c.friction == 0);
+      if (vt.norm() > kSlipSpeed) cd_.slip_direction[ks] = vt.normalized();
+      modes_[ks] = slides ? ContactMode::Slide : ContactMode::Stick;
+    }
+    for (int k : landing) impact(t, y, k);
+    settle(t, y);
+  }
+
+  /// The consistent modes at (t, y), each change an event.
+  void settle(double t, const Eigen::VectorXd& y) {
+    const Eigen::VectorXd q = y.head(m_.nq()), v = y.tail(m_.nv());
+    Eigen::VectorXd u;
+    controller_inputs(ctrl_, t, q, v, m_.nv(), u);
+    std::vector<ContactModeChange> changes;
+    try {
+      changes = consistent_modes(m_, cd_, q, v, u, modes_, copt_);
+    } catch (const SimulationError& e) {
+      throw SimulationError("simulate(ContactModel) at t = " + number(t) + " s: " + e.what());
+    }
+    for (const auto& c : changes) log(make_event(m_, t, c, false));
+  }
+
+  /// The touchdown of contact k at (t, y): the impact map, y's velocity replaced.
+  void impact(double t, Eigen::VectorXd& y, int k) {
+    const Eigen::VectorXd q = y.head(m_.nq()), v = y.tail(m_.nv());
+    std::vector<ContactModeChange> changes;
+    try {
+      changes = resolve_impact(m_, cd_, q, v, modes_, k, copt_);
+    } catch (const SimulationError& e) {
+      throw SimulationError("simulate(ContactModel) at t = " + number(t) + " s: " + e.what());
+    }
+    for (std::size_t i = 0; i < changes.size(); ++i) {
+      SimulationEvent e = make_event(m_, t, changes[i], true);
+      if (i == 0) {
+        e.kind = SimulationEvent::Kind::Touchdown;
+        e.v_before = v;
+        e.v_after = cd_.v_after;
+        e.normal_impulse = cd_.normal_force[k];
+      }
+      log(e);
+    }
+    y.tail(m_.nv()) = cd_.v_after;
+  }
+
+  /// The roots at the stop: each falling one changes its contact's mode; then the consistent modes.
+  void handle_events(double t, Eigen::VectorXd& y, const std::vector<std::pair<double, int>>& roots) {
+    const Eigen::VectorXd q = y.head(m_.nq()), v = y.tail(m_.nv());
+    const std::vector<ContactMode> before = modes_;
+    {  // the forces at the event, for the slip direction
+      Eigen::VectorXd u;
+      controller_inputs(ctrl_, t, q, v, m_.nv(), u);
+      contact_forward_dynamics(m_, cd_, q, v, u, modes_, copt_);
+    }
+    std::vector<int> touchdowns;
+    for (const auto& r : roots) {
+      if (r.second > 0 || std::abs(r.first - t) > kTimeResolution * (1 + std::abs(t))) continue;
+      const int e = -r.second - 1, k = e / 2;
+      const auto ks = static_cast<std::size_t>(k);
+      const ContactMode mode = before[ks];
+      ContactModeChange c{k, mode, mode, ""};
+      if (e % 2 == 0 && mode == ContactMode::Open) {
+        touchdowns.push_back(k);
+        continue;
+      }
+      if (e % 2 == 0) {
+        c.to = ContactMode::Open;
+        c.cause = "normal force reached zero";
+      } else if (mode == ContactMode::Stick) {
+        c.to = ContactMode::Slide;
+        c.cause = "tangential force reached mu lambda_n";
+        const Eigen::Vector2d ft = cd_.tangential_force.row(k).transpose();
+        if (ft.norm() > 0) cd_.slip_direction[ks] = -ft.normalized();
+      } else if (mode == ContactMode::Slide) {
+        c.to = ContactMode::Stick;
+        c.cause = "slip speed reached zero";
+      } else {
+        continue;
+      }
+      modes_[ks] = c.to;
+      log(make_event(m_, t, c, false));
+    }
+    for (int k : touchdowns)
+      if (modes_[static_cast<std::size_t>(k)] == ContactMode::Open) impact(t, y, k);
+    settle(t, y);
+  }
+
+  void log(const SimulationEvent& e) {
+    // a contact that keeps changing its mode without time passing (chattering, Zeno) stops the run
+    burst_ = (!events_.empty() && e.t - events_.back().t <= 1e-12 * (1 + std::abs(e.t))) ? burst_ + 1 : 0;
+    if (burst_ > 8 * m_.ncontacts() + 16)
+      throw SimulationError("simulate(ContactModel) at t = " + number(e.t) + " s: contact '" + e.contact_name +
+                            "' keeps changing its mode without time passing (last: " + to_string(e.kind) + ", " +
+                            e.cause + "); a Zeno or chattering contact: raise contact_rest_speed or add damping");
+    events_.push_back(e);
+  }
+
+  void write(Eigen::Index k, double t, const Eigen::VectorXd& y, ContactOde* ode = nullptr) {
+    ContactOde own(m_, ctrl_, copt_, modes_, cd_);
+    ContactOde& o = ode ? *ode : own;
+    o.dynamics(t, y);
+    q_rows_.row(k) = y.head(m_.nq()).transpose();
+    v_rows_.row(k) = y.tail(m_.nv()).transpose();
+    Eigen::VectorXd q(m_.nq()), v(m_.nv()), u(m_.nv());
+    o.output(t, y, q, v, u);
+    q_rows_.row(k) = q.transpose();
+    u_rows_.row(k) = u.transpose();
+    for (int c = 0; c < m_.ncontacts(); ++c) {
+      mode_rows_(k, c) = static_cast<int>(modes_[static_cast<std::size_t>(c)]);
+      fn_rows_(k, c) = o.data().normal_force[c];
+      ft_rows_(k, 2 * c) = o.data().tangential_force(c, 0);
+      ft_rows_(k, 2 * c + 1) = o.data().tangential_force(c, 1);
+    }
+  }
+
+  void add(const SimulationStats& s) {
+    stats_.steps += s.steps;
+    stats_.rhs_evals += s.rhs_evals;
+    stats_.jacobian_evals += s.jacobian_evals;
+    stats_.linear_setups += s.linear_setups;
+    stats_.error_test_failures += s.error_test_failures;
+    stats_.nonlinear_iterations += s.nonlinear_iterations;
+    stats_.nonlinear_convergence_failures += s.nonlinear_convergence_failures;
+    stats_.wall_time += s.wall_time;
+    stats_.method = s.method;
+  }
+
+  const ContactModel& m_;
+  Controller* ctrl_;
+  const Eigen::VectorXd& t_out_;
+  SimulationOptions opt_;
+  ContactOptions copt_;
+  ContactData cd_;
+  std::vector<ContactMode> modes_;
+  std::vector<SimulationEvent> events_;
+  SimulationStats stats_;
+  int burst_ = 0;
+  Eigen::MatrixXd q_rows_, v_rows_, u_rows_, fn_rows_, ft_rows_;
+  Eigen::MatrixXi mode_rows_;
+};
+
+}  // namespace
+}  // namespace detail
+
+SimulationResult simulate(const ContactModel& m, const Eigen::VectorXd& q0, const Eigen::VectorXd& v0,
+                          const Eigen::VectorXd& t_out, Controller* controller, const SimulationOptions& options) {
+  const char* fn = "simulate";
+  detail::check_controller(controller, &m, "ContactModel", fn);
+  detail::check_size<double>(q0, m.nq(), "q0", fn);
+  detail::check_size<double>(v0, m.nv(), "v0", fn);
+  check_configuration(m.robot, q0, fn);
+  if (!v0.allFinite()) throw ArgumentError(std::string(fn) + ": v0 has non-finite entries");
+  detail::check_request(t_out, options, fn);
+  using M = SimulationOptions::Method;
+  if (options.method == M::IdaBdf || options.method == M::NewmarkBeta || options.method == M::GeneralizedAlpha)
+    throw ArgumentError(std::string(fn) + ": a ContactModel runs with cvode, erk, dirk, rk4 or auto, not " +
+                        to_string(options.method));
+  if (!(options.contact_rest_speed >= 0) || !std::isfinite(options.contact_rest_speed))
+    throw ArgumentError(std::string(fn) + ": contact_rest_speed must be finite and >= 0");
+  if (!(options.contact_gap_tolerance >= 0) || !std::isfinite(options.contact_gap_tolerance))
+    throw ArgumentError(std::string(fn) + ": contact_gap_tolerance must be finite and >= 0");
+  Eigen::VectorXd q = q0;
+  normalize(m.robot, q);
+  detail::ContactRun run(m, controller, t_out, options);
+  SimulationResult res;
+  detail::with_controller_errors([&] { res = run.run(q, v0); });
+  return res;
+}
+
+}  // namespace flexdyn

@@ -1,0 +1,211 @@
+// Rigid contact dynamics and the impact map (contact/*) against closed forms: a body resting on
+// the ground, a block sliding down an incline, plastic and elastic impacts (angular momentum about
+// the contact point, the kinetic energy lost), redundant contacts; and the refusals.
+#include <catch2/catch.hpp>
+#include <flexdyn/flexdyn.hpp>
+
+#include <cmath>
+
+using namespace flexdyn;
+using Catch::Matchers::Contains;
+
+namespace {
+
+constexpr double kG = 9.81;
+
+/// A free box of mass m, half sizes (a, b, c), its body frame "box" at the centre of mass.
+Model free_box(double m, double a, double b, double c) {
+  Model model;
+  model.name = "box";
+  const int id = model.add_joint(0, JointModelTpl<double>::make(JointType::FreeFlyer, Eigen::Vector3d::UnitZ()), SE3(),
+                                 "base");
+  const Eigen::Vector3d I = m / 3 * Eigen::Vector3d(b * b + c * c, a * a + c * c, a * a + b * b);
+  model.append_body(id, Inertia(m, Eigen::Vector3d::Zero(), I.asDiagonal()));
+  FrameTpl<double> f;
+  f.name = "box";
+  f.parent_joint = id;
+  f.type = FrameType::Body;
+  model.add_frame(f);
+  return model;
+}
+
+Contact point_contact(const std::string& name, const Eigen::Vector3d& p, double mu = 1.0, double e = 0.0,
+                      const Eigen::Vector3d& n = Eigen::Vector3d::UnitZ(), double offset = 0.0) {
+  Contact c;
+  c.name = name;
+  c.frame = "box";
+  c.point = p;
+  c.normal = n;
+  c.offset = offset;
+  c.friction = mu;
+  c.restitution = e;
+  return c;
+}
+
+/// q of the free box at position p with orientation R.
+Eigen::VectorXd box_q(const Eigen::Vector3d& p, const Eigen::Matrix3d& R = Eigen::Matrix3d::Identity()) {
+  Eigen::VectorXd q(7);
+  const Eigen::Quaterniond quat(R);
+  q << p, quat.x(), quat.y(), quat.z(), quat.w();
+  return q;
+}
+
+double kinetic_energy(const Eigen::MatrixXd& M, const Eigen::VectorXd& v) { return 0.5 * v.dot(M * v); }
+
+}  // namespace
+
+TEST_CASE("contact: a box resting on four corners carries its weight evenly (redundant rows)", "[contact]") {
+  const double m = 2.0, a = 0.2, b = 0.1, c = 0.05;
+  ContactModel cm(free_box(m, a, b, c));
+  int k = 0;
+  for (double sx : {-1.0, 1.0})
+    for (double sy : {-1.0, 1.0}) cm.add_contact(point_contact("c" + std::to_string(k++), {sx * a, sy * b, -c}));
+  ContactData cd(cm);
+  const Eigen::VectorXd q = box_q({0, 0, c}), v = Eigen::VectorXd::Zero(6), tau = Eigen::VectorXd::Zero(6);
+  const std::vector<ContactMode> stick(4, ContactMode::Stick);
+  REQUIRE(contact_gaps(cm, cd, q).cwiseAbs().maxCoeff() < 1e-15);
+  const Eigen::VectorXd& ddq = contact_forward_dynamics(cm, cd, q, v, tau, stick);
+  CHECK(ddq.norm() < 1e-12);
+  CHECK(cd.rank == 6);  // 12 rows, 6 independent
+  for (int i = 0; i < 4; ++i) {
+    CHECK(cd.normal_force[i] == Approx(m * kG / 4).epsilon(1e-12));
+    CHECK(cd.tangential_force.row(i).norm() < 1e-10);
+  }
+}
+
+TEST_CASE("contact: a block on an incline sticks below tan(theta) = mu and slides at g (sin - mu cos) above", "[contact]") {
+  const double m = 1.5, mu = 0.4;
+  for (double theta : {0.3, 0.5}) {  // tan 0.3 = 0.31 < mu < tan 0.5 = 0.55
+    const Eigen::Vector3d n(-std::sin(theta), 0, std::cos(theta));  // plane through the origin, rising along +x
+    ContactModel cm(free_box(m, 0.1, 0.1, 0.1));
+    // the contact at the centre of mass: friction makes no moment, the block translates
+    cm.add_contact(point_contact("block", Eigen::Vector3d::Zero(), mu, 0.0, n));
+    ContactData cd(cm);
+    const Eigen::VectorXd q = box_q(Eigen::Vector3d::Zero()), v = Eigen::VectorXd::Zero(6);
+    const Eigen::VectorXd tau = Eigen::VectorXd::Zero(6);
+    contact_forward_dynamics(cm, cd, q, v, tau, {ContactMode::Stick});
+    const double fn = cd.normal_force[0], ft = cd.tangential_force.row(0).norm();
+    CHECK(fn == Approx(m * kG * std::cos(theta)).epsilon(1e-12));
+    CHECK(ft == Approx(m * kG * std::sin(theta)).epsilon(1e-12));
+    const bool sticks = ft <= mu * fn;
+    CHECK(sticks == (std::tan(theta) <= mu));
+    if (sticks) continue;
+    // slides down the slope (direction -t where t = (cos, 0, sin) is the upward slope direction)
+    const Eigen::Matrix3d B = contact_basis(n);
+    const Eigen::Vector3d down(-std::cos(theta), 0, -std::sin(theta));
+    cd.slip_direction[0] = Eigen::Vector2d(B.col(0).dot(down), B.col(1).dot(down));
+    const Eigen::VectorXd& a = contact_forward_dynamics(cm, cd, q, v, tau, {ContactMode::Slide});
+    const Eigen::Vector3d acc = a.head<3>();
+    CHECK(acc.dot(down) == Approx(kG * (std::sin(theta) - mu * std::cos(theta))).epsilon(1e-12));
+    CHECK(std::abs(acc.dot(n)) < 1e-12);
+    CHECK(a.tail<3>().norm() < 1e-12);
+    CHECK(cd.normal_force[0] == Approx(m * kG * std::cos(theta)).epsilon(1e-12));
+    CHECK(cd.tangential_force.row(0).norm() == Approx(mu * cd.normal_force[0]).epsilon(1e-12));
+  }
+}
+
+TEST_CASE("contact: a plastic impact keeps the angular momentum about the contact point and loses the closed-form energy",
+          "[contact]") {
+  const double m = 3.0, a = 0.3, b = 0.2, c = 0.1;
+  ContactModel cm(free_box(m, a, b, c));
+  const Eigen::Vector3d corner(a, -b, -c);
+  cm.add_contact(point_contact("corner", corner));
+  ContactData cd(cm);
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(0.4, Eigen::Vector3d(0.3, 1, 0.2).normalized()).toRotationMatrix();
+  const Eigen::Vector3d p = Eigen::Vector3d(0.1, 0.2, 0) - R * corner;  // the corner touches the ground
+  const Eigen::VectorXd q = box_q(p, R);
+  Eigen::VectorXd v(6);
+  v << 0.4, -0.2, -1.5, 0.7, -0.3, 0.5;  // local [v; w]
+  REQUIRE(std::abs(contact_gaps(cm, cd, q)[0]) < 1e-15);
+  const Eigen::VectorXd vp = contact_impulse(cm, cd, q, v, {ContactMode::Stick});
+  // the corner is at rest after the impact
+  contact_gaps(cm, cd, q, vp);
+  CHECK(cd.velocity.row(0).norm() < 1e-12);
+  // angular momentum about the contact point, world axes: R (I w) + (x_com - x_P) x m v_com
+  const Inertia& body = cm.robot.inertias[1];
+  const Eigen::Vector3d xP = p + R * corner;
+  auto L = [&](const Eigen::VectorXd& vel) {
+    const Eigen::Vector3d vcom = R * vel.head<3>();
+    return Eigen::Vector3d(R * (body.I_c * vel.tail<3>()) + (p - xP).cross(m * vcom) );
+  };
+  CHECK((L(vp) - L(v)).norm() < 1e-12 * L(v).norm());
+  // T- - T+ = 1/2 (J v-)^T (J M^-1 J^T)^-1 (J v-)
+  contact_rows(cm, cd, q, v, {ContactMode::Stick});
+  Data d(cm.robot);
+  const Eigen::MatrixXd M = crba(cm.robot, d, q);
+  const Eigen::VectorXd Jv = cd.J * v;
+  const Eigen::MatrixXd G = cd.J * M.inverse() * cd.J.transpose();
+  const double lost = 0.5 * Jv.dot(G.inverse() * Jv);
+  CHECK(kinetic_energy(M, v) - kinetic_energy(M, vp) == Approx(lost).epsilon(1e-12));
+  CHECK(lost > 0);
+  // the impulse points into the box's side of the plane
+  CHECK(cd.normal_force[0] > 0);
+}
+
+TEST_CASE("contact: restitution e reverses the normal velocity of a dropped ball by e and keeps its energy at e = 1",
+          "[contact]") {
+  const double m = 0.5, r = 0.1;
+  for (double e : {0.0, 0.5, 1.0}) {
+    ContactModel cm(free_box(m, r, r, r));
+    cm.add_contact(point_contact("bottom", {0, 0, -r}, 0.0, e));  // frictionless
+    ContactData cd(cm);
+    const Eigen::VectorXd q = box_q({0, 0, r});
+    Eigen::VectorXd v = Eigen::VectorXd::Zero(6);
+    v[0] = 0.3;   // sliding along x
+    v[2] = -2.0;  // falling
+    const Eigen::VectorXd vp = contact_impulse(cm, cd, q, v, {ContactMode::Slide});
+    CHECK(vp[2] == Approx(2.0 * e).epsilon(1e-12).margin(1e-14));
+    CHECK(vp[0] == Approx(0.3).epsilon(1e-12));  // mu = 0: the tangential velocity is kept
+    CHECK(cd.normal_force[0] == Approx(m * 2.0 * (1 + e)).epsilon(1e-12));
+  }
+}
+
+TEST_CASE("contact: flat contacts weld a frame (6 rows) and carry the body's weight", "[contact]") {
+  const double m = 4.0;
+  ContactModel cm(free_box(m, 0.2, 0.1, 0.05));
+  Contact sole;
+  sole.name = "sole";
+  sole.type = ContactType::Flat;
+  sole.frame = "box";
+  sole.point = Eigen::Vector3d(0.05, 0, -0.05);  // off the centre of mass: a moment too
+  cm.add_contact(sole);
+  ContactData cd(cm);
+  const Eigen::VectorXd q = box_q({0, 0, 0.05});
+  Eigen::VectorXd v = Eigen::VectorXd::Zero(6), tau = Eigen::VectorXd::Zero(6);
+  const Eigen::VectorXd& a = contact_forward_dynamics(cm, cd, q, v, tau, {ContactMode::Stick});
+  CHECK(a.norm() < 1e-12);
+  CHECK(cd.rank == 6);
+  CHECK(cd.normal_force[0] == Approx(m * kG).epsilon(1e-12));
+  // the wrench at the sole balances gravity at the centre of mass: moment about y = x_off * m g
+  CHECK(cd.lambda[4] == Approx(0.05 * m * kG).epsilon(1e-12));
+}
+
+TEST_CASE("contact: bad contacts and modes are refused with the contact named", "[contact]") {
+  ContactModel cm(free_box(1.0, 0.1, 0.1, 0.1));
+  Contact c = point_contact("foot", Eigen::Vector3d::Zero());
+  c.frame = "no_such_link";
+  CHECK_THROWS_WITH(cm.add_contact(c), Contains("foot") && Contains("no_such_link"));
+  c = point_contact("foot", Eigen::Vector3d::Zero(), -0.1);
+  CHECK_THROWS_WITH(cm.add_contact(c), Contains("foot") && Contains("mu"));
+  c = point_contact("foot", Eigen::Vector3d::Zero(), 0.5, 1.5);
+  CHECK_THROWS_WITH(cm.add_contact(c), Contains("foot") && Contains("restitution"));
+  c = point_contact("foot", Eigen::Vector3d::Zero(), 0.5, 0.0, Eigen::Vector3d::Zero());
+  CHECK_THROWS_WITH(cm.add_contact(c), Contains("foot") && Contains("normal"));
+  c = point_contact("foot", Eigen::Vector3d(NAN, 0, 0));
+  CHECK_THROWS_WITH(cm.add_contact(c), Contains("foot") && Contains("non-finite"));
+  cm.add_contact(point_contact("foot", Eigen::Vector3d::Zero()));
+  CHECK_THROWS_WITH(cm.add_contact(point_contact("foot", Eigen::Vector3d::Zero())), Contains("already exists"));
+  CHECK_THROWS_WITH(cm.contact_id("hand"), Contains("hand") && Contains("'foot'"));
+  Contact flat = point_contact("sole", Eigen::Vector3d::Zero());
+  flat.type = ContactType::Flat;
+  cm.add_contact(flat);
+  ContactData cd(cm);
+  const Eigen::VectorXd q = box_q(Eigen::Vector3d::Zero()), v = Eigen::VectorXd::Zero(6);
+  CHECK_THROWS_WITH(contact_forward_dynamics(cm, cd, q, v, v, {ContactMode::Stick}), Contains("one mode per contact"));
+  CHECK_THROWS_WITH(contact_forward_dynamics(cm, cd, q, v, v, {ContactMode::Open, ContactMode::Slide}),
+                    Contains("sole") && Contains("flat"));
+  Eigen::VectorXd bad = v;
+  bad[1] = NAN;
+  CHECK_THROWS_WITH(contact_forward_dynamics(cm, cd, q, bad, v, {ContactMode::Open, ContactMode::Open}),
+                    Contains("v has non-finite"));
+}
