@@ -126,6 +126,10 @@ void expose_simulation(py::module_& m) {
                     [](SimulationOptions& o, double b) { o.loop.baumgarte_beta = b; })
       .def_property("loop_tolerance", [](const SimulationOptions& o) { return o.loop.tolerance; },
                     [](SimulationOptions& o, double t) { o.loop.tolerance = t; }, "rigid loops: on max |phi| (m, rad)")
+      .def_readwrite("contact_rest_speed", &SimulationOptions::contact_rest_speed,
+                     "contacts: m/s, slower landings are plastic (ends a bouncing contact's Zeno sequence)")
+      .def_readwrite("contact_gap_tolerance", &SimulationOptions::contact_gap_tolerance,
+                     "contacts: m, a point this close to its plane touches it")
       .def("__repr__", [](const py::object& self) {
         std::string s = "SimulationOptions(";
         bool first = true;
@@ -158,15 +162,29 @@ void expose_simulation(py::module_& m) {
         return "<flexdyn.SimulationStats method='" + s.method + "' steps=" + std::to_string(s.steps) + " rhs_evals=" + std::to_string(s.rhs_evals) +
                " jacobian_evals=" + std::to_string(s.jacobian_evals) + " wall_time=" + std::to_string(s.wall_time) + ">";
       });
-  py::class_<SimulationEvent>(m, "SimulationEvent", "An event the integrator located: t, kind, joint, joint_name.")
+  py::class_<SimulationEvent>(m, "SimulationEvent",
+      "An event the integrator located: t and kind; backlash events name the joint (joint, joint_name), contact "
+      "events the contact (contact_index, contact_name) and the cause; touchdowns carry v_before, v_after and the "
+      "normal impulse.")
       .def_readonly("t", &SimulationEvent::t)
       .def_property_readonly("kind", [](const SimulationEvent& e) { return std::string(to_string(e.kind)); },
-                             "'backlash_contact' (the teeth meet) or 'backlash_separation'")
-      .def_readonly("joint", &SimulationEvent::joint, "the model's joint index")
+                             "'backlash_contact' (the teeth meet), 'backlash_separation'; for contacts 'touchdown', "
+                             "'lift_off', 'slip', 'stick'")
+      .def_readonly("joint", &SimulationEvent::joint, "backlash: the model's joint index")
       .def_readonly("joint_name", &SimulationEvent::joint_name)
       .def_property_readonly("contact", &SimulationEvent::contact, "True when the teeth meet")
+      .def_readonly("contact_index", &SimulationEvent::contact_index, "contact events: the contact's index (-1 otherwise)")
+      .def_readonly("contact_name", &SimulationEvent::contact_name)
+      .def_readonly("cause", &SimulationEvent::cause, "contact events: why the mode changed")
+      .def_property_readonly("v_before", [](const SimulationEvent& e) { return to_array(e.v_before); },
+                             "touchdown: the velocity just before the impact (empty otherwise)")
+      .def_property_readonly("v_after", [](const SimulationEvent& e) { return to_array(e.v_after); },
+                             "touchdown: the velocity just after the impact (empty otherwise)")
+      .def_readonly("normal_impulse", &SimulationEvent::normal_impulse, "touchdown: the contact's normal impulse (N s)")
       .def("__repr__", [](const SimulationEvent& e) {
-        return "<flexdyn.SimulationEvent t=" + std::to_string(e.t) + " " + to_string(e.kind) + " '" + e.joint_name + "'>";
+        const std::string who = e.contact_index >= 0 ? e.contact_name : e.joint_name;
+        return "<flexdyn.SimulationEvent t=" + std::to_string(e.t) + " " + to_string(e.kind) + " '" + who + "'" +
+               (e.cause.empty() ? "" : " (" + e.cause + ")") + ">";
       });
   py::class_<SimulationResult>(m, "SimulationResult",
       "What simulate() returns for every model: t (K), q (K x nq), v (K x nv), u (K x nu) at the output times, "
@@ -178,6 +196,12 @@ void expose_simulation(py::module_& m) {
       .def_property_readonly("u", [](const SimulationResult& r) { return to_array(r.u); })
       .def_readonly("events", &SimulationResult::events)
       .def_readonly("stats", &SimulationResult::stats)
+      .def_property_readonly("contact_mode", [](const SimulationResult& r) { return r.contact_mode; },
+                             "ContactModel: per output (row) and contact, 0 open, 1 stick, 2 slide (empty otherwise)")
+      .def_property_readonly("normal_force", [](const SimulationResult& r) { return to_array(r.normal_force); },
+                             "ContactModel: per output (row) and contact, the normal force (N)")
+      .def_property_readonly("tangential_force", [](const SimulationResult& r) { return to_array(r.tangential_force); },
+                             "ContactModel: per output (row), contact k's tangential force in columns 2k, 2k+1 (t1, t2)")
       .def("__repr__", [](const SimulationResult& r) {
         return "<flexdyn.SimulationResult outputs=" + std::to_string(r.t.size()) + " nq=" + std::to_string(r.q.cols()) +
                " events=" + std::to_string(r.events.size()) + " steps=" + std::to_string(r.stats.steps) + ">";
@@ -289,6 +313,7 @@ void expose_simulation(py::module_& m) {
         py::arg("options") = py::none(), "simulate(model, state, t, ...): a ClosedLinkModel from a ClosedLinkState.");
   def_simulate(Tag<ClosedLinkModel>{});
   def_simulate(Tag<RigidLoopModel>{});
+  def_simulate(Tag<ContactModel>{});
   m.def("simulate_prescribed",
         [](const SmallDeformationModel& sm, const Trajectory& motion, const Array& x0, const Array& xd0, const Array& t,
            const py::object& options, const py::kwargs& kw) {

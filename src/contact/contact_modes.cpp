@@ -112,7 +112,7 @@ std::vector<ContactModeChange> resolve_impact(const ContactModel& m, ContactData
   const Contact& ct = m.contacts[ks];
   ContactOptions opt = opt_in;
   const double speed = -v_pre(k, 2);
-  if (speed < opt.rest_speed) opt.plastic = true;
+  if (speed * ct.restitution <= opt.rest_speed) opt.plastic = true;  // it would bounce off slower than rest_speed
   std::vector<ContactModeChange> changes;
   const bool slides = ct.type == ContactType::Point && ct.friction == 0;
   changes.push_back({k, modes[ks], slides ? ContactMode::Slide : ContactMode::Stick,

@@ -3,7 +3,7 @@
 // (contact_forward_dynamics); the integrator stops at the first event, where the mode logic
 // (contact/contact_modes.hpp) changes the modes (and, at a touchdown, applies the impact map), and
 // the integration restarts from there. Per contact k two event functions, falling through zero:
-//   2k     open: the gap                      closed: the normal force
+//   2k     open: the gap (+ gap_tolerance / 1000)   closed: the normal force
 //   2k+1   sticking point: mu lambda_n - |lambda_t|   sliding: the slip speed along the slip
 //          direction it started with          otherwise: 1
 // Outputs: q, v, u, and every contact's mode and forces; every mode change is an event naming the
@@ -12,6 +12,10 @@
 #include <cmath>
 #include <sstream>
 
+#include <Eigen/Cholesky>
+#include <Eigen/QR>
+
+#include "flexdyn/algorithm/crba.hpp"
 #include "flexdyn/contact/contact_modes.hpp"
 #include "flexdyn/model/configuration.hpp"
 #include "flexdyn/simulation/simulate.hpp"
@@ -83,7 +87,11 @@ class ContactOde : public ModelOde {
       const auto ks = static_cast<std::size_t>(k);
       const Contact& c = m_.contacts[ks];
       const ContactMode mode = modes_[ks];
-      g[2 * k] = mode == ContactMode::Open ? cd_.gap[k] : cd_.normal_force[k];
+      // an open contact's gap, raised by a thousandth of the gap tolerance: a contact leaving its
+      // plane starts a segment at a gap of 0 (project_positions), on either side by round-off, and
+      // must still find its next touchdown (the landing it finds that much deeper gains no more
+      // energy than a fall from that height: far below rest_speed)
+      g[2 * k] = mode == ContactMode::Open ? cd_.gap[k] + 1e-3 * o_.gap_tolerance : cd_.normal_force[k];
       if (mode == ContactMode::Stick && c.type == ContactType::Point)
         g[2 * k + 1] = c.friction * cd_.normal_force[k] - cd_.tangential_force.row(k).norm();
       else if (mode == ContactMode::Slide)
@@ -187,6 +195,7 @@ class ContactRun {
       t = ode.stop.t;
       y = ode.stop.y;
       handle_events(t, y, roots);
+      project_positions(y);
     }
     SimulationResult res;
     res.t = t_out_;
@@ -307,6 +316,40 @@ class ContactRun {
     for (int k : touchdowns)
       if (modes_[static_cast<std::size_t>(k)] == ContactMode::Open) impact(t, y, k);
     settle(t, y);
+  }
+
+  /// After the events: the points that touch their planes (closed, or within gap_tolerance) moved
+  /// onto them, q (+) dq with the smallest kinetic-metric dq that zeroes their gaps (one
+  /// Gauss-Newton step: the gaps are round-off and root-finding residuals, 1e-10 m and below).
+  /// Root finding leaves a landing point just past its plane; a bounce would otherwise start the
+  /// next flight at a negative gap, and miss its next landing.
+  void project_positions(Eigen::VectorXd& y) {
+    const Eigen::VectorXd q = y.head(m_.nq()), v = y.tail(m_.nv());
+    contact_gaps(m_, cd_, q);
+    std::vector<ContactMode> touching(modes_.size(), ContactMode::Open);
+    std::vector<int> points;
+    for (int k = 0; k < m_.ncontacts(); ++k) {
+      const auto ks = static_cast<std::size_t>(k);
+      if (m_.contacts[ks].type != ContactType::Point) continue;
+      if (modes_[ks] == ContactMode::Open && std::abs(cd_.gap[k]) > copt_.gap_tolerance) continue;
+      touching[ks] = ContactMode::Stick;
+      points.push_back(k);
+    }
+    if (points.empty()) return;
+    ContactData pd(m_);
+    contact_rows(m_, pd, q, v, touching);
+    Eigen::MatrixXd Jn(static_cast<Eigen::Index>(points.size()), m_.nv());
+    Eigen::VectorXd gap(Jn.rows());
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      Jn.row(static_cast<Eigen::Index>(i)) = pd.J.row(pd.first_row[static_cast<std::size_t>(points[i])] + 2);
+      gap[static_cast<Eigen::Index>(i)] = pd.gap[points[i]];
+    }
+    Data d(m_.robot);
+    const Eigen::LLT<Eigen::MatrixXd> llt(crba(m_.robot, d, q));
+    const Eigen::MatrixXd MinvJt = llt.solve(Jn.transpose());
+    const Eigen::MatrixXd G = Jn * MinvJt;
+    const Eigen::VectorXd mu = G.completeOrthogonalDecomposition().solve(-gap);
+    y.head(m_.nq()) = integrate(m_.robot, q, MinvJt * mu);
   }
 
   void log(const SimulationEvent& e) {

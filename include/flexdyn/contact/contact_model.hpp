@@ -31,6 +31,7 @@ class ContactModel {
   int ncontacts() const { return static_cast<int>(contacts.size()); }
   int nq() const { return robot.nq; }
   int nv() const { return robot.nv; }
+  int nu() const { return robot.nv; }  ///< inputs: generalized forces (zero on a floating base's dofs, as a user sets them)
   /// Constraint rows of a mode vector (one mode per contact).
   int rows(const std::vector<ContactMode>& modes) const;
   /// ArgumentError naming fn unless modes has one entry per contact and no Flat contact slides.

@@ -7,6 +7,7 @@
 // and the impact of a touchdown: the contact closes (sticks; slides when mu = 0), the impact map
 // applied, contacts whose impulse pulls released, sticking points whose impulse leaves the cone
 // slide (along their velocity before the impact), contacts that bounce off (restitution) open.
+// An impact whose bounce, e times the landing speed, would be slower than rest_speed is plastic.
 // A mode set that comes back, or more changes than ContactOptions::max_mode_changes, is a
 // SimulationError naming the contacts: the rigid problem has no consistent solution there
 // (Painleve-type inconsistency, or friction that cannot decide between stick and slip).
