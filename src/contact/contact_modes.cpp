@@ -89,9 +89,13 @@ std::vector<ContactModeChange> consistent_modes(const ContactModel& m, ContactDa
           std::abs(cd.velocity(k, 2)) > opt.rest_speed)
         continue;
       const double an = normal_acceleration(m, cd, q, v, a, k);
-      if (an < -atol)
-        c = {k, ContactMode::Open, ContactMode::Stick,
-             "at rest on its plane and accelerating into it at " + number(an) + " m/s^2: closes"};
+      if (!(an < -atol)) continue;
+      // it closes sliding when it moves along the plane (or has no friction), else sticking
+      const Eigen::Vector2d vt = cd.velocity.row(k).head<2>().transpose();
+      const bool slides = m.contacts[ks].type == ContactType::Point && (vt.norm() > kSlipSpeed || m.contacts[ks].friction == 0);
+      if (vt.norm() > kSlipSpeed) cd.slip_direction[ks] = vt.normalized();
+      c = {k, ContactMode::Open, slides ? ContactMode::Slide : ContactMode::Stick,
+           "on its plane and accelerating into it at " + number(an) + " m/s^2: closes"};
     }
     if (c.contact < 0) return changes;
     modes[static_cast<std::size_t>(c.contact)] = c.to;

@@ -3,7 +3,8 @@
 // at a time until they are consistent:
 //   a closed contact pulls (lambda_n < 0)              -> open   (lift-off)
 //   a sticking point leaves its cone |lambda_t| > mu lambda_n -> slide, against its tangential force
-//   an open point at rest on its plane (|gap|, v_n small) would accelerate into it -> stick
+//   an open point on its plane (|gap|, v_n small) would accelerate into it -> stick (slide when it
+//                                                                      moves along the plane)
 // and the impact of a touchdown: the contact closes (sticks; slides when mu = 0), the impact map
 // applied, contacts whose impulse pulls released, sticking points whose impulse leaves the cone
 // slide (along their velocity before the impact), contacts that bounce off (restitution) open.

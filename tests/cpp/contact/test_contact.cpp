@@ -209,3 +209,116 @@ TEST_CASE("contact: bad contacts and modes are refused with the contact named", 
   CHECK_THROWS_WITH(contact_forward_dynamics(cm, cd, q, bad, v, {ContactMode::Open, ContactMode::Open}),
                     Contains("v has non-finite"));
 }
+
+namespace {
+
+Eigen::VectorXd times(double t_end, int n) { return Eigen::VectorXd::LinSpaced(n, 0.0, t_end); }
+
+}  // namespace
+
+TEST_CASE("contact simulation: a bouncing ball lands at the closed-form times and comes to rest", "[contact][simulation]") {
+  const double m = 0.5, r = 0.1, h = 1.0, e = 0.5;
+  ContactModel cm(free_box(m, r, r, r));
+  cm.add_contact(point_contact("bottom", {0, 0, -r}, 0.0, e));
+  const Eigen::VectorXd q0 = box_q({0, 0, r + h}), v0 = Eigen::VectorXd::Zero(6);
+  const double T1 = std::sqrt(2 * h / kG);
+  for (auto method : {SimulationOptions::Method::Erk, SimulationOptions::Method::CvodeBdf, SimulationOptions::Method::RK4}) {
+    SimulationOptions o;
+    o.method = method;
+    o.rtol = 1e-11;
+    o.atol = 1e-12;
+    o.step = 1e-3;
+    const SimulationResult res = simulate(cm, q0, v0, times(2.0, 401), nullptr, o);
+    std::vector<const SimulationEvent*> landings;
+    for (const auto& ev : res.events)
+      if (ev.kind == SimulationEvent::Kind::Touchdown) landings.push_back(&ev);
+    REQUIRE(landings.size() > 8);
+    const double tol = method == SimulationOptions::Method::CvodeBdf ? 1e-7 : 1e-9;
+    double t_k = T1;
+    for (int k = 0; k < 8; ++k) {  // t_k = T1 (1 + 2 e + ... + 2 e^k); the landing speed sqrt(2 g h) e^k
+      CHECK(landings[static_cast<std::size_t>(k)]->t == Approx(t_k).epsilon(tol));
+      CHECK(-landings[static_cast<std::size_t>(k)]->v_before[2] == Approx(std::sqrt(2 * kG * h) * std::pow(e, k)).epsilon(1e-6));
+      CHECK(landings[static_cast<std::size_t>(k)]->v_after[2] == Approx(std::sqrt(2 * kG * h) * std::pow(e, k + 1)).epsilon(1e-6));
+      t_k += 2 * T1 * std::pow(e, k + 1);
+    }
+    // it ends at rest on the ground (contact_rest_speed ends the ever shorter bounces), carrying its weight
+    const Eigen::Index last = res.t.size() - 1;
+    CHECK(res.q(last, 2) == Approx(r).epsilon(1e-9));
+    CHECK(res.contact_mode(last, 0) != 0);
+    CHECK(res.normal_force(last, 0) == Approx(m * kG).epsilon(1e-9));
+    CHECK(res.normal_force(0, 0) == 0);
+  }
+}
+
+TEST_CASE("contact simulation: a block on an incline stays below tan theta = mu and slides by g (sin - mu cos) t^2 / 2 above",
+          "[contact][simulation]") {
+  const double m = 1.2, mu = 0.4;
+  for (double theta : {0.3, 0.5}) {
+    const Eigen::Vector3d n(-std::sin(theta), 0, std::cos(theta));
+    ContactModel cm(free_box(m, 0.1, 0.1, 0.1));
+    cm.add_contact(point_contact("block", Eigen::Vector3d::Zero(), mu, 0.0, n));
+    SimulationOptions o;
+    o.method = SimulationOptions::Method::Erk;
+    o.rtol = 1e-10;
+    o.atol = 1e-12;
+    const SimulationResult res = simulate(cm, box_q(Eigen::Vector3d::Zero()), Eigen::VectorXd::Zero(6), times(1.0, 11),
+                                          nullptr, o);
+    const Eigen::Vector3d down(-std::cos(theta), 0, -std::sin(theta));
+    const double s = res.q.row(10).head<3>().dot(down);
+    if (std::tan(theta) <= mu) {
+      CHECK(std::abs(s) < 1e-12);
+      CHECK(res.events.empty());
+      CHECK(res.contact_mode(10, 0) == 1);
+    } else {
+      CHECK(s == Approx(0.5 * kG * (std::sin(theta) - mu * std::cos(theta))).epsilon(1e-9));
+      REQUIRE(res.events.size() == 1);  // slips at the start
+      CHECK(res.events[0].kind == SimulationEvent::Kind::Slip);
+      CHECK(res.events[0].contact_name == "block");
+      CHECK(res.contact_mode(10, 0) == 2);
+      CHECK(res.tangential_force.row(10).norm() == Approx(mu * res.normal_force(10, 0)).epsilon(1e-9));
+    }
+  }
+}
+
+TEST_CASE("contact simulation: bad initial states and unresolvable modes are named errors", "[contact][simulation]") {
+  ContactModel cm(free_box(1.0, 0.1, 0.1, 0.1));
+  cm.add_contact(point_contact("bottom", {0, 0, -0.1}));
+  SimulationOptions o;
+  o.method = SimulationOptions::Method::Erk;
+  // the point starts 1 cm inside the ground
+  CHECK_THROWS_WITH(simulate(cm, box_q({0, 0, 0.09}), Eigen::VectorXd::Zero(6), times(0.1, 3), nullptr, o),
+                    Contains("bottom") && Contains("inside its plane"));
+  o.method = SimulationOptions::Method::IdaBdf;
+  CHECK_THROWS_WITH(simulate(cm, box_q({0, 0, 0.1}), Eigen::VectorXd::Zero(6), times(0.1, 3), nullptr, o),
+                    Contains("cvode, erk, dirk, rk4 or auto"));
+  // Painleve's rod: a thin rod sliding on its tip with mu = 3 at 30 degrees has no consistent rigid
+  // contact forces (the sliding contact's normal force would have to pull, yet opened it accelerates
+  // into the ground): a SimulationError naming the contact, not a hang
+  const double L = 0.5, theta = M_PI / 6;
+  Model rod;
+  rod.name = "rod";
+  const int id = rod.add_joint(0, JointModelTpl<double>::make(JointType::FreeFlyer, Eigen::Vector3d::UnitZ()), SE3(), "base");
+  rod.append_body(id, Inertia(1.0, Eigen::Vector3d::Zero(), Eigen::Vector3d(1e-6, L * L / 3, L * L / 3).asDiagonal()));
+  FrameTpl<double> f;
+  f.name = "box";
+  f.parent_joint = id;
+  f.type = FrameType::Body;
+  rod.add_frame(f);
+  bool refused = false;
+  for (double dir : {1.0, -1.0}) {
+    ContactModel pc(rod);
+    pc.add_contact(point_contact("tip", {-L, 0, 0}, 3.0));
+    const Eigen::Matrix3d R = Eigen::AngleAxisd(-theta, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    const Eigen::Vector3d p = -R * Eigen::Vector3d(-L, 0, 0);  // the tip at the origin
+    Eigen::VectorXd v = Eigen::VectorXd::Zero(6);
+    v.head<3>() = R.transpose() * Eigen::Vector3d(dir * 2.0, 0, 0);  // sliding along x
+    o.method = SimulationOptions::Method::Erk;
+    try {
+      simulate(pc, box_q(p, R), v, times(0.2, 5), nullptr, o);
+    } catch (const SimulationError& e) {
+      refused = true;
+      CHECK_THAT(e.what(), Contains("'tip'") && Contains("no consistent solution"));
+    }
+  }
+  CHECK(refused);
+}
