@@ -7,7 +7,7 @@ import sys
 
 import pytest
 
-EXPERIMENTS = ["seed_ch7", "seed_ch8", "seed_ch9", "work_precision", "manipulability", "parallel_arms"]
+EXPERIMENTS = ["seed_ch7", "seed_ch8", "seed_ch9", "work_precision", "manipulability", "parallel_arms", "rimless_wheel"]
 
 
 def mujoco_bench():
@@ -25,6 +25,31 @@ def mujoco_bench():
     if os.environ.get("CI", "").lower() == "true":
         pytest.fail(f"the mujoco wheel is installed but {path} was not built")
     return None
+
+
+def rimless_wheel_reference(m, l, n, slope, inertia, g):
+    """The rimless wheel's steady gait by iterating its return map to the fixed point: a stance
+    conserves energy (the hub rises and falls as an inverted pendulum about the foot, leg from
+    slope - alpha to slope + alpha off the vertical), a heel strike conserves the angular
+    momentum about the new foot; the step period by the trapezoidal rule on t = int dpsi / omega(psi)
+    after the substitution psi = centre + half sin(u), which removes nothing singular but checks the
+    quadrature with another rule."""
+    import numpy as np
+
+    a = np.pi / n
+    J = inertia + m * l * l
+    om_plus = 1.0
+    for _ in range(2000):
+        om_minus = np.sqrt(om_plus ** 2 + 2 * m * g * l * (np.cos(slope - a) - np.cos(slope + a)) / J)
+        # L about the new foot before: I w + m l^2 w cos(2 alpha) (the hub moves normal to the old leg)
+        om_plus = (inertia * om_minus + m * l * l * om_minus * np.cos(2 * a)) / J
+    centre, half = slope, a
+    u = np.linspace(-np.pi / 2, np.pi / 2, 200001)
+    psi = centre + half * np.sin(u)
+    rate = np.sqrt(om_plus ** 2 + 2 * m * g * l * (np.cos(slope - a) - np.cos(psi)) / J)
+    f = half * np.cos(u) / rate
+    period = float(np.sum((f[1:] + f[:-1]) * np.diff(u)) / 2)
+    return {"omega_after_impact": om_plus, "step_period": period}
 
 
 @pytest.mark.parametrize("name", EXPERIMENTS)
@@ -54,6 +79,13 @@ def test_experiment_writes_plots_and_summary(name, tmp_path):
         assert 0.01 < summary["max_unseen_error_mm"] < 5
         assert summary["max_unseen_error_mm"] < summary["max_actual_error_mm"]
         assert 0 < max(summary["max_torque_difference_soft_minus_stiff_Nm"]) < 50
+    if name == "rimless_wheel":
+        # the steady gait is the closed-form limit cycle, derived here independently of flexdyn.walkers
+        p = summary["parameters"]
+        ref = rimless_wheel_reference(p["mass"], p["leg_length"], p["spokes"], p["slope"], p["hub_inertia"], p["gravity"])
+        assert abs(summary["omega_after_impact"] / ref["omega_after_impact"] - 1) < 1e-6
+        assert abs(summary["step_period"] / ref["step_period"] - 1) < 1e-6
+        assert summary["steps"] >= 40
     if name == "manipulability":
         six = summary["six_dof"]
         assert six["min_singular_at_it"] < 0.05  # the sweep passes close to the singularity
