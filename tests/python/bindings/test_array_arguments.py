@@ -41,6 +41,14 @@ def fresh_rigid():
     return flexdyn.load_urdf(MODELS / "planar_2r.urdf")
 
 
+def contact_model():
+    """The planar 2R arm's tool as a point contact against a plane far below (open) and one
+    through its start position (touching), for the contact entries."""
+    cm = flexdyn.ContactModel(rigid()[0])
+    cm.add_contact("far", "tool", normal=[0, 0, 1], offset=-10.0, friction=0.5)
+    return cm
+
+
 def joint_params():
     p = flexdyn.CompliantJointParams.isotropic(2e4, 2.0, 1e3, 0.5)
     p.rotor_inertia = np.diag([1e-4, 2e-4, 1e-4])  # the planar arm turns about y
@@ -208,6 +216,8 @@ def entries():
     state = flexdyn.ClosedLinkState(g)
     setter_model, setter_closed = fresh_rigid(), flexdyn.load_closed_link_urdf(MODELS / "four_bar.urdf")
     L1 = g.nlinks + 1
+    ctm = contact_model()
+    ctd = ctm.create_data()
 
     def setter(obj, attr):
         def set_and_read(**kw):
@@ -349,6 +359,22 @@ def entries():
         E("undeformed_closed_link_state", dict(q=lq, v=lv), lambda q, v: flexdyn.undeformed_closed_link_state(rm, rd, q, v),
           optional=("v",)),
         E("loop_velocity_map", dict(q=lq), lambda q: flexdyn.loop_velocity_map(rm, rd, q)),
+        # contact/
+        E("ContactModel.add_contact", dict(point=vec(3, 0.1, 0.2), normal=vec(3, 0.3, 1.0)),
+          lambda point, normal: contact_model().add_contact("new", "tool", point=point, normal=normal)),
+        E("ContactData.set_slip_direction", dict(direction=vec(2, 1.0, 0.5)),
+          lambda direction: ctd.set_slip_direction(0, direction)),
+        E("contact_gaps", dict(q=vec(nq), v=vec(nv, 0.5, 2.0)), lambda q, v: flexdyn.contact_gaps(ctm, ctd, q, v),
+          optional=("v",)),
+        E("contact_rows", dict(q=vec(nq), v=vec(nv, 0.5, 2.0)),
+          lambda q, v: flexdyn.contact_rows(ctm, ctd, q, v, ["stick"])),
+        E("contact_forward_dynamics", dict(q=vec(nq), v=vec(nv, 0.5, 2.0), tau=vec(nv, 1.0, -1.0)),
+          lambda q, v, tau: flexdyn.contact_forward_dynamics(ctm, ctd, q, v, tau, ["stick"])),
+        E("contact_impulse", dict(q=vec(nq), v_before=vec(nv, 0.5, 2.0)),
+          lambda q, v_before: flexdyn.contact_impulse(ctm, ctd, q, v_before, ["stick"])),
+        E("simulate", dict(q0=vec(nq), v0=vec(nv, 0.5, 2.0), t=t, controller=vec(nv, 0.1, 0.2)), overload="ContactModel",
+          extra=("controller",), optional=("controller",), free=("t",),
+          call=lambda q0, v0, t, controller: flexdyn.simulate(ctm, q0, v0, t, controller, **_options())),
         # simulation/
         E("PointToPointTrajectory", dict(q0=vec(2), q1=vec(2, 1.0, 2.0)),
           lambda q0, q1: flexdyn.PointToPointTrajectory(q0, q1, 0.5)),
@@ -423,6 +449,10 @@ EXCLUDED = {
     "ClosedLinkData": "ClosedLinkData(model); read-only results",
     "RigidLoopModel": "RigidLoopModel(graph), dof(joint), create_data()",
     "RigidLoopData": "RigidLoopData(model); read-only results",
+    "ContactModel": "ContactModel(robot), contact_id(name), contact(name), rows(modes), create_data(); arrays only in "
+                    "the entry ContactModel.add_contact",
+    "ContactData": "ContactData(model); read-only results; arrays only in the entry ContactData.set_slip_direction",
+    "flexdyn.walkers": "planar walkers built in Python on the bindings of this table: numbers in, models out",
     "AssemblyResult": "a result (read-only)",
     "SimulationOptions": "numbers, strings and booleans; arrays only in the entries SimulationOptions.<name>",
     "SimulationStats": "a result (read-only)", "SimulationEvent": "a result (read-only)",
@@ -624,7 +654,8 @@ OBJECT_PARAMETERS = {
     "density": "None, a callable or ('deviation', g, direction) (an entry's extra)",
     "controller": "None, a Controller, a callable or constant inputs (an entry's extra)",
     "options": "None or a SimulationOptions", "path": "a path", "seed": "None or an int", "repair": "None or a name",
-    "memo": "copy.deepcopy's memo",
+    "memo": "copy.deepcopy's memo", "modes": "contact modes: a list of names or a dict {contact: mode}",
+    "contact": "a contact name or index",
 }
 
 
