@@ -40,6 +40,7 @@ add_library(flexdyn
   src/algorithm/derivatives.cpp
   src/numerics/newton.cpp
   src/numerics/psd_solve.cpp
+  src/numerics/tree_ltdl.cpp
   src/compliant/model.cpp
   src/compliant/dynamics.cpp
   src/compliant/static_deflection.cpp

@@ -8,12 +8,14 @@
 #include <exception>
 #include <memory>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include <pinocchio/multibody.hpp>
 #include <pinocchio/parsers/urdf.hpp>
 #include <pinocchio/algorithm/aba.hpp>
+#include <pinocchio/algorithm/constrained-dynamics.hpp>
 #include <pinocchio/algorithm/crba.hpp>
 #include <pinocchio/algorithm/jacobian.hpp>
 #include <pinocchio/algorithm/kinematics.hpp>
@@ -23,6 +25,9 @@ struct fdpin_model {
   pinocchio::Model model;
   std::unique_ptr<pinocchio::Data> data;
   std::vector<std::string> names;
+  PINOCCHIO_STD_VECTOR_WITH_EIGEN_ALLOCATOR(pinocchio::RigidConstraintModel) contacts;
+  PINOCCHIO_STD_VECTOR_WITH_EIGEN_ALLOCATOR(pinocchio::RigidConstraintData) contact_datas;
+  pinocchio::ProximalSettings prox{1e-12, 0.0, 1};
 };
 
 namespace {
@@ -208,6 +213,50 @@ double batch_joint_jacobians(fdpin_model* m, int K, int passes, const double* Q)
   return s;
 }
 
+int set_flat_contacts(fdpin_model* m, int n, const char* const* frames, char* err, int errlen) {
+  try {
+    m->contacts.clear();
+    m->contact_datas.clear();
+    for (int i = 0; i < n; ++i) {
+      if (!m->model.existFrame(frames[i])) throw std::runtime_error(std::string("no frame ") + frames[i]);
+      const pinocchio::Frame& f = m->model.frames[m->model.getFrameId(frames[i])];
+      m->contacts.emplace_back(pinocchio::CONTACT_6D, m->model, f.parentJoint, f.placement, pinocchio::LOCAL);
+    }
+    for (const auto& c : m->contacts) m->contact_datas.emplace_back(c);
+    pinocchio::initConstraintDynamics(m->model, *m->data, m->contacts, m->contact_datas);
+    return 0;
+  } catch (const std::exception& e) {
+    copy_error(e.what(), err, errlen);
+    return -1;
+  }
+}
+
+int constraint_dynamics(fdpin_model* m, const double* q, const double* v, const double* tau, double* ddq,
+                        double* lambda) {
+  try {
+    const int n = m->model.nq, k = m->model.nv;
+    const Eigen::VectorXd& a = pinocchio::constraintDynamics(m->model, *m->data, ConstMap(q, n), ConstMap(v, k),
+                                                            ConstMap(tau, k), m->contacts, m->contact_datas, m->prox);
+    Eigen::Map<Eigen::VectorXd>(ddq, k) = a;
+    Eigen::Map<Eigen::VectorXd>(lambda, m->data->lambda_c.size()) = m->data->lambda_c;
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "pinocchio constraintDynamics: %s\n", e.what());
+    return -1;
+  }
+}
+
+double batch_constraint_dynamics(fdpin_model* m, int K, int passes, const double* Q, const double* V,
+                                 const double* TAU) {
+  const int n = m->model.nq, k = m->model.nv;
+  double s = 0;
+  for (int p = 0; p < passes; ++p)
+    for (int i = 0; i < K; ++i)
+      s += pinocchio::constraintDynamics(m->model, *m->data, ConstMap(Q + i * n, n), ConstMap(V + i * k, k),
+                                         ConstMap(TAU + i * k, k), m->contacts, m->contact_datas, m->prox)[0];
+  return s;
+}
+
 const char* build_info() {
   static const std::string info = [] {
     std::ostringstream os;
@@ -252,6 +301,9 @@ const fdpin_api kApi = {
     batch_crba,
     batch_forward_kinematics,
     batch_joint_jacobians,
+    set_flat_contacts,
+    constraint_dynamics,
+    batch_constraint_dynamics,
 };
 
 }  // namespace

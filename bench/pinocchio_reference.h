@@ -21,7 +21,7 @@
 extern "C" {
 #endif
 
-#define FDPIN_API_VERSION 1
+#define FDPIN_API_VERSION 2
 
 /** A Pinocchio Model together with one Data. */
 typedef struct fdpin_model fdpin_model;
@@ -70,6 +70,16 @@ typedef struct fdpin_api {
   double (*batch_crba)(fdpin_model* m, int convention, int K, int passes, const double* Q);
   double (*batch_forward_kinematics)(fdpin_model* m, int K, int passes, const double* Q);
   double (*batch_joint_jacobians)(fdpin_model* m, int K, int passes, const double* Q);
+
+  /* Rigid contacts (version 2): 6-D contacts (RigidConstraintModel CONTACT_6D, LOCAL) welding the
+   * named frames, for constraintDynamics with its exact solve (ProximalSettings mu = 0). Return 0
+   * on success, -1 on error (message to err). */
+  int (*set_flat_contacts)(fdpin_model* m, int n, const char* const* frames, char* err, int errlen);
+  /** ddq (nv) and the contact forces lambda (6 n) of constraintDynamics. */
+  int (*constraint_dynamics)(fdpin_model* m, const double* q, const double* v, const double* tau, double* ddq,
+                             double* lambda);
+  double (*batch_constraint_dynamics)(fdpin_model* m, int K, int passes, const double* Q, const double* V,
+                                      const double* TAU);
 } fdpin_api;
 
 /** The function table; the only exported symbol of the library. */

@@ -748,6 +748,89 @@ int main(int argc, char** argv) {
   if (any_disagreement) std::printf("\nWARNING: flexdyn and Pinocchio disagree somewhere (see above)\n");
 
 
+  // --- rigid contact: constrained forward dynamics of Talos standing on both soles (12 rows) ---
+  struct ContactTiming {
+    std::string model;
+    int nv = 0, rows = 0;
+    Timing t;
+    double err = NAN;
+  };
+  std::vector<ContactTiming> ctimes;
+  if (opt.algos.empty() || std::find(opt.algos.begin(), opt.algos.end(), "contact") != opt.algos.end()) {
+    for (const ModelSpec& spec : model_specs(opt)) {
+      if (spec.name != "talos") continue;
+      flexdyn::Model model;
+      try {
+        model = flexdyn::load_urdf(spec.source, spec.floating);
+      } catch (const std::exception& e) {
+        std::printf("contact: %s not loaded: %s\n", spec.name.c_str(), e.what());
+        continue;
+      }
+      flexdyn::ContactModel cm(model);
+      const char* soles[] = {"left_sole_link", "right_sole_link"};
+      for (const char* f : soles) {
+        flexdyn::Contact c;
+        c.name = f;
+        c.frame = f;
+        c.type = flexdyn::ContactType::Flat;
+        cm.add_contact(c);
+      }
+      flexdyn::ContactData cdata(cm);
+      const std::vector<flexdyn::ContactMode> modes(2, flexdyn::ContactMode::Stick);
+      const States st = make_states(model, K, seed);
+      std::vector<Eigen::VectorXd> qs, vs, ts;
+      for (int k = 0; k < K; ++k) {
+        qs.emplace_back(CMap(st.q(k), model.nq));
+        vs.emplace_back(CMap(st.v(k), model.nv));
+        ts.emplace_back(CMap(st.tau(k), model.nv));
+      }
+      auto fd = [&](int passes) {
+        double sum = 0;
+        for (int p = 0; p < passes; ++p)
+          for (int k = 0; k < K; ++k) sum += flexdyn::contact_forward_dynamics(cm, cdata, qs[k], vs[k], ts[k], modes)[0];
+        return sum;
+      };
+      ContactTiming row{spec.name, model.nv, cm.rows(modes), Timing(), NAN};
+#ifdef FLEXDYN_HAVE_PINOCCHIO_REFERENCE
+      fdpin_model* ph = nullptr;
+      if (api) {
+        char msg[1024] = "";
+        ph = api->load_urdf_file(spec.source.c_str(), spec.floating, msg, sizeof msg);
+        if (ph && api->set_flat_contacts(ph, 2, soles, msg, sizeof msg) != 0) {
+          std::printf("contact: Pinocchio's contacts failed: %s\n", msg);
+          api->destroy(ph);
+          ph = nullptr;
+        }
+      }
+      if (ph) {
+        std::vector<double> ddq(static_cast<std::size_t>(model.nv)), lam(12);
+        double e = 0;
+        for (int k = 0; k < std::min(ncheck, K); ++k) {
+          api->constraint_dynamics(ph, st.q(k), st.v(k), st.tau(k), ddq.data(), lam.data());
+          const Eigen::VectorXd a = flexdyn::contact_forward_dynamics(cm, cdata, qs[k], vs[k], ts[k], modes);
+          e = std::max(e, rel_err(a.data(), ddq.data(), ddq.size()));
+          e = std::max(e, rel_err(cdata.lambda.data(), lam.data(), lam.size()));
+        }
+        row.err = e;
+        auto pin = [&](int passes) { return api->batch_constraint_dynamics(ph, K, passes, st.Q.data(), st.V.data(), st.TAU.data()); };
+        row.t = time_pair(fd, &pin, K, reps, target_batch_ns);
+        api->destroy(ph);
+      } else {
+        row.t = time_pair(fd, static_cast<decltype(fd)*>(nullptr), K, reps, target_batch_ns);
+      }
+#else
+      row.t = time_pair(fd, static_cast<decltype(fd)*>(nullptr), K, reps, target_batch_ns);
+#endif
+      ctimes.push_back(row);
+    }
+    std::printf("\nrigid contact: constrained forward dynamics (flexdyn contact_forward_dynamics, Pinocchio\n"
+                "constraintDynamics with its exact solve), both soles welded: median ns per call\n");
+    std::printf("%-9s %4s %5s %10s %10s %7s %10s\n", "model", "nv", "rows", "flexdyn", "pinocchio", "ratio", "max err");
+    for (const auto& r : ctimes)
+      std::printf("%-9s %4d %5d %10s %10s %7.2f %10.1e\n", r.model.c_str(), r.nv, r.rows, fmt_ns(r.t.fd_ns).c_str(),
+                  fmt_ns(r.t.pin_ns).c_str(), r.t.fd_ns / r.t.pin_ns, r.err);
+  }
+
   // --- compliant arms: the O(n) compliant algorithms versus ABA on the six-extra-joint model ---
   std::vector<CompliantRow> crow;
   if (opt.algos.empty() || std::find(opt.algos.begin(), opt.algos.end(), "compliant") != opt.algos.end()) {
@@ -886,6 +969,12 @@ int main(int argc, char** argv) {
         << ", \"pinocchio_ns\": " << json_num(r.t.pin_ns) << ", \"ratio\": " << json_num(r.t.fd_ns / r.t.pin_ns)
         << ", \"max_rel_err\": " << json_num(r.err) << "}" << (i + 1 < results.size() ? "," : "") << "\n";
     }
+    f << "  ],\n  \"contact\": [\n";
+    for (std::size_t i = 0; i < ctimes.size(); ++i)
+      f << "    {\"model\": " << json_str(ctimes[i].model) << ", \"nv\": " << ctimes[i].nv << ", \"rows\": "
+        << ctimes[i].rows << ", \"flexdyn_ns\": " << json_num(ctimes[i].t.fd_ns) << ", \"pinocchio_ns\": "
+        << json_num(ctimes[i].t.pin_ns) << ", \"ratio\": " << json_num(ctimes[i].t.fd_ns / ctimes[i].t.pin_ns)
+        << ", \"max_rel_err\": " << json_num(ctimes[i].err) << "}" << (i + 1 < ctimes.size() ? "," : "") << "\n";
     f << "  ],\n  \"compliant\": [\n";
     for (std::size_t i = 0; i < crow.size(); ++i)
       f << "    {\"model\": " << json_str(crow[i].model) << ", \"name\": " << json_str(crow[i].what)

@@ -217,6 +217,28 @@ def mujoco_headline(wp):
     return out + "."
 
 
+def contact_table(res):
+    """The constrained forward dynamics of Talos with both soles welded (two 6-D contacts, 12 rows):
+    flexdyn's contact_forward_dynamics against Pinocchio's constraintDynamics (exact solve)."""
+    rows = res.get("contact") or []
+    if not rows:
+        return "(no contact rows: the timing bench ran without Talos)"
+    lines = ["Median ns per call over the same random states as above (the soles need not be on the ground: the "
+             "constraint holds the accelerations), both in the same process; ratio = flexdyn / Pinocchio (target "
+             "≤ 2). flexdyn: one RNEA pass (the bias forces and, with the world placements, the rows' drift), CRBA, "
+             "the tree-sparse L^T D L factorization of M (RBDA §6.5), Cholesky of the 12 x 12 Delassus matrix; "
+             "Pinocchio: its sparse Cholesky of the whole KKT system (ProximalSettings μ = 0).", "",
+             "| model | nv | rows | flexdyn | Pinocchio | ratio | max rel. difference (a, λ) |", "|---|---|---|---|---|---|---|"]
+    for r in rows:
+        ratio = r.get("ratio")
+        lines.append(f"| {r['model']} | {r['nv']} | {r['rows']} | {r['flexdyn_ns'] / 1e3:.1f} µs | "
+                     f"{(r.get('pinocchio_ns') or float('nan')) / 1e3:.1f} µs | "
+                     f"{ratio:.2f}{' (above the target)' if ratio and ratio > 2 else ''} | "
+                     f"{r['max_rel_err']:.1e} |" if ratio else
+                     f"| {r['model']} | {r['nv']} | {r['rows']} | {r['flexdyn_ns'] / 1e3:.1f} µs | not built | - | - |")
+    return "\n".join(lines)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--build", default="build")
@@ -276,6 +298,10 @@ Worst ratio: {worst:.2f}. Regenerate with `make bench`.
 Where flexdyn loses: CRBA ({crba_range}). flexdyn's `crba` returns
 the whole symmetric mass matrix, Pinocchio's only its upper triangle (the lower one is left
 unwritten, and the bench does not symmetrize it), so part of the gap is the lower triangle.
+
+### Rigid contact: constrained forward dynamics of Talos on both soles (`bench/timing`)
+
+{contact_table(res)}
 
 ### Compliant arms: the O(n) compliant algorithms versus the six-extra-joint model (`bench/timing`)
 

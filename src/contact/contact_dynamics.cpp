@@ -1,11 +1,17 @@
-// Rigid contact dynamics and the impact map (contact/contact_dynamics.hpp).
+// Rigid contact dynamics and the impact map (contact/contact_dynamics.hpp). One RNEA pass gives the
+// bias forces h and, with the world placements, the contact rows' drift; CRBA gives M, factored
+// without fill-in along the tree (numerics/tree_ltdl.hpp); the Delassus matrix J M^-1 Jf^T is
+// factored by Cholesky when its pivots show full rank, else solved by pseudo-inverse.
 #include "flexdyn/contact/contact_dynamics.hpp"
 
 #include <Eigen/Cholesky>
 
+#include "contact_rows.hpp"
 #include "flexdyn/algorithm/crba.hpp"
+#include "flexdyn/algorithm/kinematics.hpp"
 #include "flexdyn/algorithm/rnea.hpp"
 #include "../numerics/psd_solve.hpp"
+#include "../numerics/tree_ltdl.hpp"
 
 namespace flexdyn {
 
@@ -18,14 +24,44 @@ void check_sized(const Eigen::VectorXd& x, int n, const char* what, const char* 
   if (!x.allFinite()) throw ArgumentError(std::string(fn) + ": " + what + " has non-finite entries");
 }
 
-bool symmetric_rows(const ContactData& cd) { return cd.J == cd.Jf; }
+/// After RNEA's forward pass (liMi, v, a_gf with gravity): oMi, and a = a_gf minus the uniform
+/// gravity field seen in each joint frame (the accelerations at zero joint acceleration).
+void placements_and_drift(const Model& model, Data& d) {
+  const Eigen::Vector3d g = model.gravity.head<3>();
+  d.oMi[0] = SE3();
+  for (int i = 1; i < model.njoints; ++i) {
+    const auto is = static_cast<std::size_t>(i);
+    d.oMi[is] = d.oMi[static_cast<std::size_t>(model.parents[is])] * d.liMi[is];
+    d.a[is] = d.a_gf[is];
+    d.a[is].head<3>() += d.oMi[is].R.transpose() * g;
+  }
+}
 
-/// Delassus solve J M^-1 Jf^T lambda = rhs (M^-1 Jf^T returned in MinvJft).
-int delassus_solve(const ContactData& cd, const Eigen::LLT<Eigen::MatrixXd>& llt, const Eigen::VectorXd& rhs,
-                   double tol, Eigen::MatrixXd& MinvJft, Eigen::VectorXd& lambda) {
-  MinvJft = llt.solve(cd.Jf.transpose());
-  const Eigen::MatrixXd G = cd.J * MinvJft;
-  return symmetric_rows(cd) ? detail::psd_pinv_solve(G, rhs, tol, lambda) : detail::pinv_solve(G, rhs, tol, lambda);
+/// M = crba(q) factored along the tree into cd.LD; ModelError when M is not positive definite.
+void factor_inertia(const ContactModel& m, ContactData& cd, const Eigen::VectorXd& q, const char* fn) {
+  cd.M = crba(m.robot, cd.robot, q);
+  cd.LD = cd.M;
+  if (!detail::tree_ltdl(cd.LD, m.dof_parent))
+    throw ModelError(std::string(fn) + ": the joint-space inertia of '" + m.robot.name +
+                     "' is not positive definite at this configuration (a massless chain end?)");
+}
+
+/// J M^-1 Jf^T lambda = rhs; returns the rank (cd.MinvJft = M^-1 Jf^T).
+int delassus_solve(const ContactModel& m, ContactData& cd, double tol) {
+  cd.MinvJft = cd.Jf.transpose();
+  detail::tree_ltdl_solve(cd.LD, m.dof_parent, cd.MinvJft);
+  cd.G.noalias() = cd.J * cd.MinvJft;
+  if (cd.J != cd.Jf) return detail::pinv_solve(cd.G, cd.rhs, tol, cd.lambda);
+  // full rank: Cholesky, accepted when its smallest pivot clears the threshold
+  const Eigen::LLT<Eigen::MatrixXd> llt(cd.G);
+  if (llt.info() == Eigen::Success) {
+    const Eigen::VectorXd piv = llt.matrixLLT().diagonal().cwiseAbs2();
+    if (piv.minCoeff() > tol * cd.G.diagonal().maxCoeff()) {
+      cd.lambda = llt.solve(cd.rhs);
+      return static_cast<int>(cd.G.rows());
+    }
+  }
+  return detail::psd_pinv_solve(cd.G, cd.rhs, tol, cd.lambda);
 }
 
 /// Per contact: its normal and tangential force (or impulse) from the rows' lambda.
@@ -60,31 +96,30 @@ const Eigen::VectorXd& contact_forward_dynamics(const ContactModel& m, ContactDa
                                                 const Eigen::VectorXd& v, const Eigen::VectorXd& tau,
                                                 const std::vector<ContactMode>& modes, const ContactOptions& opt) {
   const char* fn = "contact_forward_dynamics";
+  detail::check_contact_state(m, cd, q, &v, fn);
   check_sized(tau, m.nv(), "tau", fn);
-  contact_rows(m, cd, q, v, modes);  // checks q, v and the modes
-  cd.M = crba(m.robot, cd.robot, q);
-  const Eigen::VectorXd h = nonlinear_effects(m.robot, cd.robot, q, v);
-  const Eigen::LLT<Eigen::MatrixXd> llt(cd.M);
-  const Eigen::VectorXd a0 = llt.solve(tau - h);
+  m.check_modes(modes, fn);
+  cd.a0 = tau - nonlinear_effects(m.robot, cd.robot, q, v);  // RNEA: liMi, v, a_gf
+  placements_and_drift(m.robot, cd.robot);
+  detail::fill_contact_rows(m, cd, modes);
+  factor_inertia(m, cd, q, fn);
+  detail::tree_ltdl_solve(cd.LD, m.dof_parent, cd.a0);  // the unconstrained accelerations
   cd.rank = 0;
   cd.lambda.setZero(cd.J.rows());
-  if (cd.J.rows() == 0) {
-    cd.ddq = a0;
-    split_forces(m, cd, modes);
-    return cd.ddq;
+  cd.ddq = cd.a0;
+  if (cd.J.rows() > 0) {
+    cd.rhs.noalias() = -cd.drift - cd.J * cd.a0;  // J (a0 + M^-1 Jf^T lambda) = -J_dot v
+    if (opt.baumgarte_alpha != 0) cd.rhs -= 2 * opt.baumgarte_alpha * (cd.J * v);
+    if (opt.baumgarte_beta != 0)
+      for (int k = 0; k < m.ncontacts(); ++k) {
+        const auto ks = static_cast<std::size_t>(k);
+        const int r = cd.first_row[ks];
+        if (r < 0 || m.contacts[ks].type == ContactType::Flat) continue;
+        cd.rhs[modes[ks] == ContactMode::Stick ? r + 2 : r] -= opt.baumgarte_beta * opt.baumgarte_beta * cd.gap[k];
+      }
+    cd.rank = delassus_solve(m, cd, opt.rank_tolerance);
+    cd.ddq.noalias() += cd.MinvJft * cd.lambda;
   }
-  Eigen::VectorXd rhs = -cd.drift - cd.J * a0;  // J (a0 + M^-1 Jf^T lambda) = -J_dot v
-  if (opt.baumgarte_alpha != 0) rhs -= 2 * opt.baumgarte_alpha * (cd.J * v);
-  if (opt.baumgarte_beta != 0)
-    for (int k = 0; k < m.ncontacts(); ++k) {
-      const auto ks = static_cast<std::size_t>(k);
-      const int r = cd.first_row[ks];
-      if (r < 0 || m.contacts[ks].type == ContactType::Flat) continue;
-      rhs[modes[ks] == ContactMode::Stick ? r + 2 : r] -= opt.baumgarte_beta * opt.baumgarte_beta * cd.gap[k];
-    }
-  Eigen::MatrixXd MinvJft;
-  cd.rank = delassus_solve(cd, llt, rhs, opt.rank_tolerance, MinvJft, cd.lambda);
-  cd.ddq = a0 + MinvJft * cd.lambda;
   split_forces(m, cd, modes);
   return cd.ddq;
 }
@@ -92,25 +127,27 @@ const Eigen::VectorXd& contact_forward_dynamics(const ContactModel& m, ContactDa
 const Eigen::VectorXd& contact_impulse(const ContactModel& m, ContactData& cd, const Eigen::VectorXd& q,
                                        const Eigen::VectorXd& v_before, const std::vector<ContactMode>& modes,
                                        const ContactOptions& opt) {
-  contact_rows(m, cd, q, v_before, modes);  // checks q, v and the modes
-  cd.M = crba(m.robot, cd.robot, q);
-  const Eigen::LLT<Eigen::MatrixXd> llt(cd.M);
+  const char* fn = "contact_impulse";
+  detail::check_contact_state(m, cd, q, &v_before, fn);
+  m.check_modes(modes, fn);
+  forward_kinematics(m.robot, cd.robot, q, v_before);  // placements and velocities (no drift needed)
+  detail::fill_contact_rows(m, cd, modes);
   cd.rank = 0;
   cd.lambda.setZero(cd.J.rows());
   cd.v_after = v_before;
   if (cd.J.rows() > 0) {
+    factor_inertia(m, cd, q, fn);
     // J v+ = -E J v-: the rows' velocity change is -(1 + E) J v-
-    Eigen::VectorXd rhs = -(cd.J * v_before);
+    cd.rhs.noalias() = -(cd.J * v_before);
     for (int k = 0; k < m.ncontacts(); ++k) {
       const auto ks = static_cast<std::size_t>(k);
       const int r = cd.first_row[ks];
       if (r < 0 || m.contacts[ks].type == ContactType::Flat) continue;
       const int nr = modes[ks] == ContactMode::Stick ? r + 2 : r;
-      rhs[nr] *= 1 + (opt.plastic ? 0.0 : m.contacts[ks].restitution);
+      cd.rhs[nr] *= 1 + (opt.plastic ? 0.0 : m.contacts[ks].restitution);
     }
-    Eigen::MatrixXd MinvJft;
-    cd.rank = delassus_solve(cd, llt, rhs, opt.rank_tolerance, MinvJft, cd.lambda);
-    cd.v_after += MinvJft * cd.lambda;
+    cd.rank = delassus_solve(m, cd, opt.rank_tolerance);
+    cd.v_after.noalias() += cd.MinvJft * cd.lambda;
   }
   split_forces(m, cd, modes);
   return cd.v_after;

@@ -1,7 +1,7 @@
 // Contact gaps, velocities and constraint rows (contact/contact_kinematics.hpp).
 #include "flexdyn/contact/contact_kinematics.hpp"
 
-#include "flexdyn/algorithm/jacobian.hpp"
+#include "contact_rows.hpp"
 #include "flexdyn/algorithm/kinematics.hpp"
 
 namespace flexdyn {
@@ -13,10 +13,10 @@ ContactData::ContactData(const ContactModel& m)
       ddq(Eigen::VectorXd::Zero(m.nv())), v_after(Eigen::VectorXd::Zero(m.nv())),
       normal_force(Eigen::VectorXd::Zero(m.ncontacts())), tangential_force(Eigen::MatrixXd::Zero(m.ncontacts(), 2)) {}
 
-namespace {
+namespace detail {
 
-void check_state(const ContactModel& m, const ContactData& cd, const Eigen::VectorXd& q, const Eigen::VectorXd* v,
-                 const char* fn) {
+void check_contact_state(const ContactModel& m, const ContactData& cd, const Eigen::VectorXd& q,
+                         const Eigen::VectorXd* v, const char* fn) {
   if (!cd.fits(m)) throw ArgumentError(std::string(fn) + ": the ContactData was made for another model");
   if (q.size() != m.nq()) throw ArgumentError(std::string(fn) + ": q has size " + std::to_string(q.size()) +
                                               ", expected " + std::to_string(m.nq()));
@@ -24,6 +24,19 @@ void check_state(const ContactModel& m, const ContactData& cd, const Eigen::Vect
   if (v && v->size() != m.nv()) throw ArgumentError(std::string(fn) + ": v has size " + std::to_string(v->size()) +
                                                     ", expected " + std::to_string(m.nv()));
   if (v && !v->allFinite()) throw ArgumentError(std::string(fn) + ": v has non-finite entries");
+}
+
+}  // namespace detail
+
+namespace {
+
+using detail::check_contact_state;
+
+/// Column a of joint i's motion subspace as a world spatial motion (at the world origin).
+Vector6<double> world_column(const Model& model, const Data& d, int i, int a) {
+  const auto& jm = model.joints[static_cast<std::size_t>(i)];
+  return d.oMi[static_cast<std::size_t>(i)].act_motion(jm.type == JointType::FreeFlyer ? Vector6<double>(Vector6<double>::Unit(a))
+                                                                                     : jm.S_col);
 }
 
 SE3 contact_placement(const ContactModel& m, const ContactData& cd, int k) {
@@ -45,7 +58,7 @@ void fill_gaps(const ContactModel& m, ContactData& cd, bool with_velocity) {
 }  // namespace
 
 const Eigen::VectorXd& contact_gaps(const ContactModel& m, ContactData& cd, const Eigen::VectorXd& q) {
-  check_state(m, cd, q, nullptr, "contact_gaps");
+  check_contact_state(m, cd, q, nullptr, "contact_gaps");
   forward_kinematics(m.robot, cd.robot, q);
   fill_gaps(m, cd, false);
   return cd.gap;
@@ -53,7 +66,7 @@ const Eigen::VectorXd& contact_gaps(const ContactModel& m, ContactData& cd, cons
 
 const Eigen::VectorXd& contact_gaps(const ContactModel& m, ContactData& cd, const Eigen::VectorXd& q,
                                     const Eigen::VectorXd& v) {
-  check_state(m, cd, q, &v, "contact_gaps");
+  check_contact_state(m, cd, q, &v, "contact_gaps");
   forward_kinematics(m.robot, cd.robot, q, v);
   fill_gaps(m, cd, true);
   return cd.gap;
@@ -61,11 +74,16 @@ const Eigen::VectorXd& contact_gaps(const ContactModel& m, ContactData& cd, cons
 
 void contact_rows(const ContactModel& m, ContactData& cd, const Eigen::VectorXd& q, const Eigen::VectorXd& v,
                   const std::vector<ContactMode>& modes) {
-  check_state(m, cd, q, &v, "contact_rows");
+  check_contact_state(m, cd, q, &v, "contact_rows");
   m.check_modes(modes, "contact_rows");
+  forward_kinematics(m.robot, cd.robot, q, v, cd.robot.zero_nv);  // placements, v and the drift a (ddq = 0)
+  detail::fill_contact_rows(m, cd, modes);
+}
+
+namespace detail {
+
+void fill_contact_rows(const ContactModel& m, ContactData& cd, const std::vector<ContactMode>& modes) {
   const int nr = m.rows(modes), nv = m.nv();
-  compute_joint_jacobians(m.robot, cd.robot, q);
-  forward_kinematics(m.robot, cd.robot, q, v, cd.robot.zero_nv);  // v and the drift a (ddq = 0)
   fill_gaps(m, cd, true);
   cd.J.setZero(nr, nv);
   cd.Jf.setZero(nr, nv);
@@ -84,10 +102,8 @@ void contact_rows(const ContactModel& m, ContactData& cd, const Eigen::VectorXd&
     const Vector6<double> vc = jMc.act_inv_motion(cd.robot.v[j]), ac = jMc.act_inv_motion(cd.robot.a[j]);
     if (c.type == ContactType::Flat) {
       for (int i = j; i > 0; i = m.robot.parents[i])
-        for (int a = 0; a < m.robot.joints[i].nv(); ++a) {
-          const int col = m.robot.joints[i].idx_v + a;
-          cd.J.block<6, 1>(row, col) = oMc.act_inv_motion(cd.robot.J.col(col));
-        }
+        for (int a = 0; a < m.robot.joints[i].nv(); ++a)
+          cd.J.block<6, 1>(row, m.robot.joints[i].idx_v + a) = oMc.act_inv_motion(world_column(m.robot, cd.robot, i, a));
       cd.Jf.middleRows(row, 6) = cd.J.middleRows(row, 6);
       cd.drift.segment<6>(row) = ac;  // d/dt of the body twist
       row += 6;
@@ -97,9 +113,8 @@ void contact_rows(const ContactModel& m, ContactData& cd, const Eigen::VectorXd&
     Eigen::Matrix<double, 3, Eigen::Dynamic> Jp = Eigen::Matrix<double, 3, Eigen::Dynamic>::Zero(3, nv);
     for (int i = j; i > 0; i = m.robot.parents[i])
       for (int a = 0; a < m.robot.joints[i].nv(); ++a) {
-        const int col = m.robot.joints[i].idx_v + a;
-        const Vector6<double> Jw = cd.robot.J.col(col);
-        Jp.col(col) = B.transpose() * (Jw.head<3>() + Jw.tail<3>().cross(oMc.p));
+        const Vector6<double> Jw = world_column(m.robot, cd.robot, i, a);
+        Jp.col(m.robot.joints[i].idx_v + a) = B.transpose() * (Jw.head<3>() + Jw.tail<3>().cross(oMc.p));
       }
     const Eigen::Vector3d acc = B.transpose() * (oMc.R * (ac.head<3>() + vc.tail<3>().cross(vc.head<3>())));
     if (mode == ContactMode::Stick) {
@@ -118,4 +133,5 @@ void contact_rows(const ContactModel& m, ContactData& cd, const Eigen::VectorXd&
   }
 }
 
+}  // namespace detail
 }  // namespace flexdyn

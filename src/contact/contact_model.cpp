@@ -4,9 +4,11 @@
 #include <cmath>
 #include <sstream>
 
+#include "../numerics/tree_ltdl.hpp"
+
 namespace flexdyn {
 
-ContactModel::ContactModel(const Model& r) : robot(r) {}
+ContactModel::ContactModel(const Model& r) : robot(r), dof_parent(detail::dof_parents(r)) {}
 
 namespace {
 

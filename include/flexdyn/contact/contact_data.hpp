@@ -30,6 +30,9 @@ struct ContactData {
   Eigen::VectorXd normal_force;
   Eigen::MatrixXd tangential_force;
   Eigen::MatrixXd M;                ///< the joint-space inertia of the last solve
+  // scratch of the solves: M's tree-sparse L^T D L factors, M^-1 Jf^T, the Delassus matrix
+  Eigen::MatrixXd LD, MinvJft, G;
+  Eigen::VectorXd a0, rhs;
 
   explicit ContactData(const ContactModel& m);
   bool fits(const ContactModel& m) const {

@@ -19,6 +19,9 @@ class ContactModel {
   AlignedVector<SE3> joint_placement;
   std::vector<int> joint;      ///< per contact: the joint that carries it
   std::vector<Eigen::Matrix3d> basis;  ///< per contact: [t1 t2 n] (contact_basis)
+  /// Per dof of v: the dof before it on its path to the root (-1: none), for the tree-sparse
+  /// factorization of the joint-space inertia (RBDA §6.5).
+  std::vector<int> dof_parent;
 
   explicit ContactModel(const Model& robot);
 
