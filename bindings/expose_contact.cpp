@@ -68,7 +68,8 @@ void expose_contact(py::module_& m) {
       .def(py::init<const Model&>(), py::arg("robot"))
       .def("add_contact",
            [](ContactModel& cm, const std::string& name, const py::object& frame, const std::string& type,
-              const Array& point, const Array& normal, double offset, double friction, double restitution) {
+              const Array& point, const Array& normal, double offset, double friction, double restitution,
+              double stiffness, double dissipation, double stiction_speed) {
              const std::string fn = "add_contact('" + name + "')";
              Contact c;
              c.name = name;
@@ -88,14 +89,20 @@ void expose_contact(py::module_& m) {
              c.offset = offset;
              c.friction = friction;
              c.restitution = restitution;
+             c.stiffness = stiffness;
+             c.dissipation = dissipation;
+             c.stiction_speed = stiction_speed;
              return cm.add_contact(c);
            },
            py::arg("name"), py::arg("frame"), py::arg("type") = "point", py::arg("point") = std::vector<double>{0, 0, 0},
            py::arg("normal") = std::vector<double>{0, 0, 1}, py::arg("offset") = 0.0, py::arg("friction") = 1.0,
-           py::arg("restitution") = 0.0,
+           py::arg("restitution") = 0.0, py::arg("stiffness") = 1e6, py::arg("dissipation") = 0.5,
+           py::arg("stiction_speed") = 1e-3,
            "Adds a contact of `frame` (a frame name or index; `point` in its axes) against the world plane "
            "normal . x = offset, with Coulomb friction `friction` (mu >= 0) and normal restitution in [0, 1]; "
            "type 'point' (3 rows: t1, t2, n) or 'flat' (6 rows: the contact frame welded, its LOCAL twist). "
+           "For compliant contact (simulate(..., contact_model='compliant')): stiffness k (f_n = k d^1.5 (1 + 1.5 "
+           "dissipation d_dot), N/m^1.5), dissipation (Hunt-Crossley alpha, s/m) and stiction_speed (m/s). "
            "Returns the contact's index.")
       .def("contact_id", &ContactModel::contact_id, py::arg("name"), "index of the contact named `name`")
       .def_property_readonly("robot", [](const ContactModel& cm) { return cm.robot; }, "a copy of the robot model")
@@ -120,6 +127,9 @@ void expose_contact(py::module_& m) {
             d["offset"] = x.offset;
             d["friction"] = x.friction;
             d["restitution"] = x.restitution;
+            d["stiffness"] = x.stiffness;
+            d["dissipation"] = x.dissipation;
+            d["stiction_speed"] = x.stiction_speed;
             d["basis"] = to_array(cm.basis[static_cast<std::size_t>(k)]);
             return d;
           }, py::arg("contact"), "a contact's description (name or index) as a dict, with its plane basis [t1 t2 n]")
@@ -190,6 +200,17 @@ void expose_contact(py::module_& m) {
         "M a + h = tau + Jf^T lambda with J a = -J_dot v on the rows of `modes` (a list, one per contact, or a "
         "dict {contact: mode}). Returns a; data.lambda_, data.normal_force, data.tangential_force, data.rank. "
         "Does not check the friction cone or the forces' sign.");
+  m.def("compliant_contact_dynamics",
+        [](const ContactModel& cm, ContactData& d, const Array& q_, const Array& v_, const Array& tau_) {
+          const std::string fn = "compliant_contact_dynamics";
+          check_contact_data(cm, d, fn);
+          return to_array(compliant_contact_dynamics(cm, d, sized_vector(q_.obj, "q", cm.nq(), fn),
+                                                     sized_vector(v_.obj, "v", cm.nv(), fn),
+                                                     sized_vector(tau_.obj, "tau", cm.nv(), fn)));
+        },
+        py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v"), py::arg("tau"),
+        "The accelerations under compliant contact (Hunt-Crossley normal force, regularised Coulomb friction at "
+        "every point contact): aba with the contacts' forces; data.normal_force, data.tangential_force.");
   m.def("contact_impulse",
         [](const ContactModel& cm, ContactData& d, const Array& q_, const Array& v_, const py::object& modes,
            double rtol) {

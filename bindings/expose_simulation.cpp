@@ -126,6 +126,16 @@ void expose_simulation(py::module_& m) {
                     [](SimulationOptions& o, double b) { o.loop.baumgarte_beta = b; })
       .def_property("loop_tolerance", [](const SimulationOptions& o) { return o.loop.tolerance; },
                     [](SimulationOptions& o, double t) { o.loop.tolerance = t; }, "rigid loops: on max |phi| (m, rad)")
+      .def_property("contact_model",
+                    [](const SimulationOptions& o) {
+                      return std::string(o.contact_model == SimulationOptions::ContactFormulation::Rigid ? "rigid" : "compliant");
+                    },
+                    [](SimulationOptions& o, const std::string& s) {
+                      if (s == "rigid") o.contact_model = SimulationOptions::ContactFormulation::Rigid;
+                      else if (s == "compliant") o.contact_model = SimulationOptions::ContactFormulation::Compliant;
+                      else throw ArgumentError("contact_model must be 'rigid' or 'compliant', got '" + s + "'");
+                    },
+                    "contacts: 'rigid' (event-driven, impacts) or 'compliant' (Hunt-Crossley springs, regularised friction)")
       .def_readwrite("contact_rest_speed", &SimulationOptions::contact_rest_speed,
                      "contacts: m/s, slower landings are plastic (ends a bouncing contact's Zeno sequence)")
       .def_readwrite("contact_gap_tolerance", &SimulationOptions::contact_gap_tolerance,

@@ -54,6 +54,7 @@
 #include "flexdyn/contact/contact_kinematics.hpp"
 #include "flexdyn/contact/contact_dynamics.hpp"
 #include "flexdyn/contact/contact_modes.hpp"
+#include "flexdyn/contact/compliant_contact.hpp"
 // simulation
 #include "flexdyn/simulation/options.hpp"
 #include "flexdyn/simulation/result.hpp"

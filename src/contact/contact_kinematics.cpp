@@ -11,7 +11,8 @@ ContactData::ContactData(const ContactModel& m)
       first_row(static_cast<std::size_t>(m.ncontacts()), -1),
       slip_direction(static_cast<std::size_t>(m.ncontacts()), Eigen::Vector2d(1, 0)),
       ddq(Eigen::VectorXd::Zero(m.nv())), v_after(Eigen::VectorXd::Zero(m.nv())),
-      normal_force(Eigen::VectorXd::Zero(m.ncontacts())), tangential_force(Eigen::MatrixXd::Zero(m.ncontacts(), 2)) {}
+      normal_force(Eigen::VectorXd::Zero(m.ncontacts())), tangential_force(Eigen::MatrixXd::Zero(m.ncontacts(), 2)),
+      fext(static_cast<std::size_t>(m.robot.njoints), Vector6<double>::Zero()) {}
 
 namespace detail {
 

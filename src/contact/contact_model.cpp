@@ -44,6 +44,12 @@ int ContactModel::add_contact(const Contact& c_in) {
     throw ArgumentError(what + ": the friction coefficient mu must be finite and >= 0, got " + number(c.friction));
   if (!(c.restitution >= 0 && c.restitution <= 1))
     throw ArgumentError(what + ": the restitution coefficient must be in [0, 1], got " + number(c.restitution));
+  if (!(c.stiffness > 0) || !std::isfinite(c.stiffness))
+    throw ArgumentError(what + ": the contact stiffness must be positive and finite, got " + number(c.stiffness));
+  if (!(c.dissipation >= 0) || !std::isfinite(c.dissipation))
+    throw ArgumentError(what + ": the Hunt-Crossley dissipation must be finite and >= 0, got " + number(c.dissipation));
+  if (!(c.stiction_speed > 0) || !std::isfinite(c.stiction_speed))
+    throw ArgumentError(what + ": the stiction speed must be positive and finite, got " + number(c.stiction_speed));
   const FrameTpl<double>& fr = robot.frames[static_cast<std::size_t>(f)];
   contacts.push_back(c);
   frame_ids.push_back(f);

@@ -16,6 +16,7 @@
 #include <Eigen/QR>
 
 #include "flexdyn/algorithm/crba.hpp"
+#include "flexdyn/contact/compliant_contact.hpp"
 #include "flexdyn/contact/contact_modes.hpp"
 #include "flexdyn/model/configuration.hpp"
 #include "flexdyn/simulation/simulate.hpp"
@@ -406,6 +407,99 @@ class ContactRun {
   Eigen::MatrixXi mode_rows_;
 };
 
+/// Compliant contact: a smooth ODE y = (q, v), y' = (configuration_rate, compliant_contact_dynamics).
+class CompliantContactOde : public ModelOde {
+ public:
+  CompliantContactOde(const ContactModel& m, Controller* c) : m_(m), cd_(m), ctrl_(c), nq_(m.nq()), nv_(m.nv()) {}
+  int size() const override { return nq_ + nv_; }
+  int nq() const override { return nq_; }
+  int nv() const override { return nv_; }
+  int nu() const override { return nv_; }
+  int lower_bandwidth() const override { return size() - 1; }
+  int upper_bandwidth() const override { return size() - 1; }
+  bool has_projection() const override { return true; }
+  bool projection_optional() const override { return true; }
+  void project(double, Eigen::VectorXd& y) override { normalize(m_.robot, y.head(nq_)); }
+  void inputs(double t, const Eigen::VectorXd& y) override {
+    q_ = y.head(nq_);
+    v_ = y.tail(nv_);
+    controller_inputs(ctrl_, t, q_, v_, nv_, u_);
+  }
+  void rhs(double t, const Eigen::VectorXd& y, Eigen::VectorXd& f) override {
+    inputs(t, y);
+    compliant_contact_dynamics(m_, cd_, q_, v_, u_);
+    f.resize(size());
+    f.head(nq_) = configuration_rate<double>(m_.robot, q_, v_);
+    f.tail(nv_) = cd_.ddq;
+    if (!f.allFinite()) throw SimulationError("the compliant contact dynamics are not finite at " + state_summary(t, y));
+  }
+  void band_jacobian(double t, const Eigen::VectorXd& y, const std::function<void(int, int, double)>& put) override {
+    Eigen::VectorXd yp = y, fp, fm;
+    for (int c = 0; c < size(); ++c) {
+      const double h = 1e-7 * (1.0 + std::abs(y[c]));
+      yp[c] = y[c] + h;
+      rhs(t, yp, fp);
+      yp[c] = y[c] - h;
+      rhs(t, yp, fm);
+      yp[c] = y[c];
+      for (int r = 0; r < size(); ++r) {
+        const double v = (fp[r] - fm[r]) / (2 * h);
+        if (v != 0.0) put(r, c, v);
+      }
+    }
+  }
+  const ContactData& data() const { return cd_; }
+
+ private:
+  const ContactModel& m_;
+  ContactData cd_;
+  Controller* ctrl_;
+  int nq_, nv_;
+};
+
+SimulationResult simulate_compliant(const ContactModel& m, const Eigen::VectorXd& q0, const Eigen::VectorXd& v0,
+                                    const Eigen::VectorXd& t_out, Controller* ctrl, const SimulationOptions& options) {
+  for (const Contact& c : m.contacts)
+    if (c.type != ContactType::Point)
+      throw ArgumentError("simulate: contact '" + c.name + "' is flat; compliant contact takes points (model the "
+                          "sole by its corners)");
+  CompliantContactOde ode(m, ctrl);
+  Eigen::VectorXd y0(ode.size());
+  y0 << q0, v0;
+  SimulationOptions opt = options;
+  apply_tolerances(ode, y0, t_out, opt, "simulate");
+  const Eigen::Index K = t_out.size();
+  SimulationResult res;
+  res.t = t_out;
+  res.q.resize(K, m.nq());
+  res.v.resize(K, m.nv());
+  res.u.resize(K, m.nv());
+  res.contact_mode.resize(K, m.ncontacts());
+  res.normal_force.resize(K, m.ncontacts());
+  res.tangential_force.resize(K, 2 * m.ncontacts());
+  Eigen::VectorXd q(m.nq()), v(m.nv()), u(m.nv());
+  auto out = [&](int k, double t, const Eigen::VectorXd& y) {
+    ode.output(t, y, q, v, u);
+    Eigen::VectorXd f;
+    ode.rhs(t, y, f);  // the forces at the output state
+    res.q.row(k) = q.transpose();
+    res.v.row(k) = v.transpose();
+    res.u.row(k) = u.transpose();
+    const ContactData& cd = ode.data();
+    for (int c = 0; c < m.ncontacts(); ++c) {
+      const double vt = cd.velocity.row(c).head<2>().norm();
+      // "stick": within ten stiction speeds, where the regularised friction is still below 0.995 mu f_n
+      res.contact_mode(k, c) = cd.normal_force[c] == 0 ? 0 : (vt <= 10 * m.contacts[static_cast<std::size_t>(c)].stiction_speed ? 1 : 2);
+      res.normal_force(k, c) = cd.normal_force[c];
+      res.tangential_force(k, 2 * c) = cd.tangential_force(c, 0);
+      res.tangential_force(k, 2 * c + 1) = cd.tangential_force(c, 1);
+    }
+  };
+  std::vector<std::pair<double, int>> events;
+  integrate(ode, y0, t_out, opt, out, events, res.stats);
+  return res;
+}
+
 }  // namespace
 }  // namespace detail
 
@@ -428,6 +522,11 @@ SimulationResult simulate(const ContactModel& m, const Eigen::VectorXd& q0, cons
     throw ArgumentError(std::string(fn) + ": contact_gap_tolerance must be finite and >= 0");
   Eigen::VectorXd q = q0;
   normalize(m.robot, q);
+  if (options.contact_model == SimulationOptions::ContactFormulation::Compliant) {
+    SimulationResult res;
+    detail::with_controller_errors([&] { res = detail::simulate_compliant(m, q, v0, t_out, controller, options); });
+    return res;
+  }
   detail::ContactRun run(m, controller, t_out, options);
   SimulationResult res;
   detail::with_controller_errors([&] { res = run.run(q, v0); });

@@ -8,7 +8,8 @@
 //          force is the force on the point, in the same basis. A sliding point has one row, n.
 //   Flat   6 rows: the twist of the contact frame in its own axes [v; w] (Pinocchio's LOCAL
 //          6-D contact); the force is the wrench on the link at the contact frame, in its axes.
-// The contact frame is the model frame `frame` moved by `point` (in that frame's axes).
+// The contact frame is the model frame `frame` moved by `point` (in that frame's axes). The compliant
+// formulation (contact/compliant_contact.hpp) uses points only, with the stiffness parameters below.
 #pragma once
 #include <string>
 
@@ -36,6 +37,11 @@ struct Contact {
   double offset = 0;                                     ///< the plane is n . x = offset, m
   double friction = 1.0;                                 ///< Coulomb mu >= 0
   double restitution = 0;                                ///< normal restitution e in [0, 1] (0: plastic)
+  // compliant contact (contact/compliant_contact.hpp): Hunt-Crossley normal force and regularised
+  // Coulomb friction
+  double stiffness = 1e6;       ///< k in f_n = k d^1.5 (1 + 1.5 alpha d_dot), N/m^1.5
+  double dissipation = 0.5;     ///< Hunt-Crossley alpha, s/m
+  double stiction_speed = 1e-3; ///< v_s in f_t = -mu f_n v_t / sqrt(|v_t|^2 + v_s^2), m/s
 
   int rows(ContactMode m) const {
     if (m == ContactMode::Open) return 0;

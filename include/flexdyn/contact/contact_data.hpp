@@ -33,6 +33,7 @@ struct ContactData {
   // scratch of the solves: M's tree-sparse L^T D L factors, M^-1 Jf^T, the Delassus matrix
   Eigen::MatrixXd LD, MinvJft, G;
   Eigen::VectorXd a0, rhs;
+  AlignedVector<Vector6<double>> fext;  ///< compliant_contact_forces: per joint, in its frame
 
   explicit ContactData(const ContactModel& m);
   bool fits(const ContactModel& m) const {

@@ -70,6 +70,10 @@ struct SimulationOptions {
   bool project = true;      ///< project q and v onto the constraints after every step (not with IDA)
   LoopOptions loop;         ///< assembly tolerances, and the Baumgarte terms of the constrained dynamics
   // contacts (ContactModel): loop.rank_tolerance and loop.baumgarte_alpha/beta apply to their rows too
+  /// How a ContactModel's contacts act: Rigid (event-driven, contact/contact_modes.hpp) or
+  /// Compliant (Hunt-Crossley springs and regularised friction, contact/compliant_contact.hpp).
+  enum class ContactFormulation { Rigid, Compliant };
+  ContactFormulation contact_model = ContactFormulation::Rigid;
   double contact_rest_speed = 1e-5;     ///< m/s: slower landings are plastic (ContactOptions::rest_speed)
   double contact_gap_tolerance = 1e-9;  ///< m: a point this close to its plane touches it
 };

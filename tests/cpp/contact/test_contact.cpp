@@ -322,3 +322,89 @@ TEST_CASE("contact simulation: bad initial states and unresolvable modes are nam
   }
   CHECK(refused);
 }
+
+TEST_CASE("compliant contact: a box settles on its corners with the rigid forces and the Hertz penetration",
+          "[contact][compliant]") {
+  const double m = 2.0, a = 0.2, b = 0.1, c = 0.05, k = 1e6;
+  ContactModel cm(free_box(m, a, b, c));
+  int n = 0;
+  for (double sx : {-1.0, 1.0})
+    for (double sy : {-1.0, 1.0}) {
+      Contact ct = point_contact("c" + std::to_string(n++), {sx * a, sy * b, -c}, 0.8);
+      ct.stiffness = k;
+      ct.dissipation = 5.0;  // heavily damped: it settles within the second
+      cm.add_contact(ct);
+    }
+  SimulationOptions o;
+  o.method = SimulationOptions::Method::CvodeBdf;
+  o.contact_model = SimulationOptions::ContactFormulation::Compliant;
+  o.rtol = 1e-9;
+  o.atol = 1e-11;
+  const SimulationResult res = simulate(cm, box_q({0, 0, c}), Eigen::VectorXd::Zero(6), times(1.0, 11), nullptr, o);
+  const double d = std::pow(m * kG / 4 / k, 2.0 / 3.0);  // k d^1.5 = m g / 4
+  CHECK(res.q(10, 2) == Approx(c - d).epsilon(1e-6));
+  for (int i = 0; i < 4; ++i) CHECK(res.normal_force(10, i) == Approx(m * kG / 4).epsilon(1e-6));
+  CHECK(res.events.empty());
+  // the rigid formulation's forces are the same (contact_forward_dynamics: m g / 4 on each corner), and
+  // the rigid position is the limit: 100 times the stiffness, 100^(2/3) = 21.5 times less penetration
+  ContactModel stiff(free_box(m, a, b, c));
+  for (const Contact& ct : cm.contacts) {
+    Contact s = ct;
+    s.stiffness = 100 * k;
+    stiff.add_contact(s);
+  }
+  const SimulationResult r2 = simulate(stiff, box_q({0, 0, c}), Eigen::VectorXd::Zero(6), times(1.0, 11), nullptr, o);
+  CHECK((c - r2.q(10, 2)) * std::pow(100.0, 2.0 / 3.0) == Approx(c - res.q(10, 2)).epsilon(1e-5));
+}
+
+TEST_CASE("compliant contact: a sliding block converges to the rigid closed form as the friction's regularisation "
+          "vanishes, a sticking one creeps at the regularisation's speed", "[contact][compliant]") {
+  const double m = 1.0, mu = 0.4, vs = 1e-3, k = 1e6;
+  double previous = 1e300;
+  // while the block is slower than a few stiction speeds its friction is below mu f_n
+  for (double stiction : {1e-2, 1e-3, 1e-4}) {
+    const double theta = 0.5;  // above the friction angle: slides
+    const Eigen::Vector3d n(-std::sin(theta), 0, std::cos(theta));
+    ContactModel cm(free_box(m, 0.1, 0.1, 0.1));
+    Contact ct = point_contact("block", Eigen::Vector3d::Zero(), mu, 0.0, n);
+    ct.stiffness = k;
+    ct.dissipation = 2.0;
+    ct.stiction_speed = stiction;
+    cm.add_contact(ct);
+    const double d = std::pow(m * kG * std::cos(theta) / k, 2.0 / 3.0);  // its static penetration
+    SimulationOptions o;
+    o.method = SimulationOptions::Method::CvodeBdf;
+    o.contact_model = SimulationOptions::ContactFormulation::Compliant;
+    o.rtol = 1e-9;
+    o.atol = 1e-12;
+    const SimulationResult res = simulate(cm, box_q(-d * n), Eigen::VectorXd::Zero(6), times(1.0, 11), nullptr, o);
+    const Eigen::Vector3d down(-std::cos(theta), 0, -std::sin(theta));
+    const double s = res.q.row(10).head<3>().dot(down), rigid = 0.5 * kG * (std::sin(theta) - mu * std::cos(theta));
+    const double err = std::abs(s / rigid - 1);
+    CHECK(err < 0.5 * previous);
+    previous = err;
+    CHECK(res.normal_force(10, 0) == Approx(m * kG * std::cos(theta)).epsilon(1e-6));
+    CHECK(res.contact_mode(10, 0) == 2);
+  }
+  CHECK(previous < 1e-3);
+  // below the friction angle: the regularised friction balances the slope at the creep speed
+  const double theta = 0.3;
+  const Eigen::Vector3d n(-std::sin(theta), 0, std::cos(theta));
+  ContactModel cm(free_box(m, 0.1, 0.1, 0.1));
+  Contact ct = point_contact("block", Eigen::Vector3d::Zero(), mu, 0.0, n);
+  ct.stiffness = k;
+  ct.dissipation = 2.0;
+  ct.stiction_speed = vs;
+  cm.add_contact(ct);
+  SimulationOptions o;
+  o.method = SimulationOptions::Method::CvodeBdf;
+  o.contact_model = SimulationOptions::ContactFormulation::Compliant;
+  o.rtol = 1e-9;
+  o.atol = 1e-12;
+  const double d = std::pow(m * kG * std::cos(theta) / k, 2.0 / 3.0);
+  const SimulationResult res = simulate(cm, box_q(-d * n), Eigen::VectorXd::Zero(6), times(1.0, 11), nullptr, o);
+  const double t = std::tan(theta), creep = vs * t / std::sqrt(mu * mu - t * t);
+  const Eigen::Vector3d down(-std::cos(theta), 0, -std::sin(theta));
+  CHECK(res.v.row(10).head<3>().dot(down) == Approx(creep).epsilon(1e-4));
+  CHECK(res.contact_mode(10, 0) == 1);
+}

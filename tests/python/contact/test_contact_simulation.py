@@ -92,3 +92,25 @@ def test_simulation_refusals():
         flexdyn.simulate(cm, q0, v0, [0, 0.1], contact_rest_speed=-1.0)
     with pytest.raises(flexdyn.ArgumentError, match="cvode, erk, dirk, rk4 or auto"):
         flexdyn.simulate(cm, q0, v0, [0, 0.1], method="newmark")
+
+
+def test_compliant_contact_from_python():
+    """The same sled on compliant contact: Hunt-Crossley springs, no events; the static penetration
+    (m g / k)^(2/3) and the creep of a regularised friction below the sliding force."""
+    cm = flexdyn.ContactModel(flexdyn.load_urdf_string(BALL, floating_base=True))
+    cm.add_contact("runner", "ball", friction=0.5, offset=0.1, stiffness=1e5, dissipation=10.0, stiction_speed=1e-4)
+    c = cm.contact("runner")
+    assert (c["stiffness"], c["dissipation"], c["stiction_speed"]) == (1e5, 10.0, 1e-4)
+    q0, v0 = drop(cm, 0.0)
+    res = flexdyn.simulate(cm, q0, v0, np.linspace(0, 1, 11), method="cvode", rtol=1e-9, atol=1e-12,
+                           contact_model="compliant")
+    assert not res.events
+    np.testing.assert_allclose(0.1 - res.q[-1, 2], (0.5 * 9.81 / 1e5) ** (2 / 3), rtol=1e-5)
+    np.testing.assert_allclose(res.normal_force[-1, 0], 0.5 * 9.81, rtol=1e-6)
+    d = cm.create_data()
+    a = flexdyn.compliant_contact_dynamics(cm, d, res.q[-1], res.v[-1], np.zeros(6))
+    np.testing.assert_allclose(a, 0, atol=1e-4)
+    with pytest.raises(flexdyn.ArgumentError, match="'rigid' or 'compliant'"):
+        flexdyn.simulate(cm, q0, v0, [0, 0.1], contact_model="soft")
+    with pytest.raises(flexdyn.ArgumentError, match="stiffness"):
+        cm.add_contact("bad", "ball", stiffness=-1.0)

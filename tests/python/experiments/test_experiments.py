@@ -1,5 +1,6 @@
 """The experiment scripts run end to end (short --quick runs) and write their plots and summary."""
 import json
+import math
 import os
 import pathlib
 import subprocess
@@ -7,7 +8,7 @@ import sys
 
 import pytest
 
-EXPERIMENTS = ["seed_ch7", "seed_ch8", "seed_ch9", "work_precision", "manipulability", "parallel_arms", "rimless_wheel"]
+EXPERIMENTS = ["seed_ch7", "seed_ch8", "seed_ch9", "work_precision", "manipulability", "parallel_arms", "rimless_wheel", "contact_convergence"]
 
 
 def mujoco_bench():
@@ -86,6 +87,12 @@ def test_experiment_writes_plots_and_summary(name, tmp_path):
         assert abs(summary["omega_after_impact"] / ref["omega_after_impact"] - 1) < 1e-6
         assert abs(summary["step_period"] / ref["step_period"] - 1) < 1e-6
         assert summary["steps"] >= 40
+    if name == "contact_convergence":
+        # the compliant motion approaches the rigid one as the stiffness grows, and carries the same weight
+        diffs = [r["max_position_difference_m"] for r in summary["compliant"].values()]
+        assert all(b < 0.7 * a for a, b in zip(diffs, diffs[1:])), diffs
+        for r in summary["compliant"].values():
+            assert abs(r["final_normal_force_N"] / (9.81 * math.cos(summary["parameters"]["theta"])) - 1) < 1e-2
     if name == "manipulability":
         six = summary["six_dof"]
         assert six["min_singular_at_it"] < 0.05  # the sweep passes close to the singularity
