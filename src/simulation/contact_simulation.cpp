@@ -33,15 +33,12 @@ std::string number(double x) {
   return os.str();
 }
 
-class ContactOde : public ModelOde {
+/// What both contact formulations' ODEs share: y = (q, v) of the robot, y' = (configuration_rate,
+/// accelerations), inputs u = controller(t, q, v) of size nv, unit quaternions restored after each
+/// step, a difference-quotient Jacobian.
+class ContactOdeBase : public ModelOde {
  public:
-  ContactOde(const ContactModel& m, Controller* c, const ContactOptions& o, const std::vector<ContactMode>& modes,
-             const ContactData& state)
-      : m_(m), cd_(m), ctrl_(c), o_(o), modes_(modes), nq_(m.nq()), nv_(m.nv()) {
-    cd_.slip_direction = state.slip_direction;
-    slip_ref_.resize(static_cast<std::size_t>(m.ncontacts()));
-    for (int k = 0; k < m.ncontacts(); ++k) slip_ref_[static_cast<std::size_t>(k)] = state.slip_direction[static_cast<std::size_t>(k)];
-  }
+  ContactOdeBase(const ContactModel& m, Controller* c) : m_(m), cd_(m), ctrl_(c), nq_(m.nq()), nv_(m.nv()) {}
   int size() const override { return nq_ + nv_; }
   int nq() const override { return nq_; }
   int nv() const override { return nv_; }
@@ -51,9 +48,6 @@ class ContactOde : public ModelOde {
   bool has_projection() const override { return true; }
   bool projection_optional() const override { return true; }
   void project(double, Eigen::VectorXd& y) override { normalize(m_.robot, y.head(nq_)); }
-  bool stops_at_events() const override { return true; }
-  int num_events() const override { return 2 * m_.ncontacts(); }
-
   void inputs(double t, const Eigen::VectorXd& y) override {
     q_ = y.head(nq_);
     v_ = y.tail(nv_);
@@ -67,21 +61,28 @@ class ContactOde : public ModelOde {
     if (!f.allFinite()) throw SimulationError("the contact dynamics are not finite at " + state_summary(t, y));
   }
   void band_jacobian(double t, const Eigen::VectorXd& y, const std::function<void(int, int, double)>& put) override {
-    // central differences (the constrained dynamics go through eigen-decompositions)
-    Eigen::VectorXd yp = y, fp, fm;
-    for (int c = 0; c < size(); ++c) {
-      const double h = 1e-7 * (1.0 + std::abs(y[c]));
-      yp[c] = y[c] + h;
-      rhs(t, yp, fp);
-      yp[c] = y[c] - h;
-      rhs(t, yp, fm);
-      yp[c] = y[c];
-      for (int r = 0; r < size(); ++r) {
-        const double v = (fp[r] - fm[r]) / (2 * h);
-        if (v != 0.0) put(r, c, v);
-      }
-    }
+    central_difference_jacobian(*this, t, y, put);  // the dynamics go through decompositions
   }
+  /// The dynamics at (t, y) into data() (accelerations, forces, gaps, velocities).
+  virtual void dynamics(double t, const Eigen::VectorXd& y) = 0;
+  const ContactData& data() const { return cd_; }
+
+ protected:
+  const ContactModel& m_;
+  ContactData cd_;
+  Controller* ctrl_;
+  int nq_, nv_;
+};
+
+class ContactOde : public ContactOdeBase {
+ public:
+  ContactOde(const ContactModel& m, Controller* c, const ContactOptions& o, const std::vector<ContactMode>& modes,
+             const ContactData& state)
+      : ContactOdeBase(m, c), o_(o), modes_(modes), slip_ref_(state.slip_direction) {
+    cd_.slip_direction = state.slip_direction;
+  }
+  bool stops_at_events() const override { return true; }
+  int num_events() const override { return 2 * m_.ncontacts(); }
   void events(double t, const Eigen::VectorXd& y, double* g) override {
     dynamics(t, y);
     for (int k = 0; k < m_.ncontacts(); ++k) {
@@ -101,21 +102,15 @@ class ContactOde : public ModelOde {
         g[2 * k + 1] = 1;
     }
   }
-  /// The dynamics at (t, y) into cd_ (forces, gaps, velocities).
-  void dynamics(double t, const Eigen::VectorXd& y) {
+  void dynamics(double t, const Eigen::VectorXd& y) override {
     inputs(t, y);
     contact_forward_dynamics(m_, cd_, q_, v_, u_, modes_, o_);
   }
-  const ContactData& data() const { return cd_; }
 
  private:
-  const ContactModel& m_;
-  ContactData cd_;
-  Controller* ctrl_;
   ContactOptions o_;
   std::vector<ContactMode> modes_;
   std::vector<Eigen::Vector2d> slip_ref_;
-  int nq_, nv_;
 };
 
 SimulationEvent::Kind event_kind(const ContactModeChange& c, bool impact) {
@@ -408,53 +403,13 @@ class ContactRun {
 };
 
 /// Compliant contact: a smooth ODE y = (q, v), y' = (configuration_rate, compliant_contact_dynamics).
-class CompliantContactOde : public ModelOde {
+class CompliantContactOde : public ContactOdeBase {
  public:
-  CompliantContactOde(const ContactModel& m, Controller* c) : m_(m), cd_(m), ctrl_(c), nq_(m.nq()), nv_(m.nv()) {}
-  int size() const override { return nq_ + nv_; }
-  int nq() const override { return nq_; }
-  int nv() const override { return nv_; }
-  int nu() const override { return nv_; }
-  int lower_bandwidth() const override { return size() - 1; }
-  int upper_bandwidth() const override { return size() - 1; }
-  bool has_projection() const override { return true; }
-  bool projection_optional() const override { return true; }
-  void project(double, Eigen::VectorXd& y) override { normalize(m_.robot, y.head(nq_)); }
-  void inputs(double t, const Eigen::VectorXd& y) override {
-    q_ = y.head(nq_);
-    v_ = y.tail(nv_);
-    controller_inputs(ctrl_, t, q_, v_, nv_, u_);
-  }
-  void rhs(double t, const Eigen::VectorXd& y, Eigen::VectorXd& f) override {
+  using ContactOdeBase::ContactOdeBase;
+  void dynamics(double t, const Eigen::VectorXd& y) override {
     inputs(t, y);
     compliant_contact_dynamics(m_, cd_, q_, v_, u_);
-    f.resize(size());
-    f.head(nq_) = configuration_rate<double>(m_.robot, q_, v_);
-    f.tail(nv_) = cd_.ddq;
-    if (!f.allFinite()) throw SimulationError("the compliant contact dynamics are not finite at " + state_summary(t, y));
   }
-  void band_jacobian(double t, const Eigen::VectorXd& y, const std::function<void(int, int, double)>& put) override {
-    Eigen::VectorXd yp = y, fp, fm;
-    for (int c = 0; c < size(); ++c) {
-      const double h = 1e-7 * (1.0 + std::abs(y[c]));
-      yp[c] = y[c] + h;
-      rhs(t, yp, fp);
-      yp[c] = y[c] - h;
-      rhs(t, yp, fm);
-      yp[c] = y[c];
-      for (int r = 0; r < size(); ++r) {
-        const double v = (fp[r] - fm[r]) / (2 * h);
-        if (v != 0.0) put(r, c, v);
-      }
-    }
-  }
-  const ContactData& data() const { return cd_; }
-
- private:
-  const ContactModel& m_;
-  ContactData cd_;
-  Controller* ctrl_;
-  int nq_, nv_;
 };
 
 SimulationResult simulate_compliant(const ContactModel& m, const Eigen::VectorXd& q0, const Eigen::VectorXd& v0,
@@ -480,8 +435,7 @@ SimulationResult simulate_compliant(const ContactModel& m, const Eigen::VectorXd
   Eigen::VectorXd q(m.nq()), v(m.nv()), u(m.nv());
   auto out = [&](int k, double t, const Eigen::VectorXd& y) {
     ode.output(t, y, q, v, u);
-    Eigen::VectorXd f;
-    ode.rhs(t, y, f);  // the forces at the output state
+    ode.dynamics(t, y);  // the forces at the output state
     res.q.row(k) = q.transpose();
     res.v.row(k) = v.transpose();
     res.u.row(k) = u.transpose();

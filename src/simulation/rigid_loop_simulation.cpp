@@ -70,20 +70,7 @@ class RigidLoopOde : public ModelOde {
     if (!f.allFinite()) throw SimulationError("the rigid-loop dynamics are not finite at " + state_summary(t, y));
   }
   void band_jacobian(double t, const Eigen::VectorXd& y, const std::function<void(int, int, double)>& put) override {
-    // central differences (the constrained dynamics go through eigen-decompositions)
-    Eigen::VectorXd yp = y, fp, fm;
-    for (int c = 0; c < size(); ++c) {
-      const double h = 1e-7 * (1.0 + std::abs(y[c]));
-      yp[c] = y[c] + h;
-      rhs(t, yp, fp);
-      yp[c] = y[c] - h;
-      rhs(t, yp, fm);
-      yp[c] = y[c];
-      for (int r = 0; r < size(); ++r) {
-        const double v = (fp[r] - fm[r]) / (2 * h);
-        if (v != 0.0) put(r, c, v);
-      }
-    }
+    central_difference_jacobian(*this, t, y, put);  // the dynamics go through decompositions
   }
   void inputs(double t, const Eigen::VectorXd& y) override {
     q_ = y.head(n_);

@@ -74,6 +74,23 @@ void check_rate_scale(const char* integrator, Ode& ode, const Eigen::VectorXd& t
   throw SimulationError(os.str());
 }
 
+void central_difference_jacobian(Ode& ode, double t, const Eigen::VectorXd& y,
+                                 const std::function<void(int, int, double)>& put) {
+  Eigen::VectorXd yp = y, fp, fm;
+  for (int c = 0; c < ode.size(); ++c) {
+    const double h = 1e-7 * (1.0 + std::abs(y[c]));
+    yp[c] = y[c] + h;
+    ode.rhs(t, yp, fp);
+    yp[c] = y[c] - h;
+    ode.rhs(t, yp, fm);
+    yp[c] = y[c];
+    for (int r = 0; r < ode.size(); ++r) {
+      const double v = (fp[r] - fm[r]) / (2 * h);
+      if (v != 0.0) put(r, c, v);
+    }
+  }
+}
+
 void check_request(const Eigen::VectorXd& t_out, const SimulationOptions& opt, const char* fn) {
   const std::string f(fn);
   if (t_out.size() < 2) throw ArgumentError(f + ": t_out needs the start time and at least one output time");

@@ -102,6 +102,12 @@ class BacklashGaps {
   std::vector<Gap> gaps_;
 };
 
+/// df/dy of ode at (t, y) by central differences (step 1e-7 (1 + |y_c|) per column), the non-zero
+/// entries to put: for systems whose right-hand side goes through decompositions that autodiff does
+/// not follow (constrained and contact dynamics). 2 size() evaluations of the right-hand side.
+void central_difference_jacobian(Ode& ode, double t, const Eigen::VectorXd& y,
+                                 const std::function<void(int, int, double)>& put);
+
 /// The exception a model callback (right-hand side, residual, Jacobian, projection) is
 /// throwing at time t, for the integrator to rethrow: flexdyn's argument and model errors there
 /// mean the integration reached a state the model cannot evaluate, so they become a
