@@ -224,7 +224,9 @@ JointType joint_type_from(const std::string& s) {
   if (s == "revolute_unbounded" || s == "continuous") return JointType::RevoluteUnbounded;
   if (s == "prismatic") return JointType::Prismatic;
   if (s == "free_flyer" || s == "floating") return JointType::FreeFlyer;
-  throw ArgumentError("unknown joint type '" + s + "' (expected revolute, revolute_unbounded, prismatic or free_flyer)");
+  if (s == "planar") return JointType::Planar;
+  throw ArgumentError("unknown joint type '" + s + "' (expected revolute, revolute_unbounded, prismatic, planar or "
+                      "free_flyer)");
 }
 
 ReferenceFrame reference_from(const std::string& s) {

@@ -56,6 +56,34 @@ static bool check_free_flyer(const Matrix6<double>& IA, const Matrix6<double>& I
   return !s.round_off;
 }
 
+/// A planar joint's D = S^T I^A S + diag(armature) (3 x 3) must be positive definite: judged after
+/// scaling by the diagonal of S^T I^C S (lowest eigenvalue against kSingular), and by aba's
+/// Cholesky pivots (round_off, against the trace of D's translational and rotational parts).
+static bool check_planar(const Matrix3<double>& D, const Matrix3<double>& DC, Singular& s) {
+  const Vector3<double> d = DC.diagonal();
+  double lowest = 0;
+  if ((d.array() > 0).all()) {
+    const Vector3<double> w = d.cwiseSqrt().cwiseInverse();
+    const Matrix3<double> A = w.asDiagonal() * D * w.asDiagonal();
+    lowest = Eigen::SelfAdjointEigenSolver<Matrix3<double>>(A, Eigen::EigenvaluesOnly).eigenvalues()[0];
+  }
+  s.negative = lowest < -kSingular;
+  if (!(lowest > kSingular)) return false;
+  const Eigen::LLT<Matrix3<double>> llt(D);
+  if (llt.info() != Eigen::Success) return s.negative = true, false;
+  const double size[2] = {D(0, 0) + D(1, 1), D(2, 2)};
+  for (int k = 0; k < 3; ++k) {
+    const double l = llt.matrixLLT()(k, k);
+    if (!aba_accepts_pivot(l * l, size[k / 2], kAbaMargin)) {
+      s.pivot = l * l;
+      s.size = size[k / 2];
+      s.round_off = true;
+      return false;
+    }
+  }
+  return true;
+}
+
 std::vector<Singular> singular_joints(const Model& model, const VectorX<double>& q) {
   const int n = model.njoints;
   AlignedVector<Matrix6<double>> IA(static_cast<std::size_t>(n)), IC(static_cast<std::size_t>(n));
@@ -70,6 +98,20 @@ std::vector<Singular> singular_joints(const Model& model, const VectorX<double>&
       if (!check_free_flyer(IA[i] + Matrix6<double>(armature.asDiagonal()), IC[i] + Matrix6<double>(armature.asDiagonal()), s))
         singular.push_back(s);
       continue;  // a free flyer passes no inertia to its parent (see aba.hpp); armature or not, for the check
+    }
+    if (jm.type == JointType::Planar) {
+      const Eigen::Matrix<double, 6, 3> U = IA[i] * jm.S_planar;
+      const Vector3<double> arm = model.armature.segment<3>(jm.idx_v);
+      const Matrix3<double> D = jm.S_planar.transpose() * U + Matrix3<double>(arm.asDiagonal());
+      const Matrix3<double> DC = jm.S_planar.transpose() * IC[i] * jm.S_planar + Matrix3<double>(arm.asDiagonal());
+      const bool ok = check_planar(D, DC, s);
+      if (!ok) singular.push_back(s);
+      if (parent == 0) continue;
+      const SE3 X = joint_transform(jm, model.placements[i], q);
+      const Matrix6<double> Ia = ok ? Matrix6<double>(IA[i] - U * D.llt().solve(U.transpose())) : IA[i];
+      IA[parent] += transform_inertia_matrix(X, Ia);
+      IC[parent] += transform_inertia_matrix(X, IC[i]);
+      continue;
     }
     const Vector6<double> U = matrix_times_subspace(jm, IA[i]);
     const double armature = model.armature[jm.idx_v];

@@ -197,11 +197,16 @@ class UrdfBuilder {
       case urdf::Joint::REVOLUTE:
       case urdf::Joint::CONTINUOUS:
       case urdf::Joint::PRISMATIC:
+      case urdf::Joint::PLANAR:
       case urdf::Joint::FLOATING: {
         const JointType type = uj.type == urdf::Joint::REVOLUTE     ? JointType::Revolute
                                : uj.type == urdf::Joint::CONTINUOUS ? JointType::RevoluteUnbounded
                                : uj.type == urdf::Joint::PRISMATIC  ? JointType::Prismatic
+                               : uj.type == urdf::Joint::PLANAR     ? JointType::Planar
                                                                     : JointType::FreeFlyer;
+        // a planar joint moves in the plane normal to its axis; its limits and dynamics (one value
+        // each, for three coordinates) are not read
+        const bool one_dof = type != JointType::FreeFlyer && type != JointType::Planar;
         Vector3<double> unit = Vector3<double>::UnitZ();  // a free flyer has no axis
         if (type != JointType::FreeFlyer && !unit_direction(axis, unit))
           fail_joint(uj.name, "joint axis is zero");
@@ -209,7 +214,7 @@ class UrdfBuilder {
                                 placement, uj.name);
         moving_link_[joint] = link.name;
         const auto& jm = model.joints[joint];
-        if (uj.limits && type != JointType::FreeFlyer) {
+        if (uj.limits && one_dof) {
           if (type != JointType::RevoluteUnbounded) {
             model.lower_position_limit[jm.idx_q] = uj.limits->lower;
             model.upper_position_limit[jm.idx_q] = uj.limits->upper;
@@ -217,13 +222,13 @@ class UrdfBuilder {
           model.velocity_limit[jm.idx_v] = uj.limits->velocity;
           model.effort_limit[jm.idx_v] = uj.limits->effort;
         }
-        if (uj.dynamics && type != JointType::FreeFlyer) {
+        if (uj.dynamics && one_dof) {
           model.damping[jm.idx_v] = uj.dynamics->damping;
           model.friction[jm.idx_v] = uj.dynamics->friction;
         }
         frame = model.nframes() - 1;  // the joint frame add_joint created
         model.frames[frame].parent_frame = parent_frame;
-        if (uj.limits && type != JointType::RevoluteUnbounded && type != JointType::FreeFlyer &&
+        if (uj.limits && type != JointType::RevoluteUnbounded && one_dof &&
             uj.limits->lower > uj.limits->upper)
           fail_joint(uj.name, "<limit> lower = " + std::to_string(uj.limits->lower) + " exceeds upper = " +
                                   std::to_string(uj.limits->upper));
@@ -231,8 +236,6 @@ class UrdfBuilder {
         append_link_inertia(model, link, joint, SE3());
         break;
       }
-      case urdf::Joint::PLANAR:
-        fail_joint(uj.name, "planar joints are not supported");
       default:
         fail_joint(uj.name, "unknown joint type");
     }

@@ -15,7 +15,7 @@ void Controller::compute(double, const VectorX<Dual>&, const VectorX<Dual>&, Vec
 
 namespace {
 
-bool one_dof(JointType t) { return t != JointType::FreeFlyer; }
+bool one_dof(JointType t) { return t != JointType::FreeFlyer && t != JointType::Planar; }
 
 /// The gains, ratio and rotor of a compliant joint's motor.
 void set_drive(MotorCoordinate& mc, const CompliantJointParams& p, const Eigen::Vector3d& axis) {
@@ -175,7 +175,7 @@ Eigen::VectorXd rigid_configuration(const MotorMap& map, const Eigen::VectorXd& 
                         "feed-forward and computed torque need one)");
   const Model& rm = *map.rigid;
   for (int i = 1; i < rm.njoints; ++i)
-    if (rm.joints[i].type == JointType::FreeFlyer)
+    if (rm.joints[i].type == JointType::FreeFlyer || rm.joints[i].type == JointType::Planar)
       throw ArgumentError(std::string(fn) + ": the robot has a floating base ('" + rm.names[i] +
                           "'); gravity feed-forward and computed torque need a fixed base");
   Eigen::VectorXd r = Eigen::VectorXd::Zero(rm.nq);

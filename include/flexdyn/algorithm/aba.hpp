@@ -102,7 +102,7 @@ inline double articulated_size(const JointModelTpl<S>& jm, const Matrix6<S>& Ia)
   return value_of(Ia(k, k)) + value_of(Ia(k + 1, k + 1)) + value_of(Ia(k + 2, k + 2));
 }
 
-/// Backward step of joint i with NV degrees of freedom (1, or 6 for a free flyer).
+/// Backward step of joint i with NV degrees of freedom (1, 3 for a planar joint, 6 for a free flyer).
 template <int NV, typename S>
 inline void aba_backward_step(const ModelTpl<S>& model, DataTpl<S>& data, int i,
                               const typename ModelTpl<S>::ConstVectorRef& tau,
@@ -136,6 +136,24 @@ inline void aba_backward_step(const ModelTpl<S>& model, DataTpl<S>& data, int i,
       throw_singular_articulated_inertia(model.names[i], false, value_of(D), size);
     Dinv(0, 0) = S(1) / D;
     u[0] = tau[iv] - joint_project(jm, pa);     // u = tau - S^T p^A
+  } else if constexpr (NV == 3) {
+    // a planar joint: U = I^A S, D = S^T U + diag(armature), its Cholesky pivots checked against the
+    // trace of D's translational and rotational parts
+    U = Ia * jm.S_planar;
+    Eigen::Matrix<S, 3, 3> D = jm.S_planar.transpose() * U;
+    for (int k = 0; k < 3; ++k) D(k, k) += model.armature[iv + k];
+    const Eigen::LLT<Eigen::Matrix<S, 3, 3>> llt(D);
+    if (llt.info() != Eigen::Success) {
+      constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+      throw_singular_articulated_inertia(model.names[i], true, nan, nan);
+    }
+    const double size[2] = {value_of(D(0, 0)) + value_of(D(1, 1)), value_of(D(2, 2))};
+    for (int k = 0; k < 3; ++k) {
+      const double l = value_of(llt.matrixLLT()(k, k));
+      if (!aba_accepts_pivot(l * l, size[k / 2])) throw_singular_articulated_inertia(model.names[i], true, l * l, size[k / 2]);
+    }
+    Dinv = llt.solve(Eigen::Matrix<S, 3, 3>::Identity());
+    u = tau.template segment<3>(iv) - jm.S_planar.transpose() * pa;
   } else {
     // A free flyer (S = 1): without armature its body's absolute acceleration is
     // (I^A)^-1 (tau - p^A), whatever the parent does. Keep the Cholesky factor of
@@ -258,6 +276,7 @@ const VectorX<S>& aba_impl(const ModelTpl<S>& model, DataTpl<S>& data,
   for (int i = model.njoints - 1; i > 0; --i) {
     const VectorX<S>* given = (prescribed && (*prescribed)[i]) ? qdd_given : nullptr;
     if (model.joints[i].type == JointType::FreeFlyer) aba_backward_step<6>(model, data, i, tau, given);
+    else if (model.joints[i].type == JointType::Planar) aba_backward_step<3>(model, data, i, tau, given);
     else aba_backward_step<1>(model, data, i, tau, given);
   }
   // Pass 3: accelerations, root to leaves (a_0 = -g).
@@ -265,6 +284,7 @@ const VectorX<S>& aba_impl(const ModelTpl<S>& model, DataTpl<S>& data,
   for (int i = 1; i < model.njoints; ++i) {
     const VectorX<S>* given = (prescribed && (*prescribed)[i]) ? qdd_given : nullptr;
     if (model.joints[i].type == JointType::FreeFlyer) aba_forward_step<6>(model, data, i, given);
+    else if (model.joints[i].type == JointType::Planar) aba_forward_step<3>(model, data, i, given);
     else aba_forward_step<1>(model, data, i, given);
   }
   detail::check_result(data.ddq, "ddq", "aba");

@@ -29,6 +29,9 @@ const MatrixX<S>& crba(const ModelTpl<S>& model, DataTpl<S>& data,
     if (jm.type == JointType::FreeFlyer) {
       data.Fcrb.template middleCols<6>(iv) = data.Ycrb[i].matrix();
       data.M.block(iv, iv, 6, nsub) = F;
+    } else if (jm.type == JointType::Planar) {
+      data.Fcrb.template middleCols<3>(iv) = data.Ycrb[i].matrix() * jm.S_planar;
+      data.M.block(iv, iv, 3, nsub).noalias() = jm.S_planar.transpose() * F;
     } else {
       data.Fcrb.col(iv) = inertia_times_subspace(jm, data.Ycrb[i]);
       if (jm.axis_index >= 0) {

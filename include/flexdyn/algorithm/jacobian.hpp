@@ -21,6 +21,8 @@ const Matrix6X<S>& compute_joint_jacobians(const ModelTpl<S>& model, DataTpl<S>&
     if (jm.type == JointType::FreeFlyer) {
       for (int k = 0; k < 6; ++k)
         data.J.col(jm.idx_v + k) = data.oMi[i].act_motion(Vector6<S>::Unit(k));
+    } else if (jm.type == JointType::Planar) {
+      for (int k = 0; k < 3; ++k) data.J.col(jm.idx_v + k) = data.oMi[i].act_motion(Vector6<S>(jm.S_planar.col(k)));
     } else {
       data.J.col(jm.idx_v) = data.oMi[i].act_motion(jm.S_col);
     }

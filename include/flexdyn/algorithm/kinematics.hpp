@@ -2,6 +2,7 @@
 // of every joint frame, and placements of every frame.
 #pragma once
 #include "flexdyn/config.hpp"
+#include "flexdyn/model/joint_motion.hpp"
 #include "flexdyn/algorithm/check.hpp"
 
 namespace flexdyn {
@@ -30,8 +31,7 @@ void forward_kinematics(const ModelTpl<S>& model, DataTpl<S>& data,
   for (int i = 1; i < model.njoints; ++i) {
     const auto& jm = model.joints[i];
     Vector6<S> vJ;
-    if (jm.type == JointType::FreeFlyer) vJ = v.template segment<6>(jm.idx_v);
-    else vJ = jm.S_col * v[jm.idx_v];
+    vJ = joint_motion(jm, v);
     data.v[i] = data.liMi[i].act_inv_motion(data.v[model.parents[i]]) + vJ;
   }
 }
@@ -49,13 +49,8 @@ void forward_kinematics(const ModelTpl<S>& model, DataTpl<S>& data,
   for (int i = 1; i < model.njoints; ++i) {
     const auto& jm = model.joints[i];
     Vector6<S> vJ, aJ;
-    if (jm.type == JointType::FreeFlyer) {
-      vJ = v.template segment<6>(jm.idx_v);
-      aJ = a.template segment<6>(jm.idx_v);
-    } else {
-      vJ = jm.S_col * v[jm.idx_v];
-      aJ = jm.S_col * a[jm.idx_v];
-    }
+    vJ = joint_motion(jm, v);
+    aJ = joint_motion(jm, a);
     data.a[i] = data.liMi[i].act_inv_motion(data.a[model.parents[i]]) + aJ +
                 motion_cross<S>(data.v[i], vJ);
   }

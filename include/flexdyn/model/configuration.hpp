@@ -16,6 +16,7 @@ VectorX<S> neutral(const ModelTpl<S>& model) {
     const auto& jm = model.joints[i];
     if (jm.type == JointType::RevoluteUnbounded) q[jm.idx_q] = S(1);
     if (jm.type == JointType::FreeFlyer) q[jm.idx_q + 6] = S(1);
+    if (jm.type == JointType::Planar) q[jm.idx_q + 2] = S(1);
   }
   return q;
 }
@@ -38,6 +39,22 @@ inline VectorX<double> integrate(const ModelTpl<double>& model,
         const double th = std::atan2(q[iq + 1], q[iq]) + v[iv];
         out[iq] = std::cos(th);
         out[iq + 1] = std::sin(th);
+        break;
+      }
+      case JointType::Planar: {
+        // SE(2) exponential: the local displacement V (vx, vy), V = [s -(1-c); 1-c s] / w, turned by theta
+        const double c = q[iq + 2], s = q[iq + 3], vx = v[iv], vy = v[iv + 1], w = v[iv + 2];
+        double a = 1, b = 0.5 * w;  // sin(w) / w and (1 - cos w) / w
+        if (std::abs(w) > 1e-9) {
+          a = std::sin(w) / w;
+          b = (1 - std::cos(w)) / w;
+        }
+        const double dx = a * vx - b * vy, dy = b * vx + a * vy;
+        out[iq] = q[iq] + c * dx - s * dy;
+        out[iq + 1] = q[iq + 1] + s * dx + c * dy;
+        const double th = std::atan2(s, c) + w;
+        out[iq + 2] = std::cos(th);
+        out[iq + 3] = std::sin(th);
         break;
       }
       case JointType::FreeFlyer: {
@@ -82,6 +99,14 @@ VectorX<S> configuration_rate(const ModelTpl<S>& model, const VectorX<S>& q, con
         qd[iq] = -q[iq + 1] * v[iv];
         qd[iq + 1] = q[iq] * v[iv];
         break;
+      case JointType::Planar: {  // (x, y)' = R(theta) (vx, vy); (cos, sin)' = (-sin, cos) w
+        const S c = q[iq + 2], s = q[iq + 3];
+        qd[iq] = c * v[iv] - s * v[iv + 1];
+        qd[iq + 1] = s * v[iv] + c * v[iv + 1];
+        qd[iq + 2] = -s * v[iv + 2];
+        qd[iq + 3] = c * v[iv + 2];
+        break;
+      }
       case JointType::FreeFlyer: {
         const Eigen::Quaternion<S> quat(q[iq + 6], q[iq + 3], q[iq + 4], q[iq + 5]);
         const Vector3<S> nu = v.template segment<3>(iv), w = v.template segment<3>(iv + 3);
@@ -120,6 +145,13 @@ inline VectorX<double> random_configuration(const ModelTpl<double>& model, std::
         q[iq + 1] = std::sin(th);
         break;
       }
+      case JointType::Planar: {
+        for (int k = 0; k < 2; ++k) q[iq + k] = in_limits(iq + k, -1.0, 1.0);
+        const double th = -M_PI + 2 * M_PI * U(rng);
+        q[iq + 2] = std::cos(th);
+        q[iq + 3] = std::sin(th);
+        break;
+      }
       case JointType::FreeFlyer: {
         for (int k = 0; k < 3; ++k) q[iq + k] = -1.0 + 2.0 * U(rng);
         std::normal_distribution<double> N(0.0, 1.0);
@@ -133,13 +165,14 @@ inline VectorX<double> random_configuration(const ModelTpl<double>& model, std::
   return q;
 }
 
-/// Rescales quaternions and (cos, sin) pairs of q to unit norm.
+/// Rescales quaternions and (cos, sin) pairs (unbounded and planar joints) of q to unit norm.
 inline void normalize(const ModelTpl<double>& model, Eigen::Ref<VectorX<double>> q) {
   detail::check_size<double>(q, model.nq, "q", "normalize");
   for (int i = 1; i < model.njoints; ++i) {
     const auto& jm = model.joints[i];
     if (jm.type == JointType::RevoluteUnbounded) q.segment<2>(jm.idx_q).normalize();
     if (jm.type == JointType::FreeFlyer) q.segment<4>(jm.idx_q + 3).normalize();
+    if (jm.type == JointType::Planar) q.segment<2>(jm.idx_q + 2).normalize();
   }
 }
 
@@ -156,6 +189,7 @@ inline void check_configuration(const ModelTpl<double>& model,
     double n = 1.0;
     if (jm.type == JointType::RevoluteUnbounded) n = q.segment<2>(jm.idx_q).norm();
     if (jm.type == JointType::FreeFlyer) n = q.segment<4>(jm.idx_q + 3).norm();
+    if (jm.type == JointType::Planar) n = q.segment<2>(jm.idx_q + 2).norm();
     if (std::abs(n - 1.0) > tol)
       throw ArgumentError(std::string(fn) + ": the " +
                           (jm.type == JointType::FreeFlyer ? "quaternion" : "(cos, sin) pair") +

@@ -7,7 +7,12 @@
 //   revolute_unbounded  q = [cos theta, sin theta]      v = [theta_dot]   (URDF "continuous")
 //   prismatic           q = [x]                         v = [x_dot]
 //   free_flyer          q = [x y z qx qy qz qw]          v = [v_linear; w] in the joint (local) frame
+//   planar              q = [x y cos theta sin theta]    v = [vx vy w] in the joint (local) frame
+// A planar joint moves in the plane normal to its axis (URDF "planar"): translations along the
+// plane's basis (u1, u2) and the rotation about the normal n = axis; for n = +z, u1 = x and u2 = y
+// (Pinocchio's JointModelPlanar, which always takes the x-y plane).
 #pragma once
+#include <cmath>
 #include <string>
 
 #include "flexdyn/exception.hpp"
@@ -16,7 +21,7 @@
 
 namespace flexdyn {
 
-enum class JointType { Revolute, RevoluteUnbounded, Prismatic, FreeFlyer };
+enum class JointType { Revolute, RevoluteUnbounded, Prismatic, FreeFlyer, Planar };
 
 inline const char* joint_type_name(JointType t) {
   switch (t) {
@@ -24,6 +29,7 @@ inline const char* joint_type_name(JointType t) {
     case JointType::RevoluteUnbounded: return "revolute_unbounded";
     case JointType::Prismatic: return "prismatic";
     case JointType::FreeFlyer: return "free_flyer";
+    case JointType::Planar: return "planar";
   }
   return "?";
 }
@@ -32,10 +38,11 @@ inline int joint_nq(JointType t) {
   switch (t) {
     case JointType::RevoluteUnbounded: return 2;
     case JointType::FreeFlyer: return 7;
+    case JointType::Planar: return 4;
     default: return 1;
   }
 }
-inline int joint_nv(JointType t) { return t == JointType::FreeFlyer ? 6 : 1; }
+inline int joint_nv(JointType t) { return t == JointType::FreeFlyer ? 6 : t == JointType::Planar ? 3 : 1; }
 
 template <typename S>
 struct JointModelTpl {
@@ -45,6 +52,8 @@ struct JointModelTpl {
   int idx_q = 0;        ///< first coordinate in q
   int idx_v = 0;        ///< first coordinate in v
   Vector6<S> S_col = Vector6<S>::Zero();  ///< motion subspace of a 1-DOF joint, [linear; angular]
+  /// Motion subspace of a planar joint: columns [u1; 0], [u2; 0], [0; n] (zero otherwise).
+  Eigen::Matrix<S, 6, 3> S_planar = Eigen::Matrix<S, 6, 3>::Zero();
 
   int nq() const { return joint_nq(type); }
   int nv() const { return joint_nv(type); }
@@ -57,8 +66,19 @@ struct JointModelTpl {
     for (int k = 0; k < 3; ++k)
       if (value_of(unit_axis[k]) == 1.0 && value_of(unit_axis.norm()) == 1.0) j.axis_index = k;
     j.S_col.setZero();
-    if (t == JointType::Prismatic) j.S_col.template head<3>() = unit_axis;
-    else if (t != JointType::FreeFlyer) j.S_col.template tail<3>() = unit_axis;
+    j.S_planar.setZero();
+    if (t == JointType::Prismatic) {
+      j.S_col.template head<3>() = unit_axis;
+    } else if (t == JointType::Planar) {
+      // u1: the x axis (y when n is within 25 degrees of x) projected on the plane; u2 = n x u1
+      const Vector3<S> e = std::abs(value_of(unit_axis[0])) < 0.9 ? Vector3<S>::UnitX() : Vector3<S>::UnitY();
+      const Vector3<S> u1 = (e - e.dot(unit_axis) * unit_axis).normalized();
+      j.S_planar.template block<3, 1>(0, 0) = u1;
+      j.S_planar.template block<3, 1>(0, 1) = unit_axis.cross(u1);
+      j.S_planar.template block<3, 1>(3, 2) = unit_axis;
+    } else if (t != JointType::FreeFlyer) {
+      j.S_col.template tail<3>() = unit_axis;
+    }
     return j;
   }
 
@@ -71,6 +91,7 @@ struct JointModelTpl {
     j.idx_q = idx_q;
     j.idx_v = idx_v;
     j.S_col = S_col.template cast<T>();
+    j.S_planar = S_planar.template cast<T>();
     return j;
   }
 };
@@ -110,6 +131,11 @@ inline SE3Tpl<S> joint_transform(const JointModelTpl<S>& j, const SE3Tpl<S>& pla
     case JointType::Prismatic:
       M.R = placement.R;
       M.p = placement.p + placement.R * (j.axis * q[j.idx_q]);
+      break;
+    case JointType::Planar:  // placement * Trans(x u1 + y u2) * Rot(n, theta)
+      M.R = rotate_about_axis<S>(placement.R, j, q[j.idx_q + 2], q[j.idx_q + 3]);
+      M.p = placement.p + placement.R * (j.S_planar.template block<3, 1>(0, 0) * q[j.idx_q] +
+                                         j.S_planar.template block<3, 1>(0, 1) * q[j.idx_q + 1]);
       break;
     case JointType::FreeFlyer: {
       const Eigen::Quaternion<S> quat(q[j.idx_q + 6], q[j.idx_q + 3], q[j.idx_q + 4],

@@ -12,6 +12,7 @@ namespace flexdyn {
 template <typename S, typename V>
 inline Vector6<S> joint_motion(const JointModelTpl<S>& jm, const Eigen::MatrixBase<V>& x) {
   if (jm.type == JointType::FreeFlyer) return x.template segment<6>(jm.idx_v);
+  if (jm.type == JointType::Planar) return jm.S_planar * x.template segment<3>(jm.idx_v);
   const S& r = x[jm.idx_v];
   if (jm.axis_index >= 0) {
     Vector6<S> m = Vector6<S>::Zero();
@@ -34,6 +35,7 @@ inline void joint_project(const JointModelTpl<S>& jm, const Vector6<S>& f,
                           const Eigen::MatrixBase<V>& tau_out) {
   auto& tau = const_cast<Eigen::MatrixBase<V>&>(tau_out);
   if (jm.type == JointType::FreeFlyer) tau.template segment<6>(jm.idx_v) = f;
+  else if (jm.type == JointType::Planar) tau.template segment<3>(jm.idx_v) = jm.S_planar.transpose() * f;
   else tau[jm.idx_v] = joint_project(jm, f);
 }
 

@@ -418,3 +418,50 @@ TEST_CASE("armature: RNEA, ABA, CRBA and hybrid dynamics stay consistent, free f
     }
   }
 }
+
+TEST_CASE("planar joints: RNEA, ABA and CRBA agree and an unforced planar tree keeps its energy",
+          "[rnea][aba][crba][planar]") {
+  for (unsigned seed : {3u, 4u, 5u}) {
+    std::mt19937 rng(seed);
+    Model model;
+    const Eigen::Vector3d normal = Eigen::Vector3d::Random().normalized();
+    int last = model.add_joint(0, JointModelTpl<double>::make(JointType::Planar, normal),
+                               flexdyn_test::random_placement(rng), "base");
+    model.append_body(last, flexdyn_test::random_inertia(rng));
+    for (int i = 1; i <= 5; ++i) {
+      const JointType t = i % 3 == 0 ? JointType::Prismatic : JointType::Revolute;
+      last = model.add_joint(i == 4 ? 1 : last, JointModelTpl<double>::make(t, Eigen::Vector3d::Random().normalized()),
+                             flexdyn_test::random_placement(rng), "j" + std::to_string(i));
+      model.append_body(last, flexdyn_test::random_inertia(rng));
+    }
+    REQUIRE(model.nq == 4 + 5);
+    REQUIRE(model.nv == 3 + 5);
+    Data data(model);
+    for (int k = 0; k < 10; ++k) {
+      const Eigen::VectorXd q = random_configuration(model, rng);
+      const Eigen::VectorXd v = random_vector(model.nv, rng), a = random_vector(model.nv, rng);
+      const Eigen::VectorXd tau = rnea(model, data, q, v, a);
+      CHECK(max_abs(aba(model, data, q, v, tau) - a) < 1e-9);
+      const Eigen::MatrixXd M = crba(model, data, q);
+      CHECK(max_abs(M * a + nonlinear_effects(model, data, q, v) - tau) < 1e-9);
+      const Eigen::VectorXd gq = generalized_gravity(model, data, q);
+      for (int c = 0; c < model.nv; ++c)
+        CHECK(max_abs(rnea(model, data, q, Eigen::VectorXd::Zero(model.nv), Eigen::VectorXd::Unit(model.nv, c)) - gq -
+                      M.col(c)) < 1e-10);
+    }
+    Eigen::VectorXd q = random_configuration(model, rng), v = random_vector(model.nv, rng);
+    const double E0 = total_energy(model, data, q, v);
+    double drift = 0;
+    for (int s = 0; s < 200; ++s) {
+      rk4_step(model, data, q, v, Eigen::VectorXd::Zero(model.nv), 5e-4);
+      drift = std::max(drift, std::abs(total_energy(model, data, q, v) - E0));
+    }
+    CHECK(drift < 1e-7 * (1 + std::abs(E0)));
+  }
+  // a planar joint that moves no mass is named
+  Model massless;
+  massless.add_joint(0, JointModelTpl<double>::make(JointType::Planar, Eigen::Vector3d::UnitZ()), SE3(), "slider");
+  Data md(massless);
+  CHECK_THROWS_WITH(aba(massless, md, neutral(massless), Eigen::VectorXd::Zero(3), Eigen::VectorXd::Zero(3)),
+                    Catch::Contains("joint 'slider'"));
+}

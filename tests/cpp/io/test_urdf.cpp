@@ -151,10 +151,11 @@ TEST_CASE("every bad URDF raises a UrdfError naming the problem", "[urdf][errors
     CHECK_THROWS_WITH(load_urdf_string(xml, false, "t.urdf", strict),
                       Contains("link 'l1'") && Contains("triangle inequality"));
   }
-  SECTION("planar joints are not supported") {
-    CHECK_THROWS_WITH(load_urdf_string(robot(joint("p", "planar", "l1") + link("l1", "1", good_inertia)),
-                                       false, "t.urdf"),
-                      Contains("joint 'p'") && Contains("planar"));
+  SECTION("a planar joint with a zero axis") {
+    const std::string p = "<joint name=\"p\" type=\"planar\"><parent link=\"base\"/><child link=\"l1\"/>"
+                          "<axis xyz=\"0 0 0\"/></joint>\n";
+    CHECK_THROWS_WITH(load_urdf_string(robot(p + link("l1", "1", good_inertia)), false, "t.urdf"),
+                      Contains("joint 'p'") && Contains("axis"));
   }
   SECTION("zero joint axis") {
     std::string j = joint("z", "revolute", "l1");

@@ -149,3 +149,60 @@ def test_armature_setter_checks_its_argument():
         fm.armature = np.array([0.1, np.nan])
     fm.armature = [0.5, 0.25]
     np.testing.assert_array_equal(fm.armature, [0.5, 0.25])
+
+
+def planar_walker_urdf(axis="0 0 1"):
+    """A planar base (URDF "planar", normal `axis`) carrying a hip body and two revolute legs."""
+    inertia = '<inertia ixx="0.02" ixy="0.001" ixz="0" iyy="0.03" iyz="0.002" izz="0.04"/>'
+    return f"""<robot name="walker"><link name="world_anchor"/>
+<link name="hip"><inertial><origin xyz="0.01 0.02 0.03"/><mass value="10"/>{inertia}</inertial></link>
+<link name="leg1"><inertial><origin xyz="0 0 -0.25"/><mass value="5"/>{inertia}</inertial></link>
+<link name="leg2"><inertial><origin xyz="0 0 -0.25"/><mass value="5"/>{inertia}</inertial></link>
+<joint name="base" type="planar"><parent link="world_anchor"/><child link="hip"/><origin xyz="0.1 -0.2 0.3" rpy="0.2 -0.1 0.3"/><axis xyz="{axis}"/></joint>
+<joint name="hip1" type="revolute"><parent link="hip"/><child link="leg1"/><origin xyz="0 0.1 0"/><axis xyz="0 1 0"/><limit lower="-2" upper="2" effort="10" velocity="5"/></joint>
+<joint name="hip2" type="revolute"><parent link="hip"/><child link="leg2"/><origin xyz="0 -0.1 0"/><axis xyz="0 1 0"/><limit lower="-2" upper="2" effort="10" velocity="5"/></joint>
+</robot>"""
+
+
+def test_planar_joints_match_pinocchio(pin):
+    """URDF planar joints (normal +z, Pinocchio's JointModelPlanar: q = (x, y, cos, sin), local
+    velocities): every algorithm, frame and Jacobian as for the other joints."""
+    compare(pin, planar_walker_urdf(), floating=False, seed=21)
+
+
+def test_a_planar_joint_about_any_normal_is_its_plane_chain():
+    """A planar joint with normal y moves like the chain prismatic u1, prismatic u2, revolute n
+    (u1 = x, u2 = n x u1 = -z): the same placements, and the same kinetic energy for the same motion
+    (the planar joint's velocity is local: (vx, vy) = R(theta)^T (x_dot, y_dot))."""
+    fm = flexdyn.load_urdf_string(planar_walker_urdf("0 1 0"))
+    assert (fm.nq, fm.nv) == (6, 5)
+    chain = planar_walker_urdf("0 1 0").replace(
+        '<joint name="base" type="planar"><parent link="world_anchor"/><child link="hip"/>',
+        '<link name="px"/><link name="pz"/>'
+        '<joint name="bx" type="prismatic"><parent link="world_anchor"/><child link="px"/>').replace(
+        '<origin xyz="0.1 -0.2 0.3" rpy="0.2 -0.1 0.3"/><axis xyz="0 1 0"/></joint>',
+        '<origin xyz="0.1 -0.2 0.3" rpy="0.2 -0.1 0.3"/><axis xyz="1 0 0"/><limit lower="-9" upper="9" effort="1" velocity="1"/></joint>'
+        '<joint name="bz" type="prismatic"><parent link="px"/><child link="pz"/><axis xyz="0 0 -1"/><limit lower="-9" upper="9" effort="1" velocity="1"/></joint>'
+        '<joint name="base" type="continuous"><parent link="pz"/><child link="hip"/><axis xyz="0 1 0"/></joint>', 1)
+    cm = flexdyn.load_urdf_string(chain)
+    fd, cd = fm.create_data(), cm.create_data()
+    rng = np.random.default_rng(5)
+    for _ in range(20):
+        x, y, th, a1, a2 = rng.uniform(-1, 1, 5)
+        qf = np.array([x, y, np.cos(th), np.sin(th), a1, a2])
+        qc = np.array([x, y, np.cos(th), np.sin(th), a1, a2])
+        vx, vy, w, d1, d2 = rng.uniform(-1, 1, 5)
+        vf = np.array([vx, vy, w, d1, d2])
+        vc = np.array([np.cos(th) * vx - np.sin(th) * vy, np.sin(th) * vx + np.cos(th) * vy, w, d1, d2])
+        flexdyn.forward_kinematics(fm, fd, qf)
+        flexdyn.forward_kinematics(cm, cd, qc)
+        for link in ("hip", "leg1", "leg2"):
+            np.testing.assert_allclose(flexdyn.frame_placement(fm, fd, link), flexdyn.frame_placement(cm, cd, link), atol=1e-12)
+        Tf = 0.5 * vf @ flexdyn.crba(fm, fd, qf) @ vf
+        Tc = 0.5 * vc @ flexdyn.crba(cm, cd, qc) @ vc
+        np.testing.assert_allclose(Tf, Tc, rtol=1e-12)
+        # the configuration's rate integrates to the next configuration (SE(2) exponential)
+        h = 1e-6
+        c, s = np.cos(th), np.sin(th)
+        rate = np.array([c * vx - s * vy, s * vx + c * vy, -s * w, c * w, d1, d2])
+        np.testing.assert_allclose((flexdyn.integrate(fm, qf, h * vf) - qf) / h, rate, atol=1e-5)

@@ -44,7 +44,7 @@ def test_malformed_xml_names_file_and_line(tmp_path):
 @pytest.mark.parametrize("xml,pattern", [
     (robot(joint("weird", "helical", "l1") + link("l1", 1)), r"t\.urdf.*weird"),
     (robot(joint("j1", "revolute", "l1") + link("l1", -1)), r"link 'l1'.*negative mass"),
-    (robot(joint("p", "planar", "l1") + link("l1", 1)), r"joint 'p'.*planar"),
+    (robot(joint("p", "planar", "l1", axis="0 0 0") + link("l1", 1)), r"joint 'p'.*axis"),
     (robot(joint("z", "revolute", "l1", axis="0 0 0") + link("l1", 1)), r"joint 'z'.*axis"),
 ])
 def test_bad_urdf_raises_named_error(xml, pattern):
