@@ -11,6 +11,7 @@ void expose_small_deformation(pybind11::module_& m); // SmallDeformationModel an
 void expose_closed_chain(pybind11::module_& m);      // ClosedLinkModel, its state and dynamics
 void expose_rigid_loop(pybind11::module_& m);        // RigidLoopModel: loop closure, constrained dynamics
 void expose_contact(pybind11::module_& m);           // ContactModel: contacts, rigid contact dynamics, impacts
+void expose_contact_control(pybind11::module_& m);   // OutputFollowingController (after the controllers)
 void expose_simulation(pybind11::module_& m);        // options, results, trajectories, controllers, simulate
 void expose_analysis(pybind11::module_& m);          // Jacobian performance measures
 void expose_io(pybind11::module_& m);                // URDF loaders

@@ -105,6 +105,10 @@ void expose_contact(py::module_& m) {
            "dissipation d_dot), N/m^1.5), dissipation (Hunt-Crossley alpha, s/m) and stiction_speed (m/s). "
            "Returns the contact's index.")
       .def("contact_id", &ContactModel::contact_id, py::arg("name"), "index of the contact named `name`")
+      .def("lock_at_impact", &ContactModel::lock_at_impact, py::arg("joint"),
+           "Holds the joint's velocity through impacts (actuators rigid over the instant of impact, seed 002 eq 35).")
+      .def_property_readonly("impact_locked_dofs", [](const ContactModel& cm) { return cm.impact_locked_dofs; },
+                             "dofs whose velocities impacts leave unchanged")
       .def_property_readonly("robot", [](const ContactModel& cm) { return cm.robot; }, "a copy of the robot model")
       .def_property_readonly("names", [](const ContactModel& cm) {
         std::vector<std::string> out;
@@ -224,6 +228,63 @@ void expose_contact(py::module_& m) {
         py::arg("rank_tolerance") = 1e-10,
         "The impact map M (v+ - v-) = Jf^T Lambda, J v+ = -E J v- (E: the points' restitution on their normal row). "
         "Returns v+; the impulses in data.lambda_, data.normal_force, data.tangential_force.");
+}
+
+void expose_contact_control(py::module_& m) {
+  py::class_<OutputPhase>(m, "OutputPhase",
+      "One phase of an OutputFollowingController: the contacts closed during it (stance), the outputs y = C qs "
+      "(qs: the 1-dof joints' coordinates, indexed like v), the desired y_d(tau) timed from the phase's start, "
+      "and an optional spring law -k (spring . qs) spring (the ankle torque u_a = -k theta_a, seed 002 eq 42).")
+      .def(py::init([](const std::string& name, const std::vector<std::string>& stance, const Array& C,
+                       std::shared_ptr<const Trajectory> desired, const py::object& spring, double k) {
+             OutputPhase p;
+             p.name = name;
+             p.stance = stance;
+             p.C = as_matrix(C.obj, "C", "OutputPhase");
+             p.desired = std::move(desired);
+             if (!spring.is_none()) p.spring = as_vector(spring, "spring", "OutputPhase");
+             p.spring_stiffness = k;
+             return p;
+           }),
+           py::arg("name"), py::arg("stance"), py::arg("C"), py::arg("desired"), py::arg("spring") = py::none(),
+           py::arg("spring_stiffness") = 0.0)
+      .def_readonly("name", &OutputPhase::name)
+      .def_readonly("stance", &OutputPhase::stance)
+      .def_property_readonly("C", [](const OutputPhase& p) { return to_array(p.C); })
+      .def_property_readonly("spring", [](const OutputPhase& p) { return to_array(p.spring); })
+      .def_readonly("spring_stiffness", &OutputPhase::spring_stiffness);
+  py::class_<OutputFollowingController, Controller, std::shared_ptr<OutputFollowingController>>(m,
+      "OutputFollowingController",
+      "Seed 002 eqs 36-41: w = A(q)^-1 (y_d'' + K_D (y_d' - y') + K_P (y_d - y) - B) through the constrained "
+      "dynamics of the current phase's stance contacts; u = S w (+ the phase's spring torque). For a "
+      "ContactModel; the hybrid simulation switches the phase at every mode change.")
+      .def(py::init([](const ContactModel& cm, const Array& S, const std::vector<OutputPhase>& phases,
+                       const py::object& kp, const py::object& kd) {
+             const std::string fn = "OutputFollowingController";
+             const MatrixXd Sm = as_matrix(S.obj, "S", fn);
+             auto gain = [&](const py::object& g, const char* name) -> VectorXd {
+               if (py::isinstance<py::float_>(g) || py::isinstance<py::int_>(g))
+                 return VectorXd::Constant(Sm.cols(), g.cast<double>());
+               return sized_vector(g, name, Sm.cols(), fn);
+             };
+             return std::make_shared<OutputFollowingController>(cm, Sm, phases, gain(kp, "kp"), gain(kd, "kd"));
+           }),
+           py::arg("model"), py::arg("S"), py::arg("phases"), py::arg("kp"), py::arg("kd"), py::keep_alive<1, 2>())
+      .def_property_readonly("phase", [](const OutputFollowingController& c) {
+            return c.phase() < 0 ? std::string() : c.phases()[static_cast<std::size_t>(c.phase())].name;
+          }, "the name of the phase in force ('' when none matches)")
+      .def_property_readonly("phase_start", &OutputFollowingController::phase_start, "when the phase began (s)")
+      .def("scalar_coordinates", [](const OutputFollowingController& c, const Array& q) {
+            return to_array(c.scalar_coordinates(as_vector(q.obj, "q", "scalar_coordinates")));
+          }, py::arg("q"), "qs: the 1-dof joints' coordinates at q, indexed like v")
+      .def("set_modes", [](OutputFollowingController& c, const ContactModel& cm, double t, const py::object& modes) {
+            c.set_modes(t, modes_arg(cm, modes, "set_modes"));
+          }, py::arg("model"), py::arg("t"), py::arg("modes"), "selects the phase of these modes (outside a simulation)")
+      .def("__call__", [](OutputFollowingController& c, double t, const Array& q, const Array& v) {
+            VectorXd u;
+            c.compute(t, as_vector(q.obj, "q", "OutputFollowingController"), as_vector(v.obj, "v", "OutputFollowingController"), u);
+            return to_array(u);
+          }, py::arg("t"), py::arg("q"), py::arg("v"), "u at (t, q, v) in the current phase");
 }
 
 }  // namespace flexdyn_py

@@ -241,6 +241,9 @@ void expose_simulation(py::module_& m) {
                                                        as_matrix(pts.obj, "points", "SplineTrajectory"));
            }),
            py::arg("times"), py::arg("points"), "Constant outside [times[0], times[-1]].");
+  py::class_<StackedTrajectory, Trajectory, std::shared_ptr<StackedTrajectory>>(m, "StackedTrajectory",
+      "Trajectories side by side, each with its own timing: the entries of the first, then the second, ...")
+      .def(py::init<std::vector<std::shared_ptr<const Trajectory>>>(), py::arg("parts"));
 
   // ---- controllers ----------------------------------------------------------------------------
   py::class_<Controller, std::shared_ptr<Controller>>(m, "Controller",

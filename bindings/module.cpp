@@ -69,6 +69,7 @@ PYBIND11_MODULE(_core, m) {
   flexdyn_py::expose_rigid_loop(m);
   flexdyn_py::expose_contact(m);
   flexdyn_py::expose_simulation(m);
+  flexdyn_py::expose_contact_control(m);
   flexdyn_py::expose_analysis(m);
   flexdyn_py::expose_io(m);
 }

@@ -4,6 +4,8 @@
 // factored by Cholesky when its pivots show full rank, else solved by pseudo-inverse.
 #include "flexdyn/contact/contact_dynamics.hpp"
 
+#include <vector>
+
 #include <Eigen/Cholesky>
 
 #include "contact_rows.hpp"
@@ -46,10 +48,39 @@ void factor_inertia(const ContactModel& m, ContactData& cd, const Eigen::VectorX
                      "' is not positive definite at this configuration (a massless chain end?)");
 }
 
-/// J M^-1 Jf^T lambda = rhs; returns the rank (cd.MinvJft = M^-1 Jf^T).
-int delassus_solve(const ContactModel& m, ContactData& cd, double tol) {
+/// cd.MinvJft = M^-1 Jf^T (the velocity change per unit row force).
+void inverse_inertia_times_forces(const ContactModel& m, ContactData& cd) {
   cd.MinvJft = cd.Jf.transpose();
   detail::tree_ltdl_solve(cd.LD, m.dof_parent, cd.MinvJft);
+}
+
+/// The same with the dofs L = m.impact_locked_dofs held (an impact's velocity change): M_ff^-1 Jf_f^T
+/// on the free dofs f, zero on L; the impulses that hold L are internal and drop out.
+void inverse_inertia_times_forces_locked(const ContactModel& m, ContactData& cd) {
+  const std::vector<int>& L = m.impact_locked_dofs;
+  std::vector<int> free;
+  for (int i = 0, l = 0; i < m.nv(); ++i) {
+    if (l < static_cast<int>(L.size()) && L[static_cast<std::size_t>(l)] == i) {
+      ++l;
+      continue;
+    }
+    free.push_back(i);
+  }
+  const auto nf = static_cast<Eigen::Index>(free.size());
+  Eigen::MatrixXd Mff(nf, nf), Jft(nf, cd.Jf.rows());
+  for (Eigen::Index a = 0; a < nf; ++a) {
+    Jft.row(a) = cd.Jf.col(free[static_cast<std::size_t>(a)]).transpose();
+    for (Eigen::Index b = 0; b < nf; ++b)
+      Mff(a, b) = cd.M(free[static_cast<std::size_t>(a)], free[static_cast<std::size_t>(b)]);
+  }
+  const Eigen::LDLT<Eigen::MatrixXd> ldlt(Mff);  // a principal block of an SPD matrix: SPD
+  const Eigen::MatrixXd x = ldlt.solve(Jft);
+  cd.MinvJft.setZero(m.nv(), cd.Jf.rows());
+  for (Eigen::Index a = 0; a < nf; ++a) cd.MinvJft.row(free[static_cast<std::size_t>(a)]) = x.row(a);
+}
+
+/// J (cd.MinvJft) lambda = rhs; returns the rank.
+int delassus_solve(ContactData& cd, double tol) {
   cd.G.noalias() = cd.J * cd.MinvJft;
   if (cd.J != cd.Jf) return detail::pinv_solve(cd.G, cd.rhs, tol, cd.lambda);
   // full rank: Cholesky, accepted when its smallest pivot clears the threshold
@@ -117,7 +148,8 @@ const Eigen::VectorXd& contact_forward_dynamics(const ContactModel& m, ContactDa
         if (r < 0 || m.contacts[ks].type == ContactType::Flat) continue;
         cd.rhs[modes[ks] == ContactMode::Stick ? r + 2 : r] -= opt.baumgarte_beta * opt.baumgarte_beta * cd.gap[k];
       }
-    cd.rank = delassus_solve(m, cd, opt.rank_tolerance);
+    inverse_inertia_times_forces(m, cd);
+    cd.rank = delassus_solve(cd, opt.rank_tolerance);
     cd.ddq.noalias() += cd.MinvJft * cd.lambda;
   }
   split_forces(m, cd, modes);
@@ -146,7 +178,11 @@ const Eigen::VectorXd& contact_impulse(const ContactModel& m, ContactData& cd, c
       const int nr = modes[ks] == ContactMode::Stick ? r + 2 : r;
       cd.rhs[nr] *= 1 + (opt.plastic ? 0.0 : m.contacts[ks].restitution);
     }
-    cd.rank = delassus_solve(m, cd, opt.rank_tolerance);
+    if (m.impact_locked_dofs.empty())
+      inverse_inertia_times_forces(m, cd);
+    else
+      inverse_inertia_times_forces_locked(m, cd);
+    cd.rank = delassus_solve(cd, opt.rank_tolerance);
     cd.v_after.noalias() += cd.MinvJft * cd.lambda;
   }
   split_forces(m, cd, modes);

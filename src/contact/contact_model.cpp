@@ -1,10 +1,12 @@
 // ContactModel (contact/contact_model.hpp): a rigid robot and its contacts, validated on add.
 #include "flexdyn/contact/contact_model.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
 #include "../numerics/tree_ltdl.hpp"
+#include "../numerics/number_text.hpp"
 
 namespace flexdyn {
 
@@ -12,12 +14,7 @@ ContactModel::ContactModel(const Model& r) : robot(r), dof_parent(detail::dof_pa
 
 namespace {
 
-std::string number(double x) {
-  std::ostringstream os;
-  os.precision(6);
-  os << x;
-  return os.str();
-}
+using detail::number;
 
 }  // namespace
 
@@ -66,6 +63,25 @@ int ContactModel::contact_id(const std::string& name) const {
     names += (k ? ", '" : "'") + contacts[static_cast<std::size_t>(k)].name + "'";
   }
   throw ArgumentError("no contact named '" + name + "' (the model's contacts: " + (names.empty() ? "none" : names) + ")");
+}
+
+void ContactModel::lock_at_impact(const std::string& name) {
+  int j = -1;
+  for (int i = 1; i < robot.njoints; ++i)
+    if (robot.names[static_cast<std::size_t>(i)] == name) j = i;
+  if (j < 0) {
+    std::string names;
+    for (int i = 1; i < robot.njoints; ++i) names += (i > 1 ? ", '" : "'") + robot.names[static_cast<std::size_t>(i)] + "'";
+    throw ArgumentError("lock_at_impact: the model '" + robot.name + "' has no joint named '" + name +
+                        "' (its joints: " + (names.empty() ? "none" : names) + ")");
+  }
+  const auto& jt = robot.joints[static_cast<std::size_t>(j)];
+  if (jt.type == JointType::FreeFlyer || jt.type == JointType::Planar)
+    throw ArgumentError("lock_at_impact('" + name + "'): a floating base's joint moves the robot in the world; lock the "
+                        "actuated joints only");
+  for (int k = 0; k < jt.nv(); ++k) impact_locked_dofs.push_back(jt.idx_v + k);
+  std::sort(impact_locked_dofs.begin(), impact_locked_dofs.end());
+  impact_locked_dofs.erase(std::unique(impact_locked_dofs.begin(), impact_locked_dofs.end()), impact_locked_dofs.end());
 }
 
 int ContactModel::rows(const std::vector<ContactMode>& modes) const {

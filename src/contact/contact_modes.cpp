@@ -7,17 +7,13 @@
 #include <sstream>
 
 #include "flexdyn/algorithm/kinematics.hpp"
+#include "../numerics/number_text.hpp"
 
 namespace flexdyn {
 
 namespace {
 
-std::string number(double x) {
-  std::ostringstream os;
-  os.precision(4);
-  os << x;
-  return os.str();
-}
+using detail::number;
 
 int max_changes(const ContactModel& m, const ContactOptions& opt) {
   return opt.max_mode_changes > 0 ? opt.max_mode_changes : 4 * m.ncontacts() + 8;

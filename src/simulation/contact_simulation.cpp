@@ -21,17 +21,13 @@
 #include "flexdyn/model/configuration.hpp"
 #include "flexdyn/simulation/simulate.hpp"
 #include "integrators/ode.hpp"
+#include "../numerics/number_text.hpp"
 
 namespace flexdyn {
 namespace detail {
 namespace {
 
-std::string number(double x) {
-  std::ostringstream os;
-  os.precision(6);
-  os << x;
-  return os.str();
-}
+using detail::number;
 
 /// What both contact formulations' ODEs share: y = (q, v) of the robot, y' = (configuration_rate,
 /// accelerations), inputs u = controller(t, q, v) of size nv, unit quaternions restored after each
@@ -239,6 +235,7 @@ class ContactRun {
   /// The consistent modes at (t, y), each change an event.
   void settle(double t, const Eigen::VectorXd& y) {
     const Eigen::VectorXd q = y.head(m_.nq()), v = y.tail(m_.nv());
+    notify(t);
     Eigen::VectorXd u;
     controller_inputs(ctrl_, t, q, v, m_.nv(), u);
     std::vector<ContactModeChange> changes;
@@ -248,6 +245,15 @@ class ContactRun {
       throw SimulationError("simulate(ContactModel) at t = " + number(t) + " s: " + e.what());
     }
     for (const auto& c : changes) log(make_event(m_, t, c, false));
+    notify(t);
+  }
+
+  /// Tells the controller the modes from t on when they changed since it last heard (Controller::contact_modes_changed).
+  void notify(double t) {
+    if (!ctrl_ || (notified_ && modes_ == told_)) return;
+    ctrl_->contact_modes_changed(t, modes_);
+    told_ = modes_;
+    notified_ = true;
   }
 
   /// The touchdown of contact k at (t, y): the impact map, y's velocity replaced.
@@ -395,6 +401,8 @@ class ContactRun {
   ContactOptions copt_;
   ContactData cd_;
   std::vector<ContactMode> modes_;
+  std::vector<ContactMode> told_;  ///< the modes the controller last heard of
+  bool notified_ = false;
   std::vector<SimulationEvent> events_;
   SimulationStats stats_;
   int burst_ = 0;

@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
+#include <utility>
 
 #include "flexdyn/exception.hpp"
 
@@ -116,6 +118,29 @@ void SplineTrajectory::evaluate(double t, Eigen::VectorXd& q, Eigen::VectorXd& q
   q = a * y0 + b * y1 + ((a * a * a - a) * m0 + (b * b * b - b) * m1) * (h * h / 6);
   qd = (y1 - y0) / h + ((1 - 3 * a * a) * m0 + (3 * b * b - 1) * m1) * (h / 6);
   qdd = a * m0 + b * m1;
+}
+
+StackedTrajectory::StackedTrajectory(std::vector<std::shared_ptr<const Trajectory>> parts) : parts_(std::move(parts)) {
+  if (parts_.empty()) throw ArgumentError("StackedTrajectory: needs at least one trajectory");
+  for (std::size_t i = 0; i < parts_.size(); ++i) {
+    if (!parts_[i]) throw ArgumentError("StackedTrajectory: part " + std::to_string(i) + " is None");
+    n_ += parts_[i]->size();
+  }
+}
+
+void StackedTrajectory::evaluate(double t, Eigen::VectorXd& q, Eigen::VectorXd& qd, Eigen::VectorXd& qdd) const {
+  q.resize(n_);
+  qd.resize(n_);
+  qdd.resize(n_);
+  Eigen::VectorXd a, b, c;
+  Eigen::Index i = 0;
+  for (const auto& p : parts_) {
+    p->evaluate(t, a, b, c);
+    q.segment(i, a.size()) = a;
+    qd.segment(i, a.size()) = b;
+    qdd.segment(i, a.size()) = c;
+    i += a.size();
+  }
 }
 
 }  // namespace flexdyn

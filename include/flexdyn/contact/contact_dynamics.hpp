@@ -35,6 +35,7 @@ const Eigen::VectorXd& contact_forward_dynamics(const ContactModel& m, ContactDa
 /// The impact map M (v+ - v-) = Jf^T Lambda, J v+ = -E J v- (E: each point's restitution on its
 /// normal row, 0 on the other rows: plastic). Returns v+ (cd.v_after); the impulses in cd.lambda,
 /// cd.normal_force (N s) and cd.tangential_force. With every e = 0 it is Pinocchio's impulseDynamics.
+/// Dofs in m.impact_locked_dofs keep their velocities (M_ff (v+ - v-)_f = Jf_f^T Lambda on the free dofs f).
 const Eigen::VectorXd& contact_impulse(const ContactModel& m, ContactData& cd, const Eigen::VectorXd& q,
                                        const Eigen::VectorXd& v_before, const std::vector<ContactMode>& modes,
                                        const ContactOptions& opt = ContactOptions());

@@ -22,6 +22,10 @@ class ContactModel {
   /// Per dof of v: the dof before it on its path to the root (-1: none), for the tree-sparse
   /// factorization of the joint-space inertia (RBDA §6.5).
   std::vector<int> dof_parent;
+  /// Dofs whose velocities an impact leaves unchanged (ascending): joints held by actuators that
+  /// are rigid over the instant of impact (seed 002 eq 35: the legs' extensions and the hip angle
+  /// locked at heel strike). The impulses that hold them are internal; empty: every joint is free.
+  std::vector<int> impact_locked_dofs;
 
   explicit ContactModel(const Model& robot);
 
@@ -30,6 +34,9 @@ class ContactModel {
   int add_contact(const Contact& c);
   /// The index of the contact named `name` (ArgumentError listing the contacts when missing).
   int contact_id(const std::string& name) const;
+  /// Holds the dofs of joint `joint` through impacts (impact_locked_dofs). ArgumentError naming the
+  /// joint when the model has none of that name, or when it is the root joint of a floating base.
+  void lock_at_impact(const std::string& joint);
 
   int ncontacts() const { return static_cast<int>(contacts.size()); }
   int nq() const { return robot.nq; }

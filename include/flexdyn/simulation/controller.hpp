@@ -30,6 +30,7 @@
 #include "flexdyn/closed_chain/closed_link_model.hpp"
 #include "flexdyn/closed_chain/rigid_loop_model.hpp"
 #include "flexdyn/compliant/model.hpp"
+#include "flexdyn/contact/contact.hpp"
 #include "flexdyn/model/data.hpp"
 #include "flexdyn/scalar/dual.hpp"
 #include "flexdyn/simulation/trajectory.hpp"
@@ -91,6 +92,10 @@ class Controller {
   /// as its first member share an address.
   virtual const void* model() const { return nullptr; }
   virtual const char* model_kind() const { return ""; }
+  /// Hybrid simulations (ContactModel) call this at the start and after every change of the
+  /// contact modes, with the modes (one per contact) that hold from time t on, before the inputs
+  /// of the new mode are computed (contact/output_following.hpp: step-relative trajectories).
+  virtual void contact_modes_changed(double /*t*/, const std::vector<ContactMode>& /*modes*/) {}
 };
 
 class PDController : public Controller {

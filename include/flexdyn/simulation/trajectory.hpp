@@ -8,6 +8,7 @@
 //   triangular     a triangle up (peak 8 dq / T^2 at T/4), mirrored down
 // Before t0 the trajectory rests at q0, after t0 + T at q1.
 #pragma once
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -63,6 +64,20 @@ class SplineTrajectory : public Trajectory {
  private:
   Eigen::VectorXd t_;
   Eigen::MatrixXd q_, m_;  ///< knot values and second derivatives (K x n)
+};
+
+/// Trajectories side by side (each of any size, each with its own timing): the entries of the
+/// first, then those of the second, ... (seed 002's leg lengths and hip angle, each with its own
+/// settling time). ArgumentError for an empty list or a null part.
+class StackedTrajectory : public Trajectory {
+ public:
+  explicit StackedTrajectory(std::vector<std::shared_ptr<const Trajectory>> parts);
+  int size() const override { return n_; }
+  void evaluate(double t, Eigen::VectorXd& q, Eigen::VectorXd& qd, Eigen::VectorXd& qdd) const override;
+
+ private:
+  std::vector<std::shared_ptr<const Trajectory>> parts_;
+  int n_ = 0;
 };
 
 }  // namespace flexdyn

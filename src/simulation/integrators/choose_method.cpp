@@ -21,6 +21,7 @@
 #include <sstream>
 
 #include "ode.hpp"
+#include "../../numerics/number_text.hpp"
 
 namespace flexdyn {
 namespace detail {
@@ -85,12 +86,7 @@ Spectrum dominant_mode(Ode& ode, double t0, const Eigen::VectorXd& y0) {
   return s;
 }
 
-std::string number(double x) {
-  std::ostringstream os;
-  os.precision(3);
-  os << x;
-  return os.str();
-}
+using detail::number;
 
 }  // namespace
 

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "ode.hpp"
+#include "../../numerics/number_text.hpp"
 
 namespace flexdyn {
 namespace detail {
@@ -35,11 +36,7 @@ std::exception_ptr failure_at(double t, const char* integrator) {
 }
 
 namespace {
-std::string number(double x) {
-  std::ostringstream os;
-  os << x;
-  return os.str();
-}
+using detail::number;
 }  // namespace
 
 void check_reached(const char* integrator, double t, double tout, const Eigen::Ref<const Eigen::VectorXd>& y) {
