@@ -69,7 +69,7 @@ void expose_contact(py::module_& m) {
       .def("add_contact",
            [](ContactModel& cm, const std::string& name, const py::object& frame, const std::string& type,
               const Array& point, const Array& normal, double offset, double friction, double restitution,
-              double stiffness, double dissipation, double stiction_speed) {
+              double stiffness, double dissipation, double stiction_speed, bool bilateral) {
              const std::string fn = "add_contact('" + name + "')";
              Contact c;
              c.name = name;
@@ -92,17 +92,20 @@ void expose_contact(py::module_& m) {
              c.stiffness = stiffness;
              c.dissipation = dissipation;
              c.stiction_speed = stiction_speed;
+             c.bilateral = bilateral;
              return cm.add_contact(c);
            },
            py::arg("name"), py::arg("frame"), py::arg("type") = "point", py::arg("point") = std::vector<double>{0, 0, 0},
            py::arg("normal") = std::vector<double>{0, 0, 1}, py::arg("offset") = 0.0, py::arg("friction") = 1.0,
            py::arg("restitution") = 0.0, py::arg("stiffness") = 1e6, py::arg("dissipation") = 0.5,
-           py::arg("stiction_speed") = 1e-3,
+           py::arg("stiction_speed") = 1e-3, py::arg("bilateral") = false,
            "Adds a contact of `frame` (a frame name or index; `point` in its axes) against the world plane "
            "normal . x = offset, with Coulomb friction `friction` (mu >= 0) and normal restitution in [0, 1]; "
            "type 'point' (3 rows: t1, t2, n) or 'flat' (6 rows: the contact frame welded, its LOCAL twist). "
            "For compliant contact (simulate(..., contact_model='compliant')): stiffness k (f_n = k d^1.5 (1 + 1.5 "
            "dissipation d_dot), N/m^1.5), dissipation (Hunt-Crossley alpha, s/m) and stiction_speed (m/s). "
+           "bilateral=True (rigid contact): once closed it holds its point with whatever force it takes (no lift-off, "
+           "no slip) until another contact lands, which releases it (seed 002's pinned stance foot). "
            "Returns the contact's index.")
       .def("contact_id", &ContactModel::contact_id, py::arg("name"), "index of the contact named `name`")
       .def("lock_at_impact", &ContactModel::lock_at_impact, py::arg("joint"),
@@ -131,6 +134,7 @@ void expose_contact(py::module_& m) {
             d["offset"] = x.offset;
             d["friction"] = x.friction;
             d["restitution"] = x.restitution;
+            d["bilateral"] = x.bilateral;
             d["stiffness"] = x.stiffness;
             d["dissipation"] = x.dissipation;
             d["stiction_speed"] = x.stiction_speed;
@@ -234,9 +238,11 @@ void expose_contact_control(py::module_& m) {
   py::class_<OutputPhase>(m, "OutputPhase",
       "One phase of an OutputFollowingController: the contacts closed during it (stance), the outputs y = C qs "
       "(qs: the 1-dof joints' coordinates, indexed like v), the desired y_d(tau) timed from the phase's start, "
-      "and an optional spring law -k (spring . qs) spring (the ankle torque u_a = -k theta_a, seed 002 eq 42).")
+      "and an optional spring law -k (spring . qs) spring (the ankle torque u_a = -k theta_a, seed 002 eq 42); "
+      "for swing_guard s after its start the other contacts cannot land (swing-foot scuffing neglected).")
       .def(py::init([](const std::string& name, const std::vector<std::string>& stance, const Array& C,
-                       std::shared_ptr<const Trajectory> desired, const py::object& spring, double k) {
+                       std::shared_ptr<const Trajectory> desired, const py::object& spring, double k,
+                       double swing_guard) {
              OutputPhase p;
              p.name = name;
              p.stance = stance;
@@ -244,11 +250,13 @@ void expose_contact_control(py::module_& m) {
              p.desired = std::move(desired);
              if (!spring.is_none()) p.spring = as_vector(spring, "spring", "OutputPhase");
              p.spring_stiffness = k;
+             p.swing_guard = swing_guard;
              return p;
            }),
            py::arg("name"), py::arg("stance"), py::arg("C"), py::arg("desired"), py::arg("spring") = py::none(),
-           py::arg("spring_stiffness") = 0.0)
+           py::arg("spring_stiffness") = 0.0, py::arg("swing_guard") = 0.0)
       .def_readonly("name", &OutputPhase::name)
+      .def_readonly("swing_guard", &OutputPhase::swing_guard)
       .def_readonly("stance", &OutputPhase::stance)
       .def_property_readonly("C", [](const OutputPhase& p) { return to_array(p.C); })
       .def_property_readonly("spring", [](const OutputPhase& p) { return to_array(p.spring); })

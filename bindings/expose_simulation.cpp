@@ -174,7 +174,7 @@ void expose_simulation(py::module_& m) {
       });
   py::class_<SimulationEvent>(m, "SimulationEvent",
       "An event the integrator located: t and kind; backlash events name the joint (joint, joint_name), contact "
-      "events the contact (contact_index, contact_name) and the cause; touchdowns carry v_before, v_after and the "
+      "events the contact (contact_index, contact_name) and the cause; touchdowns carry q, v_before, v_after and the "
       "normal impulse.")
       .def_readonly("t", &SimulationEvent::t)
       .def_property_readonly("kind", [](const SimulationEvent& e) { return std::string(to_string(e.kind)); },
@@ -186,6 +186,8 @@ void expose_simulation(py::module_& m) {
       .def_readonly("contact_index", &SimulationEvent::contact_index, "contact events: the contact's index (-1 otherwise)")
       .def_readonly("contact_name", &SimulationEvent::contact_name)
       .def_readonly("cause", &SimulationEvent::cause, "contact events: why the mode changed")
+      .def_property_readonly("q", [](const SimulationEvent& e) { return to_array(e.q); },
+                             "touchdown: the configuration at the impact (empty otherwise)")
       .def_property_readonly("v_before", [](const SimulationEvent& e) { return to_array(e.v_before); },
                              "touchdown: the velocity just before the impact (empty otherwise)")
       .def_property_readonly("v_after", [](const SimulationEvent& e) { return to_array(e.v_after); },

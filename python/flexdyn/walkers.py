@@ -158,11 +158,13 @@ class TelescopicBiped:
         return C, spring
 
 
-def telescopic_biped(hip_mass=10.0, leg_mass=5.0, a=0.5, b=0.5, friction=2.0, gravity=9.81):
+def telescopic_biped(hip_mass=10.0, leg_mass=5.0, a=0.5, b=0.5, friction=2.0, gravity=9.81, pinned_feet=False):
     """The biped of seed 002 Table 1 (defaults: m_H 10.0 kg, m 5.0 kg, a = b = 0.50 m). The
     extension and hip joints are locked over an impact (eq 35), so heel strike is the impact of one
-    rigid body about the landing foot. friction: the feet's Coulomb mu (the seed's feet do not slip;
-    a high mu keeps them stuck, and a slip would show as a 'slip' event)."""
+    rigid body about the landing foot. friction: the feet's Coulomb mu (a slip shows as a 'slip'
+    event). pinned_feet: the seed's own model, the stance foot held to the ground (bilateral
+    contacts: no lift-off, no slip; released when the other foot lands); the forces it takes are
+    still reported, so where a real foot would lift off or slip can be read from them."""
     for name, val in (("hip_mass", hip_mass), ("leg_mass", leg_mass), ("a", a), ("b", b)):
         if not (val > 0 and np.isfinite(val)):
             raise flexdyn.ArgumentError(f"telescopic_biped: {name} must be positive and finite, got {val}")
@@ -179,7 +181,8 @@ def telescopic_biped(hip_mass=10.0, leg_mass=5.0, a=0.5, b=0.5, friction=2.0, gr
     m.gravity = np.array([0, 0, -gravity])
     cm = flexdyn.ContactModel(m)
     for i in (1, 2):
-        cm.add_contact(f"foot{i}", f"shank{i}", point=[0, 0, -a], normal=[0, 0, 1], friction=friction)
+        cm.add_contact(f"foot{i}", f"shank{i}", point=[0, 0, -a], normal=[0, 0, 1], friction=friction,
+                       bilateral=pinned_feet)
     for j in ("leg1_extension", "hip", "leg2_extension"):
         cm.lock_at_impact(j)
     S = np.zeros((6, 3))
@@ -218,12 +221,14 @@ def rigid_rotation_velocity(w, q, omega):
 
 
 def telescopic_biped_controller(w, delta_b=0.05, alpha=0.60, T_L1=0.40, T_L2=0.30, T_H=0.40, k_ankle=0.0,
-                                kp=400.0, kd=40.0, profile="second_degree"):
+                                kp=400.0, kd=40.0, profile="second_degree", swing_guard=0.0):
     """The output-following controller of seed 002 §4.2-4.3 (eqs 36-42): in each step the stance
     leg extends from b - delta_b to b + delta_b over T_L1, the swing leg shortens from b + delta_b
     to b - delta_b over T_L2 and the hip angle goes from -alpha to alpha over T_H (each a
     point-to-point `profile`, timed from heel strike), so that the next heel strike happens in the
-    asymmetric posture (rear leg longer); the ankle torque u_a = -k_ankle theta_a."""
+    asymmetric posture (rear leg longer); the ankle torque u_a = -k_ankle theta_a. swing_guard (s):
+    the swing foot cannot land this long after heel strike (it passes through the ground: scuffing
+    mid-swing neglected, as the seed's model does; e.g. T_H); 0: any touch is a heel strike."""
     b = w.b
     parts = [flexdyn.PointToPointTrajectory([b - delta_b], [b + delta_b], T_L1, profile),
              flexdyn.PointToPointTrajectory([b + delta_b], [b - delta_b], T_L2, profile),
@@ -233,5 +238,5 @@ def telescopic_biped_controller(w, delta_b=0.05, alpha=0.60, T_L1=0.40, T_L2=0.3
     for stance in (1, 2):
         C, spring = w.stance_outputs(stance)
         phases.append(flexdyn.OutputPhase(f"leg{stance}_stance", [f"foot{stance}"], C, desired, spring=spring,
-                                          spring_stiffness=k_ankle))
+                                          spring_stiffness=k_ankle, swing_guard=swing_guard))
     return flexdyn.OutputFollowingController(w.model, w.S, phases, kp=kp, kd=kd)

@@ -64,13 +64,13 @@ std::vector<ContactModeChange> consistent_modes(const ContactModel& m, ContactDa
     c.contact = -1;
     for (int k = 0; k < m.ncontacts() && c.contact < 0; ++k) {  // lift-off first
       const auto ks = static_cast<std::size_t>(k);
-      if (modes[ks] != ContactMode::Open && cd.normal_force[k] < -ftol)
+      if (modes[ks] != ContactMode::Open && !m.contacts[ks].bilateral && cd.normal_force[k] < -ftol)
         c = {k, modes[ks], ContactMode::Open, "normal force " + number(cd.normal_force[k]) + " N < 0: lifts off"};
     }
     for (int k = 0; k < m.ncontacts() && c.contact < 0; ++k) {  // then slip
       const auto ks = static_cast<std::size_t>(k);
       const Contact& ct = m.contacts[ks];
-      if (modes[ks] != ContactMode::Stick || ct.type != ContactType::Point) continue;
+      if (modes[ks] != ContactMode::Stick || ct.type != ContactType::Point || ct.bilateral) continue;
       const Eigen::Vector2d ft = cd.tangential_force.row(k).transpose();
       if (ft.norm() > ct.friction * cd.normal_force[k] + ftol) {
         c = {k, ContactMode::Stick, ContactMode::Slide,
@@ -118,6 +118,12 @@ std::vector<ContactModeChange> resolve_impact(const ContactModel& m, ContactData
   changes.push_back({k, modes[ks], slides ? ContactMode::Slide : ContactMode::Stick,
                      "gap closed at " + number(speed) + " m/s"});
   modes[ks] = changes.back().to;
+  for (int j = 0; j < m.ncontacts(); ++j) {  // the landing releases the bilateral contacts that held
+    const auto js = static_cast<std::size_t>(j);
+    if (j == k || !m.contacts[js].bilateral || modes[js] == ContactMode::Open) continue;
+    changes.push_back({j, modes[js], ContactMode::Open, "bilateral: released as '" + ct.name + "' lands"});
+    modes[js] = ContactMode::Open;
+  }
   for (int j = 0; j < m.ncontacts(); ++j) {
     const Eigen::Vector2d vt = v_pre.row(j).head<2>().transpose();
     if (vt.norm() > kSlipSpeed) cd.slip_direction[static_cast<std::size_t>(j)] = vt.normalized();
@@ -130,13 +136,13 @@ std::vector<ContactModeChange> resolve_impact(const ContactModel& m, ContactData
     c.contact = -1;
     for (int j = 0; j < m.ncontacts() && c.contact < 0; ++j) {
       const auto js = static_cast<std::size_t>(j);
-      if (modes[js] != ContactMode::Open && cd.normal_force[j] < -tol)
+      if (modes[js] != ContactMode::Open && !m.contacts[js].bilateral && cd.normal_force[j] < -tol)
         c = {j, modes[js], ContactMode::Open, "normal impulse " + number(cd.normal_force[j]) + " N s < 0: separates"};
     }
     for (int j = 0; j < m.ncontacts() && c.contact < 0; ++j) {
       const auto js = static_cast<std::size_t>(j);
       const Contact& cj = m.contacts[js];
-      if (modes[js] != ContactMode::Stick || cj.type != ContactType::Point) continue;
+      if (modes[js] != ContactMode::Stick || cj.type != ContactType::Point || cj.bilateral) continue;
       const Eigen::Vector2d pt = cd.tangential_force.row(j).transpose();
       if (pt.norm() > cj.friction * cd.normal_force[j] + tol) {
         c = {j, ContactMode::Stick, ContactMode::Slide,
@@ -158,7 +164,7 @@ std::vector<ContactModeChange> resolve_impact(const ContactModel& m, ContactData
   contact_gaps(m, cd, q, v_after);
   for (int j = 0; j < m.ncontacts(); ++j) {
     const auto js = static_cast<std::size_t>(j);
-    if (modes[js] != ContactMode::Open && m.contacts[js].type == ContactType::Point &&
+    if (modes[js] != ContactMode::Open && m.contacts[js].type == ContactType::Point && !m.contacts[js].bilateral &&
         cd.velocity(j, 2) > opt.rest_speed) {
       changes.push_back({j, modes[js], ContactMode::Open, "bounces off at " + number(cd.velocity(j, 2)) + " m/s"});
       modes[js] = ContactMode::Open;

@@ -66,6 +66,8 @@ OutputFollowingController::OutputFollowingController(const ContactModel& m, Eige
         throw ArgumentError(what + ": spring must have nv = " + std::to_string(nv) + " finite entries");
       on_scalar_dofs(ph.spring.transpose(), what + ": spring");
     }
+    if (!(ph.swing_guard >= 0) || !std::isfinite(ph.swing_guard))
+      throw ArgumentError(what + ": swing_guard must be finite and >= 0, got " + number(ph.swing_guard));
     if (!(ph.spring_stiffness >= 0) || !std::isfinite(ph.spring_stiffness))
       throw ArgumentError(what + ": spring_stiffness must be finite and >= 0, got " + number(ph.spring_stiffness));
   }
@@ -90,6 +92,13 @@ void OutputFollowingController::contact_modes_changed(double t, const std::vecto
   for (std::size_t p = 0; p < stance_.size(); ++p)
     if (stance_[p] == closed) phase_ = static_cast<int>(p);
   if (phase_ != before) t_phase_ = t;
+}
+
+bool OutputFollowingController::touchdown_allowed(double t, int contact) const {
+  if (phase_ < 0) return true;
+  const OutputPhase& ph = phases_[static_cast<std::size_t>(phase_)];
+  const auto& st = stance_[static_cast<std::size_t>(phase_)];
+  return t - t_phase_ >= ph.swing_guard || std::find(st.begin(), st.end(), contact) != st.end();
 }
 
 void OutputFollowingController::compute(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& v,

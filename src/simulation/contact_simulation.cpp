@@ -62,6 +62,8 @@ class ContactOdeBase : public ModelOde {
   /// The dynamics at (t, y) into data() (accelerations, forces, gaps, velocities).
   virtual void dynamics(double t, const Eigen::VectorXd& y) = 0;
   const ContactData& data() const { return cd_; }
+  /// Whether the controller lets the open contact k land at t (Controller::touchdown_allowed).
+  bool touchdown_allowed(double t, int k) const { return !ctrl_ || ctrl_->touchdown_allowed(t, k); }
 
  protected:
   const ContactModel& m_;
@@ -89,8 +91,12 @@ class ContactOde : public ContactOdeBase {
       // plane starts a segment at a gap of 0 (project_positions), on either side by round-off, and
       // must still find its next touchdown (the landing it finds that much deeper gains no more
       // energy than a fall from that height: far below rest_speed)
-      g[2 * k] = mode == ContactMode::Open ? cd_.gap[k] + 1e-3 * o_.gap_tolerance : cd_.normal_force[k];
-      if (mode == ContactMode::Stick && c.type == ContactType::Point)
+      g[2 * k] = mode == ContactMode::Open ? (touchdown_allowed(t, k) ? cd_.gap[k] + 1e-3 * o_.gap_tolerance : 1.0)
+                 : c.bilateral            ? 1.0  // holds until another contact lands
+                                          : cd_.normal_force[k];
+      if (mode != ContactMode::Open && c.bilateral)
+        g[2 * k + 1] = 1;
+      else if (mode == ContactMode::Stick && c.type == ContactType::Point)
         g[2 * k + 1] = c.friction * cd_.normal_force[k] - cd_.tangential_force.row(k).norm();
       else if (mode == ContactMode::Slide)
         g[2 * k + 1] = slip_ref_[ks].dot(cd_.velocity.row(k).head<2>().transpose());
@@ -269,6 +275,7 @@ class ContactRun {
       SimulationEvent e = make_event(m_, t, changes[i], true);
       if (i == 0) {
         e.kind = SimulationEvent::Kind::Touchdown;
+        e.q = q;
         e.v_before = v;
         e.v_after = cd_.v_after;
         e.normal_impulse = cd_.normal_force[k];
@@ -355,9 +362,10 @@ class ContactRun {
   }
 
   void log(const SimulationEvent& e) {
-    // a contact that keeps changing its mode without time passing (chattering, Zeno) stops the run
-    burst_ = (!events_.empty() && e.t - events_.back().t <= 1e-12 * (1 + std::abs(e.t))) ? burst_ + 1 : 0;
-    if (burst_ > 8 * m_.ncontacts() + 16)
+    // a contact that keeps changing its mode without time passing (chattering, Zeno: many changes
+    // within a nanosecond, however small the steps between them) stops the run
+    const std::size_t burst = static_cast<std::size_t>(8 * m_.ncontacts() + 16);
+    if (events_.size() >= burst && e.t - events_[events_.size() - burst].t <= 1e-9 * (1 + std::abs(e.t)))
       throw SimulationError("simulate(ContactModel) at t = " + number(e.t) + " s: contact '" + e.contact_name +
                             "' keeps changing its mode without time passing (last: " + to_string(e.kind) + ", " +
                             e.cause + "); a Zeno or chattering contact: raise contact_rest_speed or add damping");
@@ -405,7 +413,6 @@ class ContactRun {
   bool notified_ = false;
   std::vector<SimulationEvent> events_;
   SimulationStats stats_;
-  int burst_ = 0;
   Eigen::MatrixXd q_rows_, v_rows_, u_rows_, fn_rows_, ft_rows_;
   Eigen::MatrixXi mode_rows_;
 };

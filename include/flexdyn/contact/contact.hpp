@@ -37,6 +37,11 @@ struct Contact {
   double offset = 0;                                     ///< the plane is n . x = offset, m
   double friction = 1.0;                                 ///< Coulomb mu >= 0
   double restitution = 0;                                ///< normal restitution e in [0, 1] (0: plastic)
+  /// Rigid formulation: a closed bilateral contact holds its point with whatever force it takes
+  /// (it neither lifts off nor slips; its forces are still reported) until another contact lands,
+  /// which releases it: a walker's stance foot pinned and handed over at heel strike (seed 002's
+  /// model, eqs 26-27). The compliant formulation ignores it.
+  bool bilateral = false;
   // compliant contact (contact/compliant_contact.hpp): Hunt-Crossley normal force and regularised
   // Coulomb friction
   double stiffness = 1e6;       ///< k in f_n = k d^1.5 (1 + 1.5 alpha d_dot), N/m^1.5

@@ -13,7 +13,8 @@
 // during it (the stance foot), its output map C and its desired trajectory, timed from the start
 // of the phase (the impact). The hybrid simulation tells the controller of every mode change
 // (Controller::contact_modes_changed). A phase may also carry a passive spring law on one
-// coordinate, e.g. the ankle torque u_a = -k theta_a of eq 42: generalized force -k (s . qs) s.
+// coordinate, e.g. the ankle torque u_a = -k theta_a of eq 42: generalized force -k (s . qs) s,
+// and a swing guard: a time from its start during which the other contacts cannot land.
 #pragma once
 #include <memory>
 #include <string>
@@ -33,6 +34,9 @@ struct OutputPhase {
   std::shared_ptr<const Trajectory> desired;  ///< y_d(tau), tau = time since the phase began (size ny)
   Eigen::VectorXd spring;                     ///< nv (or empty): the sprung coordinate theta_s = spring . qs
   double spring_stiffness = 0;                ///< k: generalized force -k theta_s spring
+  /// For this long after the phase begins, the other contacts cannot touch down (the swing foot
+  /// scuffing mid-swing neglected, as seed 002 does; Controller::touchdown_allowed). 0: always can.
+  double swing_guard = 0;
 };
 
 class OutputFollowingController : public Controller {
@@ -46,6 +50,7 @@ class OutputFollowingController : public Controller {
 
   void compute(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& v, Eigen::VectorXd& u) override;
   void contact_modes_changed(double t, const std::vector<ContactMode>& modes) override;
+  bool touchdown_allowed(double t, int contact) const override;
   const void* model() const override { return &m_; }
   const char* model_kind() const override { return "ContactModel"; }
 

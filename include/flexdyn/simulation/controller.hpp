@@ -96,6 +96,10 @@ class Controller {
   /// contact modes, with the modes (one per contact) that hold from time t on, before the inputs
   /// of the new mode are computed (contact/output_following.hpp: step-relative trajectories).
   virtual void contact_modes_changed(double /*t*/, const std::vector<ContactMode>& /*modes*/) {}
+  /// Whether the open contact k may touch down at t; while false, its point passes through its
+  /// plane unseen (a walker's swing foot scuffing the ground mid-swing, neglected as seed 002 does).
+  /// Should it lie behind the plane when allowed again, it lands at once.
+  virtual bool touchdown_allowed(double /*t*/, int /*contact*/) const { return true; }
 };
 
 class PDController : public Controller {

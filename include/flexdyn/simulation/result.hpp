@@ -37,9 +37,9 @@ struct SimulationEvent {
   int contact_index = -1;    ///< the contact whose mode changed
   std::string contact_name;
   std::string cause;         ///< why, in words ("gap closed at -1.2 m/s", "normal force reached zero", ...)
-  /// Touchdown: the generalized velocity just before and just after the impact, and the contact's
-  /// normal impulse (N s); empty and 0 otherwise.
-  Eigen::VectorXd v_before, v_after;
+  /// Touchdown: the configuration at the impact, the generalized velocity just before and just
+  /// after it, and the contact's normal impulse (N s); empty and 0 otherwise.
+  Eigen::VectorXd q, v_before, v_after;
   double normal_impulse = 0;
 };
 

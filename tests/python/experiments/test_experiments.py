@@ -8,7 +8,8 @@ import sys
 
 import pytest
 
-EXPERIMENTS = ["seed_ch7", "seed_ch8", "seed_ch9", "work_precision", "manipulability", "parallel_arms", "rimless_wheel", "contact_convergence"]
+EXPERIMENTS = ["seed_ch7", "seed_ch8", "seed_ch9", "work_precision", "manipulability", "parallel_arms", "rimless_wheel", "contact_convergence",
+               "telescopic_biped"]
 
 
 def mujoco_bench():
@@ -87,6 +88,19 @@ def test_experiment_writes_plots_and_summary(name, tmp_path):
         assert abs(summary["omega_after_impact"] / ref["omega_after_impact"] - 1) < 1e-6
         assert abs(summary["step_period"] / ref["step_period"] - 1) < 1e-6
         assert summary["steps"] >= 40
+    if name == "telescopic_biped":
+        # seed 002 §4.3: 1.31 m/s at db = 0.05 m (two decimals); the strike in the designed posture
+        # (eq 44, here by the law of cosines); unilateral feet walk the same gait there
+        st = summary["steady_db_0.05_k_0"]
+        assert st["steady"] and abs(st["walking_speed"] - 1.31) < 0.005
+        l1, l2, a = 0.95, 1.05, summary["parameters"]["table_1"]["alpha"]
+        assert abs(st["step_length"] / math.sqrt(l1 * l1 + l2 * l2 - 2 * l1 * l2 * math.cos(a)) - 1) < 1e-6
+        assert abs(summary["steady_db_0.05_k_0_unilateral_feet"]["walking_speed"] / st["walking_speed"] - 1) < 1e-6
+        rows = summary["sweep"]["0.0"]
+        assert sum(r["steady"] for r in rows) >= 3
+        # the speed grows with db (the asymmetry restores more energy per step)
+        v = [r["walking_speed"] for r in rows if r["steady"]]
+        assert all(b > a for a, b in zip(v, v[1:]))
     if name == "contact_convergence":
         # the compliant motion approaches the rigid one as the stiffness grows, and carries the same weight
         diffs = [r["max_position_difference_m"] for r in summary["compliant"].values()]

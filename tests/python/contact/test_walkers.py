@@ -1,0 +1,144 @@
+"""Seed 002's telescopic biped (flexdyn.walkers.telescopic_biped) under output-following control,
+and the gait descriptors (flexdyn.gait): its impact posture against the law of cosines, its steady
+speed against the seed's published 1.31 m/s, its step length against eq 44, its outputs against
+the desired trajectories, the energy theorem over a step, and the pinned (bilateral) stance foot
+against a real one."""
+import numpy as np
+import pytest
+
+import flexdyn
+from flexdyn import gait, walkers
+
+ALPHA = 0.6
+
+
+def run(db=0.05, k=0.0, steps=20, pinned=False, omega0=1.2):
+    w = walkers.telescopic_biped(pinned_feet=pinned)
+    q0, _ = walkers.telescopic_impact_posture(w, db, ALPHA)
+    v0 = walkers.rigid_rotation_velocity(w, q0, omega0)
+    ctrl = walkers.telescopic_biped_controller(w, delta_b=db, alpha=ALPHA, k_ankle=k)
+    t = np.linspace(0, 0.5 * steps, 500 * steps + 1)
+    res = flexdyn.simulate(w.model, q0, v0, t, controller=ctrl, method="cvode", rtol=1e-10, atol=1e-11)
+    return w, ctrl, res
+
+
+def test_impact_posture_has_both_feet_on_the_ground_a_step_apart():
+    w = walkers.telescopic_biped()
+    for db in (0.0, 0.02, 0.07):
+        q, dx = walkers.telescopic_impact_posture(w, db, ALPHA)
+        l1, l2 = 1.0 - db, 1.0 + db
+        assert dx == pytest.approx(np.sqrt(l1 * l1 + l2 * l2 - 2 * l1 * l2 * np.cos(ALPHA)), rel=1e-14)
+        p1 = gait.contact_position(w.model, q, "foot1")
+        p2 = gait.contact_position(w.model, q, "foot2")
+        assert np.allclose(p1, [0, 0, 0], atol=1e-12)
+        assert np.allclose(p2, [-dx, 0, 0], atol=1e-12)
+        th1, th2 = w.leg_angles(q)
+        assert th1 - th2 == pytest.approx(-ALPHA)
+
+
+@pytest.fixture(scope="module")
+def steady_gait():
+    w, ctrl, res = run()
+    return w, ctrl, res, gait.gait(w.model, res)
+
+
+def test_steady_gait_walks_at_the_seeds_speed_with_the_eq44_step(steady_gait):
+    w, _, res, g = steady_gait
+    assert g.converged(1e-6, 3)
+    s = g.last()
+    _, dx = walkers.telescopic_impact_posture(w, 0.05, ALPHA)
+    assert s.length == pytest.approx(dx, rel=1e-6)  # the strike happens in the designed posture
+    assert abs(s.speed - 1.31) < 0.005  # seed 002 §4.3: "1.31 m/s" (two decimals)
+    # every heel strike hands the stance over: the trailing foot leaves, nothing slips
+    kinds = [(e.kind, e.contact_name) for e in res.events]
+    assert all(kd in ("touchdown", "lift_off") for kd, _ in kinds)
+    assert sum(kd == "touchdown" for kd, _ in kinds) == len(g.steps) + 1
+
+
+def test_outputs_follow_the_step_relative_trajectories(steady_gait):
+    w, ctrl, res, g = steady_gait
+    t, q = np.asarray(res.t), np.asarray(res.q)
+    b = w.b
+    for s in g.steps[2:5]:
+        stance = 1 if s.stance == "foot1" else 2
+        C, _ = w.stance_outputs(stance)
+        sel = (t > s.t_start + 1e-6) & (t < s.t_end - 1e-6)
+        tau = t[sel] - s.t_start
+        y = (C @ q[sel].T).T
+        # once every trajectory has settled (tau > 0.4 s) the outputs hold the impact posture
+        done = tau > 0.4 + 1e-9
+        assert np.allclose(y[done, 0], b + 0.05, atol=1e-7)
+        assert np.allclose(y[done, 1], b - 0.05, atol=1e-7)
+        assert np.allclose(y[done, 2], ALPHA, atol=1e-7)
+        assert np.all(np.diff(y[~done, 0]) > -1e-9)  # the stance leg only extends
+        # and before, the desired trajectories of the step (built here from their parameters)
+        d = flexdyn.StackedTrajectory([
+            flexdyn.PointToPointTrajectory([b - 0.05], [b + 0.05], 0.4),
+            flexdyn.PointToPointTrajectory([b + 0.05], [b - 0.05], 0.3),
+            flexdyn.PointToPointTrajectory([-ALPHA], [ALPHA], 0.4)])
+        yd = np.array([d(x)[0] for x in tau])
+        assert np.abs(y - yd).max() < 1e-6
+
+
+def test_energy_theorem_over_a_step(steady_gait):
+    """The inputs' net work over a step (integral of u . v) is the rise of K + P from just after one
+    strike to just before the next, and in the steady gait it equals what the strike dissipates."""
+    w, _, res, g = steady_gait
+    t, u, v = np.asarray(res.t), np.asarray(res.u), np.asarray(res.v)
+    p = np.einsum("ij,ij->i", u, v)
+    s = g.steps[-2]
+    sel = (t > s.t_start) & (t < s.t_end)
+    # trapezoid on the 1 ms outputs inside the step, plus the partial intervals at both ends
+    work = np.trapezoid(p[sel], t[sel]) if hasattr(np, "trapezoid") else np.trapz(p[sel], t[sel])
+    i0, i1 = np.nonzero(sel)[0][[0, -1]]
+    work += p[i0] * (t[i0] - s.t_start) + p[i1] * (s.t_end - t[i1])
+    rise = s.energy_before_strike - s.energy_after_strike
+    assert work == pytest.approx(rise, rel=2e-3)
+    assert s.strike_loss == pytest.approx(rise, rel=1e-5)  # steady: what is put in is lost at the strike
+
+
+def test_mechanical_energy_of_the_rimless_wheel_is_the_closed_form():
+    wh = walkers.rimless_wheel(mass=2.0, leg_length=1.0, spokes=8, slope=0.05, hub_inertia=0.3)
+    q0, v0 = walkers.rimless_wheel_state(wh, omega=1.1)
+    K, P = gait.mechanical_energy(wh.model.robot, q0, v0)
+    assert K == pytest.approx(0.5 * (0.3 + 2.0) * 1.1 ** 2, rel=1e-12)
+    assert P == pytest.approx(2.0 * 9.81 * q0[1], rel=1e-12)
+
+
+def test_a_pinned_stance_foot_pulls_where_a_real_one_lifts_off():
+    # real feet trip at db = 0.01: the swing foot scuffs the ground mid-swing, lands behind and the
+    # robot pivots off both feet (a named SimulationError, not a hang)
+    with pytest.raises(flexdyn.SimulationError, match="no phase has the closed contacts|'foot2' keeps changing"):
+        run(db=0.01, steps=2)
+    # the seed's model: feet pinned, scuffing before the hip angle settles neglected
+    w = walkers.telescopic_biped(pinned_feet=True)
+    q0, _ = walkers.telescopic_impact_posture(w, 0.01, ALPHA)
+    ctrl = walkers.telescopic_biped_controller(w, delta_b=0.01, alpha=ALPHA, swing_guard=0.4)
+    res = flexdyn.simulate(w.model, q0, walkers.rigid_rotation_velocity(w, q0, 1.2), np.linspace(0, 2, 2001),
+                           controller=ctrl, method="cvode", rtol=1e-10, atol=1e-11)
+    strikes = [e for e in res.events if e.kind == "touchdown"]
+    assert len(strikes) >= 3 and all(e.t - s.t > 0.4 for e, s in zip(strikes[1:], strikes))
+    releases = [e for e in res.events if e.kind == "lift_off"]
+    assert all("bilateral: released as" in e.cause for e in releases)
+    fz = np.asarray(res.normal_force)
+    assert fz.min() < 0  # the pinned foot pulls: reported, not hidden
+
+
+def test_bad_controller_and_lock_input_is_named():
+    w = walkers.telescopic_biped()
+    with pytest.raises(flexdyn.ArgumentError, match="no joint named 'knee'"):
+        w.model.lock_at_impact("knee")
+    C, spring = w.stance_outputs(1)
+    d = flexdyn.PointToPointTrajectory([0.0], [1.0], 1.0)
+    with pytest.raises(flexdyn.ArgumentError, match="phase 'p'.*desired trajectory must have 3 entries"):
+        flexdyn.OutputFollowingController(w.model, w.S, [flexdyn.OutputPhase("p", ["foot1"], C, d)], kp=1.0, kd=1.0)
+    with pytest.raises(flexdyn.ArgumentError, match="kp"):
+        flexdyn.OutputFollowingController(w.model, w.S, [flexdyn.OutputPhase("p", ["foot1"], C, d)], kp=[1.0, 2.0],
+                                          kd=1.0)
+    ctrl = walkers.telescopic_biped_controller(w)
+    ctrl.set_modes(w.model, 0.0, {"foot1": "stick"})
+    assert ctrl.phase == "leg1_stance"
+    ctrl.set_modes(w.model, 0.1, {"foot2": "stick"})
+    assert ctrl.phase == "leg2_stance" and ctrl.phase_start == 0.1
+    ctrl.set_modes(w.model, 0.2, {})
+    assert ctrl.phase == ""
