@@ -234,6 +234,14 @@ void expose_contact(py::module_& m) {
         "Returns v+; the impulses in data.lambda_, data.normal_force, data.tangential_force.");
 }
 
+namespace {
+
+const ContactModel& cm_of(const OutputFollowingController& c) {
+  return *static_cast<const ContactModel*>(c.model());
+}
+
+}  // namespace
+
 void expose_contact_control(py::module_& m) {
   py::class_<OutputPhase>(m, "OutputPhase",
       "One phase of an OutputFollowingController: the contacts closed during it (stance), the outputs y = C qs "
@@ -241,14 +249,14 @@ void expose_contact_control(py::module_& m) {
       "and an optional spring law -k (spring . qs) spring (the ankle torque u_a = -k theta_a, seed 002 eq 42); "
       "for swing_guard s after its start the other contacts cannot land (swing-foot scuffing neglected).")
       .def(py::init([](const std::string& name, const std::vector<std::string>& stance, const Array& C,
-                       std::shared_ptr<const Trajectory> desired, const py::object& spring, double k,
+                       std::shared_ptr<const Trajectory> desired, const OptionalArray& spring, double k,
                        double swing_guard) {
              OutputPhase p;
              p.name = name;
              p.stance = stance;
              p.C = as_matrix(C.obj, "C", "OutputPhase");
              p.desired = std::move(desired);
-             if (!spring.is_none()) p.spring = as_vector(spring, "spring", "OutputPhase");
+             if (!spring.is_none()) p.spring = as_vector(spring.obj, "spring", "OutputPhase");
              p.spring_stiffness = k;
              p.swing_guard = swing_guard;
              return p;
@@ -267,32 +275,37 @@ void expose_contact_control(py::module_& m) {
       "dynamics of the current phase's stance contacts; u = S w (+ the phase's spring torque). For a "
       "ContactModel; the hybrid simulation switches the phase at every mode change.")
       .def(py::init([](const ContactModel& cm, const Array& S, const std::vector<OutputPhase>& phases,
-                       const py::object& kp, const py::object& kd) {
+                       const Array& kp, const Array& kd) {
              const std::string fn = "OutputFollowingController";
              const MatrixXd Sm = as_matrix(S.obj, "S", fn);
-             auto gain = [&](const py::object& g, const char* name) -> VectorXd {
-               if (py::isinstance<py::float_>(g) || py::isinstance<py::int_>(g))
-                 return VectorXd::Constant(Sm.cols(), g.cast<double>());
-               return sized_vector(g, name, Sm.cols(), fn);
-             };
-             return std::make_shared<OutputFollowingController>(cm, Sm, phases, gain(kp, "kp"), gain(kd, "kd"));
+             if (Sm.rows() != cm.nv())
+               throw ArgumentError(fn + ": S has " + std::to_string(Sm.rows()) + " rows, expected nv = " +
+                                   std::to_string(cm.nv()));
+             if (!phases.empty() && Sm.cols() != phases[0].C.rows())
+               throw ArgumentError(fn + ": S has " + std::to_string(Sm.cols()) + " columns, expected one per output (" +
+                                   std::to_string(phases[0].C.rows()) + ", the rows of phase '" + phases[0].name +
+                                   "''s C)");
+             return std::make_shared<OutputFollowingController>(cm, Sm, phases, sized_vector(kp.obj, "kp", Sm.cols(), fn),
+                                                                sized_vector(kd.obj, "kd", Sm.cols(), fn));
            }),
-           py::arg("model"), py::arg("S"), py::arg("phases"), py::arg("kp"), py::arg("kd"), py::keep_alive<1, 2>())
+           py::arg("model"), py::arg("S"), py::arg("phases"), py::arg("kp"), py::arg("kd"), py::keep_alive<1, 2>(),
+           "S: nv x na, each actuator input's generalized force; kp, kd: the gains K_P, K_D (one per output).")
       .def_property_readonly("phase", [](const OutputFollowingController& c) {
             return c.phase() < 0 ? std::string() : c.phases()[static_cast<std::size_t>(c.phase())].name;
           }, "the name of the phase in force ('' when none matches)")
       .def_property_readonly("phase_start", &OutputFollowingController::phase_start, "when the phase began (s)")
       .def("scalar_coordinates", [](const OutputFollowingController& c, const Array& q) {
-            return to_array(c.scalar_coordinates(as_vector(q.obj, "q", "scalar_coordinates")));
+            return to_array(c.scalar_coordinates(sized_vector(q.obj, "q", cm_of(c).nq(), "scalar_coordinates")));
           }, py::arg("q"), "qs: the 1-dof joints' coordinates at q, indexed like v")
       .def("set_modes", [](OutputFollowingController& c, const ContactModel& cm, double t, const py::object& modes) {
             c.set_modes(t, modes_arg(cm, modes, "set_modes"));
           }, py::arg("model"), py::arg("t"), py::arg("modes"), "selects the phase of these modes (outside a simulation)")
-      .def("__call__", [](OutputFollowingController& c, double t, const Array& q, const Array& v) {
+      .def("compute", [](OutputFollowingController& c, double t, const Array& q, const Array& v) {
+            const char* fn = "OutputFollowingController.compute";
             VectorXd u;
-            c.compute(t, as_vector(q.obj, "q", "OutputFollowingController"), as_vector(v.obj, "v", "OutputFollowingController"), u);
+            c.compute(t, sized_vector(q.obj, "q", cm_of(c).nq(), fn), sized_vector(v.obj, "v", cm_of(c).nv(), fn), u);
             return to_array(u);
-          }, py::arg("t"), py::arg("q"), py::arg("v"), "u at (t, q, v) in the current phase");
+          }, py::arg("t"), py::arg("q"), py::arg("v"), "u (size nv) at (t, q, v) in the current phase");
 }
 
 }  // namespace flexdyn_py

@@ -239,4 +239,4 @@ def telescopic_biped_controller(w, delta_b=0.05, alpha=0.60, T_L1=0.40, T_L2=0.3
         C, spring = w.stance_outputs(stance)
         phases.append(flexdyn.OutputPhase(f"leg{stance}_stance", [f"foot{stance}"], C, desired, spring=spring,
                                           spring_stiffness=k_ankle, swing_guard=swing_guard))
-    return flexdyn.OutputFollowingController(w.model, w.S, phases, kp=kp, kd=kd)
+    return flexdyn.OutputFollowingController(w.model, w.S, phases, kp=np.full(3, float(kp)), kd=np.full(3, float(kd)))

@@ -218,6 +218,16 @@ def entries():
     L1 = g.nlinks + 1
     ctm = contact_model()
     ctd = ctm.create_data()
+    # output following: the arm's second joint tracks a ramp, its tool off the far plane (no stance)
+    ofc_C, ofc_S = np.array([[0.0, 1.0]]), np.array([[0.0], [1.0]])
+    ofc_traj = flexdyn.PointToPointTrajectory([0.0], [0.5], 1.0)
+    ofc_phase = flexdyn.OutputPhase("p", [], ofc_C, ofc_traj)
+    ofc = flexdyn.OutputFollowingController(ctm, ofc_S, [ofc_phase], np.array([4.0]), np.array([2.0]))
+    ofc.set_modes(ctm, 0.0, ["open"])
+
+    def ofc_call(c):
+        c.set_modes(ctm, 0.0, ["open"])
+        return c.compute(0.01, vec(nq), vec(nv, 0.5, 2.0))
 
     def setter(obj, attr):
         def set_and_read(**kw):
@@ -377,6 +387,14 @@ def entries():
         E("simulate", dict(q0=vec(nq), v0=vec(nv, 0.5, 2.0), t=t, controller=vec(nv, 0.1, 0.2)), overload="ContactModel",
           extra=("controller",), optional=("controller",), free=("t",),
           call=lambda q0, v0, t, controller: flexdyn.simulate(ctm, q0, v0, t, controller, **_options())),
+        E("OutputPhase", dict(C=ofc_C, spring=vec(nv, 0.2, 0.3)),  # its sizes are checked by the controller
+          lambda C, spring: ofc_call(flexdyn.OutputFollowingController(
+              ctm, ofc_S, [flexdyn.OutputPhase("p", [], C, ofc_traj, spring=spring, spring_stiffness=2.0)],
+              np.array([4.0]), np.array([2.0]))), optional=("spring",)),
+        E("OutputFollowingController", dict(S=ofc_S, kp=vec(1, 4.0, 5.0), kd=vec(1, 2.0, 3.0)),
+          lambda S, kp, kd: ofc_call(flexdyn.OutputFollowingController(ctm, S, [ofc_phase], kp, kd))),
+        E("OutputFollowingController.compute", dict(q=vec(nq), v=vec(nv, 0.5, 2.0)), lambda q, v: ofc.compute(0.01, q, v)),
+        E("OutputFollowingController.scalar_coordinates", dict(q=vec(nq)), lambda q: ofc.scalar_coordinates(q)),
         # simulation/
         E("PointToPointTrajectory", dict(q0=vec(2), q1=vec(2, 1.0, 2.0)),
           lambda q0, q1: flexdyn.PointToPointTrajectory(q0, q1, 0.5)),
@@ -451,10 +469,14 @@ EXCLUDED = {
     "ClosedLinkData": "ClosedLinkData(model); read-only results",
     "RigidLoopModel": "RigidLoopModel(graph), dof(joint), create_data()",
     "RigidLoopData": "RigidLoopData(model); read-only results",
-    "ContactModel": "ContactModel(robot), contact_id(name), contact(name), rows(modes), create_data(); arrays only in "
+    "ContactModel": "ContactModel(robot), contact_id(name), contact(name), rows(modes), lock_at_impact(joint), "
+                    "create_data(); arrays only in "
                     "the entry ContactModel.add_contact",
     "ContactData": "ContactData(model); read-only results; arrays only in the entry ContactData.set_slip_direction",
     "flexdyn.walkers": "planar walkers built in Python on the bindings of this table: numbers in, models out",
+    "flexdyn.gait": "gait descriptors computed in Python from simulation results with the bindings of this table",
+    "StackedTrajectory": "StackedTrajectory(parts): a list of Trajectory objects",
+    "OutputFollowingController.set_modes": "a model, a time and contact modes (names)",
     "AssemblyResult": "a result (read-only)",
     "SimulationOptions": "numbers, strings and booleans; arrays only in the entries SimulationOptions.<name>",
     "SimulationStats": "a result (read-only)", "SimulationEvent": "a result (read-only)",
@@ -699,7 +721,7 @@ def test_the_table_lists_every_public_name_taking_arrays():
         with_arrays = [(sig, _array_params(sig, setter)) for sig in sigs if _array_params(sig, setter)]
         listed = by_name.get(name, [])
         if not with_arrays:
-            if not listed and name.split(".")[0] not in EXCLUDED:
+            if not listed and name not in EXCLUDED and name.split(".")[0] not in EXCLUDED:
                 problems.append(f"{name}: neither in ENTRIES nor in EXCLUDED")
             continue
         for sig, params in with_arrays:

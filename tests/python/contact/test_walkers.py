@@ -105,23 +105,53 @@ def test_mechanical_energy_of_the_rimless_wheel_is_the_closed_form():
     assert P == pytest.approx(2.0 * 9.81 * q0[1], rel=1e-12)
 
 
-def test_a_pinned_stance_foot_pulls_where_a_real_one_lifts_off():
-    # real feet trip at db = 0.01: the swing foot scuffs the ground mid-swing, lands behind and the
-    # robot pivots off both feet (a named SimulationError, not a hang)
-    with pytest.raises(flexdyn.SimulationError, match="no phase has the closed contacts|'foot2' keeps changing"):
+def test_a_bilateral_foot_pulls_where_a_unilateral_one_lifts_off():
+    """A rimless wheel spun fast about its stance foot: the centripetal force m w^2 l exceeds
+    m g cos(psi), so a real foot lifts off at once; a bilateral one holds, pulling with the rigid
+    pendulum's reaction m (g + a_z), a = -w^2 l r + (m g l sin psi / J) l t (r from the foot to the
+    hub, t normal to it), until the next foot lands and releases it."""
+    res = {}
+    for bilateral in (False, True):
+        wh = walkers.rimless_wheel(mass=2.0, leg_length=1.0, spokes=6, slope=0.0, hub_inertia=0.2)
+        if bilateral:
+            cm = flexdyn.ContactModel(wh.model.robot)
+            for k in range(wh.spokes):
+                c = wh.model.contact(k)
+                cm.add_contact(c["name"], c["frame"], point=c["point"], normal=c["normal"], bilateral=True)
+            wh.model = cm
+        q0, v0 = walkers.rimless_wheel_state(wh, omega=5.0)
+        res[bilateral] = (wh, flexdyn.simulate(wh.model, q0, v0, np.linspace(0, 0.3, 301), method="erk", rtol=1e-11,
+                                               atol=1e-12))
+    wh, r = res[False]
+    assert r.events[0].kind == "lift_off" and r.events[0].contact_name == "foot0" and r.events[0].t == 0
+    wh, r = res[True]
+    psi, m, l, w0 = -wh.half_angle, 2.0, 1.0, 5.0
+    alpha = m * 9.81 * l * np.sin(psi) / (0.2 + m * l * l)
+    a_z = -w0 ** 2 * l * np.cos(psi) - alpha * l * np.sin(psi)
+    assert m * (9.81 + a_z) < 0
+    assert r.normal_force[0, 0] == pytest.approx(m * (9.81 + a_z), rel=1e-9)
+    first = r.events[0]
+    assert first.kind == "touchdown" and first.contact_name != "foot0"
+    assert r.events[1].kind == "lift_off" and "bilateral: released as" in r.events[1].cause
+    before = np.asarray(r.t) < first.t
+    hub_to_foot = np.hypot(np.asarray(r.q)[before, 0], np.asarray(r.q)[before, 1])
+    assert np.allclose(hub_to_foot, 1.0, atol=1e-9)  # held at the leg's length while it pulls
+
+
+def test_the_seeds_model_walks_where_real_feet_trip():
+    """db = 0.02, k = 20: with real feet the swing foot scuffs the ground mid-swing and the robot
+    trips (a named SimulationError, not a hang); the seed's model (the swing foot may not land
+    before the hip angle settles at T_H) walks on, each step longer than T_H."""
+    with pytest.raises(flexdyn.SimulationError, match="no phase has the closed contacts|keeps changing its mode"):
         run(db=0.01, steps=2)
-    # the seed's model: feet pinned, scuffing before the hip angle settles neglected
     w = walkers.telescopic_biped(pinned_feet=True)
-    q0, _ = walkers.telescopic_impact_posture(w, 0.01, ALPHA)
-    ctrl = walkers.telescopic_biped_controller(w, delta_b=0.01, alpha=ALPHA, swing_guard=0.4)
-    res = flexdyn.simulate(w.model, q0, walkers.rigid_rotation_velocity(w, q0, 1.2), np.linspace(0, 2, 2001),
+    q0, _ = walkers.telescopic_impact_posture(w, 0.02, ALPHA)
+    ctrl = walkers.telescopic_biped_controller(w, delta_b=0.02, alpha=ALPHA, k_ankle=20.0, swing_guard=0.4)
+    res = flexdyn.simulate(w.model, q0, walkers.rigid_rotation_velocity(w, q0, 1.2), np.linspace(0, 8, 8001),
                            controller=ctrl, method="cvode", rtol=1e-10, atol=1e-11)
-    strikes = [e for e in res.events if e.kind == "touchdown"]
-    assert len(strikes) >= 3 and all(e.t - s.t > 0.4 for e, s in zip(strikes[1:], strikes))
-    releases = [e for e in res.events if e.kind == "lift_off"]
-    assert all("bilateral: released as" in e.cause for e in releases)
-    fz = np.asarray(res.normal_force)
-    assert fz.min() < 0  # the pinned foot pulls: reported, not hidden
+    g = gait.gait(w.model, res)
+    assert len(g.steps) >= 8 and all(s.period > 0.4 and s.length > 0 for s in g.steps)
+    assert all("bilateral: released as" in e.cause for e in res.events if e.kind == "lift_off")
 
 
 def test_bad_controller_and_lock_input_is_named():
@@ -131,10 +161,11 @@ def test_bad_controller_and_lock_input_is_named():
     C, spring = w.stance_outputs(1)
     d = flexdyn.PointToPointTrajectory([0.0], [1.0], 1.0)
     with pytest.raises(flexdyn.ArgumentError, match="phase 'p'.*desired trajectory must have 3 entries"):
-        flexdyn.OutputFollowingController(w.model, w.S, [flexdyn.OutputPhase("p", ["foot1"], C, d)], kp=1.0, kd=1.0)
+        flexdyn.OutputFollowingController(w.model, w.S, [flexdyn.OutputPhase("p", ["foot1"], C, d)], kp=np.ones(3),
+                                          kd=np.ones(3))
     with pytest.raises(flexdyn.ArgumentError, match="kp"):
         flexdyn.OutputFollowingController(w.model, w.S, [flexdyn.OutputPhase("p", ["foot1"], C, d)], kp=[1.0, 2.0],
-                                          kd=1.0)
+                                          kd=np.ones(3))
     ctrl = walkers.telescopic_biped_controller(w)
     ctrl.set_modes(w.model, 0.0, {"foot1": "stick"})
     assert ctrl.phase == "leg1_stance"
