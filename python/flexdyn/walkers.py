@@ -64,7 +64,10 @@ def rimless_wheel(mass=2.0, leg_length=1.0, spokes=10, slope=0.08, hub_inertia=0
     if not (mass > 0 and leg_length > 0 and hub_inertia >= 0):
         raise flexdyn.ArgumentError("rimless_wheel: mass and leg_length must be > 0 and hub_inertia >= 0")
     m, hub = planar_base("rimless_wheel")
-    i = max(hub_inertia, 1e-12 * mass * leg_length ** 2)  # the x and z rows need no inertia; pitch does
+    # the x and z rows need no inertia, pitch does: a point hub gets 1e-8 m l^2 (the dynamics differ
+    # by that relative amount; far smaller floors make the contact's Delassus matrix so ill-conditioned
+    # that its rank threshold drops the real constraint direction)
+    i = max(hub_inertia, 1e-8 * mass * leg_length ** 2)
     m.append_body(hub, mass, [0, 0, 0], np.diag([i, i, i]))
     m.add_frame("hub", hub)
     m.gravity = np.array([0, 0, -gravity])

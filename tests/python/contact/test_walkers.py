@@ -105,6 +105,19 @@ def test_mechanical_energy_of_the_rimless_wheel_is_the_closed_form():
     assert P == pytest.approx(2.0 * 9.81 * q0[1], rel=1e-12)
 
 
+def test_a_rimless_wheel_with_a_point_hub_carries_the_pendulums_load():
+    """hub_inertia = 0: a point mass on massless spokes, at rest on one foot at psi from the vertical,
+    loads its foot with m g cos(psi) along the spoke: m g cos^2(psi) normal, m g cos psi sin psi
+    tangential (friction holding it)."""
+    wh = walkers.rimless_wheel(mass=2.0, leg_length=1.0, spokes=6, slope=0.0, hub_inertia=0.0)
+    q0, v0 = walkers.rimless_wheel_state(wh, omega=0.0)
+    d = wh.model.create_data()
+    flexdyn.contact_forward_dynamics(wh.model, d, q0, v0, np.zeros(3), {"foot0": "stick"})
+    psi, mg = -wh.half_angle, 2.0 * 9.81
+    assert d.normal_force[0] == pytest.approx(mg * np.cos(psi) ** 2, rel=1e-6)
+    assert abs(d.tangential_force[0, 0]) == pytest.approx(mg * np.cos(psi) * abs(np.sin(psi)), rel=1e-6)
+
+
 def test_a_bilateral_foot_pulls_where_a_unilateral_one_lifts_off():
     """A rimless wheel spun fast about its stance foot: the centripetal force m w^2 l exceeds
     m g cos(psi), so a real foot lifts off at once; a bilateral one holds, pulling with the rigid
