@@ -362,13 +362,16 @@ class ContactRun {
   }
 
   void log(const SimulationEvent& e) {
-    // a contact that keeps changing its mode without time passing (chattering, Zeno: many changes
-    // within a nanosecond, however small the steps between them) stops the run
+    // a contact that keeps changing its mode with next to no time passing (chattering, Zeno: 8 n + 16
+    // changes within 10 microseconds, however small the steps between them; a bouncing ball's last
+    // bounces before rest_speed are further apart) stops the run
     const std::size_t burst = static_cast<std::size_t>(8 * m_.ncontacts() + 16);
-    if (events_.size() >= burst && e.t - events_[events_.size() - burst].t <= 1e-9 * (1 + std::abs(e.t)))
+    if (events_.size() >= burst && e.t - events_[events_.size() - burst].t <= 1e-5 * (1 + std::abs(e.t)))
       throw SimulationError("simulate(ContactModel) at t = " + number(e.t) + " s: contact '" + e.contact_name +
-                            "' keeps changing its mode without time passing (last: " + to_string(e.kind) + ", " +
-                            e.cause + "); a Zeno or chattering contact: raise contact_rest_speed or add damping");
+                            "' keeps changing its mode with next to no time passing (" + std::to_string(burst) +
+                            " changes since t = " + number(events_[events_.size() - burst].t) + " s; last: " +
+                            to_string(e.kind) + ", " + e.cause +
+                            "); a Zeno or chattering contact: raise contact_rest_speed, add damping or use compliant contact");
     events_.push_back(e);
   }
 

@@ -167,6 +167,32 @@ def test_the_seeds_model_walks_where_real_feet_trip():
     assert all("bilateral: released as" in e.cause for e in res.events if e.kind == "lift_off")
 
 
+def test_a_chattering_landing_stops_with_a_named_error_not_a_crawl():
+    """A dual-mass runner thrown at a wall falls onto its foot; the foot stick-slips and leaves the
+    ground every 0.07 microseconds under the controller's push (a chattering contact): the run stops
+    with a SimulationError naming the contact within seconds instead of crawling through it."""
+    import time
+
+    w = walkers.dual_mass()
+    B = walkers.DualMass
+    C = np.zeros((2, 5))
+    C[0, B.LEG] = C[1, B.WAIST] = 1.0
+    P = flexdyn.PointToPointTrajectory
+    th0, l0 = np.radians(-60.0), 0.75
+    phases = [flexdyn.OutputPhase("wall", ["wall"], C, flexdyn.StackedTrajectory([P([l0], [0.95], 0.2), P([-th0], [-th0 - 1.5], 0.2)])),
+              flexdyn.OutputPhase("flight", [], C, flexdyn.StackedTrajectory([P([0.95], [0.55], 0.25), P([-th0 - 1.5], [-2.2], 0.25)])),
+              flexdyn.OutputPhase("landing", ["ground"], C, flexdyn.StackedTrajectory([P([0.55], [0.9], 0.3), P([-2.2], [0.0], 0.3)]))]
+    ctrl = flexdyn.OutputFollowingController(w.model, w.S, phases, np.full(2, 400.0), np.full(2, 40.0))
+    q0 = np.array([1.0 + l0 * np.sin(th0), 0.5 + l0 * np.cos(th0), th0, l0, -th0])
+    v0 = np.array([3.0, 2.0, 0.0, 0.0, 0.0])
+    assert np.allclose(w.foot(q0), [1.0, 0.5])
+    start = time.time()
+    with pytest.raises(flexdyn.SimulationError, match="'ground' keeps changing its mode"):
+        flexdyn.simulate(w.model, q0, v0, np.linspace(0, 1.5, 1501), controller=ctrl, method="cvode", rtol=1e-8,
+                         atol=1e-9)
+    assert time.time() - start < 30
+
+
 def test_bad_controller_and_lock_input_is_named():
     w = walkers.telescopic_biped()
     with pytest.raises(flexdyn.ArgumentError, match="no joint named 'knee'"):
