@@ -61,13 +61,15 @@ inline int aba_refused_free_flyer_pivot(const Eigen::LLT<Matrix6<S>>& llt, const
 namespace detail {
 
 /// The error of aba about joint `joint` (the message is built only when it is thrown). `pivot` is
-/// D = S^T I^A S (1 dof) or a Cholesky pivot of I^A (free flyer), `size` what it was compared with;
-/// a free flyer whose Cholesky factorization failed passes NaN for both.
+/// D = S^T I^A S (1 dof) or a Cholesky pivot of its D (a multi-dof joint: `block` names its kind,
+/// "free flyer" or "planar joint"; nullptr for 1 dof), `size` what it was compared with; a
+/// multi-dof joint whose Cholesky factorization failed passes NaN for both.
 #if defined(__GNUC__) || defined(__clang__)
 [[gnu::cold, gnu::noinline]]
 #endif
-[[noreturn]] inline void throw_singular_articulated_inertia(const std::string& joint, bool free_flyer,
+[[noreturn]] inline void throw_singular_articulated_inertia(const std::string& joint, const char* block,
                                                             double pivot, double size) {
+  const bool free_flyer = block != nullptr;
   std::ostringstream os;
   os.precision(3);
   const bool negative = std::isnan(pivot) || pivot < -kAbaSingularRatio * size;
@@ -75,14 +77,14 @@ namespace detail {
   os << "aba: the mass matrix is " << (negative ? "not positive definite" : "singular") << " about joint '" << joint
      << "', so forward dynamics is undefined there: ";
   if (free_flyer && std::isnan(pivot))
-    os << "the articulated-body inertia of the free flyer is not positive definite (its Cholesky factorization fails)";
+    os << "the articulated-body inertia of the " << block << " is not positive definite (its Cholesky factorization fails)";
   else if (tiny)
-    os << (free_flyer ? "a Cholesky pivot of the free flyer's articulated-body inertia is "
-                      : "the articulated-body inertia about its axis, D = S^T I^A S = ")
+    os << (free_flyer ? std::string("a Cholesky pivot of the ") + block + "'s articulated-body inertia is "
+                      : std::string("the articulated-body inertia about its axis, D = S^T I^A S = "))
        << pivot << ", is below " << kMinPositiveInertia
        << " (kg m^2 or kg), the smallest inertia whose reciprocal double precision carries through the algorithm";
   else if (free_flyer)
-    os << "the articulated-body inertia of the free flyer is singular (a Cholesky pivot is " << pivot
+    os << "the articulated-body inertia of the " << block << " is singular (a Cholesky pivot is " << pivot
        << ", against a trace of " << size << " of its block)";
   else
     os << "the articulated-body inertia about its axis, D = S^T I^A S = " << pivot << ", is "
@@ -133,7 +135,7 @@ inline void aba_backward_step(const ModelTpl<S>& model, DataTpl<S>& data, int i,
     // singular (or indefinite) articulated inertia: a named error instead of a division by ~0.
     // One comparison of doubles per joint (no operation of S, nothing allocated unless it throws).
     if (!aba_accepts_pivot(value_of(D), size))
-      throw_singular_articulated_inertia(model.names[i], false, value_of(D), size);
+      throw_singular_articulated_inertia(model.names[i], nullptr, value_of(D), size);
     Dinv(0, 0) = S(1) / D;
     u[0] = tau[iv] - joint_project(jm, pa);     // u = tau - S^T p^A
   } else if constexpr (NV == 3) {
@@ -145,12 +147,12 @@ inline void aba_backward_step(const ModelTpl<S>& model, DataTpl<S>& data, int i,
     const Eigen::LLT<Eigen::Matrix<S, 3, 3>> llt(D);
     if (llt.info() != Eigen::Success) {
       constexpr double nan = std::numeric_limits<double>::quiet_NaN();
-      throw_singular_articulated_inertia(model.names[i], true, nan, nan);
+      throw_singular_articulated_inertia(model.names[i], "planar joint", nan, nan);
     }
     const double size[2] = {value_of(D(0, 0)) + value_of(D(1, 1)), value_of(D(2, 2))};
     for (int k = 0; k < 3; ++k) {
       const double l = value_of(llt.matrixLLT()(k, k));
-      if (!aba_accepts_pivot(l * l, size[k / 2])) throw_singular_articulated_inertia(model.names[i], true, l * l, size[k / 2]);
+      if (!aba_accepts_pivot(l * l, size[k / 2])) throw_singular_articulated_inertia(model.names[i], "planar joint", l * l, size[k / 2]);
     }
     Dinv = llt.solve(Eigen::Matrix<S, 3, 3>::Identity());
     u = tau.template segment<3>(iv) - jm.S_planar.transpose() * pa;
@@ -165,12 +167,12 @@ inline void aba_backward_step(const ModelTpl<S>& model, DataTpl<S>& data, int i,
     Eigen::LLT<Matrix6<S>> llt(Dfull);
     if (llt.info() != Eigen::Success) {
       constexpr double nan = std::numeric_limits<double>::quiet_NaN();
-      throw_singular_articulated_inertia(model.names[i], true, nan, nan);
+      throw_singular_articulated_inertia(model.names[i], "free flyer", nan, nan);
     }
     // pivots L_kk^2 (Schur complements) against the trace of their block (linear or angular): doubles only
     double pivot = 0, size = 0;
     if (aba_refused_free_flyer_pivot(llt, Dfull, pivot, size) >= 0)
-      throw_singular_articulated_inertia(model.names[i], true, pivot, size);
+      throw_singular_articulated_inertia(model.names[i], "free flyer", pivot, size);
     data.Dinv.template block<6, 6>(iv, 0) = llt.matrixL();
     data.u.template segment<6>(iv) = tau.template segment<6>(iv) - pa;
     const int p = model.parents[i];

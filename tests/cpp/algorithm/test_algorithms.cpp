@@ -463,5 +463,6 @@ TEST_CASE("planar joints: RNEA, ABA and CRBA agree and an unforced planar tree k
   massless.add_joint(0, JointModelTpl<double>::make(JointType::Planar, Eigen::Vector3d::UnitZ()), SE3(), "slider");
   Data md(massless);
   CHECK_THROWS_WITH(aba(massless, md, neutral(massless), Eigen::VectorXd::Zero(3), Eigen::VectorXd::Zero(3)),
-                    Catch::Contains("joint 'slider'"));
+                    Catch::Contains("joint 'slider'") && Catch::Contains("planar joint") &&
+                        !Catch::Contains("free flyer"));
 }
