@@ -166,9 +166,10 @@ def main():
     axs[1].plot(t, th2, label="theta2")
     axs[1].plot(t, th1 - th2, "k--", lw=0.8, label="theta_H = theta1 - theta2")
     axs[1].set(ylabel="angle (rad)")
-    axs[2].plot(t, q[:, B.X] / np.maximum(t, 1e-9) * (t > 0.5), lw=0.8, label="mean speed x_hip / t")
+    axs[2].plot([s.t_end for s in g.steps], [s.speed for s in g.steps], "o-", ms=3, lw=0.8,
+                label="each step: step length / period")
     axs[2].axhline(SEED_SPEED, color="r", ls="--", lw=0.8, label="seed: 1.31 m/s")
-    axs[2].set(ylabel="m/s", ylim=(0, 2))
+    axs[2].set(ylabel="walking speed (m/s)", ylim=(0, 2))
     fz = np.asarray(res.normal_force)
     axs[3].plot(t, fz[:, 0], label="foot 1")
     axs[3].plot(t, fz[:, 1], label="foot 2")
