@@ -137,6 +137,7 @@ def gait(cm, res, actuator_power=None, horizontal=0):
     out = Gait(total_mass=mass, gravity=g)
     energy = lambda q, v: sum(mechanical_energy(robot, q, v, d))  # noqa: E731
     t = np.asarray(res.t)
+    p = None if actuator_power is None else np.abs(np.asarray(actuator_power)).sum(axis=1)
     for a, b in zip(strikes[:-1], strikes[1:]):
         x0 = contact_position(cm, a.q, a.contact_name, d)[horizontal]
         x1 = contact_position(cm, b.q, b.contact_name, d)[horizontal]
@@ -144,8 +145,7 @@ def gait(cm, res, actuator_power=None, horizontal=0):
         e_before = energy(b.q, b.v_before)
         loss = e_before - energy(b.q, b.v_after)
         s = Step(a.t, b.t, a.contact_name, x0, x1, e_after, e_before, loss)
-        if actuator_power is not None:
-            p = np.abs(np.asarray(actuator_power)).sum(axis=1)
+        if p is not None:
             sel = (t >= a.t) & (t <= b.t)
             s.input_work = float(_trapezoid(p[sel], t[sel])) if sel.sum() > 1 else float("nan")
         out.steps.append(s)
