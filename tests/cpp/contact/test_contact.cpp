@@ -323,6 +323,20 @@ TEST_CASE("contact simulation: bad initial states and unresolvable modes are nam
   CHECK(refused);
 }
 
+namespace {
+
+/// CVODE on the compliant contact formulation at tolerances (rtol, atol).
+SimulationOptions compliant_cvode(double rtol, double atol) {
+  SimulationOptions o;
+  o.method = SimulationOptions::Method::CvodeBdf;
+  o.contact_model = SimulationOptions::ContactFormulation::Compliant;
+  o.rtol = rtol;
+  o.atol = atol;
+  return o;
+}
+
+}  // namespace
+
 TEST_CASE("compliant contact: a box settles on its corners with the rigid forces and the Hertz penetration",
           "[contact][compliant]") {
   const double m = 2.0, a = 0.2, b = 0.1, c = 0.05, k = 1e6;
@@ -335,11 +349,7 @@ TEST_CASE("compliant contact: a box settles on its corners with the rigid forces
       ct.dissipation = 5.0;  // heavily damped: it settles within the second
       cm.add_contact(ct);
     }
-  SimulationOptions o;
-  o.method = SimulationOptions::Method::CvodeBdf;
-  o.contact_model = SimulationOptions::ContactFormulation::Compliant;
-  o.rtol = 1e-9;
-  o.atol = 1e-11;
+  const SimulationOptions o = compliant_cvode(1e-9, 1e-11);
   const SimulationResult res = simulate(cm, box_q({0, 0, c}), Eigen::VectorXd::Zero(6), times(1.0, 11), nullptr, o);
   const double d = std::pow(m * kG / 4 / k, 2.0 / 3.0);  // k d^1.5 = m g / 4
   CHECK(res.q(10, 2) == Approx(c - d).epsilon(1e-6));
@@ -372,11 +382,7 @@ TEST_CASE("compliant contact: a sliding block converges to the rigid closed form
     ct.stiction_speed = stiction;
     cm.add_contact(ct);
     const double d = std::pow(m * kG * std::cos(theta) / k, 2.0 / 3.0);  // its static penetration
-    SimulationOptions o;
-    o.method = SimulationOptions::Method::CvodeBdf;
-    o.contact_model = SimulationOptions::ContactFormulation::Compliant;
-    o.rtol = 1e-9;
-    o.atol = 1e-12;
+    const SimulationOptions o = compliant_cvode(1e-9, 1e-12);
     const SimulationResult res = simulate(cm, box_q(-d * n), Eigen::VectorXd::Zero(6), times(1.0, 11), nullptr, o);
     const Eigen::Vector3d down(-std::cos(theta), 0, -std::sin(theta));
     const double s = res.q.row(10).head<3>().dot(down), rigid = 0.5 * kG * (std::sin(theta) - mu * std::cos(theta));
@@ -396,11 +402,7 @@ TEST_CASE("compliant contact: a sliding block converges to the rigid closed form
   ct.dissipation = 2.0;
   ct.stiction_speed = vs;
   cm.add_contact(ct);
-  SimulationOptions o;
-  o.method = SimulationOptions::Method::CvodeBdf;
-  o.contact_model = SimulationOptions::ContactFormulation::Compliant;
-  o.rtol = 1e-9;
-  o.atol = 1e-12;
+  const SimulationOptions o = compliant_cvode(1e-9, 1e-12);
   const double d = std::pow(m * kG * std::cos(theta) / k, 2.0 / 3.0);
   const SimulationResult res = simulate(cm, box_q(-d * n), Eigen::VectorXd::Zero(6), times(1.0, 11), nullptr, o);
   const double t = std::tan(theta), creep = vs * t / std::sqrt(mu * mu - t * t);
