@@ -60,6 +60,7 @@ add_library(flexdyn
   src/contact/contact_dynamics.cpp
   src/contact/contact_modes.cpp
   src/contact/compliant_contact.cpp
+  src/contact/contact_joint_forces.cpp
   src/contact/output_following.cpp
   src/simulation/options.cpp
   src/simulation/trajectory.cpp

@@ -62,10 +62,17 @@ ContactOptions contact_options(double rank_tolerance, double alpha, double beta,
 
 void expose_contact(py::module_& m) {
   py::class_<ContactModel>(m, "ContactModel",
-      "A rigid robot (a Model, fixed or floating base) and its contacts with world planes. What the robot touches, "
-      "not what it is doing: the contact modes ('open', 'stick', 'slide') are arguments of the algorithms. Copies "
-      "the model.")
+      "A robot (a Model, fixed or floating base, or a CompliantModel) and its contacts with world planes. What the "
+      "robot touches, not what it is doing: the contact modes ('open', 'stick', 'slide') are arguments of the "
+      "algorithms. Copies the model. With a CompliantModel the robot is its augmented tree (states: its augmented "
+      "q, v; inputs: its motor inputs, size nu; contacts on its links' frames by their names), its joint springs "
+      "load the tree and an impact reaches only the touching link's rigid body.")
       .def(py::init<const Model&>(), py::arg("robot"))
+      .def(py::init<const CompliantModel&>(), py::arg("robot"))
+      .def_property_readonly("compliance",
+          [](const ContactModel& cm) { return cm.compliance.get(); }, py::return_value_policy::reference_internal,
+          "the CompliantModel whose augmented tree this is (make its PDController with it), or None")
+      .def_property_readonly("nu", &ContactModel::nu, "size of the inputs u")
       .def("add_contact",
            [](ContactModel& cm, const std::string& name, const py::object& frame, const std::string& type,
               const Array& point, const Array& normal, double offset, double friction, double restitution,
@@ -208,6 +215,17 @@ void expose_contact(py::module_& m) {
         "M a + h = tau + Jf^T lambda with J a = -J_dot v on the rows of `modes` (a list, one per contact, or a "
         "dict {contact: mode}). Returns a; data.lambda_, data.normal_force, data.tangential_force, data.rank. "
         "Does not check the friction cone or the forces' sign.");
+  m.def("contact_joint_forces",
+        [](const ContactModel& cm, ContactData& d, const Array& q_, const Array& v_, const Array& u_) {
+          const std::string fn = "contact_joint_forces";
+          check_contact_data(cm, d, fn);
+          return to_array(contact_joint_forces(cm, d, sized_vector(q_.obj, "q", cm.nq(), fn),
+                                               sized_vector(v_.obj, "v", cm.nv(), fn),
+                                               sized_vector(u_.obj, "u", cm.nu(), fn), fn.c_str()));
+        },
+        py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v"), py::arg("u"),
+        "The generalized forces tau the inputs u put on the tree: u itself for a rigid robot; with compliant joints "
+        "their springs, dampers, backlash and rotor damping at (q, v) and the motor inputs u (size nu).");
   m.def("compliant_contact_dynamics",
         [](const ContactModel& cm, ContactData& d, const Array& q_, const Array& v_, const Array& tau_) {
           const std::string fn = "compliant_contact_dynamics";

@@ -55,6 +55,7 @@
 #include "flexdyn/contact/contact_dynamics.hpp"
 #include "flexdyn/contact/contact_modes.hpp"
 #include "flexdyn/contact/compliant_contact.hpp"
+#include "flexdyn/contact/contact_joint_forces.hpp"
 #include "flexdyn/contact/output_following.hpp"
 // simulation
 #include "flexdyn/simulation/options.hpp"

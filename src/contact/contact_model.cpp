@@ -12,6 +12,10 @@ namespace flexdyn {
 
 ContactModel::ContactModel(const Model& r) : robot(r), dof_parent(detail::dof_parents(r)) {}
 
+ContactModel::ContactModel(const CompliantModel& cm)
+    : robot(cm.augmented), dof_parent(detail::dof_parents(cm.augmented)),
+      compliance(std::make_shared<const CompliantModel>(cm)) {}
+
 namespace {
 
 using detail::number;

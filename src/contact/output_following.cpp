@@ -26,6 +26,9 @@ OutputFollowingController::OutputFollowingController(const ContactModel& m, Eige
       options_(options), iq_(static_cast<std::size_t>(m.nv()), -1), cd_(m) {
   const char* fn = "OutputFollowingController";
   const int nv = m.nv();
+  if (m.compliance)
+    throw ArgumentError(std::string(fn) + ": the contact model has compliant joints; output following runs on the "
+                        "rigid constrained dynamics (make it for a ContactModel of the rigid robot)");
   for (int i = 1; i < m.robot.njoints; ++i) {
     const auto& j = m.robot.joints[static_cast<std::size_t>(i)];
     if (scalar_joint(j.type)) iq_[static_cast<std::size_t>(j.idx_v)] = j.idx_q;

@@ -17,6 +17,7 @@
 
 #include "flexdyn/algorithm/crba.hpp"
 #include "flexdyn/contact/compliant_contact.hpp"
+#include "flexdyn/contact/contact_joint_forces.hpp"
 #include "flexdyn/contact/contact_modes.hpp"
 #include "flexdyn/model/configuration.hpp"
 #include "flexdyn/simulation/simulate.hpp"
@@ -30,15 +31,16 @@ namespace {
 using detail::number;
 
 /// What both contact formulations' ODEs share: y = (q, v) of the robot, y' = (configuration_rate,
-/// accelerations), inputs u = controller(t, q, v) of size nv, unit quaternions restored after each
-/// step, a difference-quotient Jacobian.
+/// accelerations), inputs u = controller(t, q, v) of size nu and the generalized forces they make
+/// (cd.tau: u itself, or with compliant joints their springs and motors), unit quaternions restored
+/// after each step, a difference-quotient Jacobian.
 class ContactOdeBase : public ModelOde {
  public:
   ContactOdeBase(const ContactModel& m, Controller* c) : m_(m), cd_(m), ctrl_(c), nq_(m.nq()), nv_(m.nv()) {}
   int size() const override { return nq_ + nv_; }
   int nq() const override { return nq_; }
   int nv() const override { return nv_; }
-  int nu() const override { return nv_; }
+  int nu() const override { return m_.nu(); }
   int lower_bandwidth() const override { return size() - 1; }
   int upper_bandwidth() const override { return size() - 1; }
   bool has_projection() const override { return true; }
@@ -47,7 +49,8 @@ class ContactOdeBase : public ModelOde {
   void inputs(double t, const Eigen::VectorXd& y) override {
     q_ = y.head(nq_);
     v_ = y.tail(nv_);
-    controller_inputs(ctrl_, t, q_, v_, nv_, u_);
+    controller_inputs(ctrl_, t, q_, v_, m_.nu(), u_);
+    contact_joint_forces(m_, cd_, q_, v_, u_, "simulate");
   }
   void rhs(double t, const Eigen::VectorXd& y, Eigen::VectorXd& f) override {
     dynamics(t, y);
@@ -106,7 +109,7 @@ class ContactOde : public ContactOdeBase {
   }
   void dynamics(double t, const Eigen::VectorXd& y) override {
     inputs(t, y);
-    contact_forward_dynamics(m_, cd_, q_, v_, u_, modes_, o_);
+    contact_forward_dynamics(m_, cd_, q_, v_, cd_.tau, modes_, o_);
   }
 
  private:
@@ -146,7 +149,7 @@ class ContactRun {
     const Eigen::Index K = t_out.size();
     q_rows_.resize(K, m.nq());
     v_rows_.resize(K, m.nv());
-    u_rows_.resize(K, m.nv());
+    u_rows_.resize(K, m.nu());
     mode_rows_.resize(K, m.ncontacts());
     fn_rows_.resize(K, m.ncontacts());
     ft_rows_.resize(K, 2 * m.ncontacts());
@@ -242,16 +245,22 @@ class ContactRun {
   void settle(double t, const Eigen::VectorXd& y) {
     const Eigen::VectorXd q = y.head(m_.nq()), v = y.tail(m_.nv());
     notify(t);
-    Eigen::VectorXd u;
-    controller_inputs(ctrl_, t, q, v, m_.nv(), u);
+    const Eigen::VectorXd tau = joint_forces(t, q, v);
     std::vector<ContactModeChange> changes;
     try {
-      changes = consistent_modes(m_, cd_, q, v, u, modes_, copt_);
+      changes = consistent_modes(m_, cd_, q, v, tau, modes_, copt_);
     } catch (const SimulationError& e) {
       throw SimulationError("simulate(ContactModel) at t = " + number(t) + " s: " + e.what());
     }
     for (const auto& c : changes) log(make_event(m_, t, c, false));
     notify(t);
+  }
+
+  /// The generalized forces of the controller's inputs at (t, q, v) (contact_joint_forces).
+  Eigen::VectorXd joint_forces(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& v) {
+    Eigen::VectorXd u;
+    controller_inputs(ctrl_, t, q, v, m_.nu(), u);
+    return contact_joint_forces(m_, cd_, q, v, u, "simulate");
   }
 
   /// Tells the controller the modes from t on when they changed since it last heard (Controller::contact_modes_changed).
@@ -290,9 +299,8 @@ class ContactRun {
     const Eigen::VectorXd q = y.head(m_.nq()), v = y.tail(m_.nv());
     const std::vector<ContactMode> before = modes_;
     {  // the forces at the event, for the slip direction
-      Eigen::VectorXd u;
-      controller_inputs(ctrl_, t, q, v, m_.nv(), u);
-      contact_forward_dynamics(m_, cd_, q, v, u, modes_, copt_);
+      const Eigen::VectorXd tau = joint_forces(t, q, v);
+      contact_forward_dynamics(m_, cd_, q, v, tau, modes_, copt_);
     }
     std::vector<int> touchdowns;
     for (const auto& r : roots) {
@@ -308,6 +316,8 @@ class ContactRun {
       if (e % 2 == 0) {
         c.to = ContactMode::Open;
         c.cause = "normal force reached zero";
+      } else if (modes_[ks] == ContactMode::Open) {
+        continue;  // its normal force reached zero at the same time (no tangential force: a vertical landing)
       } else if (mode == ContactMode::Stick) {
         c.to = ContactMode::Slide;
         c.cause = "tangential force reached mu lambda_n";
@@ -381,7 +391,7 @@ class ContactRun {
     o.dynamics(t, y);
     q_rows_.row(k) = y.head(m_.nq()).transpose();
     v_rows_.row(k) = y.tail(m_.nv()).transpose();
-    Eigen::VectorXd q(m_.nq()), v(m_.nv()), u(m_.nv());
+    Eigen::VectorXd q(m_.nq()), v(m_.nv()), u(m_.nu());
     o.output(t, y, q, v, u);
     q_rows_.row(k) = q.transpose();
     u_rows_.row(k) = u.transpose();
@@ -426,7 +436,7 @@ class CompliantContactOde : public ContactOdeBase {
   using ContactOdeBase::ContactOdeBase;
   void dynamics(double t, const Eigen::VectorXd& y) override {
     inputs(t, y);
-    compliant_contact_dynamics(m_, cd_, q_, v_, u_);
+    compliant_contact_dynamics(m_, cd_, q_, v_, cd_.tau);
   }
 };
 
@@ -446,11 +456,11 @@ SimulationResult simulate_compliant(const ContactModel& m, const Eigen::VectorXd
   res.t = t_out;
   res.q.resize(K, m.nq());
   res.v.resize(K, m.nv());
-  res.u.resize(K, m.nv());
+  res.u.resize(K, m.nu());
   res.contact_mode.resize(K, m.ncontacts());
   res.normal_force.resize(K, m.ncontacts());
   res.tangential_force.resize(K, 2 * m.ncontacts());
-  Eigen::VectorXd q(m.nq()), v(m.nv()), u(m.nv());
+  Eigen::VectorXd q(m.nq()), v(m.nv()), u(m.nu());
   auto out = [&](int k, double t, const Eigen::VectorXd& y) {
     ode.output(t, y, q, v, u);
     ode.dynamics(t, y);  // the forces at the output state
@@ -478,7 +488,10 @@ SimulationResult simulate_compliant(const ContactModel& m, const Eigen::VectorXd
 SimulationResult simulate(const ContactModel& m, const Eigen::VectorXd& q0, const Eigen::VectorXd& v0,
                           const Eigen::VectorXd& t_out, Controller* controller, const SimulationOptions& options) {
   const char* fn = "simulate";
-  detail::check_controller(controller, &m, "ContactModel", fn);
+  if (m.compliance && controller && std::string(controller->model_kind()) == "CompliantModel")
+    detail::check_controller(controller, m.compliance.get(), "CompliantModel", fn);  // its motors' controller
+  else
+    detail::check_controller(controller, &m, "ContactModel", fn);
   detail::check_size<double>(q0, m.nq(), "q0", fn);
   detail::check_size<double>(v0, m.nv(), "v0", fn);
   check_configuration(m.robot, q0, fn);

@@ -34,6 +34,7 @@ struct ContactData {
   Eigen::MatrixXd LD, MinvJft, G;
   Eigen::VectorXd a0, rhs;
   AlignedVector<Vector6<double>> fext;  ///< compliant_contact_forces: per joint, in its frame
+  Eigen::VectorXd tau;              ///< contact_joint_forces
 
   explicit ContactData(const ContactModel& m);
   bool fits(const ContactModel& m) const {

@@ -1,10 +1,15 @@
-// ContactModel: a rigid robot (an ordinary Model, fixed or floating base) and its contacts with the
+// ContactModel: a robot (an ordinary Model, fixed or floating base) and its contacts with the
 // world (contact/contact.hpp). What the robot touches, not what it is doing: the modes (open,
 // stick, slide) are arguments of the algorithms and the state of the hybrid simulation.
+// A robot with compliant joints (compliant/model.hpp) touches the world through its augmented
+// tree: `robot` is that tree, `compliance` the CompliantModel whose springs, dampers and rotors
+// load it (contact/contact_joint_forces.hpp), and the inputs are its motor inputs.
 #pragma once
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "flexdyn/compliant/model.hpp"
 #include "flexdyn/contact/contact.hpp"
 #include "flexdyn/model/model.hpp"
 
@@ -26,8 +31,15 @@ class ContactModel {
   /// are rigid over the instant of impact (seed 002 eq 35: the legs' extensions and the hip angle
   /// locked at heel strike). The impulses that hold them are internal; empty: every joint is free.
   std::vector<int> impact_locked_dofs;
+  /// The compliant-jointed robot whose augmented tree `robot` is; null for a rigid robot.
+  std::shared_ptr<const CompliantModel> compliance;
 
   explicit ContactModel(const Model& robot);
+  /// A compliant-jointed robot: contacts go on its links' frames (they keep their names in the
+  /// augmented tree), its states are the augmented (q, v), its inputs u the motor inputs (size
+  /// cm.nu()). Impacts reach only the touching link, the bodies rigidly joined to it and
+  /// the rotors it carries: a joint spring carries no impulse.
+  explicit ContactModel(const CompliantModel& cm);
 
   /// Adds a contact; returns its index. ArgumentError naming the contact for a missing frame, a
   /// repeated name, a zero or non-finite normal, mu < 0, e outside [0, 1] or non-finite values.
@@ -41,7 +53,9 @@ class ContactModel {
   int ncontacts() const { return static_cast<int>(contacts.size()); }
   int nq() const { return robot.nq; }
   int nv() const { return robot.nv; }
-  int nu() const { return robot.nv; }  ///< inputs: generalized forces (zero on a floating base's dofs, as a user sets them)
+  /// Inputs: generalized forces (zero on a floating base's dofs, as a user sets them); with
+  /// compliant joints, the CompliantModel's motor inputs.
+  int nu() const { return compliance ? compliance->nu() : robot.nv; }
   /// Constraint rows of a mode vector (one mode per contact).
   int rows(const std::vector<ContactMode>& modes) const;
   /// ArgumentError naming fn unless modes has one entry per contact and no Flat contact slides.
