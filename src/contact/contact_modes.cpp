@@ -136,8 +136,24 @@ std::vector<ContactModeChange> resolve_impact(const ContactModel& m, ContactData
     c.contact = -1;
     for (int j = 0; j < m.ncontacts() && c.contact < 0; ++j) {
       const auto js = static_cast<std::size_t>(j);
-      if (modes[js] != ContactMode::Open && !m.contacts[js].bilateral && cd.normal_force[j] < -tol)
+      if (modes[js] == ContactMode::Open || m.contacts[js].bilateral || !(cd.normal_force[j] < -tol)) continue;
+      if (j != k) {
         c = {j, modes[js], ContactMode::Open, "normal impulse " + number(cd.normal_force[j]) + " N s < 0: separates"};
+      } else if (modes[js] == ContactMode::Stick && ct.type == ContactType::Point) {
+        // the landing point cannot open (it would go on into its plane): stopping its tangential
+        // motion would take a pull, so it slides (a slender body striking at a slant)
+        c = {j, ContactMode::Stick, ContactMode::Slide,
+             "normal impulse " + number(cd.normal_force[j]) + " N s < 0 if it stuck: slides"};
+        const Eigen::Vector2d vt = v_pre.row(j).head<2>().transpose();
+        const Eigen::Vector2d pt = cd.tangential_force.row(j).transpose();
+        cd.slip_direction[js] = vt.norm() > kSlipSpeed ? Eigen::Vector2d(vt.normalized()) : Eigen::Vector2d(-pt.normalized());
+      } else {  // (a single point cannot: where sticking would pull, sliding pushes; several can)
+        changes.push_back({j, modes[js], modes[js], "normal impulse " + number(cd.normal_force[j]) + " N s < 0"});
+        const std::string why = "contact '" + ct.name + "' lands at " + number(speed) +
+                                " m/s, but its impulse would pull whether it sticks or slides (a frictional impact "
+                                "jam: lower its friction, or use compliant contact)";
+        unresolved(m, changes, why.c_str());
+      }
     }
     for (int j = 0; j < m.ncontacts() && c.contact < 0; ++j) {
       const auto js = static_cast<std::size_t>(j);

@@ -250,6 +250,48 @@ TEST_CASE("contact simulation: a bouncing ball lands at the closed-form times an
   }
 }
 
+TEST_CASE("contact simulation: a rod striking at a slant that would need a pull to stick slides through the impact",
+          "[contact][simulation]") {
+  // A thin rod (half length c, mass m) leaning at theta lands on its tip moving fast sideways.
+  // Stopping the tip would take a negative normal impulse (K the tip's inverse inertia: the stick
+  // impulse is -K^-1 v), so the tip slides: Lambda = Lambda_n (n - mu s), s the slip direction,
+  // with n . (v + K Lambda) = 0 (the normal velocity stopped), and the normal impulse is positive.
+  const double m = 1.0, c = 0.5, w = 0.02, theta = 0.6, mu = 0.5;
+  ContactModel cm(free_box(m, w, w, c));
+  cm.add_contact(point_contact("tip", {0, 0, -c}, mu));
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(theta, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  const Eigen::Vector3d r = R * Eigen::Vector3d(0, 0, -c);  // centre to tip, world
+  const Eigen::Vector3d vel(2.0, 0, -0.3);
+  Eigen::VectorXd v0 = Eigen::VectorXd::Zero(6);
+  v0.head<3>() = R.transpose() * vel;  // the free flyer's linear velocity, body frame
+  const Eigen::VectorXd q0 = box_q(-r, R);
+  const Eigen::Vector3d I_b = m / 3 * Eigen::Vector3d(w * w + c * c, w * w + c * c, 2 * w * w);
+  const Eigen::Matrix3d I_w = R * I_b.asDiagonal() * R.transpose();
+  Eigen::Matrix3d rx;
+  rx << 0, -r.z(), r.y(), r.z(), 0, -r.x(), -r.y(), r.x(), 0;
+  const Eigen::Matrix3d K = Eigen::Matrix3d::Identity() / m - rx * I_w.inverse() * rx;
+  const Eigen::Vector3d stick = -K.inverse() * vel;
+  REQUIRE(stick.z() < 0);  // sticking would pull
+  const Eigen::Vector3d n = Eigen::Vector3d::UnitZ(), slip = Eigen::Vector3d(vel.x(), vel.y(), 0).normalized();
+  const double lambda_n = -vel.z() / n.dot(K * (n - mu * slip));
+  REQUIRE(lambda_n > 0);
+  SimulationOptions o;
+  o.rtol = 1e-10;
+  o.atol = 1e-12;
+  o.method = SimulationOptions::Method::Erk;
+  const SimulationResult res = simulate(cm, q0, v0, times(0.01, 3), nullptr, o);
+  REQUIRE(res.events.size() >= 2);
+  CHECK(res.events[0].kind == SimulationEvent::Kind::Touchdown);
+  CHECK(res.events[0].normal_impulse == Approx(lambda_n).epsilon(1e-9));
+  CHECK(res.events[1].kind == SimulationEvent::Kind::Slip);
+  CHECK_THAT(res.events[1].cause, Contains("if it stuck: slides"));
+  // the tip stopped on the ground, still sliding the way it went
+  ContactData cd(cm);
+  contact_gaps(cm, cd, q0, res.events[0].v_after);
+  CHECK(std::abs(cd.velocity(0, 2)) < 1e-12);
+  CHECK(cd.velocity.row(0).head<2>().dot(slip.head<2>()) > 0);
+}
+
 TEST_CASE("contact simulation: a block on an incline stays below tan theta = mu and slides by g (sin - mu cos) t^2 / 2 above",
           "[contact][simulation]") {
   const double m = 1.2, mu = 0.4;

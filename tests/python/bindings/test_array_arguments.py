@@ -382,6 +382,8 @@ def entries():
           lambda q, v, tau: flexdyn.contact_forward_dynamics(ctm, ctd, q, v, tau, ["stick"])),
         E("compliant_contact_dynamics", dict(q=vec(nq), v=vec(nv, 0.5, 2.0), tau=vec(nv, 1.0, -1.0)),
           lambda q, v, tau: flexdyn.compliant_contact_dynamics(ctm, ctd, q, v, tau)),
+        E("contact_joint_forces", dict(q=vec(nq), v=vec(nv, 0.5, 2.0), u=vec(nv, 1.0, -1.0)),
+          lambda q, v, u: flexdyn.contact_joint_forces(ctm, ctd, q, v, u)),
         E("contact_impulse", dict(q=vec(nq), v_before=vec(nv, 0.5, 2.0)),
           lambda q, v_before: flexdyn.contact_impulse(ctm, ctd, q, v_before, ["stick"])),
         E("simulate", dict(q0=vec(nq), v0=vec(nv, 0.5, 2.0), t=t, controller=vec(nv, 0.1, 0.2)), overload="ContactModel",
