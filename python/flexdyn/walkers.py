@@ -380,11 +380,21 @@ class CompliantLeg:
 
 def compliant_leg(gear_stiffness=5000.0, trunk_mass=8.0, thigh_mass=1.5, shank_mass=1.0, thigh=0.30, shank=0.30,
                   gear_ratio=50.0, rotor_inertia=1e-5, pd_stiffness=300.0, pd_damping=8.0, gear_damping_ratio=0.05,
-                  bearing_stiffness=1e6, tilt_stiffness=1e4, friction=1.0, gravity=9.81):
+                  bearing_stiffness=1e6, tilt_stiffness=1e4, bearing_damping_ratio=0.05, friction=1.0, gravity=9.81):
     """The leg of `CompliantLeg` (SI units; the links are uniform rods of radius 2 cm; rotor_inertia
     about its axis, kg m^2; gear_stiffness joint-side, N m/rad; pd_* the joint-side PD gains;
     gear_damping_ratio: the gear spring's damping c = 2 zeta sqrt(k I), I the shank's inertia about
-    the knee; the bearings get a damping ratio of 0.05 on the shank's mass)."""
+    the knee; bearing_damping_ratio the same for the bearings' springs, on the shank's mass and
+    inertia). Example (docs/contact.md)::
+
+        leg = walkers.compliant_leg(gear_stiffness=5000.0)
+        q0, v0 = leg.compliant_state((-0.5, 1.0), drop=0.1)
+        res = flexdyn.simulate(leg.model, q0, v0, t, leg.controller(leg.model, (-0.5, 1.0)), method="cvode")
+    """
+    for name, val in (("gear_damping_ratio", gear_damping_ratio), ("bearing_damping_ratio", bearing_damping_ratio),
+                      ("pd_stiffness", pd_stiffness), ("pd_damping", pd_damping)):
+        if not (val >= 0 and np.isfinite(val)):
+            raise flexdyn.ArgumentError(f"compliant_leg: {name} must be finite and >= 0, got {val}")
     for name, val in (("gear_stiffness", gear_stiffness), ("trunk_mass", trunk_mass), ("thigh_mass", thigh_mass),
                       ("shank_mass", shank_mass), ("thigh", thigh), ("shank", shank), ("gear_ratio", gear_ratio),
                       ("rotor_inertia", rotor_inertia), ("bearing_stiffness", bearing_stiffness),
@@ -419,9 +429,9 @@ def compliant_leg(gear_stiffness=5000.0, trunk_mass=8.0, thigh_mass=1.5, shank_m
     for j in ("hip", "knee"):
         p = flexdyn.CompliantJointParams()
         p.K_t = bearing_stiffness * np.eye(3)
-        p.B_t = 2 * 0.05 * np.sqrt(bearing_stiffness * shank_mass) * np.eye(3)
+        p.B_t = 2 * bearing_damping_ratio * np.sqrt(bearing_stiffness * shank_mass) * np.eye(3)
         p.K_r = tilt_stiffness * (np.eye(3) - P) + gear_stiffness * P
-        c_tilt = 2 * 0.05 * np.sqrt(tilt_stiffness * i_shank)
+        c_tilt = 2 * bearing_damping_ratio * np.sqrt(tilt_stiffness * i_shank)
         p.B_r = c_tilt * (np.eye(3) - P) + 2 * gear_damping_ratio * np.sqrt(gear_stiffness * i_shank) * P
         p.rotor_inertia = np.diag([Ia, Ia, Ia])
         p.gear_ratio = N

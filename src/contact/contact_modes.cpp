@@ -147,7 +147,7 @@ std::vector<ContactModeChange> resolve_impact(const ContactModel& m, ContactData
         const Eigen::Vector2d vt = v_pre.row(j).head<2>().transpose();
         const Eigen::Vector2d pt = cd.tangential_force.row(j).transpose();
         cd.slip_direction[js] = vt.norm() > kSlipSpeed ? Eigen::Vector2d(vt.normalized()) : Eigen::Vector2d(-pt.normalized());
-      } else {  // (a single point cannot: where sticking would pull, sliding pushes; several can)
+      } else {  // (not for one point sliding in a vertical plane: where sticking would pull, sliding pushes)
         changes.push_back({j, modes[js], modes[js], "normal impulse " + number(cd.normal_force[j]) + " N s < 0"});
         const std::string why = "contact '" + ct.name + "' lands at " + number(speed) +
                                 " m/s, but its impulse would pull whether it sticks or slides (a frictional impact "

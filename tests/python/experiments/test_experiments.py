@@ -9,7 +9,7 @@ import sys
 import pytest
 
 EXPERIMENTS = ["seed_ch7", "seed_ch8", "seed_ch9", "work_precision", "manipulability", "parallel_arms", "rimless_wheel", "contact_convergence",
-               "telescopic_biped"]
+               "telescopic_biped", "compliant_landing"]
 
 
 def mujoco_bench():
@@ -101,6 +101,19 @@ def test_experiment_writes_plots_and_summary(name, tmp_path):
         # the speed grows with db (the asymmetry restores more energy per step)
         v = [r["walking_speed"] for r in rows if r["steady"]]
         assert all(b > a for a, b in zip(v, v[1:]))
+    if name == "compliant_landing":
+        # the compliant legs' impact is the shank's alone (its closed form), smaller than the rigid leg's;
+        # the stiffer the joints, the larger the force and gear-torque peaks, and all end standing
+        rigid = summary["runs"]["rigid"]
+        soft = [r for k, r in summary["runs"].items() if k != "rigid"]
+        for r in soft:
+            assert abs(r["normal_impulse"] / r["normal_impulse_closed_form"] - 1) < 1e-8
+            assert abs(r["impact_energy_loss"] / r["impact_energy_loss_closed_form"] - 1) < 1e-8
+            assert r["normal_impulse"] < 0.5 * rigid["normal_impulse"]
+            assert abs(r["final_ground_force"] / rigid["final_ground_force"] - 1) < 0.05
+        peaks = [r["peak_ground_force_after_touchdown"] for r in soft]
+        assert all(b > a for a, b in zip(peaks, peaks[1:])) and peaks[0] > rigid["peak_ground_force_after_touchdown"]
+        assert soft[-1]["max_trunk_height_difference_to_rigid"] < soft[0]["max_trunk_height_difference_to_rigid"]
     if name == "contact_convergence":
         # the compliant motion approaches the rigid one as the stiffness grows, and carries the same weight
         diffs = [r["max_position_difference_m"] for r in summary["compliant"].values()]
