@@ -9,7 +9,7 @@ import sys
 import pytest
 
 EXPERIMENTS = ["seed_ch7", "seed_ch8", "seed_ch9", "work_precision", "manipulability", "parallel_arms", "rimless_wheel", "contact_convergence",
-               "telescopic_biped", "compliant_landing"]
+               "telescopic_biped", "compliant_landing", "telescopic_rimless_wheel"]
 
 
 def mujoco_bench():
@@ -100,6 +100,18 @@ def test_experiment_writes_plots_and_summary(name, tmp_path):
         assert sum(r["steady"] for r in rows) >= 3
         # the speed grows with db (the asymmetry restores more energy per step)
         v = [r["walking_speed"] for r in rows if r["steady"]]
+        assert all(b > a for a, b in zip(v, v[1:]))
+    if name == "telescopic_rimless_wheel":
+        # the steady gait lands in the designed posture (law of cosines, recomputed here) and its legs put in
+        # what the strike takes out; more extension walks faster
+        st = summary["steady_s_1.15_T_0.50"]
+        assert st["steady"]
+        l1, l2, a = 1.0, 1.15, 2 * math.pi / summary["parameters"]["chosen"]["spokes"]
+        assert abs(st["step_length"] / math.sqrt(l1 * l1 + l2 * l2 - 2 * l1 * l2 * math.cos(a)) - 1) < 1e-8
+        assert abs(st["input_work_over_strike_loss"] - 1) < 1e-4
+        rows = [r for r in summary["sweep"]["0.50"] if r["outcome"] in ("walks", "settling")]
+        assert len(rows) >= 2
+        v = [r["walking_speed"] for r in rows]
         assert all(b > a for a, b in zip(v, v[1:]))
     if name == "compliant_landing":
         # the compliant legs' impact is the shank's alone (its closed form), smaller than the rigid leg's;
