@@ -76,7 +76,7 @@ void expose_contact(py::module_& m) {
       .def("add_contact",
            [](ContactModel& cm, const std::string& name, const py::object& frame, const std::string& type,
               const Array& point, const Array& normal, double offset, double friction, double restitution,
-              double stiffness, double dissipation, double stiction_speed, bool bilateral) {
+              double stiffness, double dissipation, double stiction_speed, bool bilateral, const std::string& surface) {
              const std::string fn = "add_contact('" + name + "')";
              Contact c;
              c.name = name;
@@ -100,14 +100,17 @@ void expose_contact(py::module_& m) {
              c.dissipation = dissipation;
              c.stiction_speed = stiction_speed;
              c.bilateral = bilateral;
+             c.surface = surface;
              return cm.add_contact(c);
            },
            py::arg("name"), py::arg("frame"), py::arg("type") = "point", py::arg("point") = std::vector<double>{0, 0, 0},
            py::arg("normal") = std::vector<double>{0, 0, 1}, py::arg("offset") = 0.0, py::arg("friction") = 1.0,
            py::arg("restitution") = 0.0, py::arg("stiffness") = 1e6, py::arg("dissipation") = 0.5,
-           py::arg("stiction_speed") = 1e-3, py::arg("bilateral") = false,
+           py::arg("stiction_speed") = 1e-3, py::arg("bilateral") = false, py::arg("surface") = "",
            "Adds a contact of `frame` (a frame name or index; `point` in its axes) against the world plane "
-           "normal . x = offset, with Coulomb friction `friction` (mu >= 0) and normal restitution in [0, 1]; "
+           "normal . x = offset, or (points only) against that plane fixed in the frame named `surface` (normal and "
+           "offset in its axes: a link touching another link; rows of the point's velocity relative to the "
+           "surface, the force on both links, equal and opposite), with Coulomb friction `friction` (mu >= 0) and normal restitution in [0, 1]; "
            "type 'point' (3 rows: t1, t2, n) or 'flat' (6 rows: the contact frame welded, its LOCAL twist). "
            "For compliant contact (simulate(..., contact_model='compliant')): stiffness k (f_n = k d^1.5 (1 + 1.5 "
            "dissipation d_dot), N/m^1.5), dissipation (Hunt-Crossley alpha, s/m) and stiction_speed (m/s). "
@@ -139,6 +142,7 @@ void expose_contact(py::module_& m) {
             d["point"] = to_array(x.point);
             d["normal"] = to_array(x.normal);
             d["offset"] = x.offset;
+            d["surface"] = x.surface;
             d["friction"] = x.friction;
             d["restitution"] = x.restitution;
             d["bilateral"] = x.bilateral;
@@ -147,7 +151,7 @@ void expose_contact(py::module_& m) {
             d["stiction_speed"] = x.stiction_speed;
             d["basis"] = to_array(cm.basis[static_cast<std::size_t>(k)]);
             return d;
-          }, py::arg("contact"), "a contact's description (name or index) as a dict, with its plane basis [t1 t2 n]")
+          }, py::arg("contact"), "a contact's description (name or index) as a dict, with its plane basis [t1 t2 n] (in its surface's axes)")
       .def("rows", [](const ContactModel& cm, const py::object& modes) { return cm.rows(modes_arg(cm, modes, "rows")); },
            py::arg("modes"), "constraint rows of a set of modes")
       .def("create_data", [](const ContactModel& cm) { return ContactData(cm); }, "A new ContactData.")

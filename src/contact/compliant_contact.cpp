@@ -30,13 +30,18 @@ const AlignedVector<Vector6<double>>& compliant_contact_forces(const ContactMode
     const Eigen::Vector2d ft = -c.friction * fn * vt / std::sqrt(vt.squaredNorm() + c.stiction_speed * c.stiction_speed);
     cd.normal_force[k] = fn;
     cd.tangential_force.row(k) = ft.transpose();
-    // the force on the point, world axes, as a spatial force on its joint (joint frame, at its origin)
-    const int j = m.joint[ks];
-    const Eigen::Vector3d f_world = m.basis[ks] * Eigen::Vector3d(ft[0], ft[1], fn);
-    const Eigen::Vector3d f = cd.robot.oMi[static_cast<std::size_t>(j)].R.transpose() * f_world;
-    const Eigen::Vector3d p = m.joint_placement[ks].p;
-    cd.fext[static_cast<std::size_t>(j)].head<3>() += f;
-    cd.fext[static_cast<std::size_t>(j)].tail<3>() += p.cross(f);
+    // the force on the point, world axes, as a spatial force on its joint (joint frame, at its
+    // origin); the opposite force on the surface's link at the same point
+    const detail::PointMotion pm = detail::point_motion(m, cd.robot, k, false, false);
+    const Eigen::Vector3d f_world = pm.B * Eigen::Vector3d(ft[0], ft[1], fn);
+    for (const auto& [j, sign] : {std::pair<int, double>{m.joint[ks], 1.0}, {m.surface_joint[ks], -1.0}}) {
+      if (j == 0) continue;  // the world
+      const SE3& oMj = cd.robot.oMi[static_cast<std::size_t>(j)];
+      const Eigen::Vector3d f = sign * (oMj.R.transpose() * f_world);
+      const Eigen::Vector3d p = oMj.R.transpose() * (pm.p - oMj.p);
+      cd.fext[static_cast<std::size_t>(j)].head<3>() += f;
+      cd.fext[static_cast<std::size_t>(j)].tail<3>() += p.cross(f);
+    }
   }
   return cd.fext;
 }

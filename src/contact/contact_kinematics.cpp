@@ -44,15 +44,35 @@ SE3 contact_placement(const ContactModel& m, const ContactData& cd, int k) {
   return cd.robot.oMi[m.joint[static_cast<std::size_t>(k)]] * m.joint_placement[static_cast<std::size_t>(k)];
 }
 
+/// A frame fixed in joint j at placement jMf: its world placement, and (when asked) the world
+/// velocity and classical acceleration of its origin and the world angular velocity and
+/// acceleration of its body, from d's v and a.
+struct FrameMotion {
+  SE3 oMf;
+  Eigen::Vector3d v = Eigen::Vector3d::Zero(), a = Eigen::Vector3d::Zero();
+  Eigen::Vector3d w = Eigen::Vector3d::Zero(), alpha = Eigen::Vector3d::Zero();
+};
+
+FrameMotion frame_motion(const Data& d, int j, const SE3& jMf, bool velocity, bool acceleration) {
+  FrameMotion f;
+  const auto js = static_cast<std::size_t>(j);
+  f.oMf = d.oMi[js] * jMf;
+  if (!velocity || j == 0) return f;
+  const Vector6<double> vf = jMf.act_inv_motion(d.v[js]);
+  f.v = f.oMf.R * vf.head<3>();
+  f.w = f.oMf.R * vf.tail<3>();
+  if (!acceleration) return f;
+  const Vector6<double> af = jMf.act_inv_motion(d.a[js]);
+  f.a = f.oMf.R * (af.head<3>() + vf.tail<3>().cross(vf.head<3>()));
+  f.alpha = f.oMf.R * af.tail<3>();
+  return f;
+}
+
 void fill_gaps(const ContactModel& m, ContactData& cd, bool with_velocity) {
   for (int k = 0; k < m.ncontacts(); ++k) {
-    const auto ks = static_cast<std::size_t>(k);
-    const Contact& c = m.contacts[ks];
-    const SE3 oMc = contact_placement(m, cd, k);
-    cd.gap[k] = c.normal.dot(oMc.p) - c.offset;
-    if (!with_velocity) continue;
-    const Vector6<double> vc = m.joint_placement[ks].act_inv_motion(cd.robot.v[m.joint[ks]]);
-    cd.velocity.row(k) = (m.basis[ks].transpose() * (oMc.R * vc.head<3>())).transpose();
+    const detail::PointMotion pm = detail::point_motion(m, cd.robot, k, with_velocity, false);
+    cd.gap[k] = pm.gap;
+    if (with_velocity) cd.velocity.row(k) = (pm.B.transpose() * pm.v_rel).transpose();
   }
 }
 
@@ -83,6 +103,23 @@ void contact_rows(const ContactModel& m, ContactData& cd, const Eigen::VectorXd&
 
 namespace detail {
 
+PointMotion point_motion(const ContactModel& m, const Data& d, int k, bool velocity, bool acceleration) {
+  const auto ks = static_cast<std::size_t>(k);
+  const Contact& c = m.contacts[ks];
+  const FrameMotion pt = frame_motion(d, m.joint[ks], m.joint_placement[ks], velocity, acceleration);
+  const FrameMotion s = frame_motion(d, m.surface_joint[ks], m.surface_placement[ks], velocity, acceleration);
+  PointMotion pm;
+  pm.p = pt.oMf.p;
+  pm.B = s.oMf.R * m.basis[ks];
+  const Eigen::Vector3d r = pm.p - s.oMf.p;
+  pm.gap = pm.B.col(2).dot(r) - c.offset;
+  if (!velocity) return pm;
+  const Eigen::Vector3d dv = pt.v - s.v;
+  pm.v_rel = dv - s.w.cross(r);
+  if (acceleration) pm.a_rel = pt.a - s.a - s.alpha.cross(r) - s.w.cross(dv) - s.w.cross(pm.v_rel);
+  return pm;
+}
+
 void fill_contact_rows(const ContactModel& m, ContactData& cd, const std::vector<ContactMode>& modes) {
   const int nr = m.rows(modes), nv = m.nv();
   fill_gaps(m, cd, true);
@@ -98,10 +135,9 @@ void fill_contact_rows(const ContactModel& m, ContactData& cd, const std::vector
     const Contact& c = m.contacts[ks];
     const int j = m.joint[ks];
     const SE3& jMc = m.joint_placement[ks];
-    const SE3 oMc = contact_placement(m, cd, k);
-    const Eigen::Matrix3d& B = m.basis[ks];
-    const Vector6<double> vc = jMc.act_inv_motion(cd.robot.v[j]), ac = jMc.act_inv_motion(cd.robot.a[j]);
-    if (c.type == ContactType::Flat) {
+    if (c.type == ContactType::Flat) {  // (world planes only: ContactModel::add_contact)
+      const SE3 oMc = contact_placement(m, cd, k);
+      const Vector6<double> ac = jMc.act_inv_motion(cd.robot.a[j]);
       for (int i = j; i > 0; i = m.robot.parents[i])
         for (int a = 0; a < m.robot.joints[i].nv(); ++a)
           cd.J.block<6, 1>(row, m.robot.joints[i].idx_v + a) = oMc.act_inv_motion(world_column(m.robot, cd.robot, i, a));
@@ -110,14 +146,19 @@ void fill_contact_rows(const ContactModel& m, ContactData& cd, const std::vector
       row += 6;
       continue;
     }
-    // point: the world velocity of the point in the basis [t1 t2 n]; its classical acceleration
+    // point: its velocity relative to the surface (the world, or a link's material point at it) in
+    // the surface's basis [t1 t2 n]; the drift, the classical acceleration of its position in the
+    // surface frame (point_motion)
+    const PointMotion pm = point_motion(m, cd.robot, k, true, true);
     Eigen::Matrix<double, 3, Eigen::Dynamic> Jp = Eigen::Matrix<double, 3, Eigen::Dynamic>::Zero(3, nv);
-    for (int i = j; i > 0; i = m.robot.parents[i])
-      for (int a = 0; a < m.robot.joints[i].nv(); ++a) {
-        const Vector6<double> Jw = world_column(m.robot, cd.robot, i, a);
-        Jp.col(m.robot.joints[i].idx_v + a) = B.transpose() * (Jw.head<3>() + Jw.tail<3>().cross(oMc.p));
-      }
-    const Eigen::Vector3d acc = B.transpose() * (oMc.R * (ac.head<3>() + vc.tail<3>().cross(vc.head<3>())));
+    for (int side = 0; side < 2; ++side)  // + the point's link chain, - the surface's
+      for (int i = side == 0 ? j : m.surface_joint[ks]; i > 0; i = m.robot.parents[i])
+        for (int a = 0; a < m.robot.joints[i].nv(); ++a) {
+          const Vector6<double> Jw = world_column(m.robot, cd.robot, i, a);
+          const Eigen::Vector3d col = pm.B.transpose() * (Jw.head<3>() + Jw.tail<3>().cross(pm.p));
+          Jp.col(m.robot.joints[i].idx_v + a) += side == 0 ? col : Eigen::Vector3d(-col);
+        }
+    const Eigen::Vector3d acc = pm.B.transpose() * pm.a_rel;
     if (mode == ContactMode::Stick) {
       cd.J.middleRows(row, 3) = Jp;
       cd.Jf.middleRows(row, 3) = Jp;

@@ -52,7 +52,27 @@ int ContactModel::add_contact(const Contact& c_in) {
   if (!(c.stiction_speed > 0) || !std::isfinite(c.stiction_speed))
     throw ArgumentError(what + ": the stiction speed must be positive and finite, got " + number(c.stiction_speed));
   const FrameTpl<double>& fr = robot.frames[static_cast<std::size_t>(f)];
+  int sj = 0;
+  SE3 sp;
+  if (!c.surface.empty()) {
+    bool has = false;
+    for (const auto& sf : robot.frames) has = has || sf.name == c.surface;
+    if (!has)
+      throw ArgumentError(what + ": the model '" + robot.name + "' has no frame named '" + c.surface +
+                          "' for the contact's surface");
+    const FrameTpl<double>& s = robot.frames[static_cast<std::size_t>(robot.frame_id(c.surface, FrameType::Body))];
+    sj = s.parent_joint;
+    sp = s.placement;
+    if (sj == fr.parent_joint)
+      throw ArgumentError(what + ": the surface '" + c.surface + "' is on the contact's own link (joint '" +
+                          robot.names[static_cast<std::size_t>(sj)] + "'): a link cannot touch itself");
+    if (c.type == ContactType::Flat)
+      throw ArgumentError(what + ": a flat contact takes a world plane; against the surface '" + c.surface +
+                          "' use its corner points");
+  }
   contacts.push_back(c);
+  surface_joint.push_back(sj);
+  surface_placement.push_back(sp);
   frame_ids.push_back(f);
   joint.push_back(fr.parent_joint);
   joint_placement.push_back(fr.placement * SE3(Eigen::Matrix3d::Identity(), c.point));

@@ -6,6 +6,7 @@
 #include <set>
 #include <sstream>
 
+#include "contact_rows.hpp"
 #include "flexdyn/algorithm/kinematics.hpp"
 #include "../numerics/number_text.hpp"
 
@@ -22,13 +23,9 @@ int max_changes(const ContactModel& m, const ContactOptions& opt) {
 /// The normal acceleration of contact k's point for the joint accelerations a (classical, m/s^2).
 double normal_acceleration(const ContactModel& m, ContactData& cd, const Eigen::VectorXd& q, const Eigen::VectorXd& v,
                            const Eigen::VectorXd& a, int k) {
-  const auto ks = static_cast<std::size_t>(k);
   forward_kinematics(m.robot, cd.robot, q, v, a);
-  const int j = m.joint[ks];
-  const SE3& jMc = m.joint_placement[ks];
-  const SE3 oMc = cd.robot.oMi[j] * jMc;
-  const Vector6<double> vc = jMc.act_inv_motion(cd.robot.v[j]), ac = jMc.act_inv_motion(cd.robot.a[j]);
-  return m.contacts[ks].normal.dot(oMc.R * (ac.head<3>() + vc.tail<3>().cross(vc.head<3>())));
+  const detail::PointMotion pm = detail::point_motion(m, cd.robot, k, true, true);
+  return pm.B.col(2).dot(pm.a_rel);  // relative to its surface
 }
 
 /// Names the contacts of a list of changes, for the error of a resolution that does not settle.

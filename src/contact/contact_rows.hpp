@@ -9,6 +9,21 @@ namespace detail {
 /// ArgumentError naming fn unless cd fits m and q (and v) have the model's sizes and are finite.
 void check_contact_state(const ContactModel& m, const ContactData& cd, const Eigen::VectorXd& q,
                          const Eigen::VectorXd* v, const char* fn);
+/// Contact k's point relative to its surface, world axes, from the kinematics in d (oMi; v and a
+/// when asked): its position p, the surface's basis B = R_s [t1 t2 n], the gap n . (p - p_s) -
+/// offset, the point's velocity relative to the surface's material point at p,
+///   v_rel = p' - p_s' - w x (p - p_s),
+/// and the classical acceleration of its position in the surface frame (rotated to the world),
+///   a_rel = p'' - p_s'' - alpha x r - w x (p' - p_s') - w x v_rel,   r = p - p_s
+/// (w, alpha: the surface's angular velocity and acceleration; for the world surface v_rel = p',
+/// a_rel = p''). With d.a the accelerations at zero joint acceleration, a_rel is the rows' drift.
+struct PointMotion {
+  Eigen::Vector3d p, v_rel, a_rel;
+  Eigen::Matrix3d B;
+  double gap = 0;
+};
+PointMotion point_motion(const ContactModel& m, const Data& d, int k, bool velocity, bool acceleration);
+
 /// The rows of `modes` (cd.J, cd.Jf, cd.drift, cd.first_row, cd.gap, cd.velocity) from the
 /// kinematics in cd.robot: oMi, v and a (the accelerations at zero joint acceleration, without
 /// gravity). The modes are checked by the caller.

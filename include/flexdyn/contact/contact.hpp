@@ -1,6 +1,10 @@
-// A contact between a rigid robot and the world (SPEC §3-4): a point of a link, or a flat patch
-// (a foot sole) of a link, against a plane {x : n . x = offset} of the world, with Coulomb
-// friction mu and a restitution coefficient e.
+// A contact between a robot and the world or another of its links (SPEC §3-4): a point of a link,
+// or a flat patch (a foot sole) of a link, against a plane {x : n . x = offset} of the world, or
+// (points only) against a plane fixed in another link's frame `surface` (n and offset in that
+// frame's axes: a hand on a moving platform, a foot on a rotating turntable), with Coulomb
+// friction mu and a restitution coefficient e. Against a surface link the rows are those of the
+// point's velocity relative to the surface's material point it touches, and the force acts on both
+// links, equal and opposite.
 //
 // Rows (the contact's constraint rows and force components, in this order):
 //   Point  3 rows (t1, t2, n): the world velocity of the point in the plane's basis [t1 t2 n]
@@ -33,8 +37,9 @@ struct Contact {
   ContactType type = ContactType::Point;
   std::string frame;                                     ///< a frame of the model (link, joint, operational)
   Eigen::Vector3d point = Eigen::Vector3d::Zero();       ///< in the frame's axes, m
-  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();     ///< the plane's normal, world axes (normalised on add)
-  double offset = 0;                                     ///< the plane is n . x = offset, m
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();     ///< the plane's normal, world (surface) axes (normalised on add)
+  double offset = 0;                                     ///< the plane is n . x = offset, m (x in the surface frame)
+  std::string surface;                                   ///< the frame the plane is fixed in; empty: the world
   double friction = 1.0;                                 ///< Coulomb mu >= 0
   double restitution = 0;                                ///< normal restitution e in [0, 1] (0: plastic)
   /// Rigid formulation: a closed bilateral contact holds its point with whatever force it takes

@@ -23,7 +23,11 @@ class ContactModel {
   /// Per contact: placement of the contact frame in its joint's frame (frame placement * point).
   AlignedVector<SE3> joint_placement;
   std::vector<int> joint;      ///< per contact: the joint that carries it
-  std::vector<Eigen::Matrix3d> basis;  ///< per contact: [t1 t2 n] (contact_basis)
+  std::vector<Eigen::Matrix3d> basis;  ///< per contact: [t1 t2 n] (contact_basis), in its surface's axes
+  /// Per contact: the joint carrying its surface (0: the world) and the surface frame's placement
+  /// in that joint's frame (identity for the world).
+  std::vector<int> surface_joint;
+  AlignedVector<SE3> surface_placement;
   /// Per dof of v: the dof before it on its path to the root (-1: none), for the tree-sparse
   /// factorization of the joint-space inertia (RBDA §6.5).
   std::vector<int> dof_parent;
@@ -41,7 +45,8 @@ class ContactModel {
   /// the rotors it carries: a joint spring carries no impulse.
   explicit ContactModel(const CompliantModel& cm);
 
-  /// Adds a contact; returns its index. ArgumentError naming the contact for a missing frame, a
+  /// Adds a contact; returns its index. ArgumentError naming the contact for a missing frame or
+  /// surface frame, a surface on the contact's own link, a flat contact on a surface link, a
   /// repeated name, a zero or non-finite normal, mu < 0, e outside [0, 1] or non-finite values.
   int add_contact(const Contact& c);
   /// The index of the contact named `name` (ArgumentError listing the contacts when missing).

@@ -452,3 +452,138 @@ TEST_CASE("compliant contact: a sliding block converges to the rigid closed form
   CHECK(res.v.row(10).head<3>().dot(down) == Approx(creep).epsilon(1e-4));
   CHECK(res.contact_mode(10, 0) == 1);
 }
+
+namespace {
+
+/// A platform on a vertical prismatic joint ("lift", frame "platform", its top at the frame's
+/// origin) or a turntable turning about z ("turn", frame "platform"), and a free box (frame "box").
+Model platform_and_box(bool turntable, double Mp, double m, double a) {
+  Model model;
+  model.name = turntable ? "turntable_and_box" : "lift_and_box";
+  const int p = model.add_joint(0, JointModelTpl<double>::make(turntable ? JointType::Revolute : JointType::Prismatic,
+                                                               Eigen::Vector3d::UnitZ()), SE3(), turntable ? "turn" : "lift");
+  model.append_body(p, Inertia(Mp, Eigen::Vector3d(0, 0, -0.05), 0.3 * Eigen::Matrix3d::Identity()));
+  const int b = model.add_joint(0, JointModelTpl<double>::make(JointType::FreeFlyer, Eigen::Vector3d::UnitZ()), SE3(), "base");
+  model.append_body(b, Inertia(m, Eigen::Vector3d::Zero(), (m * a * a / 1.5) * Eigen::Matrix3d::Identity()));
+  for (const auto& [name, joint] : {std::pair<const char*, int>{"platform", p}, {"box", b}}) {
+    FrameTpl<double> f;
+    f.name = name;
+    f.parent_joint = joint;
+    f.type = FrameType::Body;
+    model.add_frame(f);
+  }
+  return model;
+}
+
+/// The box's four bottom corners (half size a) against the platform's top.
+ContactModel box_on_platform(const Model& model, double a) {
+  ContactModel cm(model);
+  int k = 0;
+  for (double x : {-a, a})
+    for (double y : {-a, a}) {
+      Contact c = point_contact("corner" + std::to_string(k++), {x, y, -a}, 0.8);
+      c.surface = "platform";
+      cm.add_contact(c);
+    }
+  return cm;
+}
+
+}  // namespace
+
+TEST_CASE("contact on a link: a box on a lifting platform is pushed by m (g + a) and moves with it",
+          "[contact][surface]") {
+  const double Mp = 3.0, m = 2.0, a = 0.1, lift = 1.7;
+  const ContactModel cm = box_on_platform(platform_and_box(false, Mp, m, a), a);
+  ContactData cd(cm);
+  Eigen::VectorXd q(8), v = Eigen::VectorXd::Zero(7), tau = Eigen::VectorXd::Zero(7);
+  q << 0.4, box_q({0.02, -0.03, 0.4 + a});
+  REQUIRE(contact_gaps(cm, cd, q).cwiseAbs().maxCoeff() < 1e-14);
+  tau[0] = (Mp + m) * (kG + lift);  // the lift's force: platform and box accelerate together at `lift`
+  const std::vector<ContactMode> stick(4, ContactMode::Stick);
+  const Eigen::VectorXd ddq = contact_forward_dynamics(cm, cd, q, v, tau, stick);
+  CHECK(ddq[0] == Approx(lift).epsilon(1e-12));
+  CHECK(ddq[3] == Approx(lift).epsilon(1e-12));  // the box's z (its axes are the world's)
+  CHECK(cd.normal_force.sum() == Approx(m * (kG + lift)).epsilon(1e-12));
+  for (int k = 0; k < 4; ++k) CHECK(cd.tangential_force.row(k).norm() < 1e-9);
+  // the box's weight loads the platform: with the box's forces gone the lift would accelerate faster
+  const Eigen::VectorXd free = contact_forward_dynamics(cm, cd, q, v, tau, std::vector<ContactMode>(4, ContactMode::Open));
+  CHECK(free[0] == Approx((Mp + m) * (kG + lift) / Mp - kG).epsilon(1e-12));
+}
+
+TEST_CASE("contact on a link: a box riding a turntable needs the centripetal force m w^2 r and no torque",
+          "[contact][surface]") {
+  const double Mp = 5.0, m = 1.5, a = 0.05, r = 0.6, w = 2.5;
+  const ContactModel cm = box_on_platform(platform_and_box(true, Mp, m, a), a);
+  ContactData cd(cm);
+  Eigen::VectorXd q(8), v(7);
+  q << 0.0, box_q({r, 0, a});
+  v << w, 0, w * r, 0, 0, 0, w;  // the table turning at w, the box carried with it (body-frame twist)
+  contact_gaps(cm, cd, q, v);
+  CHECK(cd.gap.cwiseAbs().maxCoeff() < 1e-14);
+  CHECK(cd.velocity.cwiseAbs().maxCoeff() < 1e-12);  // at rest on the table
+  const Eigen::VectorXd ddq = contact_forward_dynamics(cm, cd, q, v, Eigen::VectorXd::Zero(7),
+                                                       std::vector<ContactMode>(4, ContactMode::Stick));
+  // uniform circular motion: the table keeps turning, the box's body-frame twist stays constant
+  CHECK(ddq.cwiseAbs().maxCoeff() < 1e-9);
+  Eigen::Vector2d ft = Eigen::Vector2d::Zero();
+  for (int k = 0; k < 4; ++k) ft += cd.tangential_force.row(k).transpose();
+  CHECK(ft.x() == Approx(-m * w * w * r).epsilon(1e-10));  // toward the axis
+  CHECK(std::abs(ft.y()) < 1e-9);
+  CHECK(cd.normal_force.sum() == Approx(m * kG).epsilon(1e-10));
+}
+
+TEST_CASE("contact on a link: a box landing on a rising platform ends moving with it, momentum kept",
+          "[contact][surface]") {
+  const double Mp = 3.0, m = 2.0, a = 0.1, up = 0.5, down = -1.2;
+  const ContactModel cm = box_on_platform(platform_and_box(false, Mp, m, a), a);
+  ContactData cd(cm);
+  Eigen::VectorXd q(8), v = Eigen::VectorXd::Zero(7);
+  q << 0.4, box_q({0, 0, 0.4 + a});
+  v[0] = up;
+  v[3] = down;
+  const Eigen::VectorXd after = contact_impulse(cm, cd, q, v, std::vector<ContactMode>(4, ContactMode::Stick));
+  const double common = (Mp * up + m * down) / (Mp + m);  // no impulse on the free lift: momentum kept
+  CHECK(after[0] == Approx(common).epsilon(1e-12));
+  CHECK(after[3] == Approx(common).epsilon(1e-12));
+  CHECK(cd.normal_force.sum() == Approx(m * (common - down)).epsilon(1e-12));
+  contact_gaps(cm, cd, q, after);
+  CHECK(cd.velocity.cwiseAbs().maxCoeff() < 1e-12);  // no motion relative to the platform
+}
+
+TEST_CASE("contact on a link: compliant contact presses the platform with the box's weight", "[contact][surface]") {
+  const double Mp = 3.0, m = 2.0, a = 0.1, k = 1e7;
+  ContactModel cm = box_on_platform(platform_and_box(false, Mp, m, a), a);
+  for (auto& c : cm.contacts) {
+    c.stiffness = k;
+    c.dissipation = 2.0;
+  }
+  Eigen::VectorXd q0(8), v0 = Eigen::VectorXd::Zero(7);
+  q0 << 0.4, box_q({0, 0, 0.4 + a});
+  // the lift's force carries both: the platform sinks under the box by nothing, the box into it by Hertz
+  struct Lift : Controller {
+    double F;
+    explicit Lift(double f) : F(f) {}
+    void compute(double, const Eigen::VectorXd&, const Eigen::VectorXd&, Eigen::VectorXd& u) override {
+      u = Eigen::VectorXd::Zero(7);
+      u[0] = F;
+    }
+  } lift((Mp + m) * kG);
+  const SimulationResult res = simulate(cm, q0, v0, times(1.0, 3), &lift, compliant_cvode(1e-9, 1e-11));
+  const double d = std::pow(m * kG / 4 / k, 2.0 / 3.0);
+  CHECK(res.q(2, 3) - res.q(2, 0) == Approx(a - d).epsilon(1e-6));
+  for (int c = 0; c < 4; ++c) CHECK(res.normal_force(2, c) == Approx(m * kG / 4).epsilon(1e-5));
+  CHECK(std::abs(res.v(2, 0)) < 1e-6);
+}
+
+TEST_CASE("contact on a link: a missing surface, a link touching itself and a flat contact on a link are refused",
+          "[contact][surface]") {
+  ContactModel cm(platform_and_box(false, 3.0, 2.0, 0.1));
+  Contact c = point_contact("c", {0, 0, -0.1});
+  c.surface = "nowhere";
+  CHECK_THROWS_WITH(cm.add_contact(c), Contains("add_contact('c')") && Contains("no frame named 'nowhere'"));
+  c.surface = "box";
+  CHECK_THROWS_WITH(cm.add_contact(c), Contains("on the contact's own link") && Contains("'base'"));
+  c.surface = "platform";
+  c.type = ContactType::Flat;
+  CHECK_THROWS_WITH(cm.add_contact(c), Contains("flat contact takes a world plane"));
+}
