@@ -84,3 +84,28 @@ def test_bad_modes_are_refused(box, modes, message):
     d = box.create_data()
     with pytest.raises(flexdyn.ArgumentError, match=message):
         flexdyn.contact_forward_dynamics(box, d, standing(box), np.zeros(6), np.zeros(6), modes)
+
+
+def test_a_box_on_a_turntable_touches_a_link_not_the_world():
+    m = flexdyn.Model()
+    turn = m.add_joint(0, "revolute", [0, 0, 1], name="turn")
+    m.append_body(turn, 5.0, [0, 0, -0.05], 0.3 * np.eye(3))
+    m.add_frame("table", turn)
+    box = m.add_joint(0, "free_flyer", name="base")
+    m.append_body(box, 1.5, [0, 0, 0], 0.01 * np.eye(3))
+    m.add_frame("box", box)
+    cm = flexdyn.ContactModel(m)
+    for i, (x, y) in enumerate([(-0.05, -0.05), (-0.05, 0.05), (0.05, -0.05), (0.05, 0.05)]):
+        cm.add_contact(f"c{i}", "box", point=[x, y, -0.05], surface="table", friction=0.8)
+    assert cm.contact("c0")["surface"] == "table"
+    r, w = 0.6, 2.5
+    q = np.array([0.0, r, 0, 0.05, 0, 0, 0, 1])
+    v = np.array([w, 0, w * r, 0, 0, 0, w])  # carried round with the table
+    d = cm.create_data()
+    flexdyn.contact_gaps(cm, d, q, v)
+    assert np.abs(d.velocity).max() < 1e-12  # at rest relative to the table, though moving in the world
+    a = flexdyn.contact_forward_dynamics(cm, d, q, v, np.zeros(7), ["stick"] * 4)
+    assert np.abs(a).max() < 1e-9
+    assert d.tangential_force[:, 0].sum() == pytest.approx(-1.5 * w * w * r, rel=1e-10)  # centripetal
+    with pytest.raises(flexdyn.ArgumentError, match="on the contact's own link"):
+        cm.add_contact("bad", "box", surface="box")
