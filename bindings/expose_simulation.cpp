@@ -266,6 +266,7 @@ void expose_simulation(py::module_& m) {
   pd_init(Tag<SmallDeformationModel>{});
   pd_init(Tag<ClosedLinkModel>{});
   pd_init(Tag<RigidLoopModel>{});
+  pd_init(Tag<ContactModel>{});
   auto gains = [&pd](const char* name, Eigen::VectorXd PDController::*member, const char* doc) {
     pd.def_property(name, [member](const PDController& c) { return to_array(c.*member); },
         [member, name](PDController& c, const Array& x) {

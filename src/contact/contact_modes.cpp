@@ -110,6 +110,10 @@ std::vector<ContactModeChange> resolve_impact(const ContactModel& m, ContactData
   ContactOptions opt = opt_in;
   const double speed = -v_pre(k, 2);
   if (speed * ct.restitution <= opt.rest_speed) opt.plastic = true;  // it would bounce off slower than rest_speed
+  // a grazing landing (no faster than rest_speed, or already leaving): an impulse that small cannot
+  // unload a contact that carries a finite force, so the closed contacts are not released for it
+  const bool grazing = speed <= opt.rest_speed;
+  const std::vector<ContactMode> modes_before = modes;
   std::vector<ContactModeChange> changes;
   const bool slides = ct.type == ContactType::Point && ct.friction == 0;
   changes.push_back({k, modes[ks], slides ? ContactMode::Slide : ContactMode::Stick,
@@ -134,6 +138,15 @@ std::vector<ContactModeChange> resolve_impact(const ContactModel& m, ContactData
     for (int j = 0; j < m.ncontacts() && c.contact < 0; ++j) {
       const auto js = static_cast<std::size_t>(j);
       if (modes[js] == ContactMode::Open || m.contacts[js].bilateral || !(cd.normal_force[j] < -tol)) continue;
+      if (grazing && j != k) continue;
+      if (grazing) {  // the grazing point would have to pull to stop: it is not landing, it stays open
+        modes = modes_before;
+        cd.v_after = v_before;
+        cd.lambda.setZero();
+        cd.normal_force.setZero();
+        cd.tangential_force.setZero();
+        return {};
+      }
       if (j != k) {
         c = {j, modes[js], ContactMode::Open, "normal impulse " + number(cd.normal_force[j]) + " N s < 0: separates"};
       } else if (modes[js] == ContactMode::Stick && ct.type == ContactType::Point) {

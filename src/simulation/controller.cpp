@@ -6,6 +6,7 @@
 
 #include "flexdyn/algorithm/rnea.hpp"
 #include "flexdyn/compliant/joint_twist.hpp"
+#include "flexdyn/contact/contact_model.hpp"
 
 namespace flexdyn {
 
@@ -137,6 +138,28 @@ MotorMap motor_map(const RigidLoopModel& m) {
   return map;
 }
 
+MotorMap motor_map(const ContactModel& m) {
+  MotorMap map = m.compliance ? motor_map(*m.compliance) : MotorMap();
+  map.model = &m;
+  map.model_kind = "ContactModel";
+  if (m.compliance) return map;
+  map.nu = m.nu();
+  map.rigid = &m.robot;
+  for (int i = 1; i < m.robot.njoints; ++i) {
+    const auto& j = m.robot.joints[static_cast<std::size_t>(i)];
+    if (!one_dof(j.type)) continue;  // a floating base is not driven
+    MotorCoordinate mc;
+    mc.kind = j.type == JointType::RevoluteUnbounded ? MotorCoordinate::Kind::CosSin : MotorCoordinate::Kind::Scaled;
+    mc.iq = j.idx_q;
+    mc.iv = mc.input = j.idx_v;
+    mc.joint = m.robot.names[static_cast<std::size_t>(i)];
+    mc.rigid_joint = i;
+    mc.axis = j.axis;
+    map.motors.push_back(mc);  // u is the generalized force itself: s = 1, k_m = 1, gains set by the user
+  }
+  return map;
+}
+
 template <typename S>
 void motor_angles(const MotorMap& map, const VectorX<S>& q, const VectorX<S>& v, VectorX<S>& qm, VectorX<S>& qm_dot) {
   using std::atan2;
@@ -210,6 +233,9 @@ PDController::PDController(const SmallDeformationModel& sm, std::shared_ptr<cons
 PDController::PDController(const ClosedLinkModel& m, std::shared_ptr<const Trajectory> desired, bool gravity, bool vff)
     : PDController(motor_map(m), std::move(desired), gravity, vff) {}
 PDController::PDController(const RigidLoopModel& m, std::shared_ptr<const Trajectory> desired, bool gravity, bool vff)
+    : PDController(motor_map(m), std::move(desired), gravity, vff) {}
+
+PDController::PDController(const ContactModel& m, std::shared_ptr<const Trajectory> desired, bool gravity, bool vff)
     : PDController(motor_map(m), std::move(desired), gravity, vff) {}
 
 PDController::PDController(MotorMap map, std::shared_ptr<const Trajectory> desired, bool gravity, bool vff)

@@ -9,6 +9,10 @@
 // applied, contacts whose impulse pulls released, sticking points whose impulse leaves the cone
 // slide (along their velocity before the impact), contacts that bounce off (restitution) open.
 // An impact whose bounce, e times the landing speed, would be slower than rest_speed is plastic.
+// The landing point is never released (it would go on into its plane): where sticking would pull,
+// it slides. A grazing landing, no faster than rest_speed, releases no other contact (an impulse
+// that small cannot unload a contact that carries a finite force), and if the grazing point itself
+// would have to pull it does not land: no change, v unchanged.
 // A mode set that comes back, or more changes than ContactOptions::max_mode_changes, is a
 // SimulationError naming the contacts: the rigid problem has no consistent solution there
 // (Painleve-type inconsistency, or friction that cannot decide between stick and slip).

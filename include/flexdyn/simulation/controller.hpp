@@ -7,6 +7,8 @@
 //   ClosedLinkModel        q, v: closed_chain/closed_link_data.hpp; u per input joint, a command
 //                          (the dynamics apply the torque k_m u, seed 9.25)
 //   RigidLoopModel         q, v: the tree coordinates; u: generalized forces on them (size nv)
+//   ContactModel           q, v: the robot's (with compliant joints: the augmented tree's); u as
+//                          the robot's (generalized forces, or the CompliantModel's motor inputs)
 // The motors of a model (MotorMap) say where each motor-side joint angle lives in (q, v): the
 // rotor angle over N (gear drive), the joint coordinate (rigid joints, rigid loops), the free
 // twist of the link (direct drive in the exact model), so one control law serves every model:
@@ -37,6 +39,8 @@
 #include "flexdyn/small_deformation/model.hpp"
 
 namespace flexdyn {
+
+class ContactModel;
 
 /// Where one motor reads its motor-side joint angle and rate in a model's state (q, v).
 struct MotorCoordinate {
@@ -71,6 +75,9 @@ MotorMap motor_map(const CompliantModel& cm);
 MotorMap motor_map(const SmallDeformationModel& sm);
 MotorMap motor_map(const ClosedLinkModel& m);
 MotorMap motor_map(const RigidLoopModel& m);
+/// Every 1-dof joint of the robot (u: its generalized force, gains 0 until set), or with compliant
+/// joints the CompliantModel's motors.
+MotorMap motor_map(const ContactModel& m);
 
 /// Motor-side angles and rates (size map.size()) at the state (q, v); any scalar.
 template <typename S>
@@ -111,6 +118,8 @@ class PDController : public Controller {
   PDController(const ClosedLinkModel& m, std::shared_ptr<const Trajectory> desired, bool gravity_compensation = false,
                bool velocity_feedforward = false);
   PDController(const RigidLoopModel& m, std::shared_ptr<const Trajectory> desired, bool gravity_compensation = false,
+               bool velocity_feedforward = false);
+  PDController(const ContactModel& m, std::shared_ptr<const Trajectory> desired, bool gravity_compensation = false,
                bool velocity_feedforward = false);
   Eigen::VectorXd kp, kv, km, scale;  ///< per motor; may be changed after construction
   void compute(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& v, Eigen::VectorXd& u) override;

@@ -587,3 +587,35 @@ TEST_CASE("contact on a link: a missing surface, a link touching itself and a fl
   c.type = ContactType::Flat;
   CHECK_THROWS_WITH(cm.add_contact(c), Contains("flat contact takes a world plane"));
 }
+
+TEST_CASE("contact: a grazing landing releases no loaded contact; a real impact may", "[contact]") {
+  // a box standing on its four bottom corners touches a wall with a point high on its side: the side
+  // impulse tips it, so the far corners' impulses pull
+  const double m = 2.0, a = 0.1;
+  ContactModel cm(free_box(m, a, a, a));
+  int k = 0;
+  for (double x : {-a, a})
+    for (double y : {-a, a}) cm.add_contact(point_contact("corner" + std::to_string(k++), {x, y, -a}, 1.0));
+  const int side = cm.add_contact(point_contact("side", {a, 0, a}, 0.0, 0.0, -Eigen::Vector3d::UnitX(), -a));
+  ContactData cd(cm);
+  const Eigen::VectorXd q = box_q({0, 0, a});
+  ContactOptions opt;
+  opt.rest_speed = 1e-5;
+  for (double speed : {1e-6, 0.5}) {
+    Eigen::VectorXd v = Eigen::VectorXd::Zero(6);
+    v[0] = speed;  // toward the wall: the side point is on it (x = a)
+    std::vector<ContactMode> modes(5, ContactMode::Stick);
+    modes[static_cast<std::size_t>(side)] = ContactMode::Open;
+    const auto changes = resolve_impact(cm, cd, q, v, modes, side, opt);
+    REQUIRE(!changes.empty());
+    CHECK(changes[0].contact == side);
+    int released = 0;
+    for (int c = 0; c < 4; ++c) released += modes[static_cast<std::size_t>(c)] == ContactMode::Open;
+    if (speed < opt.rest_speed)
+      CHECK(released == 0);  // grazing: the corners carry the box's weight; the impulse cannot unload them
+    else
+      CHECK(released > 0);  // a real impact at the top kicks the box back: its corners' impulses pull, they leave
+    contact_gaps(cm, cd, q, cd.v_after);
+    CHECK(std::abs(cd.velocity(side, 2)) < 1e-12);  // the side point stopped at the wall
+  }
+}

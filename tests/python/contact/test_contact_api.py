@@ -109,3 +109,27 @@ def test_a_box_on_a_turntable_touches_a_link_not_the_world():
     assert d.tangential_force[:, 0].sum() == pytest.approx(-1.5 * w * w * r, rel=1e-10)  # centripetal
     with pytest.raises(flexdyn.ArgumentError, match="on the contact's own link"):
         cm.add_contact("bad", "box", surface="box")
+
+
+def test_a_pd_controller_drives_a_contact_models_joints():
+    m = flexdyn.Model()
+    turn = m.add_joint(0, "revolute", [0, 0, 1], name="turn")
+    m.append_body(turn, 5.0, [0, 0, -0.05], 0.3 * np.eye(3))
+    m.add_frame("table", turn)
+    box = m.add_joint(0, "free_flyer", name="base")
+    m.append_body(box, 1.5, [0, 0, 0], 0.01 * np.eye(3))
+    m.add_frame("box", box)
+    cm = flexdyn.ContactModel(m)
+    cm.add_contact("c", "box", point=[0, 0, -0.05], surface="table")
+    pd = flexdyn.PDController(cm, flexdyn.PointToPointTrajectory([0.0], [0.3], 0.5))
+    assert np.allclose(pd.kp, 0.0)  # gains are the user's to set on a rigid robot
+    pd.kp, pd.kv = np.array([10.0]), np.array([1.0])
+    q0 = np.array([0.0, 0.0, 0.0, 0.05, 0, 0, 0, 1])
+    t = np.linspace(0, 1.0, 11)
+    res = flexdyn.simulate(cm, q0, np.zeros(7), t, pd, method="cvode", rtol=1e-9, atol=1e-11)
+    qd = np.array([flexdyn.PointToPointTrajectory([0.0], [0.3], 0.5)(ti)[0][0] for ti in t])
+    assert res.u[:, 0] == pytest.approx(10.0 * (qd - res.q[:, 0]) - 1.0 * res.v[:, 0], abs=1e-12)
+    assert np.all(res.u[:, 1:] == 0)  # the free flyer is not driven
+    assert res.q[-1, 0] > 0.1  # the table turned (the box riding on it)
+    with pytest.raises(flexdyn.ArgumentError, match="gravity_compensation"):
+        flexdyn.PDController(cm, flexdyn.PointToPointTrajectory([0.0], [0.3], 0.5), gravity_compensation=True)
