@@ -9,7 +9,7 @@ import sys
 import pytest
 
 EXPERIMENTS = ["seed_ch7", "seed_ch8", "seed_ch9", "work_precision", "manipulability", "parallel_arms", "rimless_wheel", "contact_convergence",
-               "telescopic_biped", "compliant_landing", "telescopic_rimless_wheel"]
+               "telescopic_biped", "compliant_landing", "telescopic_rimless_wheel", "talos_wall"]
 
 
 def mujoco_bench():
@@ -56,6 +56,12 @@ def rimless_wheel_reference(m, l, n, slope, inertia, g):
 
 @pytest.mark.parametrize("name", EXPERIMENTS)
 def test_experiment_writes_plots_and_summary(name, tmp_path):
+    if name == "talos_wall":
+        from flexdyn.reference_data import example_robot_data_dir
+        if example_robot_data_dir() is None:
+            if os.environ.get("CI", "").lower() == "true":
+                pytest.fail("CI installs example-robot-data, but it is missing")
+            pytest.skip("talos_wall needs the example-robot-data wheel")
     extra = []
     if name == "work_precision" and mujoco_bench():
         extra = ["--mujoco-bench", str(mujoco_bench())]
@@ -101,6 +107,15 @@ def test_experiment_writes_plots_and_summary(name, tmp_path):
         # the speed grows with db (the asymmetry restores more energy per step)
         v = [r["walking_speed"] for r in rows if r["steady"]]
         assert all(b > a for a, b in zip(v, v[1:]))
+    if name == "talos_wall":
+        # the statics at the end of the push: the wall's push is balanced by the soles' friction, the
+        # weight by the soles and the hands' friction; the hands leave the wall after the push
+        st = summary["statics_end_of_push"]
+        assert st["wall_push_N"] > 0.05 * summary["body_weight_N"]
+        assert abs(st["soles_friction_x_N"] / st["wall_push_N"] - 1) < 0.01
+        assert abs(st["vertical_support_over_weight"] - 1) < 1e-3
+        assert len(summary["hand_lift_off_times_after_push"]) == 2
+        assert all(1.3 < t < 2.0 for t in summary["hand_lift_off_times_after_push"])
     if name == "telescopic_rimless_wheel":
         # the steady gait lands in the designed posture (law of cosines, recomputed here) and its legs put in
         # what the strike takes out; more extension walks faster
