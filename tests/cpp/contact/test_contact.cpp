@@ -588,7 +588,7 @@ TEST_CASE("contact on a link: a missing surface, a link touching itself and a fl
   CHECK_THROWS_WITH(cm.add_contact(c), Contains("flat contact takes a world plane"));
 }
 
-TEST_CASE("contact: a grazing landing releases no loaded contact; a real impact may", "[contact]") {
+TEST_CASE("contact: a grazing landing releases no loaded contact, a real impact may", "[contact]") {
   // a box standing on its four bottom corners touches a wall with a point high on its side: the side
   // impulse tips it, so the far corners' impulses pull
   const double m = 2.0, a = 0.1;
