@@ -86,7 +86,8 @@ def test_bad_modes_are_refused(box, modes, message):
         flexdyn.contact_forward_dynamics(box, d, standing(box), np.zeros(6), np.zeros(6), modes)
 
 
-def test_a_box_on_a_turntable_touches_a_link_not_the_world():
+def turntable_and_box():
+    """A turntable (revolute 'turn' about z, frame 'table') and a free box (frame 'box')."""
     m = flexdyn.Model()
     turn = m.add_joint(0, "revolute", [0, 0, 1], name="turn")
     m.append_body(turn, 5.0, [0, 0, -0.05], 0.3 * np.eye(3))
@@ -94,7 +95,11 @@ def test_a_box_on_a_turntable_touches_a_link_not_the_world():
     box = m.add_joint(0, "free_flyer", name="base")
     m.append_body(box, 1.5, [0, 0, 0], 0.01 * np.eye(3))
     m.add_frame("box", box)
-    cm = flexdyn.ContactModel(m)
+    return m
+
+
+def test_a_box_on_a_turntable_touches_a_link_not_the_world():
+    cm = flexdyn.ContactModel(turntable_and_box())
     for i, (x, y) in enumerate([(-0.05, -0.05), (-0.05, 0.05), (0.05, -0.05), (0.05, 0.05)]):
         cm.add_contact(f"c{i}", "box", point=[x, y, -0.05], surface="table", friction=0.8)
     assert cm.contact("c0")["surface"] == "table"
@@ -112,14 +117,7 @@ def test_a_box_on_a_turntable_touches_a_link_not_the_world():
 
 
 def test_a_pd_controller_drives_a_contact_models_joints():
-    m = flexdyn.Model()
-    turn = m.add_joint(0, "revolute", [0, 0, 1], name="turn")
-    m.append_body(turn, 5.0, [0, 0, -0.05], 0.3 * np.eye(3))
-    m.add_frame("table", turn)
-    box = m.add_joint(0, "free_flyer", name="base")
-    m.append_body(box, 1.5, [0, 0, 0], 0.01 * np.eye(3))
-    m.add_frame("box", box)
-    cm = flexdyn.ContactModel(m)
+    cm = flexdyn.ContactModel(turntable_and_box())
     cm.add_contact("c", "box", point=[0, 0, -0.05], surface="table")
     pd = flexdyn.PDController(cm, flexdyn.PointToPointTrajectory([0.0], [0.3], 0.5))
     assert np.allclose(pd.kp, 0.0)  # gains are the user's to set on a rigid robot
