@@ -241,6 +241,16 @@ void expose_contact(py::module_& m) {
         py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v"), py::arg("tau"),
         "The accelerations under compliant contact (Hunt-Crossley normal force, regularised Coulomb friction at "
         "every point contact): aba with the contacts' forces; data.normal_force, data.tangential_force.");
+  m.def("contact_acceleration_response",
+        [](const ContactModel& cm, ContactData& d, const Array& X_) {
+          const std::string fn = "contact_acceleration_response";
+          check_contact_data(cm, d, fn);
+          return to_array(contact_acceleration_response(cm, d, as_matrix(X_.obj, "X", fn)));
+        },
+        py::arg("model"), py::arg("data"), py::arg("X"),
+        "After contact_forward_dynamics with this data (same state and modes): the accelerations' change per unit "
+        "of each column of X (nv x k generalized forces), the contact forces adjusting. Exact (the dynamics are "
+        "affine in tau); reuses the factors of M and of the Delassus matrix.");
   m.def("contact_impulse",
         [](const ContactModel& cm, ContactData& d, const Array& q_, const Array& v_, const py::object& modes,
            double rtol) {

@@ -156,6 +156,30 @@ const Eigen::VectorXd& contact_forward_dynamics(const ContactModel& m, ContactDa
   return cd.ddq;
 }
 
+Eigen::MatrixXd contact_acceleration_response(const ContactModel& m, ContactData& cd, const Eigen::MatrixXd& X,
+                                              const ContactOptions& opt) {
+  const std::string fn = "contact_acceleration_response";
+  if (X.rows() != m.nv() || !X.allFinite())
+    throw ArgumentError(fn + ": X must be a finite nv x k matrix (nv = " + std::to_string(m.nv()) + "), got " +
+                        std::to_string(X.rows()) + " x " + std::to_string(X.cols()));
+  if (!cd.fits(m) || cd.LD.rows() != m.nv())
+    throw ArgumentError(fn + ": call contact_forward_dynamics with this ContactData first");
+  Eigen::MatrixXd Y = X;
+  detail::tree_ltdl_solve(cd.LD, m.dof_parent, Y);  // M^-1 X
+  if (cd.J.rows() == 0) return Y;
+  const Eigen::VectorXd lambda = cd.lambda, rhs = cd.rhs;
+  const int rank = cd.rank;
+  for (Eigen::Index c = 0; c < Y.cols(); ++c) {  // J (M^-1 x + M^-1 Jf^T dlambda) = 0
+    cd.rhs.noalias() = -(cd.J * Y.col(c));
+    delassus_solve(cd, opt.rank_tolerance);
+    Y.col(c).noalias() += cd.MinvJft * cd.lambda;
+  }
+  cd.lambda = lambda;
+  cd.rhs = rhs;
+  cd.rank = rank;
+  return Y;
+}
+
 const Eigen::VectorXd& contact_impulse(const ContactModel& m, ContactData& cd, const Eigen::VectorXd& q,
                                        const Eigen::VectorXd& v_before, const std::vector<ContactMode>& modes,
                                        const ContactOptions& opt) {

@@ -118,12 +118,11 @@ void OutputFollowingController::compute(double t, const Eigen::VectorXd& q, cons
   const Eigen::VectorXd qs = scalar_coordinates(q);
   Eigen::VectorXd tau0 = Eigen::VectorXd::Zero(m_.nv());
   if (ph.spring.size() != 0) tau0 = -ph.spring_stiffness * ph.spring.dot(qs) * ph.spring;  // eq 42
-  // y'' = A w + B (eqs 37-39), from the constrained accelerations at w = 0 and w = e_j
+  // y'' = A w + B (eqs 37-39): the constrained accelerations at w = 0, and their response to the
+  // inputs' generalized forces S (exact: the dynamics are affine in them)
   const Eigen::VectorXd B = ph.C * contact_forward_dynamics(m_, cd_, q, v, tau0, modes_, options_);
   const Eigen::Index na = S_.cols();
-  Eigen::MatrixXd A(na, na);
-  for (Eigen::Index j = 0; j < na; ++j)
-    A.col(j) = ph.C * contact_forward_dynamics(m_, cd_, q, v, tau0 + S_.col(j), modes_, options_) - B;
+  const Eigen::MatrixXd A = ph.C * contact_acceleration_response(m_, cd_, S_, options_);
   Eigen::VectorXd yd, yd_dot, yd_ddot;
   ph.desired->evaluate(t - t_phase_, yd, yd_dot, yd_ddot);
   const Eigen::VectorXd y = ph.C * qs, y_dot = ph.C * v;

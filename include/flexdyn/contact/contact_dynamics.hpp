@@ -32,6 +32,15 @@ const Eigen::VectorXd& contact_forward_dynamics(const ContactModel& m, ContactDa
                                                 const std::vector<ContactMode>& modes,
                                                 const ContactOptions& opt = ContactOptions());
 
+/// After contact_forward_dynamics(m, cd, q, v, tau, modes) at the same state and modes: how the
+/// accelerations change per unit of each column of X (nv x k generalized forces), the contact
+/// forces adjusting: M^-1 X - M^-1 Jf^T (J M^-1 Jf^T)^+ J M^-1 X. The dynamics are affine in tau,
+/// so a(tau + X w) = a(tau) + response w exactly; one call reuses the factors of M and of the
+/// Delassus matrix instead of k more solves (output-following control's A(q)). cd's forces and
+/// accelerations are left as they were. ArgumentError naming X when it is not nv x k and finite.
+Eigen::MatrixXd contact_acceleration_response(const ContactModel& m, ContactData& cd, const Eigen::MatrixXd& X,
+                                              const ContactOptions& opt = ContactOptions());
+
 /// The impact map M (v+ - v-) = Jf^T Lambda, J v+ = -E J v- (E: each point's restitution on its
 /// normal row, 0 on the other rows: plastic). Returns v+ (cd.v_after); the impulses in cd.lambda,
 /// cd.normal_force (N s) and cd.tangential_force. With every e = 0 it is Pinocchio's impulseDynamics.

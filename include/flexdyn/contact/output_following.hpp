@@ -5,9 +5,10 @@
 //   y_ddot = C q_ddot = A(q) w + B(q, q_dot)                      (eqs 37-39)
 // and the inputs
 //   w = A(q)^-1 (v - B),   v = y_d'' + K_D (y_d' - y') + K_P (y_d - y)   (eqs 40-41)
-// make the output error obey e'' + K_D e' + K_P e = 0. A and B come from the rigid contact
-// dynamics (contact/contact_dynamics.hpp) at the actuator inputs 0 and e_j (the dynamics is
-// affine in the inputs, so this is exact: na + 1 solves per evaluation).
+// make the output error obey e'' + K_D e' + K_P e = 0. B comes from the rigid contact dynamics
+// (contact/contact_dynamics.hpp) at the actuator inputs 0, A from their response to the inputs'
+// generalized forces S (contact_acceleration_response: exact, the dynamics being affine in the
+// inputs; one constrained solve and its factors reused per evaluation).
 //
 // A walker changes what it tracks at every step: each OutputPhase names the contacts closed
 // during it (the stance foot), its output map C and its desired trajectory, timed from the start

@@ -619,3 +619,34 @@ TEST_CASE("contact: a grazing landing releases no loaded contact, a real impact 
     CHECK(std::abs(cd.velocity(side, 2)) < 1e-12);  // the side point stopped at the wall
   }
 }
+
+TEST_CASE("contact: the acceleration response to generalized forces is the difference of two solves",
+          "[contact]") {
+  // four corners (redundant rows: the pseudo-inverse path) and one sliding corner (the J != Jf path)
+  const double m = 2.0, a = 0.2, b = 0.1, c = 0.05;
+  ContactModel cm(free_box(m, a, b, c));
+  int k = 0;
+  for (double x : {-a, a})
+    for (double y : {-b, b}) cm.add_contact(point_contact("c" + std::to_string(k++), {x, y, -c}, 0.5));
+  ContactData cd(cm);
+  const Eigen::VectorXd q = box_q({0, 0, c});
+  Eigen::VectorXd v = Eigen::VectorXd::Zero(6);
+  v[0] = 0.3;
+  Eigen::MatrixXd X(6, 3);
+  X << 1, 0, 0.3, 0, 2, 0, 0.5, 0, 1, 0, 0, 0.2, 0.1, 0.4, 0, 0, 0, 1;
+  const Eigen::VectorXd tau = (Eigen::VectorXd(6) << 0.1, -0.2, 3.0, 0.0, 0.1, 0.0).finished();
+  using Mo = ContactMode;
+  for (const auto& modes : {std::vector<Mo>(4, Mo::Stick), std::vector<Mo>{Mo::Slide, Mo::Slide, Mo::Slide, Mo::Slide},
+                            std::vector<Mo>(4, Mo::Open)}) {
+    const Eigen::VectorXd a0 = contact_forward_dynamics(cm, cd, q, v, tau, modes);
+    const Eigen::VectorXd lambda0 = cd.lambda;
+    const Eigen::MatrixXd R = contact_acceleration_response(cm, cd, X);
+    CHECK((cd.lambda - lambda0).norm() == 0.0);  // cd's solution left as it was
+    CHECK((cd.ddq - a0).norm() == 0.0);
+    for (Eigen::Index j = 0; j < X.cols(); ++j) {
+      const Eigen::VectorXd a1 = contact_forward_dynamics(cm, cd, q, v, tau + X.col(j), modes);
+      CHECK((a1 - a0 - R.col(j)).norm() < 1e-12 * (1 + a1.norm()));
+    }
+  }
+  CHECK_THROWS_WITH(contact_acceleration_response(cm, cd, Eigen::MatrixXd::Zero(5, 1)), Contains("nv x k"));
+}

@@ -382,6 +382,9 @@ def entries():
           lambda q, v, tau: flexdyn.contact_forward_dynamics(ctm, ctd, q, v, tau, ["stick"])),
         E("compliant_contact_dynamics", dict(q=vec(nq), v=vec(nv, 0.5, 2.0), tau=vec(nv, 1.0, -1.0)),
           lambda q, v, tau: flexdyn.compliant_contact_dynamics(ctm, ctd, q, v, tau)),
+        E("contact_acceleration_response", dict(X=ofc_S),
+          lambda X: (flexdyn.contact_forward_dynamics(ctm, ctd, vec(nq), vec(nv, 0.5, 2.0), vec(nv, 1.0, -1.0), ["stick"]),
+                     flexdyn.contact_acceleration_response(ctm, ctd, X))[1], free=("X",)),  # any number of columns
         E("contact_joint_forces", dict(q=vec(nq), v=vec(nv, 0.5, 2.0), u=vec(nv, 1.0, -1.0)),
           lambda q, v, u: flexdyn.contact_joint_forces(ctm, ctd, q, v, u)),
         E("contact_impulse", dict(q=vec(nq), v_before=vec(nv, 0.5, 2.0)),

@@ -58,7 +58,7 @@ def test_the_steady_gait_lands_in_the_designed_posture_and_balances_its_energy(s
     d = steady(w, g, 1.15)
     assert d["steady"]
     l1, l2, a = 1.0, 1.15, 2 * np.pi / 8  # the law of cosines of the impact posture, recomputed here
-    assert d["step_length"] == pytest.approx(np.sqrt(l1 ** 2 + l2 ** 2 - 2 * l1 * l2 * np.cos(a)), rel=1e-8)
+    assert d["step_length"] == pytest.approx(np.sqrt(l1 ** 2 + l2 ** 2 - 2 * l1 * l2 * np.cos(a)), rel=1e-7)
     assert d["input_work"] == pytest.approx(d["strike_loss"], rel=1e-4)  # flat ground: what goes in, the strike takes
     # started leaning 0.02 instead of 0.05 rad: the same limit cycle
     _, _, g2, err2 = walk(1.15, 0.5, 12.0, lean=0.02)

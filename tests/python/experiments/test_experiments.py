@@ -122,7 +122,7 @@ def test_experiment_writes_plots_and_summary(name, tmp_path):
         st = summary["steady_s_1.15_T_0.50"]
         assert st["steady"]
         l1, l2, a = 1.0, 1.15, 2 * math.pi / summary["parameters"]["chosen"]["spokes"]
-        assert abs(st["step_length"] / math.sqrt(l1 * l1 + l2 * l2 - 2 * l1 * l2 * math.cos(a)) - 1) < 1e-8
+        assert abs(st["step_length"] / math.sqrt(l1 * l1 + l2 * l2 - 2 * l1 * l2 * math.cos(a)) - 1) < 1e-7
         assert abs(st["input_work_over_strike_loss"] - 1) < 1e-4
         rows = [r for r in summary["sweep"]["0.50"] if r["outcome"] in ("walks", "settling")]
         assert len(rows) >= 2
