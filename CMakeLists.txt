@@ -70,6 +70,7 @@ add_library(flexdyn
   src/simulation/closed_link_simulation.cpp
   src/simulation/rigid_loop_simulation.cpp
   src/simulation/contact_simulation.cpp
+  src/simulation/compliant_contact_simulation.cpp
   src/simulation/integrators/integrate.cpp
   src/simulation/tool_levers.cpp
   src/simulation/integrators/cvode.cpp

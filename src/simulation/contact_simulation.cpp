@@ -21,6 +21,7 @@
 #include "flexdyn/contact/contact_modes.hpp"
 #include "flexdyn/model/configuration.hpp"
 #include "flexdyn/simulation/simulate.hpp"
+#include "contact_ode.hpp"
 #include "integrators/ode.hpp"
 #include "../numerics/number_text.hpp"
 
@@ -29,51 +30,6 @@ namespace detail {
 namespace {
 
 using detail::number;
-
-/// What both contact formulations' ODEs share: y = (q, v) of the robot, y' = (configuration_rate,
-/// accelerations), inputs u = controller(t, q, v) of size nu and the generalized forces they make
-/// (cd.tau: u itself, or with compliant joints their springs and motors), unit quaternions restored
-/// after each step, a difference-quotient Jacobian.
-class ContactOdeBase : public ModelOde {
- public:
-  ContactOdeBase(const ContactModel& m, Controller* c) : m_(m), cd_(m), ctrl_(c), nq_(m.nq()), nv_(m.nv()) {}
-  int size() const override { return nq_ + nv_; }
-  int nq() const override { return nq_; }
-  int nv() const override { return nv_; }
-  int nu() const override { return m_.nu(); }
-  int lower_bandwidth() const override { return size() - 1; }
-  int upper_bandwidth() const override { return size() - 1; }
-  bool has_projection() const override { return true; }
-  bool projection_optional() const override { return true; }
-  void project(double, Eigen::VectorXd& y) override { normalize(m_.robot, y.head(nq_)); }
-  void inputs(double t, const Eigen::VectorXd& y) override {
-    q_ = y.head(nq_);
-    v_ = y.tail(nv_);
-    controller_inputs(ctrl_, t, q_, v_, m_.nu(), u_);
-    contact_joint_forces(m_, cd_, q_, v_, u_, "simulate");
-  }
-  void rhs(double t, const Eigen::VectorXd& y, Eigen::VectorXd& f) override {
-    dynamics(t, y);
-    f.resize(size());
-    f.head(nq_) = configuration_rate<double>(m_.robot, q_, v_);
-    f.tail(nv_) = cd_.ddq;
-    if (!f.allFinite()) throw SimulationError("the contact dynamics are not finite at " + state_summary(t, y));
-  }
-  void band_jacobian(double t, const Eigen::VectorXd& y, const std::function<void(int, int, double)>& put) override {
-    central_difference_jacobian(*this, t, y, put);  // the dynamics go through decompositions
-  }
-  /// The dynamics at (t, y) into data() (accelerations, forces, gaps, velocities).
-  virtual void dynamics(double t, const Eigen::VectorXd& y) = 0;
-  const ContactData& data() const { return cd_; }
-  /// Whether the controller lets the open contact k land at t (Controller::touchdown_allowed).
-  bool touchdown_allowed(double t, int k) const { return !ctrl_ || ctrl_->touchdown_allowed(t, k); }
-
- protected:
-  const ContactModel& m_;
-  ContactData cd_;
-  Controller* ctrl_;
-  int nq_, nv_;
-};
 
 class ContactOde : public ContactOdeBase {
  public:
@@ -429,58 +385,6 @@ class ContactRun {
   Eigen::MatrixXd q_rows_, v_rows_, u_rows_, fn_rows_, ft_rows_;
   Eigen::MatrixXi mode_rows_;
 };
-
-/// Compliant contact: a smooth ODE y = (q, v), y' = (configuration_rate, compliant_contact_dynamics).
-class CompliantContactOde : public ContactOdeBase {
- public:
-  using ContactOdeBase::ContactOdeBase;
-  void dynamics(double t, const Eigen::VectorXd& y) override {
-    inputs(t, y);
-    compliant_contact_dynamics(m_, cd_, q_, v_, cd_.tau);
-  }
-};
-
-SimulationResult simulate_compliant(const ContactModel& m, const Eigen::VectorXd& q0, const Eigen::VectorXd& v0,
-                                    const Eigen::VectorXd& t_out, Controller* ctrl, const SimulationOptions& options) {
-  for (const Contact& c : m.contacts)
-    if (c.type != ContactType::Point)
-      throw ArgumentError("simulate: contact '" + c.name + "' is flat; compliant contact takes points (model the "
-                          "sole by its corners)");
-  CompliantContactOde ode(m, ctrl);
-  Eigen::VectorXd y0(ode.size());
-  y0 << q0, v0;
-  SimulationOptions opt = options;
-  apply_tolerances(ode, y0, t_out, opt, "simulate");
-  const Eigen::Index K = t_out.size();
-  SimulationResult res;
-  res.t = t_out;
-  res.q.resize(K, m.nq());
-  res.v.resize(K, m.nv());
-  res.u.resize(K, m.nu());
-  res.contact_mode.resize(K, m.ncontacts());
-  res.normal_force.resize(K, m.ncontacts());
-  res.tangential_force.resize(K, 2 * m.ncontacts());
-  Eigen::VectorXd q(m.nq()), v(m.nv()), u(m.nu());
-  auto out = [&](int k, double t, const Eigen::VectorXd& y) {
-    ode.output(t, y, q, v, u);
-    ode.dynamics(t, y);  // the forces at the output state
-    res.q.row(k) = q.transpose();
-    res.v.row(k) = v.transpose();
-    res.u.row(k) = u.transpose();
-    const ContactData& cd = ode.data();
-    for (int c = 0; c < m.ncontacts(); ++c) {
-      const double vt = cd.velocity.row(c).head<2>().norm();
-      // "stick": within ten stiction speeds, where the regularised friction is still below 0.995 mu f_n
-      res.contact_mode(k, c) = cd.normal_force[c] == 0 ? 0 : (vt <= 10 * m.contacts[static_cast<std::size_t>(c)].stiction_speed ? 1 : 2);
-      res.normal_force(k, c) = cd.normal_force[c];
-      res.tangential_force(k, 2 * c) = cd.tangential_force(c, 0);
-      res.tangential_force(k, 2 * c + 1) = cd.tangential_force(c, 1);
-    }
-  };
-  std::vector<std::pair<double, int>> events;
-  integrate(ode, y0, t_out, opt, out, events, res.stats);
-  return res;
-}
 
 }  // namespace
 }  // namespace detail
