@@ -10,6 +10,7 @@
 // contact and the cause.
 #include <algorithm>
 #include <cmath>
+#include <set>
 #include <sstream>
 
 #include <Eigen/Cholesky>
@@ -197,18 +198,32 @@ class ContactRun {
     settle(t, y);
   }
 
-  /// The consistent modes at (t, y), each change an event.
+  /// The consistent modes at (t, y), each change an event. A controller's inputs may depend on the
+  /// modes (output following solves the dynamics of the contacts it is told are closed, stick or
+  /// slide), so the modes are settled again with the inputs of the new modes until neither changes;
+  /// modes that come back to an earlier set are a SimulationError.
   void settle(double t, const Eigen::VectorXd& y) {
     const Eigen::VectorXd q = y.head(m_.nq()), v = y.tail(m_.nv());
-    notify(t);
-    const Eigen::VectorXd tau = joint_forces(t, q, v);
-    std::vector<ContactModeChange> changes;
-    try {
-      changes = consistent_modes(m_, cd_, q, v, tau, modes_, copt_);
-    } catch (const SimulationError& e) {
-      throw SimulationError("simulate(ContactModel) at t = " + number(t) + " s: " + e.what());
+    std::set<std::vector<ContactMode>> seen{modes_};
+    for (;;) {
+      notify(t);
+      const Eigen::VectorXd tau = joint_forces(t, q, v);
+      std::vector<ContactModeChange> changes;
+      try {
+        changes = consistent_modes(m_, cd_, q, v, tau, modes_, copt_);
+      } catch (const SimulationError& e) {
+        throw SimulationError("simulate(ContactModel) at t = " + number(t) + " s: " + e.what());
+      }
+      for (const auto& c : changes) log(make_event(m_, t, c, false));
+      if (changes.empty()) return;
+      if (!ctrl_) break;  // the inputs do not depend on the modes
+      if (!seen.insert(modes_).second)
+        throw SimulationError("simulate(ContactModel) at t = " + number(t) + " s: the contact modes and the "
+                              "controller's inputs do not settle: with the inputs of the new modes, contact '" +
+                              m_.contacts[static_cast<std::size_t>(changes.back().contact)].name +
+                              "' returns to an earlier mode (" + changes.back().cause +
+                              "); the controller asks for what the contacts cannot give");
     }
-    for (const auto& c : changes) log(make_event(m_, t, c, false));
     notify(t);
   }
 

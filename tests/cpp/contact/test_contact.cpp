@@ -367,6 +367,80 @@ TEST_CASE("contact simulation: bad initial states and unresolvable modes are nam
 
 namespace {
 
+/// A block of mass m that translates along x and z only (prismatic joints), its body frame "box".
+Model translating_block(double m) {
+  Model model;
+  model.name = "block";
+  const int x = model.add_joint(0, JointModelTpl<double>::make(JointType::Prismatic, Eigen::Vector3d::UnitX()), SE3(), "x");
+  const int z = model.add_joint(x, JointModelTpl<double>::make(JointType::Prismatic, Eigen::Vector3d::UnitZ()), SE3(), "z");
+  model.append_body(z, Inertia(m, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity() * 1e-3));
+  FrameTpl<double> f;
+  f.name = "box";
+  f.parent_joint = z;
+  f.type = FrameType::Body;
+  model.add_frame(f);
+  return model;
+}
+
+/// A block's thruster that answers the contact modes it is told: a horizontal push of 2 mu m g while
+/// the bottom sticks (to break it loose), and from the first time it hears of a slide on, an upward
+/// pull of 2 m g (`latch`; without it the pull lasts only while the contact is closed).
+struct ModeThruster : Controller {
+  double m, mu;
+  bool latch, pulling = false;
+  ContactMode told = ContactMode::Open;
+  ModeThruster(double mass, double friction, bool latched) : m(mass), mu(friction), latch(latched) {}
+  void contact_modes_changed(double, const std::vector<ContactMode>& modes) override {
+    told = modes[0];
+    if (told == ContactMode::Slide) pulling = true;
+  }
+  void compute(double, const Eigen::VectorXd&, const Eigen::VectorXd&, Eigen::VectorXd& u) override {
+    u = Eigen::VectorXd::Zero(2);
+    if (latch ? pulling : told != ContactMode::Open) {
+      u[1] = 2 * m * kG;
+    } else if (told == ContactMode::Stick) {
+      u[0] = 2 * mu * m * kG;
+    }
+  }
+};
+
+}  // namespace
+
+TEST_CASE("contact simulation: the modes are settled again with the inputs a controller gives in the new modes",
+          "[contact][simulation]") {
+  const double m = 2.0, r = 0.1, mu = 0.5;
+  ContactModel cm(translating_block(m));
+  cm.add_contact(point_contact("bottom", {0, 0, -r}, mu));
+  const Eigen::Vector2d q0(0, r), v0 = Eigen::Vector2d::Zero();
+  SimulationOptions o;
+  o.method = SimulationOptions::Method::Erk;
+  o.rtol = 1e-10;
+  o.atol = 1e-12;
+  // the push breaks the block loose (stick -> slide); told of the slide the thruster pulls up with
+  // 2 m g, so the block must leave the ground at once and rise at g: z = r + g t^2 / 2, the contact
+  // never pulling (settled only with the push's inputs, it stayed on the ground at lambda_n = -m g)
+  ModeThruster thruster(m, mu, true);
+  const SimulationResult res = simulate(cm, q0, v0, times(0.2, 5), &thruster, o);
+  std::vector<SimulationEvent::Kind> kinds;
+  for (const auto& e : res.events) {
+    CHECK(e.t == 0.0);
+    kinds.push_back(e.kind);
+  }
+  CHECK(kinds == std::vector<SimulationEvent::Kind>{SimulationEvent::Kind::Slip, SimulationEvent::Kind::LiftOff});
+  for (Eigen::Index k = 0; k < res.t.size(); ++k) {
+    CHECK(res.normal_force(k, 0) >= 0.0);
+    CHECK(res.q(k, 1) == Approx(r + 0.5 * kG * res.t[k] * res.t[k]).epsilon(1e-9));
+    CHECK(std::abs(res.q(k, 0)) < 1e-12);  // lifted before the push could move it
+  }
+  // a thruster that pulls only while the contact is closed has no consistent modes: closed it
+  // pulls the block off, open it lets it rest on the ground again -> a named SimulationError, no hang
+  ModeThruster flicker(m, mu, false);
+  CHECK_THROWS_WITH(simulate(cm, q0, v0, times(0.2, 5), &flicker, o),
+                    Contains("do not settle") && Contains("'bottom'"));
+}
+
+namespace {
+
 /// CVODE on the compliant contact formulation at tolerances (rtol, atol).
 SimulationOptions compliant_cvode(double rtol, double atol) {
   SimulationOptions o;
