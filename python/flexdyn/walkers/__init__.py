@@ -21,7 +21,7 @@ from ._planar import planar_base, slope_normal  # noqa: F401
 from ._rimless_wheel import RimlessWheel, rimless_wheel, rimless_wheel_state, rimless_wheel_limit_cycle  # noqa: F401
 from ._telescopic_biped import TelescopicBiped, telescopic_biped, telescopic_impact_posture, rigid_rotation_velocity, telescopic_biped_controller  # noqa: F401
 from ._telescopic_wheel import TelescopicRimlessWheel, telescopic_rimless_wheel, telescopic_rimless_wheel_posture, telescopic_rimless_wheel_controller  # noqa: F401
-from ._dual_mass import DualMass, dual_mass  # noqa: F401
+from ._dual_mass import DualMass, WallFlipPlan, dual_mass, wall_flip_controller, wall_flip_start  # noqa: F401
 from ._compliant_leg import CompliantLeg, compliant_leg  # noqa: F401
 
-__all__ = ['planar_base', 'slope_normal', 'RimlessWheel', 'rimless_wheel', 'rimless_wheel_state', 'rimless_wheel_limit_cycle', 'TelescopicBiped', 'telescopic_biped', 'telescopic_impact_posture', 'rigid_rotation_velocity', 'telescopic_biped_controller', 'TelescopicRimlessWheel', 'telescopic_rimless_wheel', 'telescopic_rimless_wheel_posture', 'telescopic_rimless_wheel_controller', 'DualMass', 'dual_mass', 'CompliantLeg', 'compliant_leg']
+__all__ = ['planar_base', 'slope_normal', 'RimlessWheel', 'rimless_wheel', 'rimless_wheel_state', 'rimless_wheel_limit_cycle', 'TelescopicBiped', 'telescopic_biped', 'telescopic_impact_posture', 'rigid_rotation_velocity', 'telescopic_biped_controller', 'TelescopicRimlessWheel', 'telescopic_rimless_wheel', 'telescopic_rimless_wheel_posture', 'telescopic_rimless_wheel_controller', 'DualMass', 'dual_mass', 'WallFlipPlan', 'wall_flip_start', 'wall_flip_controller', 'CompliantLeg', 'compliant_leg']

@@ -15,15 +15,21 @@ class DualMass:
 
     Coordinates (v): x, z, theta (the planar base at the waist; theta turns the legs about +y, the
     foot at waist + l (-sin theta, -cos theta)), l (the waist-to-foot length, a prismatic joint),
-    psi (the waist joint: the trunk points along (sin(theta + psi), cos(theta + psi))). One foot
-    point touches the wall x = wall_x (contact 'wall') or the ground z = 0 ('ground'). The leg
-    and waist joints are locked over impacts. Masses and lengths are chosen here (the seed's are lost
-    in its OCR): an adult of 60 kg, trunk 35 kg with its centre 0.3 m above the waist, thigh 16 kg
-    0.2 m below it, shank and foot 9 kg 0.25 m above the foot."""
+    psi (the waist joint: the trunk points along (sin(theta + psi), cos(theta + psi))). In the seed's
+    angles (eqs 3.3-3.4, Tables 2-3 and 2-4: the body angle measured at the foot from the vertical,
+    the waist angle between trunk and legs) a runner facing a wall at +x has body angle -theta and
+    waist angle psi. One foot point touches the wall x = wall_x (contact 'wall') or the ground z = 0
+    ('ground'). The leg and waist joints are locked over impacts. Masses and lengths are chosen here
+    (the seed's are lost in its OCR): an adult of 60 kg, trunk 35 kg with its centre 0.3 m above the
+    waist, thigh 16 kg 0.2 m below it, shank and foot 9 kg 0.25 m above the foot."""
     model: flexdyn.ContactModel
     mass: float
     wall_x: float
     S: np.ndarray  # nv x 2: the inputs (leg force, waist torque)
+    masses: tuple = (16.0, 9.0, 35.0)         # thigh, shank, trunk (kg)
+    offsets: tuple = (0.2, 0.25, 0.3)         # thigh centre below the waist, shank centre above the foot, trunk centre above the waist (m)
+    inertias: tuple = (0.21, 0.19, 1.05)      # about each centre, about y (kg m^2)
+    head: float = 0.75                        # the top of the head above the waist (m), for clearances
 
     X, Z, THETA, LEG, WAIST = range(5)
 
@@ -35,16 +41,59 @@ class DualMass:
         """theta + psi: the trunk's angle from the vertical (a backflip turns it by -2 pi)."""
         return q[self.THETA] + q[self.WAIST]
 
+    def head_top(self, q):
+        """World (x, z) of the top of the head (on the trunk's axis, `head` above the waist)."""
+        a = self.trunk_angle(q)
+        return np.array([q[self.X] + self.head * np.sin(a), q[self.Z] + self.head * np.cos(a)])
+
+    def _bodies(self, q, v):
+        """Per body (thigh, shank, trunk): centre (x, z), its velocity, the body's pitch rate."""
+        x, z, th, l, psi = (q[i] for i in range(5))
+        xd, zd, thd, ld, psid = (v[i] for i in range(5))
+        d_th, d_sh, d_tr = self.offsets
+        s, c = np.sin(th), np.cos(th)
+        st, ct = np.sin(th + psi), np.cos(th + psi)
+        r_sh = l - d_sh
+        centres = [np.array([x - d_th * s, z - d_th * c]),
+                   np.array([x - r_sh * s, z - r_sh * c]),
+                   np.array([x + d_tr * st, z + d_tr * ct])]
+        velocities = [np.array([xd - d_th * c * thd, zd + d_th * s * thd]),
+                      np.array([xd - ld * s - r_sh * c * thd, zd - ld * c + r_sh * s * thd]),
+                      np.array([xd + d_tr * ct * (thd + psid), zd - d_tr * st * (thd + psid)])]
+        return centres, velocities, [thd, thd, thd + psid]
+
+    def centre_of_mass(self, q, v=None):
+        """World (x, z) of the centre of mass; with v also its velocity: ((x, z), (xd, zd))."""
+        centres, vels, _ = self._bodies(q, np.zeros(5) if v is None else v)
+        m = np.asarray(self.masses)
+        c = sum(mi * ci for mi, ci in zip(m, centres)) / m.sum()
+        if v is None:
+            return c
+        return c, sum(mi * vi for mi, vi in zip(m, vels)) / m.sum()
+
+    def angular_momentum(self, q, v):
+        """The angular momentum about the centre of mass, about +y (kg m^2/s; negative turns backwards,
+        away from the wall): sum m (r x r_dot)_y + I w over the three bodies."""
+        centres, vels, rates = self._bodies(q, v)
+        c, cd = self.centre_of_mass(q, v)
+        H = 0.0
+        for mi, Ii, ri, vi, wi in zip(self.masses, self.inertias, centres, vels, rates):
+            r, rd = ri - c, vi - cd
+            H += mi * (r[1] * rd[0] - r[0] * rd[1]) + Ii * wi
+        return H
+
 
 def dual_mass(trunk_mass=35.0, thigh_mass=16.0, shank_mass=9.0, wall_x=1.0, friction=1.0, gravity=9.81):
+    thigh, shank, trunk = (0.2, 0.25, 0.3)
+    I = (0.21, 0.19, 1.05)
     m, base = planar_base("dual_mass")
-    m.append_body(base, thigh_mass, [0, 0, -0.2], np.diag([0.21, 0.21, 0.01]))
+    m.append_body(base, thigh_mass, [0, 0, -thigh], np.diag([I[0], I[0], 0.01]))
     m.add_frame("thigh", base)
     jl = m.add_joint(base, "prismatic", [0, 0, -1], name="leg")
-    m.append_body(jl, shank_mass, [0, 0, 0.25], np.diag([0.19, 0.19, 0.01]))
+    m.append_body(jl, shank_mass, [0, 0, shank], np.diag([I[1], I[1], 0.01]))
     m.add_frame("shank", jl)
     jw = m.add_joint(base, "revolute", [0, 1, 0], name="waist")
-    m.append_body(jw, trunk_mass, [0, 0, 0.3], np.diag([1.05, 1.05, 0.05]))
+    m.append_body(jw, trunk_mass, [0, 0, trunk], np.diag([I[2], I[2], 0.05]))
     m.add_frame("trunk", jw)
     m.gravity = np.array([0, 0, -gravity])
     cm = flexdyn.ContactModel(m)
@@ -54,4 +103,83 @@ def dual_mass(trunk_mass=35.0, thigh_mass=16.0, shank_mass=9.0, wall_x=1.0, fric
     cm.lock_at_impact("waist")
     S = np.zeros((5, 2))
     S[DualMass.LEG, 0] = S[DualMass.WAIST, 1] = 1.0
-    return DualMass(cm, trunk_mass + thigh_mass + shank_mass, wall_x, S)
+    return DualMass(cm, trunk_mass + thigh_mass + shank_mass, wall_x, S, masses=(thigh_mass, shank_mass, trunk_mass),
+                    offsets=(thigh, shank, trunk), inertias=I)
+
+
+@dataclass
+class WallFlipPlan:
+    """The motion sequence of a wall flip for the dual-mass model (seed 003 §3.2), tracked by
+    output following of the leg length l and the waist angle psi (eqs 3.18-3.19). Angles in rad,
+    lengths in m, times in s; the seed's body angle is -theta (walkers.DualMass).
+
+    Touchdown: the foot lands on the wall at foot_height, the runner arriving at approach_speed
+    (toward the wall) and rise (upward), body angle body_angle, leg length leg_length, waist angle
+    waist_angle. Wall stance (timed from the touchdown): l through leg_mid at mid_fraction
+    wall_time to leg_takeoff at wall_time (a natural cubic spline), psi from waist_angle to
+    waist_takeoff over wall_time (second-degree profile); the stance ends when the wall's normal
+    force reaches zero. Flight (timed from the lift-off): tuck to (leg_tuck, waist_tuck) in
+    tuck_time, hold, open from open_time to (leg_landing, waist_landing) in tuck_time. Landing
+    (timed from the ground touchdown): the leg shortens by 0.15 m in 0.2 s, the waist holds.
+    The default is the sequence CHOSEN in flexdyn.experiments.wall_flip."""
+    approach_speed: float = 1.04
+    rise: float = 0.61
+    foot_height: float = 0.73
+    body_angle: float = 1.08
+    leg_length: float = 0.79
+    waist_angle: float = 1.23
+    leg_mid: float = 0.79
+    mid_fraction: float = 0.5
+    leg_takeoff: float = 0.96
+    waist_takeoff: float = -0.11
+    wall_time: float = 0.32
+    leg_tuck: float = 0.61
+    waist_tuck: float = 1.55
+    tuck_time: float = 0.08
+    open_time: float = 0.31
+    leg_landing: float = 0.89
+    waist_landing: float = 0.02
+    gain: float = 400.0  # K_P = gain, K_D = 2 sqrt(gain) (critically damped output error)
+
+
+def wall_flip_start(w, plan):
+    """(q0, v0): the runner at the instant its foot reaches the wall (the simulation starts with
+    the impact)."""
+    q0 = np.zeros(5)
+    th = -plan.body_angle
+    q0[DualMass.THETA], q0[DualMass.LEG], q0[DualMass.WAIST] = th, plan.leg_length, plan.waist_angle
+    q0[DualMass.X] = w.wall_x + plan.leg_length * np.sin(th)
+    q0[DualMass.Z] = plan.foot_height + plan.leg_length * np.cos(th)
+    v0 = np.zeros(5)
+    v0[DualMass.X], v0[DualMass.Z] = plan.approach_speed, plan.rise
+    return q0, v0
+
+
+def _spline(values, times):
+    return flexdyn.SplineTrajectory(np.asarray(times, dtype=float), np.asarray(values, dtype=float)[:, None])
+
+
+def wall_flip_controller(w, plan):
+    """(controller, desired): the OutputFollowingController of the plan's three phases ('wall',
+    'flight', 'landing': stance on the wall, none, on the ground) and each phase's desired (l, psi)
+    trajectory, timed from the phase's start."""
+    p = plan
+    P = flexdyn.PointToPointTrajectory
+    C = np.zeros((2, 5))
+    C[0, DualMass.LEG] = C[1, DualMass.WAIST] = 1.0
+    T = p.wall_time
+    desired = {
+        "wall": flexdyn.StackedTrajectory([_spline([p.leg_length, p.leg_mid, p.leg_takeoff], [0, p.mid_fraction * T, T]),
+                                           P([p.waist_angle], [p.waist_takeoff], T)]),
+        "flight": flexdyn.StackedTrajectory([
+            _spline([p.leg_takeoff, p.leg_tuck, p.leg_tuck, p.leg_landing], [0, p.tuck_time, p.open_time, p.open_time + p.tuck_time]),
+            _spline([p.waist_takeoff, p.waist_tuck, p.waist_tuck, p.waist_landing],
+                    [0, p.tuck_time, p.open_time, p.open_time + p.tuck_time])]),
+        "landing": flexdyn.StackedTrajectory([P([p.leg_landing], [p.leg_landing - 0.15], 0.2),
+                                              P([p.waist_landing], [p.waist_landing], 0.2)]),
+    }
+    stance = {"wall": ["wall"], "flight": [], "landing": ["ground"]}
+    phases = [flexdyn.OutputPhase(name, stance[name], C, desired[name]) for name in desired]
+    kp = np.full(2, float(p.gain))
+    ctrl = flexdyn.OutputFollowingController(w.model, w.S, phases, kp=kp, kd=2 * np.sqrt(kp))
+    return ctrl, desired

@@ -167,12 +167,36 @@ def test_the_seeds_model_walks_where_real_feet_trip():
     assert all("bilateral: released as" in e.cause for e in res.events if e.kind == "lift_off")
 
 
-def test_a_chattering_landing_stops_with_a_named_error_not_a_crawl():
-    """A dual-mass runner thrown at a wall falls onto its foot; the foot stick-slips and leaves the
-    ground every 0.07 microseconds under the controller's push (a chattering contact): the run stops
-    with a SimulationError naming the contact within seconds instead of crawling through it."""
+def test_a_zeno_ball_stops_with_a_named_error_at_its_accumulation_time():
+    """A ball bouncing with e = 0.5 and no rest speed (contact_rest_speed = 0) bounces infinitely
+    often before T1 (1 + e) / (1 - e) (T1 = sqrt(2 h / g)): the run stops there with a
+    SimulationError naming the contact within a second instead of crawling through the bounces."""
+    import re
     import time
 
+    m = flexdyn.Model()
+    j = m.add_joint(0, "prismatic", [0, 0, 1], name="z")
+    m.append_body(j, 1.0, [0, 0, 0], np.eye(3) * 1e-3)
+    m.add_frame("ball", j)
+    m.gravity = np.array([0, 0, -9.81])
+    cm = flexdyn.ContactModel(m)
+    e, h = 0.5, 1.0
+    cm.add_contact("bottom", "ball", normal=[0, 0, 1], restitution=e)
+    start = time.time()
+    with pytest.raises(flexdyn.SimulationError, match="'bottom' keeps changing its mode") as err:
+        flexdyn.simulate(cm, [h], [0.0], np.linspace(0, 2, 201), method="cvode", rtol=1e-10, atol=1e-12,
+                         contact_rest_speed=0.0)
+    assert time.time() - start < 5
+    t_stop = float(re.search(r"at t = ([0-9.e+-]+) s", str(err.value)).group(1))
+    assert t_stop == pytest.approx(np.sqrt(2 * h / 9.81) * (1 + e) / (1 - e), rel=1e-4)
+
+
+def test_a_runner_thrown_at_a_wall_never_pulls_on_it():
+    """A dual-mass runner thrown at a wall under output following (a controller whose inputs depend
+    on the contacts it is told are closed): every mode is settled with the inputs of that mode, so
+    the foot leaves the wall the instant the controller would pull on it, and no recorded normal
+    force is negative (settled with the inputs of the modes before, it used to chatter on the
+    ground, and a stick-slip change could leave a pulling contact closed)."""
     w = walkers.dual_mass()
     B = walkers.DualMass
     C = np.zeros((2, 5))
@@ -186,11 +210,13 @@ def test_a_chattering_landing_stops_with_a_named_error_not_a_crawl():
     q0 = np.array([1.0 + l0 * np.sin(th0), 0.5 + l0 * np.cos(th0), th0, l0, -th0])
     v0 = np.array([3.0, 2.0, 0.0, 0.0, 0.0])
     assert np.allclose(w.foot(q0), [1.0, 0.5])
-    start = time.time()
-    with pytest.raises(flexdyn.SimulationError, match="'ground' keeps changing its mode"):
-        flexdyn.simulate(w.model, q0, v0, np.linspace(0, 1.5, 1501), controller=ctrl, method="cvode", rtol=1e-8,
-                         atol=1e-9)
-    assert time.time() - start < 30
+    res = flexdyn.simulate(w.model, q0, v0, np.linspace(0, 1.5, 1501), controller=ctrl, method="cvode", rtol=1e-8,
+                           atol=1e-9)
+    assert np.asarray(res.normal_force).min() >= 0.0
+    lifts = [e for e in res.events if e.kind == "lift_off"]
+    assert lifts and all("< 0: lifts off" in e.cause or "reached zero" in e.cause for e in lifts)
+    first = res.events[:2]  # the controller's push after the landing would pull: it leaves at once
+    assert [e.kind for e in first] == ["touchdown", "lift_off"] and first[1].t == first[0].t == 0.0
 
 
 def test_bad_controller_and_lock_input_is_named():
