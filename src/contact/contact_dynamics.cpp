@@ -113,8 +113,7 @@ void split_forces(const ContactModel& m, ContactData& cd, const std::vector<Cont
       cd.normal_force[k] = cd.lambda[r + 2];
       cd.tangential_force.row(k) = cd.lambda.segment<2>(r).transpose();
     } else {  // slide: -mu lambda_n along the slip direction (Jf's row)
-      Eigen::Vector2d s = cd.velocity.row(k).head<2>().transpose();
-      s = s.norm() > kSlipSpeed ? Eigen::Vector2d(s.normalized()) : cd.slip_direction[ks].normalized();
+      const Eigen::Vector2d s = detail::slide_direction(cd.velocity.row(k).head<2>().transpose(), cd.slip_direction[ks]);
       cd.normal_force[k] = cd.lambda[r];
       cd.tangential_force.row(k) = (-c.friction * cd.lambda[r] * s).transpose();
     }

@@ -166,8 +166,7 @@ void fill_contact_rows(const ContactModel& m, ContactData& cd, const std::vector
       row += 3;
       continue;
     }
-    Eigen::Vector2d s = cd.velocity.row(k).head<2>().transpose();
-    s = s.norm() > kSlipSpeed ? Eigen::Vector2d(s.normalized()) : cd.slip_direction[ks].normalized();
+    const Eigen::Vector2d s = detail::slide_direction(cd.velocity.row(k).head<2>().transpose(), cd.slip_direction[ks]);
     cd.J.row(row) = Jp.row(2);
     cd.Jf.row(row) = Jp.row(2) - c.friction * (s[0] * Jp.row(0) + s[1] * Jp.row(1));
     cd.drift[row] = acc[2];

@@ -20,12 +20,13 @@ int max_changes(const ContactModel& m, const ContactOptions& opt) {
   return opt.max_mode_changes > 0 ? opt.max_mode_changes : 4 * m.ncontacts() + 8;
 }
 
-/// The normal acceleration of contact k's point for the joint accelerations a (classical, m/s^2).
-double normal_acceleration(const ContactModel& m, ContactData& cd, const Eigen::VectorXd& q, const Eigen::VectorXd& v,
-                           const Eigen::VectorXd& a, int k) {
+/// The acceleration of contact k's point relative to its surface for the joint accelerations a
+/// (classical, m/s^2), in its basis (t1, t2, n).
+Eigen::Vector3d point_acceleration(const ContactModel& m, ContactData& cd, const Eigen::VectorXd& q,
+                                   const Eigen::VectorXd& v, const Eigen::VectorXd& a, int k) {
   forward_kinematics(m.robot, cd.robot, q, v, a);
   const detail::PointMotion pm = detail::point_motion(m, cd.robot, k, true, true);
-  return pm.B.col(2).dot(pm.a_rel);  // relative to its surface
+  return pm.B.transpose() * pm.a_rel;
 }
 
 /// Names the contacts of a list of changes, for the error of a resolution that does not settle.
@@ -53,6 +54,7 @@ std::vector<ContactModeChange> consistent_modes(const ContactModel& m, ContactDa
   m.check_modes(modes, "consistent_modes");
   std::vector<ContactModeChange> changes;
   std::set<std::vector<ContactMode>> seen{modes};
+  std::vector<bool> turned(modes.size(), false);  // per contact: its slide from rest tried the other way
   for (;;) {
     const Eigen::VectorXd& a = contact_forward_dynamics(m, cd, q, v, tau, modes, opt);
     const double ftol = 1e-9 * (1 + (cd.lambda.size() ? cd.lambda.cwiseAbs().maxCoeff() : 0.0));
@@ -76,12 +78,31 @@ std::vector<ContactModeChange> consistent_modes(const ContactModel& m, ContactDa
         cd.slip_direction[ks] = -ft.normalized();
       }
     }
+    for (int k = 0; k < m.ncontacts() && c.contact < 0; ++k) {  // then a slide from rest that goes backwards
+      const auto ks = static_cast<std::size_t>(k);
+      const Contact& ct = m.contacts[ks];
+      if (modes[ks] != ContactMode::Slide || ct.type != ContactType::Point || ct.bilateral || ct.friction == 0) continue;
+      if (cd.velocity.row(k).head<2>().norm() > kSlipSpeed) continue;
+      const double back = point_acceleration(m, cd, q, v, a, k).head<2>().dot(cd.slip_direction[ks]);
+      if (!(back < -atol)) continue;
+      // its friction, mu lambda_n against the slip, would drive it the other way: it slides the
+      // other way (coupled through the normal force, the slide from rest need not oppose the force
+      // sticking needed), and where that goes backwards too, it holds
+      const std::string why = "slipping from rest, its friction would accelerate it backwards at " + number(back) + " m/s^2: ";
+      if (turned[ks]) {
+        c = {k, ContactMode::Slide, ContactMode::Stick, why + "sticks"};
+      } else {
+        turned[ks] = true;
+        cd.slip_direction[ks] = -cd.slip_direction[ks];
+        c = {k, ContactMode::Slide, ContactMode::Slide, why + "slides the other way"};
+      }
+    }
     for (int k = 0; k < m.ncontacts() && c.contact < 0; ++k) {  // then an open point at rest on its plane
       const auto ks = static_cast<std::size_t>(k);
       if (modes[ks] != ContactMode::Open || std::abs(cd.gap[k]) > opt.gap_tolerance ||
           std::abs(cd.velocity(k, 2)) > opt.rest_speed)
         continue;
-      const double an = normal_acceleration(m, cd, q, v, a, k);
+      const double an = point_acceleration(m, cd, q, v, a, k).z();
       if (!(an < -atol)) continue;
       // it closes sliding when it moves along the plane (or has no friction), else sticking
       const Eigen::Vector2d vt = cd.velocity.row(k).head<2>().transpose();
@@ -93,7 +114,7 @@ std::vector<ContactModeChange> consistent_modes(const ContactModel& m, ContactDa
     if (c.contact < 0) return changes;
     modes[static_cast<std::size_t>(c.contact)] = c.to;
     changes.push_back(c);
-    if (!seen.insert(modes).second) unresolved(m, changes, "the modes came back to an earlier set");
+    if (c.from != c.to && !seen.insert(modes).second) unresolved(m, changes, "the modes came back to an earlier set");
     if (static_cast<int>(changes.size()) > max_changes(m, opt)) unresolved(m, changes, "too many mode changes");
   }
 }

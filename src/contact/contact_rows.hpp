@@ -24,6 +24,13 @@ struct PointMotion {
 };
 PointMotion point_motion(const ContactModel& m, const Data& d, int k, bool velocity, bool acceleration);
 
+/// The direction a sliding point's friction opposes: its tangential velocity's, unless that is
+/// below kSlipSpeed or against the slip direction it started with (a slide from rest, or one about
+/// to stop: the simulation's root at the reversal ends it; until then the friction keeps its side).
+inline Eigen::Vector2d slide_direction(const Eigen::Vector2d& vt, const Eigen::Vector2d& slip) {
+  return vt.norm() > kSlipSpeed && vt.dot(slip) > 0 ? Eigen::Vector2d(vt.normalized()) : Eigen::Vector2d(slip.normalized());
+}
+
 /// The rows of `modes` (cd.J, cd.Jf, cd.drift, cd.first_row, cd.gap, cd.velocity) from the
 /// kinematics in cd.robot: oMi, v and a (the accelerations at zero joint acceleration, without
 /// gravity). The modes are checked by the caller.

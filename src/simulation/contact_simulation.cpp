@@ -43,6 +43,10 @@ class ContactOde : public ContactOdeBase {
   int num_events() const override { return 2 * m_.ncontacts(); }
   void events(double t, const Eigen::VectorXd& y, double* g) override {
     dynamics(t, y);
+    // the force roots carry a margin ten times the mode logic's tolerance: a segment that starts
+    // on the edge (a contact settled at lambda_n or mu lambda_n - |lambda_t| within round-off of
+    // zero) still sees the crossing as it leaves, instead of starting below zero and missing it
+    const double margin = 1e-8 * (1 + (cd_.lambda.size() ? cd_.lambda.cwiseAbs().maxCoeff() : 0.0));
     for (int k = 0; k < m_.ncontacts(); ++k) {
       const auto ks = static_cast<std::size_t>(k);
       const Contact& c = m_.contacts[ks];
@@ -53,13 +57,13 @@ class ContactOde : public ContactOdeBase {
       // energy than a fall from that height: far below rest_speed)
       g[2 * k] = mode == ContactMode::Open ? (touchdown_allowed(t, k) ? cd_.gap[k] + 1e-3 * o_.gap_tolerance : 1.0)
                  : c.bilateral            ? 1.0  // holds until another contact lands
-                                          : cd_.normal_force[k];
+                                          : cd_.normal_force[k] + margin;
       if (mode != ContactMode::Open && c.bilateral)
         g[2 * k + 1] = 1;
       else if (mode == ContactMode::Stick && c.type == ContactType::Point)
-        g[2 * k + 1] = c.friction * cd_.normal_force[k] - cd_.tangential_force.row(k).norm();
-      else if (mode == ContactMode::Slide)
-        g[2 * k + 1] = slip_ref_[ks].dot(cd_.velocity.row(k).head<2>().transpose());
+        g[2 * k + 1] = c.friction * cd_.normal_force[k] - cd_.tangential_force.row(k).norm() + margin;
+      else if (mode == ContactMode::Slide)  // zero just past rest, before the friction turns round at -kSlipSpeed
+        g[2 * k + 1] = slip_ref_[ks].dot(cd_.velocity.row(k).head<2>().transpose()) + 0.5 * kSlipSpeed;
       else
         g[2 * k + 1] = 1;
     }
@@ -205,7 +209,8 @@ class ContactRun {
   void settle(double t, const Eigen::VectorXd& y) {
     const Eigen::VectorXd q = y.head(m_.nq()), v = y.tail(m_.nv());
     std::set<std::vector<ContactMode>> seen{modes_};
-    for (;;) {
+    for (int pass = 0;; ++pass) {
+      const std::vector<ContactMode> before = modes_;
       notify(t);
       const Eigen::VectorXd tau = joint_forces(t, q, v);
       std::vector<ContactModeChange> changes;
@@ -217,12 +222,15 @@ class ContactRun {
       for (const auto& c : changes) log(make_event(m_, t, c, false));
       if (changes.empty()) return;
       if (!ctrl_) break;  // the inputs do not depend on the modes
-      if (!seen.insert(modes_).second)
-        throw SimulationError("simulate(ContactModel) at t = " + number(t) + " s: the contact modes and the "
-                              "controller's inputs do not settle: with the inputs of the new modes, contact '" +
+      // (a slide that only turned its direction: the same modes, the same inputs, settled next pass)
+      if ((modes_ != before && !seen.insert(modes_).second) || pass > 4 * m_.ncontacts() + 8)
+        throw SimulationError("simulate(ContactModel) at t = " + number(t) + " s: the contact modes do not "
+                              "settle: with the controller's inputs for the new modes, contact '" +
                               m_.contacts[static_cast<std::size_t>(changes.back().contact)].name +
                               "' returns to an earlier mode (" + changes.back().cause +
-                              "); the controller asks for what the contacts cannot give");
+                              "); no mode is consistent here (a controller asking for what the contacts cannot "
+                              "give, a Painleve-type inconsistency, or friction that cannot decide between stick "
+                              "and slip)");
     }
     notify(t);
   }

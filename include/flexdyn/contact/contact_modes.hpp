@@ -3,6 +3,8 @@
 // at a time until they are consistent:
 //   a closed contact pulls (lambda_n < 0)              -> open   (lift-off)
 //   a sticking point leaves its cone |lambda_t| > mu lambda_n -> slide, against its tangential force
+//   a point sliding from rest (|v_t| ~ 0) whose friction would drive it backwards -> slide the
+//                                   other way; when that goes backwards too -> stick
 //   an open point on its plane (|gap|, v_n small) would accelerate into it -> stick (slide when it
 //                                                                      moves along the plane)
 // and the impact of a touchdown: the contact closes (sticks; slides when mu = 0), the impact map

@@ -195,28 +195,36 @@ def test_a_runner_thrown_at_a_wall_never_pulls_on_it():
     """A dual-mass runner thrown at a wall under output following (a controller whose inputs depend
     on the contacts it is told are closed): every mode is settled with the inputs of that mode, so
     the foot leaves the wall the instant the controller would pull on it, and no recorded normal
-    force is negative (settled with the inputs of the modes before, it used to chatter on the
-    ground, and a stick-slip change could leave a pulling contact closed)."""
+    force is negative. It then lands on its side on the ground, where neither sticking (the cone
+    is left) nor sliding either way (its friction would drive it backwards) is consistent with the
+    controller's push: a SimulationError naming the contact, not a silent slide that gains energy
+    from its friction (settled with the inputs of the modes before, it used to chatter there)."""
     w = walkers.dual_mass()
     B = walkers.DualMass
     C = np.zeros((2, 5))
     C[0, B.LEG] = C[1, B.WAIST] = 1.0
     P = flexdyn.PointToPointTrajectory
     th0, l0 = np.radians(-60.0), 0.75
-    phases = [flexdyn.OutputPhase("wall", ["wall"], C, flexdyn.StackedTrajectory([P([l0], [0.95], 0.2), P([-th0], [-th0 - 1.5], 0.2)])),
-              flexdyn.OutputPhase("flight", [], C, flexdyn.StackedTrajectory([P([0.95], [0.55], 0.25), P([-th0 - 1.5], [-2.2], 0.25)])),
-              flexdyn.OutputPhase("landing", ["ground"], C, flexdyn.StackedTrajectory([P([0.55], [0.9], 0.3), P([-2.2], [0.0], 0.3)]))]
-    ctrl = flexdyn.OutputFollowingController(w.model, w.S, phases, np.full(2, 400.0), np.full(2, 40.0))
+
+    def controller():
+        phases = [flexdyn.OutputPhase("wall", ["wall"], C, flexdyn.StackedTrajectory([P([l0], [0.95], 0.2), P([-th0], [-th0 - 1.5], 0.2)])),
+                  flexdyn.OutputPhase("flight", [], C, flexdyn.StackedTrajectory([P([0.95], [0.55], 0.25), P([-th0 - 1.5], [-2.2], 0.25)])),
+                  flexdyn.OutputPhase("landing", ["ground"], C, flexdyn.StackedTrajectory([P([0.55], [0.9], 0.3), P([-2.2], [0.0], 0.3)]))]
+        return flexdyn.OutputFollowingController(w.model, w.S, phases, np.full(2, 400.0), np.full(2, 40.0))
+
     q0 = np.array([1.0 + l0 * np.sin(th0), 0.5 + l0 * np.cos(th0), th0, l0, -th0])
     v0 = np.array([3.0, 2.0, 0.0, 0.0, 0.0])
     assert np.allclose(w.foot(q0), [1.0, 0.5])
-    res = flexdyn.simulate(w.model, q0, v0, np.linspace(0, 1.5, 1501), controller=ctrl, method="cvode", rtol=1e-8,
+    res = flexdyn.simulate(w.model, q0, v0, np.linspace(0, 0.85, 851), controller=controller(), method="cvode", rtol=1e-8,
                            atol=1e-9)
     assert np.asarray(res.normal_force).min() >= 0.0
     lifts = [e for e in res.events if e.kind == "lift_off"]
     assert lifts and all("< 0: lifts off" in e.cause or "reached zero" in e.cause for e in lifts)
     first = res.events[:2]  # the controller's push after the landing would pull: it leaves at once
     assert [e.kind for e in first] == ["touchdown", "lift_off"] and first[1].t == first[0].t == 0.0
+    with pytest.raises(flexdyn.SimulationError, match="'ground'.*no mode is consistent"):
+        flexdyn.simulate(w.model, q0, v0, np.linspace(0, 1.5, 1501), controller=controller(), method="cvode", rtol=1e-8,
+                         atol=1e-9)
 
 
 def test_bad_controller_and_lock_input_is_named():
