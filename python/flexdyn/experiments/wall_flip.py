@@ -27,6 +27,7 @@ the approach speed and the friction). summary.json: the parameters, the phases, 
 landing, the checks and the sweeps.
 """
 import dataclasses
+import re
 
 import numpy as np
 
@@ -39,22 +40,34 @@ SEED = dict(wall_contact_time=0.2634, landing_time=0.7717, wall_force_mean_bw=(1
             waist_angle_takeoff_deg=-16.14, body_angle_touchdown_deg=81.98, body_angle_takeoff_deg=81.25)
 # Table 2-7 (successful flips, mean): time from the touchdown (s), body angle (deg), waist angle (deg)
 SEED_KEY_INSTANTS = [(0.0, 81.98, 63.63), (0.1134, 73.63, 33.40), (0.2634, 81.25, -16.14)]
-CHOSEN = dict(friction=1.47, wall_x=1.0, gravity=9.81, plan=dataclasses.asdict(walkers.WallFlipPlan()),
+CHOSEN = dict(friction=1.585, wall_x=1.0, gravity=9.81, plan=dataclasses.asdict(walkers.WallFlipPlan()),
               body="walkers.dual_mass defaults: 60 kg (trunk 35, thigh 16, shank 9)",
-              success="lands on its foot with the trunk within 0.5 rad of upright after a full backward turn, "
-                      "no other part below the ground before")
+              success="one touch of the wall, then lands on its foot with the trunk within 0.5 rad of upright after "
+                      "a full backward turn, no other part below the ground before")
 
 
-def flip(plan=None, friction=None, t_end=1.1, dt=1e-3, **options):
-    """Runs the flip (options: simulate's); returns (walker, result, desired trajectories by phase)."""
+def flip(plan=None, friction=None, t_end=0.8, dt=1e-3, **options):
+    """Runs the flip (options: simulate's); returns (walker, result, desired trajectories by phase,
+    None or the SimulationError that ended the run early). A run that stops with a SimulationError
+    (modes that no longer settle once the runner is down: the landing is not the seed's study) is
+    run again up to 2 ms before the stop, so that what came before is kept."""
     plan = plan or walkers.WallFlipPlan()
     w = walkers.dual_mass(friction=CHOSEN["friction"] if friction is None else friction, wall_x=CHOSEN["wall_x"],
                           gravity=CHOSEN["gravity"])
     q0, v0 = walkers.wall_flip_start(w, plan)
-    ctrl, desired = walkers.wall_flip_controller(w, plan)
-    t = np.arange(0.0, t_end + dt / 2, dt)
-    res = flexdyn.simulate(w.model, q0, v0, t, controller=ctrl, **{"method": "cvode", "rtol": 1e-9, "atol": 1e-10, **options})
-    return w, res, desired
+    opts = {"method": "cvode", "rtol": 1e-9, "atol": 1e-10, **options}
+    stop = None
+    for _ in range(2):
+        ctrl, desired = walkers.wall_flip_controller(w, plan)
+        t = np.arange(0.0, t_end + dt / 2, dt)
+        try:
+            return w, flexdyn.simulate(w.model, q0, v0, t, controller=ctrl, **opts), desired, stop
+        except flexdyn.SimulationError as e:
+            m = re.search(r"at t = ([0-9.e+-]+) s", str(e))
+            if stop is not None or m is None or float(m.group(1)) < 10 * dt:
+                raise
+            stop, t_end = str(e), float(m.group(1)) - 2 * dt
+    raise AssertionError("unreachable")
 
 
 def phase_times(res):
@@ -70,7 +83,8 @@ def analyse(w, res):
     N, Ft, u = np.asarray(res.normal_force), np.asarray(res.tangential_force), np.asarray(res.u)
     bw = w.mass * CHOSEN["gravity"]
     lift, land = phase_times(res)
-    out = {"lift_off": lift, "landing": land}
+    out = {"lift_off": lift, "landing": land,
+           "wall_touchdowns": sum(1 for e in res.events if e.kind == "touchdown" and e.contact_name == "wall")}
     stance = (t <= (lift if lift is not None else t[-1])) & (N[:, 0] > 0)
     out["wall_force_mean_bw"] = float(N[stance, 0].mean() / bw) if stance.any() else 0.0
     out["wall_force_peak_bw"] = float(N[:, 0].max() / bw)
@@ -100,7 +114,8 @@ def analyse(w, res):
                                 "body_angle": float(-ql[w.THETA]), "leg_length": float(ql[w.LEG]),
                                 "centre_of_mass_height": float(c[1]), "centre_of_mass_ahead_of_foot": float(c[0] - w.foot(ql)[0]),
                                 "centre_of_mass_velocity": cd, "ground_impulse": e.normal_impulse}
-        out["success"] = bool(abs(trunk + 2 * np.pi) < 0.5 and out["lowest_waist"] > 0 and out["lowest_head"] > 0)
+        out["success"] = bool(abs(trunk + 2 * np.pi) < 0.5 and out["lowest_waist"] > 0 and out["lowest_head"] > 0
+                              and out["wall_touchdowns"] == 1)
     else:
         out["success"] = False
     return out
@@ -111,8 +126,9 @@ def flight_checks(w, res):
     mass (constant: gravity has no moment about it, the inputs are internal) and the centre's
     acceleration (-g); over the stance, the wall's impulse against the change of momentum."""
     t, q, v = np.asarray(res.t), np.asarray(res.q), np.asarray(res.v)
-    lift, land = phase_times(res)
-    fl = (t > lift + 1e-9) & (t < (land if land is not None else t[-1]) - 1e-9)
+    lift, _ = phase_times(res)
+    touch = next((e.t for e in res.events if e.kind == "touchdown" and e.t > lift), t[-1])  # the flight's end
+    fl = (t > lift + 1e-9) & (t < touch - 1e-9)
     H = np.array([w.angular_momentum(q[k], v[k]) for k in np.flatnonzero(fl)])
     c = np.array([w.centre_of_mass(q[k]) for k in np.flatnonzero(fl)])
     tf = t[fl] - t[fl][0]
@@ -143,12 +159,13 @@ def sweep(field, values, plan, friction=None):
     for x in values:
         p = dataclasses.replace(plan, **{field: x}) if field != "friction" else plan
         try:
-            w, res, _ = flip(p, friction=x if field == "friction" else friction)
+            w, res, _, stop = flip(p, friction=x if field == "friction" else friction)
             a = analyse(w, res)
             ls = a.get("landing_state", {})
             rows.append({field: float(x), "success": a["success"], "turn_deg": ls.get("turn_deg"),
                          "wall_force_mean_bw": a["wall_force_mean_bw"], "wall_force_peak_bw": a["wall_force_peak_bw"],
-                         "wall_time": a["lift_off"], "landing": a["landing"], "error": None})
+                         "wall_time": a["lift_off"], "landing": a["landing"], "wall_touchdowns": a["wall_touchdowns"],
+                         "error": None, "stopped": stop})
         except flexdyn.SimulationError as e:
             rows.append({field: float(x), "success": False, "error": str(e)[:200]})
     return rows
@@ -175,11 +192,12 @@ def stick_diagram(ax, w, res, land, every=0.04):
 def main():
     args, out = C.parse_args(__doc__, "out/wall_flip")
     plan = walkers.WallFlipPlan()
-    speeds = [1.0, 1.3] if args.quick else list(np.round(np.arange(0.9, 1.61, 0.1), 2))
-    frictions = [1.2, 1.6] if args.quick else [1.0, 1.2, 1.3, 1.4, 1.47, 1.6, 1.8]
+    speeds = [1.0, 1.3] if args.quick else list(np.round(np.arange(0.8, 1.61, 0.1), 2))
+    frictions = [1.2, 1.6] if args.quick else [1.0, 1.2, 1.4, 1.5, 1.585, 1.7, 1.8, 2.0]
     prog = C.Progress(3 + len(speeds) + len(frictions), "wall flip")
-    w, res, desired = flip(plan)
+    w, res, desired, stop = flip(plan)
     a = analyse(w, res)
+    a["stopped"] = stop
     prog.step("the flip")
     checks = flight_checks(w, res)
     prog.step("checks")

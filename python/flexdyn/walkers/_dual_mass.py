@@ -115,30 +115,30 @@ class WallFlipPlan:
 
     Touchdown: the foot lands on the wall at foot_height, the runner arriving at approach_speed
     (toward the wall) and rise (upward), body angle body_angle, leg length leg_length, waist angle
-    waist_angle. Wall stance (timed from the touchdown): l through leg_mid at mid_fraction
-    wall_time to leg_takeoff at wall_time (a natural cubic spline), psi from waist_angle to
-    waist_takeoff over wall_time (second-degree profile); the stance ends when the wall's normal
+    waist_angle. Wall stance (timed from the touchdown): l held until push_fraction wall_time,
+    then extended to leg_takeoff by wall_time, psi from waist_angle to waist_takeoff over
+    wall_time (both rest-to-rest, second-degree profile); the stance ends when the wall's normal
     force reaches zero. Flight (timed from the lift-off): tuck to (leg_tuck, waist_tuck) in
-    tuck_time, hold, open from open_time to (leg_landing, waist_landing) in tuck_time. Landing
+    tuck_time, hold, open from open_time (at least tuck_time) to (leg_landing, waist_landing) in
+    tuck_time (natural cubic splines, knots every 20 ms while held). Landing
     (timed from the ground touchdown): the leg shortens by 0.15 m in 0.2 s, the waist holds.
     The default is the sequence CHOSEN in flexdyn.experiments.wall_flip."""
-    approach_speed: float = 1.04
-    rise: float = 0.61
-    foot_height: float = 0.73
-    body_angle: float = 1.08
-    leg_length: float = 0.79
-    waist_angle: float = 1.23
-    leg_mid: float = 0.79
-    mid_fraction: float = 0.5
-    leg_takeoff: float = 0.96
-    waist_takeoff: float = -0.11
-    wall_time: float = 0.32
-    leg_tuck: float = 0.61
-    waist_tuck: float = 1.55
-    tuck_time: float = 0.08
-    open_time: float = 0.31
-    leg_landing: float = 0.89
-    waist_landing: float = 0.02
+    approach_speed: float = 1.026
+    rise: float = 0.382
+    foot_height: float = 0.988
+    body_angle: float = 1.391
+    leg_length: float = 0.9
+    waist_angle: float = 1.4
+    push_fraction: float = 0.799
+    leg_takeoff: float = 0.786
+    waist_takeoff: float = -0.542
+    wall_time: float = 0.297
+    leg_tuck: float = 0.457
+    waist_tuck: float = 2.592
+    tuck_time: float = 0.144
+    open_time: float = 0.464
+    leg_landing: float = 0.947
+    waist_landing: float = 0.213
     gain: float = 400.0  # K_P = gain, K_D = 2 sqrt(gain) (critically damped output error)
 
 
@@ -155,8 +155,14 @@ def wall_flip_start(w, plan):
     return q0, v0
 
 
-def _spline(values, times):
-    return flexdyn.SplineTrajectory(np.asarray(times, dtype=float), np.asarray(values, dtype=float)[:, None])
+def _tuck(start, tucked, landing, p):
+    """start -> tucked in tuck_time, held (knots every 20 ms or closer, so that the natural spline
+    does not bulge between them), -> landing from open_time on, in tuck_time."""
+    hold = max(p.open_time - p.tuck_time, 0.0)
+    n = max(1, int(np.ceil(hold / 0.02)))
+    times = [0.0, *np.linspace(p.tuck_time, p.tuck_time + hold, n + 1), p.tuck_time + hold + p.tuck_time]
+    values = [start] + [tucked] * (n + 1) + [landing]
+    return flexdyn.SplineTrajectory(np.asarray(times), np.asarray(values, dtype=float)[:, None])
 
 
 def wall_flip_controller(w, plan):
@@ -169,12 +175,10 @@ def wall_flip_controller(w, plan):
     C[0, DualMass.LEG] = C[1, DualMass.WAIST] = 1.0
     T = p.wall_time
     desired = {
-        "wall": flexdyn.StackedTrajectory([_spline([p.leg_length, p.leg_mid, p.leg_takeoff], [0, p.mid_fraction * T, T]),
+        "wall": flexdyn.StackedTrajectory([P([p.leg_length], [p.leg_takeoff], (1 - p.push_fraction) * T, t0=p.push_fraction * T),
                                            P([p.waist_angle], [p.waist_takeoff], T)]),
-        "flight": flexdyn.StackedTrajectory([
-            _spline([p.leg_takeoff, p.leg_tuck, p.leg_tuck, p.leg_landing], [0, p.tuck_time, p.open_time, p.open_time + p.tuck_time]),
-            _spline([p.waist_takeoff, p.waist_tuck, p.waist_tuck, p.waist_landing],
-                    [0, p.tuck_time, p.open_time, p.open_time + p.tuck_time])]),
+        "flight": flexdyn.StackedTrajectory([_tuck(p.leg_takeoff, p.leg_tuck, p.leg_landing, p),
+                                             _tuck(p.waist_takeoff, p.waist_tuck, p.waist_landing, p)]),
         "landing": flexdyn.StackedTrajectory([P([p.leg_landing], [p.leg_landing - 0.15], 0.2),
                                               P([p.waist_landing], [p.waist_landing], 0.2)]),
     }

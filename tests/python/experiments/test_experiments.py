@@ -9,7 +9,7 @@ import sys
 import pytest
 
 EXPERIMENTS = ["seed_ch7", "seed_ch8", "seed_ch9", "work_precision", "manipulability", "parallel_arms", "rimless_wheel", "contact_convergence",
-               "telescopic_biped", "compliant_landing", "telescopic_rimless_wheel", "talos_wall"]
+               "telescopic_biped", "compliant_landing", "telescopic_rimless_wheel", "talos_wall", "wall_flip"]
 
 
 def mujoco_bench():
@@ -116,6 +116,14 @@ def test_experiment_writes_plots_and_summary(name, tmp_path):
         assert abs(st["vertical_support_over_weight"] - 1) < 1e-3
         assert len(summary["hand_lift_off_times_after_push"]) == 2
         assert all(1.3 < t < 2.0 for t in summary["hand_lift_off_times_after_push"])
+    if name == "wall_flip":
+        # one touch of the wall, its impulse the change of momentum; in flight the angular momentum about
+        # the centre of mass is kept and the centre falls at g (the summary's own checks, bounded here)
+        ch, f = summary["checks"], summary["flip"]
+        assert f["wall_touchdowns"] == 1 and f["landing"] is not None
+        assert ch["angular_momentum_relative_drift"] < 1e-6 and ch["impulse_relative_error"] < 2e-3
+        assert abs(ch["centre_of_mass_vertical_acceleration"] / -9.81 - 1) < 1e-6
+        assert f["wall_force_peak_bw"] < summary["parameters"]["seed"]["wall_force_peak_max_bw"]
     if name == "telescopic_rimless_wheel":
         # the steady gait lands in the designed posture (law of cosines, recomputed here) and its legs put in
         # what the strike takes out; more extension walks faster
