@@ -13,6 +13,15 @@ namespace {
 
 constexpr double kG = 9.81;
 
+/// Adds the body frame "box" of joint id.
+void add_box_frame(Model& model, int id) {
+  FrameTpl<double> f;
+  f.name = "box";
+  f.parent_joint = id;
+  f.type = FrameType::Body;
+  model.add_frame(f);
+}
+
 /// A free box of mass m, half sizes (a, b, c), its body frame "box" at the centre of mass.
 Model free_box(double m, double a, double b, double c) {
   Model model;
@@ -21,11 +30,7 @@ Model free_box(double m, double a, double b, double c) {
                                  "base");
   const Eigen::Vector3d I = m / 3 * Eigen::Vector3d(b * b + c * c, a * a + c * c, a * a + b * b);
   model.append_body(id, Inertia(m, Eigen::Vector3d::Zero(), I.asDiagonal()));
-  FrameTpl<double> f;
-  f.name = "box";
-  f.parent_joint = id;
-  f.type = FrameType::Body;
-  model.add_frame(f);
+  add_box_frame(model, id);
   return model;
 }
 
@@ -374,11 +379,7 @@ Model translating_block(double m) {
   const int x = model.add_joint(0, JointModelTpl<double>::make(JointType::Prismatic, Eigen::Vector3d::UnitX()), SE3(), "x");
   const int z = model.add_joint(x, JointModelTpl<double>::make(JointType::Prismatic, Eigen::Vector3d::UnitZ()), SE3(), "z");
   model.append_body(z, Inertia(m, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity() * 1e-3));
-  FrameTpl<double> f;
-  f.name = "box";
-  f.parent_joint = z;
-  f.type = FrameType::Body;
-  model.add_frame(f);
+  add_box_frame(model, z);
   return model;
 }
 
