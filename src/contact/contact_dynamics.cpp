@@ -80,19 +80,20 @@ void inverse_inertia_times_forces_locked(const ContactModel& m, ContactData& cd)
 }
 
 /// J (cd.MinvJft) lambda = rhs; returns the rank.
-int delassus_solve(ContactData& cd, double tol) {
+template <class Rhs>
+int delassus_solve(ContactData& cd, const Rhs& rhs, double tol, Rhs& lambda) {
   cd.G.noalias() = cd.J * cd.MinvJft;
-  if (cd.J != cd.Jf) return detail::pinv_solve(cd.G, cd.rhs, tol, cd.lambda);
+  if (cd.J != cd.Jf) return detail::pinv_solve(cd.G, rhs, tol, lambda);
   // full rank: Cholesky, accepted when its smallest pivot clears the threshold
   const Eigen::LLT<Eigen::MatrixXd> llt(cd.G);
   if (llt.info() == Eigen::Success) {
     const Eigen::VectorXd piv = llt.matrixLLT().diagonal().cwiseAbs2();
     if (piv.minCoeff() > tol * cd.G.diagonal().maxCoeff()) {
-      cd.lambda = llt.solve(cd.rhs);
+      lambda = llt.solve(rhs);
       return static_cast<int>(cd.G.rows());
     }
   }
-  return detail::psd_pinv_solve(cd.G, cd.rhs, tol, cd.lambda);
+  return detail::psd_pinv_solve(cd.G, rhs, tol, lambda);
 }
 
 /// Per contact: its normal and tangential force (or impulse) from the rows' lambda.
@@ -148,7 +149,7 @@ const Eigen::VectorXd& contact_forward_dynamics(const ContactModel& m, ContactDa
         cd.rhs[modes[ks] == ContactMode::Stick ? r + 2 : r] -= opt.baumgarte_beta * opt.baumgarte_beta * cd.gap[k];
       }
     inverse_inertia_times_forces(m, cd);
-    cd.rank = delassus_solve(cd, opt.rank_tolerance);
+    cd.rank = delassus_solve(cd, cd.rhs, opt.rank_tolerance, cd.lambda);
     cd.ddq.noalias() += cd.MinvJft * cd.lambda;
   }
   split_forces(m, cd, modes);
@@ -166,16 +167,11 @@ Eigen::MatrixXd contact_acceleration_response(const ContactModel& m, ContactData
   Eigen::MatrixXd Y = X;
   detail::tree_ltdl_solve(cd.LD, m.dof_parent, Y);  // M^-1 X
   if (cd.J.rows() == 0) return Y;
-  const Eigen::VectorXd lambda = cd.lambda, rhs = cd.rhs;
-  const int rank = cd.rank;
-  for (Eigen::Index c = 0; c < Y.cols(); ++c) {  // J (M^-1 x + M^-1 Jf^T dlambda) = 0
-    cd.rhs.noalias() = -(cd.J * Y.col(c));
-    delassus_solve(cd, opt.rank_tolerance);
-    Y.col(c).noalias() += cd.MinvJft * cd.lambda;
-  }
-  cd.lambda = lambda;
-  cd.rhs = rhs;
-  cd.rank = rank;
+  // J (M^-1 X + M^-1 Jf^T dLambda) = 0, every column with one factorization of the Delassus matrix
+  const Eigen::MatrixXd R = -(cd.J * Y);
+  Eigen::MatrixXd dLambda;
+  delassus_solve(cd, R, opt.rank_tolerance, dLambda);
+  Y.noalias() += cd.MinvJft * dLambda;
   return Y;
 }
 
@@ -205,7 +201,7 @@ const Eigen::VectorXd& contact_impulse(const ContactModel& m, ContactData& cd, c
       inverse_inertia_times_forces(m, cd);
     else
       inverse_inertia_times_forces_locked(m, cd);
-    cd.rank = delassus_solve(cd, opt.rank_tolerance);
+    cd.rank = delassus_solve(cd, cd.rhs, opt.rank_tolerance, cd.lambda);
     cd.v_after.noalias() += cd.MinvJft * cd.lambda;
   }
   split_forces(m, cd, modes);
