@@ -220,8 +220,7 @@ class ContactRun {
         throw SimulationError("simulate(ContactModel) at t = " + number(t) + " s: " + e.what());
       }
       for (const auto& c : changes) log(make_event(m_, t, c, false));
-      if (changes.empty()) return;
-      if (!ctrl_) break;  // the inputs do not depend on the modes
+      if (changes.empty() || !ctrl_) return;  // settled, or inputs that do not depend on the modes
       // (a slide that only turned its direction: the same modes, the same inputs, settled next pass)
       if ((modes_ != before && !seen.insert(modes_).second) || pass > 4 * m_.ncontacts() + 8)
         throw SimulationError("simulate(ContactModel) at t = " + number(t) + " s: the contact modes do not "
@@ -232,7 +231,6 @@ class ContactRun {
                               "give, a Painleve-type inconsistency, or friction that cannot decide between stick "
                               "and slip)");
     }
-    notify(t);
   }
 
   /// The generalized forces of the controller's inputs at (t, q, v) (contact_joint_forces).

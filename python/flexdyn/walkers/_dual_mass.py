@@ -8,6 +8,10 @@ import flexdyn
 from ._planar import planar_base
 
 
+OFFSETS = (0.2, 0.25, 0.3)     # the bodies' centres (DualMass.offsets), m
+INERTIAS = (0.21, 0.19, 1.05)  # their pitch inertias (DualMass.inertias), kg m^2
+
+
 @dataclass
 class DualMass:
     """A planar two-body runner after seed 003's simplified wall-flip model (Fig 3-1): a lower body
@@ -26,9 +30,9 @@ class DualMass:
     mass: float
     wall_x: float
     S: np.ndarray  # nv x 2: the inputs (leg force, waist torque)
-    masses: tuple = (16.0, 9.0, 35.0)         # thigh, shank, trunk (kg)
-    offsets: tuple = (0.2, 0.25, 0.3)         # thigh centre below the waist, shank centre above the foot, trunk centre above the waist (m)
-    inertias: tuple = (0.21, 0.19, 1.05)      # about each centre, about y (kg m^2)
+    masses: tuple    # thigh, shank, trunk (kg)
+    offsets: tuple   # thigh centre below the waist, shank centre above the foot, trunk centre above the waist (m)
+    inertias: tuple  # about each centre, about y (kg m^2)
     head: float = 0.75                        # the top of the head above the waist (m), for clearances
 
     X, Z, THETA, LEG, WAIST = range(5)
@@ -84,8 +88,8 @@ class DualMass:
 
 
 def dual_mass(trunk_mass=35.0, thigh_mass=16.0, shank_mass=9.0, wall_x=1.0, friction=1.0, gravity=9.81):
-    thigh, shank, trunk = (0.2, 0.25, 0.3)
-    I = (0.21, 0.19, 1.05)
+    thigh, shank, trunk = OFFSETS
+    I = INERTIAS
     m, base = planar_base("dual_mass")
     m.append_body(base, thigh_mass, [0, 0, -thigh], np.diag([I[0], I[0], 0.01]))
     m.add_frame("thigh", base)
