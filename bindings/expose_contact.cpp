@@ -277,13 +277,19 @@ const ContactModel& cm_of(const OutputFollowingController& c) {
 void expose_contact_control(py::module_& m) {
   py::class_<OutputPhase>(m, "OutputPhase",
       "One phase of an OutputFollowingController: the contacts closed during it (stance), the outputs y = C qs "
-      "(qs: the 1-dof joints' coordinates, indexed like v), the desired y_d(tau) timed from the phase's start, "
-      "and an optional spring law -k (spring . qs) spring (the ankle torque u_a = -k theta_a, seed 002 eq 42); "
-      "for swing_guard s after its start the other contacts cannot land (swing-foot scuffing neglected).")
+      "(qs: the joint coordinates, indexed like v: 1-dof joints' and planar joints' rotation angles, angles in "
+      "(-pi, pi]), the desired y_d(tau) timed from the phase's start, and an optional spring law "
+      "-k (spring . qs) spring (the ankle torque u_a = -k theta_a, seed 002 eq 42); for swing_guard s after its "
+      "start the other contacts cannot land (swing-foot scuffing neglected). inputs: the columns of S this "
+      "phase drives, ascending (empty, the default: all), one per row of C; output i takes input inputs[i]'s "
+      "gains. prescribed: a Trajectory of the other inputs' values by the time since the phase began (None: 0), "
+      "e.g. a sole's moment on a wall (seed 003).")
       .def(py::init([](const std::string& name, const std::vector<std::string>& stance, const Array& C,
                        std::shared_ptr<const Trajectory> desired, const OptionalArray& spring, double k,
-                       double swing_guard) {
+                       double swing_guard, const std::vector<int>& inputs, const py::object& prescribed) {
              OutputPhase p;
+             p.inputs = inputs;
+             if (!prescribed.is_none()) p.prescribed = prescribed.cast<std::shared_ptr<const Trajectory>>();
              p.name = name;
              p.stance = stance;
              p.C = as_matrix(C.obj, "C", "OutputPhase");
@@ -294,8 +300,10 @@ void expose_contact_control(py::module_& m) {
              return p;
            }),
            py::arg("name"), py::arg("stance"), py::arg("C"), py::arg("desired"), py::arg("spring") = py::none(),
-           py::arg("spring_stiffness") = 0.0, py::arg("swing_guard") = 0.0)
+           py::arg("spring_stiffness") = 0.0, py::arg("swing_guard") = 0.0,
+           py::arg("inputs") = std::vector<int>(), py::arg("prescribed") = py::none())
       .def_readonly("name", &OutputPhase::name)
+      .def_readonly("inputs", &OutputPhase::inputs)
       .def_readonly("swing_guard", &OutputPhase::swing_guard)
       .def_readonly("stance", &OutputPhase::stance)
       .def_property_readonly("C", [](const OutputPhase& p) { return to_array(p.C); })
@@ -313,15 +321,12 @@ void expose_contact_control(py::module_& m) {
              if (Sm.rows() != cm.nv())
                throw ArgumentError(fn + ": S has " + std::to_string(Sm.rows()) + " rows, expected nv = " +
                                    std::to_string(cm.nv()));
-             if (!phases.empty() && Sm.cols() != phases[0].C.rows())
-               throw ArgumentError(fn + ": S has " + std::to_string(Sm.cols()) + " columns, expected one per output (" +
-                                   std::to_string(phases[0].C.rows()) + ", the rows of phase '" + phases[0].name +
-                                   "''s C)");
              return std::make_shared<OutputFollowingController>(cm, Sm, phases, sized_vector(kp.obj, "kp", Sm.cols(), fn),
                                                                 sized_vector(kd.obj, "kd", Sm.cols(), fn));
            }),
            py::arg("model"), py::arg("S"), py::arg("phases"), py::arg("kp"), py::arg("kd"), py::keep_alive<1, 2>(),
-           "S: nv x na, each actuator input's generalized force; kp, kd: the gains K_P, K_D (one per output).")
+           "S: nv x na, each actuator input's generalized force; kp, kd: the gains K_P, K_D (one per input, for the "
+           "output it drives).")
       .def_property_readonly("phase", [](const OutputFollowingController& c) {
             return c.phase() < 0 ? std::string() : c.phases()[static_cast<std::size_t>(c.phase())].name;
           }, "the name of the phase in force ('' when none matches)")

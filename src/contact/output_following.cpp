@@ -15,15 +15,13 @@ namespace {
 
 using detail::number;
 
-bool scalar_joint(JointType t) { return t == JointType::Revolute || t == JointType::Prismatic; }
-
 }  // namespace
 
 OutputFollowingController::OutputFollowingController(const ContactModel& m, Eigen::MatrixXd S,
                                                      std::vector<OutputPhase> phases, Eigen::VectorXd kp,
                                                      Eigen::VectorXd kd, ContactOptions options)
     : m_(m), S_(std::move(S)), phases_(std::move(phases)), kp_(std::move(kp)), kd_(std::move(kd)),
-      options_(options), iq_(static_cast<std::size_t>(m.nv()), -1), cd_(m) {
+      options_(options), coordinate_(static_cast<std::size_t>(m.nv())), cd_(m) {
   const char* fn = "OutputFollowingController";
   const int nv = m.nv();
   if (m.compliance)
@@ -31,7 +29,10 @@ OutputFollowingController::OutputFollowingController(const ContactModel& m, Eige
                         "rigid constrained dynamics (make it for a ContactModel of the rigid robot)");
   for (int i = 1; i < m.robot.njoints; ++i) {
     const auto& j = m.robot.joints[static_cast<std::size_t>(i)];
-    if (scalar_joint(j.type)) iq_[static_cast<std::size_t>(j.idx_v)] = j.idx_q;
+    auto& c = coordinate_[static_cast<std::size_t>(j.idx_v)];
+    if (j.type == JointType::Revolute || j.type == JointType::Prismatic) c = {j.idx_q, false};
+    if (j.type == JointType::RevoluteUnbounded) c = {j.idx_q, true};
+    if (j.type == JointType::Planar) coordinate_[static_cast<std::size_t>(j.idx_v + 2)] = {j.idx_q + 2, true};
   }
   if (S_.rows() != nv || S_.cols() == 0 || !S_.allFinite())
     throw ArgumentError(std::string(fn) + ": S must be a finite nv x na matrix (nv = " + std::to_string(nv) + "), got " +
@@ -43,9 +44,10 @@ OutputFollowingController::OutputFollowingController(const ContactModel& m, Eige
   if (phases_.empty()) throw ArgumentError(std::string(fn) + ": needs at least one phase");
   auto on_scalar_dofs = [&](const Eigen::MatrixXd& X, const std::string& what) {
     for (Eigen::Index c = 0; c < X.cols(); ++c)
-      if (iq_[static_cast<std::size_t>(c)] < 0 && !X.col(c).isZero(0))
+      if (coordinate_[static_cast<std::size_t>(c)].q < 0 && !X.col(c).isZero(0))
         throw ArgumentError(what + " acts on dof " + std::to_string(c) +
-                            ", which is not a revolute or prismatic joint's (outputs are 1-dof joint coordinates)");
+                            ", which has no joint coordinate (outputs are 1-dof joints' coordinates and planar "
+                            "joints' rotation angles)");
   };
   for (std::size_t p = 0; p < phases_.size(); ++p) {
     const OutputPhase& ph = phases_[p];
@@ -57,13 +59,34 @@ OutputFollowingController::OutputFollowingController(const ContactModel& m, Eige
       if (stance_[o] == ids)
         throw ArgumentError(what + " has the same stance contacts as phase '" + phases_[o].name + "'");
     stance_.push_back(ids);
-    if (ph.C.rows() != na || ph.C.cols() != nv || !ph.C.allFinite())
-      throw ArgumentError(what + ": C must be a finite " + std::to_string(na) + " x " + std::to_string(nv) +
-                          " matrix (one row per actuator input), got " + std::to_string(ph.C.rows()) + " x " +
-                          std::to_string(ph.C.cols()));
+    std::vector<int> in = ph.inputs;
+    if (in.empty())
+      for (int a = 0; a < na; ++a) in.push_back(a);
+    for (std::size_t k = 0; k < in.size(); ++k)
+      if (in[k] < 0 || in[k] >= na || (k > 0 && in[k] <= in[k - 1]))
+        throw ArgumentError(what + ": inputs must be ascending column indices of S in [0, " + std::to_string(na) +
+                            "), got " + std::to_string(in[k]) + " at position " + std::to_string(k));
+    const Eigen::Index ny = static_cast<Eigen::Index>(in.size());
+    if (ph.C.rows() != ny || ph.C.cols() != nv || !ph.C.allFinite())
+      throw ArgumentError(what + ": C must be a finite " + std::to_string(ny) + " x " + std::to_string(nv) +
+                          " matrix (one row per actuator input it drives), got " + std::to_string(ph.C.rows()) +
+                          " x " + std::to_string(ph.C.cols()));
     on_scalar_dofs(ph.C, what + ": C");
-    if (!ph.desired || ph.desired->size() != na)
-      throw ArgumentError(what + ": the desired trajectory must have " + std::to_string(na) + " entries");
+    if (!ph.desired || ph.desired->size() != ny)
+      throw ArgumentError(what + ": the desired trajectory must have " + std::to_string(ny) + " entries");
+    if (ph.prescribed && ph.prescribed->size() != na - ny)
+      throw ArgumentError(what + ": the prescribed inputs' trajectory must have " + std::to_string(na - ny) +
+                          " entries (one per input it does not drive), got " + std::to_string(ph.prescribed->size()));
+    Eigen::MatrixXd Sp(nv, ny), Sr(nv, na - ny);
+    for (Eigen::Index a = 0, k = 0, r = 0; a < na; ++a) {
+      if (k < ny && in[static_cast<std::size_t>(k)] == a)
+        Sp.col(k++) = S_.col(a);
+      else
+        Sr.col(r++) = S_.col(a);
+    }
+    inputs_.push_back(std::move(in));
+    S_phase_.push_back(std::move(Sp));
+    S_rest_.push_back(std::move(Sr));
     if (ph.spring.size() != 0) {
       if (ph.spring.size() != nv || !ph.spring.allFinite())
         throw ArgumentError(what + ": spring must have nv = " + std::to_string(nv) + " finite entries");
@@ -79,8 +102,10 @@ OutputFollowingController::OutputFollowingController(const ContactModel& m, Eige
 
 Eigen::VectorXd OutputFollowingController::scalar_coordinates(const Eigen::VectorXd& q) const {
   Eigen::VectorXd qs = Eigen::VectorXd::Zero(m_.nv());
-  for (int i = 0; i < m_.nv(); ++i)
-    if (iq_[static_cast<std::size_t>(i)] >= 0) qs[i] = q[iq_[static_cast<std::size_t>(i)]];
+  for (int i = 0; i < m_.nv(); ++i) {
+    const Coordinate& c = coordinate_[static_cast<std::size_t>(i)];
+    if (c.q >= 0) qs[i] = c.angle ? std::atan2(q[c.q + 1], q[c.q]) : q[c.q];
+  }
   return qs;
 }
 
@@ -114,26 +139,33 @@ void OutputFollowingController::compute(double t, const Eigen::VectorXd& q, cons
     throw SimulationError("OutputFollowingController at t = " + number(t) + " s: no phase has the closed contacts {" +
                           closed + "}");
   }
-  const OutputPhase& ph = phases_[static_cast<std::size_t>(phase_)];
+  const auto p = static_cast<std::size_t>(phase_);
+  const OutputPhase& ph = phases_[p];
+  const std::vector<int>& in = inputs_[p];
+  const Eigen::MatrixXd& Sp = S_phase_[p];
   const Eigen::VectorXd qs = scalar_coordinates(q);
   Eigen::VectorXd tau0 = Eigen::VectorXd::Zero(m_.nv());
   if (ph.spring.size() != 0) tau0 = -ph.spring_stiffness * ph.spring.dot(qs) * ph.spring;  // eq 42
+  if (ph.prescribed) tau0 += S_rest_[p] * (*ph.prescribed)(t - t_phase_).q;
   // y'' = A w + B (eqs 37-39): the constrained accelerations at w = 0, and their response to the
   // inputs' generalized forces S (exact: the dynamics are affine in them)
   const Eigen::VectorXd B = ph.C * contact_forward_dynamics(m_, cd_, q, v, tau0, modes_, options_);
-  const Eigen::Index na = S_.cols();
-  const Eigen::MatrixXd A = ph.C * contact_acceleration_response(m_, cd_, S_, options_);
+  const Eigen::Index ny = Sp.cols();
+  const Eigen::MatrixXd A = ph.C * contact_acceleration_response(m_, cd_, Sp, options_);
   Eigen::VectorXd yd, yd_dot, yd_ddot;
   ph.desired->evaluate(t - t_phase_, yd, yd_dot, yd_ddot);
   const Eigen::VectorXd y = ph.C * qs, y_dot = ph.C * v;
-  const Eigen::VectorXd target =
-      yd_ddot + kd_.cwiseProduct(yd_dot - y_dot) + kp_.cwiseProduct(yd - y);  // eq 41
+  Eigen::VectorXd target = yd_ddot;
+  for (Eigen::Index k = 0; k < ny; ++k) {
+    const Eigen::Index a = in[static_cast<std::size_t>(k)];
+    target[k] += kd_[a] * (yd_dot[k] - y_dot[k]) + kp_[a] * (yd[k] - y[k]);  // eq 41
+  }
   const Eigen::FullPivLU<Eigen::MatrixXd> lu(A);
-  if (lu.rank() < na)
+  if (lu.rank() < ny)
     throw SimulationError("OutputFollowingController at t = " + number(t) + " s, phase '" + ph.name +
                           "': the outputs cannot be driven by the inputs here (A(q) has rank " +
-                          std::to_string(lu.rank()) + " < " + std::to_string(na) + ")");
-  u = tau0 + S_ * lu.solve(target - B);  // eq 40
+                          std::to_string(lu.rank()) + " < " + std::to_string(ny) + ")");
+  u = tau0 + Sp * lu.solve(target - B);  // eq 40
 }
 
 }  // namespace flexdyn

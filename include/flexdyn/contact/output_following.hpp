@@ -1,5 +1,6 @@
 // Output-following control of a robot in contact (seed 002 eqs 36-41; SPEC §3). The outputs
-// y = C qs (qs: the coordinates of the robot's 1-dof joints, indexed like v) are driven along
+// y = C qs (qs: the joint coordinates, indexed like v: the 1-dof joints' and, of a planar joint,
+// its rotation angle; angles stored as (cos, sin) read atan2(sin, cos), in (-pi, pi]) are driven along
 // desired trajectories through the constrained dynamics: with the contacts of the current mode
 // closed, the accelerations are affine in the actuator inputs w (generalized forces S w),
 //   y_ddot = C q_ddot = A(q) w + B(q, q_dot)                      (eqs 37-39)
@@ -15,7 +16,10 @@
 // of the phase (the impact). The hybrid simulation tells the controller of every mode change
 // (Controller::contact_modes_changed). A phase may also carry a passive spring law on one
 // coordinate, e.g. the ankle torque u_a = -k theta_a of eq 42: generalized force -k (s . qs) s,
-// and a swing guard: a time from its start during which the other contacts cannot land.
+// and a swing guard: a time from its start during which the other contacts cannot land. A phase
+// may drive only some of the actuator inputs (OutputPhase::inputs) and prescribe the others as
+// functions of time (OutputPhase::prescribed; 0 without): a sole's equivalent friction moment,
+// say, acts only while the foot is on the wall (seed 003 §3.2.3, u = [F, tau, M_f]).
 #pragma once
 #include <memory>
 #include <string>
@@ -38,14 +42,22 @@ struct OutputPhase {
   /// For this long after the phase begins, the other contacts cannot touch down (the swing foot
   /// scuffing mid-swing neglected, as seed 002 does; Controller::touchdown_allowed). 0: always can.
   double swing_guard = 0;
+  /// The actuator inputs (columns of S) this phase drives, ascending; the others are 0 in it.
+  /// Empty: all of them. Output i is driven through input inputs[i] and takes its gains.
+  std::vector<int> inputs;
+  /// The values of the inputs it does not drive, ascending, by the time since the phase began
+  /// (size na - ny; null: 0). Known, so the outputs still follow exactly (they enter B).
+  std::shared_ptr<const Trajectory> prescribed;
 };
 
 class OutputFollowingController : public Controller {
  public:
-  /// S: nv x na, the generalized force of each actuator input (na = ny of every phase); kp, kd:
-  /// the gains K_P, K_D (size ny, diagonal). ArgumentError naming the phase for sizes that do not
-  /// match, a missing contact, C or spring on a coordinate that is not a 1-dof joint's, two
-  /// phases with the same stance or a trajectory of the wrong size.
+  /// S: nv x na, the generalized force of each actuator input (ny of a phase = the number of
+  /// inputs it drives, na unless it names them); kp, kd: the gains K_P, K_D of each input's
+  /// output (size na, diagonal). ArgumentError naming the phase for sizes that do not match, a
+  /// missing contact, inputs out of range or not ascending, C or spring on a coordinate that is
+  /// not a joint coordinate (above), two phases with the same stance or a trajectory of the wrong
+  /// size.
   OutputFollowingController(const ContactModel& m, Eigen::MatrixXd S, std::vector<OutputPhase> phases,
                             Eigen::VectorXd kp, Eigen::VectorXd kd, ContactOptions options = ContactOptions());
 
@@ -59,7 +71,8 @@ class OutputFollowingController : public Controller {
   int phase() const { return phase_; }
   double phase_start() const { return t_phase_; }
   const std::vector<OutputPhase>& phases() const { return phases_; }
-  /// qs: the 1-dof joints' coordinates at q (indexed like v; 0 on the other dofs).
+  /// qs: the joint coordinates at q (indexed like v; 0 on the dofs that have none: a planar
+  /// joint's translations, a free flyer's).
   Eigen::VectorXd scalar_coordinates(const Eigen::VectorXd& q) const;
   /// Selects the phase of these modes directly (outside a simulation: to evaluate compute()).
   void set_modes(double t, const std::vector<ContactMode>& modes) { contact_modes_changed(t, modes); }
@@ -71,7 +84,14 @@ class OutputFollowingController : public Controller {
   std::vector<std::vector<int>> stance_;  ///< per phase: its contacts' indices, ascending
   Eigen::VectorXd kp_, kd_;
   ContactOptions options_;
-  std::vector<int> iq_;  ///< per dof: the q index of its 1-dof joint, -1 for other dofs
+  struct Coordinate {
+    int q = -1;          ///< its index in q (-1: this dof has no coordinate)
+    bool angle = false;  ///< stored as (cos, sin) at q, q + 1
+  };
+  std::vector<Coordinate> coordinate_;     ///< per dof
+  std::vector<std::vector<int>> inputs_;   ///< per phase: the inputs it drives
+  std::vector<Eigen::MatrixXd> S_phase_;   ///< per phase: those columns of S
+  std::vector<Eigen::MatrixXd> S_rest_;    ///< per phase: the other columns (the prescribed inputs)
   std::vector<ContactMode> modes_;
   int phase_ = -1;
   double t_phase_ = 0;

@@ -91,6 +91,11 @@ def analyse(w, res):
     out["wall_friction_peak_bw"] = float(np.abs(Ft[:, 1]).max() / bw)
     out["wall_friction_over_normal_max"] = float(np.max(np.abs(Ft[stance, 1]) / N[stance, 0])) if stance.any() else 0.0
     out["waist_moment_peak"] = float(np.abs(u[:, w.WAIST]).max())
+    sole = u[:, w.THETA]  # the sole's moment on the legs (0 off the wall)
+    out["sole_moment_peak"] = float(np.abs(sole[stance]).max()) if stance.any() else 0.0
+    on = stance & (np.abs(sole) > 1e-3)  # the spline after its hump rings at < 1e-3 N m
+    # its centre of pressure |d| = |M_f| / N from the foot point: on the sole while <= DualMass.sole
+    out["sole_centre_of_pressure_max"] = float(np.max(np.abs(sole[on]) / N[on, 0])) if on.any() else 0.0
     out["leg_force_peak"] = float(np.abs(u[:, w.LEG]).max())
     touch = res.events[0]
     out["wall_touchdown_impulse"] = touch.normal_impulse
@@ -115,7 +120,7 @@ def analyse(w, res):
                                 "centre_of_mass_height": float(c[1]), "centre_of_mass_ahead_of_foot": float(c[0] - w.foot(ql)[0]),
                                 "centre_of_mass_velocity": cd, "ground_impulse": e.normal_impulse}
         out["success"] = bool(abs(trunk + 2 * np.pi) < 0.5 and out["lowest_waist"] > 0 and out["lowest_head"] > 0
-                              and out["wall_touchdowns"] == 1)
+                              and out["wall_touchdowns"] == 1 and out["sole_centre_of_pressure_max"] <= w.sole)
     else:
         out["success"] = False
     return out

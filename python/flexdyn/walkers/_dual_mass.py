@@ -23,17 +23,23 @@ class DualMass:
     angles (eqs 3.3-3.4, Tables 2-3 and 2-4: the body angle measured at the foot from the vertical,
     the waist angle between trunk and legs) a runner facing a wall at +x has body angle -theta and
     waist angle psi. One foot point touches the wall x = wall_x (contact 'wall') or the ground z = 0
-    ('ground'). The leg and waist joints are locked over impacts. Masses and lengths are chosen here
+    ('ground'). The leg and waist joints are locked over impacts. The third input is the sole's
+    equivalent moment about the foot point (seed 003 §3.2.3, u = [F, tau, M_f]): the wall's pressure
+    on a sole pressed flat against it, its centre of pressure a distance d from the foot point
+    along the wall, puts M_f = -d N on the legs (N the normal force), so |M_f| <= sole N keeps the
+    centre of pressure on the sole (a generalized force on theta, reacted by the wall; it acts
+    only in a phase that prescribes it). Masses and lengths are chosen here
     (the seed's are lost in its OCR): an adult of 60 kg, trunk 35 kg with its centre 0.3 m above the
     waist, thigh 16 kg 0.2 m below it, shank and foot 9 kg 0.25 m above the foot."""
     model: flexdyn.ContactModel
     mass: float
     wall_x: float
-    S: np.ndarray  # nv x 2: the inputs (leg force, waist torque)
+    S: np.ndarray  # nv x 3: the inputs (leg force, waist torque, the sole's moment on the legs)
     masses: tuple    # thigh, shank, trunk (kg)
     offsets: tuple   # thigh centre below the waist, shank centre above the foot, trunk centre above the waist (m)
     inertias: tuple  # about each centre, about y (kg m^2)
     head: float = 0.75                        # the top of the head above the waist (m), for clearances
+    sole: float = 0.1                         # how far the sole reaches either side of the foot point (m)
 
     X, Z, THETA, LEG, WAIST = range(5)
 
@@ -105,8 +111,8 @@ def dual_mass(trunk_mass=35.0, thigh_mass=16.0, shank_mass=9.0, wall_x=1.0, fric
     cm.add_contact("ground", "shank", normal=[0, 0, 1], friction=friction)
     cm.lock_at_impact("leg")
     cm.lock_at_impact("waist")
-    S = np.zeros((5, 2))
-    S[DualMass.LEG, 0] = S[DualMass.WAIST, 1] = 1.0
+    S = np.zeros((5, 3))
+    S[DualMass.LEG, 0] = S[DualMass.WAIST, 1] = S[DualMass.THETA, 2] = 1.0
     return DualMass(cm, trunk_mass + thigh_mass + shank_mass, wall_x, S, masses=(thigh_mass, shank_mass, trunk_mass),
                     offsets=(thigh, shank, trunk), inertias=I)
 
@@ -126,6 +132,9 @@ class WallFlipPlan:
     tuck_time, hold, open from open_time (at least tuck_time) to (leg_landing, waist_landing) in
     tuck_time (natural cubic splines, knots every 20 ms while held). Landing
     (timed from the ground touchdown): the leg shortens by 0.15 m in 0.2 s, the waist holds.
+    The sole's moment on the wall (DualMass, input 2): sole_moment sin^2(pi tau / sole_time) for
+    the first sole_time of the stance, then 0 (negative turns the runner backward; 0: a point foot);
+    the other phases have none.
     The default is the sequence CHOSEN in flexdyn.experiments.wall_flip."""
     approach_speed: float = 1.026
     rise: float = 0.382
@@ -143,6 +152,8 @@ class WallFlipPlan:
     open_time: float = 0.464
     leg_landing: float = 0.947
     waist_landing: float = 0.213
+    sole_moment: float = 0.0
+    sole_time: float = 0.1
     gain: float = 400.0  # K_P = gain, K_D = 2 sqrt(gain) (critically damped output error)
 
 
@@ -169,6 +180,17 @@ def _tuck(start, tucked, landing, p):
     return flexdyn.SplineTrajectory(np.asarray(times), np.asarray(values, dtype=float)[:, None])
 
 
+def _sole_moment(p):
+    """The prescribed sole moment on the wall: the sin^2 hump on knots every 5 ms, 0 after it."""
+    if p.sole_moment == 0.0:
+        return None
+    n = max(4, int(np.ceil(p.sole_time / 0.005)))
+    tt = np.linspace(0.0, p.sole_time, n + 1)
+    times = np.concatenate([tt, p.sole_time + 0.005 * np.arange(1, 5), [p.sole_time + 2.0]])
+    values = np.concatenate([p.sole_moment * np.sin(np.pi * tt / p.sole_time) ** 2, np.zeros(5)])
+    return flexdyn.SplineTrajectory(times, values[:, None])
+
+
 def wall_flip_controller(w, plan):
     """(controller, desired): the OutputFollowingController of the plan's three phases ('wall',
     'flight', 'landing': stance on the wall, none, on the ground) and each phase's desired (l, psi)
@@ -187,7 +209,10 @@ def wall_flip_controller(w, plan):
                                               P([p.waist_landing], [p.waist_landing], 0.2)]),
     }
     stance = {"wall": ["wall"], "flight": [], "landing": ["ground"]}
-    phases = [flexdyn.OutputPhase(name, stance[name], C, desired[name]) for name in desired]
-    kp = np.full(2, float(p.gain))
+    prescribed = {"wall": _sole_moment(p), "flight": None, "landing": None}
+    inputs = [0, 1]  # the leg force and the waist torque track; the sole's moment is prescribed (or 0)
+    phases = [flexdyn.OutputPhase(name, stance[name], C, desired[name], inputs=inputs, prescribed=prescribed[name])
+              for name in desired]
+    kp = np.full(3, float(p.gain))  # the third (the sole's moment) is prescribed: its gain is not used
     ctrl = flexdyn.OutputFollowingController(w.model, w.S, phases, kp=kp, kd=2 * np.sqrt(kp))
     return ctrl, desired

@@ -120,6 +120,54 @@ double inertia_about(const ContactModel& cm, const Eigen::VectorXd& q, const Eig
   return J;
 }
 
+/// The stander on a planar base (x, -z translations, pitch about y: nq 5, nv 4 with the hip), for
+/// outputs on a planar joint's angle and a moment on the base (a sole's, seed 003 §3.2.3).
+ContactModel planar_stander() {
+  Model model;
+  model.name = "planar_stander";
+  const int jb = model.add_joint(0, JointModelTpl<double>::make(JointType::Planar, Eigen::Vector3d::UnitY()), SE3(), "base");
+  model.append_body(jb, Inertia(4.0, Eigen::Vector3d(0, 0, -0.5), Eigen::Vector3d(0.3, 0.3, 0.01).asDiagonal()));
+  const int jh = model.add_joint(jb, JointModelTpl<double>::make(JointType::Revolute, Eigen::Vector3d::UnitY()), SE3(), "hip");
+  model.append_body(jh, Inertia(8.0, Eigen::Vector3d(0, 0, 0.4), Eigen::Vector3d(0.5, 0.4, 0.1).asDiagonal()));
+  FrameTpl<double> f;
+  f.name = "leg";
+  f.parent_joint = jb;
+  f.type = FrameType::Body;
+  model.add_frame(f);
+  model.gravity.head<3>() = Eigen::Vector3d(0, 0, -kG);
+  ContactModel cm(model);
+  Contact c;
+  c.name = "foot";
+  c.frame = "leg";
+  c.point = Eigen::Vector3d(0, 0, -1);
+  c.friction = 2.0;
+  cm.add_contact(c);
+  return cm;
+}
+
+/// Its q with the foot at (0, height), the leg pitched by phi, the hip at psi (the base's second
+/// translation runs along -z: y x x).
+Eigen::VectorXd planar_stander_q(double phi, double psi, double height = 0.0) {
+  Eigen::VectorXd q(5);
+  q << std::sin(phi), -(height + std::cos(phi)), std::cos(phi), std::sin(phi), psi;
+  return q;
+}
+
+/// World centre of mass.
+Eigen::Vector3d centre_of_mass(const ContactModel& cm, const Eigen::VectorXd& q) {
+  Data d(cm.robot);
+  forward_kinematics(cm.robot, d, q);
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  double m = 0;
+  for (int i = 1; i < cm.robot.njoints; ++i) {
+    const auto& I = cm.robot.inertias[static_cast<std::size_t>(i)];
+    const SE3& X = d.oMi[static_cast<std::size_t>(i)];
+    c += I.mass * (X.R * I.com + X.p);
+    m += I.mass;
+  }
+  return c / m;
+}
+
 }  // namespace
 
 TEST_CASE("output following: from a start on the trajectory the output follows it exactly", "[contact][control]") {
@@ -149,6 +197,125 @@ TEST_CASE("output following: an initial error decays as e0 (1 + w t) exp(-w t) (
   REQUIRE(res.events.empty());
   for (Eigen::Index i = 0; i < t.size(); ++i)
     CHECK(res.q(i, kHip) - 0.1 == Approx(e0 * (1 + w * t[i]) * std::exp(-w * t[i])).margin(1e-8));
+}
+
+TEST_CASE("output following: a phase drives only its inputs, a planar base's angle is an output", "[contact][control]") {
+  const ContactModel cm = planar_stander();
+  constexpr int kBasePitch = 2;
+  Eigen::MatrixXd S = Eigen::MatrixXd::Zero(4, 2);
+  S(kHip, 0) = 1;         // the hip torque
+  S(kBasePitch, 1) = 1;   // a moment on the leg, reacted by the ground (a sole's)
+  auto p2p = [](double a, double b, double T) {
+    return std::make_shared<PointToPointTrajectory>(Eigen::VectorXd::Constant(1, a), Eigen::VectorXd::Constant(1, b), T,
+                                                    AccelerationProfile::SecondDegree);
+  };
+  OutputPhase stance;
+  stance.name = "stance";
+  stance.stance = {"foot"};
+  stance.C = Eigen::MatrixXd::Zero(2, 4);
+  stance.C(0, kHip) = stance.C(1, kBasePitch) = 1;
+  stance.desired = std::make_shared<StackedTrajectory>(
+      std::vector<std::shared_ptr<const Trajectory>>{p2p(0.1, 0.4, 0.3), p2p(0.05, 0.3, 0.3)});
+  OutputPhase flight;
+  flight.name = "flight";
+  flight.inputs = {0};
+  flight.C = Eigen::MatrixXd::Zero(1, 4);
+  flight.C(0, kHip) = 1;
+  flight.desired = p2p(0.1, 0.9, 0.3);
+  const Eigen::VectorXd g = Eigen::VectorXd::Constant(2, 100.0), d = Eigen::VectorXd::Constant(2, 20.0);
+  auto ctrl = std::make_shared<OutputFollowingController>(cm, S, std::vector<OutputPhase>{stance, flight}, g, d);
+
+  SECTION("on the ground both outputs follow exactly, the leg's angle read from its (cos, sin)") {
+    const Eigen::VectorXd q0 = planar_stander_q(0.05, 0.1), v0 = Eigen::VectorXd::Zero(4);
+    const Eigen::VectorXd t = Eigen::VectorXd::LinSpaced(31, 0.0, 0.3);
+    const SimulationResult res = simulate(cm, q0, v0, t, ctrl.get(), tight());
+    REQUIRE(res.events.empty());
+    for (Eigen::Index i = 0; i < t.size(); ++i) {
+      REQUIRE(res.contact_mode(i, 0) == static_cast<int>(ContactMode::Stick));
+      const TrajectoryPoint p = (*ctrl->phases()[0].desired)(t[i]);
+      CHECK(res.q(i, 4) == Approx(p.q[0]).margin(1e-8));
+      CHECK(std::atan2(res.q(i, 3), res.q(i, 2)) == Approx(p.q[1]).margin(1e-8));
+    }
+  }
+  SECTION("in flight the undriven moment is 0: the angular momentum about the centre of mass is kept") {
+    const Eigen::VectorXd q0 = planar_stander_q(0.05, 0.1, 0.5);
+    const Eigen::VectorXd v0 = (Eigen::VectorXd(4) << 0.3, 0.0, 0.7, -0.2).finished();
+    ctrl->set_modes(0.0, {ContactMode::Open});
+    Eigen::VectorXd u;
+    ctrl->compute(0.0, q0, v0, u);
+    CHECK(u[kBasePitch] == 0.0);
+    CHECK(std::abs(u[kHip]) > 0.1);  // the hip is driven
+    const Eigen::VectorXd t = Eigen::VectorXd::LinSpaced(21, 0.0, 0.2);
+    const SimulationResult res = simulate(cm, q0, v0, t, ctrl.get(), tight());
+    REQUIRE(res.events.empty());  // the foot stays in the air
+    const double H0 = angular_momentum_about(cm, q0, v0, centre_of_mass(cm, q0));
+    for (Eigen::Index i = 0; i < t.size(); ++i) {
+      const Eigen::VectorXd q = res.q.row(i).transpose(), v = res.v.row(i).transpose();
+      CHECK(angular_momentum_about(cm, q, v, centre_of_mass(cm, q)) == Approx(H0).margin(1e-8));
+      // the hip's error from its rate -0.2 at the start: e = -0.2 t exp(-10 t) (K_P = 100, K_D = 20)
+      const double e = -0.2 * t[i] * std::exp(-10 * t[i]);
+      CHECK(res.q(i, 4) - (*flight.desired)(t[i]).q[0] == Approx(e).margin(1e-8));
+    }
+    CHECK(res.q(t.size() - 1, 4) - q0[4] > 0.5);  // the hip did move
+  }
+  SECTION("a prescribed moment on the leg: the hip still follows exactly, dH/dt about the foot = M + M g x_c") {
+    OutputPhase hip_only = stance;
+    hip_only.inputs = {0};
+    hip_only.C = Eigen::MatrixXd::Zero(1, 4);
+    hip_only.C(0, kHip) = 1;
+    hip_only.desired = p2p(0.1, 0.4, 0.3);
+    const double M = -6.0;
+    hip_only.prescribed = std::make_shared<PointToPointTrajectory>(Eigen::VectorXd::Constant(1, M),
+                                                                   Eigen::VectorXd::Constant(1, M), 1.0,
+                                                                   AccelerationProfile::SecondDegree);
+    OutputFollowingController c(cm, S, {hip_only}, g, d);
+    const Eigen::VectorXd q0 = planar_stander_q(0.05, 0.1), v0 = Eigen::VectorXd::Zero(4);
+    c.set_modes(0.0, {ContactMode::Stick});
+    Eigen::VectorXd u;
+    c.compute(0.0, q0, v0, u);
+    CHECK(u[kBasePitch] == M);
+    const double dt = 1e-3;
+    const Eigen::VectorXd t = Eigen::VectorXd::LinSpaced(301, 0.0, 300 * dt);
+    const SimulationResult res = simulate(cm, q0, v0, t, &c, tight());
+    REQUIRE(res.events.empty());
+    const Eigen::Vector3d foot = Eigen::Vector3d::Zero();
+    double worst = 0;
+    for (Eigen::Index i = 1; i + 1 < t.size(); ++i) {
+      REQUIRE(res.contact_mode(i, 0) == static_cast<int>(ContactMode::Stick));
+      CHECK(res.q(i, 4) == Approx((*hip_only.desired)(t[i]).q[0]).margin(1e-8));
+      auto H = [&](Eigen::Index k) {
+        return angular_momentum_about(cm, res.q.row(k).transpose(), res.v.row(k).transpose(), foot);
+      };
+      const double dH = (H(i + 1) - H(i - 1)) / (2 * dt);
+      const double expected = M + 12.0 * kG * centre_of_mass(cm, res.q.row(i).transpose()).x();
+      worst = std::max(worst, std::abs(dH - expected));
+    }
+    CHECK(worst < 1e-3);
+    CHECK(std::abs(std::atan2(res.q(300, 3), res.q(300, 2)) - 0.05) > 0.05);  // the moment turned the leg
+  }
+  SECTION("bad inputs and outputs without a coordinate are refused, naming the phase") {
+    OutputPhase wrong = flight;
+    wrong.prescribed = flight.desired;
+    wrong.inputs = {0, 1};
+    wrong.C = Eigen::MatrixXd::Zero(2, 4);
+    wrong.C(0, kHip) = wrong.C(1, kBasePitch) = 1;
+    wrong.desired = stance.desired;
+    CHECK_THROWS_WITH(OutputFollowingController(cm, S, {stance, wrong}, g, d),
+                      Contains("phase 'flight'") && Contains("must have 0 entries"));
+    OutputPhase bad = flight;
+    bad.inputs = {1, 0};
+    CHECK_THROWS_WITH(OutputFollowingController(cm, S, {stance, bad}, g, d),
+                      Contains("phase 'flight'") && Contains("ascending"));
+    bad.inputs = {2};
+    CHECK_THROWS_WITH(OutputFollowingController(cm, S, {stance, bad}, g, d), Contains("[0, 2)"));
+    bad.inputs = {0, 1};
+    CHECK_THROWS_WITH(OutputFollowingController(cm, S, {stance, bad}, g, d), Contains("2 x 4"));
+    bad = flight;
+    bad.C(0, kHip) = 0;
+    bad.C(0, 0) = 1;  // the base's translation: no coordinate
+    CHECK_THROWS_WITH(OutputFollowingController(cm, S, {stance, bad}, g, d),
+                      Contains("dof 0") && Contains("no joint coordinate"));
+  }
 }
 
 TEST_CASE("impacts with locked joints: the robot lands as one rigid body about its foot", "[contact][impact]") {

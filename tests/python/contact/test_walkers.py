@@ -207,10 +207,14 @@ def test_a_runner_thrown_at_a_wall_never_pulls_on_it():
     th0, l0 = np.radians(-60.0), 0.75
 
     def controller():
-        phases = [flexdyn.OutputPhase("wall", ["wall"], C, flexdyn.StackedTrajectory([P([l0], [0.95], 0.2), P([-th0], [-th0 - 1.5], 0.2)])),
-                  flexdyn.OutputPhase("flight", [], C, flexdyn.StackedTrajectory([P([0.95], [0.55], 0.25), P([-th0 - 1.5], [-2.2], 0.25)])),
-                  flexdyn.OutputPhase("landing", ["ground"], C, flexdyn.StackedTrajectory([P([0.55], [0.9], 0.3), P([-2.2], [0.0], 0.3)]))]
-        return flexdyn.OutputFollowingController(w.model, w.S, phases, np.full(2, 400.0), np.full(2, 40.0))
+        # the leg force and the waist torque; the sole's moment (input 2) is 0: a point foot
+        phases = [flexdyn.OutputPhase("wall", ["wall"], C, flexdyn.StackedTrajectory([P([l0], [0.95], 0.2), P([-th0], [-th0 - 1.5], 0.2)]),
+                                      inputs=[0, 1]),
+                  flexdyn.OutputPhase("flight", [], C, flexdyn.StackedTrajectory([P([0.95], [0.55], 0.25), P([-th0 - 1.5], [-2.2], 0.25)]),
+                                      inputs=[0, 1]),
+                  flexdyn.OutputPhase("landing", ["ground"], C, flexdyn.StackedTrajectory([P([0.55], [0.9], 0.3), P([-2.2], [0.0], 0.3)]),
+                                      inputs=[0, 1])]
+        return flexdyn.OutputFollowingController(w.model, w.S, phases, np.full(3, 400.0), np.full(3, 40.0))
 
     q0 = np.array([1.0 + l0 * np.sin(th0), 0.5 + l0 * np.cos(th0), th0, l0, -th0])
     v0 = np.array([3.0, 2.0, 0.0, 0.0, 0.0])
