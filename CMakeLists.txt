@@ -62,6 +62,7 @@ add_library(flexdyn
   src/contact/compliant_contact.cpp
   src/contact/contact_joint_forces.cpp
   src/contact/output_following.cpp
+  src/contact/gait.cpp
   src/simulation/options.cpp
   src/simulation/trajectory.cpp
   src/simulation/controller.cpp

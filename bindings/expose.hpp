@@ -12,6 +12,7 @@ void expose_closed_chain(pybind11::module_& m);      // ClosedLinkModel, its sta
 void expose_rigid_loop(pybind11::module_& m);        // RigidLoopModel: loop closure, constrained dynamics
 void expose_contact(pybind11::module_& m);           // ContactModel: contacts, rigid contact dynamics, impacts
 void expose_contact_control(pybind11::module_& m);   // OutputFollowingController (after the controllers)
+void expose_gait(pybind11::module_& m);              // gait descriptors (after the simulation results)
 void expose_simulation(pybind11::module_& m);        // options, results, trajectories, controllers, simulate
 void expose_analysis(pybind11::module_& m);          // Jacobian performance measures
 void expose_io(pybind11::module_& m);                // URDF loaders

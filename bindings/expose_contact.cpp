@@ -286,10 +286,11 @@ void expose_contact_control(py::module_& m) {
       "e.g. a sole's moment on a wall (seed 003).")
       .def(py::init([](const std::string& name, const std::vector<std::string>& stance, const Array& C,
                        std::shared_ptr<const Trajectory> desired, const OptionalArray& spring, double k,
-                       double swing_guard, const std::vector<int>& inputs, const py::object& prescribed) {
+                       double swing_guard, const std::vector<int>& inputs,
+                       std::shared_ptr<const Trajectory> prescribed) {
              OutputPhase p;
              p.inputs = inputs;
-             if (!prescribed.is_none()) p.prescribed = prescribed.cast<std::shared_ptr<const Trajectory>>();
+             p.prescribed = std::move(prescribed);
              p.name = name;
              p.stance = stance;
              p.C = as_matrix(C.obj, "C", "OutputPhase");
@@ -301,7 +302,7 @@ void expose_contact_control(py::module_& m) {
            }),
            py::arg("name"), py::arg("stance"), py::arg("C"), py::arg("desired"), py::arg("spring") = py::none(),
            py::arg("spring_stiffness") = 0.0, py::arg("swing_guard") = 0.0,
-           py::arg("inputs") = std::vector<int>(), py::arg("prescribed") = py::none())
+           py::arg("inputs") = std::vector<int>(), py::arg("prescribed") = std::shared_ptr<const Trajectory>())
       .def_readonly("name", &OutputPhase::name)
       .def_readonly("inputs", &OutputPhase::inputs)
       .def_readonly("swing_guard", &OutputPhase::swing_guard)
@@ -321,6 +322,10 @@ void expose_contact_control(py::module_& m) {
              if (Sm.rows() != cm.nv())
                throw ArgumentError(fn + ": S has " + std::to_string(Sm.rows()) + " rows, expected nv = " +
                                    std::to_string(cm.nv()));
+             if (!phases.empty() && phases[0].inputs.empty() && Sm.cols() != phases[0].C.rows())
+               throw ArgumentError(fn + ": S has " + std::to_string(Sm.cols()) + " columns, expected one per output (" +
+                                   std::to_string(phases[0].C.rows()) + ", the rows of phase '" + phases[0].name +
+                                   "''s C, which drives every input)");
              return std::make_shared<OutputFollowingController>(cm, Sm, phases, sized_vector(kp.obj, "kp", Sm.cols(), fn),
                                                                 sized_vector(kd.obj, "kd", Sm.cols(), fn));
            }),
@@ -333,7 +338,7 @@ void expose_contact_control(py::module_& m) {
       .def_property_readonly("phase_start", &OutputFollowingController::phase_start, "when the phase began (s)")
       .def("scalar_coordinates", [](const OutputFollowingController& c, const Array& q) {
             return to_array(c.scalar_coordinates(sized_vector(q.obj, "q", cm_of(c).nq(), "scalar_coordinates")));
-          }, py::arg("q"), "qs: the 1-dof joints' coordinates at q, indexed like v")
+          }, py::arg("q"), "qs: the joint coordinates at q (1-dof joints', planar joints' angles), indexed like v")
       .def("set_modes", [](OutputFollowingController& c, const ContactModel& cm, double t, const py::object& modes) {
             c.set_modes(t, modes_arg(cm, modes, "set_modes"));
           }, py::arg("model"), py::arg("t"), py::arg("modes"), "selects the phase of these modes (outside a simulation)")
@@ -343,6 +348,74 @@ void expose_contact_control(py::module_& m) {
             c.compute(t, sized_vector(q.obj, "q", cm_of(c).nq(), fn), sized_vector(v.obj, "v", cm_of(c).nv(), fn), u);
             return to_array(u);
           }, py::arg("t"), py::arg("q"), py::arg("v"), "u (size nv) at (t, q, v) in the current phase");
+}
+
+void expose_gait(py::module_& m) {
+  py::class_<GaitStep>(m, "GaitStep",
+      "One step of a walker (flexdyn.gait): from the heel strike at t_start to the next at t_end, on the stance "
+      "contact; the stance feet's positions along the walking axis, the mechanical energy after the opening strike and "
+      "before the closing one, what that strike dissipates and the actuators' work W (eq 46; NaN without powers).")
+      .def_readonly("t_start", &GaitStep::t_start)
+      .def_readonly("t_end", &GaitStep::t_end)
+      .def_readonly("stance", &GaitStep::stance)
+      .def_readonly("foot_x", &GaitStep::foot_x)
+      .def_readonly("next_foot_x", &GaitStep::next_foot_x)
+      .def_readonly("energy_after_strike", &GaitStep::energy_after_strike)
+      .def_readonly("energy_before_strike", &GaitStep::energy_before_strike)
+      .def_readonly("strike_loss", &GaitStep::strike_loss)
+      .def_readonly("input_work", &GaitStep::input_work)
+      .def_property_readonly("period", &GaitStep::period, "t_end - t_start (s)")
+      .def_property_readonly("length", &GaitStep::length, "next_foot_x - foot_x (m)")
+      .def_property_readonly("speed", &GaitStep::speed, "length / period (m/s)")
+      .def("__repr__", [](const GaitStep& s) {
+        return "<GaitStep " + std::to_string(s.t_start) + " s to " + std::to_string(s.t_end) + " s on '" + s.stance +
+               "'>";
+      });
+  py::class_<Gait>(m, "Gait", "The steps of a walker's simulation (compute_gait, flexdyn.gait.gait) and the seed's descriptors.")
+      .def_readonly("steps", &Gait::steps)
+      .def_readonly("total_mass", &Gait::total_mass)
+      .def_readonly("gravity", &Gait::gravity)
+      .def("last", &Gait::last, py::return_value_policy::copy, "the last complete step (SimulationError: none)")
+      .def("specific_resistance", [](const Gait& g, const GaitStep* s) {
+            return g.specific_resistance(s ? *s : g.last());
+          }, py::arg("step") = nullptr, "W / (M g step length) of a step (default: the last)")
+      .def("converged", &Gait::converged, py::arg("rtol") = 1e-6, py::arg("steps") = 3,
+           "whether the last `steps` periods and speeds agree to rtol (a steady gait)")
+      .def("descriptors", [](const Gait& g, const GaitStep* step) {
+            const GaitStep& s = step ? *step : g.last();
+            py::dict d;
+            d["walking_speed"] = s.speed();
+            d["step_length"] = s.length();
+            d["step_period"] = s.period();
+            d["energy_after_strike"] = s.energy_after_strike;
+            d["energy_before_strike"] = s.energy_before_strike;
+            d["strike_loss"] = s.strike_loss;
+            d["input_work"] = s.input_work;
+            d["mean_input_power"] = s.input_work / s.period();
+            d["specific_resistance"] = g.specific_resistance(s);
+            return d;
+          }, py::arg("step") = nullptr, "the seed's gait descriptors of one step (default: the last) as a dict");
+  m.def("compute_gait", [](const ContactModel& cm, const SimulationResult& res, const OptionalArray& power, int horizontal) {
+        const MatrixXd P = power.is_none() ? MatrixXd() : as_matrix(power.obj, "actuator_power", "gait");
+        return compute_gait(cm, res, P, horizontal);
+      }, py::arg("model"), py::arg("result"), py::arg("actuator_power") = py::none(), py::arg("horizontal") = 0,
+      "The steps of a simulation result of a rigid ContactModel: actuator_power (None, or K x n_actuators: each "
+      "actuator's power at the output times, W) integrated in absolute value per step (eq 46); horizontal: the "
+      "world axis it walks along.");
+  m.def("mechanical_energy", [](const Model& model, const Array& q, const Array& v) {
+        Data d(model);
+        const MechanicalEnergy e = mechanical_energy(model, d, sized_vector(q.obj, "q", model.nq, "mechanical_energy"),
+                                                     sized_vector(v.obj, "v", model.nv, "mechanical_energy"));
+        return py::make_tuple(e.kinetic, e.potential);
+      }, py::arg("model"), py::arg("q"), py::arg("v"),
+      "(kinetic, potential): K = v M v / 2 (CRBA, with the armature), P = -sum m_i g . c_i of a rigid Model");
+  m.def("contact_position", [](const ContactModel& cm, const Array& q, const std::string& contact) {
+        Data d(cm.robot);
+        return to_array(Eigen::VectorXd(
+            contact_position(cm, d, sized_vector(q.obj, "q", cm.robot.nq, "contact_position"), cm.contact_id(contact))));
+      }, py::arg("model"), py::arg("q"), py::arg("contact"), "world position of a contact's point at q (robot's nq)");
+  m.def("zero_moment_point", &zero_moment_point, py::arg("ankle_torque"), py::arg("normal_force"),
+        "X_zmp = -u_a / R_z (seed 002 eq 48), from the ankle; NaN where R_z <= 0");
 }
 
 }  // namespace flexdyn_py

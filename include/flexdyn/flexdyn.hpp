@@ -57,6 +57,7 @@
 #include "flexdyn/contact/compliant_contact.hpp"
 #include "flexdyn/contact/contact_joint_forces.hpp"
 #include "flexdyn/contact/output_following.hpp"
+#include "flexdyn/contact/gait.hpp"
 // simulation
 #include "flexdyn/simulation/options.hpp"
 #include "flexdyn/simulation/result.hpp"

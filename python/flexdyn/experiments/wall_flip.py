@@ -40,6 +40,7 @@ SEED = dict(wall_contact_time=0.2634, landing_time=0.7717, wall_force_mean_bw=(1
             waist_angle_takeoff_deg=-16.14, body_angle_touchdown_deg=81.98, body_angle_takeoff_deg=81.25)
 # Table 2-7 (successful flips, mean): time from the touchdown (s), body angle (deg), waist angle (deg)
 SEED_KEY_INSTANTS = [(0.0, 81.98, 63.63), (0.1134, 73.63, 33.40), (0.2634, 81.25, -16.14)]
+SOLE_TIME = 0.1  # the sole moment sweep's hump (s from the touchdown)
 CHOSEN = dict(friction=1.585, wall_x=1.0, gravity=9.81, plan=dataclasses.asdict(walkers.WallFlipPlan()),
               body="walkers.dual_mass defaults: 60 kg (trunk 35, thigh 16, shank 9)",
               success="one touch of the wall, then lands on its foot with the trunk within 0.5 rad of upright after "
@@ -170,7 +171,8 @@ def sweep(field, values, plan, friction=None):
             rows.append({field: float(x), "success": a["success"], "turn_deg": ls.get("turn_deg"),
                          "wall_force_mean_bw": a["wall_force_mean_bw"], "wall_force_peak_bw": a["wall_force_peak_bw"],
                          "wall_time": a["lift_off"], "landing": a["landing"], "wall_touchdowns": a["wall_touchdowns"],
-                         "error": None, "stopped": stop})
+                         "angular_momentum_takeoff": a.get("takeoff", {}).get("angular_momentum"),
+                         "sole_centre_of_pressure_max": a["sole_centre_of_pressure_max"], "error": None, "stopped": stop})
         except flexdyn.SimulationError as e:
             rows.append({field: float(x), "success": False, "error": str(e)[:200]})
     return rows
@@ -199,7 +201,8 @@ def main():
     plan = walkers.WallFlipPlan()
     speeds = [1.0, 1.3] if args.quick else list(np.round(np.arange(0.8, 1.61, 0.1), 2))
     frictions = [1.2, 1.6] if args.quick else [1.0, 1.2, 1.4, 1.5, 1.585, 1.7, 1.8, 2.0]
-    prog = C.Progress(3 + len(speeds) + len(frictions), "wall flip")
+    soles = [-60.0, 60.0] if args.quick else list(np.arange(-80.0, 80.1, 20.0))
+    prog = C.Progress(3 + len(speeds) + len(frictions) + len(soles), "wall flip")
     w, res, desired, stop = flip(plan)
     a = analyse(w, res)
     a["stopped"] = stop
@@ -214,6 +217,10 @@ def main():
     for mu in frictions:
         friction_rows += sweep("friction", [mu], plan)
         prog.step(f"friction {mu:.2f}")
+    sole_rows = []  # the sole's moment on the wall, over the first SOLE_TIME of the stance
+    for M in soles:
+        sole_rows += sweep("sole_moment", [M], dataclasses.replace(plan, sole_time=SOLE_TIME))
+        prog.step(f"sole moment {M:.0f} N m")
 
     written = []
     plt = C.pyplot()
@@ -278,9 +285,10 @@ def main():
     axs[0].set_title("Tracked outputs and the body's angles")
     C.save(fig, out, "wall_flip_tracking.png", written)
 
-    fig, axs = plt.subplots(1, 2, figsize=(11, 4))
+    fig, axs = plt.subplots(1, 3, figsize=(15, 4))
     for ax, rows, key, lab in ((axs[0], speed_rows, "approach_speed", "approach speed (m/s)"),
-                               (axs[1], friction_rows, "friction", "wall friction coefficient mu")):
+                               (axs[1], friction_rows, "friction", "wall friction coefficient mu"),
+                               (axs[2], sole_rows, "sole_moment", f"peak sole moment on the wall (N m, over {SOLE_TIME} s)")):
         x = [r[key] for r in rows if r.get("turn_deg") is not None]
         y = [r["turn_deg"] for r in rows if r.get("turn_deg") is not None]
         ok = [r["success"] for r in rows if r.get("turn_deg") is not None]
@@ -292,6 +300,11 @@ def main():
         ax.legend(fontsize=7)
     axs[0].set_title("Same plan, other approach speeds")
     axs[1].set_title("Same plan, other wall friction")
+    axs[2].set_title("Same plan, with the sole's moment (seed 3.2.3)")
+    ok_sole = [r for r in sole_rows if r.get("turn_deg") is not None]
+    for r in ok_sole:
+        if r["sole_centre_of_pressure_max"] > w.sole:
+            axs[2].annotate("CoP off the sole", (r["sole_moment"], r["turn_deg"]), fontsize=6, color="C3")
     C.save(fig, out, "wall_flip_sweep.png", written)
     prog.step("plotted")
     prog.done()
@@ -306,6 +319,7 @@ def main():
         "stats": C.stats_dict(res.stats),
         "approach_speed_sweep": speed_rows,
         "friction_sweep": friction_rows,
+        "sole_moment_sweep": {"sole_time": SOLE_TIME, "sole_half_length": w.sole, "rows": sole_rows},
         "plots": written,
     }
     ls = a.get("landing_state")

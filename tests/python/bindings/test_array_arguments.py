@@ -224,6 +224,7 @@ def entries():
     ofc_phase = flexdyn.OutputPhase("p", [], ofc_C, ofc_traj)
     ofc = flexdyn.OutputFollowingController(ctm, ofc_S, [ofc_phase], np.array([4.0]), np.array([2.0]))
     ofc.set_modes(ctm, 0.0, ["open"])
+    ct_res = flexdyn.simulate(ctm, vec(nq), vec(nv, 0.5, 2.0), t, None, **_options())  # for gait: no strikes
 
     def ofc_call(c):
         c.set_modes(ctm, 0.0, ["open"])
@@ -396,6 +397,11 @@ def entries():
           lambda C, spring: ofc_call(flexdyn.OutputFollowingController(
               ctm, ofc_S, [flexdyn.OutputPhase("p", [], C, ofc_traj, spring=spring, spring_stiffness=2.0)],
               np.array([4.0]), np.array([2.0]))), optional=("spring",)),
+        E("compute_gait", dict(actuator_power=np.linspace(0.5, -1.0, 2 * len(t)).reshape(len(t), 2)),
+          lambda actuator_power: (lambda g: [g.total_mass, g.gravity, len(g.steps)])(
+              flexdyn.compute_gait(ctm, ct_res, actuator_power)), free=("actuator_power",), optional=("actuator_power",)),
+        E("mechanical_energy", dict(q=vec(nq), v=vec(nv, 0.5, 2.0)), lambda q, v: flexdyn.mechanical_energy(m, q, v)),
+        E("contact_position", dict(q=vec(nq)), lambda q: flexdyn.contact_position(ctm, q, "far")),
         E("OutputFollowingController", dict(S=ofc_S, kp=vec(1, 4.0, 5.0), kd=vec(1, 2.0, 3.0)),
           lambda S, kp, kd: ofc_call(flexdyn.OutputFollowingController(ctm, S, [ofc_phase], kp, kd))),
         E("OutputFollowingController.compute", dict(q=vec(nq), v=vec(nv, 0.5, 2.0)), lambda q, v: ofc.compute(0.01, q, v)),
@@ -479,7 +485,10 @@ EXCLUDED = {
                     "the entry ContactModel.add_contact",
     "ContactData": "ContactData(model); read-only results; arrays only in the entry ContactData.set_slip_direction",
     "flexdyn.walkers": "planar walkers built in Python on the bindings of this table: numbers in, models out",
-    "flexdyn.gait": "gait descriptors computed in Python from simulation results with the bindings of this table",
+    "flexdyn.gait": "the gait descriptors' Python module: the bindings compute_gait, mechanical_energy, contact_position and "
+                    "zero_moment_point of this table, and zmp over arrays of them",
+    "Gait": "a result (read-only)", "GaitStep": "a result (read-only)",
+    "zero_moment_point": "two numbers",
     "StackedTrajectory": "StackedTrajectory(parts): a list of Trajectory objects",
     "OutputFollowingController.set_modes": "a model, a time and contact modes (names)",
     "AssemblyResult": "a result (read-only)",
