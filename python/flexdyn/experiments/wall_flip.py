@@ -14,16 +14,18 @@ normal force 1.02 +- 0.24 body weights over the successful flips, peak 1.75 +- 0
 the motion sequence here are CHOSEN (docs/contact.md#the-wall-flip-of-the-dual-mass-model): the
 sequence by a random search for a flip that lands upright with wall forces in the seed's range.
 
-Runs: the flip; the same plan at approach speeds 0.9-1.6 m/s and friction 1.0-1.8 (which of them
-still flip); angular momentum about the centre of mass and the centre's parabola over the flight
+Runs: the flip; the same plan at approach speeds 0.8-1.6 m/s, wall friction 1.0-2.0 and with a
+sole's equivalent moment on the wall (seed §3.2.3: -80 to 80 N m over the first 0.1 s of the
+stance, its centre of pressure checked to stay on the sole; which of them still flip); angular momentum about the centre of mass and the centre's parabola over the flight
 (no external moment there: the engine's dynamics checked), and the wall's impulse against the
 centre of mass's change of momentum over the stance.
 
 Plots: wall_flip_stick.png (stick diagram), wall_flip_forces.png (the wall's normal and friction
-force in body weights against the seed's band, the waist moment and the leg force),
+force in body weights against the seed's band, the waist moment against the seed's peak and the
+leg force),
 wall_flip_tracking.png (leg length and waist angle, desired and simulated; the seed's body and
 waist angles at its key instants), wall_flip_sweep.png (rotation at landing and wall force against
-the approach speed and the friction). summary.json: the parameters, the phases, the forces, the
+the approach speed, the friction and the sole's moment). summary.json: the parameters, the phases, the forces, the
 landing, the checks and the sweeps.
 """
 import dataclasses
@@ -37,14 +39,16 @@ from flexdyn.experiments import _common as C
 
 SEED = dict(wall_contact_time=0.2634, landing_time=0.7717, wall_force_mean_bw=(1.02, 0.24), wall_force_peak_bw=(1.75, 0.22),
             wall_force_peak_max_bw=2.29, approach_speed=(1.0, 1.6), waist_angle_touchdown_deg=63.63,
-            waist_angle_takeoff_deg=-16.14, body_angle_touchdown_deg=81.98, body_angle_takeoff_deg=81.25)
+            waist_angle_takeoff_deg=-16.14, body_angle_touchdown_deg=81.98, body_angle_takeoff_deg=81.25,
+            waist_moment_peak=2260.71)  # §4.1: its dual-mass simulation's waist moment, against Atlas' 2000-3000 N m
 # Table 2-7 (successful flips, mean): time from the touchdown (s), body angle (deg), waist angle (deg)
 SEED_KEY_INSTANTS = [(0.0, 81.98, 63.63), (0.1134, 73.63, 33.40), (0.2634, 81.25, -16.14)]
 SOLE_TIME = 0.1  # the sole moment sweep's hump (s from the touchdown)
 CHOSEN = dict(friction=1.585, wall_x=1.0, gravity=9.81, plan=dataclasses.asdict(walkers.WallFlipPlan()),
               body="walkers.dual_mass defaults: 60 kg (trunk 35, thigh 16, shank 9)",
               success="one touch of the wall, then lands on its foot with the trunk within 0.5 rad of upright after "
-                      "a full backward turn, no other part below the ground before")
+                      "a full backward turn, no other part below the ground before, the sole's centre of pressure "
+                      "(when it has a moment) on the sole")
 
 
 def flip(plan=None, friction=None, t_end=0.8, dt=1e-3, **options):
@@ -78,12 +82,28 @@ def phase_times(res):
     return lift, land
 
 
-def analyse(w, res):
-    """The flip's key figures (a dict), up to the landing."""
+def _stopped_at_landing(w, res, stop):
+    """The time of a ground touchdown whose modes did not settle (flip() kept the run up to 2 ms
+    before it: the foot is then within 2 cm of the ground, coming down), or None."""
+    m = re.search(r"at t = ([0-9.e+-]+) s", stop or "")
+    q = np.asarray(res.q)[-1]
+    if m is None or "'ground'" not in stop or w.foot(q)[1] > 0.02:
+        return None
+    return float(m.group(1))
+
+
+def analyse(w, res, stop=None):
+    """The flip's key figures (a dict), up to the landing. stop: flip()'s message when the run
+    ended early; when it ended at the ground touchdown (its modes did not settle, a
+    SimulationError), the landing is taken at the last sample kept, 2 ms before (landing_state's
+    'at_stop')."""
     t, q, v = np.asarray(res.t), np.asarray(res.q), np.asarray(res.v)
     N, Ft, u = np.asarray(res.normal_force), np.asarray(res.tangential_force), np.asarray(res.u)
     bw = w.mass * CHOSEN["gravity"]
     lift, land = phase_times(res)
+    at_stop = land is None and _stopped_at_landing(w, res, stop) is not None
+    if at_stop:
+        land = _stopped_at_landing(w, res, stop)
     out = {"lift_off": lift, "landing": land,
            "wall_touchdowns": sum(1 for e in res.events if e.kind == "touchdown" and e.contact_name == "wall")}
     stance = (t <= (lift if lift is not None else t[-1])) & (N[:, 0] > 0)
@@ -112,14 +132,15 @@ def analyse(w, res):
                           "angular_momentum": w.angular_momentum(q[i], v[i]), "trunk_angle": float(w.trunk_angle(q[i])),
                           "leg_length": float(q[i, w.LEG]), "waist_angle": float(q[i, w.WAIST])}
     if land is not None:
-        e = next(e for e in res.events if e.kind == "touchdown" and e.contact_name == "ground")
-        ql, vl = np.asarray(e.q), np.asarray(e.v_before)
+        e = None if at_stop else next(e for e in res.events if e.kind == "touchdown" and e.contact_name == "ground")
+        ql, vl = (q[-1], v[-1]) if at_stop else (np.asarray(e.q), np.asarray(e.v_before))
         c, cd = w.centre_of_mass(ql, vl)
         trunk = float(w.trunk_angle(ql))
         out["landing_state"] = {"time": land, "trunk_angle": trunk, "turn_deg": float(np.degrees(trunk - w.trunk_angle(q[0]))),
                                 "body_angle": float(-ql[w.THETA]), "leg_length": float(ql[w.LEG]),
                                 "centre_of_mass_height": float(c[1]), "centre_of_mass_ahead_of_foot": float(c[0] - w.foot(ql)[0]),
-                                "centre_of_mass_velocity": cd, "ground_impulse": e.normal_impulse}
+                                "centre_of_mass_velocity": cd, "ground_impulse": None if at_stop else e.normal_impulse,
+                                "at_stop": at_stop}
         out["success"] = bool(abs(trunk + 2 * np.pi) < 0.5 and out["lowest_waist"] > 0 and out["lowest_head"] > 0
                               and out["wall_touchdowns"] == 1 and out["sole_centre_of_pressure_max"] <= w.sole)
     else:
@@ -166,13 +187,14 @@ def sweep(field, values, plan, friction=None):
         p = dataclasses.replace(plan, **{field: x}) if field != "friction" else plan
         try:
             w, res, _, stop = flip(p, friction=x if field == "friction" else friction)
-            a = analyse(w, res)
+            a = analyse(w, res, stop)
             ls = a.get("landing_state", {})
             rows.append({field: float(x), "success": a["success"], "turn_deg": ls.get("turn_deg"),
                          "wall_force_mean_bw": a["wall_force_mean_bw"], "wall_force_peak_bw": a["wall_force_peak_bw"],
                          "wall_time": a["lift_off"], "landing": a["landing"], "wall_touchdowns": a["wall_touchdowns"],
                          "angular_momentum_takeoff": a.get("takeoff", {}).get("angular_momentum"),
-                         "sole_centre_of_pressure_max": a["sole_centre_of_pressure_max"], "error": None, "stopped": stop})
+                         "sole_centre_of_pressure_max": a["sole_centre_of_pressure_max"],
+                         "landing_at_stop": a.get("landing_state", {}).get("at_stop"), "error": None, "stopped": stop})
         except flexdyn.SimulationError as e:
             rows.append({field: float(x), "success": False, "error": str(e)[:200]})
     return rows
@@ -204,7 +226,7 @@ def main():
     soles = [-60.0, 60.0] if args.quick else list(np.arange(-80.0, 80.1, 20.0))
     prog = C.Progress(3 + len(speeds) + len(frictions) + len(soles), "wall flip")
     w, res, desired, stop = flip(plan)
-    a = analyse(w, res)
+    a = analyse(w, res, stop)
     a["stopped"] = stop
     prog.step("the flip")
     checks = flight_checks(w, res)
@@ -246,8 +268,14 @@ def main():
     axs[0].axhspan(pm - ps, pm + ps, color="C3", alpha=0.15, label="seed: peak 1.75 +- 0.22 bw")
     axs[0].set_ylabel("force (body weights)")
     axs[0].legend(fontsize=7)
-    axs[1].plot(t[show], u[show, w.WAIST], "C1")
-    axs[1].set_ylabel("waist moment (N m)")
+    axs[1].plot(t[show], u[show, w.WAIST], "C1", label="waist moment")
+    if np.any(u[show, w.THETA] != 0):
+        axs[1].plot(t[show], u[show, w.THETA], "C5", label="sole moment on the wall")
+    for sign in (1, -1):
+        axs[1].axhline(sign * SEED["waist_moment_peak"], color="C3", ls="--", lw=0.8,
+                       label="seed: its waist moment peak, 2261 N m" if sign > 0 else None)
+    axs[1].set_ylabel("moment (N m)")
+    axs[1].legend(fontsize=7)
     axs[2].plot(t[show], u[show, w.LEG], "C4")
     axs[2].set_ylabel("leg force (N)")
     axs[2].set_xlabel("time from the wall touchdown (s)")
@@ -292,9 +320,15 @@ def main():
         x = [r[key] for r in rows if r.get("turn_deg") is not None]
         y = [r["turn_deg"] for r in rows if r.get("turn_deg") is not None]
         ok = [r["success"] for r in rows if r.get("turn_deg") is not None]
+        stopped = [bool(r.get("landing_at_stop")) for r in rows if r.get("turn_deg") is not None]
         ax.plot(x, y, "k-", lw=1)
         ax.scatter(x, y, c=["C2" if o else "C3" for o in ok], zorder=3)
-        ax.axhspan(-360 - np.degrees(0.5), -360 + np.degrees(0.5), color="C2", alpha=0.15, label="lands upright")
+        xs = [a for a, st in zip(x, stopped) if st]
+        ax.scatter(xs, [b for b, st in zip(y, stopped) if st], s=120, facecolors="none", edgecolors="k", zorder=4,
+                   label="the landing's modes do not settle (turn 2 ms before)" if xs else None)
+        upright = -360 - np.degrees(w.trunk_angle(q[0]))  # the turn that brings the trunk to -2 pi
+        ax.axhspan(upright - np.degrees(0.5), upright + np.degrees(0.5), color="C2", alpha=0.15,
+                   label="lands upright (trunk within 0.5 rad)")
         ax.set_xlabel(lab)
         ax.set_ylabel("trunk turn at landing (deg)")
         ax.legend(fontsize=7)
@@ -324,7 +358,8 @@ def main():
     }
     ls = a.get("landing_state")
     print(f"wall flip: the foot on the wall for {lift:.3f} s (seed 0.26), mean wall force {a['wall_force_mean_bw']:.2f} bw "
-          f"(seed 1.02), peak {a['wall_force_peak_bw']:.2f} bw (seed 1.75), waist moment up to {a['waist_moment_peak']:.0f} N m; "
+          f"(seed 1.02), peak {a['wall_force_peak_bw']:.2f} bw (seed 1.75), waist moment up to {a['waist_moment_peak']:.0f} N m "
+          f"(seed 2261); "
           + (f"lands at {land:.3f} s (seed 0.77) after a {ls['turn_deg']:.0f} deg turn: {'success' if a['success'] else 'failed'}"
              if ls else "does not land"))
     C.write_summary(out, summary, written)

@@ -136,22 +136,22 @@ class WallFlipPlan:
     the first sole_time of the stance, then 0 (negative turns the runner backward; 0: a point foot);
     the other phases have none.
     The default is the sequence CHOSEN in flexdyn.experiments.wall_flip."""
-    approach_speed: float = 1.026
-    rise: float = 0.382
-    foot_height: float = 0.988
-    body_angle: float = 1.391
-    leg_length: float = 0.9
-    waist_angle: float = 1.4
-    push_fraction: float = 0.799
-    leg_takeoff: float = 0.786
-    waist_takeoff: float = -0.542
-    wall_time: float = 0.297
-    leg_tuck: float = 0.457
-    waist_tuck: float = 2.592
-    tuck_time: float = 0.144
-    open_time: float = 0.464
-    leg_landing: float = 0.947
-    waist_landing: float = 0.213
+    approach_speed: float = 1.3706
+    rise: float = 0.4352
+    foot_height: float = 1.2
+    body_angle: float = 1.3726
+    leg_length: float = 0.98
+    waist_angle: float = 1.669
+    push_fraction: float = 0.931
+    leg_takeoff: float = 0.755
+    waist_takeoff: float = -0.8443
+    wall_time: float = 0.3564
+    leg_tuck: float = 0.546
+    waist_tuck: float = 3.2127
+    tuck_time: float = 0.1187
+    open_time: float = 0.4198
+    leg_landing: float = 0.6
+    waist_landing: float = 0.0392
     sole_moment: float = 0.0
     sole_time: float = 0.1
     gain: float = 400.0  # K_P = gain, K_D = 2 sqrt(gain) (critically damped output error)

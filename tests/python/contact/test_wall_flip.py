@@ -63,13 +63,12 @@ def test_the_walls_impulse_is_the_change_of_momentum_over_the_stance(nominal):
     assert ch["impulse_relative_error"] < 2e-3
 
 
-def test_the_tracked_sequence_pushes_like_the_seeds_runners_and_turns_three_quarters(nominal):
+def test_the_tracked_sequence_pushes_like_the_seeds_runners_and_lands_upright(nominal):
     """The chosen plan: one touch of the wall, pushing (never pulling) with a mean force within the
     seed's successful flips (1.02 +- 0.24 body weights, two deviations) and a peak below its largest
-    (2.29), the friction inside the cone; then a backward turn in the air, the legs more than a full
-    turn, the trunk three quarters of one, and a landing on the foot with waist and head above the
-    ground until then. It does not land upright (docs/contact.md: the stance gives too little
-    angular momentum), and the experiment says so."""
+    (2.29), the friction inside the cone; then a backward somersault in the air and a landing on
+    the foot with the trunk within 0.5 rad of upright after a full turn, waist and head above the
+    ground until then (the experiment's success)."""
     w, res, _ = nominal
     a = WF.analyse(w, res)
     assert a["wall_touchdowns"] == 1 and res.events[0].kind == "touchdown" and res.events[0].contact_name == "wall"
@@ -78,9 +77,44 @@ def test_the_tracked_sequence_pushes_like_the_seeds_runners_and_turns_three_quar
     assert a["wall_friction_over_normal_max"] <= WF.CHOSEN["friction"] * (1 + 1e-6)
     assert np.asarray(res.normal_force).min() >= 0
     ls = a["landing_state"]
-    assert -360 < ls["turn_deg"] < -180 and ls["body_angle"] > 2 * np.pi
-    assert a["lowest_head"] > 0 and a["lowest_waist"] > 0 and 0.4 < a["landing"] < 0.8
-    assert not a["success"]
+    assert abs(ls["trunk_angle"] + 2 * np.pi) < 0.5 and -400 < ls["turn_deg"] < -320
+    assert a["lowest_head"] > 0 and a["lowest_waist"] > 0 and 0.4 < a["landing"] < 0.9
+    assert a["success"]
+
+
+def test_the_soles_moment_turns_the_runner_about_its_foot():
+    """With the sole's moment M_f on the wall (input 2, prescribed), the angular momentum about the
+    sticking foot point P changes at M_f + m g (x_c - x_P): the wall's force passes through P, the
+    leg force and waist moment are internal. Integrated over the stance (1 ms trapezoid) it gives
+    the change from just after the impact to the lift-off. The moment is the prescribed hump, its
+    centre of pressure on the sole, and a backward (negative) moment turns the runner further."""
+    plan = dataclasses.replace(walkers.WallFlipPlan(), sole_moment=-60.0, sole_time=0.1)
+    w, res, _, _ = WF.flip(plan)
+    t, q, v, u = (np.asarray(x) for x in (res.t, res.q, res.v, res.u))
+    lift, _ = WF.phase_times(res)
+    st = np.flatnonzero(t <= lift)
+    P = w.foot(q[0])
+    assert np.abs(np.array([w.foot(q[k]) for k in st]) - P).max() < 1e-9  # it sticks
+
+    def H_about(k):  # about P: H_c + m (c - P) x v_c, the y component as DualMass.angular_momentum
+        c, cd = w.centre_of_mass(q[k], v[k])
+        r = c - P
+        return w.angular_momentum(q[k], v[k]) + w.mass * (r[1] * cd[0] - r[0] * cd[1])
+
+    rate = np.array([u[k, w.THETA] + w.mass * 9.81 * (w.centre_of_mass(q[k])[0] - P[0]) for k in st])
+    trap = getattr(np, "trapezoid", None) or np.trapz
+    touch = res.events[0]
+    c0, cd0 = w.centre_of_mass(np.asarray(touch.q), np.asarray(touch.v_after))
+    r0 = c0 - P
+    H0 = w.angular_momentum(np.asarray(touch.q), np.asarray(touch.v_after)) + w.mass * (r0[1] * cd0[0] - r0[0] * cd0[1])
+    assert H_about(st[-1]) - H0 == pytest.approx(trap(rate, t[st]), abs=2e-3 * abs(H0))
+    hump = -60.0 * np.sin(np.pi * t[st] / 0.1) ** 2 * (t[st] <= 0.1)
+    assert np.abs(u[st, w.THETA] - hump).max() < 0.01 * 60.0  # the spline on 5 ms knots: within 1 % of the peak
+    a = WF.analyse(w, res)
+    assert 0 < a["sole_centre_of_pressure_max"] <= w.sole
+    flat = WF.analyse(*WF.flip(walkers.WallFlipPlan())[:2])
+    assert a["takeoff"]["angular_momentum"] < flat["takeoff"]["angular_momentum"]
+    assert np.abs(u[t > lift + 1e-9, w.THETA]).max() == 0.0  # none off the wall
 
 
 def test_more_wall_friction_turns_further():
