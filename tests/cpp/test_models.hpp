@@ -112,5 +112,25 @@ inline flexdyn::CompliantModel undamped_seed_arm() {
   return flexdyn::CompliantModel(cm.rigid, cm.compliant, p);
 }
 
+/// Adds a body frame named `name` on joint `joint` (contacts are attached to frames).
+inline void add_body_frame(flexdyn::Model& model, const std::string& name, int joint) {
+  flexdyn::FrameTpl<double> f;
+  f.name = name;
+  f.parent_joint = joint;
+  f.type = flexdyn::FrameType::Body;
+  model.add_frame(f);
+}
+
+/// A point contact `name` at `point` of `frame` against the ground z = 0 (friction mu).
+inline flexdyn::Contact ground_point(const std::string& name, const std::string& frame, const Eigen::Vector3d& point,
+                                     double mu) {
+  flexdyn::Contact c;
+  c.name = name;
+  c.frame = frame;
+  c.point = point;
+  c.friction = mu;
+  return c;
+}
+
 }  // namespace flexdyn_test
 

@@ -7,6 +7,8 @@
 
 #include <cmath>
 
+#include "test_models.hpp"
+
 using namespace flexdyn;
 using Catch::Matchers::Contains;
 
@@ -20,18 +22,10 @@ ContactModel point_walker() {
   const int jx = model.add_joint(0, JointModelTpl<double>::make(JointType::Prismatic, Eigen::Vector3d::UnitX()), SE3(), "x");
   const int jz = model.add_joint(jx, JointModelTpl<double>::make(JointType::Prismatic, Eigen::Vector3d::UnitZ()), SE3(), "z");
   model.append_body(jz, Inertia(kMass, Eigen::Vector3d::Zero(), 0.01 * Eigen::Matrix3d::Identity()));
-  FrameTpl<double> f;
-  f.name = "body";
-  f.parent_joint = jz;
-  f.type = FrameType::Body;
-  model.add_frame(f);
+  flexdyn_test::add_body_frame(model, "body", jz);
   model.gravity.head<3>() = Eigen::Vector3d(0, 0, -kG);
   ContactModel cm(model);
-  Contact c;
-  c.name = "foot";
-  c.frame = "body";
-  c.point = Eigen::Vector3d(0, 0, -0.1);
-  cm.add_contact(c);
+  cm.add_contact(flexdyn_test::ground_point("foot", "body", Eigen::Vector3d(0, 0, -0.1), 0.0));
   return cm;
 }
 

@@ -9,7 +9,11 @@
 #include <cmath>
 #include <memory>
 
+#include "test_models.hpp"
+
 using namespace flexdyn;
+using flexdyn_test::add_body_frame;
+using flexdyn_test::ground_point;
 using Catch::Matchers::Contains;
 
 namespace {
@@ -32,21 +36,11 @@ ContactModel stander(double m1 = 4.0, double m2 = 8.0, double mu = 2.0) {
   model.append_body(jp, Inertia(m1, Eigen::Vector3d(0, 0, -0.5), Eigen::Vector3d(0.3, 0.3, 0.01).asDiagonal()));
   const int jh = axis_joint(jp, JointType::Revolute, Eigen::Vector3d::UnitY(), "hip");
   model.append_body(jh, Inertia(m2, Eigen::Vector3d(0, 0, 0.4), Eigen::Vector3d(0.5, 0.4, 0.1).asDiagonal()));
-  for (auto [name, j] : {std::pair<const char*, int>{"leg", jp}, {"torso", jh}}) {
-    FrameTpl<double> f;
-    f.name = name;
-    f.parent_joint = j;
-    f.type = FrameType::Body;
-    model.add_frame(f);
-  }
+  add_body_frame(model, "leg", jp);
+  add_body_frame(model, "torso", jh);
   model.gravity.head<3>() = Eigen::Vector3d(0, 0, -kG);
   ContactModel cm(model);
-  Contact c;
-  c.name = "foot";
-  c.frame = "leg";
-  c.point = Eigen::Vector3d(0, 0, -1);
-  c.friction = mu;
-  cm.add_contact(c);
+  cm.add_contact(ground_point("foot", "leg", Eigen::Vector3d(0, 0, -1), mu));
   return cm;
 }
 
@@ -129,19 +123,10 @@ ContactModel planar_stander() {
   model.append_body(jb, Inertia(4.0, Eigen::Vector3d(0, 0, -0.5), Eigen::Vector3d(0.3, 0.3, 0.01).asDiagonal()));
   const int jh = model.add_joint(jb, JointModelTpl<double>::make(JointType::Revolute, Eigen::Vector3d::UnitY()), SE3(), "hip");
   model.append_body(jh, Inertia(8.0, Eigen::Vector3d(0, 0, 0.4), Eigen::Vector3d(0.5, 0.4, 0.1).asDiagonal()));
-  FrameTpl<double> f;
-  f.name = "leg";
-  f.parent_joint = jb;
-  f.type = FrameType::Body;
-  model.add_frame(f);
+  add_body_frame(model, "leg", jb);
   model.gravity.head<3>() = Eigen::Vector3d(0, 0, -kG);
   ContactModel cm(model);
-  Contact c;
-  c.name = "foot";
-  c.frame = "leg";
-  c.point = Eigen::Vector3d(0, 0, -1);
-  c.friction = 2.0;
-  cm.add_contact(c);
+  cm.add_contact(ground_point("foot", "leg", Eigen::Vector3d(0, 0, -1), 2.0));
   return cm;
 }
 
