@@ -396,7 +396,7 @@ void expose_gait(py::module_& m) {
             return d;
           }, py::arg("step") = nullptr, "the seed's gait descriptors of one step (default: the last) as a dict");
   m.def("compute_gait", [](const ContactModel& cm, const SimulationResult& res, const OptionalArray& power, int horizontal) {
-        const MatrixXd P = power.is_none() ? MatrixXd() : as_matrix(power.obj, "actuator_power", "gait");
+        const MatrixXd P = power.is_none() ? MatrixXd() : as_matrix(power.obj, "actuator_power", "compute_gait");
         return compute_gait(cm, res, P, horizontal);
       }, py::arg("model"), py::arg("result"), py::arg("actuator_power") = py::none(), py::arg("horizontal") = 0,
       "The steps of a simulation result of a rigid ContactModel: actuator_power (None, or K x n_actuators: each "

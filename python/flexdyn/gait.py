@@ -29,15 +29,14 @@ from flexdyn import Gait, GaitStep  # noqa: F401  (the engine's result types)
 _zmp = np.vectorize(flexdyn.zero_moment_point, otypes=[float])
 
 
-def mechanical_energy(model, q, v, data=None):
+def mechanical_energy(model, q, v):
     """(kinetic, potential) energy of a rigid Model at (q, v): K = v M v / 2 (CRBA, with the
-    armature), P = -sum_i m_i g . c_i with c_i the world centre of mass of body i. (data: unused,
-    kept for callers that pass one.)"""
+    armature), P = -sum_i m_i g . c_i with c_i the world centre of mass of body i."""
     return flexdyn.mechanical_energy(model, q, v)
 
 
-def contact_position(cm, q, contact, data=None):
-    """World position of a contact point of the ContactModel cm at q. (data: unused.)"""
+def contact_position(cm, q, contact):
+    """World position of a contact point of the ContactModel cm at q."""
     return flexdyn.contact_position(cm, q, contact)
 
 

@@ -60,13 +60,13 @@ Gait compute_gait(const ContactModel& cm, const SimulationResult& result, const 
                   int horizontal) {
   const Model& robot = cm.robot;
   if (cm.compliance)
-    throw ArgumentError("gait: the contact model has compliant joints; the gait descriptors take a rigid robot's "
+    throw ArgumentError("compute_gait: the contact model has compliant joints; the gait descriptors take a rigid robot's "
                         "results");
   if (horizontal < 0 || horizontal > 2)
-    throw ArgumentError("gait: horizontal must be a world axis 0, 1 or 2, got " + std::to_string(horizontal));
+    throw ArgumentError("compute_gait: horizontal must be a world axis 0, 1 or 2, got " + std::to_string(horizontal));
   const Eigen::Index K = result.t.size();
   if (actuator_power.size() != 0 && actuator_power.rows() != K)
-    throw ArgumentError("gait: actuator_power needs one row per output time (" + std::to_string(K) + "), got " +
+    throw ArgumentError("compute_gait: actuator_power needs one row per output time (" + std::to_string(K) + "), got " +
                         std::to_string(actuator_power.rows()));
   Gait out;
   for (int i = 1; i < robot.njoints; ++i) out.total_mass += robot.inertias[static_cast<std::size_t>(i)].mass;
@@ -74,7 +74,16 @@ Gait compute_gait(const ContactModel& cm, const SimulationResult& result, const 
   std::vector<const SimulationEvent*> strikes;
   for (const auto& e : result.events)
     if (e.kind == SimulationEvent::Kind::Touchdown) strikes.push_back(&e);
+  // each strike once: its stance foot's position, the energy just before and just after it
+  struct Strike {
+    double foot_x, before, after;
+  };
   Data d(robot);
+  std::vector<Strike> at;
+  for (const SimulationEvent* e : strikes)
+    at.push_back({contact_position(cm, d, e->q, e->contact_index)[horizontal],
+                  mechanical_energy(robot, d, e->q, e->v_before).total(),
+                  mechanical_energy(robot, d, e->q, e->v_after).total()});
   const Eigen::VectorXd power =
       actuator_power.size() != 0 ? Eigen::VectorXd(actuator_power.cwiseAbs().rowwise().sum()) : Eigen::VectorXd();
   for (std::size_t s = 0; s + 1 < strikes.size(); ++s) {
@@ -84,11 +93,11 @@ Gait compute_gait(const ContactModel& cm, const SimulationResult& result, const 
     st.t_start = a.t;
     st.t_end = b.t;
     st.stance = a.contact_name;
-    st.foot_x = contact_position(cm, d, a.q, a.contact_index)[horizontal];
-    st.next_foot_x = contact_position(cm, d, b.q, b.contact_index)[horizontal];
-    st.energy_after_strike = mechanical_energy(robot, d, a.q, a.v_after).total();
-    st.energy_before_strike = mechanical_energy(robot, d, b.q, b.v_before).total();
-    st.strike_loss = st.energy_before_strike - mechanical_energy(robot, d, b.q, b.v_after).total();
+    st.foot_x = at[s].foot_x;
+    st.next_foot_x = at[s + 1].foot_x;
+    st.energy_after_strike = at[s].after;
+    st.energy_before_strike = at[s + 1].before;
+    st.strike_loss = at[s + 1].before - at[s + 1].after;
     if (power.size() != 0) {  // eq 46 by the trapezoidal rule on the output times within the step
       double W = 0;
       int n = 0;

@@ -101,9 +101,10 @@ def analyse(w, res, stop=None):
     N, Ft, u = np.asarray(res.normal_force), np.asarray(res.tangential_force), np.asarray(res.u)
     bw = w.mass * CHOSEN["gravity"]
     lift, land = phase_times(res)
-    at_stop = land is None and _stopped_at_landing(w, res, stop) is not None
+    stopped_landing = _stopped_at_landing(w, res, stop) if land is None else None
+    at_stop = stopped_landing is not None
     if at_stop:
-        land = _stopped_at_landing(w, res, stop)
+        land = stopped_landing
     out = {"lift_off": lift, "landing": land,
            "wall_touchdowns": sum(1 for e in res.events if e.kind == "touchdown" and e.contact_name == "wall")}
     stance = (t <= (lift if lift is not None else t[-1])) & (N[:, 0] > 0)
@@ -114,7 +115,8 @@ def analyse(w, res, stop=None):
     out["waist_moment_peak"] = float(np.abs(u[:, w.WAIST]).max())
     sole = u[:, w.THETA]  # the sole's moment on the legs (0 off the wall)
     out["sole_moment_peak"] = float(np.abs(sole[stance]).max()) if stance.any() else 0.0
-    on = stance & (np.abs(sole) > 1e-3)  # the spline after its hump rings at < 1e-3 N m
+    # where it acts: above 1e-3 of its peak (the spline rings just after its hump, walkers._sole_moment)
+    on = stance & (np.abs(sole) > 1e-3 * out["sole_moment_peak"]) & (out["sole_moment_peak"] > 0)
     # its centre of pressure |d| = |M_f| / N from the foot point: on the sole while <= DualMass.sole
     out["sole_centre_of_pressure_max"] = float(np.max(np.abs(sole[on]) / N[on, 0])) if on.any() else 0.0
     out["leg_force_peak"] = float(np.abs(u[:, w.LEG]).max())

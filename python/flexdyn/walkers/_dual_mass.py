@@ -181,13 +181,16 @@ def _tuck(start, tucked, landing, p):
 
 
 def _sole_moment(p):
-    """The prescribed sole moment on the wall: the sin^2 hump on knots every 5 ms, 0 after it."""
+    """The prescribed sole moment on the wall: the sin^2 hump on knots every 5 ms, then zero knots
+    every 5 ms for 1 s (a natural spline rings after the hump: 1.2e-3 of the peak in its first
+    5 ms, then smaller by a factor of 0.27 per knot)."""
     if p.sole_moment == 0.0:
         return None
     n = max(4, int(np.ceil(p.sole_time / 0.005)))
     tt = np.linspace(0.0, p.sole_time, n + 1)
-    times = np.concatenate([tt, p.sole_time + 0.005 * np.arange(1, 5), [p.sole_time + 2.0]])
-    values = np.concatenate([p.sole_moment * np.sin(np.pi * tt / p.sole_time) ** 2, np.zeros(5)])
+    tail = p.sole_time + 0.005 * np.arange(1, 201)
+    times = np.concatenate([tt, tail])
+    values = np.concatenate([p.sole_moment * np.sin(np.pi * tt / p.sole_time) ** 2, np.zeros(tail.size)])
     return flexdyn.SplineTrajectory(times, values[:, None])
 
 
