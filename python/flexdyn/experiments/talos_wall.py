@@ -1,5 +1,5 @@
 """Seed 003 (issue 16): a floating-base humanoid from a URDF against a wall. Talos (example-robot-data's
-talos_full_v2.urdf, 93 kg, 38 dofs) stands in its half-sitting posture, soles flat on the ground
+talos_full_v2.urdf, 93 kg, nv = 50) stands in its half-sitting posture, soles flat on the ground
 (two 6-D contacts), its arms brought forward until both grippers touch a wall 0.50 m ahead (two
 point contacts, mu = 0.7, against the plane x = 0.50). Its joints are held by PD servos (K_P 2000
 N m/rad, K_D 40 N m s/rad, the rotors' reflected inertia 0.1 kg m^2 as armature) with a
@@ -10,11 +10,8 @@ the hands leave the wall), stand (to 2.5 s). Every contact's force is reported, 
 of pressure from their wrenches.
 
 The seed's wall flip (a running approach, a foot on the wall at 1.0 body weight on average and 2.3
-at peak, the body rotating over) is out of reach of joint servos on a posture: it needs a whole-body
-motion through the contact sequence (a centroidal-momentum or trajectory-optimisation planner),
-which this engine does not provide; it gives the dynamics, contacts, impacts and forces such a
-planner and its tracking controller would run on. What this run shows is how far the engine goes:
-a 38-dof humanoid in four simultaneous contacts (18 rows), the wall forces a push produces, the
+at peak, the body rotating over) is out of reach of joint servos on a posture; talos_flip attempts
+it with the dual-mass model's motion mapped onto Talos. What this run shows: a 50-dof humanoid in four simultaneous contacts (18 rows), the wall forces a push produces, the
 hands' lift-off found as events, and the statics checked (the wall's push balanced by the soles'
 friction, the weight by the soles and the hands' friction).
 
@@ -212,7 +209,7 @@ def main():
         if np.nanmax(np.abs(cop)) >= SOLE_HALF_LENGTH else None,
         "events": [f"{e.kind} {e.contact_name} {e.t:.4f} s ({e.cause})" for e in res.events],
         "stats": C.stats_dict(res.stats),
-        "flip": "not attempted: needs a whole-body motion planner (see the module's text)",
+        "flip": "attempted by flexdyn.experiments.talos_flip",
         "plots": written,
     }
     print(f"Talos pushes the wall with up to {summary['peak_wall_force_bw']:.2f} body weights "

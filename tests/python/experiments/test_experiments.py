@@ -9,7 +9,7 @@ import sys
 import pytest
 
 EXPERIMENTS = ["seed_ch7", "seed_ch8", "seed_ch9", "work_precision", "manipulability", "parallel_arms", "rimless_wheel", "contact_convergence",
-               "telescopic_biped", "compliant_landing", "telescopic_rimless_wheel", "talos_wall", "wall_flip"]
+               "telescopic_biped", "compliant_landing", "telescopic_rimless_wheel", "talos_wall", "wall_flip", "talos_flip"]
 
 
 def mujoco_bench():
@@ -56,12 +56,12 @@ def rimless_wheel_reference(m, l, n, slope, inertia, g):
 
 @pytest.mark.parametrize("name", EXPERIMENTS)
 def test_experiment_writes_plots_and_summary(name, tmp_path):
-    if name == "talos_wall":
+    if name.startswith("talos"):
         from flexdyn.reference_data import example_robot_data_dir
         if example_robot_data_dir() is None:
             if os.environ.get("CI", "").lower() == "true":
                 pytest.fail("CI installs example-robot-data, but it is missing")
-            pytest.skip("talos_wall needs the example-robot-data wheel")
+            pytest.skip(f"{name} needs the example-robot-data wheel")
     extra = []
     if name == "work_precision" and mujoco_bench():
         extra = ["--mujoco-bench", str(mujoco_bench())]
@@ -116,6 +116,19 @@ def test_experiment_writes_plots_and_summary(name, tmp_path):
         assert abs(st["vertical_support_over_weight"] - 1) < 1e-3
         assert len(summary["hand_lift_off_times_after_push"]) == 2
         assert all(1.3 < t < 2.0 for t in summary["hand_lift_off_times_after_push"])
+    if name == "talos_flip":
+        # Talos' attempt: one touch of the wall, its impulse the change of momentum, in flight the angular
+        # momentum about the centre of mass kept and the centre falling at g; it does not turn over
+        # (the figures that say why are reported, their sense bounded here)
+        f = summary["flight"]
+        assert summary["wall_touchdowns"] == 1 and 0.05 < summary["lift_off"] < 0.3
+        assert summary["stance_impulse_relative_error"] < 1e-3
+        assert f["angular_momentum_relative_drift"] < 1e-4 and abs(f["centre_of_mass_vertical_acceleration"] / -9.81 - 1) < 1e-5
+        assert f["angular_momentum_y"] < 0  # backwards, away from the wall
+        land = summary["landing"]
+        assert land is not None and -360 < land["turn_deg"] < -90
+        assert summary["torque_peak_over_limit_wall"] > 1 and not summary["centre_of_pressure_on_sole"]
+        assert len(summary["missing"]) >= 4
     if name == "wall_flip":
         # one touch of the wall, its impulse the change of momentum; in flight the angular momentum about
         # the centre of mass is kept and the centre falls at g (the summary's own checks, bounded here)
@@ -184,3 +197,30 @@ def test_experiment_writes_plots_and_summary(name, tmp_path):
             first = {r["step_s"]: r["error_m"] for r in mj["runs"] if r["family"] == "mujoco implicitfast"}
             assert 5 < first[1e-3] / first[1e-4] < 20  # first order
             assert mj["speedup_vs_fastest_mujoco"] > 1
+
+
+def test_talos_flip_centroidal_momentum_is_pinocchios():
+    """talos_flip.centroidal (the base rows of M v, the centre of mass from M's block) against
+    Pinocchio's computeCentroidalMomentum at a random state of Talos."""
+    pin = pytest.importorskip("pinocchio")
+    import numpy as np
+    from flexdyn.reference_data import example_robot_data_dir
+    if example_robot_data_dir() is None:
+        pytest.skip("needs the example-robot-data wheel")
+    from flexdyn.experiments import talos_flip
+    m, q = talos_flip.talos()
+    rng = np.random.default_rng(3)
+    q = q.copy()
+    q[3:7] = rng.normal(size=4)
+    q[3:7] /= np.linalg.norm(q[3:7])
+    q[7:] += 0.2 * rng.normal(size=m.nq - 7)
+    v = rng.normal(size=m.nv)
+    c, p, L = talos_flip.centroidal(m, q, v)
+    urdf = example_robot_data_dir() / "talos_data/robots/talos_full_v2.urdf"
+    pm = pin.buildModelFromUrdf(str(urdf), pin.JointModelFreeFlyer())
+    assert [pm.names[j] for j in range(2, pm.njoints)] == list(m.joint_names[1:pm.njoints - 1])
+    pd = pm.createData()
+    pin.computeCentroidalMomentum(pm, pd, q, v)
+    assert np.allclose(c, pd.com[0], atol=1e-10)
+    assert np.allclose(p, pd.hg.linear, atol=1e-9)
+    assert np.allclose(L, pd.hg.angular, atol=1e-9)
