@@ -127,6 +127,15 @@ def pyplot():
     return plt
 
 
+def wall_and_ground(ax, wall_x):
+    """A stick diagram's wall (the plane x = wall_x) and ground, equal axes in metres."""
+    ax.axvline(wall_x, color="k", lw=3)
+    ax.axhline(0.0, color="k", lw=2)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("z (m)")
+
+
 def save(fig, out, name, written):
     path = out / name
     fig.tight_layout()

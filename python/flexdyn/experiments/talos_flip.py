@@ -339,11 +339,7 @@ def stick_diagram(ax, m, res, end, wall_x, every=0.04):
             p = np.array([flexdyn.frame_placement(m, d, f)[:3, 3] for f in frames])
             ax.plot(p[:, 0], p[:, 2], color=col, lw=2.5 if part == "trunk" else 1.3, alpha=0.6 if part == "left leg" else 1.0)
         ax.plot(*flexdyn.frame_placement(m, d, "head_2_link")[[0, 2], 3], "o", color=col, ms=4)
-    ax.axvline(wall_x, color="k", lw=3)
-    ax.axhline(0.0, color="k", lw=2)
-    ax.set_aspect("equal")
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("z (m)")
+    C.wall_and_ground(ax, wall_x)
 
 
 def main():

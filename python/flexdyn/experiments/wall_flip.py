@@ -213,11 +213,7 @@ def stick_diagram(ax, w, res, land, every=0.04):
         ax.plot([foot[0], waist[0]], [foot[1], waist[1]], color=c, lw=1.5)
         ax.plot([waist[0], head[0]], [waist[1], head[1]], color=c, lw=2.5)
         ax.plot(*head, "o", color=c, ms=4)
-    ax.axvline(w.wall_x, color="k", lw=3)
-    ax.axhline(0.0, color="k", lw=2)
-    ax.set_aspect("equal")
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("z (m)")
+    C.wall_and_ground(ax, w.wall_x)
 
 
 def main():
