@@ -291,6 +291,22 @@ void expose_simulation(py::module_& m) {
   ct.def(py::init<const SmallDeformationModel&, std::shared_ptr<const Trajectory>, double, double>(), py::arg("model"),
          py::arg("desired"), py::arg("kp"), py::arg("kv"), py::keep_alive<1, 2>());
 
+  py::class_<SaturatedController, Controller, std::shared_ptr<SaturatedController>>(m, "SaturatedController",
+      "Actuator limits on any controller: u_i = clamp(u_i, -limit_i, limit_i) of what the inner controller asks "
+      "(model.effort_limit's joint entries are the usual choice; inf: no limit). The model, the contact-mode notices "
+      "and the touchdown guard pass through to the inner controller.")
+      .def(py::init([](std::shared_ptr<Controller> inner, const Array& limit) {
+             return std::make_shared<SaturatedController>(std::move(inner),
+                                                          as_vector(limit.obj, "limit", "SaturatedController"));
+           }),
+           py::arg("controller"), py::arg("limit"))
+      .def_property_readonly("controller", [](const SaturatedController& c) { return &c.inner(); },
+                             py::return_value_policy::reference_internal, "the inner controller")
+      .def_property_readonly("limit", [](const SaturatedController& c) { return to_array(c.limit()); })
+      .def_property_readonly("saturated_calls", &SaturatedController::saturated_calls,
+                             "how many evaluations clipped at least one input")
+      .def_property_readonly("calls", &SaturatedController::calls, "evaluations in all");
+
   // ---- simulate(): one per model -------------------------------------------------------------
   const char* sim_doc =
       "simulate(model, q0, v0, t, controller=None, options=None, **options): the model's forward dynamics from "

@@ -63,6 +63,7 @@
 #include "flexdyn/simulation/result.hpp"
 #include "flexdyn/simulation/trajectory.hpp"
 #include "flexdyn/simulation/controller.hpp"
+#include "flexdyn/simulation/saturated_controller.hpp"
 #include "flexdyn/simulation/simulate.hpp"
 // analysis
 #include "flexdyn/analysis/manipulability.hpp"

@@ -189,10 +189,11 @@ def pelvis_pitch(q):
     return np.unwrap(2 * np.arctan2(q[:, 4], q[:, 6]))
 
 
-def run(plan=None, t_end=1.0, dt=1e-3):
+def run(plan=None, t_end=1.0, dt=1e-3, effort_limits=False):
     """(model, contact model, result, dual-mass (walker, result, desired), stop message or None). A
     run that stops with a SimulationError (both feet down: no phase for that) is run again up to 2 ms
-    before the stop."""
+    before the stop. effort_limits: the joint torques clipped to Talos' (the URDF's effort limits,
+    flexdyn.SaturatedController)."""
     plan = plan or walkers.WallFlipPlan()
     w, dual, desired, _ = WF.flip(plan)
     m, q_ref = talos()
@@ -203,7 +204,10 @@ def run(plan=None, t_end=1.0, dt=1e-3):
     for _ in range(2):
         t = np.arange(0.0, t_end + dt / 2, dt)
         try:
-            res = flexdyn.simulate(cm, q0, v0, t, controller=controller(cm, traj), method="cvode", rtol=1e-7, atol=1e-9)
+            ctrl = controller(cm, traj)
+            if effort_limits:
+                ctrl = flexdyn.SaturatedController(ctrl, np.asarray(m.effort_limit))  # the base's entries: inf
+            res = flexdyn.simulate(cm, q0, v0, t, controller=ctrl, method="cvode", rtol=1e-7, atol=1e-9)
             return m, cm, res, (w, dual, desired), stop
         except flexdyn.SimulationError as e:
             found = re.search(r"at t = ([0-9.e+-]+) s", str(e))
@@ -320,6 +324,22 @@ def analyse(m, cm, res, dual_run, stop=None):
     return out
 
 
+def limited_summary(m, res, stop):
+    """The figures of the run with Talos' effort limits (run(effort_limits=True)): its contact
+    events, the pelvis' pitch range, how often the legs and torso are at a limit, why it stopped."""
+    t, q, u = np.asarray(res.t), np.asarray(res.q), np.asarray(res.u)
+    pitch = np.degrees(pelvis_pitch(q))
+    legs = [column(m, n) for n in LEGS]
+    limit = np.asarray(m.effort_limit)[6:][legs]
+    at_limit = np.abs(u[:, 6:][:, legs]) >= limit * (1 - 1e-12)
+    return {"wall_touchdowns": [e.t for e in res.events if e.kind == "touchdown" and e.contact_name == "wall"],
+            "wall_lift_offs": [e.t for e in res.events if e.kind == "lift_off" and e.contact_name == "wall"],
+            "pelvis_pitch_range_deg": [float(pitch.min()), float(pitch.max())],
+            "pelvis_pitch_end_deg": float(pitch[-1]), "end_time": float(t[-1]),
+            "fraction_of_samples_a_leg_or_torso_joint_at_its_limit": float(at_limit.any(axis=1).mean()),
+            "stopped": stop, "events": [f"{e.kind} {e.contact_name} {e.t:.4f} s ({e.cause})" for e in res.events]}
+
+
 PARTS = {"head": "head", "ground_right": "right foot", "ground_left": "left foot"}
 STICK = {"right leg": ["leg_right_3_link", "leg_right_4_link", "leg_right_5_link", "right_sole_link"],
          "left leg": ["leg_left_3_link", "leg_left_4_link", "leg_left_5_link", "left_sole_link"],
@@ -344,9 +364,12 @@ def stick_diagram(ax, m, res, end, wall_x, every=0.04):
 
 def main():
     args, out = C.parse_args(__doc__, "out/talos_flip")
-    prog = C.Progress(3, "talos flip")
+    prog = C.Progress(4, "talos flip")
     m, cm, res, dual_run, stop = run()
     prog.step("simulated")
+    _, _, res_lim, _, stop_lim = run(effort_limits=True)
+    limited = limited_summary(m, res_lim, stop_lim)
+    prog.step("with Talos' effort limits")
     a = analyse(m, cm, res, dual_run, stop)
     a["stopped"] = stop
     prog.step("analysed")
@@ -365,6 +388,8 @@ def main():
     fig, axs = plt.subplots(2, 1, figsize=(9, 6.5), sharex=True)
     td, qd = np.asarray(dual.t), np.asarray(dual.q)
     axs[0].plot(t, np.degrees(pelvis_pitch(q)), lw=1.5, label="Talos: pelvis pitch")
+    axs[0].plot(np.asarray(res_lim.t), np.degrees(pelvis_pitch(np.asarray(res_lim.q))), lw=1.5,
+                label="Talos with its effort limits (until the run stops)")
     axs[0].plot(td, np.degrees(qd[:, w.THETA] + qd[:, w.WAIST]), lw=1.2, ls="--", label="dual mass: trunk angle")
     axs[0].set_ylabel("angle (deg)")
     axs[0].legend(fontsize=8)
@@ -427,19 +452,25 @@ def main():
                f"hip flexion: the dual-mass tuck folds the trunk onto the legs (waist {walkers.WallFlipPlan().waist_tuck:.2f} rad), "
                f"Talos' hip stops at 2.1 rad (tracked to {-HIP_RANGE[0]:.1f}): its body stays long, its pitch inertia large, "
                f"and it turns slowly with more angular momentum than the dual mass has",
-               "a plan for Talos' own body (here the dual-mass plan, mapped); a whole-body planner would search it"]
+               "a plan for Talos' own body (here the dual-mass plan, mapped); a whole-body planner would search it",
+               f"with its effort limits (the same plan, the torques clipped) the trunk cannot be thrown back: the pelvis "
+               f"pitches forward to {limited['pelvis_pitch_range_deg'][1]:.0f} deg, into the wall, and the foot strikes the "
+               f"wall again ({len(limited['wall_touchdowns'])} touchdowns in {limited['end_time']:.2f} s)"]
     summary = {"parameters": {"robot": "talos_data/robots/talos_full_v2.urdf (example-robot-data)",
                               "plan": WF.CHOSEN["plan"], "wall_x": WF.CHOSEN["wall_x"], "wall_friction": WF.CHOSEN["friction"],
                               "ground_friction": 1.0, "gain_kp": GAIN, "hip_range_tracked": HIP_RANGE,
                               "left_hip_offset": LEFT_OFFSET, "thigh": THIGH, "shank": SHANK, "knot": KNOT,
                               "integrator": {"method": "cvode", "rtol": 1e-7, "atol": 1e-9}},
-               **a, "missing": missing, "events": [f"{e.kind} {e.contact_name} {e.t:.4f} s ({e.cause})" for e in res.events],
+               **a, "missing": missing, "with_effort_limits": limited, "events": [f"{e.kind} {e.contact_name} {e.t:.4f} s ({e.cause})" for e in res.events],
                "stats": C.stats_dict(res.stats), "plots": written}
     if land:
         print(f"Talos leaves the wall at {lift:.3f} s (the dual mass at {a['dual_mass_lift_off']:.3f} s) and has turned "
               f"{land['turn_deg']:.0f} deg when its {PARTS.get(land['contact'], land['contact'])} touches the ground at {land['time']:.3f} s "
               f"(the dual mass lands after {a['dual_mass_turn_deg']:.0f} deg), head {land['head_height']:.2f} m up; "
               f"torques up to {a['torque_over_limit_max']:.1f}x Talos' limits")
+    print(f"With Talos' effort limits its pelvis pitches forward to {limited['pelvis_pitch_range_deg'][1]:.0f} deg "
+          f"(into the wall) and the run stops at {limited['end_time']:.3f} s"
+          + (f": {stop_lim[:120]}..." if stop_lim else ""))
     C.write_summary(out, summary, written)
 
 

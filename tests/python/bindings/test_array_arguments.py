@@ -405,6 +405,9 @@ def entries():
         E("OutputFollowingController", dict(S=ofc_S, kp=vec(1, 4.0, 5.0), kd=vec(1, 2.0, 3.0)),
           lambda S, kp, kd: ofc_call(flexdyn.OutputFollowingController(ctm, S, [ofc_phase], kp, kd))),
         E("OutputFollowingController.compute", dict(q=vec(nq), v=vec(nv, 0.5, 2.0)), lambda q, v: ofc.compute(0.01, q, v)),
+        E("SaturatedController", dict(limit=vec(nv, 0.5, 3.0)),  # clips some of the ramp's inputs
+          lambda limit: flexdyn.simulate(ctm, vec(nq), vec(nv, 0.5, 2.0), np.array([0.0, 0.01]),
+                                         flexdyn.SaturatedController(ofc, limit), **_options()).u),
         E("OutputFollowingController.scalar_coordinates", dict(q=vec(nq)), lambda q: ofc.scalar_coordinates(q)),
         # simulation/
         E("PointToPointTrajectory", dict(q0=vec(2), q1=vec(2, 1.0, 2.0)),

@@ -129,6 +129,11 @@ def test_experiment_writes_plots_and_summary(name, tmp_path):
         assert land is not None and -360 < land["turn_deg"] < -90
         assert summary["torque_peak_over_limit_wall"] > 1 and not summary["centre_of_pressure_on_sole"]
         assert len(summary["missing"]) >= 4
+        # with Talos' effort limits the joints saturate and the trunk goes forward, not over
+        lim = summary["with_effort_limits"]
+        assert lim["fraction_of_samples_a_leg_or_torso_joint_at_its_limit"] > 0.5
+        assert lim["pelvis_pitch_range_deg"][1] > summary["pelvis_pitch_touchdown_deg"] + 10
+        assert lim["pelvis_pitch_range_deg"][0] > -90
     if name == "wall_flip":
         # one touch of the wall, its impulse the change of momentum; in flight the angular momentum about
         # the centre of mass is kept and the centre falls at g (the summary's own checks, bounded here)
