@@ -67,6 +67,7 @@ add_library(flexdyn
   src/simulation/trajectory.cpp
   src/simulation/controller.cpp
   src/simulation/saturated_controller.cpp
+  src/compliance/friction_law.cpp
   src/simulation/compliant_simulation.cpp
   src/simulation/small_deformation_simulation.cpp
   src/simulation/closed_link_simulation.cpp

@@ -34,6 +34,69 @@ auto set_matrix_field(Eigen::Matrix3d CompliantJointParams::*member, const char*
 }
 
 void expose_compliant(py::module_& m) {
+  {
+    auto checked = [](FrictionLaw f, const char* where) {
+      f.check(where);
+      return f;
+    };
+    auto kind_name = [](const FrictionLaw& f) {
+      switch (f.kind) {
+        case FrictionKind::None: return "none";
+        case FrictionKind::Coulomb: return "coulomb";
+        case FrictionKind::Rubber: return "rubber";
+        case FrictionKind::Stribeck: return "stribeck";
+        case FrictionKind::LuGre: return "lugre";
+      }
+      return "none";
+    };
+    py::class_<FrictionLaw>(m, "FrictionLaw",
+        "A friction law (compliance/friction_law.hpp): tau = -g(|w|) sgn(w) - c w while sliding; made by its static "
+        "constructors, which check the coefficients (ArgumentError naming the bad one).")
+        .def_static("none", &FrictionLaw::none)
+        .def_static("coulomb_viscous", [checked](double F_c, double c) {
+              return checked(FrictionLaw::coulomb_viscous(F_c, c), "FrictionLaw.coulomb_viscous"); },
+            py::arg("F_c"), py::arg("c") = 0.0, "g = F_c; c: viscous coefficient")
+        .def_static("rubber", [checked](double F, double a1, double a2, double lambda_, double c) {
+              return checked(FrictionLaw::rubber(F, a1, a2, lambda_, c), "FrictionLaw.rubber"); },
+            py::arg("F"), py::arg("a1"), py::arg("a2"), py::arg("lambda_"), py::arg("c") = 0.0,
+            "seed 001 eq 2.7: g = F {a1 |w| + a2 (-1 + exp(-lambda |w|)) + 1}")
+        .def_static("stribeck", [checked](double F_c, double F_s, double w_s, double delta, double c) {
+              return checked(FrictionLaw::stribeck(F_c, F_s, w_s, delta, c), "FrictionLaw.stribeck"); },
+            py::arg("F_c"), py::arg("F_s"), py::arg("w_s"), py::arg("delta") = 2.0, py::arg("c") = 0.0,
+            "g = F_c + (F_s - F_c) exp(-(|w| / w_s)^delta)")
+        .def_static("lugre", [checked](double F_c, double F_s, double w_s, double sigma0, double sigma1, double c,
+                                        double delta) {
+              return checked(FrictionLaw::lugre(F_c, F_s, w_s, sigma0, sigma1, c, delta), "FrictionLaw.lugre"); },
+            py::arg("F_c"), py::arg("F_s"), py::arg("w_s"), py::arg("sigma0"), py::arg("sigma1"), py::arg("c") = 0.0,
+            py::arg("delta") = 2.0, "the Stribeck curve as steady state of the bristle state z")
+        .def_property_readonly("kind", kind_name)
+        .def_readonly("coulomb", &FrictionLaw::coulomb)
+        .def_readonly("viscous", &FrictionLaw::viscous)
+        .def_readonly("breakaway_level", &FrictionLaw::breakaway_level)
+        .def_readonly("stribeck_velocity", &FrictionLaw::stribeck_velocity)
+        .def_readonly("stribeck_exponent", &FrictionLaw::stribeck_exponent)
+        .def_readonly("a1", &FrictionLaw::a1)
+        .def_readonly("a2", &FrictionLaw::a2)
+        .def_readonly("lambda_", &FrictionLaw::lambda)
+        .def_readonly("sigma0", &FrictionLaw::sigma0)
+        .def_readonly("sigma1", &FrictionLaw::sigma1)
+        .def_property_readonly("breakaway", &FrictionLaw::breakaway, "g(0): the largest torque held at rest")
+        .def("level", [](const FrictionLaw& f, double speed) { return friction_level(f, speed); }, py::arg("speed"),
+             "g(speed), speed >= 0")
+        .def("torque", [](const FrictionLaw& f, double w) { return friction_torque(f, w); }, py::arg("w"),
+             "the sliding torque -g(|w|) sgn(w) - c w (0 at rest but for c w); LuGre: its steady state")
+        .def("regularised_torque", [](const FrictionLaw& f, double w, double epsilon) {
+              if (!(epsilon > 0)) throw ArgumentError("FrictionLaw.regularised_torque: epsilon = " + std::to_string(epsilon) +
+                                                      " (must be > 0)");
+              return regularised_friction_torque(f, w, epsilon); },
+             py::arg("w"), py::arg("epsilon"), "-g(|w|) tanh(w / epsilon) - c w")
+        .def("lugre_bristle_rate", [](const FrictionLaw& f, double w, double z) { return lugre_bristle_rate(f, w, z); },
+             py::arg("w"), py::arg("z"), "z' = w - sigma0 |w| z / g(|w|)")
+        .def("lugre_torque", [](const FrictionLaw& f, double w, double z) { return lugre_torque(f, w, z); },
+             py::arg("w"), py::arg("z"), "-(sigma0 z + sigma1 z' + c w)")
+        .def("__repr__", [kind_name](const FrictionLaw& f) {
+              return std::string("<flexdyn.FrictionLaw ") + kind_name(f) + ">"; });
+  }
   py::class_<CompliantJointParams>(m, "CompliantJointParams",
       "Spring-dashpot, backlash and actuator parameters of one compliant joint (joint frame).")
       .def(py::init<>(), "Zero springs and dampers, gear drive with ratio 1 (set the fields).")

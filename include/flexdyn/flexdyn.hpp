@@ -27,6 +27,7 @@
 #include "flexdyn/compliance/joint_compliance.hpp"
 #include "flexdyn/compliance/backlash_law.hpp"
 #include "flexdyn/compliance/joint_spring.hpp"
+#include "flexdyn/compliance/friction_law.hpp"
 // the exact compliant formulation
 #include "flexdyn/compliant/model.hpp"
 #include "flexdyn/compliant/data.hpp"

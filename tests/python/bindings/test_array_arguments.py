@@ -491,6 +491,10 @@ EXCLUDED = {
     "flexdyn.gait": "the gait descriptors' Python module: the bindings compute_gait, mechanical_energy, contact_position and "
                     "zero_moment_point of this table, and zmp over arrays of them",
     "Gait": "a result (read-only)", "GaitStep": "a result (read-only)",
+    **{name: "numbers in, numbers out (a scalar law)" for name in (
+        "FrictionLaw", "FrictionLaw.none", "FrictionLaw.coulomb_viscous", "FrictionLaw.rubber", "FrictionLaw.stribeck",
+        "FrictionLaw.lugre", "FrictionLaw.level", "FrictionLaw.torque", "FrictionLaw.regularised_torque",
+        "FrictionLaw.lugre_bristle_rate", "FrictionLaw.lugre_torque")},
     "zero_moment_point": "two numbers",
     "StackedTrajectory": "StackedTrajectory(parts): a list of Trajectory objects",
     "OutputFollowingController.set_modes": "a model, a time and contact modes (names)",
