@@ -88,6 +88,7 @@ add_library(flexdyn
   src/analysis/manipulability.cpp
   src/analysis/closed_chain_manipulability.cpp
   src/analysis/measure_gradients.cpp
+  src/analysis/linearization.cpp
   src/io/urdf.cpp
   src/io/urdf_xml.cpp
   src/io/xml_nesting.cpp

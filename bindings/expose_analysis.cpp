@@ -9,6 +9,26 @@ namespace flexdyn_py {
 using namespace flexdyn;
 
 void expose_analysis(py::module_& m) {
+  auto linear_system = [](const LinearSystem& s) {
+    return py::make_tuple(to_array(s.A), to_array(s.B), to_array(s.C), to_array(s.D));
+  };
+  m.def("linearize",
+      [linear_system](const Model& mo, const Array& q, const Array& v, const Array& tau) {
+        const char* fn = "linearize";
+        return linear_system(linearize(mo, sized_vector(q.obj, "q", mo.nq, fn), sized_vector(v.obj, "v", mo.nv, fn),
+                                       sized_vector(tau.obj, "tau", mo.nv, fn)));
+      },
+      py::arg("model"), py::arg("q"), py::arg("v"), py::arg("tau"),
+      "(A, B, C, D) of y' = (v, aba(q, v, tau)) about (q, v, tau), y = (q, v): exact (autodiff); C = I, D = 0. "
+      "Revolute and prismatic joints only.");
+  m.def("linearize",
+      [linear_system](const SmallDeformationModel& sm, const Array& x, const Array& xd, const Array& u) {
+        const char* fn = "linearize";
+        return linear_system(linearize(sm, sized_vector(x.obj, "x", sm.nx(), fn), sized_vector(xd.obj, "xd", sm.nx(), fn),
+                                       sized_vector(u.obj, "u", sm.nu(), fn)));
+      },
+      py::arg("model"), py::arg("x"), py::arg("xd"), py::arg("u"),
+      "(A, B, C, D) of y' = (xd, small_deformation_forward_dynamics(x, xd, u)) about (x, xd, u), y = (x, xd).");
   auto to_task = [](const py::object& task, double L) {
     if (py::isinstance<py::str>(task)) return Task(task_space_from_string(task.cast<std::string>()), L);
     if (task.is_none())

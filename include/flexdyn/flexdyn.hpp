@@ -68,6 +68,7 @@
 #include "flexdyn/simulation/simulate.hpp"
 // analysis
 #include "flexdyn/analysis/manipulability.hpp"
+#include "flexdyn/analysis/linearization.hpp"
 #include "flexdyn/analysis/closed_chain_manipulability.hpp"
 // io
 #include "flexdyn/io/urdf.hpp"

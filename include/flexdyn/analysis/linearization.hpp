@@ -1,0 +1,28 @@
+// Linearisation of a model's first-order dynamics about an operating point (issue 17): with the
+// state y = (q, v) and the inputs u,
+//   y' = f(y, u),   f = (v, a(q, v, u))      (a: the model's forward dynamics)
+// the Jacobians A = df/dy and B = df/du, exact through the autodiff scalar (one forward-mode
+// sweep per column), and the output map of the whole state: C = I, D = 0 (pick rows of C for the
+// outputs a sensor gives). For the rigid robot (aba, u = tau) the configuration must be a vector
+// space: revolute and prismatic joints only (a free flyer's or an unbounded joint's coordinates
+// are not; ArgumentError naming the joint). The small-deformation model's state (x, xd) is one
+// (u: the motor inputs). Sizes are checked (ArgumentError naming the argument).
+#pragma once
+#include <Eigen/Dense>
+
+#include "flexdyn/model/model.hpp"
+#include "flexdyn/small_deformation/model.hpp"
+
+namespace flexdyn {
+
+struct LinearSystem {
+  Eigen::MatrixXd A, B, C, D;  ///< y' = A y + B u, output = C y + D u (deviations from the point)
+};
+
+/// The rigid robot: y = (q, v), u = tau (size nv).
+LinearSystem linearize(const Model& model, const Eigen::VectorXd& q, const Eigen::VectorXd& v, const Eigen::VectorXd& tau);
+/// The small-deformation model: y = (x, xd), u the motor inputs (size n).
+LinearSystem linearize(const SmallDeformationModel& sm, const Eigen::VectorXd& x, const Eigen::VectorXd& xd,
+                       const Eigen::VectorXd& u);
+
+}  // namespace flexdyn

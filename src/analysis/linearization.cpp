@@ -1,0 +1,80 @@
+#include "flexdyn/analysis/linearization.hpp"
+
+#include <functional>
+#include <string>
+
+#include "flexdyn/algorithm/aba.hpp"
+#include "flexdyn/exception.hpp"
+#include "flexdyn/scalar/dual.hpp"
+#include "flexdyn/small_deformation/data.hpp"
+#include "flexdyn/small_deformation/dynamics.hpp"
+
+namespace flexdyn {
+
+namespace {
+
+void check_size(const Eigen::VectorXd& x, Eigen::Index n, const char* name, const char* fn) {
+  if (x.size() != n || !x.allFinite())
+    throw ArgumentError(std::string(fn) + ": " + name + " must be finite and of size " + std::to_string(n) + ", got size " +
+                        std::to_string(x.size()));
+}
+
+/// A and B of y' = (v, a(q, v, u)) from `accel(q, v, u)` on dual numbers, one sweep per column of
+/// (q, v, u); nq = nv here.
+LinearSystem sweep(const Eigen::VectorXd& q, const Eigen::VectorXd& v, const Eigen::VectorXd& u,
+                   const std::function<VectorX<Dual>(const VectorX<Dual>&, const VectorX<Dual>&, const VectorX<Dual>&)>& accel) {
+  const Eigen::Index n = q.size(), nu = u.size();
+  LinearSystem s;
+  s.A = Eigen::MatrixXd::Zero(2 * n, 2 * n);
+  s.B = Eigen::MatrixXd::Zero(2 * n, nu);
+  s.A.topRightCorner(n, n).setIdentity();  // q' = v
+  VectorX<Dual> qd(n), vd(n), ud(nu);
+  for (Eigen::Index col = 0; col < 2 * n + nu; ++col) {
+    for (Eigen::Index k = 0; k < n; ++k) qd[k] = Dual(q[k], k == col ? 1.0 : 0.0);
+    for (Eigen::Index k = 0; k < n; ++k) vd[k] = Dual(v[k], n + k == col ? 1.0 : 0.0);
+    for (Eigen::Index k = 0; k < nu; ++k) ud[k] = Dual(u[k], 2 * n + k == col ? 1.0 : 0.0);
+    const VectorX<Dual> a = accel(qd, vd, ud);
+    for (Eigen::Index r = 0; r < n; ++r) {
+      if (col < 2 * n) s.A(n + r, col) = a[r].deriv();
+      else s.B(n + r, col - 2 * n) = a[r].deriv();
+    }
+  }
+  s.C = Eigen::MatrixXd::Identity(2 * n, 2 * n);
+  s.D = Eigen::MatrixXd::Zero(2 * n, nu);
+  return s;
+}
+
+}  // namespace
+
+LinearSystem linearize(const Model& model, const Eigen::VectorXd& q, const Eigen::VectorXd& v, const Eigen::VectorXd& tau) {
+  const char* fn = "linearize";
+  for (int i = 1; i < model.njoints; ++i) {
+    const JointType t = model.joints[static_cast<std::size_t>(i)].type;
+    if (t != JointType::Revolute && t != JointType::Prismatic)
+      throw ArgumentError(std::string(fn) + ": joint '" + model.names[static_cast<std::size_t>(i)] +
+                          "' is not revolute or prismatic: its coordinates are not a vector space (linearize the "
+                          "revolute and prismatic trees)");
+  }
+  check_size(q, model.nq, "q", fn);
+  check_size(v, model.nv, "v", fn);
+  check_size(tau, model.nv, "tau", fn);
+  const ModelTpl<Dual> md = model.cast<Dual>();
+  DataTpl<Dual> dd(md);
+  return sweep(q, v, tau, [&](const VectorX<Dual>& qd, const VectorX<Dual>& vd, const VectorX<Dual>& ud) {
+    return VectorX<Dual>(aba<Dual>(md, dd, qd, vd, ud));
+  });
+}
+
+LinearSystem linearize(const SmallDeformationModel& sm, const Eigen::VectorXd& x, const Eigen::VectorXd& xd,
+                       const Eigen::VectorXd& u) {
+  const char* fn = "linearize";
+  check_size(x, sm.nx(), "x", fn);
+  check_size(xd, sm.nx(), "xd", fn);
+  check_size(u, sm.nu(), "u", fn);
+  SmallDeformationDataTpl<Dual> dd(sm);
+  return sweep(x, xd, u, [&](const VectorX<Dual>& xq, const VectorX<Dual>& xv, const VectorX<Dual>& ud) {
+    return VectorX<Dual>(small_deformation_forward_dynamics<Dual>(sm, dd, xq, xv, ud));
+  });
+}
+
+}  // namespace flexdyn
