@@ -417,10 +417,13 @@ def main():
     axs[0].axhline(hi, color="gray", ls=":", lw=0.8)
     axs[0].set_ylabel("wall force / body weight")
     axs[0].legend(fontsize=8)
-    axs[1].plot(ts, -W[:, 4] / W[:, 2] * 100, lw=1.5, label="along the sole (x, up the wall)")
-    axs[1].plot(ts, W[:, 3] / W[:, 2] * 100, lw=1.2, label="across (y)")
-    axs[1].axhspan(SOLE["x"][0] * 100, SOLE["x"][1] * 100, color="0.9", label="the sole (about)")
-    axs[1].set_ylabel("centre of pressure (cm)")
+    firm = W[:, 2] > 0.25 * a["body_weight_N"]  # as analyse(): the ratios grow without bound near the lift-off
+    axs[1].plot(ts[firm], -W[firm, 4] / W[firm, 2] * 100, lw=1.5, label="along the sole (x, up the wall)")
+    axs[1].plot(ts[firm], W[firm, 3] / W[firm, 2] * 100, lw=1.2, label="across (y)")
+    axs[1].axhspan(SOLE["x"][0] * 100, SOLE["x"][1] * 100, color="0.9", label="the sole along (about)")
+    for y in SOLE["y"]:
+        axs[1].axhline(y * 100, color="tab:orange", ls=":", lw=0.8)
+    axs[1].set_ylabel("centre of pressure (cm)\n(normal force > 1/4 weight)")
     axs[1].set_xlabel("t (s)")
     axs[1].legend(fontsize=8)
     axs[0].set_title("Talos' right sole on the wall")
@@ -435,6 +438,8 @@ def main():
     ax.set_xticks(range(len(sel)))
     ax.set_xticklabels([n.replace("_joint", "") for n in LEGS], rotation=60, fontsize=7)
     ax.set_ylabel("peak torque / effort limit")
+    ax.set_xlabel("leg joints 1-6: hip yaw, roll, pitch, knee, ankle pitch, roll (the right ankle pitch is free on the wall)",
+                  fontsize=8)
     ax.set_yscale("log")
     ax.set_title("Torques the flip needs against Talos' actuators (legs and torso)")
     C.save(fig, out, "talos_flip_torques.png", written)
