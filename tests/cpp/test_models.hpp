@@ -132,5 +132,14 @@ inline flexdyn::Contact ground_point(const std::string& name, const std::string&
   return c;
 }
 
+/// CVODE (BDF) at tight tolerances: for tests that compare a simulation with a closed form.
+inline flexdyn::SimulationOptions tight_cvode(double rtol = 1e-10, double atol = 1e-12) {
+  flexdyn::SimulationOptions o;
+  o.method = flexdyn::SimulationOptions::Method::CvodeBdf;
+  o.rtol = rtol;
+  o.atol = atol;
+  return o;
+}
+
 }  // namespace flexdyn_test
 

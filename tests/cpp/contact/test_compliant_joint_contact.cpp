@@ -7,6 +7,8 @@
 
 #include <cmath>
 
+#include "test_models.hpp"
+
 using namespace flexdyn;
 using Catch::Matchers::Contains;
 
@@ -70,13 +72,7 @@ ContactModel on_ground(const CompliantModel& cm) {
   return m;
 }
 
-SimulationOptions tight() {
-  SimulationOptions o;
-  o.method = SimulationOptions::Method::CvodeBdf;
-  o.rtol = 1e-10;
-  o.atol = 1e-12;
-  return o;
-}
+SimulationOptions tight() { return flexdyn_test::tight_cvode(); }
 
 }  // namespace
 

@@ -73,13 +73,7 @@ std::shared_ptr<OutputFollowingController> hip_controller(const ContactModel& cm
                                                      Eigen::VectorXd::Constant(1, kd));
 }
 
-SimulationOptions tight() {
-  SimulationOptions o;
-  o.method = SimulationOptions::Method::CvodeBdf;
-  o.rtol = 1e-11;
-  o.atol = 1e-12;
-  return o;
-}
+SimulationOptions tight() { return flexdyn_test::tight_cvode(1e-11); }
 
 /// Angular momentum (about +y) of the stander about the world point P, from the engine's kinematics.
 double angular_momentum_about(const ContactModel& cm, const Eigen::VectorXd& q, const Eigen::VectorXd& v,

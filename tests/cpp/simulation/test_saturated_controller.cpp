@@ -53,12 +53,7 @@ class Recording : public Controller {
   bool allow_;
 };
 
-SimulationOptions tight() {
-  SimulationOptions o;
-  o.rtol = 1e-10;
-  o.atol = 1e-12;
-  return o;
-}
+SimulationOptions tight() { return flexdyn_test::tight_cvode(); }
 
 }  // namespace
 
