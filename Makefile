@@ -15,6 +15,16 @@ FUZZ_FINDINGS ?= fuzz-findings/long
 FUZZ_ARGS ?=
 FUZZ_SHORT_INPUTS ?= 1000  # under the sanitizers (the Release run in pytest takes 3000)
 
+# ccache (installed by install-deps) keeps compiled objects between builds and between clean clones
+# on one machine: paths are hashed relative to the clone (CCACHE_BASEDIR), so a new clone of the
+# same sources compiles only what changed. CCACHE=none (or no ccache) compiles everything.
+CCACHE ?= $(shell command -v ccache 2>/dev/null)
+ifneq ($(filter-out none,$(CCACHE)),)
+LAUNCHER := -DCMAKE_CXX_COMPILER_LAUNCHER=$(CCACHE)
+export CCACHE_BASEDIR := $(CURDIR)
+export CCACHE_SLOPPINESS := pch_defines,time_macros,include_file_mtime,include_file_ctime
+endif
+
 .PHONY: all deps build python run test test-cpp test-asan test-python bench fuzz clean
 
 all: build
@@ -26,7 +36,7 @@ deps:
 # PYTHONPATH=$(BUILD)/python it is a complete flexdyn package (what test-python imports).
 build: deps
 	cmake -S . -B $(BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release -DFLEXDYN_BUILD_PYTHON=ON \
-	  -DPython_EXECUTABLE="$$(command -v $(PYTHON))" -Dpybind11_DIR="$$($(PYTHON) -m pybind11 --cmakedir)" $(CMAKE_FLAGS)
+	  -DPython_EXECUTABLE="$$(command -v $(PYTHON))" -Dpybind11_DIR="$$($(PYTHON) -m pybind11 --cmakedir)" $(LAUNCHER) $(CMAKE_FLAGS)
 	cmake --build $(BUILD) -j$(JOBS)
 
 python: deps
@@ -45,7 +55,7 @@ test-cpp: build
 test-asan: deps
 	cmake -S . -B $(ASAN_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-Og -g1" -DFLEXDYN_SANITIZE=ON \
 	  -DFLEXDYN_BUILD_BENCH=OFF -DFLEXDYN_BUILD_EXAMPLES=OFF -DFLEXDYN_BUILD_PYTHON=ON \
-	  -DPython_EXECUTABLE="$$(command -v $(PYTHON))" -Dpybind11_DIR="$$($(PYTHON) -m pybind11 --cmakedir)"
+	  -DPython_EXECUTABLE="$$(command -v $(PYTHON))" -Dpybind11_DIR="$$($(PYTHON) -m pybind11 --cmakedir)" $(LAUNCHER)
 	cmake --build $(ASAN_BUILD) -j$(JOBS)
 	cd $(ASAN_BUILD) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
 	  ctest -j$(JOBS) --output-on-failure

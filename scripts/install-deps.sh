@@ -11,7 +11,7 @@ set -euo pipefail
 PYTHON=${PYTHON:-python3}
 what=${1:-all}
 
-apt_packages=(build-essential make cmake ninja-build pkg-config
+apt_packages=(build-essential make cmake ninja-build pkg-config ccache
   libeigen3-dev libsundials-dev libsuitesparse-dev liburdfdom-dev liburdfdom-headers-dev
   libtinyxml-dev libtinyxml2-dev libconsole-bridge-dev pybind11-dev catch2)
 
