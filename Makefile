@@ -40,7 +40,7 @@ build: deps
 	cmake --build $(BUILD) -j$(JOBS)
 
 python: deps
-	$(PYTHON) -m pip install --no-build-isolation --disable-pip-version-check --root-user-action=ignore -q .
+	SKBUILD_CMAKE_ARGS="$(LAUNCHER)" $(PYTHON) -m pip install --no-build-isolation --disable-pip-version-check --root-user-action=ignore -q .
 
 run: build python
 	$(PYTHON) scripts/run_main.py --build $(BUILD) --out out
