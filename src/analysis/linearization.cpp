@@ -3,7 +3,7 @@
 #include <functional>
 #include <string>
 
-#include "flexdyn/algorithm/aba.hpp"
+#include "flexdyn/algorithm/derivatives.hpp"
 #include "flexdyn/exception.hpp"
 #include "flexdyn/scalar/dual.hpp"
 #include "flexdyn/small_deformation/data.hpp"
@@ -20,7 +20,7 @@ void check_size(const Eigen::VectorXd& x, Eigen::Index n, const char* name, cons
 }
 
 /// A and B of y' = (v, a(q, v, u)) from `accel(q, v, u)` on dual numbers, one sweep per column of
-/// (q, v, u); nq = nv here.
+/// (q, v, u); nq = nv here (the small-deformation model: no derivative routine of its own).
 LinearSystem sweep(const Eigen::VectorXd& q, const Eigen::VectorXd& v, const Eigen::VectorXd& u,
                    const std::function<VectorX<Dual>(const VectorX<Dual>&, const VectorX<Dual>&, const VectorX<Dual>&)>& accel) {
   const Eigen::Index n = q.size(), nu = u.size();
@@ -58,11 +58,20 @@ LinearSystem linearize(const Model& model, const Eigen::VectorXd& q, const Eigen
   check_size(q, model.nq, "q", fn);
   check_size(v, model.nv, "v", fn);
   check_size(tau, model.nv, "tau", fn);
-  const ModelTpl<Dual> md = model.cast<Dual>();
-  DataTpl<Dual> dd(md);
-  return sweep(q, v, tau, [&](const VectorX<Dual>& qd, const VectorX<Dual>& vd, const VectorX<Dual>& ud) {
-    return VectorX<Dual>(aba<Dual>(md, dd, qd, vd, ud));
-  });
+  // the rigid robot's ABA derivatives exist already (algorithm/derivatives.hpp, forward mode)
+  AutodiffWorkspace ws(model);
+  const AbaDerivatives d = aba_derivatives(ws, q, v, tau);
+  const Eigen::Index n = model.nv;
+  LinearSystem s;
+  s.A = Eigen::MatrixXd::Zero(2 * n, 2 * n);
+  s.A.topRightCorner(n, n).setIdentity();  // q' = v
+  s.A.bottomLeftCorner(n, n) = d.dddq_dq;
+  s.A.bottomRightCorner(n, n) = d.dddq_dv;
+  s.B = Eigen::MatrixXd::Zero(2 * n, n);
+  s.B.bottomRows(n) = d.dddq_dtau;
+  s.C = Eigen::MatrixXd::Identity(2 * n, 2 * n);
+  s.D = Eigen::MatrixXd::Zero(2 * n, n);
+  return s;
 }
 
 LinearSystem linearize(const SmallDeformationModel& sm, const Eigen::VectorXd& x, const Eigen::VectorXd& xd,

@@ -174,13 +174,13 @@ def centroidal(m, q, v):
     M = np.asarray(flexdyn.crba(m, m.create_data(), q))
     M = np.triu(M) + np.triu(M, 1).T
     mass = M[0, 0]
-    X = M[3:6, 0:3] / mass
-    c = np.array([X[2, 1], X[0, 2], X[1, 0]])
+    mc = M[3:6, 0:3] / mass  # m [c]x / m
+    c = np.array([mc[2, 1], mc[0, 2], mc[1, 0]])
     h = M[:6] @ v
-    x, (qx, qy, qz, qw) = q[:3], q[3:7]
-    R = np.array([[1 - 2 * (qy * qy + qz * qz), 2 * (qx * qy - qz * qw), 2 * (qx * qz + qy * qw)],
-                  [2 * (qx * qy + qz * qw), 1 - 2 * (qx * qx + qz * qz), 2 * (qy * qz - qx * qw)],
-                  [2 * (qx * qz - qy * qw), 2 * (qy * qz + qx * qw), 1 - 2 * (qx * qx + qy * qy)]])
+    d = m.create_data()
+    flexdyn.forward_kinematics(m, d, q)
+    X = flexdyn.frame_placement(m, d, "base_link")  # the free flyer's frame
+    R, x = X[:3, :3], X[:3, 3]
     return x + R @ c, R @ h[:3], R @ (h[3:6] - np.cross(c, h[:3]))
 
 
