@@ -32,6 +32,15 @@ void expose_analysis(py::module_& m) {
       py::arg("model"), py::arg("x"), py::arg("xd"), py::arg("u"),
       "(A, B, C, D) of y' = (xd, small_deformation_forward_dynamics(x, xd, u)) about (x, xd, u), y = (x, xd).");
   m.def("linearize",
+      [linear_system](const CompliantModel& cm, const Array& q, const Array& v, const Array& u) {
+        const char* fn = "linearize";
+        return linear_system(linearize(cm, sized_vector(q.obj, "q", cm.nq(), fn), sized_vector(v.obj, "v", cm.nv(), fn),
+                                       sized_vector(u.obj, "u", cm.nu(), fn)));
+      },
+      py::arg("model"), py::arg("q"), py::arg("v"), py::arg("u"),
+      "(A, B, C, D) of the exact compliant model about (q, v, u), in the tangent space: y = (xi, v) with "
+      "q = integrate(q0, xi), size 2 nv; exact (autodiff), friction included; C = I, D = 0.");
+  m.def("linearize",
       [linear_system](const DrivetrainModel& d, const Array& x, const Array& u, double friction_epsilon) {
         return linear_system(linearize(d, as_vector(x.obj, "x", "linearize"), sized_vector(u.obj, "u", d.nu(), "linearize"),
                                        friction_epsilon));

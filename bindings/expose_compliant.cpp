@@ -131,7 +131,13 @@ void expose_compliant(py::module_& m) {
       .def_readwrite("gear_ratio", &CompliantJointParams::gear_ratio, "N: rotor angle = N x motor-side joint angle")
       .def_readwrite("motor_constant", &CompliantJointParams::motor_constant, "k_m: motor torque per unit command")
       .def_readwrite("kp", &CompliantJointParams::kp, "PD gain k_p (1/rad), seed Fig 8.4")
-      .def_readwrite("kv", &CompliantJointParams::kv, "PD gain k_v (s/rad), seed Fig 8.4");
+      .def_readwrite("kv", &CompliantJointParams::kv, "PD gain k_v (s/rad), seed Fig 8.4")
+      .def_readwrite("rotor_friction", &CompliantJointParams::rotor_friction,
+                     "FrictionLaw on the rotor's speed (gear drive; not LuGre), regularised at zero speed")
+      .def_readwrite("joint_friction", &CompliantJointParams::joint_friction,
+                     "FrictionLaw in the joint's bearing, on the link's axial rate relative to its parent (not LuGre)")
+      .def_readwrite("friction_epsilon", &CompliantJointParams::friction_epsilon,
+                     "speed scale (rad/s) of the friction's regularisation sgn(w) -> tanh(w / epsilon); default 1e-3");
 
   py::class_<CompliantModel> cmodel(m, "CompliantModel",
       "A robot with compliant joints (the exact, finite-rotation formulation): the rigid model plus per-joint "
@@ -250,7 +256,8 @@ void expose_compliant(py::module_& m) {
           const CompliantEnergy e = compliant_energy(c, d, a.q.map(), a.v.map(), a.u.map());
           return py::dict(py::arg("kinetic") = e.kinetic, py::arg("gravity") = e.gravity,
                           py::arg("elastic") = e.elastic, py::arg("total") = e.total,
-                          py::arg("motor_power") = e.motor_power, py::arg("dissipation") = e.dissipation);
+                          py::arg("motor_power") = e.motor_power, py::arg("dissipation") = e.dissipation,
+                          py::arg("friction") = e.friction);
         },
         py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v"), py::arg("u"),
         "Energy balance (J, W): kinetic, gravity, elastic, total; motor_power and dissipation, with "

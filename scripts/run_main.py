@@ -105,6 +105,11 @@ EXPERIMENTS = {
         lambda s: f"tool error <= {s['max_actual_error_mm']:.2f} mm",
         lambda s: f"unseen <= {s['max_unseen_error_mm']:.2f} mm",
         lambda s: f"final {s['final_actual_error_mm']:.2f} mm"]),
+    "wiper": ("seed 001 ch. 3-5", [
+        lambda s: f"optimum current -{s['trajectory_design']['optima_checked']['top']['current_reduction_percent']:.1f} %",
+        lambda s: "small gain, PI, rubber 3: {:+.1f} dB".format(
+            s['chatter']['small_gain_by_C2']['0.22']['rubber 3, PI']['peak_dB']),
+        lambda s: f"Irev+FF -{s['friction_compensation']['results']['PI(Irev)+FF']['error_reduction_vs_PI_percent']:.1f} %"]),
 }
 
 

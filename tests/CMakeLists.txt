@@ -13,6 +13,7 @@ add_executable(flexdyn_tests
   cpp/io/test_urdf.cpp
   cpp/io/test_urdf_hardening.cpp
   cpp/compliant/test_compliant.cpp
+  cpp/compliant/test_compliant_friction.cpp
   cpp/compliance/test_friction_law.cpp
   cpp/small_deformation/test_small_deformation.cpp
   cpp/simulation/test_simulation.cpp

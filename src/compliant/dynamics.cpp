@@ -86,6 +86,8 @@ CompliantEnergy compliant_energy(const CompliantModel& cm, CompliantData& cd, co
       continue;
     }
     e.elastic += cd.springs[i].potential;
+    e.friction += cd.springs[i].friction;
+    e.dissipation += cd.springs[i].friction;
     if (cm.rotor_joint[i] < 0) {  // the motor torque acts about the axis between the two links
       e.dissipation += cd.springs[i].dissipation;
       if (cm.params[i].drive == DriveType::Direct) {

@@ -11,6 +11,7 @@
 
 #include "flexdyn/compliance/joint_compliance.hpp"
 #include "flexdyn/exception.hpp"
+#include "friction_reader.hpp"
 
 namespace flexdyn {
 namespace detail {
@@ -94,12 +95,18 @@ class ComplianceReader {
         p.rotor_inertia = matrix(e, "rotor_inertia", p.rotor_inertia);
         p.rotor_damping = scalar(e, "rotor_damping", 0.0);
         p.motor_constant = scalar(e, "motor_constant", 1.0);
+      } else if (tag == "friction") {
+        const std::string on = word(e, "on", "");
+        FrictionLaw* law = on == "rotor" ? &p.rotor_friction : on == "joint" ? &p.joint_friction : nullptr;
+        if (!law) fail(e, "<friction> needs on=\"rotor\" or on=\"joint\", got '" + on + "'");
+        *law = read_friction_law(word(e, "law", ""), FrictionKeys{*this, e});
+        p.friction_epsilon = scalar(e, "epsilon", p.friction_epsilon);
       } else if (tag == "controller") {
         p.kp = scalar(e, "kp", 0.0);
         p.kv = scalar(e, "kv", 0.0);
       } else {
         fail(e, "unknown element <" + tag + "> in <flexdyn:compliance> "
-                "(translational, rotational, backlash, actuator, controller)");
+                "(translational, rotational, backlash, actuator, friction, controller)");
       }
     }
     try {
@@ -111,6 +118,19 @@ class ComplianceReader {
   }
 
  private:
+  /// A <friction> element's attributes for read_friction_law.
+  struct FrictionKeys {
+    const ComplianceReader& r;
+    const TiXmlElement* e;
+    double need(const char* key) const {
+      if (!e->Attribute(key)) fail(std::string("the law needs ") + key + "=\"...\"");
+      return r.scalar(e, key, 0.0);
+    }
+    double get(const char* key, double fallback) const { return r.scalar(e, key, fallback); }
+    bool has(const char* key) const { return e->Attribute(key) != nullptr; }
+    [[noreturn]] void fail(const std::string& what) const { r.fail(e, "<friction>: " + what); }
+  };
+
   std::string source_, joint_;
   int line_;
 };

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "flexdyn/exception.hpp"
+#include "friction_reader.hpp"
 
 namespace flexdyn {
 namespace {
@@ -74,24 +75,7 @@ class LineReader {
   std::map<std::string, std::string> text_;
 };
 
-FrictionLaw read_friction(const LineReader& r) {
-  const std::string kind = r.text("friction");
-  const double c = r.get("c", 0);
-  if (kind.empty()) {
-    for (const char* k : {"F", "a1", "a2", "lambda", "Fs", "ws", "delta", "sigma0", "sigma1"})
-      if (r.has(k)) r.fail(std::string("key '") + k + "' needs friction=<law>");
-    FrictionLaw f;
-    f.viscous = c;
-    return f;
-  }
-  if (kind == "coulomb") return FrictionLaw::coulomb_viscous(r.need("F"), c);
-  if (kind == "rubber") return FrictionLaw::rubber(r.need("F"), r.need("a1"), r.need("a2"), r.need("lambda"), c);
-  if (kind == "stribeck") return FrictionLaw::stribeck(r.need("F"), r.need("Fs"), r.need("ws"), r.get("delta", 2), c);
-  if (kind == "lugre")
-    return FrictionLaw::lugre(r.need("F"), r.need("Fs"), r.need("ws"), r.need("sigma0"), r.get("sigma1", 0), c,
-                              r.get("delta", 2));
-  r.fail("unknown friction law '" + kind + "' (known: coulomb, rubber, stribeck, lugre)");
-}
+FrictionLaw read_friction(const LineReader& r) { return detail::read_friction_law(r.text("friction"), r); }
 
 void read_line(DrivetrainModel& m, LineReader& r, const std::string& keyword) {
   if (keyword == "drivetrain") {

@@ -6,7 +6,8 @@
 // outputs a sensor gives). For the rigid robot (aba, u = tau) the configuration must be a vector
 // space: revolute and prismatic joints only (a free flyer's or an unbounded joint's coordinates
 // are not; ArgumentError naming the joint). The small-deformation model's state (x, xd) is one
-// (u: the motor inputs). Sizes are checked (ArgumentError naming the argument).
+// (u: the motor inputs); the exact compliant model's configuration is a manifold, so it is
+// linearised in its tangent space (below). Sizes are checked (ArgumentError naming the argument).
 #pragma once
 #include <Eigen/Dense>
 
@@ -22,6 +23,13 @@ struct LinearSystem {
 
 /// The rigid robot: y = (q, v), u = tau (size nv).
 LinearSystem linearize(const Model& model, const Eigen::VectorXd& q, const Eigen::VectorXd& v, const Eigen::VectorXd& tau);
+/// The exact compliant model (compliant/model.hpp): about the configuration q (size nq, unit
+/// quaternions) and velocity v, in the tangent space of the configuration manifold,
+/// y = (xi, v) with q = integrate(q0, xi) (size 2 nv), u the motor inputs (size nu). Its
+/// kinematic block is xi' = Jr(xi)^-1 v (SE(3) for the links' free flyers), the dynamics block
+/// exact through the autodiff scalar, friction included (regularised). Planar joints: ArgumentError.
+LinearSystem linearize(const CompliantModel& cm, const Eigen::VectorXd& q, const Eigen::VectorXd& v,
+                       const Eigen::VectorXd& u);
 /// The small-deformation model: y = (x, xd), u the motor inputs (size n).
 LinearSystem linearize(const SmallDeformationModel& sm, const Eigen::VectorXd& x, const Eigen::VectorXd& xd,
                        const Eigen::VectorXd& u);

@@ -136,6 +136,9 @@ class ClosedLinkModel {
     if (!unit_direction(axis, unit))
       throw ModelError("joint '" + joint_name + "': the axis must be a non-zero finite vector");
     params.validate(joint_name);
+    if (params.has_friction())
+      throw ModelError("joint '" + joint_name + "': rotor and joint friction are not modelled in closed chains "
+                       "(CompliantModel, SmallDeformationModel and DrivetrainModel carry them)");
     if (params.backlash > 0 && params.drive != DriveType::Gear)
       throw ModelError("joint '" + joint_name + "': backlash needs a gear-driven joint");
     ClosedLinkJoint j;

@@ -47,6 +47,8 @@ struct FrictionLaw {
   /// g(0): the largest torque the element holds at rest.
   double breakaway() const;
   bool has_state() const { return kind == FrictionKind::LuGre; }
+  /// Does the law give any torque (a kind other than None, or a viscous part)?
+  bool active() const { return kind != FrictionKind::None || viscous != 0; }
 };
 
 /// g(speed), speed >= 0: the sliding level (0 for None).

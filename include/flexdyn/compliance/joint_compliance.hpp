@@ -1,12 +1,14 @@
 // Parameters of a compliant joint (SPEC §1.3-1.4): a 6-DOF spring-dashpot
 // between the two links, a backlash clearance about the joint axis, and the
-// actuator (rotor inertia and damping, gear ratio, motor constant).
+// actuator (rotor inertia and damping, gear ratio, motor constant), and friction on the rotor
+// and in the joint's bearing (compliance/friction_law.hpp, regularised at zero speed).
 // Stiffness and damping matrices are 3x3, symmetric, in the joint frame.
 #pragma once
 #include <Eigen/Eigenvalues>
 #include <cmath>
 #include <string>
 
+#include "flexdyn/compliance/friction_law.hpp"
 #include "flexdyn/exception.hpp"
 #include "flexdyn/model/magnitudes.hpp"
 #include "flexdyn/spatial/types.hpp"
@@ -54,6 +56,16 @@ struct CompliantJointParams {
   double gear_ratio = 1.0;      ///< N: rotor angle = N * motor-side joint angle
   double motor_constant = 1.0;  ///< k_m (N m): motor torque per unit command
 
+  /// Friction (issue 17; SPEC §2): any static law of compliance/friction_law.hpp (Coulomb and
+  /// viscous, Rubber, Stribeck; LuGre needs a bristle state, which only the lumped drivetrains
+  /// carry). Inside a robot model the switch at zero speed is regularised,
+  /// sgn(w) -> tanh(w / friction_epsilon): the torque is a smooth function of the state, so the
+  /// stiff integrators, the energy balance and linearisation see one continuous model.
+  FrictionLaw rotor_friction;    ///< gear drive: on the rotor's speed relative to the link that carries it
+  FrictionLaw joint_friction;    ///< in the joint's bearing: on the link's axial rate relative to its parent
+  double friction_epsilon = 1e-3;  ///< rad/s: the regularisation's speed scale (> 0)
+  bool has_friction() const { return rotor_friction.active() || joint_friction.active(); }
+
   /// Gains of the seed's per-joint PD controller (Fig 8.4), tau = k_m (kp (q_d - q) - kv q_dot)
   /// on motor-side angles; stored with the joint for the simulation layer (0: none given).
   double kp = 0.0;  ///< 1/rad
@@ -89,6 +101,7 @@ struct CompliantJointParams {
         throw ModelError("joint '" + joint + "': gear ratio must be > 0, got " + std::to_string(gear_ratio));
       detail::check_at_least(gear_ratio, kMinGearRatio, "joint '" + joint + "'", "gear ratio", "");
     }
+    check_friction(joint);
     if (!(rotor_damping >= 0))
       throw ModelError("joint '" + joint + "': rotor damping must be >= 0, got " + std::to_string(rotor_damping));
     // magnitudes double precision carries through the dynamics (model/magnitudes.hpp)
@@ -126,6 +139,27 @@ struct CompliantJointParams {
   }
 
  private:
+  void check_friction(const std::string& joint) const {
+    for (const auto& [f, what] : {std::pair<const FrictionLaw*, const char*>{&rotor_friction, "rotor friction"},
+                                  std::pair<const FrictionLaw*, const char*>{&joint_friction, "joint friction"}}) {
+      if (!f->active()) continue;
+      try {
+        f->check("joint '" + joint + "' " + what);
+      } catch (const ArgumentError& e) {
+        throw ModelError(e.what());
+      }
+      if (f->has_state())
+        throw ModelError("joint '" + joint + "': " + what + " cannot be LuGre: its bristle state is carried by "
+                         "lumped drivetrains (DrivetrainModel) only; use the Stribeck law, LuGre's steady state");
+    }
+    if (rotor_friction.active() && drive != DriveType::Gear)
+      throw ModelError("joint '" + joint + "': rotor friction needs a geared drive (a rotor); a direct-drive or "
+                       "passive joint's friction is joint_friction");
+    if (has_friction() && (!(friction_epsilon > 0) || !std::isfinite(friction_epsilon)))
+      throw ModelError("joint '" + joint + "': friction_epsilon must be finite and > 0 (rad/s), got " +
+                       std::to_string(friction_epsilon));
+  }
+
   /// `floor` > 0: the smallest eigenvalue must also be at least this (a reciprocal is taken).
   static void check_spd(const Eigen::Matrix3d& M, const char* what, const std::string& joint, bool definite,
                         double floor = 0) {

@@ -34,6 +34,7 @@ struct JointSpringResult {
   S tau_rotor = S(0);                        ///< generalized force on the rotor angle (gear spring)
   S potential = S(0);                        ///< stored elastic energy (J)
   S dissipation = S(0);  ///< power of the dampers (W): >= 0, except where ContinuousTorque clamps
+  S friction = S(0);     ///< power the rotor and joint friction take out (W), >= 0 (compliant/dynamics.hpp)
   Vector3<S> d = Vector3<S>::Zero();         ///< translational deformation (frame C)
   Vector3<S> delta = Vector3<S>::Zero();     ///< rotational deformation (rotation vector)
   Vector3<S> moment = Vector3<S>::Zero();    ///< elastic + damping moment on the link, frame D

@@ -2,7 +2,8 @@
 // exact finite-rotation formulation (compliant/model.hpp):
 //   1. spring, damper and backlash forces of every compliant joint from its
 //      local state (link pose relative to the joint frame, rotor angle), O(1) each;
-//   2. rotor damping and motor torques;
+//   2. rotor damping, rotor and joint friction (regularised, compliance/joint_compliance.hpp),
+//      and motor torques;
 //   3. the articulated-body algorithm on the augmented tree, O(n).
 // The state is the augmented (q, v); its time derivative is (v, ddq) with q
 // advanced on the configuration manifold (flexdyn::integrate).
@@ -51,6 +52,20 @@ void compliant_generalized_forces(const CompliantModel& cm, const ModelTpl<S>& a
                                           : gear_joint_spring<S>(par, axis, X, v_rel, theta, theta_dot);
       tau.template segment<6>(jl.idx_v) = r.tau_link;
       tau[jrot.idx_v] = r.tau_rotor + u[jr.idx_v] - S(par.rotor_damping) * theta_dot;
+      if (par.rotor_friction.active()) {
+        const S tf = regularised_friction_torque<S>(par.rotor_friction, theta_dot, par.friction_epsilon);
+        tau[jrot.idx_v] += tf;
+        r.friction -= tf * theta_dot;
+      }
+    }
+    if (par.joint_friction.active()) {  // in the bearing, on the link's axial rate relative to its parent:
+      // a . (R_X w) (revolute) or a . (R_X nu) (prismatic: a force along the axis)
+      const bool prismatic = jr.type == JointType::Prismatic;
+      const int at = prismatic ? 0 : 3;
+      const S rate = axis.dot(X.R * v_rel.template segment<3>(at));
+      const S tf = regularised_friction_torque<S>(par.joint_friction, rate, par.friction_epsilon);
+      r.friction -= tf * rate;
+      tau.template segment<3>(jl.idx_v + at) += X.R.transpose() * (axis * tf);
     }
     if (springs) (*springs)[i] = r;
   }
@@ -94,7 +109,8 @@ struct CompliantEnergy {
   double elastic = 0;      ///< springs and backlash contacts
   double total = 0;
   double motor_power = 0;  ///< sum u theta_dot (rigid joints: u q_dot)
-  double dissipation = 0;  ///< joint dampers and rotor damping
+  double dissipation = 0;  ///< joint dampers, rotor damping and friction
+  double friction = 0;     ///< the part of the dissipation the rotor and joint friction take (>= 0)
 };
 CompliantEnergy compliant_energy(const CompliantModel& cm, CompliantData& cd, const Eigen::VectorXd& q,
                                  const Eigen::VectorXd& v, const Eigen::VectorXd& u);

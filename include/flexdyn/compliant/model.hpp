@@ -65,6 +65,9 @@ struct CompliantModel {
       const int parent = link_joint[rigid.parents[i]];
       const std::string& name = rigid.names[i];
       if (!compliant[i]) {
+        if (params[i].has_friction())
+          throw ModelError("joint '" + name + "' is rigid: rotor and joint friction are modelled on compliant "
+                           "joints (make the joint compliant, or add its friction torque to the input)");
         link_joint[i] = augmented.add_joint(parent, jm, rigid.placements[i], name);
         copy_limits(i, link_joint[i]);
       } else {

@@ -9,6 +9,8 @@
 //         <backlash gap="5e-5" law="piecewise_linear"/>           <!-- rad; or hertz, continuous_torque -->
 //         <actuator drive="gear" gear_ratio="60" rotor_inertia="1e-2"
 //                   rotor_damping="1e-4" motor_constant="3e-2"/>
+//         <friction on="rotor" law="coulomb" F="0.02" c="1e-4"/>    <!-- N m, N m s/rad -->
+//         <friction on="joint" law="stribeck" F="1.5" Fs="2" ws="0.05" epsilon="1e-3"/>
 //         <controller kp="79.6" kv="45.5"/>
 //       </flexdyn:compliance>
 //     </joint>
@@ -16,6 +18,9 @@
 // Matrix-valued attributes (stiffness, damping, rotor_inertia) take 1 number
 // (isotropic), 3 (diagonal) or 9 (full, row-major, symmetric), in the joint frame.
 // Hertz backlash: hertz_stiffness, hertz_exponent (default 1.5), hunt_crossley.
+// Friction (compliance/friction_law.hpp; on="rotor": gear drive only; on="joint": the bearing):
+// law = coulomb (F, c), rubber (F, a1, a2, lambda, c) or stribeck (F, Fs, ws, delta = 2, c);
+// without law, c alone is viscous; epsilon (rad/s) is the regularisation's speed scale.
 // Joints without the element stay rigid. Errors name the file, line and joint.
 #pragma once
 #include <string>

@@ -7,7 +7,9 @@
 //      y = R^T w_p,   w_i = Rz^T (y - delta x y + delta_dot) + z q_dot
 // 2. springs (frame of D_i), seed Fig 7.4 with the axial backlash law:
 //      f_i = -(K_t d + B_t d_dot),   n_i = -(K_r e + B_r delta_dot)   (+ z u: direct drive)
-//    gear drive: rotor torque tau_r = u - n_z / N - b N q_dot
+//    gear drive: rotor torque tau_r = u - n_z / N - b N q_dot + tau_fr(N q_dot)
+//    friction (regularised, compliance/joint_compliance.hpp): the rotor's tau_fr on its speed
+//    N q_dot, the bearing's n_z += tau_fj(q_dot + delta_z_dot) (gear) or tau_fj(q_dot) (direct, passive)
 // 3. backward, net force and moment on every link about its origin, its children's springs
 //    and rotors included (eq 7.35):
 //      F_i = Rz^T f_i - sum_c R_c f_c
@@ -20,7 +22,8 @@
 //      inverse dynamics: -Ia theta_dot w x a_r - a_r Ia theta_dd, and I~ = I
 // 4. forward, deformation accelerations from the kinematic relations (eqs 7.32, 7.34):
 //      y_dot = R^T w_dot_p,  a_p' = R^T a_p
-//      theta_dd = tau_r / Ia - z . y_dot  (forward)   u = Ia (theta_dd + z . y_dot) + n_z / N + b theta_dot (inverse)
+//      theta_dd = tau_r / Ia - z . y_dot  (forward)
+//      u = Ia (theta_dd + z . y_dot) + (n_z - tau_fj) / N + b theta_dot - tau_fr  (inverse)
 //      s = Rz (w_dot_i + q_dot z x w_i) - y_dot + delta_dot x y + delta x y_dot
 //      gear:   delta_dd = s - z q_dd;   direct/passive: q_dd = s_z, delta_dd = (s_x, s_y, 0)
 //      d_dd = (1 + [delta x]) Rz a_i - a_p' - y_dot x r - y x (y x r) - 2 y x d_dot,  r = p_hat + d
@@ -75,6 +78,23 @@ void small_joint_spring(const SmallDeformationJoint& J, const Vector3<S>& d, con
   }
 }
 
+/// The bearing's friction moment about the axis on link i (0 without joint friction).
+template <typename S>
+S small_joint_friction(const SmallDeformationJoint& J, const S& q_dot, const S& delta_z_dot) {
+  const CompliantJointParams& par = J.params;
+  if (!par.joint_friction.active()) return S(0);
+  const S rate = J.drive == DriveType::Gear ? S(q_dot + delta_z_dot) : q_dot;
+  return regularised_friction_torque<S>(par.joint_friction, rate, par.friction_epsilon);
+}
+
+/// The rotor's friction torque at speed N q_dot (0 without rotor friction).
+template <typename S>
+S small_rotor_friction(const SmallDeformationJoint& J, const S& q_dot) {
+  const CompliantJointParams& par = J.params;
+  if (!par.rotor_friction.active()) return S(0);
+  return regularised_friction_torque<S>(par.rotor_friction, S(J.gear_ratio) * q_dot, par.friction_epsilon);
+}
+
 }  // namespace detail
 
 /// Forward dynamics (input: motor inputs u, size n) or inverse dynamics (input: motor-side
@@ -113,7 +133,9 @@ const VectorX<S>& small_deformation_dynamics(const SmallDeformationModel& sm, Sm
     detail::small_joint_spring<S>(J, x.template segment<3>(k + 1), dl, xd.template segment<3>(k + 1), dl_dot, u_in,
                                   d.f[i], d.n[i]);
     if (J.drive == DriveType::Gear && !inverse)
-      d.tau_rotor[i] = u_in - S(J.inv_gear_ratio) * d.n[i][2] - S(J.rotor_damping_N) * xd[k];
+      d.tau_rotor[i] = u_in - S(J.inv_gear_ratio) * d.n[i][2] - S(J.rotor_damping_N) * xd[k] +
+                       detail::small_rotor_friction<S>(J, xd[k]);
+    d.n[i][2] += detail::small_joint_friction<S>(J, xd[k], dl_dot[2]);
     d.F[i] = detail::rot_z_transpose(d.cq[i], d.sq[i], d.f[i]);
     d.M[i] = detail::rot_z_transpose(d.cq[i], d.sq[i], d.n[i]);
   }
@@ -168,7 +190,7 @@ const VectorX<S>& small_deformation_dynamics(const SmallDeformationModel& sm, Sm
       if (J.drive == DriveType::Direct) {
         const S u_i = J.parent != 0 ? S(d.alpha[i] + d.beta[i].dot(d.omega_dot[J.parent])) : d.alpha[i];
         d.u[i - 1] = u_i;
-        d.n[i][2] = u_i;
+        d.n[i][2] += u_i;  // the motor's and the bearing friction's moment
         m[2] += u_i;
       }
       d.omega_dot[i] = d.A_inv[i] * m;
@@ -191,7 +213,9 @@ const VectorX<S>& small_deformation_dynamics(const SmallDeformationModel& sm, Sm
       if (inverse) {
         qdd = input[i - 1];
         const S thdd = S(J.gear_ratio) * qdd;
-        d.u[i - 1] = S(J.rotor_Ia) * (thdd + ydot[2]) + S(J.inv_gear_ratio) * d.n[i][2] + S(J.rotor_damping_N) * qd;
+        const S gear_moment = d.n[i][2] - detail::small_joint_friction<S>(J, qd, dl_dot[2]);
+        d.u[i - 1] = S(J.rotor_Ia) * (thdd + ydot[2]) + S(J.inv_gear_ratio) * gear_moment +
+                     S(J.rotor_damping_N) * qd - detail::small_rotor_friction<S>(J, qd);
       } else {
         qdd = S(J.inv_gear_ratio) * (S(J.inv_rotor_Ia) * d.tau_rotor[i] - ydot[2]);
       }

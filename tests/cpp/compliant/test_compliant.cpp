@@ -4,9 +4,13 @@
 
 #include <functional>
 
+#include "compliant_checks.hpp"
 #include "test_models.hpp"
 
 using namespace flexdyn;
+using flexdyn_test::check_power_balance;
+using flexdyn_test::energy_rate;
+using flexdyn_test::random_state;
 
 namespace {
 
@@ -22,52 +26,6 @@ CompliantJointParams anisotropic(double scale) {
   p.rotor_inertia = Eigen::Vector3d(0.02, 0.02, 0.03).asDiagonal();
   p.gear_ratio = 7.0;
   return p;
-}
-
-/// A random state with finite deformations (rotations up to ~0.3 rad, translations ~0.02).
-void random_state(const CompliantModel& cm, std::mt19937& rng, Eigen::VectorXd& q, Eigen::VectorXd& v) {
-  const Eigen::VectorXd qr = random_configuration(cm.rigid, rng);
-  const Eigen::VectorXd vr = flexdyn_test::random_vector(cm.rigid.nv, rng);
-  q = cm.undeformed_configuration(qr);
-  v = cm.undeformed_velocity(qr, vr);
-  Eigen::VectorXd dq = 0.3 * flexdyn_test::random_vector(cm.augmented.nv, rng);
-  for (int i = 1; i < cm.rigid.njoints; ++i)
-    dq.segment<3>(cm.augmented.joints[cm.link_joint[i]].idx_v) *= 0.07;
-  q = integrate(cm.augmented, q, dq);
-  v += flexdyn_test::random_vector(cm.augmented.nv, rng);
-}
-
-/// dE/dt along the exact flow: central differences of E(x(t)) with step h, O(h^2).
-double energy_rate_once(const CompliantModel& cm, const Eigen::VectorXd& q, const Eigen::VectorXd& v,
-                        const Eigen::VectorXd& u, double h) {
-  CompliantData cd(cm);
-  const Eigen::VectorXd a = compliant_forward_dynamics(cm, cd, q, v, u);
-  // second-order accurate trajectory points x(+-h)
-  const Eigen::VectorXd qp = integrate(cm.augmented, q, h * v + 0.5 * h * h * a);
-  const Eigen::VectorXd qm = integrate(cm.augmented, q, -h * v + 0.5 * h * h * a);
-  const double Ep = compliant_energy(cm, cd, qp, v + h * a, u).total;
-  const double Em = compliant_energy(cm, cd, qm, v - h * a, u).total;
-  return (Ep - Em) / (2 * h);
-}
-
-/// Richardson extrapolation of the above: O(h^4) (stiff springs make the h^2 term large).
-double energy_rate(const CompliantModel& cm, const Eigen::VectorXd& q, const Eigen::VectorXd& v,
-                   const Eigen::VectorXd& u, double h) {
-  return (4 * energy_rate_once(cm, q, v, u, h / 2) - energy_rate_once(cm, q, v, u, h)) / 3;
-}
-
-/// At random deformed states and motor inputs: dE/dt = motor power - dissipation.
-void check_power_balance(const CompliantModel& cm, std::mt19937& rng, int states, const char* label) {
-  for (int k = 0; k < states; ++k) {
-    Eigen::VectorXd q, v;
-    random_state(cm, rng, q, v);
-    const Eigen::VectorXd u = flexdyn_test::random_vector(cm.nu(), rng);
-    CompliantData cd(cm);
-    const CompliantEnergy e = compliant_energy(cm, cd, q, v, u);
-    const double rate = energy_rate(cm, q, v, u, 1e-4);
-    INFO(label << " state " << k << ": dE/dt = " << rate << ", P_motor - P_diss = " << e.motor_power - e.dissipation);
-    CHECK(rate == Approx(e.motor_power - e.dissipation).margin(1e-5).epsilon(1e-5));
-  }
 }
 
 /// `steps` RK4 steps of (q, v)' = (v, f(q, v)) on the configuration manifold.

@@ -158,6 +158,58 @@ TEST_CASE("small-deformation inverse and forward dynamics agree, inverse matches
   }
 }
 
+TEST_CASE("small-deformation friction: O(delta^2) from the exact model's, inverse and forward agree",
+          "[small][friction]") {
+  CompliantModel mixed = random_compliant_chain(5, 50, DriveType::Gear);
+  std::vector<CompliantJointParams> par = mixed.params;
+  for (int i = 1; i <= 5; ++i) {
+    par[i].rotor_friction = FrictionLaw::stribeck(0.2, 0.35, 0.3, 2, 0.01);
+    par[i].joint_friction = FrictionLaw::rubber(0.5, 0.3, 0.44, 1.25, 0.05);
+    par[i].friction_epsilon = 0.05;
+  }
+  const CompliantModel geared(mixed.rigid, mixed.compliant, par);
+  par[3].drive = DriveType::Direct;
+  par[4].drive = DriveType::Passive;
+  for (int i : {3, 4}) {
+    par[i].rotor_friction = FrictionLaw::none();
+    par[i].K_r = 5e3 * Eigen::Matrix3d::Identity();
+    par[i].B_r = 2 * Eigen::Matrix3d::Identity();
+  }
+  mixed = CompliantModel(mixed.rigid, mixed.compliant, par);
+  for (const CompliantModel* cm : {&geared, &mixed}) {
+    const SmallDeformationModel sm(*cm);
+    SmallDeformationData d(sm), d2(sm);
+    std::mt19937 rng(51);
+    const Eigen::VectorXd u = flexdyn_test::random_vector(sm.n(), rng);
+    std::vector<double> err;
+    for (double s : {1e-2, 1e-3, 1e-4}) {
+      Eigen::VectorXd x, xd;
+      scaled_state(sm, 52, s, x, xd);
+      const Eigen::VectorXd small = small_deformation_forward_dynamics<double>(sm, d, x, xd, u);
+      const Eigen::VectorXd exact = exact_state_acceleration(sm, x, xd, u);
+      err.push_back(max_abs(small - exact) / max_abs(exact));
+      INFO((cm == &geared ? "gear" : "mixed") << ": deformation scale " << s << ", relative difference " << err.back());
+      CHECK(err.back() < 30 * s);
+      // friction is in: the same state without it accelerates differently
+      const Eigen::VectorXd qdd = flexdyn_test::random_vector(sm.n(), rng, 3.0);
+      const Eigen::VectorXd ui = small_deformation_inverse_dynamics<double>(sm, d, x, xd, qdd);
+      const Eigen::VectorXd xdd = small_deformation_forward_dynamics<double>(sm, d2, x, xd, ui);
+      CHECK(max_abs(xdd - d.xdd) < 1e-9 * (1 + max_abs(d.xdd)));
+    }
+    CHECK(err[0] / err[1] > 5);
+    CHECK(err[1] / err[2] > 5);
+  }
+  // the friction torques are there: without them the rotors accelerate differently
+  const SmallDeformationModel with(geared), without(random_compliant_chain(5, 50, DriveType::Gear));
+  SmallDeformationData dw(with), dn(without);
+  Eigen::VectorXd x, xd;
+  scaled_state(with, 53, 1e-3, x, xd);
+  const Eigen::VectorXd u = Eigen::VectorXd::Zero(5);
+  const Eigen::VectorXd a_with = small_deformation_forward_dynamics<double>(with, dw, x, xd, u);
+  const Eigen::VectorXd a_without = small_deformation_forward_dynamics<double>(without, dn, x, xd, u);
+  CHECK(max_abs(a_with - a_without) > 1e-3 * max_abs(a_without));
+}
+
 TEST_CASE("direct-drive static deflection holds the arm: zero accelerations, torques -> rigid gravity torques",
           "[small][static][direct]") {
   CompliantModel seed = load_compliant_urdf(FLEXDYN_MODELS_DIR "/seed_elbow_6dof.urdf");

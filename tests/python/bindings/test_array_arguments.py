@@ -340,6 +340,8 @@ def entries():
           lambda q, v, qdd_motor: flexdyn.compliant_inverse_dynamics(c, cd, q, v, qdd_motor)),
         E("compliant_energy", dict(q=cq, v=cv, u=vec(2, 0.1, 0.2)),
           lambda q, v, u: flexdyn.compliant_energy(c, cd, q, v, u)),
+        E("linearize", dict(q=cq, v=cv, u=vec(2, 0.1, 0.2)), overload="CompliantModel",
+          call=lambda q, v, u: flexdyn.linearize(c, q, v, u)),
         E("sensed_configuration", dict(q=cq), lambda q: flexdyn.sensed_configuration(c, q)),
         E("end_effector_error", dict(q=cq), lambda q: flexdyn.end_effector_error(c, q, "tool")),
         E("compliant_forward_dynamics_batch", dict(q=np.tile(cq, (3, 1)), v=np.tile(cv, (3, 1)), u=np.ones((3, 2))),

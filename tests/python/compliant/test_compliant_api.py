@@ -83,3 +83,72 @@ def test_compliance_errors():
     q[0] = np.nan
     with pytest.raises(ValueError, match="not finite"):
         flexdyn.compliant_forward_dynamics(cm, cm.create_data(), q, np.zeros(cm.nv), np.zeros(cm.nu))
+
+
+def _friction_arm():
+    """The seed arm with Coulomb rotor friction and Stribeck bearing friction on joints 2 and 3."""
+    cm = flexdyn.load_compliant_urdf(MODELS / "seed_elbow_6dof.urdf")
+    spec = {}
+    for name in cm.compliant_joints:
+        p = cm.params(name)
+        if name in ("joint2", "joint3"):
+            p.rotor_friction = flexdyn.FrictionLaw.coulomb_viscous(0.05, 1e-4)
+            p.joint_friction = flexdyn.FrictionLaw.stribeck(2.0, 3.0, 0.05)
+            p.friction_epsilon = 1e-2
+        spec[name] = p
+    return flexdyn.CompliantModel(cm.rigid, spec)
+
+
+def test_rotor_and_joint_friction_from_python():
+    cm = _friction_arm()
+    p = cm.params("joint2")
+    assert p.rotor_friction.kind == "coulomb" and p.joint_friction.breakaway == pytest.approx(3.0)
+    assert p.friction_epsilon == 1e-2
+    cd = cm.create_data()
+    rng = np.random.default_rng(3)
+    qr = rng.uniform(-1, 1, 6)
+    q, v = cm.undeformed_configuration(qr), cm.undeformed_velocity(qr, rng.normal(size=6))
+    e = flexdyn.compliant_energy(cm, cd, q, v, np.zeros(6))
+    # friction adds its positive share to what the dampers dissipate without it
+    plain = flexdyn.load_compliant_urdf(MODELS / "seed_elbow_6dof.urdf")
+    e0 = flexdyn.compliant_energy(plain, plain.create_data(), q, v, np.zeros(6))
+    assert e["friction"] > 0 and e0["friction"] == 0
+    assert e["dissipation"] == pytest.approx(e0["dissipation"] + e["friction"], rel=1e-12)
+    assert e["total"] == pytest.approx(e0["total"], rel=1e-12)
+    # the rotor friction torque is the law's, regularised: compare with the arm without friction
+    tau_f = flexdyn.compliant_generalized_forces(cm, cd, q, v, np.zeros(6))
+    tau_0 = flexdyn.compliant_generalized_forces(plain, plain.create_data(), q, v, np.zeros(6))
+    iv = cm.augmented.idx_v[cm.rotor_joint[2] - 1]
+    law = p.rotor_friction
+    assert tau_f[iv] - tau_0[iv] == pytest.approx(-law.level(abs(v[iv])) * np.tanh(v[iv] / 1e-2) - 1e-4 * v[iv], rel=1e-9)
+    with pytest.raises(flexdyn.ModelError, match="LuGre"):
+        p.joint_friction = flexdyn.FrictionLaw.lugre(1.0, 2.0, 0.1, 1e4, 10.0)
+        flexdyn.CompliantModel(cm.rigid, {"joint2": p})
+
+
+def test_linearize_the_exact_compliant_model_with_friction():
+    cm = _friction_arm()
+    cd = cm.create_data()
+    rng = np.random.default_rng(4)
+    qr = rng.uniform(-1, 1, 6)
+    q = flexdyn.integrate(cm.augmented, cm.undeformed_configuration(qr), 1e-4 * rng.normal(size=cm.nv))
+    v = cm.undeformed_velocity(qr, 0.3 * rng.normal(size=6)) + 1e-3 * rng.normal(size=cm.nv)
+    u = rng.normal(size=6)
+    A, B, C, D = flexdyn.linearize(cm, q, v, u)
+    n = cm.nv
+    assert A.shape == (2 * n, 2 * n) and B.shape == (2 * n, 6) and np.array_equal(C, np.eye(2 * n)) and not D.any()
+    np.testing.assert_array_equal(A[:n, n:], np.eye(n))
+
+    def accel(xi, vv, uu):
+        return np.asarray(flexdyn.compliant_forward_dynamics(cm, cd, flexdyn.integrate(cm.augmented, q, xi), vv, uu))
+
+    h = 1e-7
+    cols = []
+    for c in range(2 * n + 6):
+        dx, dv, du = np.zeros(n), np.zeros(n), np.zeros(6)
+        (dx if c < n else dv if c < 2 * n else du)[c % n if c < 2 * n else c - 2 * n] = h
+        cols.append((accel(dx, v + dv, u + du) - accel(-dx, v - dv, u - du)) / (2 * h))
+    J = np.array(cols).T
+    scale = np.abs(J).max()
+    assert np.abs(A[n:] - J[:, :2 * n]).max() < 1e-5 * scale
+    assert np.abs(B[n:] - J[:, 2 * n:]).max() < 1e-5 * (1 + np.abs(J[:, 2 * n:]).max())
