@@ -283,6 +283,10 @@ def main():
                               [sys.executable, str(REPO / "bench" / "drivetrain_friction.py")] +
                               (["--repeats", "2"] if args.quick else []),
                               check=True, capture_output=True, text=True).stdout
+    arm_friction = subprocess.run((["taskset", "-c", "1"] if shutil.which("taskset") else []) +
+                                  [sys.executable, str(REPO / "bench" / "arm_friction.py")] +
+                                  (["--repeats", "2"] if args.quick else []),
+                                  check=True, capture_output=True, text=True).stdout
     opc = REPO / args.build / "bench" / "flexdyn_bench_opcount"
     opcount = subprocess.run([str(opc)], check=True, capture_output=True, text=True).stdout if opc.exists() else \
         "(flexdyn_bench_opcount not built)"
@@ -348,6 +352,17 @@ epsilon (about 1e-6 rad at 1e-5 rad/s): below it only the events get there; abov
 about the same.
 
 {friction.rstrip()}
+
+### Robot arms: what regularised rotor and bearing friction cost (`bench/arm_friction.py`)
+
+The seed arm's small-deformation model (Table 8.2), 1 s of the ch. 8 PD motion, `method="auto"` at
+rtol 1e-5; rotor friction F_c 0.02 N m (+ viscous 1e-4 N m s/rad) and Stribeck bearing friction
+(F_c 5, F_s 8 N m, w_s 0.02 rad/s) on every joint; error = the largest tool-position difference
+from the same model at rtol 1e-10, best of 5. The regularisation's slope g/epsilon is a stiff,
+overdamped mode (`auto` then picks CVODE): the smaller epsilon, the more steps, most of them where
+a joint starts or stops.
+
+{arm_friction.rstrip()}
 
 ### Operation counts (`bench/opcount`)
 

@@ -21,12 +21,18 @@ FrictionLaw read_friction_law(const std::string& law, const Reader& r) {
     f.viscous = c;
     return f;
   }
+  // one key at a time, in order (a call's arguments have no order): the first missing one is named
   if (law == "coulomb") return FrictionLaw::coulomb_viscous(r.need("F"), c);
-  if (law == "rubber") return FrictionLaw::rubber(r.need("F"), r.need("a1"), r.need("a2"), r.need("lambda"), c);
-  if (law == "stribeck") return FrictionLaw::stribeck(r.need("F"), r.need("Fs"), r.need("ws"), r.get("delta", 2), c);
-  if (law == "lugre")
-    return FrictionLaw::lugre(r.need("F"), r.need("Fs"), r.need("ws"), r.need("sigma0"), r.get("sigma1", 0), c,
-                              r.get("delta", 2));
+  if (law == "rubber") {
+    const double F = r.need("F"), a1 = r.need("a1"), a2 = r.need("a2"), lambda = r.need("lambda");
+    return FrictionLaw::rubber(F, a1, a2, lambda, c);
+  }
+  if (law == "stribeck" || law == "lugre") {
+    const double F = r.need("F"), Fs = r.need("Fs"), ws = r.need("ws"), delta = r.get("delta", 2);
+    if (law == "stribeck") return FrictionLaw::stribeck(F, Fs, ws, delta, c);
+    const double sigma0 = r.need("sigma0"), sigma1 = r.get("sigma1", 0);
+    return FrictionLaw::lugre(F, Fs, ws, sigma0, sigma1, c, delta);
+  }
   r.fail("unknown friction law '" + law + "' (known: coulomb, rubber, stribeck, lugre)");
   return FrictionLaw();
 }

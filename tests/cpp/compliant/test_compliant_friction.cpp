@@ -78,7 +78,9 @@ Eigen::VectorXd difference(const Model& model, const Eigen::VectorXd& q0, const 
     const Eigen::Vector3d phi = so3_log<double>(R0.transpose() * rotation(q1));
     const double th = phi.norm();
     const Eigen::Matrix3d W = skew<double>(phi);
-    const double c = th > 1e-6 ? (1 - th * std::sin(th) / (2 * (1 - std::cos(th)))) / (th * th) : 1.0 / 12;
+    // (1 - th sin th / (2 (1 - cos th))) / th^2, by its series where the closed form cancels
+    const double c = th > 1e-2 ? (1 - th * std::sin(th) / (2 * (1 - std::cos(th)))) / (th * th)
+                               : 1.0 / 12 + th * th / 720;
     const Eigen::Matrix3d V_inv = Eigen::Matrix3d::Identity() - 0.5 * W + c * W * W;
     xi.segment<3>(jm.idx_v) = V_inv * (R0.transpose() * (q1.segment<3>(jm.idx_q) - q0.segment<3>(jm.idx_q)));
     xi.segment<3>(jm.idx_v + 3) = phi;
@@ -233,14 +235,14 @@ TEST_CASE("linearize(CompliantModel) matches central differences in the tangent 
   // f(xi, v, u) = (xi', a) with q = integrate(q0, xi); xi' = d/dt difference(q0, q(t)) by central differences
   auto f = [&](const Eigen::VectorXd& xi, const Eigen::VectorXd& vv, const Eigen::VectorXd& uu) {
     const Eigen::VectorXd qx = integrate(cm.augmented, q, xi);
-    const double h = 1e-6;
+    const double h = 1e-4;
     const Eigen::VectorXd xi_dot = (difference(cm.augmented, q, integrate(cm.augmented, qx, h * vv)) -
                                     difference(cm.augmented, q, integrate(cm.augmented, qx, -h * vv))) / (2 * h);
     Eigen::VectorXd out(2 * n);
     out << xi_dot, compliant_forward_dynamics(cm, cd, qx, vv, uu);
     return out;
   };
-  const double e = 1e-5;
+  const double e = 1e-4;
   Eigen::MatrixXd A(2 * n, 2 * n), B(2 * n, cm.nu());
   for (int c = 0; c < 2 * n + cm.nu(); ++c) {
     Eigen::VectorXd xp = Eigen::VectorXd::Zero(n), xm = xp, vp = v, vm = v, up = u, um = u;
@@ -288,7 +290,7 @@ TEST_CASE("bad friction parameters raise named errors", "[compliant][friction][e
                     Catch::Contains("closed chains"));
 }
 
-TEST_CASE("friction is read from the URDF extension; bad friction elements name file, line and joint",
+TEST_CASE("friction is read from the URDF extension, and bad friction elements name file, line and joint",
           "[compliant][friction][urdf]") {
   auto robot = [](const std::string& friction) {
     return "<robot name=\"r\">\n<link name=\"base\"/>\n<joint name=\"j1\" type=\"revolute\"><parent link=\"base\"/>"

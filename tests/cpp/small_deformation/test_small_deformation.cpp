@@ -176,7 +176,7 @@ TEST_CASE("small-deformation friction: O(delta^2) from the exact model's, invers
     par[i].B_r = 2 * Eigen::Matrix3d::Identity();
   }
   mixed = CompliantModel(mixed.rigid, mixed.compliant, par);
-  for (const CompliantModel* cm : {&geared, &mixed}) {
+  for (const CompliantModel* cm : std::initializer_list<const CompliantModel*>{&geared, &mixed}) {
     const SmallDeformationModel sm(*cm);
     SmallDeformationData d(sm), d2(sm);
     std::mt19937 rng(51);
