@@ -12,7 +12,7 @@ void expose_estimation(py::module_& m) {
   py::class_<EKF>(m, "ExtendedKalmanFilter",
       "Continuous-discrete extended Kalman filter: x' = f(x, u) + w (intensity Q) between measurements "
       "y = H x + v (covariance R); the Jacobians by autodiff, mean and covariance by RK4 substeps, the Joseph-form "
-      "update. Made by ExtendedKalmanFilter.drivetrain / .rigid / .small_deformation (docs/estimation.md).")
+      "update. Made by ExtendedKalmanFilter.drivetrain / .rigid / .small_deformation / .compliant (docs/estimation.md).")
       .def_static("drivetrain",
                   [](const DrivetrainModel& d, const Array& H, const Array& Q, const Array& R, const Array& x0,
                      const Array& P0, double friction_epsilon) {
@@ -43,6 +43,17 @@ void expose_estimation(py::module_& m) {
                   },
                   py::arg("model"), py::arg("H"), py::arg("Q"), py::arg("R"), py::arg("x0"), py::arg("P0"),
                   "on a SmallDeformationModel: y = (x, xd)")
+      .def_static("compliant",
+                  [](const CompliantModel& cm, const Array& H, const Array& Q, const Array& R, const Array& x0,
+                     const Array& P0) {
+                    const char* fn = "ExtendedKalmanFilter.compliant";
+                    return EKF::compliant(cm, as_matrix(H.obj, "H", fn), as_matrix(Q.obj, "Q", fn),
+                                          as_matrix(R.obj, "R", fn), as_vector(x0.obj, "x0", fn),
+                                          as_matrix(P0.obj, "P0", fn));
+                  },
+                  py::arg("model"), py::arg("H"), py::arg("Q"), py::arg("R"), py::arg("x0"), py::arg("P0"),
+                  "on the exact CompliantModel in its embedding coordinates: y = (q, v), size nq + nv (unit "
+                  "quaternions, normalised after every substep and update)")
       .def("predict", [](EKF& f, double dt, const Array& u, int substeps) {
              f.predict(dt, as_vector(u.obj, "u", "ExtendedKalmanFilter.predict"), substeps);
            },

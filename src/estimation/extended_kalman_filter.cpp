@@ -3,10 +3,13 @@
 #include <cmath>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include "flexdyn/algorithm/aba.hpp"
+#include "flexdyn/compliant/dynamics.hpp"
+#include "flexdyn/model/configuration.hpp"
 #include "flexdyn/drivetrain/dynamics.hpp"
 #include "flexdyn/exception.hpp"
 #include "flexdyn/model/data.hpp"
@@ -141,6 +144,7 @@ void ExtendedKalmanFilter::predict(double dt, const Eigen::VectorXd& u, int subs
     rates(x_ + 0.5 * h * k2, u, k3, F2);
     rates(x_ + h * k3, u, k4, F2);
     x_ += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+    if (project_) project_(x_, P_);
   }
   t_ += dt;
   if (!x_.allFinite() || !P_.allFinite())
@@ -161,6 +165,7 @@ void ExtendedKalmanFilter::update(const Eigen::VectorXd& y) {
   x_ += K_ * innovation_;
   const Eigen::MatrixXd I_KH = Eigen::MatrixXd::Identity(nx_, nx_) - K_ * H_;
   P_ = I_KH * P_ * I_KH.transpose() + K_ * R_ * K_.transpose();
+  if (project_) project_(x_, P_);
 }
 
 ExtendedKalmanFilter ExtendedKalmanFilter::drivetrain(const DrivetrainModel& m, const Eigen::MatrixXd& H,
@@ -213,6 +218,49 @@ ExtendedKalmanFilter ExtendedKalmanFilter::small_deformation(const SmallDeformat
     return VectorX<Dual>(small_deformation_forward_dynamics<Dual>(*model, dd, q, v, u));
   });
   return ExtendedKalmanFilter(2 * n, sm.nu(), std::move(f), H, Q, R, x0, P0);
+}
+
+ExtendedKalmanFilter ExtendedKalmanFilter::compliant(const CompliantModel& cm, const Eigen::MatrixXd& H,
+                                                     const Eigen::MatrixXd& Q, const Eigen::MatrixXd& R,
+                                                     const Eigen::VectorXd& x0, const Eigen::MatrixXd& P0) {
+  const int nq = cm.nq(), nv = cm.nv();
+  check_vector(x0, nq + nv, "x0");
+  check_configuration(cm.augmented, x0.head(nq), "ExtendedKalmanFilter.compliant: x0");
+  auto model = std::make_shared<const CompliantModel>(cm);
+  auto md = std::make_shared<const ModelTpl<Dual>>(cm.augmented.cast<Dual>());
+  // the links' quaternions enter the dynamics normalised: the rates do not depend on their norm,
+  // so the filter cannot explain a measurement by a quaternion's length
+  std::vector<int> quaternions;
+  for (int i = 1; i < cm.augmented.njoints; ++i)
+    if (cm.augmented.joints[static_cast<std::size_t>(i)].type == JointType::FreeFlyer)
+      quaternions.push_back(cm.augmented.joints[static_cast<std::size_t>(i)].idx_q + 3);
+  Rates f = [model, md, nq, nv, quaternions](const VectorX<Dual>& x, const VectorX<Dual>& u) {
+    const VectorX<Dual> v = x.tail(nv);
+    VectorX<Dual> q = x.head(nq);
+    for (const int k : quaternions) {
+      using std::sqrt;
+      const Dual norm = sqrt(q.segment<4>(k).squaredNorm());
+      q.segment<4>(k) /= norm;
+    }
+    DataTpl<Dual> dd(*md);
+    VectorX<Dual> tau, r(nq + nv);
+    r << configuration_rate<Dual>(*md, x.head(nq), v), compliant_forward_dynamics<Dual>(*model, *md, dd, tau, q, v, u);
+    return r;
+  };
+  ExtendedKalmanFilter filter(nq + nv, cm.nu(), std::move(f), H, Q, R, x0, P0);
+  filter.set_projection([quaternions](Eigen::VectorXd& x, Eigen::MatrixXd& P) {
+    for (const int k : quaternions) {
+      x.segment<4>(k).normalize();
+      const Eigen::Vector4d n = x.segment<4>(k);
+      // P <- Pi P Pi^T with Pi = 1 - n n^T on this block: rows, then columns
+      const Eigen::RowVectorXd nP = n.transpose() * P.middleRows<4>(k);
+      P.middleRows<4>(k) -= n * nP;
+      const Eigen::VectorXd Pn = P.middleCols<4>(k) * n;
+      P.middleCols<4>(k) -= Pn * n.transpose();
+    }
+    P = 0.5 * (P + P.transpose()).eval();
+  });
+  return filter;
 }
 
 }  // namespace flexdyn

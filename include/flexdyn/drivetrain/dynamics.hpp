@@ -1,5 +1,7 @@
-// The equations of a lumped drivetrain (drivetrain/model.hpp), on any scalar (the autodiff scalar
-// gives exact Jacobians: linearisation, estimation, the integrators' Newton matrices).
+// The equations of a lumped drivetrain (drivetrain/model.hpp; SPEC §2, seed 001 eqs 2.1-2.7: the
+// wiper's three inertias, its gear couplings, the DC motor and the blade's rubber law), on any
+// scalar (the autodiff scalar gives exact Jacobians: linearisation, estimation, the integrators'
+// Newton matrices).
 //   theta_i' = w_i
 //   J_i w_i' = sum of the coupling torques on i + K_t i_k (its motors) + its torque inputs + tau_f,i
 //   L i_k'   = V_k - R i_k - K_e w_m           (L = 0: i_k = (V_k - K_e w_m) / R)

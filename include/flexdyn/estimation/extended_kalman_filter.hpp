@@ -11,7 +11,9 @@
 // the measurement with the Joseph form P = (I - K H) P (I - K H)^T + K R K^T, which keeps P
 // symmetric and positive. Any model whose rates can be written on the autodiff scalar: the
 // factories give the drivetrain (its state without the energy accounts), the rigid robot
-// (y = (q, v), u = tau) and the small-deformation model (y = (x, xd), u the motor inputs).
+// (y = (q, v), u = tau), the small-deformation model (y = (x, xd), u the motor inputs) and the
+// exact compliant model in its embedding coordinates (y = (q, v), size nq + nv, unit quaternions
+// and the covariance's tangent space projected back after every substep and update: set_projection).
 // Bad input (sizes, non-finite entries, a Q or R that is not symmetric positive (semi)definite, a
 // NaN measurement) is an ArgumentError naming the argument; a covariance that stops being finite
 // is a SimulationError naming the time.
@@ -20,6 +22,7 @@
 
 #include <Eigen/Dense>
 
+#include "flexdyn/compliant/model.hpp"
 #include "flexdyn/drivetrain/model.hpp"
 #include "flexdyn/model/model.hpp"
 #include "flexdyn/scalar/dual.hpp"
@@ -51,6 +54,22 @@ class ExtendedKalmanFilter {
                                                 const Eigen::MatrixXd& Q, const Eigen::MatrixXd& R,
                                                 const Eigen::VectorXd& x0, const Eigen::MatrixXd& P0);
 
+  /// The exact compliant model (compliant/model.hpp) in its embedding coordinates: y = (q, v), size
+  /// nq + nv (the links' free flyers carry unit quaternions; x0's must be unit), u the motor inputs;
+  /// f = (configuration_rate(q, v), compliant_forward_dynamics of q with its quaternions
+  /// normalised), friction included. Q, P0 and H are in the same coordinates. After every substep
+  /// and update the mean's quaternions are normalised and P loses their radial directions (P <- Pi P
+  /// Pi^T, Pi = 1 - n n^T on each unit quaternion n), which nothing observes.
+  static ExtendedKalmanFilter compliant(const CompliantModel& cm, const Eigen::MatrixXd& H, const Eigen::MatrixXd& Q,
+                                        const Eigen::MatrixXd& R, const Eigen::VectorXd& x0,
+                                        const Eigen::MatrixXd& P0);
+
+  /// Applied to the mean and the covariance after every predict substep and every update: a
+  /// projection back onto the state's manifold and its tangent space (the compliant factory
+  /// normalises the quaternions and removes their radial direction from P); empty: none.
+  using Projection = std::function<void(Eigen::VectorXd& x, Eigen::MatrixXd& P)>;
+  void set_projection(Projection p) { project_ = std::move(p); }
+
   /// Mean and covariance over dt > 0 with u held; substeps 0: ceil(dt rho(F)) at the start, at least 1.
   void predict(double dt, const Eigen::VectorXd& u, int substeps = 0);
   /// The measurement y (size ny): the innovation, its covariance, the gain, the corrected estimate.
@@ -77,6 +96,7 @@ class ExtendedKalmanFilter {
  private:
   int nx_, nu_;
   Rates f_;
+  Projection project_;
   Eigen::MatrixXd H_, Q_, R_;
   Eigen::VectorXd x_, innovation_;
   Eigen::MatrixXd P_, S_, K_;

@@ -57,4 +57,26 @@ inline void check_power_balance(const CompliantModel& cm, std::mt19937& rng, int
   }
 }
 
+/// At random deformed, moving states and motor-side accelerations: compliant inverse dynamics'
+/// inputs, fed to forward dynamics, give its accelerations back, the motors' exactly (rotor
+/// theta_dd = N qdd, rigid joints qdd).
+inline void check_inverse_then_forward(const CompliantModel& cm, std::mt19937& rng, int states) {
+  CompliantData cd(cm), cd2(cm);
+  for (int k = 0; k < states; ++k) {
+    Eigen::VectorXd q, v;
+    random_state(cm, rng, q, v);
+    const Eigen::VectorXd qdd_m = random_vector(cm.nu(), rng, 3.0);
+    const Eigen::VectorXd u = compliant_inverse_dynamics(cm, cd, q, v, qdd_m);
+    const Eigen::VectorXd ddq_id = cd.data.ddq;
+    const Eigen::VectorXd ddq_fd = compliant_forward_dynamics(cm, cd2, q, v, u);
+    CHECK((ddq_fd - ddq_id).cwiseAbs().maxCoeff() < 1e-8 * (1 + ddq_id.cwiseAbs().maxCoeff()));
+    for (int i = 1; i < cm.rigid.njoints; ++i) {
+      const int m = cm.rigid.joints[i].idx_v;
+      const double expected = cm.compliant[i] ? cm.params[i].gear_ratio * qdd_m[m] : qdd_m[m];
+      const int iv = cm.augmented.joints[cm.compliant[i] ? cm.rotor_joint[i] : cm.link_joint[i]].idx_v;
+      CHECK(ddq_fd[iv] == Approx(expected).epsilon(1e-9));
+    }
+  }
+}
+
 }  // namespace flexdyn_test

@@ -322,22 +322,8 @@ TEST_CASE("compliant inverse dynamics and forward dynamics agree", "[compliant][
   std::vector<bool> which = all.compliant;
   which[2] = false;
   const CompliantModel cm(all.rigid, which, all.params);
-  CompliantData cd(cm), cd2(cm);
   std::mt19937 rng(13);
-  for (int k = 0; k < 10; ++k) {
-    Eigen::VectorXd q, v;
-    random_state(cm, rng, q, v);
-    const Eigen::VectorXd qdd_m = flexdyn_test::random_vector(cm.nu(), rng, 3.0);
-    const Eigen::VectorXd u = compliant_inverse_dynamics(cm, cd, q, v, qdd_m);
-    const Eigen::VectorXd ddq_id = cd.data.ddq;
-    const Eigen::VectorXd ddq_fd = compliant_forward_dynamics(cm, cd2, q, v, u);
-    CHECK((ddq_fd - ddq_id).cwiseAbs().maxCoeff() < 1e-8 * (1 + ddq_id.cwiseAbs().maxCoeff()));
-    for (int i = 1; i <= 4; ++i) {
-      const double expected = cm.compliant[i] ? cm.params[i].gear_ratio * qdd_m[i - 1] : qdd_m[i - 1];
-      const int iv = cm.augmented.joints[cm.compliant[i] ? cm.rotor_joint[i] : cm.link_joint[i]].idx_v;
-      CHECK(ddq_fd[iv] == Approx(expected).epsilon(1e-9));
-    }
-  }
+  flexdyn_test::check_inverse_then_forward(cm, rng, 10);
 }
 
 TEST_CASE("rigid limit: holding torques converge to the rigid gravity torques like 1/K", "[compliant][rigid-limit]") {

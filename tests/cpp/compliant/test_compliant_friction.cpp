@@ -189,16 +189,8 @@ TEST_CASE("compliant inverse and forward dynamics agree with friction", "[compli
   const CompliantModel cm = flexdyn_test::all_compliant(
       flexdyn_test::random_revolute_chain(4, 35),
       geared(FrictionLaw::coulomb_viscous(0.3, 0.02), FrictionLaw::stribeck(0.4, 0.7, 0.2)));
-  CompliantData cd(cm), cd2(cm);
   std::mt19937 rng(36);
-  for (int k = 0; k < 5; ++k) {
-    Eigen::VectorXd q, v;
-    random_state(cm, rng, q, v);
-    const Eigen::VectorXd qdd_m = flexdyn_test::random_vector(cm.nu(), rng, 3.0);
-    const Eigen::VectorXd u = compliant_inverse_dynamics(cm, cd, q, v, qdd_m);
-    const Eigen::VectorXd ddq = compliant_forward_dynamics(cm, cd2, q, v, u);
-    CHECK((ddq - cd.data.ddq).cwiseAbs().maxCoeff() < 1e-8 * (1 + ddq.cwiseAbs().maxCoeff()));
-  }
+  flexdyn_test::check_inverse_then_forward(cm, rng, 5);
 }
 
 TEST_CASE("linearize(CompliantModel) matches central differences in the tangent space", "[compliant][linearize]") {

@@ -119,6 +119,86 @@ TEST_CASE("EKF: on the wiper with friction it tracks the motion from a wrong sta
   CHECK(outside < 3 * K / 4 / 20);  // within 3 sigma at least 95 % of the time
 }
 
+TEST_CASE("EKF: on the exact compliant model it tracks a swinging arm from its encoders", "[estimation]") {
+  CompliantJointParams p = CompliantJointParams::isotropic(1e5, 20, 5e3, 2);
+  p.rotor_inertia = Eigen::Vector3d(0.02, 0.02, 0.03).asDiagonal();
+  p.gear_ratio = 7.0;
+  p.rotor_friction = FrictionLaw::coulomb_viscous(0.01, 1e-3);
+  p.friction_epsilon = 0.05;
+  const CompliantModel cm = flexdyn_test::all_compliant(flexdyn_test::random_revolute_chain(2, 61), p);
+  const int nq = cm.nq(), nv = cm.nv();
+  const double dt = 2e-3, T = 0.5;
+  const int K = static_cast<int>(T / dt);
+  const Eigen::VectorXd t = Eigen::VectorXd::LinSpaced(K + 1, 0.0, T);
+  const Eigen::VectorXd qr0 = Eigen::Vector2d(0.4, -0.3);
+  const SimulationResult truth = simulate(cm, cm.undeformed_configuration(qr0), Eigen::VectorXd::Zero(nv), t, nullptr,
+                                          flexdyn_test::tight_cvode(1e-9, 1e-12));
+  // encoders on the rotors, and the links' positions (a tracker); the filter starts 0.03 rad off
+  std::vector<int> rows;
+  for (int i = 1; i <= 2; ++i) {
+    rows.push_back(cm.augmented.joints[cm.rotor_joint[i]].idx_q);
+    for (int k = 0; k < 3; ++k) rows.push_back(cm.augmented.joints[cm.link_joint[i]].idx_q + k);
+  }
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(static_cast<int>(rows.size()), nq + nv);
+  for (std::size_t r = 0; r < rows.size(); ++r) H(static_cast<int>(r), rows[r]) = 1;
+  const double sr = 1e-4;
+  const Eigen::MatrixXd R = sr * sr * Eigen::MatrixXd::Identity(H.rows(), H.rows());
+  Eigen::VectorXd q_diag = Eigen::VectorXd::Constant(nq + nv, 1e-10);
+  q_diag.tail(nv).setConstant(1e-4);
+  Eigen::VectorXd x0(nq + nv);
+  x0 << cm.undeformed_configuration(qr0 + Eigen::Vector2d(0.03, 0.0)), Eigen::VectorXd::Zero(nv);
+  ExtendedKalmanFilter ekf = ExtendedKalmanFilter::compliant(cm, H, q_diag.asDiagonal(), R, x0,
+                                                             1e-3 * Eigen::MatrixXd::Identity(nq + nv, nq + nv));
+  std::mt19937 rng(62);
+  std::normal_distribution<double> noise(0.0, sr);
+  const int iw = cm.augmented.joints[cm.link_joint[2]].idx_v + 3;  // link 2's angular velocity, not measured
+  int outside = 0, checked = 0;
+  double first_error = 0, last_error = 0, worst_norm = 0;
+  for (int k = 1; k <= K; ++k) {
+    Eigen::VectorXd y(H.rows());
+    for (std::size_t r = 0; r < rows.size(); ++r) y[static_cast<int>(r)] = truth.q(k, rows[r]) + noise(rng);
+    ekf.step(dt, Eigen::VectorXd::Zero(2), y);
+    for (int i = 1; i <= 2; ++i)  // the mean keeps unit quaternions
+      worst_norm = std::max(worst_norm, std::abs(ekf.state().segment<4>(cm.augmented.joints[cm.link_joint[i]].idx_q + 3).norm() - 1));
+    const double err = (ekf.state().segment<3>(nq + iw) - truth.v.row(k).segment<3>(iw).transpose()).norm();
+    if (k == 1) first_error = err;
+    if (k > K / 4) {
+      for (int a = 0; a < 3; ++a, ++checked)
+        if (std::abs(ekf.state()[nq + iw + a] - truth.v(k, iw + a)) > 3 * std::sqrt(ekf.covariance()(nq + iw + a, nq + iw + a)))
+          ++outside;
+    }
+    last_error = err;
+  }
+  INFO("link 2's angular velocity error " << first_error << " -> " << last_error << " rad/s; outside 3 sigma " << outside
+                                          << " of " << checked << "; worst quaternion norm error " << worst_norm);
+  CHECK(last_error < 0.1 * first_error);
+  CHECK(outside < checked / 10);
+  CHECK(worst_norm < 1e-12);
+  for (int i = 1; i <= 2; ++i) {  // and P has no radial direction along them
+    const int k = cm.augmented.joints[cm.link_joint[i]].idx_q + 3;
+    const Eigen::Vector4d n = ekf.state().segment<4>(k);
+    CHECK((ekf.covariance().middleCols<4>(k) * n).norm() < 1e-12 * ekf.covariance().norm());
+  }
+  // the filter's Jacobian against central differences of its own rates
+  Eigen::VectorXd f, fp, fm;
+  Eigen::MatrixXd F, F2;
+  const Eigen::VectorXd x = ekf.state(), u = Eigen::VectorXd::Zero(2);
+  ekf.rates(x, u, f, F);
+  for (int c = 0; c < nq + nv; c += 5) {
+    Eigen::VectorXd xp = x, xm = x;
+    xp[c] += 1e-6;
+    xm[c] -= 1e-6;
+    ekf.rates(xp, u, fp, F2);
+    ekf.rates(xm, u, fm, F2);
+    CHECK(((fp - fm) / 2e-6 - F.col(c)).cwiseAbs().maxCoeff() < 1e-4 * (1 + F.col(c).cwiseAbs().maxCoeff()));
+  }
+  Eigen::VectorXd bad = x0;
+  bad[cm.augmented.joints[cm.link_joint[1]].idx_q + 6] = 2.0;
+  CHECK_THROWS_WITH(ExtendedKalmanFilter::compliant(cm, H, q_diag.asDiagonal(), R, bad,
+                                                    1e-3 * Eigen::MatrixXd::Identity(nq + nv, nq + nv)),
+                    Contains("quaternion"));
+}
+
 TEST_CASE("EKF: bad arguments and NaN measurements are refused by name", "[estimation]") {
   const DrivetrainModel d = motor_and_load();
   const Eigen::MatrixXd H = Eigen::MatrixXd::Identity(1, 4), I4 = Eigen::MatrixXd::Identity(4, 4);

@@ -82,6 +82,30 @@ Eigen::VectorXd exact_state_acceleration(const SmallDeformationModel& sm, const 
 
 double max_abs(const Eigen::VectorXd& v) { return v.cwiseAbs().maxCoeff(); }
 
+/// The small model's state accelerations against the exact model's at deformation scales 1e-2,
+/// 1e-3, 1e-4 (random inputs and states from the seeds): the relative difference is below 30 times
+/// the scale and falls at least 5x per decade (relative O(delta), absolute O(delta^2)).
+void check_second_order_agreement(const SmallDeformationModel& sm, const std::string& name, unsigned input_seed,
+                                  unsigned state_seed) {
+  SmallDeformationData d(sm);
+  std::mt19937 rng(input_seed);
+  const Eigen::VectorXd u = flexdyn_test::random_vector(sm.n(), rng);
+  std::vector<double> err;
+  for (double s : {1e-2, 1e-3, 1e-4}) {
+    Eigen::VectorXd x, xd;
+    scaled_state(sm, state_seed, s, x, xd);
+    const Eigen::VectorXd small = small_deformation_forward_dynamics<double>(sm, d, x, xd, u);
+    const Eigen::VectorXd exact = exact_state_acceleration(sm, x, xd, u);
+    err.push_back(max_abs(small - exact) / max_abs(exact));
+    INFO(name << ": deformation scale " << s << ", relative difference " << err.back());
+    CHECK(err.back() < 30 * s);
+  }
+  INFO(name << ": the difference falls " << err[0] / err[1] << "x and " << err[1] / err[2]
+            << "x per decade of deformation (relative: O(delta), absolute O(delta^2))");
+  CHECK(err[0] / err[1] > 5);
+  CHECK(err[1] / err[2] > 5);
+}
+
 }  // namespace
 
 TEST_CASE("state conversion small <-> exact round-trips", "[small]") {
@@ -105,26 +129,7 @@ TEST_CASE("small-deformation dynamics agree with the exact formulation to O(delt
   cases.push_back({"seed arm (Table 8.2)", SmallDeformationModel(load_compliant_urdf(FLEXDYN_MODELS_DIR "/seed_elbow_6dof.urdf"))});
   cases.push_back({"random chain, gear drive", SmallDeformationModel(random_compliant_chain(5, 7, DriveType::Gear))});
   cases.push_back({"random chain, direct drive", SmallDeformationModel(random_compliant_chain(4, 8, DriveType::Direct))});
-  for (const Case& c : cases) {
-    const SmallDeformationModel& sm = c.sm;
-    SmallDeformationData d(sm);
-    std::mt19937 rng(11);
-    const Eigen::VectorXd u = flexdyn_test::random_vector(sm.n(), rng);
-    std::vector<double> err;
-    for (double s : {1e-2, 1e-3, 1e-4}) {
-      Eigen::VectorXd x, xd;
-      scaled_state(sm, 21, s, x, xd);
-      const Eigen::VectorXd small = small_deformation_forward_dynamics<double>(sm, d, x, xd, u);
-      const Eigen::VectorXd exact = exact_state_acceleration(sm, x, xd, u);
-      err.push_back(max_abs(small - exact) / max_abs(exact));
-      INFO(c.name << ": deformation scale " << s << ", relative difference " << err.back());
-      CHECK(err.back() < 30 * s);
-    }
-    INFO(c.name << ": the difference falls " << err[0] / err[1] << "x and " << err[1] / err[2]
-                << "x per decade of deformation (relative: O(delta), absolute O(delta^2))");
-    CHECK(err[0] / err[1] > 5);
-    CHECK(err[1] / err[2] > 5);
-  }
+  for (const Case& c : cases) check_second_order_agreement(c.sm, c.name, 11, 21);
 }
 
 TEST_CASE("small-deformation inverse and forward dynamics agree, inverse matches the exact mode", "[small]") {
@@ -178,26 +183,17 @@ TEST_CASE("small-deformation friction: O(delta^2) from the exact model's, invers
   mixed = CompliantModel(mixed.rigid, mixed.compliant, par);
   for (const CompliantModel* cm : std::initializer_list<const CompliantModel*>{&geared, &mixed}) {
     const SmallDeformationModel sm(*cm);
+    check_second_order_agreement(sm, cm == &geared ? "gear, friction" : "mixed drives, friction", 51, 52);
     SmallDeformationData d(sm), d2(sm);
     std::mt19937 rng(51);
-    const Eigen::VectorXd u = flexdyn_test::random_vector(sm.n(), rng);
-    std::vector<double> err;
-    for (double s : {1e-2, 1e-3, 1e-4}) {
+    for (unsigned trial = 0; trial < 3; ++trial) {  // inverse then forward dynamics, friction included
       Eigen::VectorXd x, xd;
-      scaled_state(sm, 52, s, x, xd);
-      const Eigen::VectorXd small = small_deformation_forward_dynamics<double>(sm, d, x, xd, u);
-      const Eigen::VectorXd exact = exact_state_acceleration(sm, x, xd, u);
-      err.push_back(max_abs(small - exact) / max_abs(exact));
-      INFO((cm == &geared ? "gear" : "mixed") << ": deformation scale " << s << ", relative difference " << err.back());
-      CHECK(err.back() < 30 * s);
-      // friction is in: the same state without it accelerates differently
+      scaled_state(sm, 53 + trial, 1e-3, x, xd);
       const Eigen::VectorXd qdd = flexdyn_test::random_vector(sm.n(), rng, 3.0);
       const Eigen::VectorXd ui = small_deformation_inverse_dynamics<double>(sm, d, x, xd, qdd);
       const Eigen::VectorXd xdd = small_deformation_forward_dynamics<double>(sm, d2, x, xd, ui);
       CHECK(max_abs(xdd - d.xdd) < 1e-9 * (1 + max_abs(d.xdd)));
     }
-    CHECK(err[0] / err[1] > 5);
-    CHECK(err[1] / err[2] > 5);
   }
   // the friction torques are there: without them the rotors accelerate differently
   const SmallDeformationModel with(geared), without(random_compliant_chain(5, 50, DriveType::Gear));

@@ -72,6 +72,30 @@ def test_rigid_factory_jacobian_is_abas_derivative():
         np.testing.assert_allclose(F[n:, j], col, rtol=1e-6, atol=1e-6)
 
 
+def test_compliant_factory_keeps_unit_quaternions_and_its_rates_are_the_models():
+    cm = flexdyn.load_compliant_urdf(str(flexdyn.models_dir() / "seed_elbow_6dof.urdf"))
+    nq, nv = cm.nq, cm.nv
+    q0 = cm.undeformed_configuration(np.array([0.0, -0.6, 1.2, 0.0, 0.5, 0.0]))
+    x0 = np.concatenate([q0, np.zeros(nv)])
+    rotors = [cm.augmented.idx_q[cm.rotor_joint[i] - 1] for i in range(1, 7)]
+    H = np.eye(nq + nv)[rotors]
+    ekf = flexdyn.ExtendedKalmanFilter.compliant(cm, H, 1e-8 * np.eye(nq + nv), 1e-8 * np.eye(6), x0,
+                                                 1e-6 * np.eye(nq + nv))
+    f, F = ekf.rates(x0, np.zeros(6))
+    a = flexdyn.compliant_forward_dynamics(cm, cm.create_data(), q0, np.zeros(nv), np.zeros(6))
+    np.testing.assert_allclose(f[nq:], a, rtol=1e-10, atol=1e-9)
+    assert F.shape == (nq + nv, nq + nv) and not f[:nq].any()  # at rest the configuration does not move
+    for _ in range(3):
+        ekf.step(1e-3, np.zeros(6), H @ x0 + 1e-4)
+    for i in range(1, 7):
+        k = cm.augmented.idx_q[cm.link_joint[i] - 1]
+        assert abs(np.linalg.norm(ekf.state[k + 3:k + 7]) - 1) < 1e-12
+    bad = x0.copy()
+    bad[cm.augmented.idx_q[cm.link_joint[1] - 1] + 6] = 2.0
+    with pytest.raises(flexdyn.ArgumentError, match="quaternion"):
+        flexdyn.ExtendedKalmanFilter.compliant(cm, H, np.eye(nq + nv), np.eye(6), bad, np.eye(nq + nv))
+
+
 def test_refusals():
     d = linear_pair()
     I4 = np.eye(4)
