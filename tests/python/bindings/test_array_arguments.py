@@ -486,6 +486,10 @@ def entries():
                                                          x0=np.concatenate([sx, sxd]), P0=np.eye(2 * s.nx)),
           lambda H, Q, R, x0, P0: (lambda f: [f.state, f.covariance])(
               flexdyn.ExtendedKalmanFilter.small_deformation(s, H, Q, R, x0, P0)), free=("H",)),
+        E("ExtendedKalmanFilter.compliant", dict(H=np.eye(c.nq + c.nv)[:2], Q=np.eye(c.nq + c.nv), R=np.eye(2),
+                                                x0=np.concatenate([cq, cv]), P0=np.eye(c.nq + c.nv)),
+          lambda H, Q, R, x0, P0: (lambda f: [f.state, f.covariance])(
+              flexdyn.ExtendedKalmanFilter.compliant(c, H, Q, R, x0, P0)), free=("H",)),
         E("ExtendedKalmanFilter.predict", dict(u=vec(2, 1.0, -0.5)),
           lambda u: (lambda f: (f.predict(1e-3, u), [f.state, f.covariance])[1])(drivetrain_ekf(**ekf_arrays()))),
         E("ExtendedKalmanFilter.update", dict(y=vec(2, 0.02, 0.03)),
