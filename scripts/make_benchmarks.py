@@ -359,8 +359,8 @@ The seed arm's small-deformation model (Table 8.2), 1 s of the ch. 8 PD motion, 
 rtol 1e-5; rotor friction F_c 0.02 N m (+ viscous 1e-4 N m s/rad) and Stribeck bearing friction
 (F_c 5, F_s 8 N m, w_s 0.02 rad/s) on every joint; error = the largest tool-position difference
 from the same model at rtol 1e-10, best of 5. The regularisation's slope g/epsilon is a stiff,
-overdamped mode (`auto` then picks CVODE): the smaller epsilon, the more steps, most of them where
-a joint starts or stops.
+overdamped mode (`auto` then picks CVODE): the smaller epsilon, the more steps. Friction makes this
+motion 3-12x as expensive as without it, and at epsilon 1e-4 rtol 1e-5 no longer reaches 1e-6 m.
 
 {arm_friction.rstrip()}
 
