@@ -71,6 +71,8 @@ add_library(flexdyn
   src/drivetrain/model.cpp
   src/drivetrain/dynamics.cpp
   src/drivetrain/linearization.cpp
+  src/calibration/dh_robot.cpp
+  src/calibration/calibrate.cpp
   src/io/drivetrain_file.cpp
   src/estimation/extended_kalman_filter.cpp
   src/simulation/drivetrain_simulation.cpp

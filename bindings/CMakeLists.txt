@@ -17,6 +17,7 @@ pybind11_add_module(_core
   expose_simulation.cpp
   expose_analysis.cpp
   expose_estimation.cpp
+  expose_calibration.cpp
   expose_io.cpp)
 target_link_libraries(_core PRIVATE flexdyn::flexdyn)
 # pybind11 and the public API parsed once, not once per expose_<folder>.cpp

@@ -16,6 +16,7 @@ void expose_contact_control(pybind11::module_& m);   // OutputFollowingControlle
 void expose_gait(pybind11::module_& m);              // gait descriptors (after the simulation results)
 void expose_simulation(pybind11::module_& m);        // options, results, trajectories, controllers, simulate
 void expose_estimation(pybind11::module_& m);       // the extended Kalman filter
+void expose_calibration(pybind11::module_& m);       // DH robots, identification, calibrate
 void expose_analysis(pybind11::module_& m);          // Jacobian performance measures
 void expose_io(pybind11::module_& m);                // URDF loaders
 }  // namespace flexdyn_py

@@ -73,6 +73,7 @@ PYBIND11_MODULE(_core, m) {
   flexdyn_py::expose_simulation(m);
   flexdyn_py::expose_contact_control(m);
   flexdyn_py::expose_gait(m);
+  flexdyn_py::expose_calibration(m);
   flexdyn_py::expose_analysis(m);
   flexdyn_py::expose_io(m);
 }

@@ -13,6 +13,7 @@ Every formulation has the same call shape, ``algorithm(model, data, state..., in
 """
 from ._core import *  # noqa: F401,F403  (every public name of the core)
 from ._core import __version__  # noqa: F401
+from . import calibration  # noqa: F401,E402  (flexdyn.calibration: DH robots and the calibrator)
 
 
 def models_dir():

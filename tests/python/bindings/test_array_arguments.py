@@ -106,6 +106,29 @@ def loop():
     return rm, d, q, v
 
 
+def _placement4(angle, p):
+    """A 4x4 placement: a rotation by `angle` about z, then p."""
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([[c, -s, 0, p[0]], [s, c, 0, p[1]], [0, 0, 1, p[2]], [0, 0, 0, 1.0]])
+
+
+def cal_robot():
+    return flexdyn.calibration.DHRobot([(0.1, 0.2, 0.3, 0.4), (0.0, 0.1, 0.2, -0.5)])
+
+
+def cal_robot_fingerprint(r):
+    return [r.rows, r.base, r.tool]
+
+
+def cal_samples():
+    return np.column_stack([np.linspace(-1, 1, 6), np.cos(np.arange(6.0))])
+
+
+def cal_measurements():
+    r = cal_robot().with_parameters(cal_robot().parameters + np.r_[0, 0, 1e-3, 0, 0, 0, 0, -1e-3, 0, 0, np.zeros(12)])
+    return np.array([r.pose(q)[:3, 3] for q in cal_samples()])
+
+
 @functools.lru_cache(maxsize=None)
 def drivetrain():
     """Two inertias geared through a spring, a DC motor and a torque input; Coulomb friction on the load."""
@@ -456,6 +479,23 @@ def entries():
           extra=("controller",), optional=("controller",), free=("t",), call=lambda q0, v0, t, controller: flexdyn.simulate(rm, q0, v0, t, controller, **_options())),
         E("simulate_prescribed", dict(q0=sx, v0=sxd, t=t),
           lambda q0, v0, t: flexdyn.simulate_prescribed(s, traj, q0, v0, t, **_options()), free=("t",)),
+        # calibration/
+        E("calibration.DHRobot", dict(rows=np.array([[0.1, 0.2, 0.3, 0.4], [0.0, 0.1, 0.2, -0.5]]),
+                                      base=_placement4(0.1, [0.0, 0.0, 0.2]), tool=_placement4(-0.2, [0.05, 0.0, 0.1])),
+          lambda rows, base, tool: cal_robot_fingerprint(flexdyn.calibration.DHRobot(rows, "standard", base, tool)),
+          optional=("base", "tool"), free=("rows",)),
+        E("calibration.DHRobot.pose", dict(q=vec(2, 0.3, -0.4)), lambda q: cal_robot().pose(q)),
+        E("calibration.DHRobot.with_parameters", dict(p=cal_robot().parameters + 1e-3),
+          lambda p: cal_robot_fingerprint(cal_robot().with_parameters(p))),
+        E("calibration.identification_jacobian", dict(q=vec(2, 0.3, -0.4)),
+          lambda q: flexdyn.calibration.identification_jacobian(cal_robot(), q, True)),
+        E("calibration.select_poses", dict(candidates=np.linspace(-1, 1, 40).reshape(20, 2)),
+          lambda candidates: flexdyn.calibration.select_poses(cal_robot(), candidates, 4, ["a[1]", "a[2]"]),
+          free=("candidates",)),
+        E("calibration.calibrate", dict(q_samples=cal_samples(), measurements=cal_measurements()),
+          lambda q_samples, measurements: (lambda r: [r.residuals, r.covariance])(
+              flexdyn.calibration.calibrate(cal_robot(), q_samples, measurements, ["a[1]", "a[2]"])),
+          free=("q_samples", "measurements")),
         # drivetrain/, estimation/ and sampled control
         E("drivetrain_rates", dict(x=vec(drivetrain().nx, 0.1, 0.4), u=vec(2, 1.0, -0.5)),
           lambda x, u: flexdyn.drivetrain_rates(drivetrain(), x, u, 0.01)),
@@ -543,6 +583,9 @@ def entries():
 # signatures of the bound ones: no numpy.typing.ArrayLike parameter).
 EXCLUDED = {
     "flexdyn.models_dir": "no arguments",
+    "flexdyn.calibration": "re-exports flexdyn._core._calibration, whose names are in the table as calibration.<name>",
+    "calibration.CalibrationResult": "a result (read-only)",
+    "calibration.DHRobot.to_model": "no arguments",
     "flexdyn.reference_data": "a module locating test-only data: no arrays",
     "flexdyn.experiments": "the experiment scripts (python -m flexdyn.experiments.<name>): no API; they call the "
                            "bindings of this table",
@@ -794,9 +837,23 @@ def _bound_members():
     """(public name, the object, the attribute when a property setter) of every callable, class,
     method and property setter of flexdyn._core."""
     out = []
-    for name in dir(flexdyn._core):
-        obj = getattr(flexdyn._core, name)
-        if name.startswith("_") or name in EXCEPTIONS or not (callable(obj) or inspect.isclass(obj)):
+    # the core's names, and those of its submodules under their Python names (flexdyn.calibration)
+    scopes = [(flexdyn._core, "")] + [(getattr(flexdyn._core, sub), prefix) for sub, prefix in SUBMODULES.items()]
+    for module, prefix in scopes:
+        out += _members_of(module, prefix)
+    return out
+
+
+# the core's submodules and the names they are reached by in the package
+SUBMODULES = {"_calibration": "calibration."}
+
+
+def _members_of(module, prefix):
+    out = []
+    for bare in dir(module):
+        obj = getattr(module, bare)
+        name = prefix + bare
+        if bare.startswith("_") or name in EXCEPTIONS or not (callable(obj) or inspect.isclass(obj)):
             continue
         if not inspect.isclass(obj):
             out.append((name, obj, None))

@@ -1,0 +1,17 @@
+"""Kinematic calibration (issue 18; docs/calibration.md): DH robots, the identification Jacobian
+and a Levenberg-Marquardt calibrator that names what the data cannot identify.
+
+    from flexdyn import calibration as cal
+    nominal = cal.DHRobot([(0, 0.135, 0, -np.pi / 2), ...], convention="standard")
+    res = cal.calibrate(nominal, q_samples, measured_positions)
+    res.robot.pose(q), res.identifiability["unidentifiable"], res.iterations
+"""
+from ._core import _calibration as _c
+
+DHRobot = _c.DHRobot
+CalibrationResult = _c.CalibrationResult
+identification_jacobian = _c.identification_jacobian
+calibrate = _c.calibrate
+select_poses = _c.select_poses
+
+__all__ = ["DHRobot", "CalibrationResult", "identification_jacobian", "calibrate", "select_poses"]

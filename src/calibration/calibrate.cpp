@@ -1,0 +1,382 @@
+// Kinematic calibration by Levenberg-Marquardt on the identifiable subspace (calibration/calibrate.hpp).
+#include "flexdyn/calibration/calibrate.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <Eigen/SVD>
+
+#include "flexdyn/exception.hpp"
+#include "flexdyn/scalar/dual.hpp"
+
+namespace flexdyn {
+
+namespace {
+
+const char* kFn = "calibrate";
+
+/// The measurement model of one sample: the tool position, and (poses) w log(R_k^T R(p)).
+struct Sample {
+  Eigen::VectorXd q;
+  Eigen::Vector3d position;
+  bool has_orientation = false;
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+};
+
+int rows_per(const Sample& s) { return s.has_orientation ? 6 : 3; }
+
+/// g(p) at one sample and its Jacobian's columns `cols` (forward-mode sweeps).
+void evaluate(const DhRobot& r, const Eigen::VectorXd& p, const Sample& s, double w, const std::vector<int>& cols,
+              Eigen::Ref<Eigen::VectorXd> g, Eigen::Ref<Eigen::MatrixXd> J) {
+  const int m = rows_per(s);
+  VectorX<Dual> pd(p.size()), qd(s.q.size());
+  for (Eigen::Index k = 0; k < s.q.size(); ++k) qd[k] = Dual(s.q[k], 0.0);
+  const int sweeps = std::max<int>(1, static_cast<int>(cols.size()));
+  for (int c = 0; c < sweeps; ++c) {
+    for (Eigen::Index k = 0; k < p.size(); ++k) pd[k] = Dual(p[k], !cols.empty() && k == cols[c] ? 1.0 : 0.0);
+    const SE3Tpl<Dual> T = dh_pose<Dual>(r, pd, qd);
+    Eigen::Matrix<Dual, 6, 1> out;
+    out.head<3>() = T.p;
+    if (s.has_orientation) out.tail<3>() = Dual(w) * so3_log<Dual>(Matrix3<Dual>(s.R.cast<Dual>().transpose() * T.R));
+    for (int row = 0; row < m; ++row) {
+      if (c == 0) g[row] = out[row].value();
+      if (!cols.empty()) J(row, c) = out[row].deriv();
+    }
+  }
+}
+
+double robust_weight(RobustLoss loss, double e, double c) {
+  switch (loss) {
+    case RobustLoss::Squared: return 1;
+    case RobustLoss::Huber: return e <= c ? 1 : c / e;
+    case RobustLoss::Cauchy: return 1 / (1 + (e / c) * (e / c));
+  }
+  return 1;
+}
+
+double robust_cost(RobustLoss loss, double e, double c) {  // rho(e), rho ~ e^2 / 2 near 0
+  switch (loss) {
+    case RobustLoss::Squared: return 0.5 * e * e;
+    case RobustLoss::Huber: return e <= c ? 0.5 * e * e : c * (e - 0.5 * c);
+    case RobustLoss::Cauchy: return 0.5 * c * c * std::log1p((e / c) * (e / c));
+  }
+  return 0.5 * e * e;
+}
+
+std::vector<int> selection(const DhRobot& r, const CalibrationOptions& o) {
+  const std::vector<std::string> names = r.parameter_names();
+  std::vector<int> sel;
+  if (!o.parameters) {
+    for (int i = 0; i < r.n(); ++i)
+      for (int k = 0; k < 4; ++k) sel.push_back(DhRobot::kRowParameters * i + k);
+    for (int k = 0; k < 3; ++k) sel.push_back(DhRobot::kRowParameters * r.n() + DhRobot::kFrameParameters + k);
+    return sel;
+  }
+  if (o.parameters->empty()) throw ArgumentError(std::string(kFn) + ": the parameter list is empty: nothing to identify");
+  for (const std::string& want : *o.parameters) {
+    const auto it = std::find(names.begin(), names.end(), want);
+    if (it == names.end())
+      throw ArgumentError(std::string(kFn) + ": unknown parameter '" + want + "' (the robot's: theta_offset[i], d[i], "
+                          "a[i], alpha[i], beta[i] for i = 1.." + std::to_string(r.n()) + ", base.x .. base.rz, tool.x .. tool.rz)");
+    const int k = static_cast<int>(it - names.begin());
+    if (std::find(sel.begin(), sel.end(), k) != sel.end())
+      throw ArgumentError(std::string(kFn) + ": parameter '" + want + "' is named twice");
+    sel.push_back(k);
+  }
+  return sel;
+}
+
+CalibrationResult run(const DhRobot& nominal, const std::vector<Sample>& samples, const CalibrationOptions& o) {
+  if (!(o.loss_scale > 0) || !(o.orientation_weight > 0) || o.max_iterations < 1 || !(o.rank_tolerance > 0))
+    throw ArgumentError(std::string(kFn) + ": loss_scale, orientation_weight and rank_tolerance must be > 0 and "
+                        "max_iterations >= 1");
+  const std::vector<int> sel = selection(nominal, o);
+  const int L = static_cast<int>(sel.size());
+  int m = 0;
+  for (const Sample& s : samples) m += rows_per(s);
+  if (m < L)
+    throw ArgumentError(std::string(kFn) + ": " + std::to_string(samples.size()) + " poses give " + std::to_string(m) +
+                        " equations for " + std::to_string(L) + " parameters: too few poses");
+  const std::vector<std::string> all_names = nominal.parameter_names();
+  const int K = static_cast<int>(samples.size());
+
+  Eigen::VectorXd p = nominal.parameters(), g(m), y(m), wrow(m);
+  Eigen::MatrixXd J(m, L);
+  std::vector<double> sample_weight(static_cast<std::size_t>(K), 1.0);
+  auto targets = [&] {
+    int row = 0;
+    for (const Sample& s : samples) {
+      y.segment<3>(row) = s.position;
+      if (s.has_orientation) y.segment<3>(row + 3).setZero();
+      row += rows_per(s);
+    }
+  };
+  targets();
+  // the residuals, the robust cost and (with_jacobian) J at p
+  auto linearise = [&](const Eigen::VectorXd& pp, bool with_jacobian, Eigen::VectorXd& r, double& cost) {
+    int row = 0;
+    cost = 0;
+    Eigen::VectorXd gk(6);
+    Eigen::MatrixXd Jk(6, std::max(L, 1));
+    for (int k = 0; k < K; ++k) {
+      const Sample& s = samples[static_cast<std::size_t>(k)];
+      const int mk = rows_per(s);
+      evaluate(nominal, pp, s, o.orientation_weight, with_jacobian ? sel : std::vector<int>{}, gk.head(mk),
+               Jk.topRows(mk));
+      g.segment(row, mk) = gk.head(mk);
+      if (with_jacobian) J.middleRows(row, mk) = Jk.topRows(mk).leftCols(L);
+      const double e = (y.segment(row, mk) - g.segment(row, mk)).norm();
+      cost += robust_cost(o.loss, e, o.loss_scale);
+      row += mk;
+    }
+    r = y - g;
+  };
+
+  CalibrationResult res;
+  for (int k : sel) res.parameter_names.push_back(all_names[static_cast<std::size_t>(k)]);
+  Eigen::VectorXd r;
+  double cost = 0;
+  linearise(p, true, r, cost);
+  double lambda = -1;
+  Eigen::VectorXd D(L);
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd;
+  int rank = 0;
+  auto record = [&](int it, double lam) {
+    CalibrationIteration step;
+    step.iteration = it;
+    step.cost = cost;
+    step.lambda = lam;
+    step.parameters = p;
+    double sum = 0, worst = 0;
+    int row = 0;
+    for (const Sample& s : samples) {
+      const double e = r.segment<3>(row).norm();
+      sum += e * e;
+      worst = std::max(worst, e);
+      row += rows_per(s);
+    }
+    step.rms_position = std::sqrt(sum / K);
+    step.max_position = worst;
+    res.iterations.push_back(step);
+  };
+  // the weighted, column-scaled Jacobian and its SVD at the current point
+  auto factor = [&] {
+    int row = 0;
+    for (int k = 0; k < K; ++k) {
+      const int mk = rows_per(samples[static_cast<std::size_t>(k)]);
+      const double e = r.segment(row, mk).norm();
+      sample_weight[static_cast<std::size_t>(k)] = robust_weight(o.loss, e, o.loss_scale);
+      wrow.segment(row, mk).setConstant(std::sqrt(sample_weight[static_cast<std::size_t>(k)]));
+      row += mk;
+    }
+    const Eigen::MatrixXd Jw = wrow.asDiagonal() * J;
+    for (int c = 0; c < L; ++c) {
+      const double nrm = Jw.col(c).norm();
+      D[c] = nrm > 0 ? nrm : 1.0;
+    }
+    svd.compute(Jw * D.cwiseInverse().asDiagonal(), Eigen::ComputeThinU | Eigen::ComputeThinV);
+    const Eigen::VectorXd& s = svd.singularValues();
+    rank = 0;
+    while (rank < s.size() && s[rank] > o.rank_tolerance * s[0]) ++rank;
+  };
+  record(0, 0);
+  factor();
+  res.converged = false;
+  res.message = "the iteration limit was reached";
+  for (int it = 1; it <= o.max_iterations; ++it) {
+    const Eigen::VectorXd& s = svd.singularValues();
+    if (lambda < 0) lambda = 1e-6 * s[0] * s[0];
+    const Eigen::VectorXd rw = wrow.cwiseProduct(r);
+    const Eigen::VectorXd Utr = svd.matrixU().leftCols(rank).transpose() * rw;
+    bool accepted = false;
+    Eigen::VectorXd step_s, p_new, r_new;
+    double cost_new = 0;
+    for (int tries = 0; tries < 30; ++tries) {
+      Eigen::VectorXd coef(rank);
+      for (int i = 0; i < rank; ++i) coef[i] = s[i] * Utr[i] / (s[i] * s[i] + lambda);
+      step_s = svd.matrixV().leftCols(rank) * coef;
+      p_new = p;
+      for (int c = 0; c < L; ++c) p_new[sel[static_cast<std::size_t>(c)]] += step_s[c] / D[c];
+      linearise(p_new, false, r_new, cost_new);
+      if (std::isfinite(cost_new) && cost_new <= cost) {
+        accepted = true;
+        break;
+      }
+      lambda *= 10;
+    }
+    if (!accepted) {
+      res.converged = true;
+      res.message = "no step lowers the cost: a minimum (to rounding)";
+      break;
+    }
+    const double previous = cost;
+    p = p_new;
+    linearise(p, true, r, cost);
+    lambda *= 0.3;
+    record(it, lambda);
+    factor();
+    if (step_s.norm() < o.tolerance * (1 + (D.asDiagonal() * Eigen::VectorXd(p(sel))).norm()) ||
+        previous - cost <= o.tolerance * previous || cost < 1e-30) {
+      res.converged = true;
+      res.message = cost < 1e-30 ? "the measurements are fitted exactly" : "converged: the step or the cost change fell below the tolerance";
+      break;
+    }
+  }
+  res.robot = nominal.with_parameters(p);
+  // residuals per sample: positions, then (poses) orientations in rad
+  const int width = samples.front().has_orientation ? 6 : 3;
+  res.residuals.resize(K, width);
+  int row = 0;
+  for (int k = 0; k < K; ++k) {
+    const int mk = rows_per(samples[static_cast<std::size_t>(k)]);
+    res.residuals.row(k).head(mk) = r.segment(row, mk).transpose();
+    if (mk == 6) res.residuals.row(k).tail<3>() /= o.orientation_weight;
+    row += mk;
+  }
+  // covariance sigma^2 (J^T W J)^+ on the identifiable subspace, and identifiability
+  const Eigen::VectorXd& s = svd.singularValues();
+  const Eigen::MatrixXd Vr = svd.matrixV().leftCols(rank);
+  const double dof = std::max(1, m - rank);
+  const double sigma2 = (wrow.cwiseProduct(r)).squaredNorm() / dof;
+  Eigen::MatrixXd cov_s = Vr * s.head(rank).cwiseInverse().cwiseAbs2().asDiagonal() * Vr.transpose() * sigma2;
+  res.covariance = D.cwiseInverse().asDiagonal() * cov_s * D.cwiseInverse().asDiagonal();
+  Identifiability& id = res.identifiability;
+  id.singular_values = s;
+  id.rank = rank;
+  id.null_combinations = svd.matrixV().rightCols(L - rank);
+  for (int c = 0; c < L; ++c)
+    if (L > rank && id.null_combinations.row(c).squaredNorm() > 1e-2) id.unidentifiable.push_back(res.parameter_names[static_cast<std::size_t>(c)]);
+  const Eigen::VectorXd sd = res.covariance.diagonal().cwiseMax(0).cwiseSqrt();
+  id.correlation = Eigen::MatrixXd::Zero(L, L);
+  for (int a = 0; a < L; ++a)
+    for (int b = 0; b < L; ++b)
+      if (sd[a] > 0 && sd[b] > 0) id.correlation(a, b) = res.covariance(a, b) / (sd[a] * sd[b]);
+  if (rank > 0) {
+    double log_sum = 0;
+    for (int i = 0; i < rank; ++i) log_sum += std::log(s[i]);
+    id.O1 = std::exp(log_sum / rank) / std::sqrt(static_cast<double>(m));
+    id.O2 = s[rank - 1] / s[0];
+    id.O3 = s[rank - 1];
+    id.O4 = s[rank - 1] * s[rank - 1] / s[0];
+  }
+  return res;
+}
+
+void check_samples(const DhRobot& nominal, const Eigen::MatrixXd& q_samples, Eigen::Index K) {
+  if (q_samples.cols() != nominal.n())
+    throw ArgumentError(std::string(kFn) + ": q_samples has " + std::to_string(q_samples.cols()) + " columns, the robot " +
+                        std::to_string(nominal.n()) + " joints");
+  if (q_samples.rows() != K || K == 0)
+    throw ArgumentError(std::string(kFn) + ": " + std::to_string(q_samples.rows()) + " joint samples for " +
+                        std::to_string(K) + " measurements (one row each, at least one)");
+  for (Eigen::Index k = 0; k < K; ++k)
+    if (!q_samples.row(k).allFinite())
+      throw ArgumentError(std::string(kFn) + ": q_samples row " + std::to_string(k) + " is not finite");
+}
+
+}  // namespace
+
+std::vector<int> select_poses(const DhRobot& nominal, const Eigen::MatrixXd& candidates, int K,
+                              const std::optional<std::vector<std::string>>& parameters) {
+  const Eigen::Index N = candidates.rows();
+  check_samples(nominal, candidates, N);
+  if (K < 1 || K > N)
+    throw ArgumentError("select_poses: K = " + std::to_string(K) + " of " + std::to_string(N) + " candidates");
+  CalibrationOptions o;
+  o.parameters = parameters;
+  const std::vector<int> sel = selection(nominal, o);
+  const int L = static_cast<int>(sel.size());
+  // every candidate's 3 x L block, scaled by the columns' norms over all candidates
+  const Eigen::VectorXd p = nominal.parameters();
+  Eigen::MatrixXd J(3 * N, L);
+  Eigen::VectorXd g(3);
+  for (Eigen::Index k = 0; k < N; ++k) {
+    Sample s;
+    s.q = candidates.row(k).transpose();
+    Eigen::MatrixXd Jk(3, L);
+    evaluate(nominal, p, s, 1.0, sel, g, Jk);
+    J.middleRows<3>(3 * k) = Jk;
+  }
+  for (int c = 0; c < L; ++c) {
+    const double nrm = J.col(c).norm();
+    if (nrm > 0) J.col(c) /= nrm;
+  }
+  const double delta = 1e-9 * J.squaredNorm() / std::max(1, L);
+  Eigen::MatrixXd M = delta * Eigen::MatrixXd::Identity(L, L);  // J^T J of the chosen poses, regularised
+  std::vector<int> chosen;
+  std::vector<bool> used(static_cast<std::size_t>(N), false);
+  for (int pick = 0; pick < K; ++pick) {
+    double best = -std::numeric_limits<double>::infinity();
+    int best_k = -1;
+    for (Eigen::Index k = 0; k < N; ++k) {
+      if (used[static_cast<std::size_t>(k)]) continue;
+      const Eigen::MatrixXd Jk = J.middleRows<3>(3 * k);
+      // log det(M + Jk^T Jk) = log det M + log det(1 + Jk M^-1 Jk^T): a 3 x 3 determinant
+      const Eigen::LLT<Eigen::MatrixXd> llt(M);
+      const Eigen::MatrixXd S = Eigen::Matrix3d::Identity() + Jk * llt.solve(Jk.transpose());
+      const double gain = std::log(S.determinant());
+      if (gain > best) {
+        best = gain;
+        best_k = static_cast<int>(k);
+      }
+    }
+    used[static_cast<std::size_t>(best_k)] = true;
+    chosen.push_back(best_k);
+    M += J.middleRows<3>(3 * best_k).transpose() * J.middleRows<3>(3 * best_k);
+  }
+  return chosen;
+}
+
+Eigen::MatrixXd identification_jacobian(const DhRobot& robot, const Eigen::VectorXd& q, bool orientation) {
+  if (q.size() != robot.n())
+    throw ArgumentError("identification_jacobian: q has size " + std::to_string(q.size()) + ", the robot has " +
+                        std::to_string(robot.n()) + " joints");
+  Sample s;
+  s.q = q;
+  s.has_orientation = orientation;
+  const Eigen::VectorXd p = robot.parameters();
+  if (orientation) s.R = robot.pose(q).R;  // the rotation relative to the tool's own: log(R^T R(p))
+  std::vector<int> cols(static_cast<std::size_t>(robot.nparams()));
+  for (int k = 0; k < robot.nparams(); ++k) cols[static_cast<std::size_t>(k)] = k;
+  Eigen::VectorXd g(rows_per(s));
+  Eigen::MatrixXd J(rows_per(s), robot.nparams());
+  evaluate(robot, p, s, 1.0, cols, g, J);
+  return J;
+}
+
+CalibrationResult calibrate(const DhRobot& nominal, const Eigen::MatrixXd& q_samples, const Eigen::MatrixXd& positions,
+                            const CalibrationOptions& options) {
+  if (positions.cols() != 3)
+    throw ArgumentError(std::string(kFn) + ": positions must be K x 3 (m), got " + std::to_string(positions.rows()) +
+                        " x " + std::to_string(positions.cols()));
+  check_samples(nominal, q_samples, positions.rows());
+  std::vector<Sample> samples(static_cast<std::size_t>(positions.rows()));
+  for (Eigen::Index k = 0; k < positions.rows(); ++k) {
+    if (!positions.row(k).allFinite())
+      throw ArgumentError(std::string(kFn) + ": measurement " + std::to_string(k) + " is not finite");
+    samples[static_cast<std::size_t>(k)].q = q_samples.row(k).transpose();
+    samples[static_cast<std::size_t>(k)].position = positions.row(k).transpose();
+  }
+  return run(nominal, samples, options);
+}
+
+CalibrationResult calibrate(const DhRobot& nominal, const Eigen::MatrixXd& q_samples, const std::vector<SE3>& poses,
+                            const CalibrationOptions& options) {
+  const Eigen::Index K = static_cast<Eigen::Index>(poses.size());
+  check_samples(nominal, q_samples, K);
+  std::vector<Sample> samples(poses.size());
+  for (Eigen::Index k = 0; k < K; ++k) {
+    const SE3& T = poses[static_cast<std::size_t>(k)];
+    if (!T.R.allFinite() || !T.p.allFinite())
+      throw ArgumentError(std::string(kFn) + ": measurement " + std::to_string(k) + " is not finite");
+    Sample& s = samples[static_cast<std::size_t>(k)];
+    s.q = q_samples.row(k).transpose();
+    s.position = T.p;
+    s.has_orientation = true;
+    s.R = T.R;
+  }
+  return run(nominal, samples, options);
+}
+
+}  // namespace flexdyn
