@@ -77,6 +77,9 @@
 #include "flexdyn/analysis/sector_small_gain.hpp"
 #include "flexdyn/estimation/extended_kalman_filter.hpp"
 #include "flexdyn/analysis/closed_chain_manipulability.hpp"
+// calibration
+#include "flexdyn/calibration/dh_robot.hpp"
+#include "flexdyn/calibration/calibrate.hpp"
 // io
 #include "flexdyn/io/urdf.hpp"
 #include "flexdyn/io/compliant_urdf.hpp"

@@ -27,6 +27,17 @@ CompliantModel random_compliant_chain(int n, unsigned seed, DriveType drive) {
   return flexdyn_test::all_compliant(flexdyn_test::random_revolute_chain(n, seed), p);
 }
 
+/// The same robot with Stribeck rotor friction (gear drive) and rubber bearing friction on every joint.
+CompliantModel with_friction(const CompliantModel& cm) {
+  std::vector<CompliantJointParams> par = cm.params;
+  for (std::size_t i = 1; i < par.size(); ++i) {
+    if (par[i].drive == DriveType::Gear) par[i].rotor_friction = FrictionLaw::stribeck(0.2, 0.35, 0.3, 2, 0.01);
+    par[i].joint_friction = FrictionLaw::rubber(0.5, 0.3, 0.44, 1.25, 0.05);
+    par[i].friction_epsilon = 0.05;
+  }
+  return CompliantModel(cm.rigid, cm.compliant, par);
+}
+
 /// A small-deformation state: random motor angles and rates, deformations of size ~s.
 void scaled_state(const SmallDeformationModel& sm, unsigned seed, double s, Eigen::VectorXd& x, Eigen::VectorXd& xd) {
   std::mt19937 rng(seed);
@@ -139,7 +150,9 @@ TEST_CASE("small-deformation inverse and forward dynamics agree, inverse matches
   par[2].drive = par[5].drive = DriveType::Gear;
   par[4].drive = DriveType::Passive;
   mixed = CompliantModel(mixed.rigid, mixed.compliant, par);
-  for (const CompliantModel& cm : {random_compliant_chain(5, 9, DriveType::Gear), random_compliant_chain(5, 9, DriveType::Direct), mixed}) {
+  // and each with rotor and bearing friction
+  for (const CompliantModel& cm : {random_compliant_chain(5, 9, DriveType::Gear), random_compliant_chain(5, 9, DriveType::Direct),
+                                   mixed, with_friction(random_compliant_chain(5, 9, DriveType::Gear)), with_friction(mixed)}) {
     const SmallDeformationModel sm(cm);
     SmallDeformationData d(sm), d2(sm);
     std::mt19937 rng(4);
@@ -163,38 +176,20 @@ TEST_CASE("small-deformation inverse and forward dynamics agree, inverse matches
   }
 }
 
-TEST_CASE("small-deformation friction: O(delta^2) from the exact model's, inverse and forward agree",
-          "[small][friction]") {
+TEST_CASE("small-deformation friction: O(delta^2) from the exact model's, and it acts", "[small][friction]") {
+  // gear drive, and a mix of gear, direct-drive and passive joints (inverse/forward: the test above)
   CompliantModel mixed = random_compliant_chain(5, 50, DriveType::Gear);
   std::vector<CompliantJointParams> par = mixed.params;
-  for (int i = 1; i <= 5; ++i) {
-    par[i].rotor_friction = FrictionLaw::stribeck(0.2, 0.35, 0.3, 2, 0.01);
-    par[i].joint_friction = FrictionLaw::rubber(0.5, 0.3, 0.44, 1.25, 0.05);
-    par[i].friction_epsilon = 0.05;
-  }
-  const CompliantModel geared(mixed.rigid, mixed.compliant, par);
   par[3].drive = DriveType::Direct;
   par[4].drive = DriveType::Passive;
   for (int i : {3, 4}) {
-    par[i].rotor_friction = FrictionLaw::none();
     par[i].K_r = 5e3 * Eigen::Matrix3d::Identity();
     par[i].B_r = 2 * Eigen::Matrix3d::Identity();
   }
   mixed = CompliantModel(mixed.rigid, mixed.compliant, par);
-  for (const CompliantModel* cm : std::initializer_list<const CompliantModel*>{&geared, &mixed}) {
-    const SmallDeformationModel sm(*cm);
-    check_second_order_agreement(sm, cm == &geared ? "gear, friction" : "mixed drives, friction", 51, 52);
-    SmallDeformationData d(sm), d2(sm);
-    std::mt19937 rng(51);
-    for (unsigned trial = 0; trial < 3; ++trial) {  // inverse then forward dynamics, friction included
-      Eigen::VectorXd x, xd;
-      scaled_state(sm, 53 + trial, 1e-3, x, xd);
-      const Eigen::VectorXd qdd = flexdyn_test::random_vector(sm.n(), rng, 3.0);
-      const Eigen::VectorXd ui = small_deformation_inverse_dynamics<double>(sm, d, x, xd, qdd);
-      const Eigen::VectorXd xdd = small_deformation_forward_dynamics<double>(sm, d2, x, xd, ui);
-      CHECK(max_abs(xdd - d.xdd) < 1e-9 * (1 + max_abs(d.xdd)));
-    }
-  }
+  const CompliantModel geared = with_friction(random_compliant_chain(5, 50, DriveType::Gear));
+  check_second_order_agreement(SmallDeformationModel(geared), "gear, friction", 51, 52);
+  check_second_order_agreement(SmallDeformationModel(with_friction(mixed)), "mixed drives, friction", 51, 52);
   // the friction torques are there: without them the rotors accelerate differently
   const SmallDeformationModel with(geared), without(random_compliant_chain(5, 50, DriveType::Gear));
   SmallDeformationData dw(with), dn(without);
