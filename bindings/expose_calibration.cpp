@@ -1,6 +1,6 @@
 // Python bindings of kinematic calibration (calibration/): DH robots, the identification Jacobian
-// and the Levenberg-Marquardt calibrator, in the submodule flexdyn._calibration (re-exported as
-// flexdyn.calibration by python/flexdyn/calibration.py).
+// and the Levenberg-Marquardt calibrator, at the top level of the core like every folder (one
+// _core.pyi), and gathered as flexdyn.calibration by python/flexdyn/calibration.py.
 #include <pybind11/stl.h>
 
 #include "flexdyn/calibration/calibrate.hpp"
@@ -53,7 +53,7 @@ RobustLoss loss_from(const std::string& s) {
 }  // namespace
 
 void expose_calibration(py::module_& m) {
-  py::module_ c = m.def_submodule("_calibration", "Kinematic calibration (flexdyn.calibration; docs/calibration.md).");
+  py::module_& c = m;
   py::class_<DhRobot>(c, "DHRobot",
       "A serial robot from Denavit-Hartenberg rows (theta_offset, d, a, alpha[, beta]) in rad and m: standard "
       "(T = Rz(theta) Tz(d) Tx(a) Rx(alpha) Ry(beta)) or modified (T = Rx(alpha) Tx(a) Ry(beta) Rz(theta) Tz(d)), "

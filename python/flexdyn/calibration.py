@@ -6,7 +6,7 @@ and a Levenberg-Marquardt calibrator that names what the data cannot identify.
     res = cal.calibrate(nominal, q_samples, measured_positions)
     res.robot.pose(q), res.identifiability["unidentifiable"], res.iterations
 """
-from ._core import _calibration as _c
+from . import _core as _c
 
 DHRobot = _c.DHRobot
 CalibrationResult = _c.CalibrationResult

@@ -480,19 +480,19 @@ def entries():
         E("simulate_prescribed", dict(q0=sx, v0=sxd, t=t),
           lambda q0, v0, t: flexdyn.simulate_prescribed(s, traj, q0, v0, t, **_options()), free=("t",)),
         # calibration/
-        E("calibration.DHRobot", dict(rows=np.array([[0.1, 0.2, 0.3, 0.4], [0.0, 0.1, 0.2, -0.5]]),
+        E("DHRobot", dict(rows=np.array([[0.1, 0.2, 0.3, 0.4], [0.0, 0.1, 0.2, -0.5]]),
                                       base=_placement4(0.1, [0.0, 0.0, 0.2]), tool=_placement4(-0.2, [0.05, 0.0, 0.1])),
           lambda rows, base, tool: cal_robot_fingerprint(flexdyn.calibration.DHRobot(rows, "standard", base, tool)),
           optional=("base", "tool"), free=("rows",)),
-        E("calibration.DHRobot.pose", dict(q=vec(2, 0.3, -0.4)), lambda q: cal_robot().pose(q)),
-        E("calibration.DHRobot.with_parameters", dict(p=cal_robot().parameters + 1e-3),
+        E("DHRobot.pose", dict(q=vec(2, 0.3, -0.4)), lambda q: cal_robot().pose(q)),
+        E("DHRobot.with_parameters", dict(p=cal_robot().parameters + 1e-3),
           lambda p: cal_robot_fingerprint(cal_robot().with_parameters(p))),
-        E("calibration.identification_jacobian", dict(q=vec(2, 0.3, -0.4)),
+        E("identification_jacobian", dict(q=vec(2, 0.3, -0.4)),
           lambda q: flexdyn.calibration.identification_jacobian(cal_robot(), q, True)),
-        E("calibration.select_poses", dict(candidates=np.linspace(-1, 1, 40).reshape(20, 2)),
+        E("select_poses", dict(candidates=np.linspace(-1, 1, 40).reshape(20, 2)),
           lambda candidates: flexdyn.calibration.select_poses(cal_robot(), candidates, 4, ["a[1]", "a[2]"]),
           free=("candidates",)),
-        E("calibration.calibrate", dict(q_samples=cal_samples(), measurements=cal_measurements()),
+        E("calibrate", dict(q_samples=cal_samples(), measurements=cal_measurements()),
           lambda q_samples, measurements: (lambda r: [r.residuals, r.covariance])(
               flexdyn.calibration.calibrate(cal_robot(), q_samples, measurements, ["a[1]", "a[2]"])),
           free=("q_samples", "measurements")),
@@ -583,9 +583,9 @@ def entries():
 # signatures of the bound ones: no numpy.typing.ArrayLike parameter).
 EXCLUDED = {
     "flexdyn.models_dir": "no arguments",
-    "flexdyn.calibration": "re-exports flexdyn._core._calibration, whose names are in the table as calibration.<name>",
-    "calibration.CalibrationResult": "a result (read-only)",
-    "calibration.DHRobot.to_model": "no arguments",
+    "flexdyn.calibration": "gathers the core's calibration names (DHRobot, calibrate, ...), which are in the table",
+    "CalibrationResult": "a result (read-only)",
+    "DHRobot.to_model": "no arguments",
     "flexdyn.reference_data": "a module locating test-only data: no arrays",
     "flexdyn.experiments": "the experiment scripts (python -m flexdyn.experiments.<name>): no API; they call the "
                            "bindings of this table",
@@ -845,7 +845,7 @@ def _bound_members():
 
 
 # the core's submodules and the names they are reached by in the package
-SUBMODULES = {"_calibration": "calibration."}
+SUBMODULES = {}
 
 
 def _members_of(module, prefix):
