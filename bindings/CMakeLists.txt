@@ -50,7 +50,8 @@ if(SKBUILD)
     install(FILES ${FLEXDYN_STUBS} ${PROJECT_SOURCE_DIR}/python/flexdyn/py.typed DESTINATION flexdyn COMPONENT python)
   endif()
   # the shipped robot models, for the experiments (flexdyn.models_dir())
-  install(DIRECTORY ${PROJECT_SOURCE_DIR}/models/ DESTINATION flexdyn/models COMPONENT python FILES_MATCHING PATTERN "*.urdf")
+  install(DIRECTORY ${PROJECT_SOURCE_DIR}/models/ DESTINATION flexdyn/models COMPONENT python FILES_MATCHING PATTERN "*.urdf"
+          PATTERN "*.drivetrain")
 else()
   # Developer build: a complete package in <build>/python/flexdyn, importable with
   # PYTHONPATH=<build>/python (what `make test-python` does): the module and its stubs, and links to
