@@ -309,11 +309,11 @@ std::vector<int> select_poses(const DhRobot& nominal, const Eigen::MatrixXd& can
   for (int pick = 0; pick < K; ++pick) {
     double best = -std::numeric_limits<double>::infinity();
     int best_k = -1;
+    const Eigen::LLT<Eigen::MatrixXd> llt(M);  // once per pick, shared by every candidate
     for (Eigen::Index k = 0; k < N; ++k) {
       if (used[static_cast<std::size_t>(k)]) continue;
       const Eigen::MatrixXd Jk = J.middleRows<3>(3 * k);
       // log det(M + Jk^T Jk) = log det M + log det(1 + Jk M^-1 Jk^T): a 3 x 3 determinant
-      const Eigen::LLT<Eigen::MatrixXd> llt(M);
       const Eigen::MatrixXd S = Eigen::Matrix3d::Identity() + Jk * llt.solve(Jk.transpose());
       const double gain = std::log(S.determinant());
       if (gain > best) {
