@@ -72,6 +72,7 @@ add_library(flexdyn
   src/drivetrain/dynamics.cpp
   src/drivetrain/linearization.cpp
   src/calibration/dh_robot.cpp
+  src/calibration/dh_compliance.cpp
   src/calibration/calibrate.cpp
   src/io/drivetrain_file.cpp
   src/estimation/extended_kalman_filter.cpp

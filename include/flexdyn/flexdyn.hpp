@@ -79,6 +79,7 @@
 #include "flexdyn/analysis/closed_chain_manipulability.hpp"
 // calibration
 #include "flexdyn/calibration/dh_robot.hpp"
+#include "flexdyn/calibration/dh_compliance.hpp"
 #include "flexdyn/calibration/calibrate.hpp"
 // io
 #include "flexdyn/io/urdf.hpp"

@@ -9,9 +9,12 @@ and a Levenberg-Marquardt calibrator that names what the data cannot identify.
 from . import _core as _c
 
 DHRobot = _c.DHRobot
+DHCompliance = _c.DHCompliance
 CalibrationResult = _c.CalibrationResult
+to_compliant_model = _c.to_compliant_model
+deflected_pose = _c.deflected_pose
 identification_jacobian = _c.identification_jacobian
 calibrate = _c.calibrate
 select_poses = _c.select_poses
 
-__all__ = ["DHRobot", "CalibrationResult", "identification_jacobian", "calibrate", "select_poses"]
+__all__ = ["DHRobot", "DHCompliance", "to_compliant_model", "deflected_pose", "CalibrationResult", "identification_jacobian", "calibrate", "select_poses"]

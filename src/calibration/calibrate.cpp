@@ -26,16 +26,54 @@ struct Sample {
 
 int rows_per(const Sample& s) { return s.has_orientation ? 6 : 3; }
 
-/// g(p) at one sample and its Jacobian's columns `cols` (forward-mode sweeps).
-void evaluate(const DhRobot& r, const Eigen::VectorXd& p, const Sample& s, double w, const std::vector<int>& cols,
+/// What is fitted: the DH robot's parameters and (compliance-aware) the log-compliances u = -log k of
+/// its joints, in one vector P = [p (robot.nparams()), u_axis (nj), u_tilt (nj)]: a step can change a
+/// stiffness by any factor and never make it negative, and a relative change is the natural scale.
+struct Problem {
+  const DhRobot& robot;
+  const DhCompliance* compliance;  ///< null: rigid
+  int np() const { return robot.nparams(); }
+  int nc() const { return compliance ? 2 * robot.njoints() : 0; }
+  int size() const { return np() + nc(); }
+
+  Eigen::VectorXd start() const {
+    Eigen::VectorXd P(size());
+    P.head(np()) = robot.parameters();
+    if (compliance)
+      P.tail(nc()) << compliance->axial_stiffness.cwiseInverse(), compliance->tilt_stiffness.cwiseInverse();
+    return P;
+  }
+  DhCompliance compliance_at(const Eigen::VectorXd& P) const {
+    DhCompliance c = *compliance;
+    const int nj = robot.njoints();
+    c.axial_stiffness = P.segment(np(), nj).cwiseInverse();
+    c.tilt_stiffness = P.segment(np() + nj, nj).cwiseInverse();
+    return c;
+  }
+  std::vector<std::string> names() const {
+    std::vector<std::string> out = robot.parameter_names();
+    for (const char* w : {"k_axis", "k_tilt"})
+      for (int j = 1; j <= nc() / 2; ++j) out.push_back(std::string(w) + "[" + std::to_string(j) + "]");
+    return out;
+  }
+};
+
+/// g(P) at one sample (the first-order model) and its Jacobian's columns `cols` (forward-mode sweeps;
+/// the compliances c = exp(u) seeded with dc/du = c).
+void evaluate(const Problem& pr, const Eigen::VectorXd& P, const Sample& s, double w, const std::vector<int>& cols,
               Eigen::Ref<Eigen::VectorXd> g, Eigen::Ref<Eigen::MatrixXd> J) {
-  const int m = rows_per(s);
-  VectorX<Dual> pd(p.size()), qd(s.q.size());
+  const int m = rows_per(s), np = pr.np();
+  VectorX<Dual> pd(np), cd(pr.nc()), qd(s.q.size());
   for (Eigen::Index k = 0; k < s.q.size(); ++k) qd[k] = Dual(s.q[k], 0.0);
   const int sweeps = std::max<int>(1, static_cast<int>(cols.size()));
   for (int c = 0; c < sweeps; ++c) {
-    for (Eigen::Index k = 0; k < p.size(); ++k) pd[k] = Dual(p[k], !cols.empty() && k == cols[c] ? 1.0 : 0.0);
-    const SE3Tpl<Dual> T = dh_pose<Dual>(r, pd, qd);
+    const int seed = cols.empty() ? -1 : cols[static_cast<std::size_t>(c)];
+    for (int k = 0; k < np; ++k) pd[k] = Dual(P[k], k == seed ? 1.0 : 0.0);
+    for (int k = 0; k < pr.nc(); ++k) {
+      cd[k] = Dual(P[np + k], np + k == seed ? 1.0 : 0.0);
+    }
+    const SE3Tpl<Dual> T = pr.compliance ? dh_deflected_pose<Dual>(pr.robot, *pr.compliance, pd, cd, qd)
+                                         : dh_pose<Dual>(pr.robot, pd, qd);
     Eigen::Matrix<Dual, 6, 1> out;
     out.head<3>() = T.p;
     if (s.has_orientation) out.tail<3>() = Dual(w) * so3_log<Dual>(Matrix3<Dual>(s.R.cast<Dual>().transpose() * T.R));
@@ -43,6 +81,19 @@ void evaluate(const DhRobot& r, const Eigen::VectorXd& p, const Sample& s, doubl
       if (c == 0) g[row] = out[row].value();
       if (!cols.empty()) J(row, c) = out[row].deriv();
     }
+  }
+}
+
+/// The exact predictions (compliance-aware: the engine's static deflection at every sample) into g.
+void exact_predictions(const Problem& pr, const Eigen::VectorXd& P, const std::vector<Sample>& samples, double w,
+                       Eigen::VectorXd& g) {
+  const CompliantModel model = to_compliant_model(pr.robot.with_parameters(P.head(pr.np())), pr.compliance_at(P));
+  int row = 0;
+  for (const Sample& s : samples) {
+    const SE3 T = deflected_pose(model, s.q);
+    g.segment<3>(row) = T.p;
+    if (s.has_orientation) g.segment<3>(row + 3) = w * so3_log<double>(Eigen::Matrix3d(s.R.transpose() * T.R));
+    row += rows_per(s);
   }
 }
 
@@ -64,21 +115,29 @@ double robust_cost(RobustLoss loss, double e, double c) {  // rho(e), rho ~ e^2 
   return 0.5 * e * e;
 }
 
-std::vector<int> selection(const DhRobot& r, const CalibrationOptions& o) {
-  const std::vector<std::string> names = r.parameter_names();
+std::vector<int> selection(const Problem& pr, const CalibrationOptions& o) {
+  const DhRobot& r = pr.robot;
+  const std::vector<std::string> names = pr.names();
   std::vector<int> sel;
   if (!o.parameters) {
-    for (int i = 0; i < r.n(); ++i)
+    for (int i = 0; i < r.nrows(); ++i)
       for (int k = 0; k < 4; ++k) sel.push_back(DhRobot::kRowParameters * i + k);
-    for (int k = 0; k < 3; ++k) sel.push_back(DhRobot::kRowParameters * r.n() + DhRobot::kFrameParameters + k);
+    for (int k = 0; k < 3; ++k) sel.push_back(DhRobot::kRowParameters * r.nrows() + DhRobot::kFrameParameters + k);
+    for (int k = 0; k < pr.nc(); ++k) sel.push_back(pr.np() + k);
     return sel;
   }
   if (o.parameters->empty()) throw ArgumentError(std::string(kFn) + ": the parameter list is empty: nothing to identify");
   for (const std::string& want : *o.parameters) {
     const auto it = std::find(names.begin(), names.end(), want);
-    if (it == names.end())
+    if (it == names.end()) {
+      if (!pr.compliance && want.rfind("k_", 0) == 0)
+        throw ArgumentError(std::string(kFn) + ": parameter '" + want + "' is a joint stiffness: give the joints' "
+                            "compliance (inertias and a starting stiffness) to identify it");
       throw ArgumentError(std::string(kFn) + ": unknown parameter '" + want + "' (the robot's: theta_offset[i], d[i], "
-                          "a[i], alpha[i], beta[i] for i = 1.." + std::to_string(r.n()) + ", base.x .. base.rz, tool.x .. tool.rz)");
+                          "a[i], alpha[i], beta[i] for rows i = 1.." + std::to_string(r.nrows()) +
+                          ", base.x .. base.rz, tool.x .. tool.rz" +
+                          (pr.compliance ? ", k_axis[j], k_tilt[j] for joints j = 1.." + std::to_string(r.njoints()) : "") + ")");
+    }
     const int k = static_cast<int>(it - names.begin());
     if (std::find(sel.begin(), sel.end(), k) != sel.end())
       throw ArgumentError(std::string(kFn) + ": parameter '" + want + "' is named twice");
@@ -87,57 +146,74 @@ std::vector<int> selection(const DhRobot& r, const CalibrationOptions& o) {
   return sel;
 }
 
-CalibrationResult run(const DhRobot& nominal, const std::vector<Sample>& samples, const CalibrationOptions& o) {
+/// Levenberg-Marquardt from pr's robot and compliance; `exact`: the residuals of the engine's static
+/// deflection (else of the linear-spring model the Jacobian is taken from).
+CalibrationResult solve(const Problem& pr, const std::vector<Sample>& samples, const CalibrationOptions& o, bool exact) {
   if (!(o.loss_scale > 0) || !(o.orientation_weight > 0) || o.max_iterations < 1 || !(o.rank_tolerance > 0))
     throw ArgumentError(std::string(kFn) + ": loss_scale, orientation_weight and rank_tolerance must be > 0 and "
                         "max_iterations >= 1");
-  const std::vector<int> sel = selection(nominal, o);
+  if (pr.compliance) pr.compliance->check(pr.robot, kFn);
+  const std::vector<int> sel = selection(pr, o);
   const int L = static_cast<int>(sel.size());
   int m = 0;
   for (const Sample& s : samples) m += rows_per(s);
   if (m < L)
     throw ArgumentError(std::string(kFn) + ": " + std::to_string(samples.size()) + " poses give " + std::to_string(m) +
                         " equations for " + std::to_string(L) + " parameters: too few poses");
-  const std::vector<std::string> all_names = nominal.parameter_names();
+  const std::vector<std::string> all_names = pr.names();
   const int K = static_cast<int>(samples.size());
+  const int np = pr.np();
 
-  Eigen::VectorXd p = nominal.parameters(), g(m), y(m), wrow(m);
+  Eigen::VectorXd p = pr.start(), g(m), y(m), wrow(m);
   Eigen::MatrixXd J(m, L);
   std::vector<double> sample_weight(static_cast<std::size_t>(K), 1.0);
-  auto targets = [&] {
+  {
     int row = 0;
     for (const Sample& s : samples) {
       y.segment<3>(row) = s.position;
       if (s.has_orientation) y.segment<3>(row + 3).setZero();
       row += rows_per(s);
     }
-  };
-  targets();
-  // the residuals, the robust cost and (with_jacobian) J at p
-  auto linearise = [&](const Eigen::VectorXd& pp, bool with_jacobian, Eigen::VectorXd& r, double& cost) {
-    int row = 0;
-    cost = 0;
-    Eigen::VectorXd gk(6);
-    Eigen::MatrixXd Jk(6, std::max(L, 1));
-    for (int k = 0; k < K; ++k) {
-      const Sample& s = samples[static_cast<std::size_t>(k)];
-      const int mk = rows_per(s);
-      evaluate(nominal, pp, s, o.orientation_weight, with_jacobian ? sel : std::vector<int>{}, gk.head(mk),
-               Jk.topRows(mk));
-      g.segment(row, mk) = gk.head(mk);
-      if (with_jacobian) J.middleRows(row, mk) = Jk.topRows(mk).leftCols(L);
-      const double e = (y.segment(row, mk) - g.segment(row, mk)).norm();
-      cost += robust_cost(o.loss, e, o.loss_scale);
-      row += mk;
+  }
+  // the residuals r = y - g(P) and the robust cost at P
+  auto residuals = [&](const Eigen::VectorXd& pp, Eigen::VectorXd& r, double& cost) {
+    if (pr.compliance && exact) {
+      exact_predictions(pr, pp, samples, o.orientation_weight, g);
+    } else {
+      int row = 0;
+      Eigen::MatrixXd none(6, 1);
+      for (const Sample& s : samples) {
+        evaluate(pr, pp, s, o.orientation_weight, {}, g.segment(row, rows_per(s)), none.topRows(rows_per(s)));
+        row += rows_per(s);
+      }
     }
     r = y - g;
+    cost = 0;
+    int row = 0;
+    for (const Sample& s : samples) {
+      cost += robust_cost(o.loss, r.segment(row, rows_per(s)).norm(), o.loss_scale);
+      row += rows_per(s);
+    }
+  };
+  // the Jacobian's chosen columns at P
+  auto jacobian = [&](const Eigen::VectorXd& pp) {
+    int row = 0;
+    Eigen::VectorXd gk(6);
+    Eigen::MatrixXd Jk(6, std::max(L, 1));
+    for (const Sample& s : samples) {
+      const int mk = rows_per(s);
+      evaluate(pr, pp, s, o.orientation_weight, sel, gk.head(mk), Jk.topRows(mk));
+      J.middleRows(row, mk) = Jk.topRows(mk).leftCols(L);
+      row += mk;
+    }
   };
 
   CalibrationResult res;
   for (int k : sel) res.parameter_names.push_back(all_names[static_cast<std::size_t>(k)]);
   Eigen::VectorXd r;
   double cost = 0;
-  linearise(p, true, r, cost);
+  residuals(p, r, cost);
+  jacobian(p);
   double lambda = -1;
   Eigen::VectorXd D(L);
   Eigen::JacobiSVD<Eigen::MatrixXd> svd;
@@ -147,7 +223,8 @@ CalibrationResult run(const DhRobot& nominal, const std::vector<Sample>& samples
     step.iteration = it;
     step.cost = cost;
     step.lambda = lam;
-    step.parameters = p;
+    step.parameters = p.head(np);
+    if (pr.compliance) step.stiffness = p.tail(pr.nc()).cwiseInverse();
     double sum = 0, worst = 0;
     int row = 0;
     for (const Sample& s : samples) {
@@ -170,8 +247,17 @@ CalibrationResult run(const DhRobot& nominal, const std::vector<Sample>& samples
       wrow.segment(row, mk).setConstant(std::sqrt(sample_weight[static_cast<std::size_t>(k)]));
       row += mk;
     }
-    const Eigen::MatrixXd Jw = wrow.asDiagonal() * J;
+    Eigen::MatrixXd Jw = wrow.asDiagonal() * J;
+    // a column the data cannot see (the stiffness about a vertical joint 1, which gravity never
+    // loads) must not be scaled up into a unit column of rounding: columns are compared in metres
+    // per unit change of a parameter (1 m, 1 rad, a factor e in a stiffness)
+    Eigen::VectorXd seen(L);
     for (int c = 0; c < L; ++c) {
+      const int k = sel[static_cast<std::size_t>(c)];
+      seen[c] = Jw.col(c).norm() * (k >= np ? std::abs(p[k]) : 1.0);
+    }
+    for (int c = 0; c < L; ++c) {
+      if (!(seen[c] > o.rank_tolerance * seen.maxCoeff())) Jw.col(c).setZero();
       const double nrm = Jw.col(c).norm();
       D[c] = nrm > 0 ? nrm : 1.0;
     }
@@ -198,7 +284,11 @@ CalibrationResult run(const DhRobot& nominal, const std::vector<Sample>& samples
       step_s = svd.matrixV().leftCols(rank) * coef;
       p_new = p;
       for (int c = 0; c < L; ++c) p_new[sel[static_cast<std::size_t>(c)]] += step_s[c] / D[c];
-      linearise(p_new, false, r_new, cost_new);
+      try {
+        residuals(p_new, r_new, cost_new);
+      } catch (const Error&) {  // a compliance <= 0, a deflection that does not converge: too long a step
+        cost_new = std::numeric_limits<double>::infinity();
+      }
       if (std::isfinite(cost_new) && cost_new <= cost) {
         accepted = true;
         break;
@@ -212,7 +302,9 @@ CalibrationResult run(const DhRobot& nominal, const std::vector<Sample>& samples
     }
     const double previous = cost;
     p = p_new;
-    linearise(p, true, r, cost);
+    r = r_new;
+    cost = cost_new;
+    jacobian(p);
     lambda *= 0.3;
     record(it, lambda);
     factor();
@@ -223,7 +315,8 @@ CalibrationResult run(const DhRobot& nominal, const std::vector<Sample>& samples
       break;
     }
   }
-  res.robot = nominal.with_parameters(p);
+  res.robot = pr.robot.with_parameters(p.head(np));
+  if (pr.compliance) res.compliance = pr.compliance_at(p);
   // residuals per sample: positions, then (poses) orientations in rad
   const int width = samples.front().has_orientation ? 6 : 3;
   res.residuals.resize(K, width);
@@ -240,7 +333,15 @@ CalibrationResult run(const DhRobot& nominal, const std::vector<Sample>& samples
   const double dof = std::max(1, m - rank);
   const double sigma2 = (wrow.cwiseProduct(r)).squaredNorm() / dof;
   Eigen::MatrixXd cov_s = Vr * s.head(rank).cwiseInverse().cwiseAbs2().asDiagonal() * Vr.transpose() * sigma2;
-  res.covariance = D.cwiseInverse().asDiagonal() * cov_s * D.cwiseInverse().asDiagonal();
+  // back from the scaled parameters, and from log-compliances u to stiffness k = exp(-u) (dk/du = -k)
+  Eigen::VectorXd G = D.cwiseInverse();
+  res.estimates = p(sel);
+  for (int c = 0; c < L; ++c)
+    if (sel[static_cast<std::size_t>(c)] >= np) {
+      res.estimates[c] = 1 / res.estimates[c];
+      G[c] *= -res.estimates[c] * res.estimates[c];
+    }
+  res.covariance = G.asDiagonal() * cov_s * G.asDiagonal();
   Identifiability& id = res.identifiability;
   id.singular_values = s;
   id.rank = rank;
@@ -248,6 +349,7 @@ CalibrationResult run(const DhRobot& nominal, const std::vector<Sample>& samples
   for (int c = 0; c < L; ++c)
     if (L > rank && id.null_combinations.row(c).squaredNorm() > 1e-2) id.unidentifiable.push_back(res.parameter_names[static_cast<std::size_t>(c)]);
   const Eigen::VectorXd sd = res.covariance.diagonal().cwiseMax(0).cwiseSqrt();
+  res.standard_errors = sd;
   id.correlation = Eigen::MatrixXd::Zero(L, L);
   for (int a = 0; a < L; ++a)
     for (int b = 0; b < L; ++b)
@@ -263,10 +365,36 @@ CalibrationResult run(const DhRobot& nominal, const std::vector<Sample>& samples
   return res;
 }
 
+/// Compliance-aware with the exact deflection: the linear-spring model first (its Jacobian is the
+/// exact one of its residuals, so Gauss-Newton converges fast), then the engine's static deflection
+/// from there (the two differ by O(delta^2): a few iterations).
+CalibrationResult run(const Problem& pr, const std::vector<Sample>& samples, const CalibrationOptions& o) {
+  if (!pr.compliance || o.deflection == CalibrationOptions::Deflection::Linear) return solve(pr, samples, o, false);
+  CalibrationResult first = solve(pr, samples, o, false);
+  const DhCompliance& c = *first.compliance;
+  for (int j = 0; j < pr.robot.njoints(); ++j)
+    if (!(c.axial_stiffness[j] > 0) || !(c.tilt_stiffness[j] > 0)) {
+      first.message += "; not refined with the exact deflection: joint " + std::to_string(j + 1) +
+                       "'s identified stiffness is not positive (the data do not support a spring there)";
+      return first;
+    }
+  CalibrationOptions rest = o;
+  rest.parameters = first.parameter_names;
+  CalibrationResult res = solve(Problem{first.robot, &c}, samples, rest, true);
+  const int linear_iterations = static_cast<int>(first.iterations.size()) - 1;
+  for (CalibrationIteration& it : res.iterations) it.iteration += linear_iterations;
+  res.iterations.erase(res.iterations.begin());  // the linear fit's last is the exact one's start
+  first.iterations.insert(first.iterations.end(), res.iterations.begin(), res.iterations.end());
+  res.iterations = std::move(first.iterations);
+  res.message = "linear springs: " + std::to_string(linear_iterations) + " iterations, then the exact deflection: " +
+                res.message;
+  return res;
+}
+
 void check_samples(const DhRobot& nominal, const Eigen::MatrixXd& q_samples, Eigen::Index K) {
-  if (q_samples.cols() != nominal.n())
+  if (q_samples.cols() != nominal.njoints())
     throw ArgumentError(std::string(kFn) + ": q_samples has " + std::to_string(q_samples.cols()) + " columns, the robot " +
-                        std::to_string(nominal.n()) + " joints");
+                        std::to_string(nominal.njoints()) + " joints");
   if (q_samples.rows() != K || K == 0)
     throw ArgumentError(std::string(kFn) + ": " + std::to_string(q_samples.rows()) + " joint samples for " +
                         std::to_string(K) + " measurements (one row each, at least one)");
@@ -285,7 +413,8 @@ std::vector<int> select_poses(const DhRobot& nominal, const Eigen::MatrixXd& can
     throw ArgumentError("select_poses: K = " + std::to_string(K) + " of " + std::to_string(N) + " candidates");
   CalibrationOptions o;
   o.parameters = parameters;
-  const std::vector<int> sel = selection(nominal, o);
+  const Problem pr{nominal, nullptr};
+  const std::vector<int> sel = selection(pr, o);
   const int L = static_cast<int>(sel.size());
   // every candidate's 3 x L block, scaled by the columns' norms over all candidates
   const Eigen::VectorXd p = nominal.parameters();
@@ -295,7 +424,7 @@ std::vector<int> select_poses(const DhRobot& nominal, const Eigen::MatrixXd& can
     Sample s;
     s.q = candidates.row(k).transpose();
     Eigen::MatrixXd Jk(3, L);
-    evaluate(nominal, p, s, 1.0, sel, g, Jk);
+    evaluate(pr, p, s, 1.0, sel, g, Jk);
     J.middleRows<3>(3 * k) = Jk;
   }
   for (int c = 0; c < L; ++c) {
@@ -328,21 +457,40 @@ std::vector<int> select_poses(const DhRobot& nominal, const Eigen::MatrixXd& can
   return chosen;
 }
 
-Eigen::MatrixXd identification_jacobian(const DhRobot& robot, const Eigen::VectorXd& q, bool orientation) {
-  if (q.size() != robot.n())
+namespace {
+
+Eigen::MatrixXd jacobian_of(const Problem& pr, const Eigen::VectorXd& q, bool orientation) {
+  if (q.size() != pr.robot.njoints())
     throw ArgumentError("identification_jacobian: q has size " + std::to_string(q.size()) + ", the robot has " +
-                        std::to_string(robot.n()) + " joints");
+                        std::to_string(pr.robot.njoints()) + " joints");
+  if (pr.compliance) pr.compliance->check(pr.robot, "identification_jacobian");
   Sample s;
   s.q = q;
   s.has_orientation = orientation;
-  const Eigen::VectorXd p = robot.parameters();
-  if (orientation) s.R = robot.pose(q).R;  // the rotation relative to the tool's own: log(R^T R(p))
-  std::vector<int> cols(static_cast<std::size_t>(robot.nparams()));
-  for (int k = 0; k < robot.nparams(); ++k) cols[static_cast<std::size_t>(k)] = k;
+  const Eigen::VectorXd P = pr.start();
+  std::vector<int> cols(static_cast<std::size_t>(pr.size()));
+  for (int k = 0; k < pr.size(); ++k) cols[static_cast<std::size_t>(k)] = k;
   Eigen::VectorXd g(rows_per(s));
-  Eigen::MatrixXd J(rows_per(s), robot.nparams());
-  evaluate(robot, p, s, 1.0, cols, g, J);
+  Eigen::MatrixXd J(rows_per(s), pr.size());
+  if (orientation)  // the rotation relative to the tool's own: log(R^T R(p))
+    s.R = pr.compliance ? dh_deflected_pose<double>(pr.robot, *pr.compliance, Eigen::VectorXd(P.head(pr.np())),
+                                                    Eigen::VectorXd(P.tail(pr.nc())), q).R
+                        : pr.robot.pose(q).R;
+  evaluate(pr, P, s, 1.0, cols, g, J);
+  // d/dk = d/du du/dk, u = -log k
+  for (int k = pr.np(); k < pr.size(); ++k) J.col(k) *= -P[k] * P[k];
   return J;
+}
+
+}  // namespace
+
+Eigen::MatrixXd identification_jacobian(const DhRobot& robot, const Eigen::VectorXd& q, bool orientation) {
+  return jacobian_of(Problem{robot, nullptr}, q, orientation);
+}
+
+Eigen::MatrixXd identification_jacobian(const DhRobot& robot, const DhCompliance& compliance, const Eigen::VectorXd& q,
+                                        bool orientation) {
+  return jacobian_of(Problem{robot, &compliance}, q, orientation);
 }
 
 CalibrationResult calibrate(const DhRobot& nominal, const Eigen::MatrixXd& q_samples, const Eigen::MatrixXd& positions,
@@ -358,7 +506,7 @@ CalibrationResult calibrate(const DhRobot& nominal, const Eigen::MatrixXd& q_sam
     samples[static_cast<std::size_t>(k)].q = q_samples.row(k).transpose();
     samples[static_cast<std::size_t>(k)].position = positions.row(k).transpose();
   }
-  return run(nominal, samples, options);
+  return run(Problem{nominal, options.compliance ? &*options.compliance : nullptr}, samples, options);
 }
 
 CalibrationResult calibrate(const DhRobot& nominal, const Eigen::MatrixXd& q_samples, const std::vector<SE3>& poses,
@@ -376,7 +524,7 @@ CalibrationResult calibrate(const DhRobot& nominal, const Eigen::MatrixXd& q_sam
     s.has_orientation = true;
     s.R = T.R;
   }
-  return run(nominal, samples, options);
+  return run(Problem{nominal, options.compliance ? &*options.compliance : nullptr}, samples, options);
 }
 
 }  // namespace flexdyn

@@ -10,11 +10,18 @@
 // covariance sigma^2 (J^T W J)^+ with sigma^2 from the residuals, and the observability indices
 // O1-O4 of the scaled J (Borm and Menq; Nahvi and Hollerbach):
 //   O1 = (s_1 ... s_L)^(1/L) / sqrt(m),  O2 = s_L / s_1,  O3 = s_L,  O4 = s_L^2 / s_1.
+// Compliance-aware calibration (options.compliance, calibration/dh_compliance.hpp): the robot's
+// joints are springs loaded by gravity and the payload; the predicted pose at every sample is the
+// engine's exact static deflection, the Jacobian that of the first-order deflection (autodiff), and
+// the joint stiffnesses "k_axis[j]", "k_tilt[j]" can be identified with the geometry (the fit runs
+// on the compliances 1/k, which the deflection is linear in; estimates and errors are reported in
+// N m/rad).
 #pragma once
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "flexdyn/calibration/dh_compliance.hpp"
 #include "flexdyn/calibration/dh_robot.hpp"
 
 namespace flexdyn {
@@ -25,7 +32,15 @@ struct CalibrationOptions {
   /// Names of the parameters to identify (DhRobot::parameter_names); none given: theta_offset, d,
   /// a and alpha of every row and the tool's position (the base given, beta kept unless named). An
   /// empty list is an ArgumentError (nothing to identify).
+  /// With compliance given, also "k_axis[j]" and "k_tilt[j]" (j = 1..njoints), and none given
+  /// adds every joint's two stiffnesses to the geometric default.
   std::optional<std::vector<std::string>> parameters;
+  /// The joints' compliance (its stiffness values are the starting guess); none: a rigid robot.
+  std::optional<DhCompliance> compliance;
+  /// The predicted deflection: the engine's exact static deflection, or the linear-spring model of
+  /// calibration/dh_compliance.hpp (faster; O(delta^2) from the exact one).
+  enum class Deflection { Exact, Linear };
+  Deflection deflection = Deflection::Exact;
   RobustLoss loss = RobustLoss::Squared;
   double loss_scale = 1e-3;          ///< m: where Huber and Cauchy start to discount a residual
   double orientation_weight = 0.1;   ///< m per rad: the weight of orientation residuals (poses)
@@ -40,7 +55,8 @@ struct CalibrationIteration {
   double rms_position = 0;  ///< m
   double max_position = 0;  ///< m
   double lambda = 0;        ///< the Levenberg-Marquardt damping used
-  Eigen::VectorXd parameters;
+  Eigen::VectorXd parameters;  ///< the DH robot's (DhRobot::parameters)
+  Eigen::VectorXd stiffness;   ///< compliance-aware: k_axis of every joint, then k_tilt (N m/rad)
 };
 
 struct Identifiability {
@@ -57,7 +73,10 @@ struct CalibrationResult {
   std::vector<std::string> parameter_names; ///< the parameters asked for (in the covariance's order)
   std::vector<CalibrationIteration> iterations;
   Eigen::MatrixXd residuals;                ///< K x 3 (positions) or K x 6 (positions, orientations)
-  Eigen::MatrixXd covariance;               ///< of the parameters asked for
+  Eigen::MatrixXd covariance;               ///< of the parameters asked for (stiffness in N m/rad)
+  Eigen::VectorXd estimates;                ///< the parameters asked for, identified
+  Eigen::VectorXd standard_errors;          ///< the square roots of the covariance's diagonal
+  std::optional<DhCompliance> compliance;   ///< compliance-aware: the identified stiffness
   Identifiability identifiability;
   bool converged = false;
   std::string message;
@@ -66,6 +85,10 @@ struct CalibrationResult {
 /// d pose / d p at q: rows 0-2 the tool position, 3-5 (orientation) the rotation of the tool in its
 /// own frame, log(R(p)^T R(p + dp)); columns the robot's nparams.
 Eigen::MatrixXd identification_jacobian(const DhRobot& robot, const Eigen::VectorXd& q, bool orientation = false);
+/// The same for the first-order deflected pose: columns the robot's nparams, then k_axis and
+/// k_tilt of every joint (d pose / d k, per N m/rad).
+Eigen::MatrixXd identification_jacobian(const DhRobot& robot, const DhCompliance& compliance, const Eigen::VectorXd& q,
+                                        bool orientation = false);
 
 /// Measured positions: q_samples K x n, positions K x 3 (m).
 CalibrationResult calibrate(const DhRobot& nominal, const Eigen::MatrixXd& q_samples, const Eigen::MatrixXd& positions,

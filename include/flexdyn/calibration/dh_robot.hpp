@@ -7,6 +7,9 @@
 //     T_i = Rx(alpha) Tx(a) Ry(beta) Rz(theta_offset + q_i) Tz(d)
 // and the tool pose is  base T_1 ... T_n tool.  beta = 0 is the plain convention; Hayati's beta
 // describes near-parallel consecutive axes, whose common normal (and so d) is ill-defined.
+// A fixed row has no joint (q_i = 0 always): a constant transform between two joints, such as
+// row 4 of the seed's 7-row Meca500 table (Tables 4.1-4.2), whose actual alpha = -0.004 does not
+// fold into its neighbours. q has one entry per joint row (njoints()), in row order.
 // The base and tool transforms take six parameters each: a translation (m) and a rotation vector
 // (rad). The flat parameter vector is [row 1 (5), ..., row n (5), base (6), tool (6)], with names
 // ("theta_offset[1]", "d[1]", ..., "base.x", ..., "tool.rz"). dh_pose is templated on the scalar,
@@ -28,6 +31,7 @@ struct DhRow {
   double a = 0;             ///< m
   double alpha = 0;         ///< rad
   double beta = 0;          ///< rad: Hayati's rotation about y (0: plain DH)
+  bool fixed = false;       ///< no joint: the row is a constant transform (its q is 0)
 };
 
 struct DhRobot {
@@ -44,22 +48,24 @@ struct DhRobot {
   DhRobot(std::vector<DhRow> rows_, DhConvention convention_, const SE3& base_ = SE3::Identity(),
           const SE3& tool_ = SE3::Identity());
 
-  int n() const { return static_cast<int>(rows.size()); }
-  int nparams() const { return kRowParameters * n() + 2 * kFrameParameters; }
+  int nrows() const { return static_cast<int>(rows.size()); }
+  int njoints() const;  ///< rows that are not fixed: the size of q
+  int nparams() const { return kRowParameters * nrows() + 2 * kFrameParameters; }
   /// The flat parameter vector (see the header comment) and the names of its entries.
   Eigen::VectorXd parameters() const;
   std::vector<std::string> parameter_names() const;
   /// A copy with the parameters p (size nparams; ArgumentError naming the entry if not finite).
   DhRobot with_parameters(const Eigen::VectorXd& p) const;
 
-  /// The tool pose at joint angles q (size n).
+  /// The tool pose at joint angles q (size njoints()).
   SE3 pose(const Eigen::VectorXd& q) const;
 
-  /// The robot as an engine Model: revolute joints "joint1".. "jointn" (joint i's frame is row
-  /// i's DH frame before its joint turns), link i's body in row i's frame (inertias: one per row,
-  /// or none for a kinematic model of massless links) and a frame "tool". Its forward kinematics
-  /// reproduce pose(q).
-  Model to_model(const std::vector<Inertia>& inertias = {}) const;
+  /// The robot as an engine Model: revolute joints "joint1".. "jointn", one per joint row (its
+  /// frame is the row's DH frame before the joint turns), row i's body in row i's frame (inertias:
+  /// one per row, or none for a kinematic model of massless links; a fixed row's body joins the
+  /// previous joint's link), a frame "tool", and (payload, optional) a body at the tool frame. Its
+  /// forward kinematics reproduce pose(q).
+  Model to_model(const std::vector<Inertia>& inertias = {}, const Inertia& payload = Inertia()) const;
 };
 
 namespace detail {
@@ -84,27 +90,43 @@ SE3Tpl<S> frame_from_parameters(const VectorX<S>& p, int at) {
 }
 }  // namespace detail
 
-/// Row i's transform (0-based row, parameters p, joint angle q_i): the convention's product.
+/// Row i (0-based) split around its joint, T_i = pre Rz(q_i) post: standard pre = Rz(theta_offset),
+/// post = Tz(d) Tx(a) Rx(alpha) Ry(beta) (seed eqs 2.1, 2.4); modified pre = Rx(alpha) Tx(a) Ry(beta)
+/// Rz(theta_offset), post = Tz(d). The engine Model's joint frame is the one after `pre`.
 template <typename S>
-SE3Tpl<S> dh_row_transform(DhConvention convention, const VectorX<S>& p, int row, const S& q_i) {
+void dh_row_factors(DhConvention convention, const VectorX<S>& p, int row, SE3Tpl<S>& pre, SE3Tpl<S>& post) {
   using detail::rotation_about;
   using detail::translation_along;
   const int k = DhRobot::kRowParameters * row;
-  const S theta = p[k] + q_i, d = p[k + 1], a = p[k + 2], alpha = p[k + 3], beta = p[k + 4];
-  if (convention == DhConvention::Standard)  // seed eqs 2.1 and 2.4
-    return rotation_about<S>(2, theta) * translation_along<S>(2, d) * translation_along<S>(0, a) *
-           rotation_about<S>(0, alpha) * rotation_about<S>(1, beta);
-  return rotation_about<S>(0, alpha) * translation_along<S>(0, a) * rotation_about<S>(1, beta) *
-         rotation_about<S>(2, theta) * translation_along<S>(2, d);
+  const S theta = p[k], d = p[k + 1], a = p[k + 2], alpha = p[k + 3], beta = p[k + 4];
+  if (convention == DhConvention::Standard) {
+    pre = rotation_about<S>(2, theta);
+    post = translation_along<S>(2, d) * translation_along<S>(0, a) * rotation_about<S>(0, alpha) *
+           rotation_about<S>(1, beta);
+  } else {
+    pre = rotation_about<S>(0, alpha) * translation_along<S>(0, a) * rotation_about<S>(1, beta) *
+          rotation_about<S>(2, theta);
+    post = translation_along<S>(2, d);
+  }
 }
 
-/// The tool pose  base T_1(q_1) ... T_n(q_n) tool  at parameters p (size r.nparams()).
+/// Row i's transform (0-based row, parameters p, joint angle q_i; 0 for a fixed row).
+template <typename S>
+SE3Tpl<S> dh_row_transform(DhConvention convention, const VectorX<S>& p, int row, const S& q_i) {
+  SE3Tpl<S> pre, post;
+  dh_row_factors<S>(convention, p, row, pre, post);
+  return pre * detail::rotation_about<S>(2, q_i) * post;
+}
+
+/// The tool pose  base T_1(q_1) ... T_n(q_n) tool  at parameters p (size r.nparams()); q has one
+/// entry per joint row.
 template <typename S>
 SE3Tpl<S> dh_pose(const DhRobot& r, const VectorX<S>& p, const VectorX<S>& q) {
-  const int n = r.n();
+  const int n = r.nrows();
   const int base_at = DhRobot::kRowParameters * n, tool_at = base_at + DhRobot::kFrameParameters;
   SE3Tpl<S> T = detail::frame_from_parameters<S>(p, base_at);
-  for (int i = 0; i < n; ++i) T = T * dh_row_transform<S>(r.convention, p, i, q[i]);
+  for (int i = 0, j = 0; i < n; ++i)
+    T = T * dh_row_transform<S>(r.convention, p, i, r.rows[static_cast<std::size_t>(i)].fixed ? S(0) : S(q[j++]));
   return T * detail::frame_from_parameters<S>(p, tool_at);
 }
 

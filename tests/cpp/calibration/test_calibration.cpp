@@ -44,9 +44,9 @@ Eigen::MatrixXd positions_of(const DhRobot& r, const Eigen::MatrixXd& Q) {
 DhRobot perturbed(const DhRobot& r, double size, std::mt19937& rng) {
   std::uniform_real_distribution<double> U(-size, size);
   Eigen::VectorXd p = r.parameters();
-  for (int i = 0; i < r.n(); ++i)
+  for (int i = 0; i < r.nrows(); ++i)
     for (int k = 0; k < 4; ++k) p[5 * i + k] += U(rng);
-  for (int k = 0; k < 3; ++k) p[5 * r.n() + 6 + k] += U(rng);
+  for (int k = 0; k < 3; ++k) p[5 * r.nrows() + 6 + k] += U(rng);
   return r.with_parameters(p);
 }
 
