@@ -54,8 +54,9 @@ std::vector<Inertia> inertias_from(const Array& masses, const Array& coms, const
   const VectorXd m = as_vector(masses.obj, "masses", fn);
   const MatrixXd c = as_matrix(coms.obj, "coms", fn);
   if (c.rows() != m.size() || c.cols() != 3)
-    throw ArgumentError(std::string(fn) + ": coms must be " + std::to_string(m.size()) + " x 3 (one per mass), got " +
-                        std::to_string(c.rows()) + " x " + std::to_string(c.cols()));
+    throw ArgumentError(std::string(fn) + ": masses has " + std::to_string(m.size()) + " entries, so coms must be " +
+                        std::to_string(m.size()) + " x 3 (one per mass), got " + std::to_string(c.rows()) + " x " +
+                        std::to_string(c.cols()));
   std::vector<Eigen::Matrix3d> I(static_cast<std::size_t>(m.size()));
   for (Eigen::Index k = 0; k < m.size(); ++k)
     I[static_cast<std::size_t>(k)] = 0.4 * m[k] * 0.03 * 0.03 * Eigen::Matrix3d::Identity();
@@ -80,6 +81,27 @@ std::vector<Inertia> inertias_from(const Array& masses, const Array& coms, const
 SE3 frame_arg(const OptionalArray& T, const char* name) {
   if (T.is_none()) return SE3::Identity();
   return se3_from_matrix(matrix4(T.obj, name, "DHRobot"), (std::string("DHRobot: ") + name).c_str());
+}
+
+/// K x n joint samples of the robot (ArgumentError naming the function otherwise).
+MatrixXd joint_samples(const Array& Q, const DhRobot& r, const char* fn) {
+  const MatrixXd q = as_matrix(Q.obj, "q_samples", fn);
+  if (q.cols() != r.njoints())
+    throw ArgumentError(std::string(fn) + ": q_samples has " + std::to_string(q.cols()) + " columns, the robot " +
+                        std::to_string(r.njoints()) + " joints");
+  return q;
+}
+
+/// K poses as a K x 4 x 4 array.
+template <typename PoseOf>
+py::array_t<double> pose_stack(Eigen::Index K, PoseOf pose_of) {
+  py::array_t<double> out({static_cast<py::ssize_t>(K), py::ssize_t(4), py::ssize_t(4)});
+  double* d = out.mutable_data();
+  for (Eigen::Index k = 0; k < K; ++k) {
+    const Eigen::Matrix4d T = pose_of(k).homogeneous();
+    Eigen::Map<Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(d + 16 * k) = T;
+  }
+  return out;
 }
 
 RobustLoss loss_from(const std::string& s) {
@@ -136,10 +158,18 @@ void expose_calibration(py::module_& m) {
       .def("pose", [](const DhRobot& r, const Array& q) {
              return to_array(r.pose(sized_vector(q.obj, "q", r.njoints(), "DHRobot.pose")).homogeneous());
            }, py::arg("q"), "the tool pose at joint angles q (4x4)")
+      .def("poses", [](const DhRobot& r, const Array& Q) {
+             const MatrixXd q = joint_samples(Q, r, "DHRobot.poses");
+             return pose_stack(q.rows(), [&](Eigen::Index k) { return r.pose(q.row(k).transpose()); });
+           }, py::arg("q_samples"), "the tool poses at the rows of q_samples (K x n): K x 4 x 4")
       .def("to_model", [](const DhRobot& r, const OptionalArray& masses, const OptionalArray& coms,
                           const OptionalArray& inertias) {
              if (masses.is_none()) return r.to_model();
              if (coms.is_none()) throw ArgumentError("DHRobot.to_model: masses need coms (one 3-vector per row)");
+             const Eigen::Index nm = as_vector(masses.obj, "masses", "DHRobot.to_model").size();
+             if (nm != r.nrows())
+               throw ArgumentError("DHRobot.to_model: masses has " + std::to_string(nm) + " entries, the robot " +
+                                   std::to_string(r.nrows()) + " rows (one body per row)");
              return r.to_model(inertias_from(Array{masses.obj}, Array{coms.obj}, inertias, "DHRobot.to_model"));
            }, py::arg("masses") = py::none(), py::arg("coms") = py::none(), py::arg("inertias") = py::none(),
            "the robot as an engine Model with frame 'tool': massless links (kinematics), or one body per row "
@@ -197,6 +227,14 @@ void expose_calibration(py::module_& m) {
         py::arg("robot"), py::arg("compliance"), py::arg("q"),
         "the tool pose (4x4) at motor angles q with the joints deflected under gravity and the payload "
         "(the engine's exact static deflection)");
+  c.def("deflected_poses",
+        [](const DhRobot& r, const DhCompliance& d, const Array& Q) {
+          const MatrixXd q = joint_samples(Q, r, "deflected_poses");
+          const CompliantModel model = to_compliant_model(r, d);
+          return pose_stack(q.rows(), [&](Eigen::Index k) { return deflected_pose(model, q.row(k).transpose()); });
+        },
+        py::arg("robot"), py::arg("compliance"), py::arg("q_samples"),
+        "deflected_pose at every row of q_samples (K x n), the compliant model built once: K x 4 x 4");
   c.def("identification_jacobian",
         [](const DhRobot& r, const Array& q, bool orientation, const std::optional<DhCompliance>& compliance) {
           const VectorXd qv = sized_vector(q.obj, "q", r.njoints(), "identification_jacobian");
@@ -248,12 +286,13 @@ void expose_calibration(py::module_& m) {
   c.def("calibrate",
         [](const DhRobot& nominal, const Array& q_samples, const Array& measurements,
            const std::optional<std::vector<std::string>>& parameters, const std::string& loss, double loss_scale,
-           double orientation_weight, int max_iterations, double tolerance, double rank_tolerance,
-           const std::optional<DhCompliance>& compliance, const std::string& deflection) {
+           double orientation_weight, int max_iterations, double tolerance, std::optional<double> rank_tolerance,
+           const std::optional<DhCompliance>& compliance, const std::string& deflection, bool identify_rigid_null) {
           const char* fn = "calibrate";
           CalibrationOptions o;
           o.parameters = parameters;
           o.compliance = compliance;
+          o.identify_rigid_null = identify_rigid_null;
           if (deflection == "linear") o.deflection = CalibrationOptions::Deflection::Linear;
           else if (deflection != "exact")
             throw ArgumentError("calibrate: deflection must be 'exact' or 'linear', not '" + deflection + "'");
@@ -282,8 +321,9 @@ void expose_calibration(py::module_& m) {
         },
         py::arg("nominal"), py::arg("q_samples"), py::arg("measurements"), py::arg("parameters") = py::none(),
         py::arg("loss") = "squared", py::arg("loss_scale") = 1e-3, py::arg("orientation_weight") = 0.1,
-        py::arg("max_iterations") = 100, py::arg("tolerance") = 1e-12, py::arg("rank_tolerance") = 1e-8,
+        py::arg("max_iterations") = 100, py::arg("tolerance") = 1e-12, py::arg("rank_tolerance") = py::none(),
         py::arg("compliance") = py::none(), py::arg("deflection") = "exact",
+        py::arg("identify_rigid_null") = false,
         "Levenberg-Marquardt identification of the parameters named (default: theta_offset, d, a, alpha of every "
         "row and the tool position; with compliance, also k_axis[j] and k_tilt[j] of every joint) from joint "
         "samples (K x n) and measured tool positions (K x 3) or poses (K x 4 x 4); unidentifiable combinations "

@@ -287,6 +287,10 @@ def main():
                                   [sys.executable, str(REPO / "bench" / "arm_friction.py")] +
                                   (["--repeats", "2"] if args.quick else []),
                                   check=True, capture_output=True, text=True).stdout
+    calibration = subprocess.run((["taskset", "-c", "1"] if shutil.which("taskset") else []) +
+                                 [sys.executable, str(REPO / "bench" / "calibration.py")] +
+                                 (["--repeats", "1", "--poses", "200"] if args.quick else ["--repeats", "2"]),
+                                 check=True, capture_output=True, text=True).stdout
     opc = REPO / args.build / "bench" / "flexdyn_bench_opcount"
     opcount = subprocess.run([str(opc)], check=True, capture_output=True, text=True).stdout if opc.exists() else \
         "(flexdyn_bench_opcount not built)"
@@ -363,6 +367,18 @@ overdamped mode (`auto` then picks CVODE): the smaller epsilon, the more steps. 
 motion 3-12x as expensive as without it, and at epsilon 1e-4 rtol 1e-5 no longer reaches 1e-6 m.
 
 {arm_friction.rstrip()}
+
+### Calibration: the Meca500 with joint stiffness (`bench/calibration.py`)
+
+Compliance-aware calibration (issue 18) of the seed's Meca500 (robot A of
+`flexdyn.experiments.calibration`): 42 parameters (θ_offset, d, a, α of the 7 rows, β of rows 2
+and 3, the axial and tilt stiffness of the 6 joints) from measured poses with 10 µm / 50 µrad
+noise, starting from the nominal table and 1500 N m/rad. The exact model refines the linear-spring
+fit with the engine's static deflection at every pose (about 0.3 ms each); the identification
+Jacobian is autodiff through the linear-spring model, against central differences of the exact
+deflection.
+
+{calibration.rstrip()}
 
 ### Operation counts (`bench/opcount`)
 

@@ -110,6 +110,11 @@ EXPERIMENTS = {
         lambda s: "small gain, PI, rubber 3: {:+.1f} dB".format(
             s['chatter']['small_gain_by_C2']['0.22']['rubber 3, PI']['peak_dB']),
         lambda s: f"Irev+FF -{s['friction_compensation']['results']['PI(Irev)+FF']['error_reduction_vs_PI_percent']:.1f} %"]),
+    "calibration": ("seed 004 ch. 3-4", [
+        lambda s: "Meca500 A max error: geometric {:.3f} mm, compliance-aware {:.3f} mm".format(
+            s['meca500']['A']['errors']['geometric']['max_position_mm'],
+            s['meca500']['A']['errors']['compliance-aware']['max_position_mm']),
+        lambda s: "+ network {:.3f} mm".format(s['meca500']['A']['errors']['geometric + network']['max_position_mm'])]),
 }
 
 

@@ -31,7 +31,8 @@ add_executable(flexdyn_tests
   cpp/analysis/test_linearization.cpp
   cpp/drivetrain/test_drivetrain.cpp
   cpp/estimation/test_extended_kalman_filter.cpp
-  cpp/calibration/test_calibration.cpp)
+  cpp/calibration/test_calibration.cpp
+  cpp/calibration/test_compliant_calibration.cpp)
 target_include_directories(flexdyn_tests PRIVATE cpp)
 # the integrators' internal kernels are tested against SUNDIALS' own (test_serial_vector_ops.cpp)
 target_include_directories(flexdyn_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 
+#include <Eigen/QR>
 #include <Eigen/SVD>
 
 #include "flexdyn/exception.hpp"
@@ -147,9 +148,12 @@ std::vector<int> selection(const Problem& pr, const CalibrationOptions& o) {
 }
 
 /// Levenberg-Marquardt from pr's robot and compliance; `exact`: the residuals of the engine's static
-/// deflection (else of the linear-spring model the Jacobian is taken from).
-CalibrationResult solve(const Problem& pr, const std::vector<Sample>& samples, const CalibrationOptions& o, bool exact) {
-  if (!(o.loss_scale > 0) || !(o.orientation_weight > 0) || o.max_iterations < 1 || !(o.rank_tolerance > 0))
+/// deflection (else of the linear-spring model the Jacobian is taken from); `frozen`: entries of P
+/// held at their start (their columns treated as unseen, so they are reported unidentifiable).
+CalibrationResult solve(const Problem& pr, const std::vector<Sample>& samples, const CalibrationOptions& o, bool exact,
+                        const std::vector<int>& frozen = {}) {
+  const double rank_tolerance = o.rank_tolerance.value_or(pr.compliance ? 1e-5 : 1e-8);
+  if (!(o.loss_scale > 0) || !(o.orientation_weight > 0) || o.max_iterations < 1 || !(rank_tolerance > 0))
     throw ArgumentError(std::string(kFn) + ": loss_scale, orientation_weight and rank_tolerance must be > 0 and "
                         "max_iterations >= 1");
   if (pr.compliance) pr.compliance->check(pr.robot, kFn);
@@ -214,7 +218,7 @@ CalibrationResult solve(const Problem& pr, const std::vector<Sample>& samples, c
   double cost = 0;
   residuals(p, r, cost);
   jacobian(p);
-  double lambda = -1;
+  double lambda = -1, nu = 2;
   Eigen::VectorXd D(L);
   Eigen::JacobiSVD<Eigen::MatrixXd> svd;
   int rank = 0;
@@ -238,7 +242,43 @@ CalibrationResult solve(const Problem& pr, const std::vector<Sample>& samples, c
     res.iterations.push_back(step);
   };
   // the weighted, column-scaled Jacobian and its SVD at the current point
+  // compliance-aware: the combinations the rigid robot cannot see (two offsets about one axis, the
+  // tool's roll about a joint that never turns) stay unidentifiable. The gravity moments make them
+  // visible by 1e-7 or less: numerically, not statistically, and Gauss-Newton steps along them are
+  // too long to converge. Their basis in parameter units (L x z), from the rigid Jacobian at the start.
+  Eigen::MatrixXd rigid_null = Eigen::MatrixXd::Zero(L, 0);
+  auto rigid_null_space = [&] {
+    if (!pr.compliance || o.identify_rigid_null) return;
+    const Problem rigid{pr.robot, nullptr};
+    std::vector<int> geo, at;
+    for (int c = 0; c < L; ++c)
+      if (sel[static_cast<std::size_t>(c)] < np) {
+        geo.push_back(sel[static_cast<std::size_t>(c)]);
+        at.push_back(c);
+      }
+    const int G = static_cast<int>(geo.size());
+    if (G > 0) {
+      Eigen::MatrixXd Jr(m, G), Jk(6, G);
+      Eigen::VectorXd gk(6), ph = p.head(np);
+      int row = 0;
+      for (const Sample& smp : samples) {
+        const int mk = rows_per(smp);
+        evaluate(rigid, ph, smp, o.orientation_weight, geo, gk.head(mk), Jk.topRows(mk));
+        Jr.middleRows(row, mk) = Jk.topRows(mk);
+        row += mk;
+      }
+      Eigen::VectorXd Dr(G);
+      for (int c = 0; c < G; ++c) Dr[c] = Jr.col(c).norm() > 0 ? Jr.col(c).norm() : 1.0;
+      const Eigen::JacobiSVD<Eigen::MatrixXd> rsvd(Jr * Dr.cwiseInverse().asDiagonal(), Eigen::ComputeThinV);
+      const Eigen::VectorXd& rs = rsvd.singularValues();
+      int rr = 0;
+      while (rr < rs.size() && rs[rr] > 1e-8 * rs[0]) ++rr;
+      rigid_null = Eigen::MatrixXd::Zero(L, G - rr);
+      for (int i = 0; i < G; ++i) rigid_null.row(at[static_cast<std::size_t>(i)]) = rsvd.matrixV().row(i).tail(G - rr) / Dr[i];
+    }
+  };
   auto factor = [&] {
+    rigid_null_space();
     int row = 0;
     for (int k = 0; k < K; ++k) {
       const int mk = rows_per(samples[static_cast<std::size_t>(k)]);
@@ -250,21 +290,29 @@ CalibrationResult solve(const Problem& pr, const std::vector<Sample>& samples, c
     Eigen::MatrixXd Jw = wrow.asDiagonal() * J;
     // a column the data cannot see (the stiffness about a vertical joint 1, which gravity never
     // loads) must not be scaled up into a unit column of rounding: columns are compared in metres
-    // per unit change of a parameter (1 m, 1 rad, a factor e in a stiffness)
+    // per unit change of a parameter (1 m, 1 rad, or a compliance by its own value); below 1e-10
+    // of the largest, a column is rounding
     Eigen::VectorXd seen(L);
     for (int c = 0; c < L; ++c) {
       const int k = sel[static_cast<std::size_t>(c)];
       seen[c] = Jw.col(c).norm() * (k >= np ? std::abs(p[k]) : 1.0);
     }
     for (int c = 0; c < L; ++c) {
-      if (!(seen[c] > o.rank_tolerance * seen.maxCoeff())) Jw.col(c).setZero();
+      const bool held = std::find(frozen.begin(), frozen.end(), sel[static_cast<std::size_t>(c)]) != frozen.end();
+      if (held || !(seen[c] > 1e-10 * seen.maxCoeff())) Jw.col(c).setZero();
       const double nrm = Jw.col(c).norm();
       D[c] = nrm > 0 ? nrm : 1.0;
     }
-    svd.compute(Jw * D.cwiseInverse().asDiagonal(), Eigen::ComputeThinU | Eigen::ComputeThinV);
+    Eigen::MatrixXd Js = Jw * D.cwiseInverse().asDiagonal();
+    if (rigid_null.cols() > 0) {  // project the rigid robot's null combinations out (scaled coordinates)
+      const Eigen::MatrixXd N = Eigen::HouseholderQR<Eigen::MatrixXd>(D.asDiagonal() * rigid_null).householderQ() *
+                                Eigen::MatrixXd::Identity(L, rigid_null.cols());
+      Js -= (Js * N) * N.transpose();
+    }
+    svd.compute(Js, Eigen::ComputeThinU | Eigen::ComputeThinV);
     const Eigen::VectorXd& s = svd.singularValues();
     rank = 0;
-    while (rank < s.size() && s[rank] > o.rank_tolerance * s[0]) ++rank;
+    while (rank < s.size() && s[rank] > rank_tolerance * s[0]) ++rank;
   };
   record(0, 0);
   factor();
@@ -273,14 +321,19 @@ CalibrationResult solve(const Problem& pr, const std::vector<Sample>& samples, c
   for (int it = 1; it <= o.max_iterations; ++it) {
     const Eigen::VectorXd& s = svd.singularValues();
     if (lambda < 0) lambda = 1e-6 * s[0] * s[0];
+    // (nu: Nielsen's growth factor, reset after every accepted step)
     const Eigen::VectorXd rw = wrow.cwiseProduct(r);
     const Eigen::VectorXd Utr = svd.matrixU().leftCols(rank).transpose() * rw;
     bool accepted = false;
     Eigen::VectorXd step_s, p_new, r_new;
-    double cost_new = 0;
-    for (int tries = 0; tries < 30; ++tries) {
+    double cost_new = 0, gain_ratio = 0;
+    for (int tries = 0; tries < 40; ++tries) {
       Eigen::VectorXd coef(rank);
-      for (int i = 0; i < rank; ++i) coef[i] = s[i] * Utr[i] / (s[i] * s[i] + lambda);
+      double predicted = 0;  // the decrease of the linearised cost: 1/2 h^T (lambda h + J^T r)
+      for (int i = 0; i < rank; ++i) {
+        coef[i] = s[i] * Utr[i] / (s[i] * s[i] + lambda);
+        predicted += 0.5 * coef[i] * (lambda * coef[i] + s[i] * Utr[i]);
+      }
       step_s = svd.matrixV().leftCols(rank) * coef;
       p_new = p;
       for (int c = 0; c < L; ++c) p_new[sel[static_cast<std::size_t>(c)]] += step_s[c] / D[c];
@@ -291,9 +344,11 @@ CalibrationResult solve(const Problem& pr, const std::vector<Sample>& samples, c
       }
       if (std::isfinite(cost_new) && cost_new <= cost) {
         accepted = true;
+        gain_ratio = predicted > 0 ? (cost - cost_new) / predicted : 1.0;
         break;
       }
-      lambda *= 10;
+      lambda *= nu;  // Nielsen's damping update: grow faster after each failure in a row
+      nu *= 2;
     }
     if (!accepted) {
       res.converged = true;
@@ -305,7 +360,8 @@ CalibrationResult solve(const Problem& pr, const std::vector<Sample>& samples, c
     r = r_new;
     cost = cost_new;
     jacobian(p);
-    lambda *= 0.3;
+    lambda *= std::max(1.0 / 3, 1 - std::pow(2 * gain_ratio - 1, 3));
+    nu = 2;
     record(it, lambda);
     factor();
     if (step_s.norm() < o.tolerance * (1 + (D.asDiagonal() * Eigen::VectorXd(p(sel))).norm()) ||
@@ -365,29 +421,44 @@ CalibrationResult solve(const Problem& pr, const std::vector<Sample>& samples, c
   return res;
 }
 
-/// Compliance-aware with the exact deflection: the linear-spring model first (its Jacobian is the
-/// exact one of its residuals, so Gauss-Newton converges fast), then the engine's static deflection
-/// from there (the two differ by O(delta^2): a few iterations).
+/// Compliance-aware: the linear-spring model first (its Jacobian is the exact one of its residuals,
+/// so Gauss-Newton converges fast), then (exact) the engine's static deflection from there (the two
+/// differ by O(delta^2): a few iterations). A stiffness the linear fit finds <= 0 is a spring the data
+/// do not support (a joint gravity hardly loads): it is held at its starting value, named, and the
+/// linear fit repeated without it.
 CalibrationResult run(const Problem& pr, const std::vector<Sample>& samples, const CalibrationOptions& o) {
-  if (!pr.compliance || o.deflection == CalibrationOptions::Deflection::Linear) return solve(pr, samples, o, false);
-  CalibrationResult first = solve(pr, samples, o, false);
-  const DhCompliance& c = *first.compliance;
-  for (int j = 0; j < pr.robot.njoints(); ++j)
-    if (!(c.axial_stiffness[j] > 0) || !(c.tilt_stiffness[j] > 0)) {
-      first.message += "; not refined with the exact deflection: joint " + std::to_string(j + 1) +
-                       "'s identified stiffness is not positive (the data do not support a spring there)";
-      return first;
-    }
+  if (!pr.compliance) return solve(pr, samples, o, false);
+  const std::vector<std::string> names = pr.names();
+  std::vector<int> frozen;
+  std::string held;
+  CalibrationResult first;
+  for (;;) {
+    first = solve(pr, samples, o, false, frozen);
+    const Eigen::VectorXd P = Problem{first.robot, &*first.compliance}.start();
+    const std::size_t before = frozen.size();
+    for (int k = pr.np(); k < pr.size(); ++k)
+      if (!(P[k] > 0) && std::find(frozen.begin(), frozen.end(), k) == frozen.end()) {
+        frozen.push_back(k);
+        held += (held.empty() ? "" : ", ") + names[static_cast<std::size_t>(k)];
+      }
+    if (frozen.size() == before) break;
+  }
+  const std::string note = held.empty() ? "" : "; held at the starting value (the fit made it <= 0: the data do not "
+                                               "support a spring there): " + held;
+  if (o.deflection == CalibrationOptions::Deflection::Linear) {
+    first.message += note;
+    return first;
+  }
   CalibrationOptions rest = o;
   rest.parameters = first.parameter_names;
-  CalibrationResult res = solve(Problem{first.robot, &c}, samples, rest, true);
+  CalibrationResult res = solve(Problem{first.robot, &*first.compliance}, samples, rest, true, frozen);
   const int linear_iterations = static_cast<int>(first.iterations.size()) - 1;
   for (CalibrationIteration& it : res.iterations) it.iteration += linear_iterations;
   res.iterations.erase(res.iterations.begin());  // the linear fit's last is the exact one's start
   first.iterations.insert(first.iterations.end(), res.iterations.begin(), res.iterations.end());
   res.iterations = std::move(first.iterations);
   res.message = "linear springs: " + std::to_string(linear_iterations) + " iterations, then the exact deflection: " +
-                res.message;
+                res.message + note;
   return res;
 }
 

@@ -17,10 +17,11 @@ DhCompliance::DhCompliance(std::vector<Inertia> inertias_, int njoints, double a
 
 void DhCompliance::check(const DhRobot& robot, const std::string& where) const {
   const int nj = robot.njoints();
-  if (axial_stiffness.size() != nj || tilt_stiffness.size() != nj)
-    throw ArgumentError(where + ": axial and tilt stiffness need one entry per joint (" + std::to_string(nj) +
-                        "), got " + std::to_string(axial_stiffness.size()) + " and " +
-                        std::to_string(tilt_stiffness.size()));
+  for (const auto& [name, k] : {std::pair<const char*, const Eigen::VectorXd*>{"axial_stiffness", &axial_stiffness},
+                                std::pair<const char*, const Eigen::VectorXd*>{"tilt_stiffness", &tilt_stiffness}})
+    if (k->size() != nj)
+      throw ArgumentError(where + ": " + name + " has " + std::to_string(k->size()) + " entries, the robot " +
+                          std::to_string(nj) + " joints (one each)");
   if (static_cast<int>(inertias.size()) != robot.nrows())
     throw ArgumentError(where + ": the compliance needs one inertia per row (" + std::to_string(robot.nrows()) +
                         "), got " + std::to_string(inertias.size()));

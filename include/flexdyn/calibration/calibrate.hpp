@@ -46,7 +46,16 @@ struct CalibrationOptions {
   double orientation_weight = 0.1;   ///< m per rad: the weight of orientation residuals (poses)
   int max_iterations = 100;
   double tolerance = 1e-12;          ///< stop when the scaled step or the relative cost change is below it
-  double rank_tolerance = 1e-8;      ///< singular values below it x the largest are unidentifiable
+  /// Singular values below it x the largest are unidentifiable. None: 1e-8 (rigid), 1e-5 with
+  /// compliance, where the gravity moments make combinations the rigid robot cannot see (two offsets
+  /// about one axis) visible by 1e-7 or less: numerically, not statistically, and Gauss-Newton
+  /// steps along them are too long to converge.
+  std::optional<double> rank_tolerance;
+  /// Compliance-aware: also fit the geometric combinations the rigid robot cannot see (two offsets
+  /// about one axis), which only the gravity moments reveal, by 1e-7 or less. Off (the default) they
+  /// stay unidentifiable, named: with measurement noise their estimates are noise and Gauss-Newton
+  /// creeps along them; on, noise-free data are fitted exactly.
+  bool identify_rigid_null = false;
 };
 
 struct CalibrationIteration {

@@ -120,6 +120,17 @@ def cal_robot_fingerprint(r):
     return [r.rows, r.base, r.tool]
 
 
+def cal_compliance(masses=(1.0, 0.5), coms=((-0.1, 0.0, 0.0), (0.0, 0.02, -0.1)), inertias=None,
+                   axial_stiffness=(800.0, 900.0), tilt_stiffness=(4000.0, 5000.0), payload_com=None, gravity=None):
+    return flexdyn.calibration.DHCompliance(masses, coms, inertias, axial_stiffness=axial_stiffness,
+                                            tilt_stiffness=tilt_stiffness, payload_mass=0.2, payload_com=payload_com,
+                                            gravity=gravity)
+
+
+def cal_compliance_fingerprint(c):
+    return [c.axial_stiffness, c.tilt_stiffness, c.masses, flexdyn.calibration.deflected_pose(cal_robot(), c, [0.3, -0.4])]
+
+
 def cal_samples():
     return np.column_stack([np.linspace(-1, 1, 6), np.cos(np.arange(6.0))])
 
@@ -485,6 +496,26 @@ def entries():
           lambda rows, base, tool: cal_robot_fingerprint(flexdyn.calibration.DHRobot(rows, "standard", base, tool)),
           optional=("base", "tool"), free=("rows",)),
         E("DHRobot.pose", dict(q=vec(2, 0.3, -0.4)), lambda q: cal_robot().pose(q)),
+        E("DHRobot.poses", dict(q_samples=cal_samples()), lambda q_samples: cal_robot().poses(q_samples),
+          free=("q_samples",)),
+        E("DHRobot.to_model", dict(masses=np.array([1.0, 0.5]), coms=np.array([[-0.1, 0, 0], [0, 0.02, -0.1]]),
+                                   inertias=np.array([0.01 * np.eye(3), 0.02 * np.eye(3)])),
+          lambda masses, coms, inertias: [cal_robot().to_model(masses, coms, inertias).body_com(j) for j in (1, 2)],
+          optional=("masses", "coms", "inertias")),
+        E("DHCompliance", dict(masses=np.array([1.0, 0.5]), coms=np.array([[-0.1, 0, 0], [0, 0.02, -0.1]]),
+                               inertias=np.array([0.01 * np.eye(3), 0.02 * np.eye(3)]),
+                               axial_stiffness=np.array([800.0, 900.0]), tilt_stiffness=np.array([4000.0, 5000.0]),
+                               payload_com=np.array([0.0, 0.0, 0.03]), gravity=np.array([0.0, 0.0, -9.81])),
+          lambda **a: cal_compliance_fingerprint(cal_compliance(**a)), optional=("inertias", "payload_com", "gravity")),
+        E("DHCompliance.with_stiffness", dict(axial_stiffness=np.array([700.0, 600.0]),
+                                              tilt_stiffness=np.array([3000.0, 2000.0])),
+          lambda axial_stiffness, tilt_stiffness: cal_compliance_fingerprint(
+              cal_compliance().with_stiffness(axial_stiffness, tilt_stiffness))),
+        E("deflected_pose", dict(q=vec(2, 0.3, -0.4)),
+          lambda q: flexdyn.calibration.deflected_pose(cal_robot(), cal_compliance(), q)),
+        E("deflected_poses", dict(q_samples=cal_samples()),
+          lambda q_samples: flexdyn.calibration.deflected_poses(cal_robot(), cal_compliance(), q_samples),
+          free=("q_samples",)),
         E("DHRobot.with_parameters", dict(p=cal_robot().parameters + 1e-3),
           lambda p: cal_robot_fingerprint(cal_robot().with_parameters(p))),
         E("identification_jacobian", dict(q=vec(2, 0.3, -0.4)),
@@ -585,7 +616,7 @@ EXCLUDED = {
     "flexdyn.models_dir": "no arguments",
     "flexdyn.calibration": "gathers the core's calibration names (DHRobot, calibrate, ...), which are in the table",
     "CalibrationResult": "a result (read-only)",
-    "DHRobot.to_model": "no arguments",
+    "to_compliant_model": "takes a DHRobot and a DHCompliance (their arrays are in the table)",
     "flexdyn.reference_data": "a module locating test-only data: no arrays",
     "flexdyn.experiments": "the experiment scripts (python -m flexdyn.experiments.<name>): no API; they call the "
                            "bindings of this table",

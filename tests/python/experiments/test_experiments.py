@@ -9,7 +9,8 @@ import sys
 import pytest
 
 EXPERIMENTS = ["seed_ch7", "seed_ch8", "seed_ch9", "work_precision", "manipulability", "parallel_arms", "rimless_wheel", "contact_convergence",
-               "telescopic_biped", "compliant_landing", "telescopic_rimless_wheel", "talos_wall", "wall_flip", "talos_flip", "wiper"]
+               "telescopic_biped", "compliant_landing", "telescopic_rimless_wheel", "talos_wall", "wall_flip", "talos_flip", "wiper",
+               "calibration"]
 
 
 def mujoco_bench():
@@ -154,6 +155,26 @@ def test_experiment_writes_plots_and_summary(name, tmp_path):
         d = summary["trajectory_design"]
         assert max(d["leave_one_out_error_of_range"].values()) < 0.1
         assert all(d["optima_checked"][s]["current_reduction_percent"] >= 0 for s in ("top", "bottom"))
+    if name == "calibration":
+        # seed 004: the RR arm recovers Table 3.3; on the Meca500 (sagging ~1 mm under gravity, 10 um
+        # noise) identifying stiffness with the geometry brings the held-out error to the noise, below
+        # the geometric fit, the learned residual and robot_cal_tools' 1.5 mm, on robot A and on B
+        assert summary["rr"]["max_error_of_recovered_errors"] < 1e-9 and summary["rr"]["rank"] == 8
+        for robot in ("A", "B"):
+            m = summary["meca500"][robot]
+            e = m["errors"]
+            assert m["sag_mm"]["max_position_mm"] > 0.3
+            assert e["nominal"]["mean_position_mm"] > 10
+            assert e["compliance-aware"]["max_position_mm"] < 0.1 < e["geometric"]["max_position_mm"]
+            assert e["compliance-aware"]["max_position_mm"] < 0.5 * min(v["max_position_mm"] for k, v in e.items()
+                                                                        if k != "compliance-aware")
+            assert e["compliance-aware"]["max_position_mm"] < summary["anchors"]["robot_cal_tools_mm"]
+            k2 = m["compliance_aware"]["stiffness"]["k_axis[2]"]
+            truth = summary["meca500"]["stiffness_axial_N_m_per_rad"][robot]
+            assert k2["identifiable"] and abs(k2["estimate"] - truth) < 5 * k2["standard_error"] + 0.02 * truth
+            assert not m["compliance_aware"]["stiffness"]["k_axis[1]"]["identifiable"]  # vertical: never loaded
+        assert summary["alpha4"]["jacobian_rank_seed_table"] == 6 and summary["alpha4"]["jacobian_rank_spec_section_5"] == 5
+        assert summary["alpha4"]["seven_row_equals_six_row_m"] < 1e-14
     if name == "wall_flip":
         # one touch of the wall, its impulse the change of momentum; in flight the angular momentum about
         # the centre of mass is kept and the centre falls at g (the summary's own checks, bounded here)
