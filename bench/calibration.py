@@ -2,7 +2,7 @@
 """What compliance-aware calibration costs (issue 18): the seed's Meca500 (robot A of
 flexdyn.experiments.calibration: Table 4.2's geometry, 2000 N m/rad joints under gravity and a
 0.5 kg payload, 10 um / 50 urad measurement noise) calibrated from 500 measured poses for 42
-parameters: theta_offset, d, a, alpha of its 7 rows, beta of rows 2 and 3, and the axial and tilt
+parameters: theta_offset, d, a, alpha of its 7 rows, beta of row 2, the tool offset, and the axial and tilt
 stiffness of its 6 joints.
 
 - calibrate with the exact deflection (the default: the linear-spring fit, then the engine's
@@ -25,7 +25,7 @@ from flexdyn.experiments import calibration as E
 
 def parameters():
     names = [f"{w}[{i}]" for i in range(1, 8) for w in ("theta_offset", "d", "a", "alpha")]
-    return names + ["beta[2]", "beta[3]"] + E.stiffness_parameters()
+    return names + ["beta[2]", "tool.z"] + E.stiffness_parameters()
 
 
 def best_time(fn, repeats):
@@ -106,6 +106,8 @@ def main():
     print("| deflection model | wall time (s) | iterations | rank | rms residual (m) | held-out max error (m) |")
     print("|---|---|---|---|---|---|")
     print("\n".join(rows))
+    held = numbers["exact"]["message"].split("there): ")[-1] if "held" in numbers["exact"]["message"] else "none"
+    print(f"\nSprings the fit made <= 0 and held at the guess (weakly loaded on these poses): {held}.")
     print(f"\nOne identification Jacobian ({J.shape[0]} x {J.shape[1]}): autodiff {t_ad * 1e3:.3f} ms, central "
           f"differences of the exact deflection {t_fd * 1e3:.1f} ms ({t_fd / t_ad:.0f}x); largest column "
           f"difference {rel:.1e} of the column (the linear-spring model's O(delta)).")

@@ -371,12 +371,14 @@ motion 3-12x as expensive as without it, and at epsilon 1e-4 rtol 1e-5 no longer
 ### Calibration: the Meca500 with joint stiffness (`bench/calibration.py`)
 
 Compliance-aware calibration (issue 18) of the seed's Meca500 (robot A of
-`flexdyn.experiments.calibration`): 42 parameters (θ_offset, d, a, α of the 7 rows, β of rows 2
-and 3, the axial and tilt stiffness of the 6 joints) from measured poses with 10 µm / 50 µrad
-noise, starting from the nominal table and 1500 N m/rad. The exact model refines the linear-spring
-fit with the engine's static deflection at every pose (about 0.3 ms each); the identification
-Jacobian is autodiff through the linear-spring model, against central differences of the exact
-deflection.
+`flexdyn.experiments.calibration`): 42 parameters (θ_offset, d, a, α of the 7 rows, β of row 2,
+the tool offset, the axial and tilt stiffness of the 6 joints) from measured poses with 10 µm /
+50 µrad noise, starting from the nominal table and 1500 N m/rad. The exact model refines the
+linear-spring fit with the engine's static deflection at every pose (about 0.3 ms each); the
+identification Jacobian is autodiff through the linear-spring model, against central differences
+of the exact deflection. Measured {when} with `taskset -c 1 python3 bench/calibration.py` on
+{machine()}. Most of the time goes to refits: each time a weakly loaded spring comes out ≤ 0 it is
+held and the linear fit repeated; the predictions reach the noise either way.
 
 {calibration.rstrip()}
 

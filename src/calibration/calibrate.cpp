@@ -220,7 +220,7 @@ CalibrationResult solve(const Problem& pr, const std::vector<Sample>& samples, c
   jacobian(p);
   double lambda = -1, nu = 2;
   Eigen::VectorXd D(L);
-  Eigen::JacobiSVD<Eigen::MatrixXd> svd;
+  Eigen::BDCSVD<Eigen::MatrixXd> svd;  // divide and conquer: tall matrices of thousands of rows
   int rank = 0;
   auto record = [&](int it, double lam) {
     CalibrationIteration step;
@@ -269,7 +269,7 @@ CalibrationResult solve(const Problem& pr, const std::vector<Sample>& samples, c
       }
       Eigen::VectorXd Dr(G);
       for (int c = 0; c < G; ++c) Dr[c] = Jr.col(c).norm() > 0 ? Jr.col(c).norm() : 1.0;
-      const Eigen::JacobiSVD<Eigen::MatrixXd> rsvd(Jr * Dr.cwiseInverse().asDiagonal(), Eigen::ComputeThinV);
+      const Eigen::BDCSVD<Eigen::MatrixXd> rsvd(Jr * Dr.cwiseInverse().asDiagonal(), Eigen::ComputeThinV);
       const Eigen::VectorXd& rs = rsvd.singularValues();
       int rr = 0;
       while (rr < rs.size() && rs[rr] > 1e-8 * rs[0]) ++rr;

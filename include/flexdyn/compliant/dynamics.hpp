@@ -2,7 +2,7 @@
 // exact finite-rotation formulation (compliant/model.hpp):
 //   1. spring, damper and backlash forces of every compliant joint from its
 //      local state (link pose relative to the joint frame, rotor angle), O(1) each;
-//   2. rotor damping, rotor and joint friction (regularised, compliance/joint_compliance.hpp),
+//   2. rotor damping, rotor and joint friction (SPEC §2, regularised: compliance/joint_compliance.hpp),
 //      and motor torques;
 //   3. the articulated-body algorithm on the augmented tree, O(n).
 // The state is the augmented (q, v); its time derivative is (v, ddq) with q

@@ -8,7 +8,7 @@
 // 2. springs (frame of D_i), seed Fig 7.4 with the axial backlash law:
 //      f_i = -(K_t d + B_t d_dot),   n_i = -(K_r e + B_r delta_dot)   (+ z u: direct drive)
 //    gear drive: rotor torque tau_r = u - n_z / N - b N q_dot + tau_fr(N q_dot)
-//    friction (regularised, compliance/joint_compliance.hpp): the rotor's tau_fr on its speed
+//    friction (SPEC §2, regularised: compliance/joint_compliance.hpp): the rotor's tau_fr on its speed
 //    N q_dot, the bearing's n_z += tau_fj(q_dot + delta_z_dot) (gear) or tau_fj(q_dot) (direct, passive)
 // 3. backward, net force and moment on every link about its origin, its children's springs
 //    and rotors included (eq 7.35):

@@ -277,7 +277,10 @@ def plots(out, written, rr, meca, errors, phys, histories):
         ax.axhline(ROBOT_CAL_TOOLS_MM, color="k", ls="--", lw=1, label="robot_cal_tools (1.5 mm)")
         ax.set_yscale("log")
         ax.set_xticks(x)
-        ax.set_xticklabels([n.replace(" (", "\n(").replace("network ", "network\n") for n in names], fontsize=7)
+        short = {"geometric + network": "geometric\n+ network",
+                 "geometric + network trained on B only (Model C)": "geometric + network\non B only (Model C)",
+                 "geometric + network transferred from A (Model B)": "geometric + network\nfrom A (Model B)"}
+        ax.set_xticklabels([short.get(n, n) for n in names], fontsize=7)
         ax.set_ylabel("held-out position error (mm)")
         ax.set_title(f"Meca500 {robot} (k = {STIFFNESS[robot]:.0f} N m/rad)")
         ax.legend(fontsize=8)
@@ -347,6 +350,7 @@ def main():
                     "compliance_aware_A_max_over_robot_cal_tools": best_a["max_position_mm"] / ROBOT_CAL_TOOLS_MM,
                     "seed_rr_residual_after_network_mm": "0.008-0.03 per axis (Fig. 3.23, labels not attributable)",
                     "seed_meca500_results": "missing from the seed file (it ends at Table 4.6)"},
+        "plots": written,
     }
     C.write_summary(out, summary, written)
     for robot in ("A", "B"):
