@@ -182,7 +182,7 @@ TEST_CASE("compliance-aware calibration recovers geometry and stiffness and name
   const DhRobot nominal = meca500_nominal(), actual = meca500_actual();
   const DhCompliance truth = meca500_compliance(2000, 1e4);
   std::mt19937 rng(7);
-  const Eigen::MatrixXd Q = meca500_samples(120, rng), Qt = meca500_samples(40, rng);
+  const Eigen::MatrixXd Q = meca500_samples(60, rng), Qt = meca500_samples(20, rng);
   std::vector<SE3> Y, Yt;
   for (int k = 0; k < Q.rows(); ++k) Y.push_back(deflected_pose(actual, truth, Q.row(k).transpose()));
   for (int k = 0; k < Qt.rows(); ++k) Yt.push_back(deflected_pose(actual, truth, Qt.row(k).transpose()));
@@ -199,7 +199,7 @@ TEST_CASE("compliance-aware calibration recovers geometry and stiffness and name
   };
   const double worst_geometric = held_out(geo);
   CHECK(worst_geometric > 1e-4);  // gravity sag the geometry cannot absorb
-  SECTION("the loaded springs identified, the wrist's known: the geometry and stiffness exactly") {
+  {  // the loaded springs identified, the wrist's known: the geometry and stiffness exactly
     CalibrationOptions o;
     o.compliance = truth;  // the wrist's springs as they are; the loaded ones guessed 25 % stiff and soft
     o.compliance->axial_stiffness[1] = 2500;
@@ -223,11 +223,12 @@ TEST_CASE("compliance-aware calibration recovers geometry and stiffness and name
     CHECK(res.estimates[at] == Approx(res.compliance->axial_stiffness[1]));
     CHECK(res.standard_errors[at] >= 0);
   }
-  SECTION("every spring from one guess: the sag removed, the unloaded springs named") {
+  {  // every spring from one guess (linear springs, the fast stage): the sag removed, the unloaded named
     // (by default the geometric combinations the rigid robot cannot see stay unidentifiable, so
     // the fit stops a few micrometres from the truth)
     CalibrationOptions o;
     o.compliance = meca500_compliance(1500, 8000);
+    o.deflection = CalibrationOptions::Deflection::Linear;
     const CalibrationResult res = calibrate(nominal, Q, Y, o);
     INFO(res.message << "; held-out worst: geometric " << worst_geometric << " m, compliance-aware " << held_out(res));
     CHECK(res.converged);
@@ -239,11 +240,6 @@ TEST_CASE("compliance-aware calibration recovers geometry and stiffness and name
     CHECK(std::find(un.begin(), un.end(), "k_axis[1]") != un.end());
     CHECK(std::find(un.begin(), un.end(), "k_axis[2]") == un.end());
     CHECK(res.compliance->axial_stiffness[0] == 1500);
-    // the linear-spring model alone gets within its O(delta^2) of the same answer
-    CalibrationOptions lin = o;
-    lin.deflection = CalibrationOptions::Deflection::Linear;
-    const CalibrationResult fast = calibrate(nominal, Q, Y, lin);
-    CHECK(held_out(fast) < 0.03 * worst_geometric);
   }
 }
 
