@@ -73,6 +73,8 @@ add_library(flexdyn
   src/drivetrain/linearization.cpp
   src/calibration/dh_robot.cpp
   src/calibration/dh_compliance.cpp
+  src/calibration/identification_model.cpp
+  src/calibration/pose_selection.cpp
   src/calibration/calibrate.cpp
   src/io/drivetrain_file.cpp
   src/estimation/extended_kalman_filter.cpp

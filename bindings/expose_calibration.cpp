@@ -243,7 +243,7 @@ void expose_calibration(py::module_& m) {
         },
         py::arg("robot"), py::arg("q"), py::arg("orientation") = false, py::arg("compliance") = py::none(),
         "d pose / d parameters at q: 3 x nparams (positions) or 6 x nparams (with the tool's rotation), exact; "
-        "with compliance, the first-order deflected pose's, with 2 n more columns (k_axis, then k_tilt; per N m/rad)");
+        "with compliance, the linear-spring deflected pose's, with 2 n more columns (k_axis, then k_tilt; per N m/rad)");
   py::class_<CalibrationResult>(c, "CalibrationResult", "What calibrate found.")
       .def_readonly("robot", &CalibrationResult::robot, "the identified DHRobot")
       .def_readonly("parameter_names", &CalibrationResult::parameter_names, "the parameters asked for")

@@ -1,6 +1,6 @@
-// Kinematic calibration by Levenberg-Marquardt on the identifiable subspace (calibration/calibrate.hpp).
-#include "flexdyn/calibration/calibrate.hpp"
-
+// Kinematic calibration by Levenberg-Marquardt on the identifiable subspace (calibration/calibrate.hpp;
+// SPEC §5, seed eqs 2.6-2.10), rigid or compliance-aware; the measurement model is in
+// identification_model.hpp.
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -8,95 +8,14 @@
 #include <Eigen/QR>
 #include <Eigen/SVD>
 
+#include "identification_model.hpp"
 #include "flexdyn/exception.hpp"
-#include "flexdyn/scalar/dual.hpp"
 
 namespace flexdyn {
 
+using namespace calibration_detail;
+
 namespace {
-
-const char* kFn = "calibrate";
-
-/// The measurement model of one sample: the tool position, and (poses) w log(R_k^T R(p)).
-struct Sample {
-  Eigen::VectorXd q;
-  Eigen::Vector3d position;
-  bool has_orientation = false;
-  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
-};
-
-int rows_per(const Sample& s) { return s.has_orientation ? 6 : 3; }
-
-/// What is fitted: the DH robot's parameters and (compliance-aware) the log-compliances u = -log k of
-/// its joints, in one vector P = [p (robot.nparams()), u_axis (nj), u_tilt (nj)]: a step can change a
-/// stiffness by any factor and never make it negative, and a relative change is the natural scale.
-struct Problem {
-  const DhRobot& robot;
-  const DhCompliance* compliance;  ///< null: rigid
-  int np() const { return robot.nparams(); }
-  int nc() const { return compliance ? 2 * robot.njoints() : 0; }
-  int size() const { return np() + nc(); }
-
-  Eigen::VectorXd start() const {
-    Eigen::VectorXd P(size());
-    P.head(np()) = robot.parameters();
-    if (compliance)
-      P.tail(nc()) << compliance->axial_stiffness.cwiseInverse(), compliance->tilt_stiffness.cwiseInverse();
-    return P;
-  }
-  DhCompliance compliance_at(const Eigen::VectorXd& P) const {
-    DhCompliance c = *compliance;
-    const int nj = robot.njoints();
-    c.axial_stiffness = P.segment(np(), nj).cwiseInverse();
-    c.tilt_stiffness = P.segment(np() + nj, nj).cwiseInverse();
-    return c;
-  }
-  std::vector<std::string> names() const {
-    std::vector<std::string> out = robot.parameter_names();
-    for (const char* w : {"k_axis", "k_tilt"})
-      for (int j = 1; j <= nc() / 2; ++j) out.push_back(std::string(w) + "[" + std::to_string(j) + "]");
-    return out;
-  }
-};
-
-/// g(P) at one sample (the first-order model) and its Jacobian's columns `cols` (forward-mode sweeps;
-/// the compliances c = exp(u) seeded with dc/du = c).
-void evaluate(const Problem& pr, const Eigen::VectorXd& P, const Sample& s, double w, const std::vector<int>& cols,
-              Eigen::Ref<Eigen::VectorXd> g, Eigen::Ref<Eigen::MatrixXd> J) {
-  const int m = rows_per(s), np = pr.np();
-  VectorX<Dual> pd(np), cd(pr.nc()), qd(s.q.size());
-  for (Eigen::Index k = 0; k < s.q.size(); ++k) qd[k] = Dual(s.q[k], 0.0);
-  const int sweeps = std::max<int>(1, static_cast<int>(cols.size()));
-  for (int c = 0; c < sweeps; ++c) {
-    const int seed = cols.empty() ? -1 : cols[static_cast<std::size_t>(c)];
-    for (int k = 0; k < np; ++k) pd[k] = Dual(P[k], k == seed ? 1.0 : 0.0);
-    for (int k = 0; k < pr.nc(); ++k) {
-      cd[k] = Dual(P[np + k], np + k == seed ? 1.0 : 0.0);
-    }
-    const SE3Tpl<Dual> T = pr.compliance ? dh_deflected_pose<Dual>(pr.robot, *pr.compliance, pd, cd, qd)
-                                         : dh_pose<Dual>(pr.robot, pd, qd);
-    Eigen::Matrix<Dual, 6, 1> out;
-    out.head<3>() = T.p;
-    if (s.has_orientation) out.tail<3>() = Dual(w) * so3_log<Dual>(Matrix3<Dual>(s.R.cast<Dual>().transpose() * T.R));
-    for (int row = 0; row < m; ++row) {
-      if (c == 0) g[row] = out[row].value();
-      if (!cols.empty()) J(row, c) = out[row].deriv();
-    }
-  }
-}
-
-/// The exact predictions (compliance-aware: the engine's static deflection at every sample) into g.
-void exact_predictions(const Problem& pr, const Eigen::VectorXd& P, const std::vector<Sample>& samples, double w,
-                       Eigen::VectorXd& g) {
-  const CompliantModel model = to_compliant_model(pr.robot.with_parameters(P.head(pr.np())), pr.compliance_at(P));
-  int row = 0;
-  for (const Sample& s : samples) {
-    const SE3 T = deflected_pose(model, s.q);
-    g.segment<3>(row) = T.p;
-    if (s.has_orientation) g.segment<3>(row + 3) = w * so3_log<double>(Eigen::Matrix3d(s.R.transpose() * T.R));
-    row += rows_per(s);
-  }
-}
 
 double robust_weight(RobustLoss loss, double e, double c) {
   switch (loss) {
@@ -114,37 +33,6 @@ double robust_cost(RobustLoss loss, double e, double c) {  // rho(e), rho ~ e^2 
     case RobustLoss::Cauchy: return 0.5 * c * c * std::log1p((e / c) * (e / c));
   }
   return 0.5 * e * e;
-}
-
-std::vector<int> selection(const Problem& pr, const CalibrationOptions& o) {
-  const DhRobot& r = pr.robot;
-  const std::vector<std::string> names = pr.names();
-  std::vector<int> sel;
-  if (!o.parameters) {
-    for (int i = 0; i < r.nrows(); ++i)
-      for (int k = 0; k < 4; ++k) sel.push_back(DhRobot::kRowParameters * i + k);
-    for (int k = 0; k < 3; ++k) sel.push_back(DhRobot::kRowParameters * r.nrows() + DhRobot::kFrameParameters + k);
-    for (int k = 0; k < pr.nc(); ++k) sel.push_back(pr.np() + k);
-    return sel;
-  }
-  if (o.parameters->empty()) throw ArgumentError(std::string(kFn) + ": the parameter list is empty: nothing to identify");
-  for (const std::string& want : *o.parameters) {
-    const auto it = std::find(names.begin(), names.end(), want);
-    if (it == names.end()) {
-      if (!pr.compliance && want.rfind("k_", 0) == 0)
-        throw ArgumentError(std::string(kFn) + ": parameter '" + want + "' is a joint stiffness: give the joints' "
-                            "compliance (inertias and a starting stiffness) to identify it");
-      throw ArgumentError(std::string(kFn) + ": unknown parameter '" + want + "' (the robot's: theta_offset[i], d[i], "
-                          "a[i], alpha[i], beta[i] for rows i = 1.." + std::to_string(r.nrows()) +
-                          ", base.x .. base.rz, tool.x .. tool.rz" +
-                          (pr.compliance ? ", k_axis[j], k_tilt[j] for joints j = 1.." + std::to_string(r.njoints()) : "") + ")");
-    }
-    const int k = static_cast<int>(it - names.begin());
-    if (std::find(sel.begin(), sel.end(), k) != sel.end())
-      throw ArgumentError(std::string(kFn) + ": parameter '" + want + "' is named twice");
-    sel.push_back(k);
-  }
-  return sel;
 }
 
 /// Levenberg-Marquardt from pr's robot and compliance; `exact`: the residuals of the engine's static
@@ -389,7 +277,7 @@ CalibrationResult solve(const Problem& pr, const std::vector<Sample>& samples, c
   const double dof = std::max(1, m - rank);
   const double sigma2 = (wrow.cwiseProduct(r)).squaredNorm() / dof;
   Eigen::MatrixXd cov_s = Vr * s.head(rank).cwiseInverse().cwiseAbs2().asDiagonal() * Vr.transpose() * sigma2;
-  // back from the scaled parameters, and from log-compliances u to stiffness k = exp(-u) (dk/du = -k)
+  // back from the scaled parameters, and from compliances c to stiffness k = 1/c (dk/dc = -k^2)
   Eigen::VectorXd G = D.cwiseInverse();
   res.estimates = p(sel);
   for (int c = 0; c < L; ++c)
@@ -462,107 +350,7 @@ CalibrationResult run(const Problem& pr, const std::vector<Sample>& samples, con
   return res;
 }
 
-void check_samples(const DhRobot& nominal, const Eigen::MatrixXd& q_samples, Eigen::Index K) {
-  if (q_samples.cols() != nominal.njoints())
-    throw ArgumentError(std::string(kFn) + ": q_samples has " + std::to_string(q_samples.cols()) + " columns, the robot " +
-                        std::to_string(nominal.njoints()) + " joints");
-  if (q_samples.rows() != K || K == 0)
-    throw ArgumentError(std::string(kFn) + ": " + std::to_string(q_samples.rows()) + " joint samples for " +
-                        std::to_string(K) + " measurements (one row each, at least one)");
-  for (Eigen::Index k = 0; k < K; ++k)
-    if (!q_samples.row(k).allFinite())
-      throw ArgumentError(std::string(kFn) + ": q_samples row " + std::to_string(k) + " is not finite");
-}
-
 }  // namespace
-
-std::vector<int> select_poses(const DhRobot& nominal, const Eigen::MatrixXd& candidates, int K,
-                              const std::optional<std::vector<std::string>>& parameters) {
-  const Eigen::Index N = candidates.rows();
-  check_samples(nominal, candidates, N);
-  if (K < 1 || K > N)
-    throw ArgumentError("select_poses: K = " + std::to_string(K) + " of " + std::to_string(N) + " candidates");
-  CalibrationOptions o;
-  o.parameters = parameters;
-  const Problem pr{nominal, nullptr};
-  const std::vector<int> sel = selection(pr, o);
-  const int L = static_cast<int>(sel.size());
-  // every candidate's 3 x L block, scaled by the columns' norms over all candidates
-  const Eigen::VectorXd p = nominal.parameters();
-  Eigen::MatrixXd J(3 * N, L);
-  Eigen::VectorXd g(3);
-  for (Eigen::Index k = 0; k < N; ++k) {
-    Sample s;
-    s.q = candidates.row(k).transpose();
-    Eigen::MatrixXd Jk(3, L);
-    evaluate(pr, p, s, 1.0, sel, g, Jk);
-    J.middleRows<3>(3 * k) = Jk;
-  }
-  for (int c = 0; c < L; ++c) {
-    const double nrm = J.col(c).norm();
-    if (nrm > 0) J.col(c) /= nrm;
-  }
-  const double delta = 1e-9 * J.squaredNorm() / std::max(1, L);
-  Eigen::MatrixXd M = delta * Eigen::MatrixXd::Identity(L, L);  // J^T J of the chosen poses, regularised
-  std::vector<int> chosen;
-  std::vector<bool> used(static_cast<std::size_t>(N), false);
-  for (int pick = 0; pick < K; ++pick) {
-    double best = -std::numeric_limits<double>::infinity();
-    int best_k = -1;
-    const Eigen::LLT<Eigen::MatrixXd> llt(M);  // once per pick, shared by every candidate
-    for (Eigen::Index k = 0; k < N; ++k) {
-      if (used[static_cast<std::size_t>(k)]) continue;
-      const Eigen::MatrixXd Jk = J.middleRows<3>(3 * k);
-      // log det(M + Jk^T Jk) = log det M + log det(1 + Jk M^-1 Jk^T): a 3 x 3 determinant
-      const Eigen::MatrixXd S = Eigen::Matrix3d::Identity() + Jk * llt.solve(Jk.transpose());
-      const double gain = std::log(S.determinant());
-      if (gain > best) {
-        best = gain;
-        best_k = static_cast<int>(k);
-      }
-    }
-    used[static_cast<std::size_t>(best_k)] = true;
-    chosen.push_back(best_k);
-    M += J.middleRows<3>(3 * best_k).transpose() * J.middleRows<3>(3 * best_k);
-  }
-  return chosen;
-}
-
-namespace {
-
-Eigen::MatrixXd jacobian_of(const Problem& pr, const Eigen::VectorXd& q, bool orientation) {
-  if (q.size() != pr.robot.njoints())
-    throw ArgumentError("identification_jacobian: q has size " + std::to_string(q.size()) + ", the robot has " +
-                        std::to_string(pr.robot.njoints()) + " joints");
-  if (pr.compliance) pr.compliance->check(pr.robot, "identification_jacobian");
-  Sample s;
-  s.q = q;
-  s.has_orientation = orientation;
-  const Eigen::VectorXd P = pr.start();
-  std::vector<int> cols(static_cast<std::size_t>(pr.size()));
-  for (int k = 0; k < pr.size(); ++k) cols[static_cast<std::size_t>(k)] = k;
-  Eigen::VectorXd g(rows_per(s));
-  Eigen::MatrixXd J(rows_per(s), pr.size());
-  if (orientation)  // the rotation relative to the tool's own: log(R^T R(p))
-    s.R = pr.compliance ? dh_deflected_pose<double>(pr.robot, *pr.compliance, Eigen::VectorXd(P.head(pr.np())),
-                                                    Eigen::VectorXd(P.tail(pr.nc())), q).R
-                        : pr.robot.pose(q).R;
-  evaluate(pr, P, s, 1.0, cols, g, J);
-  // d/dk = d/du du/dk, u = -log k
-  for (int k = pr.np(); k < pr.size(); ++k) J.col(k) *= -P[k] * P[k];
-  return J;
-}
-
-}  // namespace
-
-Eigen::MatrixXd identification_jacobian(const DhRobot& robot, const Eigen::VectorXd& q, bool orientation) {
-  return jacobian_of(Problem{robot, nullptr}, q, orientation);
-}
-
-Eigen::MatrixXd identification_jacobian(const DhRobot& robot, const DhCompliance& compliance, const Eigen::VectorXd& q,
-                                        bool orientation) {
-  return jacobian_of(Problem{robot, &compliance}, q, orientation);
-}
 
 CalibrationResult calibrate(const DhRobot& nominal, const Eigen::MatrixXd& q_samples, const Eigen::MatrixXd& positions,
                             const CalibrationOptions& options) {
