@@ -108,7 +108,8 @@ add_library(flexdyn
   src/io/xml_nesting.cpp
   src/io/inertia_checks.cpp
   src/io/compliant_urdf.cpp
-  src/io/closed_link_urdf.cpp)
+  src/io/closed_link_urdf.cpp
+  src/io/model_archive.cpp)
 add_library(flexdyn::flexdyn ALIAS flexdyn)
 set_target_properties(flexdyn PROPERTIES POSITION_INDEPENDENT_CODE ON
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})

@@ -5,6 +5,7 @@
 
 #include "flexdyn/calibration/calibrate.hpp"
 #include "convert.hpp"
+#include "archive_pickle.hpp"
 #include "expose.hpp"
 
 namespace flexdyn_py {
@@ -119,6 +120,7 @@ void expose_calibration(py::module_& m) {
       "A serial robot from Denavit-Hartenberg rows (theta_offset, d, a, alpha[, beta]) in rad and m: standard "
       "(T = Rz(theta) Tz(d) Tx(a) Rx(alpha) Ry(beta)) or modified (T = Rx(alpha) Tx(a) Ry(beta) Rz(theta) Tz(d)), "
       "with base and tool 4x4 transforms.")
+      .def(archive_pickle<DhRobot, &dh_robot_from_archive>())
       .def(py::init([](const Array& rows, const std::string& convention, const OptionalArray& base,
                        const OptionalArray& tool, const std::vector<int>& fixed_rows) {
              std::vector<DhRow> r = rows_from(rows.obj);
@@ -182,6 +184,7 @@ void expose_calibration(py::module_& m) {
       "Joint compliance of a DHRobot under gravity: one body per row (masses, coms n x 3 and optional inertias "
       "n x 3 x 3 about the CoM, in the row's DH frame), a payload at the tool, and per joint the stiffness about "
       "its axis and across it (N m/rad).")
+      .def(archive_pickle<DhCompliance, &dh_compliance_from_archive>())
       .def(py::init([](const Array& masses, const Array& coms, const OptionalArray& inertias, const Array& axial,
                        const Array& tilt, double payload_mass, const OptionalArray& payload_com,
                        double translational_stiffness, const OptionalArray& gravity) {

@@ -1,6 +1,7 @@
 // Python bindings of the compliant closed-link model (closed_chain/closed_link_*): the joint graph,
 // its state and data, the dynamics of seed ch. 9, energy and frame placements.
 #include "convert.hpp"
+#include "archive_pickle.hpp"
 #include "expose.hpp"
 
 namespace flexdyn_py {
@@ -154,6 +155,7 @@ void expose_closed_chain(py::module_& m) {
       "A robot whose links and joints form a graph (parallel and closed-link manipulators, seed ch. 9). Link 0 is "
       "the base; every joint joins link ir (nearer the base) and link it, and is a 6-DOF spring-dashpot.")
       .def(py::init<>())
+      .def(archive_pickle<ClosedLinkModel, &closed_link_model_from_archive>())
       .def_readwrite("name", &ClosedLinkModel::name)
       .def_property("gravity", [](const ClosedLinkModel& mo) -> Eigen::Vector3d { return mo.gravity; },
           [](ClosedLinkModel& mo, const Array& x) {

@@ -2,6 +2,7 @@
 // (compliant/): CompliantJointParams, CompliantModel and CompliantData, forward and inverse
 // dynamics, energy, static deflection and the end-effector error.
 #include "batch.hpp"
+#include "archive_pickle.hpp"
 #include "expose.hpp"
 
 namespace flexdyn_py {
@@ -145,6 +146,7 @@ void expose_compliant(py::module_& m) {
       "link a free body relative to its joint frame, every gear rotor a revolute joint); rigid, prismatic and "
       "floating-base joints mix freely.");
   py::class_<CompliantData> cdata(m, "CompliantData", "Scratch and results of the compliant algorithms for one CompliantModel.");
+  cmodel.def(archive_pickle<CompliantModel, &compliant_model_from_archive>());
   cmodel
       .def(py::init([](const Model& rigid, const py::dict& spec) {
              std::vector<bool> is(static_cast<std::size_t>(rigid.njoints), false);

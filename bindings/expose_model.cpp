@@ -4,6 +4,7 @@
 #include <random>
 
 #include "convert.hpp"
+#include "archive_pickle.hpp"
 #include "expose.hpp"
 
 namespace flexdyn_py {
@@ -42,6 +43,7 @@ void expose_model(py::module_& m) {
       },
       "per coordinate of v (default 0): a geared rotor's reflected inertia N^2 I_a, added to the diagonal of M "
       "by crba, rnea (armature * a) and aba, as Pinocchio's model.armature");
+  model.def(archive_pickle<Model, &model_from_archive>());
   model
       .def(py::init<>())
       .def_readonly("nq", &Model::nq)

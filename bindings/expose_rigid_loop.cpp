@@ -1,6 +1,7 @@
 // Python bindings of rigid closed loops (closed_chain/rigid_loop_*, loop_closure, constrained_dynamics):
 // the spanning tree and its loop closures, assembly, velocity maps, constrained dynamics, projection.
 #include "convert.hpp"
+#include "archive_pickle.hpp"
 #include "expose.hpp"
 
 namespace flexdyn_py {
@@ -29,6 +30,7 @@ void expose_rigid_loop(py::module_& m) {
       "The rigid-joint version of a ClosedLinkModel: a spanning tree of revolute joints (`tree`, an ordinary "
       "Model) plus a 5-row loop-closure constraint for every joint left out of the tree. Copies the graph.")
       .def(py::init<const ClosedLinkModel&>(), py::arg("model"))
+      .def(archive_pickle<RigidLoopModel, &rigid_loop_model_from_archive>())
       .def_property_readonly("graph", [](const RigidLoopModel& r) -> const ClosedLinkModel& { return r.graph; },
                              py::return_value_policy::reference_internal,
                              "the ClosedLinkModel it was made from (a view: it lives as long as this model)")

@@ -2,6 +2,7 @@
 // trajectories, the controllers of every model, and simulate() for every model.
 #include "convert.hpp"
 #include "expose.hpp"
+#include "progress_hook.hpp"
 
 namespace flexdyn_py {
 
@@ -14,6 +15,7 @@ SimulationOptions options_from(const py::object& options, const py::kwargs& over
   py::object o = options.is_none() ? py::cast(SimulationOptions()) : py::cast(options.cast<SimulationOptions>());
   for (const auto& kv : overrides) {
     const std::string key = kv.first.cast<std::string>();
+    if (key == "progress" && std::string(fn) == "simulate") continue;  // not an option: progress_hook.hpp
     if (!py::hasattr(py::type::of(o), key.c_str()) || key.rfind("_", 0) == 0)
       throw ArgumentError(std::string(fn) + ": unknown option '" + key + "' (see flexdyn.SimulationOptions)");
     o.attr(key.c_str()) = kv.second;
@@ -52,12 +54,18 @@ struct Tag {
   using type = T;
 };
 
-/// Runs a simulation, without the GIL unless the controller is Python code.
+/// Runs a simulation, without the GIL unless the controller is Python code; Ctrl-C seen by the
+/// progress display (progress_hook.hpp) is KeyboardInterrupt.
 template <typename Run>
 SimulationResult run(const ControllerArg& c, Run&& run) {
-  if (c.python) return run();
-  py::gil_scoped_release release;
-  return run();
+  try {
+    if (c.python) return run();
+    py::gil_scoped_release release;
+    return run();
+  } catch (const ProgressHook::Interrupted&) {
+    PyErr_SetNone(PyExc_KeyboardInterrupt);
+    throw py::error_already_set();
+  }
 }
 
 template <typename E>
@@ -401,18 +409,21 @@ void expose_simulation(py::module_& m) {
       "simulate(model, q0, v0, t, controller=None, options=None, **options): the model's forward dynamics from "
       "its configuration q0 and velocity v0 at t[0], outputs at every t. controller: None (u = 0), a flexdyn "
       "controller made for this model, a callable f(t, q, v) -> u or a constant array. options: a "
-      "SimulationOptions; keyword options override it. Returns a SimulationResult.";
+      "SimulationOptions; keyword options override it. progress=True shows the simulated time against the end "
+      "time while it runs (a tqdm bar when installed; silent when stderr is not a terminal; \"always\" forces it; "
+      "a callable f(t) is called instead). Returns a SimulationResult.";
   // (q0, v0): CompliantModel, SmallDeformationModel (x0, xd0), ClosedLinkModel, RigidLoopModel
   auto def_simulate = [&m, sim_doc](auto tag) {
     using M = typename decltype(tag)::type;
     m.def("simulate",
           [](const M& model, const Array& q0, const Array& v0, const Array& t, const py::object& controller,
              const py::object& options, const py::kwargs& kw) {
-            const SimulationOptions o = options_from(options, kw, "simulate");
+            SimulationOptions o = options_from(options, kw, "simulate");
             const ControllerArg c(controller, model.nu(), "simulate");
             const VectorXd q = VectorArg(q0, "q0", "simulate").sized(model.nq()).map();
             const VectorXd v = VectorArg(v0, "v0", "simulate").sized(model.nv()).map();
             const VectorXd tt = VectorArg(t, "t", "simulate").map();
+            const ProgressHook progress(kw, tt, o);
             return run(c, [&] { return simulate(model, q, v, tt, c.ptr, o); });
           },
           py::arg("model"), py::arg("q0"), py::arg("v0"), py::arg("t"), py::arg("controller") = py::none(),
@@ -425,9 +436,10 @@ void expose_simulation(py::module_& m) {
         [](const ClosedLinkModel& cl, const ClosedLinkState& x0, const Array& t, const py::object& controller,
            const py::object& options, const py::kwargs& kw) {
           check_closed_state(cl, x0, "simulate");
-          const SimulationOptions o = options_from(options, kw, "simulate");
+          SimulationOptions o = options_from(options, kw, "simulate");
           const ControllerArg c(controller, cl.nu(), "simulate");
           const VectorXd tt = VectorArg(t, "t", "simulate").map();
+          const ProgressHook progress(kw, tt, o);
           return run(c, [&] { return simulate(cl, x0, tt, c.ptr, o); });
         },
         py::arg("model"), py::arg("state"), py::arg("t"), py::arg("controller") = py::none(),
@@ -439,10 +451,11 @@ void expose_simulation(py::module_& m) {
   m.def("simulate",
         [](const DrivetrainModel& d, const Array& x0, const Array& t, const py::object& controller,
            const py::object& options, const py::kwargs& kw) {
-          const SimulationOptions o = options_from(options, kw, "simulate");
+          SimulationOptions o = options_from(options, kw, "simulate");
           const ControllerArg c(controller, d.nu(), "simulate");
           const VectorXd x = VectorArg(x0, "x0", "simulate").sized(d.nx()).map();
           const VectorXd tt = VectorArg(t, "t", "simulate").map();
+          const ProgressHook progress(kw, tt, o);
           return run(c, [&] { return simulate(d, x, tt, c.ptr, o); });
         },
         py::arg("model"), py::kw_only(), py::arg("x0"), py::arg("t"), py::arg("controller") = py::none(),

@@ -1,6 +1,7 @@
 // Python bindings of the seed's small-deformation formulation (small_deformation/): the model and
 // its data, forward and inverse dynamics, static deflection and the state conversions.
 #include "batch.hpp"
+#include "archive_pickle.hpp"
 #include "expose.hpp"
 
 namespace flexdyn_py {
@@ -23,6 +24,7 @@ void expose_small_deformation(py::module_& m) {
       "joint, [q, d (3), delta (3)] in the joint's axis frame (the URDF joint frame turned so the axis is z).");
   py::class_<SmallDeformationData> sdata(m, "SmallDeformationData",
       "Scratch and results of the small-deformation dynamics for one SmallDeformationModel.");
+  smodel.def(archive_pickle<SmallDeformationModel, &small_deformation_model_from_archive>());
   smodel.def(py::init<const CompliantModel&>(), py::arg("compliant_model"))
       .def_property_readonly("compliant", [](const SmallDeformationModel& s) -> const CompliantModel& { return s.compliant; },
                              py::return_value_policy::reference_internal,

@@ -86,3 +86,4 @@
 #include "flexdyn/io/compliant_urdf.hpp"
 #include "flexdyn/io/closed_link_urdf.hpp"
 #include "flexdyn/io/drivetrain_file.hpp"
+#include "flexdyn/io/model_archive.hpp"

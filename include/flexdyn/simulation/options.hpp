@@ -1,6 +1,7 @@
 // The options of every simulation (simulation/simulate.hpp), for every model: one type, its
 // defaults written here once (the Python class flexdyn.SimulationOptions binds this struct).
 #pragma once
+#include <functional>
 #include <string>
 
 #include <Eigen/Core>
@@ -84,6 +85,10 @@ struct SimulationOptions {
   enum class FrictionSwitch { Events, Regularised };
   FrictionSwitch friction_switch = FrictionSwitch::Events;
   double friction_epsilon = 1e-3;  ///< rad/s (m/s): the regularisation's velocity scale
+  /// Called with the time of every output the integrator writes, in order (a progress display:
+  /// Python's simulate(..., progress=True)). An exception it throws ends the simulation and
+  /// reaches the caller unchanged. Empty: none.
+  std::function<void(double t)> on_output;
 };
 
 /// "auto", "cvode" ("cvode_bdf", "bdf"), "ida", "rk4", "newmark" ("newmark_beta"),

@@ -170,15 +170,21 @@ void integrate(Ode& ode, const Eigen::VectorXd& y0, const Eigen::VectorXd& t_out
   }
   stats.method = to_string(run.method);
   if (run.method == M::Erk || run.method == M::Dirk) stats.method += " " + arkode_table_name(run);
+  // the caller's output hook (a progress display) after every output written
+  const OutputFn out_hooked = [&out, &opt](int k, double t, const Eigen::VectorXd& y) {
+    out(k, t, y);
+    opt.on_output(t);
+  };
+  const OutputFn& output = opt.on_output ? out_hooked : out;
   with_controller_errors([&] {
     switch (run.method) {
-      case M::CvodeBdf: integrate_cvode(ode, y0, t_out, run, out, events, stats); break;
-      case M::IdaBdf: integrate_ida(ode, y0, t_out, run, out, events, stats); break;
+      case M::CvodeBdf: integrate_cvode(ode, y0, t_out, run, output, events, stats); break;
+      case M::IdaBdf: integrate_ida(ode, y0, t_out, run, output, events, stats); break;
       case M::Erk:
-      case M::Dirk: integrate_arkode(ode, y0, t_out, run, out, events, stats); break;
+      case M::Dirk: integrate_arkode(ode, y0, t_out, run, output, events, stats); break;
       case M::RK4:
       case M::NewmarkBeta:
-      case M::GeneralizedAlpha: integrate_fixed_step(ode, y0, t_out, run, out, events, stats); break;
+      case M::GeneralizedAlpha: integrate_fixed_step(ode, y0, t_out, run, output, events, stats); break;
       case M::Auto: throw SimulationError("simulate: method auto did not resolve to an integrator");
     }
   });
