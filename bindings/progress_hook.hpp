@@ -40,8 +40,13 @@ class ProgressHook {
         throw Interrupted();
       }
       PyObject* r = PyObject_CallMethod(bar, "update", "d", time);
-      if (r) Py_DECREF(r);
-      else PyErr_Clear();  // a display that fails does not stop the simulation
+      if (r) {
+        Py_DECREF(r);
+        return;
+      }
+      const bool interrupted = PyErr_ExceptionMatches(PyExc_KeyboardInterrupt) != 0;  // Ctrl-C during the call
+      PyErr_Clear();  // any other failure of the display does not stop the simulation
+      if (interrupted) throw Interrupted();
     };
   }
   ~ProgressHook() {

@@ -12,6 +12,7 @@ add_executable(flexdyn_tests
   cpp/algorithm/test_algorithms.cpp
   cpp/io/test_urdf.cpp
   cpp/io/test_urdf_hardening.cpp
+  cpp/io/test_model_archive.cpp
   cpp/compliant/test_compliant.cpp
   cpp/compliant/test_compliant_friction.cpp
   cpp/compliance/test_friction_law.cpp

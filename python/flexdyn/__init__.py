@@ -24,3 +24,6 @@ def models_dir():
     if here.is_dir():
         return here
     return pathlib.Path(__file__).resolve().parents[2] / "models"  # running from a source tree
+
+
+from .sweeps import case_seed, random_design, sweep  # noqa: E402,F401  (flexdyn.sweep: docs/sweeps.md)

@@ -39,6 +39,21 @@ def mujoco():
 
 
 @pytest.fixture(scope="session")
+def pandas():
+    return _reference("pandas", "pandas (pip install 'flexdyn[sweep]')")
+
+
+@pytest.fixture(scope="session")
+def distributed():
+    return _reference("distributed", "Dask's distributed (pip install 'flexdyn[sweep]')")
+
+
+@pytest.fixture(scope="session")
+def meshcat():
+    return _reference("meshcat", "meshcat (pip install 'flexdyn[viz]')")
+
+
+@pytest.fixture(scope="session")
 def robots():
     d = robots_dir()
     if d is None:

@@ -147,9 +147,28 @@ def save(fig, out, name, written):
 def write_summary(out, summary, written):
     path = out / "summary.json"
     path.write_text(json.dumps(summary, indent=1, default=lambda o: o.tolist() if hasattr(o, "tolist") else str(o)))
-    print(f"wrote {len(written)} plots and {path}:")
-    for w in written:
+    animations = summary.get("animations", [])
+    print(f"wrote {len(written)} plots, " + (f"{len(animations)} animations " if animations else "") + f"and {path}:")
+    for w in list(written) + list(animations):
         print(f"  {w}")
+
+
+def animation(model, result, out, name, written, deformation_scale=100.0, speed=1.0):
+    """A self-contained HTML animation of a simulation (flexdyn.viz, deformation magnified) beside
+    the plots, its path added to `written` (the summary's "animations"); skipped with a note when
+    meshcat (flexdyn[viz]) is not installed."""
+    from flexdyn.viz import Viewer
+
+    try:
+        view = Viewer(model, deformation_scale=deformation_scale)
+    except ImportError as e:
+        print(f"(no {name}: {e})")
+        return None
+    view.animate(result, speed=speed)
+    path = out / name
+    view.save_html(path)
+    written.append(str(path))
+    return path
 
 
 def contour_pair(x, y, panels, xlabel, ylabel, suptitle):

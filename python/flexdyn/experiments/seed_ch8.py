@@ -8,6 +8,8 @@ small-deformation model integrated by CVODE.
 - Fig 8.8: joint-2 torque with backlash 0, 5e-5, 2e-4 and 5e-4 rad on every joint.
 - (not in the seed) the same motion integrated on the exact finite-rotation model
   (simulate on sm.compliant): its tool error beside the small-deformation model's, and their difference.
+- (not in the seed) motion_deformation_x100.html: the motion in 3-D with the joint deformations
+  magnified 100 times (flexdyn.viz; a self-contained page that opens in any browser).
 
 PD law u = k_m (k_p N (q_d - q) + k_v N (q_dot_d - q_dot)) on motor-side angles (SPEC §1.4 (r))
 with the rigid arm's gravity torques at q_d as feed-forward. The seed's reconstructed law damps
@@ -35,6 +37,13 @@ def run(sm, q0, t, rtol=1e-8, gravity_compensation=True, velocity_feedforward=Tr
     return traj, res
 
 
+def backlash_case(backlash, t_end, outputs):
+    """Fig 8.8's case (a flexdyn.sweep case): link-side torques with `backlash` on every joint."""
+    _, smb = C.seed_arm("8.2", backlash=backlash)
+    _, rb = run(smb, Q0, np.linspace(0.0, t_end, outputs))
+    return {"tau": rb.u * C.gear_ratios(smb), "steps": rb.stats.steps}
+
+
 def stiffer(p, factor):
     p.K_t = np.asarray(p.K_t) * factor
     p.K_r = np.asarray(p.K_r) * factor
@@ -47,7 +56,7 @@ def main():
     args, out = C.parse_args(__doc__, "out/seed_ch8")
     t = np.linspace(0.0, 0.4 if args.quick else T_END, 201 if args.quick else 1501)
     backlashes = [0.0, 5e-5, 2e-4, 5e-4]
-    prog = C.Progress(3 + len(backlashes), "seed ch. 8")
+    prog = C.Progress(4, "seed ch. 8")
     plt = C.pyplot()
     written = []
     cm, sm = C.seed_arm("8.2")
@@ -85,6 +94,8 @@ def main():
     ax.legend()
     ax.grid(alpha=0.3)
     C.save(fig, out, "fig8_6_deformation_error.png", written)
+    animations = []  # the motion in 3-D, deformation x 100 (flexdyn.viz; opens in a browser)
+    C.animation(sm, res, out, "motion_deformation_x100.html", animations, deformation_scale=100.0)
 
     # the exact finite-rotation model under the same controller
     # (one CompliantModel object for the controller and simulate: sm.compliant is a new copy each time)
@@ -126,16 +137,18 @@ def main():
 
     fig, axes = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
     backlash_summary = {}
-    for b in backlashes:
-        _, smb = C.seed_arm("8.2", backlash=b)
-        _, rb = run(smb, Q0, t)
-        tau = rb.u * N
+    prog.step("backlash sweep")
+    cases = flexdyn.sweep(backlash_case, {"backlash": backlashes, "t_end": [float(t[-1])], "outputs": [len(t)]},
+                          progress=False)
+    for _, row in cases.iterrows():
+        if isinstance(row["error"], str):
+            raise RuntimeError(f"backlash {row['backlash']:g}: {row['error']}")
+        b, tau = row["backlash"], row["tau"]
         for j, ax in enumerate(axes):
             ax.plot(t, tau[:, j], label=f"backlash {b:g} rad")
         backlash_summary[f"{b:g}"] = {"max_torque_Nm": np.abs(tau).max(axis=0)[:3],
-                                      "cvode_steps": rb.stats.steps,
+                                      "cvode_steps": row["steps"],
                                       "max_torque_ripple_vs_no_backlash_Nm": np.abs(tau - tau_c).max(axis=0)[:3]}
-        prog.step(f"backlash {b:g}")
     axes[0].set(ylabel="joint 1 torque (N m)", title="Fig 8.8: torque under backlash (every joint)")
     axes[1].set(xlabel="time (s)", ylabel="joint 2 torque (N m)")
     for ax in axes:
@@ -161,6 +174,7 @@ def main():
                         "stats": C.stats_dict(exact.stats)},
         "backlash": backlash_summary,
         "plots": written,
+        "animations": animations,
     }
     C.write_summary(out, summary, written)
 

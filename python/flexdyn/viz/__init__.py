@@ -103,7 +103,7 @@ class Viewer:
                 self._send(self._c.SetTransform(T, self._node(f"joint_{j}", pname)))
         L = _scene.characteristic_length(self.rigid)
         cam = self._path.Path(("Cameras", "default", "rotated", "<object>"))
-        self._send(self._c.SetProperty("position", [1.6 * L, 0.9 * L, 1.2 * L], cam))  # y up in that frame
+        self._send(self._c.SetProperty("position", [1.5 * L, 1.1 * L, 1.5 * L], cam))  # y is up in that frame
         tool = [f for f, n in enumerate(self.rigid.frame_names) if n == "tool"]
         self._tool = tool[0] if tool else self.rigid.nframes - 1
         _, oMf = _scene.neutral_placements(self.rigid)
