@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # Installs everything flexdyn needs to build, test and benchmark, idempotently.
-#   Debian packages: compiler toolchain, Eigen 3.4, SUNDIALS 6.4, urdfdom 3, pybind11, Catch2 2.13
+#   Debian packages: compiler toolchain, Eigen 3.4, SUNDIALS 6.4, urdfdom 3, pybind11, Catch2 2.13,
+#   Chromium (headless, for the viewer's test)
 #   PyPI (into the interpreter named by $PYTHON, default python3): numpy, pytest,
-#   scikit-build-core, pybind11, matplotlib, and the test/benchmark-only references
+#   scikit-build-core, pybind11, matplotlib, the optional extras (pandas, dask, tqdm, meshcat),
+#   build, and the test/benchmark-only references
 #   pin (Pinocchio), example-robot-data and the headers pin's C++ API needs.
 # Runs `apt-get update` at most once and installs only what is missing.
 # Usage: install-deps.sh [--system | --python]   (default: both)
@@ -13,7 +15,8 @@ what=${1:-all}
 
 apt_packages=(build-essential make cmake ninja-build pkg-config ccache
   libeigen3-dev libsundials-dev libsuitesparse-dev liburdfdom-dev liburdfdom-headers-dev
-  libtinyxml-dev libtinyxml2-dev libconsole-bridge-dev pybind11-dev catch2)
+  libtinyxml-dev libtinyxml2-dev libconsole-bridge-dev pybind11-dev catch2
+  chromium)  # headless Chromium: the viewer's test looks at the exported animation (tests/python/viz)
 
 if [ "$what" != "--python" ]; then
 # Debian's own python3 needs pip, venv and headers from apt; pyenv/conda interpreters have them.

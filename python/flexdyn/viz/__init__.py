@@ -2,13 +2,14 @@
 Pinocchio and Drake users know, in a browser.
 
     from flexdyn.viz import Viewer
-    view = Viewer(model, deformation_scale=100)   # Model, CompliantModel or SmallDeformationModel
+    view = Viewer(model, deformation_scale=100)   # Model, CompliantModel, SmallDeformationModel, ContactModel
     view.animate(result)                           # a SimulationResult of that model
     view.save_html("motion.html")                  # one file, opens without a server
 
 Each link moves with its joint's frame. With a compliant model the deformation (the link's pose
 against the pose the rigid robot takes at the motor-side angles) is magnified by
-``deformation_scale``, so that a 1 mm deflection shows as 10 cm at 100. ``live=True`` (or
+``deformation_scale``, so that a 1 mm deflection shows as 10 cm at 100. A ContactModel's
+animation draws each contact's normal force as an arrow. ``live=True`` (or
 ``zmq_url=``) also drives a running meshcat server as the scene is built. docs/viz.md.
 """
 import numpy as np
@@ -48,12 +49,16 @@ def magnified(X_rigid, X_deformed, scale):
 class Viewer:
     """A meshcat scene of one robot (see the module's documentation)."""
 
-    def __init__(self, model, *, deformation_scale=1.0, urdf=None, package_dirs=(), name="robot", live=False,
-                 zmq_url=None):
+    def __init__(self, model, *, deformation_scale=1.0, urdf=None, package_dirs=(), tool_frame=None, name="robot",
+                 live=False, zmq_url=None):
         self._g = require("meshcat.geometry", "flexdyn.viz")
         self._c = require("meshcat.commands", "flexdyn.viz")
         self._path = require("meshcat.path", "flexdyn.viz")
         self.deformation_scale = float(deformation_scale)
+        self.contact = None
+        if isinstance(model, flexdyn.ContactModel):  # its robot, plus its contacts' force arrows
+            self.contact = model
+            model = model.compliance if model.compliance is not None else model.robot
         if isinstance(model, flexdyn.SmallDeformationModel):
             self.kind, self.small, self.compliant = "small", model, model.compliant
         elif isinstance(model, flexdyn.CompliantModel):
@@ -61,7 +66,8 @@ class Viewer:
         elif isinstance(model, flexdyn.Model):
             self.kind, self.small, self.compliant = "rigid", None, None
         else:
-            raise TypeError("Viewer: model must be a flexdyn.Model, CompliantModel or SmallDeformationModel, got "
+            raise TypeError("Viewer: model must be a flexdyn.Model, CompliantModel, SmallDeformationModel or "
+                            "ContactModel, got "
                             f"{type(model).__name__}")
         self.model = model
         self.rigid = self.compliant.rigid if self.compliant is not None else model
@@ -78,7 +84,7 @@ class Viewer:
             meshcat = require("meshcat", "flexdyn.viz")
             self._vis = meshcat.Visualizer(zmq_url=zmq_url)
         self._t0, self._speed, self._label = 0.0, 1.0, ""
-        self._build(urdf, package_dirs)
+        self._build(urdf, package_dirs, tool_frame)
 
     # ---- the scene -----------------------------------------------------------------------------
     def _node(self, *parts):
@@ -89,7 +95,7 @@ class Viewer:
         if self._vis is not None:
             self._vis.window.send(cmd)
 
-    def _build(self, urdf, package_dirs):
+    def _build(self, urdf, package_dirs, tool_frame):
         compliant = set(self.compliant.compliant_joints) if self.compliant is not None else set()
         if urdf is not None:
             parts, self.skipped = _scene.urdf_visuals(self.rigid, str(urdf), package_dirs)
@@ -97,20 +103,49 @@ class Viewer:
                 parts = _scene.link_geometry(self.rigid, compliant)
         else:
             parts = _scene.link_geometry(self.rigid, compliant)
+        L = _scene.characteristic_length(self.rigid)
+        if self.contact is not None:
+            L = max(L, self._contact_geometry(parts))
+        self._length = L
         for j, items in parts.items():
             for pname, geometry, material, T in items:
                 self._send(self._c.SetObject(geometry, material, self._node(f"joint_{j}", pname)))
                 self._send(self._c.SetTransform(T, self._node(f"joint_{j}", pname)))
-        L = _scene.characteristic_length(self.rigid)
         cam = self._path.Path(("Cameras", "default", "rotated", "<object>"))
         self._send(self._c.SetProperty("position", [1.5 * L, 1.1 * L, 1.5 * L], cam))  # y is up in that frame
-        tool = [f for f, n in enumerate(self.rigid.frame_names) if n == "tool"]
-        self._tool = tool[0] if tool else self.rigid.nframes - 1
+        names = self.rigid.frame_names
+        if tool_frame is not None and tool_frame not in names:
+            raise ValueError(f"Viewer: tool_frame '{tool_frame}' is not a frame of {self.rigid.name} "
+                             f"(frames: {', '.join(names)})")
+        self.tool_frame = tool_frame if tool_frame is not None else ("tool" if "tool" in names else None)
+        self._tool = names.index(self.tool_frame) if self.tool_frame is not None else 0
         _, oMf = _scene.neutral_placements(self.rigid)
         oMi, _ = _scene.neutral_placements(self.rigid)
         self._tool_joint = self.rigid.frame_parents[self._tool]
         self._tool_offset = np.linalg.solve(oMi[self._tool_joint], oMf[self._tool])
         self.display(self._neutral_state())
+
+    def _contact_geometry(self, parts):
+        """A spoke from each contact's frame to its point and a ball there; returns the largest reach
+        from a joint (the scene's size when the links themselves are points, a rimless wheel)."""
+        oMi, oMf = _scene.neutral_placements(self.rigid)
+        reach = 0.0
+        for name in self.contact.names:
+            c = self.contact.contact(name)
+            f = self.rigid.frame_names.index(c["frame"])
+            j = self.rigid.frame_parents[f]
+            offset = np.linalg.solve(oMi[j], oMf[f])
+            a, b = offset[:3, 3], (offset @ np.append(np.asarray(c["point"], float), 1.0))[:3]
+            reach = max(reach, float(np.linalg.norm(b)))
+            r = 0.01 * max(reach, 0.1)
+            if np.linalg.norm(b - a) > 1e-6:
+                T, length = _scene._along_y(a, b)
+                parts[j].append((f"contact_{name}_spoke", self._g.Cylinder(length, r),
+                                 self._g.MeshLambertMaterial(color=_scene.LINK_COLOR), T))
+            T = np.eye(4)
+            T[:3, 3] = b
+            parts[j].append((f"contact_{name}", self._g.Sphere(2 * r), self._g.MeshLambertMaterial(color=0x20A040), T))
+        return reach
 
     def _neutral_state(self):
         q = flexdyn.neutral(self.rigid)
@@ -148,7 +183,8 @@ class Viewer:
 
     def animate(self, result, *, speed=1.0, fps=30, tool_path=True, play=True, repetitions=1):
         """Animates a SimulationResult of this viewer's model: `speed` 1 is real time, 0.1 ten
-        times slower; the tool's path is drawn (with the same magnification)."""
+        times slower; the tool frame's path is drawn (with the same magnification), and a
+        ContactModel's normal forces as arrows."""
         animation = require("meshcat.animation", "flexdyn.viz")
         t = np.asarray(result.t, float)
         X = np.asarray(result.q, float)
@@ -168,7 +204,10 @@ class Viewer:
             with anim.at_frame(_FrameTarget(self._node()), k) as frame:
                 for i, P in enumerate(poses, start=1):
                     frame[f"joint_{i}"].set_transform(P)
-        if tool_path:
+        forces = np.asarray(getattr(result, "normal_force", np.zeros((0, 0))), float)
+        if self.contact is not None and forces.size:
+            self._force_arrows(anim, X, t, forces, fps, speed, frames)
+        if tool_path and self.tool_frame is not None:
             pts = np.array(path).T.astype(np.float32)
             line = self._g.Line(self._g.PointsGeometry(pts), self._g.LineBasicMaterial(color=_scene.TOOL_COLOR))
             self._send(self._c.SetObject(line, path=self._path.Path(("meshcat", self.name + "_tool_path"))))
@@ -177,6 +216,32 @@ class Viewer:
         scale = f"deformation x {self.deformation_scale:g}" if self.compliant is not None else "rigid"
         self._label = f"{self.rigid.name}: {scale}, speed x {speed:g}"
         return anim
+
+    def _force_arrows(self, anim, X, t, forces, fps, speed, frames):
+        """One arrow per contact along its plane's normal from the contact point, its length the
+        normal force (force_scale m/N: the largest force is 0.3 of the robot's size)."""
+        L = self._length
+        largest = float(np.max(np.abs(forces))) if forces.size else 0.0
+        self.force_scale = 0.3 * L / largest if largest > 0 else 0.0
+        r = 0.012 * L
+        for k, name in enumerate(self.contact.names):
+            node = self._path.Path(("meshcat", self.name + "_forces", name))
+            arrow = self._g.Cylinder(1.0, r)
+            T = np.eye(4)
+            T[1, 3] = 0.5  # the unit cylinder from the node's origin along its y axis
+            self._send(self._c.SetObject(arrow, self._g.MeshLambertMaterial(color=0x20A040), node.append("shaft")))
+            self._send(self._c.SetTransform(T, node.append("shaft")))
+            normal = np.asarray(self.contact.contact(name)["normal"], float)
+            R, _ = _scene._along_y(np.zeros(3), normal / np.linalg.norm(normal))
+            for f in range(frames):
+                tk = t[0] + min(f / fps * speed, t[-1] - t[0])
+                row = min(int(np.searchsorted(t, tk - 1e-12)), len(t) - 1)
+                P = R.copy()
+                P[:3, 3] = flexdyn.contact_position(self.contact, X[row], name)
+                length = max(self.force_scale * forces[row, k], 1e-6)
+                with anim.at_frame(_FrameTarget(node), f) as frame:
+                    frame.set_transform(P)
+                    frame.set_property("scale", "vector3", [1.0, length, 1.0])
 
     # ---- export ----------------------------------------------------------------------------------
     def html(self, title=None):

@@ -123,3 +123,26 @@ def test_a_missing_mesh_is_named_and_simple_geometry_drawn_instead(meshcat, tmp_
     view = Viewer(flexdyn.load_urdf(broken), urdf=broken)
     assert any("package://nowhere/link.stl" in s and "not found" in s for s in view.skipped)
     assert sum(type(c).__name__ == "SetObject" for c in view.commands) > 3
+
+
+def test_a_contact_models_normal_forces_are_arrows_of_their_length(meshcat):
+    from flexdyn import walkers
+    from flexdyn.experiments.rimless_wheel import PARAMETERS, simulate_wheel
+    from flexdyn.viz import Viewer
+
+    w = walkers.rimless_wheel(**PARAMETERS)
+    res, strikes = simulate_wheel(w, 0.7 * walkers.rimless_wheel_limit_cycle(w)["omega_after_impact"], 1.0)
+    view = Viewer(w.model)
+    assert view.tool_frame is None  # no "tool" frame: no tool path
+    anim = view.animate(res, fps=20)
+    forces = res.normal_force
+    arrows = {str(p.lower()): clip for p, clip in anim.clips.items() if "_forces" in p.lower()}
+    assert len(arrows) == len(w.model.names)
+    k = 0
+    clip = arrows[f"/meshcat/robot_forces/{w.model.names[k]}"]
+    lengths = np.array([v[1] for v in clip.tracks["scale"].values])
+    frames = np.array(clip.tracks["scale"].frames)
+    rows = [min(int(np.searchsorted(res.t, f / 20 - 1e-12)), len(res.t) - 1) for f in frames]
+    assert np.allclose(lengths, np.maximum(view.force_scale * forces[rows, k], 1e-6))
+    assert lengths.max() > 0.05  # the spoke that carries the wheel gets a visible arrow
+    assert view.force_scale * np.abs(forces).max() == pytest.approx(0.3 * 1.0)  # 0.3 of the 1 m spokes
