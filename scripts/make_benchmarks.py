@@ -291,6 +291,9 @@ def main():
                                  [sys.executable, str(REPO / "bench" / "calibration.py")] +
                                  (["--repeats", "1", "--poses", "200"] if args.quick else ["--repeats", "2"]),
                                  check=True, capture_output=True, text=True).stdout
+    sweep = subprocess.run([sys.executable, str(REPO / "bench" / "sweep.py")] +  # both cores: no taskset
+                           (["--cases", "200"] if args.quick else []),
+                           check=True, capture_output=True, text=True).stdout
     opc = REPO / args.build / "bench" / "flexdyn_bench_opcount"
     opcount = subprocess.run([str(opc)], check=True, capture_output=True, text=True).stdout if opc.exists() else \
         "(flexdyn_bench_opcount not built)"
@@ -381,6 +384,15 @@ of the exact deflection. Measured {when} with `taskset -c 1 python3 bench/calibr
 held and the linear fit repeated; the predictions reach the noise either way.
 
 {calibration.rstrip()}
+
+### Sweeps
+
+What `flexdyn.sweep` (issue 19, [sweeps.md](sweeps.md)) adds to each case, on the local process
+pool and on a Dask LocalCluster, against a plain loop over the same simulations (the numbers of
+every back end are checked equal to the loop's). Measured {when} with `python3 bench/sweep.py` on
+{machine()}, both cores.
+
+{sweep.rstrip()}
 
 ### Operation counts (`bench/opcount`)
 

@@ -82,6 +82,8 @@ def main():
     for name, summary in rows:
         figures = "; ".join(f(summary) for f in EXPERIMENTS[name][1])
         plots = f"{len(summary.get('plots', []))} PNG in {out / name}"
+        if summary.get("animations"):
+            plots += f", {len(summary['animations'])} HTML animation"
         print(f"   {name:12s} {EXPERIMENTS[name][0]:16s} {figures:70s} {plots}")
     (out / "main_job.json").write_text(json.dumps(log, indent=1))
     print(f"\nrun_main: everything is in {out.resolve()} (main_job.json: all of the above)")
@@ -115,6 +117,9 @@ EXPERIMENTS = {
             s['meca500']['A']['errors']['geometric']['max_position_mm'],
             s['meca500']['A']['errors']['compliance-aware']['max_position_mm']),
         lambda s: "+ network {:.3f} mm".format(s['meca500']['A']['errors']['geometric + network']['max_position_mm'])]),
+    "tolerance_monte_carlo": ("flexdyn.sweep", [
+        lambda s: "{} cases ({} failed): tool off nominal <= {:.3f} mm, p95 {:.3f} mm".format(
+            s['cases'], s['failed'], s['max_deviation_mm']['max'], s['max_deviation_mm']['p95'])]),
 }
 
 

@@ -618,6 +618,12 @@ EXCLUDED = {
     "CalibrationResult": "a result (read-only)",
     "to_compliant_model": "takes a DHRobot and a DHCompliance (their arrays are in the table)",
     "flexdyn.reference_data": "a module locating test-only data: no arrays",
+    "flexdyn.sweeps": "the sweep module (docs/sweeps.md): grids are dicts, lists of dicts or DataFrames",
+    "flexdyn.sweep": "fn and a grid (a dict of lists, a list of dicts or a DataFrame): no arrays",
+    "flexdyn.random_design": "a dict of distributions (tuples, lists, callables) and a count",
+    "flexdyn.case_seed": "two integers",
+    "flexdyn.viz": "the meshcat viewer (docs/viz.md): takes models and SimulationResults, whose arrays are checked "
+                   "by the entries of simulate",
     "flexdyn.experiments": "the experiment scripts (python -m flexdyn.experiments.<name>): no API; they call the "
                            "bindings of this table",
     "Model": "Model() and its methods take names and indices; arrays only in the entries Model.<name>",

@@ -10,7 +10,7 @@ import pytest
 
 EXPERIMENTS = ["seed_ch7", "seed_ch8", "seed_ch9", "work_precision", "manipulability", "parallel_arms", "rimless_wheel", "contact_convergence",
                "telescopic_biped", "compliant_landing", "telescopic_rimless_wheel", "talos_wall", "wall_flip", "talos_flip", "wiper",
-               "calibration"]
+               "calibration", "tolerance_monte_carlo"]
 
 
 def mujoco_bench():
@@ -155,6 +155,15 @@ def test_experiment_writes_plots_and_summary(name, tmp_path):
         d = summary["trajectory_design"]
         assert max(d["leave_one_out_error_of_range"].values()) < 0.1
         assert all(d["optima_checked"][s]["current_reduction_percent"] >= 0 for s in ("top", "bottom"))
+    if name == "tolerance_monte_carlo":
+        # every case runs; the tolerances move the tool off the nominal path, by less than the PD lag
+        # that the nominal arm itself has against its desired path
+        assert summary["cases"] == 6 and summary["failed"] == 0
+        assert 0 < summary["max_deviation_mm"]["mean"] <= summary["max_deviation_mm"]["max"]
+        assert summary["max_deviation_mm"]["max"] < summary["nominal"]["max_error_mm"]
+        assert len(summary["worst_cases"]) == 5
+        assert all(0.8 <= w[f"k{j}"] <= 1.2 and 0 <= w[f"b{j}"] <= 5e-4 for w in summary["worst_cases"]
+                   for j in range(1, 7))
     if name == "calibration":
         # seed 004: the RR arm recovers Table 3.3; on the Meca500 (sagging ~1 mm under gravity, 10 um
         # noise) identifying stiffness with the geometry brings the held-out error to the noise, below
