@@ -44,9 +44,9 @@ def main():
     t_loop = time.perf_counter() - t
     numbers["loop_s"] = t_loop
 
-    def measure(label, workers, **kw):
+    def measure(label, workers, client=None):
         t = time.perf_counter()
-        df = flexdyn.sweep(case, cases, progress=False, **kw)
+        df = flexdyn.sweep(case, cases, progress=False, workers=workers, client=client)
         wall = time.perf_counter() - t
         assert df["error"].isna().all(), df["error"].dropna().iloc[0]
         assert np.allclose(df["result"], loop, rtol=1e-9), "the back end changed the numbers"
@@ -57,8 +57,8 @@ def main():
         rows.append(f"| {label} | {workers} | {wall:.2f} | {t_loop / wall:.2f}x | {bare * 1e3:.2f} | "
                     f"{overhead * 1e3:+.2f} ({100 * overhead / bare:+.0f} %) |")
 
-    measure("sweep, 1 process", 1, workers=1)
-    measure("sweep, process pool", args.workers, workers=args.workers)
+    measure("sweep, 1 process", 1)
+    measure("sweep, process pool", args.workers)
     import distributed
 
     t = time.perf_counter()
@@ -66,7 +66,7 @@ def main():
                                   dashboard_address=None) as lc, distributed.Client(lc) as client:
         client.run(lambda: __import__("flexdyn"))  # the workers' import, as a long-running cluster has done
         numbers["cluster_start_s"] = time.perf_counter() - t
-        measure("sweep, Dask LocalCluster", args.workers, client=client)
+        measure("sweep, Dask LocalCluster", args.workers, client)
 
     print(f"{args.cases} cases of 0.1 s of the seed arm (small-deformation model, ch. 8 PD law), "
           f"{os.cpu_count()} cores; a plain loop over the same simulations takes {t_loop:.2f} s "

@@ -389,7 +389,10 @@ held and the linear fit repeated; the predictions reach the noise either way.
 
 What `flexdyn.sweep` (issue 19, [sweeps.md](sweeps.md)) adds to each case, on the local process
 pool and on a Dask LocalCluster, against a plain loop over the same simulations (the numbers of
-every back end are checked equal to the loop's). Measured {when} with `python3 bench/sweep.py` on
+every back end are checked equal to the loop's). The bare simulation time is measured inside each
+case: with both cores busy it rises (the machine's shared caches and memory, and on Dask the
+scheduler's, the client's and the workers' event loops on the same two cores), which is why two
+workers give less than 2x; the overhead column is what the back end itself adds. Measured {when} with `python3 bench/sweep.py` on
 {machine()}, both cores.
 
 {sweep.rstrip()}

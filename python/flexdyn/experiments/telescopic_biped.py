@@ -100,13 +100,44 @@ def leg_points(w, q):
     return hip, f1, f2
 
 
+def gait_case(db, k, t_end):
+    """One case of the descriptor sweep (Fig 13): the steady gait at step height db and ankle
+    stiffness k, its ZMP range, the swing foot's clearance and what real feet would need; at k = 20
+    and db = 0.04, 0.07 also the ZMP over the last step (Fig 14). {"descriptors": dict}."""
+    try:
+        w, r, gk, ua_k, st_k = walk(float(db), k, t_end)
+        d = steady(gk)
+        fz = np.asarray(r.normal_force)
+        Rz = np.where(st_k == 1, fz[:, 0], np.where(st_k == 2, fz[:, 1], 0.0))
+        x_zmp = gait.zmp(ua_k, Rz)
+        last = (np.asarray(r.t) >= gk.steps[-1].t_start) & (np.asarray(r.t) < gk.steps[-1].t_end)
+        d["zmp_min"] = float(np.nanmin(x_zmp[last]))
+        d["zmp_max"] = float(np.nanmax(x_zmp[last]))
+        qs = np.asarray(r.q)[last]
+        swing_z = [leg_points(w, qi)[2 if si == 1 else 1][1] for qi, si in zip(qs, st_k[last])]
+        d["min_swing_foot_height"] = float(np.min(swing_z[25:]))  # after the lift-off instant
+        fn_k, mu_k = stance_forces(r, gk, st_k)
+        d["min_normal_force"] = float(fn_k.min())
+        d["max_friction_needed"] = float(mu_k.max())
+        d["unilateral_feasible"] = bool(fn_k.min() > 0 and mu_k.max() <= CHOSEN["friction"]
+                                        and d["min_swing_foot_height"] > 0)
+        if k == 20.0 and any(abs(db - x) < 1e-9 for x in (0.04, 0.07)):
+            d["zmp_t"] = np.asarray(r.t)[last] - gk.steps[-1].t_start
+            d["zmp_x"] = x_zmp[last]
+        d["db"] = float(db)
+        d["error"] = None
+    except (flexdyn.SimulationError, IndexError) as e:  # no gait (falls back, or scuffs and stops)
+        d = {"db": float(db), "error": str(e).splitlines()[0], "steady": False}
+    return {"descriptors": d}
+
+
 def main():
     args, out = C.parse_args(__doc__, "out/telescopic_biped")
     quick = args.quick
     db_grid = np.round(np.arange(0.03, 0.0601, 0.01) if quick else np.arange(0.005, 0.0701, 0.005), 4)
     ks = [0.0, 20.0] if quick else K_VALUES
     t_main, t_sweep = 12.0, (10.0 if quick else 20.0)
-    prog = C.Progress(1 + len(ks) * len(db_grid) + 1, "telescopic biped")
+    prog = C.Progress(3, "telescopic biped")
 
     w, res, g, u_a, stance = walk(0.05, 0.0, t_main)
     main_gait = steady(g)
@@ -118,38 +149,19 @@ def main():
     _, dx_eq44 = walkers.telescopic_impact_posture(w, 0.05, TABLE_1["alpha"])
     prog.step("db = 0.05, k = 0")
 
-    sweep = {}
+    # the descriptors over the (k, db) grid: one flexdyn.sweep case per pair, on every core
+    cases = flexdyn.sweep(gait_case, {"k": ks, "db": [float(x) for x in db_grid], "t_end": [t_sweep]},
+                          progress=True)
+    sweep = {str(k): [] for k in ks}
     zmp_runs = {}
-    for k in ks:
-        rows = []
-        for db in db_grid:
-            try:
-                _, r, gk, ua_k, st_k = walk(float(db), k, t_sweep)
-                d = steady(gk)
-                fz = np.asarray(r.normal_force)
-                Rz = np.where(st_k == 1, fz[:, 0], np.where(st_k == 2, fz[:, 1], 0.0))
-                x_zmp = gait.zmp(ua_k, Rz)
-                last = (np.asarray(r.t) >= gk.steps[-1].t_start) & (np.asarray(r.t) < gk.steps[-1].t_end)
-                d["zmp_min"] = float(np.nanmin(x_zmp[last]))
-                d["zmp_max"] = float(np.nanmax(x_zmp[last]))
-                qs = np.asarray(r.q)[last]
-                swing_z = [leg_points(w, qi)[2 if si == 1 else 1][1] for qi, si in zip(qs, st_k[last])]
-                d["min_swing_foot_height"] = float(np.min(swing_z[25:]))  # after the lift-off instant
-                fn_k, mu_k = stance_forces(r, gk, st_k)
-                d["min_normal_force"] = float(fn_k.min())
-                d["max_friction_needed"] = float(mu_k.max())
-                d["unilateral_feasible"] = bool(fn_k.min() > 0 and mu_k.max() <= CHOSEN["friction"]
-                                                and d["min_swing_foot_height"] > 0)
-                if k == 20.0 and any(abs(db - x) < 1e-9 for x in (0.04, 0.07)):
-                    tt = np.asarray(r.t)[last] - gk.steps[-1].t_start
-                    zmp_runs[float(db)] = (tt, x_zmp[last])
-                d["db"] = float(db)
-                d["error"] = None
-            except (flexdyn.SimulationError, IndexError) as e:  # no gait (falls back, or scuffs and stops)
-                d = {"db": float(db), "error": str(e).splitlines()[0], "steady": False}
-            rows.append(d)
-            prog.step(f"k = {k:g}, db = {db:.3f}")
-        sweep[str(k)] = rows
+    for _, case in cases.iterrows():
+        if isinstance(case["error"], str):  # a failure of the case itself (not a gait that was not found)
+            raise RuntimeError(f"k = {case['k']:g}, db = {case['db']:.3f}: {case['error']}")
+        d = dict(case["descriptors"])
+        if "zmp_t" in d:
+            zmp_runs[d["db"]] = (d.pop("zmp_t"), d.pop("zmp_x"))
+        sweep[str(case["k"])].append(d)
+    prog.step(f"{len(cases)} cases of (k, db)")
 
     plt = C.pyplot()
     written = []
