@@ -99,6 +99,19 @@ Eigen::VectorXd get_sized(ArchiveReader& r, Eigen::Index n, const char* name) {
   return v;
 }
 
+/// The archive of a model built from another: that one's archive under its own kind.
+std::string wrapped(const char* kind, const std::string& inner) {
+  ArchiveWriter w(kind, kVersion);
+  w.put(inner);
+  return w.text();
+}
+std::string unwrapped(const std::string& text, const char* kind, const char* what) {
+  ArchiveReader r(text, kind, kVersion);
+  std::string inner = r.field(what).get_string();
+  r.field("the end").finish();
+  return inner;
+}
+
 }  // namespace
 
 // ---- rigid Model ------------------------------------------------------------------------------
@@ -206,16 +219,11 @@ CompliantModel compliant_model_from_archive(const std::string& text) {
 }
 
 std::string to_archive(const SmallDeformationModel& sm) {
-  ArchiveWriter w("SmallDeformationModel", kVersion);
-  w.put(to_archive(sm.compliant));
-  return w.text();
+  return wrapped("SmallDeformationModel", to_archive(sm.compliant));
 }
 
 SmallDeformationModel small_deformation_model_from_archive(const std::string& text) {
-  ArchiveReader r(text, "SmallDeformationModel", kVersion);
-  const CompliantModel cm = compliant_model_from_archive(r.field("the compliant model").get_string());
-  r.field("the end").finish();
-  return SmallDeformationModel(cm);
+  return SmallDeformationModel(compliant_model_from_archive(unwrapped(text, "SmallDeformationModel", "the compliant model")));
 }
 
 // ---- ClosedLinkModel, RigidLoopModel -----------------------------------------------------------
@@ -298,17 +306,10 @@ ClosedLinkModel closed_link_model_from_archive(const std::string& text) {
   return g;
 }
 
-std::string to_archive(const RigidLoopModel& m) {
-  ArchiveWriter w("RigidLoopModel", kVersion);
-  w.put(to_archive(m.graph));
-  return w.text();
-}
+std::string to_archive(const RigidLoopModel& m) { return wrapped("RigidLoopModel", to_archive(m.graph)); }
 
 RigidLoopModel rigid_loop_model_from_archive(const std::string& text) {
-  ArchiveReader r(text, "RigidLoopModel", kVersion);
-  const ClosedLinkModel g = closed_link_model_from_archive(r.field("the closed-link model").get_string());
-  r.field("the end").finish();
-  return RigidLoopModel(g);
+  return RigidLoopModel(closed_link_model_from_archive(unwrapped(text, "RigidLoopModel", "the closed-link model")));
 }
 
 // ---- DhRobot, DhCompliance --------------------------------------------------------------------
