@@ -20,7 +20,8 @@ plus "traceback" when a case failed.
 
 Back ends: ``workers=1`` runs in this process; the default is a local process pool with one
 process per core (``workers=N`` for N); ``client=`` a ``dask.distributed.Client`` (a
-LocalCluster's, or a real cluster's), or the scheduler's address ("tcp://host:8786"). docs/sweeps.md.
+LocalCluster's, or a real cluster's), a cluster object itself, or the scheduler's address
+("tcp://host:8786"). docs/sweeps.md.
 """
 import inspect
 import itertools
@@ -190,8 +191,9 @@ def _process_pool(fn, work, takes_seed, tick, workers, chunksize):
 
 def _dask(fn, work, takes_seed, tick, client, chunksize):
     distributed = require("distributed", "flexdyn.sweep(client=...)")
-    if isinstance(client, str):
-        client = distributed.Client(client)
+    if isinstance(client, str) or not isinstance(client, distributed.Client):  # an address or a cluster
+        with distributed.Client(client) as own:
+            return _dask(fn, work, takes_seed, tick, own, chunksize)
     futures = {}
     for c in _chunks(work, chunksize):
         futures[client.submit(_run_chunk, fn, c, takes_seed, pure=False)] = c

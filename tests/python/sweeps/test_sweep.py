@@ -73,6 +73,9 @@ def test_serial_process_pool_and_local_cluster_give_the_same_numbers(distributed
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as lc, \
             distributed.Client(lc) as client:
         cluster = flexdyn.sweep(seed_arm_case, GRID, client=client, progress=False, seed=11)
+        by_address = flexdyn.sweep(seed_arm_case, {"stiffness": [0.8], "backlash": [0.0]},
+                                   client=lc.scheduler_address, progress=False, seed=11)
+    assert by_address["z_end"][0] == serial["z_end"][0]
     assert len(serial) == 4 and serial["error"].isna().all()
     assert list(serial.columns) == ["stiffness", "backlash", "z_end", "path", "seed", "wall_time", "error"]
     assert list(serial["stiffness"]) == [0.8, 0.8, 1.2, 1.2] and serial["path"][0].shape == (5, 3)
