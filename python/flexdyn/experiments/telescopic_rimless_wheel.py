@@ -91,6 +91,18 @@ def sweep_row(s, T_set, t_end, **params):
     return row
 
 
+def sweep_case(s, T_set, t_end, params=None):
+    """sweep_row as a flexdyn.sweep case (the row kept whole)."""
+    return {"row": sweep_row(s, T_set, t_end, **(params or {}))}
+
+
+def case_row(case):
+    """The row of a finished sweep case (a failure of the case itself is an error here)."""
+    if isinstance(case["error"], str):
+        raise RuntimeError(f"s = {case['s']}, T_set = {case['T_set']}: {case['error']}")
+    return case["row"]
+
+
 def main():
     args, out = C.parse_args(__doc__, "out/telescopic_rimless_wheel")
     quick = args.quick
@@ -100,7 +112,7 @@ def main():
     t_end = 12.0 if quick else 20.0
     sens = [] if quick else [dict(hub_inertia=0.1), dict(hub_inertia=2.0), dict(leg_mass=0.05), dict(leg_mass=0.5),
                              dict(spokes=6), dict(spokes=10), dict(lean=0.02)]
-    prog = C.Progress(len(fig5_s) + 1 + len(s_grid) * len(T_grid) + len(sens) + 1, "telescopic rimless wheel")
+    prog = C.Progress(len(fig5_s) + 1 + 2 + 1, "telescopic rimless wheel")
 
     fig5 = {}
     for s in fig5_s:
@@ -111,17 +123,18 @@ def main():
         raise flexdyn.SimulationError(err6)
     main_gait = steady(w6, g6, SEED["extension_ratio"])
     prog.step("Figs 6-7: s = 1.15, T_set = 0.50")
-    sweep = {}
-    for T in T_grid:
-        rows = []
-        for s in s_grid:
-            rows.append(sweep_row(s, T, t_end))
-            prog.step(f"T_set = {T}, s = {s}")
-        sweep[f"{T:.2f}"] = rows
+    # the (T_set, s) grid and the sensitivity runs: flexdyn.sweep cases, on every core
+    grid = flexdyn.sweep(sweep_case, {"T_set": T_grid, "s": s_grid, "t_end": [t_end]}, progress=True)
+    sweep = {f"{T:.2f}": [] for T in T_grid}
+    for _, case in grid.iterrows():
+        sweep[f"{case['T_set']:.2f}"].append(case_row(case))
+    prog.step(f"{len(grid)} cases of (T_set, s)")
     sensitivity = []
-    for p in sens:
-        sensitivity.append(sweep_row(SEED["extension_ratio"], SEED["T_set_fig6"], t_end, **p))
-        prog.step(f"sensitivity {p}")
+    if sens:
+        runs = flexdyn.sweep(sweep_case, [{"s": SEED["extension_ratio"], "T_set": SEED["T_set_fig6"], "t_end": t_end,
+                                           "params": p} for p in sens], progress=True)
+        sensitivity = [case_row(case) for _, case in runs.iterrows()]
+    prog.step("sensitivity")
 
     written = []
     plt = C.pyplot()
