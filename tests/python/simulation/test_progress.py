@@ -49,8 +49,13 @@ def test_ctrl_c_ends_the_simulation_with_keyboard_interrupt(arm):
         if len(calls) == 1:
             signal.raise_signal(signal.SIGINT)
 
-    with pytest.raises(KeyboardInterrupt):
-        flexdyn.simulate(sm, x0, xd0, np.linspace(0, 5.0, 5001), None, progress=press_ctrl_c, rtol=1e-10)
+    # Python's own Ctrl-C handler (a library loaded by another test may have installed its own)
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            flexdyn.simulate(sm, x0, xd0, np.linspace(0, 5.0, 5001), None, progress=press_ctrl_c, rtol=1e-10)
+    finally:
+        signal.signal(signal.SIGINT, previous)
     assert len(calls) == 1
 
 
