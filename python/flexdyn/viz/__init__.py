@@ -59,19 +59,24 @@ class Viewer:
         if isinstance(model, flexdyn.ContactModel):  # its robot, plus its contacts' force arrows
             self.contact = model
             model = model.compliance if model.compliance is not None else model.robot
-        if isinstance(model, flexdyn.SmallDeformationModel):
+        if isinstance(model, flexdyn.RigidLoopModel):  # its spanning tree (q of a rigid loop is the tree's)
+            model = model.tree
+        self.graph = None
+        if isinstance(model, flexdyn.ClosedLinkModel):
+            self.kind, self.small, self.compliant, self.graph = "closed", None, None, model
+        elif isinstance(model, flexdyn.SmallDeformationModel):
             self.kind, self.small, self.compliant = "small", model, model.compliant
         elif isinstance(model, flexdyn.CompliantModel):
             self.kind, self.small, self.compliant = "compliant", None, model
         elif isinstance(model, flexdyn.Model):
             self.kind, self.small, self.compliant = "rigid", None, None
         else:
-            raise TypeError("Viewer: model must be a flexdyn.Model, CompliantModel, SmallDeformationModel or "
-                            "ContactModel, got "
+            raise TypeError("Viewer: model must be a flexdyn.Model, CompliantModel, SmallDeformationModel, "
+                            "ContactModel, ClosedLinkModel or RigidLoopModel, got "
                             f"{type(model).__name__}")
         self.model = model
-        self.rigid = self.compliant.rigid if self.compliant is not None else model
-        self._rdata = self.rigid.create_data()
+        self.rigid = None if self.graph is not None else (self.compliant.rigid if self.compliant is not None else model)
+        self._rdata = self.rigid.create_data() if self.rigid is not None else None
         if self.compliant is not None:
             self._aug = self.compliant.augmented
             self._adata = self._aug.create_data()
@@ -96,6 +101,9 @@ class Viewer:
             self._vis.window.send(cmd)
 
     def _build(self, urdf, package_dirs, tool_frame):
+        if self.graph is not None:
+            return self._build_closed_links(tool_frame)
+        self._nodes = [f"joint_{i}" for i in range(1, self.rigid.njoints)]
         compliant = set(self.compliant.compliant_joints) if self.compliant is not None else set()
         if urdf is not None:
             parts, self.skipped = _scene.urdf_visuals(self.rigid, str(urdf), package_dirs)
@@ -147,6 +155,30 @@ class Viewer:
             parts[j].append((f"contact_{name}", self._g.Sphere(2 * r), self._g.MeshLambertMaterial(color=0x20A040), T))
         return reach
 
+    def _build_closed_links(self, tool_frame):
+        """A ClosedLinkModel: one node per link, moving with its centre-of-mass frame."""
+        parts, L = _scene.closed_link_geometry(self.graph)
+        self._nodes = [f"link_{i}" for i in range(1, self.graph.nlinks + 1)]
+        self._length = L
+        for i, items in parts.items():
+            for pname, geometry, material, T in items:
+                self._send(self._c.SetObject(geometry, material, self._node(f"link_{i}", pname)))
+                self._send(self._c.SetTransform(T, self._node(f"link_{i}", pname)))
+        cam = self._path.Path(("Cameras", "default", "rotated", "<object>"))
+        self._send(self._c.SetProperty("position", [1.5 * L, 1.1 * L, 1.5 * L], cam))
+        names = list(self.graph.frame_names)
+        if tool_frame is not None and tool_frame not in names:
+            raise ValueError(f"Viewer: tool_frame '{tool_frame}' is not a frame of {self.graph.name} "
+                             f"(frames: {', '.join(names)})")
+        self.tool_frame = tool_frame if tool_frame is not None else (names[0] if len(names) == 1 else None)
+        try:  # the undeformed arm at its tree's neutral configuration, assembled
+            loop = flexdyn.RigidLoopModel(self.graph)
+            data = loop.create_data()
+            q = flexdyn.assemble(loop, data, flexdyn.neutral(loop.tree)).q
+            self.display(flexdyn.pack_closed_link_state(self.graph, flexdyn.undeformed_closed_link_state(loop, data, q))[0])
+        except flexdyn.Error:
+            pass  # a mechanism that does not assemble at q = 0 is drawn from its first state
+
     def _neutral_state(self):
         q = flexdyn.neutral(self.rigid)
         if self.kind == "rigid":
@@ -161,6 +193,14 @@ class Viewer:
         model, or x of a SmallDeformationModel), with the deformation magnified."""
         s = self.deformation_scale if deformation_scale is None else float(deformation_scale)
         state = np.asarray(state, float)
+        if self.kind == "closed":  # the links as simulated (no rigid reference to magnify against)
+            st = flexdyn.unpack_closed_link_state(self.graph, state, np.zeros(self.graph.nv))
+            poses = []
+            for i in range(1, self.graph.nlinks + 1):
+                X = np.eye(4)
+                X[:3, :3], X[:3, 3] = st.R[i], st.r[i]
+                poses.append(X)
+            return poses
         if self.kind == "rigid":
             flexdyn.forward_kinematics(self.rigid, self._rdata, state)
             return [np.array(X) for X in self._rdata.oMi[1:]]
@@ -173,13 +213,18 @@ class Viewer:
                 for i in range(1, self.rigid.njoints)]
 
     def tool_position(self, poses):
+        """The tool frame's drawn position, from the drawn poses (joint_poses)."""
+        if self.graph is not None:
+            f = self.graph.frames[list(self.graph.frame_names).index(self.tool_frame)]
+            X = poses[f.link - 1] if f.link > 0 else np.eye(4)
+            return (X @ np.asarray(f.placement))[:3, 3]
         X = poses[self._tool_joint - 1] if self._tool_joint > 0 else np.eye(4)
         return (X @ self._tool_offset)[:3, 3]
 
     def display(self, state):
         """Shows the robot at one state."""
-        for i, X in enumerate(self.joint_poses(state), start=1):
-            self._send(self._c.SetTransform(X, self._node(f"joint_{i}")))
+        for node, X in zip(self._nodes, self.joint_poses(state)):
+            self._send(self._c.SetTransform(X, self._node(node)))
 
     def animate(self, result, *, speed=1.0, fps=30, tool_path=True, play=True, repetitions=1):
         """Animates a SimulationResult of this viewer's model: `speed` 1 is real time, 0.1 ten
@@ -200,10 +245,11 @@ class Viewer:
             tk = t[0] + min(k / fps * speed, t[-1] - t[0])
             row = min(int(np.searchsorted(t, tk - 1e-12)), len(t) - 1)
             poses = self.joint_poses(X[row])
-            path.append(self.tool_position(poses))
+            if self.tool_frame is not None:
+                path.append(self.tool_position(poses))
             with anim.at_frame(_FrameTarget(self._node()), k) as frame:
-                for i, P in enumerate(poses, start=1):
-                    frame[f"joint_{i}"].set_transform(P)
+                for node, P in zip(self._nodes, poses):
+                    frame[node].set_transform(P)
         forces = np.asarray(getattr(result, "normal_force", np.zeros((0, 0))), float)
         if self.contact is not None and forces.size:
             self._force_arrows(anim, X, t, forces, fps, speed, frames)
@@ -213,8 +259,9 @@ class Viewer:
             self._send(self._c.SetObject(line, path=self._path.Path(("meshcat", self.name + "_tool_path"))))
         self._send(self._c.SetAnimation(anim, play=play, repetitions=repetitions))
         self._t0, self._speed = float(t[0]), float(speed)
-        scale = f"deformation x {self.deformation_scale:g}" if self.compliant is not None else "rigid"
-        self._label = f"{self.rigid.name}: {scale}, speed x {speed:g}"
+        scale = f"deformation x {self.deformation_scale:g}" if self.compliant is not None else \
+            ("as simulated" if self.graph is not None else "rigid")
+        self._label = f"{self._name()}: {scale}, speed x {speed:g}"
         return anim
 
     def _force_arrows(self, anim, X, t, forces, fps, speed, frames):
@@ -247,7 +294,7 @@ class Viewer:
     def html(self, title=None):
         """The scene (and its animation) as one self-contained HTML page."""
         require("umsgpack", "flexdyn.viz")
-        return _html.page(self.commands, title=title or f"flexdyn: {self.rigid.name}", label=self._label,
+        return _html.page(self.commands, title=title or f"flexdyn: {self._name()}", label=self._label,
                           t0=self._t0, speed=self._speed)
 
     def save_html(self, path, title=None):
@@ -255,6 +302,9 @@ class Viewer:
         with open(path, "w", encoding="utf-8") as f:
             f.write(self.html(title))
         return path
+
+    def _name(self):
+        return self.graph.name if self.graph is not None else self.rigid.name
 
     def url(self):
         """The live viewer's address (live=True), else None."""

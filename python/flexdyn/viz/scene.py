@@ -178,3 +178,38 @@ def urdf_visuals(model, urdf_path, package_dirs=()):
             T = link_in_joint @ _origin(vis) @ extra
             parts[j].append((f"{name}_{k}", shape, g.MeshLambertMaterial(color=color), T))
     return parts, skipped
+
+
+# ---- closed-link models (seed ch. 9) ----------------------------------------------------------
+
+def closed_link_geometry(graph):
+    """Per link (0: the base): its parts in its centre-of-mass frame: a bone to every joint it
+    carries, a joint marker along each joint's axis (orange: gear-driven), a ball at the centre of
+    mass, and a ball at each named frame (the tool's colour); and the largest reach of a joint from
+    its link's centre (the scene's size)."""
+    g = flexdyn._optional.require("meshcat.geometry", "flexdyn.viz")
+    reach = max([0.1] + [float(np.linalg.norm(np.asarray(j.frame_ir)[:3, 3])) for j in graph.joints] +
+                [float(np.linalg.norm(np.asarray(j.frame_it)[:3, 3])) for j in graph.joints])
+    r = 0.03 * reach
+    parts = {i: [] for i in range(graph.nlinks + 1)}
+    for j in graph.joints:
+        for side, link in (("ir", j.ir), ("it", j.it)):
+            X = np.asarray(j.frame_ir if side == "ir" else j.frame_it)
+            p = X[:3, 3]
+            if link > 0 and np.linalg.norm(p) > 1e-6:
+                T, length = _along_y(np.zeros(3), p)
+                parts[link].append((f"bone_{j.name}", g.Cylinder(length, r), g.MeshLambertMaterial(color=LINK_COLOR), T))
+            if side == "it":
+                axis = X[:3, :3] @ np.asarray(j.axis, float)
+                T, length = _along_y(p - 1.6 * r * axis, p + 1.6 * r * axis)
+                color = COMPLIANT_COLOR if j.active else RIGID_COLOR
+                parts[link].append((f"joint_{j.name}", g.Cylinder(length, 1.5 * r), g.MeshLambertMaterial(color=color), T))
+    for i in range(1, graph.nlinks + 1):
+        parts[i].append(("com", g.Sphere(1.2 * r), g.MeshLambertMaterial(color=LINK_COLOR), np.eye(4)))
+    for f in graph.frames:
+        X = np.asarray(f.placement)
+        if f.link > 0 and np.linalg.norm(X[:3, 3]) > 1e-6:  # the link reaching to its frame (a tool)
+            T, length = _along_y(np.zeros(3), X[:3, 3])
+            parts[f.link].append((f"bone_{f.name}", g.Cylinder(length, 0.7 * r), g.MeshLambertMaterial(color=LINK_COLOR), T))
+        parts[f.link].append((f"frame_{f.name}", g.Sphere(1.4 * r), g.MeshLambertMaterial(color=TOOL_COLOR), X))
+    return parts, 2 * reach

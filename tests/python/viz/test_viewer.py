@@ -146,3 +146,25 @@ def test_a_contact_models_normal_forces_are_arrows_of_their_length(meshcat):
     assert np.allclose(lengths, np.maximum(view.force_scale * forces[rows, k], 1e-6))
     assert lengths.max() > 0.05  # the spoke that carries the wheel gets a visible arrow
     assert view.force_scale * np.abs(forces).max() == pytest.approx(0.3 * 1.0)  # 0.3 of the 1 m spokes
+
+
+def test_closed_link_and_rigid_loop_models_are_drawn_where_they_are(meshcat):
+    from flexdyn.viz import Viewer
+
+    g = flexdyn.load_closed_link_urdf(flexdyn.models_dir() / "seed_closed_link_3dof.urdf")
+    loop = flexdyn.RigidLoopModel(g)
+    data = loop.create_data()
+    q_tree = flexdyn.assemble(loop, data, flexdyn.neutral(loop.tree)).q
+    q0, v0 = flexdyn.pack_closed_link_state(g, flexdyn.undeformed_closed_link_state(loop, data, q_tree))
+    res = flexdyn.simulate(g, q0, v0, np.linspace(0, 0.05, 11))  # sagging under gravity, motors off
+    view = Viewer(g)
+    assert view.tool_frame == "end_effector"
+    view.animate(res)
+    state = flexdyn.unpack_closed_link_state(g, res.q[-1], res.v[-1])
+    poses = view.joint_poses(res.q[-1])
+    for i, X in enumerate(poses, start=1):
+        assert np.allclose(X[:3, :3], state.R[i]) and np.allclose(X[:3, 3], state.r[i])
+    assert np.allclose(view.tool_position(poses), flexdyn.closed_link_frame_placement(g, state, "end_effector")[:3, 3])
+    assert "seed" in view.html() or len(view.html()) > 100_000
+    tree_view = Viewer(loop)
+    assert len(tree_view.joint_poses(q_tree)) == loop.tree.njoints - 1
