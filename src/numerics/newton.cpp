@@ -38,7 +38,11 @@ NewtonResult solve_newton(const NewtonSystem& sys, const Eigen::VectorXd& x0, co
       std::ostringstream os;
       os << set.what << " did not converge in " << set.max_iterations << " iterations (residual " << res.residual
          << " at " << sys.describe(worst) << ", tolerance " << set.tolerance * set.scale << ")";
-      throw ConvergenceError(os.str());
+      if (set.throw_on_failure) throw ConvergenceError(os.str());
+      res.converged = false;
+      res.worst = worst;
+      res.failure = os.str();
+      return res;
     }
     const Eigen::VectorXd step = newton_step(sys.jacobian(res.x), r);
     if (!step.allFinite())

@@ -34,6 +34,7 @@ struct NewtonSettings {
   double scale = 1.0;       ///< the residual's scale (1 + max |r| at the start, say)
   int max_iterations = 50;
   std::string what;         ///< "static_deflection: Newton iteration", for the error message
+  bool throw_on_failure = true;  ///< false: return with converged = false (the caller may retry)
 };
 
 struct NewtonResult {
@@ -41,6 +42,9 @@ struct NewtonResult {
   int iterations = 0;
   double residual = 0;      ///< max |r| at x
   std::vector<double> residual_history;
+  bool converged = true;
+  Eigen::Index worst = -1;  ///< when not converged: the unknown with the largest residual
+  std::string failure;      ///< when not converged: the ConvergenceError's message
 };
 
 /// The Newton step -J^-1 r, or the minimum-norm least-squares step where J is singular.

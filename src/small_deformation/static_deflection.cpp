@@ -33,6 +33,7 @@ StaticDeflectionResult static_deflection(const SmallDeformationModel& sm, const 
   // uses the slope of the contact branch instead).
   SmallDeformationModel smooth = sm;
   bool clearance = false;
+  std::vector<double> smooth_dz(static_cast<std::size_t>(sm.n() + 1), 0.0);  // the gear springs without clearances
   for (int i = 1; i <= sm.n(); ++i) {
     clearance = clearance || sm.joints[static_cast<std::size_t>(i)].params.backlash > 0;
     smooth.joints[static_cast<std::size_t>(i)].params.backlash = 0.0;
@@ -45,6 +46,7 @@ StaticDeflectionResult static_deflection(const SmallDeformationModel& sm, const 
       const SmallDeformationJoint& J = sm.joints[static_cast<std::size_t>(i)];
       if (J.drive != DriveType::Gear) continue;
       double& dz = x0[7 * (i - 1) + 6];
+      smooth_dz[static_cast<std::size_t>(i)] = dz;
       dz += dz >= 0 ? J.params.backlash : -J.params.backlash;
     }
   }
@@ -82,7 +84,22 @@ StaticDeflectionResult static_deflection(const SmallDeformationModel& sm, const 
   set.max_iterations = opt.max_iterations;
   set.what = std::string("static_deflection (small-deformation model): ") + (block_only ? "fixed-point" : "Newton") +
              " iteration";
-  const detail::NewtonResult nr = detail::solve_newton(sys, x0, set);
+  set.throw_on_failure = !clearance;
+  detail::NewtonResult nr = detail::solve_newton(sys, x0, set);
+  // A joint whose load is nearly zero in the arm without clearances (a wrist roll, a vertical
+  // axis) may rest against the other tooth flank: inside its gap the residual is flat, and Newton
+  // cannot cross it. Each such joint is started once on the other side.
+  std::vector<bool> flipped(static_cast<std::size_t>(sm.n() + 1), false);
+  while (!nr.converged) {
+    const int i = owner[static_cast<std::size_t>(nr.worst)];
+    const SmallDeformationJoint& J = sm.joints[static_cast<std::size_t>(i)];
+    if (J.drive != DriveType::Gear || !(J.params.backlash > 0) || flipped[static_cast<std::size_t>(i)])
+      throw ConvergenceError(nr.failure);
+    flipped[static_cast<std::size_t>(i)] = true;
+    double& dz = x0[7 * (i - 1) + 6];
+    dz += dz >= smooth_dz[static_cast<std::size_t>(i)] ? -2 * J.params.backlash : 2 * J.params.backlash;
+    nr = detail::solve_newton(sys, x0, set);
+  }
   StaticDeflectionResult res;
   res.q = nr.x;
   res.iterations = nr.iterations;

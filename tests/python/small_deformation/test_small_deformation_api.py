@@ -67,3 +67,24 @@ def test_errors(seed_small):
     bad[4] = np.inf
     with pytest.raises(flexdyn.ArgumentError, match="not finite"):
         flexdyn.small_deformation_forward_dynamics(sm, sm.create_data(), bad, np.zeros(42), np.zeros(6))
+
+
+def test_static_deflection_finds_a_nearly_unloaded_joint_against_its_other_flank():
+    """The seed arm at the ch. 8 start pose with per-joint backlash and stiffness (case 3 of the
+    tolerance Monte-Carlo): the wrist roll (joint 4) carries almost no load without clearances, and
+    in the real equilibrium its teeth rest on the flank opposite to that arm's sign. Newton started
+    on the wrong side cannot cross the flat gap; static_deflection restarts that joint on the other
+    side and finds the balance: the arm held there does not accelerate."""
+    from flexdyn.experiments import tolerance_monte_carlo as M
+    from flexdyn.experiments.seed_ch8 import Q0
+
+    k = [0.9482002108432193, 0.9274715865754981, 0.9939660948028531, 1.1130061465163013, 0.9936523642377436,
+         0.9626395725503525]
+    b = [4.976243824182774e-04, 9.621019646929624e-05, 2.406991561400279e-05, 2.801360645851325e-05,
+         3.322097492580428e-04, 3.6308091458446957e-04]
+    sm = M.arm(k, b)
+    rest = flexdyn.static_deflection(sm, Q0)
+    dz = rest.q[6::7]
+    assert abs(dz[3]) >= b[3] and np.all(np.abs(dz[1:5]) >= np.array(b[1:5]))  # every loaded tooth on a flank
+    xdd = flexdyn.small_deformation_forward_dynamics(sm, sm.create_data(), rest.q, np.zeros(sm.nx), rest.u)
+    assert np.abs(xdd).max() < 1e-6
