@@ -114,21 +114,11 @@ class Viewer:
         L = _scene.characteristic_length(self.rigid)
         if self.contact is not None:
             L = max(L, self._contact_geometry(parts))
-        self._length = L
-        for j, items in parts.items():
-            for pname, geometry, material, T in items:
-                self._send(self._c.SetObject(geometry, material, self._node(f"joint_{j}", pname)))
-                self._send(self._c.SetTransform(T, self._node(f"joint_{j}", pname)))
-        cam = self._path.Path(("Cameras", "default", "rotated", "<object>"))
-        self._send(self._c.SetProperty("position", [1.5 * L, 1.1 * L, 1.5 * L], cam))  # y is up in that frame
+        self._place(parts, "joint", L)
         names = self.rigid.frame_names
-        if tool_frame is not None and tool_frame not in names:
-            raise ValueError(f"Viewer: tool_frame '{tool_frame}' is not a frame of {self.rigid.name} "
-                             f"(frames: {', '.join(names)})")
-        self.tool_frame = tool_frame if tool_frame is not None else ("tool" if "tool" in names else None)
+        self.tool_frame = self._tool_frame(tool_frame, names, "tool" if "tool" in names else None)
         self._tool = names.index(self.tool_frame) if self.tool_frame is not None else 0
-        _, oMf = _scene.neutral_placements(self.rigid)
-        oMi, _ = _scene.neutral_placements(self.rigid)
+        oMi, oMf = _scene.neutral_placements(self.rigid)
         self._tool_joint = self.rigid.frame_parents[self._tool]
         self._tool_offset = np.linalg.solve(oMi[self._tool_joint], oMf[self._tool])
         self.display(self._neutral_state())
@@ -155,22 +145,29 @@ class Viewer:
             parts[j].append((f"contact_{name}", self._g.Sphere(2 * r), self._g.MeshLambertMaterial(color=0x20A040), T))
         return reach
 
+    def _place(self, parts, prefix, L):
+        """Every part on its node (prefix_<key>/<part>), and the camera at the scene's size L."""
+        self._length = L
+        for key, items in parts.items():
+            for pname, geometry, material, T in items:
+                node = self._node(f"{prefix}_{key}", pname)
+                self._send(self._c.SetObject(geometry, material, node))
+                self._send(self._c.SetTransform(T, node))
+        cam = self._path.Path(("Cameras", "default", "rotated", "<object>"))
+        self._send(self._c.SetProperty("position", [1.5 * L, 1.1 * L, 1.5 * L], cam))  # y is up in that frame
+
+    def _tool_frame(self, asked, names, default):
+        if asked is not None and asked not in names:
+            raise ValueError(f"Viewer: tool_frame '{asked}' is not a frame of {self._name()} (frames: {', '.join(names)})")
+        return asked if asked is not None else default
+
     def _build_closed_links(self, tool_frame):
         """A ClosedLinkModel: one node per link, moving with its centre-of-mass frame."""
         parts, L = _scene.closed_link_geometry(self.graph)
         self._nodes = [f"link_{i}" for i in range(1, self.graph.nlinks + 1)]
-        self._length = L
-        for i, items in parts.items():
-            for pname, geometry, material, T in items:
-                self._send(self._c.SetObject(geometry, material, self._node(f"link_{i}", pname)))
-                self._send(self._c.SetTransform(T, self._node(f"link_{i}", pname)))
-        cam = self._path.Path(("Cameras", "default", "rotated", "<object>"))
-        self._send(self._c.SetProperty("position", [1.5 * L, 1.1 * L, 1.5 * L], cam))
+        self._place(parts, "link", L)
         names = list(self.graph.frame_names)
-        if tool_frame is not None and tool_frame not in names:
-            raise ValueError(f"Viewer: tool_frame '{tool_frame}' is not a frame of {self.graph.name} "
-                             f"(frames: {', '.join(names)})")
-        self.tool_frame = tool_frame if tool_frame is not None else (names[0] if len(names) == 1 else None)
+        self.tool_frame = self._tool_frame(tool_frame, names, names[0] if len(names) == 1 else None)
         try:  # the undeformed arm at its tree's neutral configuration, assembled
             loop = flexdyn.RigidLoopModel(self.graph)
             data = loop.create_data()

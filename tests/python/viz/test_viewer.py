@@ -49,6 +49,10 @@ def test_the_poses_drawn(meshcat):
     assert 1e-4 < sag < 1e-2 and sag100 == pytest.approx(100 * sag, rel=0.05)
     flexdyn.forward_kinematics(rigid, rdata, q_rigid)
     assert all(np.allclose(X, rdata.oMi[i + 1]) for i, X in enumerate(Viewer(rigid).joint_poses(q_rigid)))
+    with pytest.raises(ValueError, match="tool_frame 'gripper' is not a frame of seed_elbow_6dof .*tool"):
+        Viewer(rigid, tool_frame="gripper")
+    with pytest.raises(TypeError, match="model must be a flexdyn.Model"):
+        Viewer("robot.urdf")
 
 
 def seed_motion():
