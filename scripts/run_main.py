@@ -78,13 +78,14 @@ def main():
         summary = json.loads((out / name / "summary.json").read_text())
         log.append({"experiment": name, "summary": summary})
         rows.append((name, summary))
-    print(f"   {'experiment':12s} {'reproduces':16s} {'key figures':70s} plots")
+    width = max(len(n) for n in EXPERIMENTS)
+    print(f"   {'experiment':{width}s} {'reproduces':16s} {'key figures':70s} plots")
     for name, summary in rows:
         figures = "; ".join(f(summary) for f in EXPERIMENTS[name][1])
         plots = f"{len(summary.get('plots', []))} PNG in {out / name}"
         if summary.get("animations"):
             plots += f", {len(summary['animations'])} HTML animation"
-        print(f"   {name:12s} {EXPERIMENTS[name][0]:16s} {figures:70s} {plots}")
+        print(f"   {name:{width}s} {EXPERIMENTS[name][0]:16s} {figures:70s} {plots}")
     (out / "main_job.json").write_text(json.dumps(log, indent=1))
     print(f"\nrun_main: everything is in {out.resolve()} (main_job.json: all of the above)")
 
