@@ -99,6 +99,12 @@ StaticDeflectionResult static_deflection(const CompliantModel& cm, const Eigen::
         owner.push_back(i);
       }
   const int n = static_cast<int>(cols.size());
+  // The Jacobian is taken on the same robot without clearances: inside a backlash gap the axial
+  // stiffness is zero, and a loaded joint started there could not leave it (a semi-smooth Newton
+  // step uses the slope of the contact branch instead; the small-deformation model does the same).
+  std::vector<CompliantJointParams> smooth_params = cm.params;
+  for (auto& p : smooth_params) p.backlash = 0.0;
+  const CompliantModel smooth(cm.rigid, cm.compliant, smooth_params);
   Data data(aug);
   const ModelTpl<Dual> aug_dual = aug.cast<Dual>();
   DataTpl<Dual> data_dual(aug_dual);
@@ -115,7 +121,7 @@ StaticDeflectionResult static_deflection(const CompliantModel& cm, const Eigen::
     Eigen::MatrixXd J = Eigen::MatrixXd::Zero(n, n);
     for (int c = 0; c < n; ++c) {
       const VectorX<Dual> qd = seeded_configuration(q, aug.joints[cm.link_joint[owner[c]]].idx_q, c % 6);
-      const VectorX<Dual> rd = static_balance<Dual>(cm, aug_dual, data_dual, qd, opt);
+      const VectorX<Dual> rd = static_balance<Dual>(smooth, aug_dual, data_dual, qd, opt);
       for (int rr = 0; rr < n; ++rr)
         if (!block_only || owner[rr] == owner[c]) J(rr, c) = rd[cols[rr]].deriv();
     }

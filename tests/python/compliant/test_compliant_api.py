@@ -152,3 +152,30 @@ def test_linearize_the_exact_compliant_model_with_friction():
     scale = np.abs(J).max()
     assert np.abs(A[n:] - J[:, :2 * n]).max() < 1e-5 * scale
     assert np.abs(B[n:] - J[:, 2 * n:]).max() < 1e-5 * (1 + np.abs(J[:, 2 * n:]).max())
+
+
+def test_static_deflection_brings_loaded_joints_across_their_backlash_gaps():
+    """Cases 20 and 31 of the tolerance Monte-Carlo on the exact model: loaded joints start inside
+    their gaps (undeformed), where the axial stiffness is zero; the Jacobian of the same robot
+    without clearances carries them across (before, Newton stalled with 102 N m left at joint 3).
+    The arm held at the result does not accelerate, and its tool is where the small-deformation
+    model's balance puts it."""
+    from flexdyn.experiments import tolerance_monte_carlo as M
+    from flexdyn.experiments.seed_ch8 import Q0
+
+    cases = M.design(120, 2026)
+    for idx in (20, 31):
+        c = cases.iloc[idx]
+        sm = M.arm([c[f"k{j}"] for j in range(1, 7)], [c[f"b{j}"] for j in range(1, 7)])
+        cm = sm.compliant
+        rest = flexdyn.static_deflection(cm, Q0)
+        assert rest.iterations <= 10
+        a = flexdyn.compliant_forward_dynamics(cm, cm.create_data(), rest.q, np.zeros(cm.nv), rest.u)
+        assert np.abs(a).max() < 1e-5
+        small = flexdyn.static_deflection(sm, Q0)
+        q_small, _ = flexdyn.small_to_exact_state(sm, small.q, np.zeros(sm.nx))
+        tool = flexdyn.end_effector_error(cm, rest.q, "tool")["actual"][:3, 3]
+        tool_small = flexdyn.end_effector_error(cm, q_small, "tool")["actual"][:3, 3]
+        # x and z: joint 1 (the vertical axis) carries no load, so any angle in its gap balances, and
+        # the two formulations rest it at different places (that turns the tool about z, along y)
+        assert abs(tool[0] - tool_small[0]) < 5e-6 and abs(tool[2] - tool_small[2]) < 5e-6
