@@ -111,14 +111,15 @@ class Viewer:
                 parts = _scene.link_geometry(self.rigid, compliant)
         else:
             parts = _scene.link_geometry(self.rigid, compliant)
-        L = _scene.characteristic_length(self.rigid)
+        placements = _scene.neutral_placements(self.rigid)
+        L = _scene.characteristic_length(self.rigid, placements)
         if self.contact is not None:
             L = max(L, self._contact_geometry(parts))
         self._place(parts, "joint", L)
         names = self.rigid.frame_names
         self.tool_frame = self._tool_frame(tool_frame, names, "tool" if "tool" in names else None)
         self._tool = names.index(self.tool_frame) if self.tool_frame is not None else 0
-        oMi, oMf = _scene.neutral_placements(self.rigid)
+        oMi, oMf = placements
         self._tool_joint = self.rigid.frame_parents[self._tool]
         self._tool_offset = np.linalg.solve(oMi[self._tool_joint], oMf[self._tool])
         self.display(self._neutral_state())
@@ -168,6 +169,9 @@ class Viewer:
         self._place(parts, "link", L)
         names = list(self.graph.frame_names)
         self.tool_frame = self._tool_frame(tool_frame, names, names[0] if len(names) == 1 else None)
+        if self.tool_frame is not None:
+            f = self.graph.frames[names.index(self.tool_frame)]
+            self._tool_on_link = (f.link, np.asarray(f.placement))
         try:  # the undeformed arm at its tree's neutral configuration, assembled
             loop = flexdyn.RigidLoopModel(self.graph)
             data = loop.create_data()
@@ -212,9 +216,9 @@ class Viewer:
     def tool_position(self, poses):
         """The tool frame's drawn position, from the drawn poses (joint_poses)."""
         if self.graph is not None:
-            f = self.graph.frames[list(self.graph.frame_names).index(self.tool_frame)]
-            X = poses[f.link - 1] if f.link > 0 else np.eye(4)
-            return (X @ np.asarray(f.placement))[:3, 3]
+            link, placement = self._tool_on_link
+            X = poses[link - 1] if link > 0 else np.eye(4)
+            return (X @ placement)[:3, 3]
         X = poses[self._tool_joint - 1] if self._tool_joint > 0 else np.eye(4)
         return (X @ self._tool_offset)[:3, 3]
 
@@ -234,13 +238,10 @@ class Viewer:
             raise ValueError("animate: result must be a SimulationResult (t and q with one row per output)")
         if not speed > 0:
             raise ValueError(f"animate: speed must be > 0, got {speed}")
-        span = (t[-1] - t[0]) / speed
-        frames = max(2, int(round(span * fps)) + 1)
+        rows = _frame_rows(t, fps, speed)  # the output shown at each frame of display time
         anim = animation.Animation(default_framerate=fps)
         path = []
-        for k in range(frames):
-            tk = t[0] + min(k / fps * speed, t[-1] - t[0])
-            row = min(int(np.searchsorted(t, tk - 1e-12)), len(t) - 1)
+        for k, row in enumerate(rows):
             poses = self.joint_poses(X[row])
             if self.tool_frame is not None:
                 path.append(self.tool_position(poses))
@@ -249,7 +250,7 @@ class Viewer:
                     frame[node].set_transform(P)
         forces = np.asarray(getattr(result, "normal_force", np.zeros((0, 0))), float)
         if self.contact is not None and forces.size:
-            self._force_arrows(anim, X, t, forces, fps, speed, frames)
+            self._force_arrows(anim, X, forces, rows)
         if tool_path and self.tool_frame is not None:
             pts = np.array(path).T.astype(np.float32)
             line = self._g.Line(self._g.PointsGeometry(pts), self._g.LineBasicMaterial(color=_scene.TOOL_COLOR))
@@ -261,7 +262,7 @@ class Viewer:
         self._label = f"{self._name()}: {scale}, speed x {speed:g}"
         return anim
 
-    def _force_arrows(self, anim, X, t, forces, fps, speed, frames):
+    def _force_arrows(self, anim, X, forces, rows):
         """One arrow per contact along its plane's normal from the contact point, its length the
         normal force (force_scale m/N: the largest force is 0.3 of the robot's size)."""
         L = self._length
@@ -277,9 +278,7 @@ class Viewer:
             self._send(self._c.SetTransform(T, node.append("shaft")))
             normal = np.asarray(self.contact.contact(name)["normal"], float)
             R, _ = _scene._along_y(np.zeros(3), normal / np.linalg.norm(normal))
-            for f in range(frames):
-                tk = t[0] + min(f / fps * speed, t[-1] - t[0])
-                row = min(int(np.searchsorted(t, tk - 1e-12)), len(t) - 1)
+            for f, row in enumerate(rows):
                 P = R.copy()
                 P[:3, 3] = flexdyn.contact_position(self.contact, X[row], name)
                 length = max(self.force_scale * forces[row, k], 1e-6)
@@ -306,6 +305,14 @@ class Viewer:
     def url(self):
         """The live viewer's address (live=True), else None."""
         return self._vis.url() if self._vis is not None else None
+
+
+def _frame_rows(t, fps, speed):
+    """Per animation frame (fps frames per second of display time, `speed` simulated seconds per
+    displayed second): the last output at or before its simulated time."""
+    frames = max(2, int(round((t[-1] - t[0]) / speed * fps)) + 1)
+    tk = t[0] + np.minimum(np.arange(frames) / fps * speed, t[-1] - t[0])
+    return np.minimum(np.searchsorted(t, tk - 1e-12), len(t) - 1)
 
 
 class _FrameTarget:

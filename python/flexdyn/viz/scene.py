@@ -24,8 +24,10 @@ def neutral_placements(model):
     return oMi, oMf
 
 
-def characteristic_length(model):
-    oMi, oMf = neutral_placements(model)
+def characteristic_length(model, placements=None):
+    """The robot's size at the neutral configuration (at least 0.1 m): the farthest joint or frame
+    from the base. placements: neutral_placements(model), when already computed."""
+    oMi, oMf = placements if placements is not None else neutral_placements(model)
     points = np.array([X[:3, 3] for X in oMi + oMf])
     return max(float(np.max(np.linalg.norm(points - points[0], axis=1))), 0.1)
 
@@ -50,7 +52,7 @@ def link_geometry(model, compliant_joints=()):
     """Per joint (0: the base): [(name, geometry, material, 4x4 offset in the joint frame)]."""
     g = flexdyn._optional.require("meshcat.geometry", "flexdyn.viz")
     oMi, oMf = neutral_placements(model)
-    r = 0.02 * characteristic_length(model)
+    r = 0.02 * characteristic_length(model, (oMi, oMf))
     parts = {i: [] for i in range(model.njoints)}
     names = ["universe"] + list(model.joint_names)
     for i in range(1, model.njoints):
